@@ -1,0 +1,279 @@
+//! Contact laws. Following Yade's split, a contact is computed in three parts:
+//!
+//! 1. geometry ([`Geometry`]): the unit normal, the overlap and the relative velocity at the
+//!    contact point, computed by the engine for a particle pair or a particle and a wall;
+//! 2. pair constants (each law's `Pair` type): stiffness, damping and friction from the two
+//!    materials, sizes and masses, computed once per pair of classes at set-up;
+//! 3. the force law: one pure function per law ([`ContactLaw::force`]) that maps geometry,
+//!    pair constants and the tangential spring to the force.
+//!
+//! Each law lives in its own file: [`voigt`] (the paper's eqs. 4–10 with constants from
+//! eqs. 13–15) and [`hertz_mindlin`]. [`ContactModel`] is the one place where a case's choice
+//! of law maps to a law.
+
+pub mod hertz_mindlin;
+pub mod voigt;
+
+pub use hertz_mindlin::{HertzMindlin, HertzPair};
+pub use voigt::{Voigt, VoigtPair, VoigtStiffness};
+
+use crate::particles::{ClassConstants, Material, ParticleClass};
+use crate::Vec3;
+
+/// The kinematics of one contact, seen from particle i.
+#[derive(Clone, Copy, Debug)]
+pub struct Geometry {
+    /// Unit normal from the centre of i towards its partner (the other centre, or into the
+    /// wall).
+    pub normal: Vec3,
+    /// Overlap δ = r_i + r_j − |x_j − x_i| (or r_i − distance to the wall), in m; positive.
+    pub overlap: f64,
+    /// Normal approach speed (v_i − v_j)·n in m/s: positive while the two approach.
+    pub normal_speed: f64,
+    /// Tangential velocity of i's contact point relative to its partner's, in m/s.
+    pub tangential_velocity: Vec3,
+}
+
+/// The force a contact exerts on particle i (its partner gets the opposite).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactForce {
+    /// Total contact force on i in N.
+    pub force: Vec3,
+    /// The tangential part of that force in N; the moment on i is r_i n × this (eq. 10).
+    pub tangential: Vec3,
+}
+
+/// The linearised stiffness and damping of a contact's normal and tangential modes, used to
+/// find the stable time step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Linearised {
+    /// Normal stiffness in N/m.
+    pub kn: f64,
+    /// Normal damping coefficient in N·s/m.
+    pub cn: f64,
+    /// Tangential stiffness in N/m.
+    pub kt: f64,
+    /// Tangential damping coefficient in N·s/m.
+    pub ct: f64,
+}
+
+/// A contact force law: pair constants plus one pure force function.
+pub trait ContactLaw {
+    /// The constants of one pair of classes (or of a class and the wall).
+    type Pair: Copy + Send + Sync + std::fmt::Debug;
+
+    /// The force on i for geometry `g`. `spring` is the contact's tangential spring
+    /// displacement in m (zero at first touch); the law rotates it into the current tangent
+    /// plane, advances it by the tangential velocity over `dt` (s) and truncates it at the
+    /// Coulomb limit.
+    fn force(pair: &Self::Pair, g: &Geometry, spring: &mut Vec3, dt: f64) -> ContactForce;
+
+    /// The stiffness and damping of the normal and tangential modes at overlap `overlap` (m).
+    fn linearised(pair: &Self::Pair, overlap: f64) -> Linearised;
+
+    /// The elastic energy in J stored in a contact with overlap `overlap` and tangential
+    /// spring `spring`.
+    fn elastic_energy(pair: &Self::Pair, overlap: f64, spring: &Vec3) -> f64;
+}
+
+/// One side of a contact, as the pair constants see it.
+#[derive(Clone, Copy, Debug)]
+pub struct Side {
+    /// Radius in m.
+    pub radius: f64,
+    /// Inertial mass of translation in kg (with added mass, eq. 1).
+    pub mass: f64,
+    /// Elastic constants.
+    pub material: Material,
+}
+
+impl Side {
+    /// The side of a particle of class `class` with derived constants `c`.
+    pub fn of(class: &ParticleClass, c: &ClassConstants) -> Self {
+        Side {
+            radius: c.radius,
+            mass: c.mass,
+            material: class.material,
+        }
+    }
+}
+
+/// What a particle touches: another particle, or a flat wall (infinite radius and mass).
+#[derive(Clone, Copy, Debug)]
+pub enum Partner {
+    /// Another particle.
+    Particle(Side),
+    /// A flat wall of the given material.
+    Wall(Material),
+}
+
+impl Partner {
+    /// The effective radius R* = R_i R_j / (R_i + R_j), or R_i at a wall, in m.
+    pub fn effective_radius(&self, a: &Side) -> f64 {
+        match self {
+            Partner::Particle(b) => a.radius * b.radius / (a.radius + b.radius),
+            Partner::Wall(_) => a.radius,
+        }
+    }
+
+    /// The reduced mass m_i m_j / (m_i + m_j), or m_i at a wall, in kg.
+    pub fn reduced_mass(&self, a: &Side) -> f64 {
+        match self {
+            Partner::Particle(b) => a.mass * b.mass / (a.mass + b.mass),
+            Partner::Wall(_) => a.mass,
+        }
+    }
+
+    /// The partner's material.
+    pub fn material(&self) -> Material {
+        match self {
+            Partner::Particle(b) => b.material,
+            Partner::Wall(m) => *m,
+        }
+    }
+
+    /// The Hertz contact modulus E* with 1/E* = (1 − ν_i²)/E_i + (1 − ν_j²)/E_j, in Pa.
+    pub fn contact_modulus(&self, a: &Side) -> f64 {
+        1.0 / (a.material.compliance() + self.material().compliance())
+    }
+
+    /// Mindlin's shear modulus G* with 1/G* = (2 − ν_i)/G_i + (2 − ν_j)/G_j, in Pa.
+    pub fn shear_contact_modulus(&self, a: &Side) -> f64 {
+        1.0 / (a.material.shear_compliance() + self.material().shear_compliance())
+    }
+}
+
+/// Pair constants for every pair of classes and for each class against the walls.
+#[derive(Clone, Debug)]
+pub struct PairTable<P> {
+    classes: usize,
+    particle: Vec<P>,
+    wall: Vec<P>,
+}
+
+impl<P: Copy> PairTable<P> {
+    /// Builds the table by calling `make` for every (class, partner) combination.
+    pub fn build(sides: &[Side], wall: Material, make: impl Fn(&Side, &Partner) -> P) -> Self {
+        let mut particle = Vec::with_capacity(sides.len() * sides.len());
+        for a in sides {
+            for b in sides {
+                particle.push(make(a, &Partner::Particle(*b)));
+            }
+        }
+        let wall = sides.iter().map(|a| make(a, &Partner::Wall(wall))).collect();
+        PairTable {
+            classes: sides.len(),
+            particle,
+            wall,
+        }
+    }
+
+    /// The constants of a particle pair of classes `a` and `b`.
+    #[inline]
+    pub fn particle(&self, a: u16, b: u16) -> &P {
+        &self.particle[a as usize * self.classes + b as usize]
+    }
+
+    /// The constants of class `a` against the walls.
+    #[inline]
+    pub fn wall(&self, a: u16) -> &P {
+        &self.wall[a as usize]
+    }
+}
+
+/// The case's choice of contact law, with its parameters. This is the one place where a
+/// model name becomes a law.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ContactModel {
+    /// The paper's linear Voigt model (eqs. 4–10).
+    Voigt {
+        /// How k and c are found.
+        stiffness: VoigtStiffness,
+        /// Coulomb friction coefficient μ (model.md: 0.4).
+        friction: f64,
+        /// Clamp the total normal force (spring plus dashpot) at zero. The paper only
+        /// forbids a tensile spring, letting the dashpot pull (model.md §3).
+        clamp_tension: bool,
+    },
+    /// Nonlinear Hertz normal force with Mindlin's no-slip tangential stiffness and the
+    /// restitution-based damping of Tsuji et al. (1992) as used by EDEM and LIGGGHTS.
+    HertzMindlin {
+        /// Normal coefficient of restitution e (1: elastic).
+        restitution: f64,
+        /// Coulomb friction coefficient μ.
+        friction: f64,
+    },
+}
+
+/// The pair table of the chosen law; the time loop matches on it once per step.
+#[derive(Clone, Debug)]
+pub enum Contacts {
+    /// Voigt pair constants.
+    Voigt(PairTable<VoigtPair>),
+    /// Hertz–Mindlin pair constants.
+    HertzMindlin(PairTable<HertzPair>),
+}
+
+impl ContactModel {
+    /// Computes the pair constants of every class pair and class–wall pair.
+    pub fn pair_table(&self, sides: &[Side], wall: Material) -> Contacts {
+        match *self {
+            ContactModel::Voigt {
+                stiffness,
+                friction,
+                clamp_tension,
+            } => Contacts::Voigt(PairTable::build(sides, wall, |a, b| {
+                Voigt::pair(&stiffness, friction, clamp_tension, a, b)
+            })),
+            ContactModel::HertzMindlin {
+                restitution,
+                friction,
+            } => Contacts::HertzMindlin(PairTable::build(sides, wall, |a, b| {
+                HertzMindlin::pair(restitution, friction, a, b)
+            })),
+        }
+    }
+
+    /// The friction coefficient.
+    pub fn friction(&self) -> f64 {
+        match *self {
+            ContactModel::Voigt { friction, .. } | ContactModel::HertzMindlin { friction, .. } => {
+                friction
+            }
+        }
+    }
+}
+
+/// Rotates a tangential spring into the tangent plane of normal `n`, keeping its length (the
+/// contact frame turns with the pair; model.md §3).
+#[inline]
+pub fn rotate_into_tangent_plane(spring: &mut Vec3, n: &Vec3) {
+    let length2 = spring.norm_squared();
+    if length2 == 0.0 {
+        return;
+    }
+    let projected = *spring - n * spring.dot(n);
+    let p2 = projected.norm_squared();
+    *spring = if p2 > 0.0 {
+        projected * (length2 / p2).sqrt()
+    } else {
+        Vec3::zeros()
+    };
+}
+
+/// Advances the tangential spring and applies Coulomb's limit to it (eqs. 8–9): the spring is
+/// rotated into the tangent plane, extended by `vt · dt`, and, when its elastic force `kt |ξ|`
+/// exceeds `limit` (N), truncated to it; a sliding contact carries the limit force alone,
+/// without the dashpot. Returns the tangential force on i in N.
+#[inline]
+pub fn tangential_force(spring: &mut Vec3, g: &Geometry, kt: f64, ct: f64, limit: f64, dt: f64) -> Vec3 {
+    rotate_into_tangent_plane(spring, &g.normal);
+    *spring += g.tangential_velocity * dt;
+    let elastic = kt * spring.norm();
+    if elastic > limit {
+        *spring *= limit / elastic;
+        -*spring * kt
+    } else {
+        -*spring * kt - g.tangential_velocity * ct
+    }
+}

@@ -1,0 +1,324 @@
+//! Neighbour search for a polydisperse bed: a cell list sized for the largest pair, and a
+//! Verlet list of the pairs closer than r_i + r_j + skin, rebuilt only when some particle has
+//! moved more than half the skin since the last build. The tangential spring of every listed
+//! pair lives beside the list and is carried over by a merge at each rebuild.
+//!
+//! The list is a half list (j > i) in compressed rows by i, with a second index of the pairs
+//! by j, so that forces computed per pair can be summed per particle in a fixed order: the
+//! result does not depend on the number of threads.
+
+use crate::Vec3;
+use rayon::prelude::*;
+
+/// Minimum-image difference along a periodic x of length `period` (if any).
+#[inline]
+pub fn minimum_image(mut d: Vec3, period: Option<f64>) -> Vec3 {
+    if let Some(l) = period {
+        d.x -= l * (d.x / l).round();
+    }
+    d
+}
+
+/// The Verlet list with its per-pair tangential springs.
+#[derive(Clone, Debug, Default)]
+pub struct NeighbourList {
+    /// First particle i of each listed pair.
+    pub owner: Vec<u32>,
+    /// Second particle j > i of each listed pair.
+    pub partner: Vec<u32>,
+    /// Row offsets: the pairs owned by i are `row[i]..row[i + 1]`, partners ascending.
+    pub row: Vec<u32>,
+    /// Pair indices grouped by partner: those with partner j are
+    /// `by_partner[by_partner_row[j]..by_partner_row[j + 1]]`, ascending.
+    pub by_partner: Vec<u32>,
+    /// Row offsets of `by_partner`.
+    pub by_partner_row: Vec<u32>,
+    /// Tangential spring of each listed pair, m (zero while the pair does not touch).
+    pub spring: Vec<Vec3>,
+    /// Positions at the last build, m.
+    pub reference: Vec<Vec3>,
+    /// Verlet skin, m.
+    pub skin: f64,
+    /// Number of builds so far.
+    pub builds: u64,
+}
+
+/// The cell grid of one build.
+struct Grid {
+    origin: Vec3,
+    size: Vec3,
+    dims: [usize; 3],
+    periodic_x: bool,
+}
+
+impl Grid {
+    fn new(positions: &[Vec3], cell: f64, period: Option<f64>) -> Self {
+        let mut lo = Vec3::repeat(f64::INFINITY);
+        let mut hi = Vec3::repeat(f64::NEG_INFINITY);
+        for p in positions {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        if let Some(l) = period {
+            lo.x = 0.0;
+            hi.x = l;
+        }
+        let extent = hi - lo;
+        let mut cell = cell;
+        loop {
+            let dims = [0, 1, 2].map(|k| {
+                if k == 0 && period.is_some() {
+                    ((extent.x / cell).floor() as usize).max(1)
+                } else {
+                    (extent[k] / cell).floor() as usize + 1
+                }
+            });
+            // A particle flung far away must not blow the grid up: coarsen instead.
+            if dims.iter().product::<usize>() <= 4 * positions.len() + 64 {
+                let mut size = Vec3::repeat(cell);
+                if period.is_some() {
+                    size.x = extent.x / dims[0] as f64;
+                }
+                return Grid {
+                    origin: lo,
+                    size,
+                    dims,
+                    periodic_x: period.is_some(),
+                };
+            }
+            cell *= 2.0;
+        }
+    }
+
+    fn coords(&self, p: &Vec3) -> [usize; 3] {
+        [0, 1, 2].map(|k| {
+            let c = ((p[k] - self.origin[k]) / self.size[k]).floor();
+            (c.max(0.0) as usize).min(self.dims[k] - 1)
+        })
+    }
+
+    fn index(&self, c: [usize; 3]) -> usize {
+        (c[0] * self.dims[1] + c[1]) * self.dims[2] + c[2]
+    }
+
+    /// The distinct cells around cell `c` (itself included), periodic in x where set.
+    fn around(&self, c: [usize; 3], out: &mut Vec<usize>) {
+        out.clear();
+        for dx in -1i64..=1 {
+            let x = c[0] as i64 + dx;
+            let x = if self.periodic_x {
+                x.rem_euclid(self.dims[0] as i64)
+            } else if x < 0 || x >= self.dims[0] as i64 {
+                continue;
+            } else {
+                x
+            };
+            for dy in -1i64..=1 {
+                let y = c[1] as i64 + dy;
+                if y < 0 || y >= self.dims[1] as i64 {
+                    continue;
+                }
+                for dz in -1i64..=1 {
+                    let z = c[2] as i64 + dz;
+                    if z < 0 || z >= self.dims[2] as i64 {
+                        continue;
+                    }
+                    out.push(self.index([x as usize, y as usize, z as usize]));
+                }
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+    }
+}
+
+impl NeighbourList {
+    /// An empty list with skin `skin` (m); call [`NeighbourList::build`] before use.
+    pub fn new(skin: f64) -> Self {
+        NeighbourList {
+            skin,
+            ..Default::default()
+        }
+    }
+
+    /// Number of listed pairs.
+    pub fn len(&self) -> usize {
+        self.owner.len()
+    }
+
+    /// Whether no pair is listed.
+    pub fn is_empty(&self) -> bool {
+        self.owner.is_empty()
+    }
+
+    /// The largest squared displacement of any particle since the last build, m².
+    pub fn max_displacement2(&self, positions: &[Vec3], period: Option<f64>) -> f64 {
+        positions
+            .par_iter()
+            .zip(self.reference.par_iter())
+            .with_min_len(1024)
+            .map(|(p, r)| minimum_image(p - r, period).norm_squared())
+            .reduce(|| 0.0, f64::max)
+    }
+
+    /// Whether some particle moved more than half the skin since the last build.
+    pub fn is_stale(&self, max_displacement2: f64) -> bool {
+        self.reference.is_empty() || 4.0 * max_displacement2 > self.skin * self.skin
+    }
+
+    /// Rebuilds the list for particles at `positions` with radii `radius[class[i]]`, keeping
+    /// the tangential springs of pairs that stay listed.
+    pub fn build(&mut self, positions: &[Vec3], class: &[u16], radius: &[f64], period: Option<f64>) {
+        let n = positions.len();
+        let r_max = radius.iter().cloned().fold(0.0, f64::max);
+        let grid = Grid::new(positions, 2.0 * r_max + self.skin, period);
+        let cells: Vec<usize> = positions.iter().map(|p| grid.index(grid.coords(p))).collect();
+        let n_cells = grid.dims.iter().product::<usize>();
+        let (cell_row, cell_members) = counting_sort(&cells, n_cells);
+        let skin = self.skin;
+
+        let rows: Vec<Vec<u32>> = (0..n)
+            .into_par_iter()
+            .with_min_len(256)
+            .map_init(Vec::new, |around, i| {
+                let pi = positions[i];
+                let ri = radius[class[i] as usize];
+                grid.around(grid.coords(&pi), around);
+                let mut js = Vec::new();
+                for &c in around.iter() {
+                    for &j in &cell_members[cell_row[c] as usize..cell_row[c + 1] as usize] {
+                        if j as usize <= i {
+                            continue;
+                        }
+                        let cut = ri + radius[class[j as usize] as usize] + skin;
+                        let d = minimum_image(positions[j as usize] - pi, period);
+                        if d.norm_squared() < cut * cut {
+                            js.push(j);
+                        }
+                    }
+                }
+                js.sort_unstable();
+                js
+            })
+            .collect();
+
+        let mut row = Vec::with_capacity(n + 1);
+        row.push(0u32);
+        for r in &rows {
+            row.push(row.last().unwrap() + r.len() as u32);
+        }
+        let spring = self.carry_springs(&rows, n);
+        self.owner = rows
+            .iter()
+            .enumerate()
+            .flat_map(|(i, r)| std::iter::repeat(i as u32).take(r.len()))
+            .collect();
+        self.partner = rows.into_iter().flatten().collect();
+        let partners: Vec<usize> = self.partner.iter().map(|&j| j as usize).collect();
+        let (by_partner_row, by_partner) = counting_sort(&partners, n);
+        self.row = row;
+        self.by_partner = by_partner;
+        self.by_partner_row = by_partner_row;
+        self.spring = spring;
+        self.reference = positions.to_vec();
+        self.builds += 1;
+    }
+
+    /// The springs of the new rows, taken from the old list where a pair was listed before
+    /// (a merge of two sorted rows per particle).
+    fn carry_springs(&self, rows: &[Vec<u32>], n: usize) -> Vec<Vec3> {
+        let old_rows = if self.row.len() == n + 1 { n } else { 0 };
+        rows.par_iter()
+            .enumerate()
+            .with_min_len(256)
+            .flat_map_iter(|(i, new)| {
+                let old = if i < old_rows {
+                    self.row[i] as usize..self.row[i + 1] as usize
+                } else {
+                    0..0
+                };
+                let old_partner = &self.partner[old.clone()];
+                let old_spring = &self.spring[old];
+                let mut k = 0;
+                new.iter().map(move |&j| {
+                    while k < old_partner.len() && old_partner[k] < j {
+                        k += 1;
+                    }
+                    if k < old_partner.len() && old_partner[k] == j {
+                        old_spring[k]
+                    } else {
+                        Vec3::zeros()
+                    }
+                })
+            })
+            .collect()
+    }
+}
+
+/// Groups item indices by key: returns (row offsets, items), items ascending within a key.
+fn counting_sort(keys: &[usize], n_keys: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut row = vec![0u32; n_keys + 1];
+    for &k in keys {
+        row[k + 1] += 1;
+    }
+    for k in 0..n_keys {
+        row[k + 1] += row[k];
+    }
+    let mut fill = row.clone();
+    let mut items = vec![0u32; keys.len()];
+    for (i, &k) in keys.iter().enumerate() {
+        items[fill[k] as usize] = i as u32;
+        fill[k] += 1;
+    }
+    (row, items)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// Every pair within the cut-off is listed once and no other, against a brute-force
+    /// search, in a periodic box whose x length holds fewer than three cells.
+    #[test]
+    fn cell_search_finds_exactly_the_brute_force_pairs() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let radius = [0.5e-3, 1.5e-3];
+        for &(period, n) in &[(Some(0.012), 60usize), (Some(0.05), 400), (None, 300)] {
+            let positions: Vec<Vec3> = (0..n)
+                .map(|_| Vec3::new(rng.gen::<f64>() * 0.012, rng.gen::<f64>() * 0.02, rng.gen::<f64>() * 0.01))
+                .collect();
+            let class: Vec<u16> = (0..n).map(|_| rng.gen_range(0..2)).collect();
+            let mut list = NeighbourList::new(0.4e-3);
+            list.build(&positions, &class, &radius, period);
+            let mut expected = Vec::new();
+            for i in 0..n {
+                for j in i + 1..n {
+                    let cut = radius[class[i] as usize] + radius[class[j] as usize] + 0.4e-3;
+                    if minimum_image(positions[j] - positions[i], period).norm() < cut {
+                        expected.push((i as u32, j as u32));
+                    }
+                }
+            }
+            let got: Vec<(u32, u32)> = list.owner.iter().cloned().zip(list.partner.iter().cloned()).collect();
+            assert_eq!(got, expected, "period {period:?}");
+        }
+    }
+
+    /// A spring survives a rebuild when its pair stays listed, and is dropped otherwise.
+    #[test]
+    fn springs_survive_rebuilds() {
+        let radius = [1e-3];
+        let class = vec![0u16; 3];
+        let mut positions = vec![Vec3::zeros(), Vec3::new(1.9e-3, 0.0, 0.0), Vec3::new(3.8e-3, 0.0, 0.0)];
+        let mut list = NeighbourList::new(0.5e-3);
+        list.build(&positions, &class, &radius, None);
+        assert_eq!(list.len(), 2);
+        list.spring[0] = Vec3::new(0.0, 1.0, 0.0);
+        list.spring[1] = Vec3::new(0.0, 2.0, 0.0);
+        positions[2].x = 10e-3;
+        list.build(&positions, &class, &radius, None);
+        assert_eq!(list.len(), 1);
+        assert_eq!(list.spring[0], Vec3::new(0.0, 1.0, 0.0));
+    }
+}

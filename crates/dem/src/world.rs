@@ -1,0 +1,647 @@
+//! The world: particles, walls, contacts and the time step.
+
+use crate::contact::{ContactLaw, ContactModel, Contacts, Geometry, HertzMindlin, PairTable, Side, Voigt};
+use crate::fluid::{FluidField, FluidProperties};
+use crate::integrate;
+use crate::neighbour::{minimum_image, NeighbourList};
+use crate::particles::{ClassConstants, Material, ParticleClass, ParticleState};
+use crate::stability::StabilityReport;
+use crate::walls::Wall;
+use crate::Vec3;
+use rayon::prelude::*;
+
+const MIN_LEN: usize = 1024;
+
+/// The computational domain: an optional periodic x and a set of flat walls.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Domain {
+    /// Length L in m of the periodic streamwise direction; `None` for an open x.
+    pub periodic_length: Option<f64>,
+    /// The flat walls.
+    pub walls: Vec<Wall>,
+}
+
+impl Domain {
+    /// The paper's flume section: periodic x of length `length`, the bed y = 0 and side walls
+    /// at z = 0 and z = `width`.
+    pub fn flume(length: f64, width: f64) -> Self {
+        let [a, b] = Wall::sides(width);
+        Domain {
+            periodic_length: Some(length),
+            walls: vec![Wall::bed(), a, b],
+        }
+    }
+}
+
+/// Everything the engine needs besides the particles.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config {
+    /// Time step Δt in s.
+    pub dt: f64,
+    /// Gravitational acceleration in m/s² (the paper: (0, −9.81, 0)).
+    pub gravity: Vec3,
+    /// Periodicity and walls.
+    pub domain: Domain,
+    /// The fluid's properties and which fluid forces act.
+    pub fluid: FluidProperties,
+    /// The contact law and its parameters.
+    pub contact: ContactModel,
+    /// The walls' material (the paper: acrylic, E = 5.0e5 Pa, ν = 0.3).
+    pub wall_material: Material,
+    /// Verlet skin in m.
+    pub skin: f64,
+    /// The fraction of the scheme's stable step that a run may use.
+    pub safety_factor: f64,
+    /// The largest overlap allowed, as a fraction of the smaller diameter of a pair; beyond
+    /// it the run stops with an error.
+    pub max_overlap_fraction: f64,
+    /// Rate γ in 1/s of a background damping force −γ m v on every grain: a packing aid for
+    /// settling a dry bed, zero in a physical run.
+    pub background_damping: f64,
+}
+
+/// A horizontal oscillating body force on a group of particles: a = A sin(2π (t − t₀)/T) x̂,
+/// applied as m a. The reference benchmark shakes the top of a bed with it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shaking {
+    /// Amplitude A in m/s².
+    pub amplitude: f64,
+    /// Period T in s.
+    pub period: f64,
+    /// Start time t₀ in s.
+    pub start_time: f64,
+    /// Which particles are shaken.
+    pub members: Vec<bool>,
+}
+
+/// A set-up the engine refuses.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SetupError {
+    /// The time step exceeds the stable step times the safety factor.
+    #[error(
+        "time step {dt:.3e} s is too large: the {mode} contact mode (ω = {omega:.1} rad/s, damping ratio {zeta:.2}) \
+         is stable only below {limit:.3e} s with this integrator, and the safety factor {safety} allows at most \
+         {allowed:.3e} s. Set the time step to {allowed:.3e} s or less, or soften the contact. (The paper's eq. 16 \
+         would allow {eq16:.3e} s{eq16_note}.)"
+    )]
+    UnstableTimeStep {
+        /// The requested step, s.
+        dt: f64,
+        /// The limiting mode.
+        mode: String,
+        /// Its natural frequency, rad/s.
+        omega: f64,
+        /// Its damping ratio.
+        zeta: f64,
+        /// The mode's stable step, s.
+        limit: f64,
+        /// The safety factor.
+        safety: f64,
+        /// The largest step allowed, s.
+        allowed: f64,
+        /// The paper's bound, s.
+        eq16: f64,
+        /// Whether eq. 16 is itself unstable here, as words.
+        eq16_note: String,
+    },
+    /// A parameter is out of its range.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+/// Why a run stopped.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum StepError {
+    /// A position or velocity became NaN or infinite.
+    #[error("at t = {time:.6} s (step {step}) particle {particle} has a non-finite position or velocity: the integration blew up; reduce the time step")]
+    NonFinite {
+        /// Simulated time, s.
+        time: f64,
+        /// Step number.
+        step: u64,
+        /// The first particle found.
+        particle: usize,
+    },
+    /// Two grains (or a grain and a wall) overlap more than allowed.
+    #[error("at t = {time:.6} s (step {step}) {what} overlap by {fraction:.3} of the smaller diameter, beyond the limit {limit}: the contacts are too soft or the time step too large (or grains were placed overlapping)")]
+    Overlap {
+        /// Simulated time, s.
+        time: f64,
+        /// Step number.
+        step: u64,
+        /// Which grains, in words.
+        what: String,
+        /// The overlap as a fraction of the smaller diameter.
+        fraction: f64,
+        /// The allowed fraction.
+        limit: f64,
+    },
+}
+
+/// The force of one listed pair on its first particle, and the lever n × F_t of its moment.
+#[derive(Clone, Copy, Debug, Default)]
+struct PairForce {
+    force: Vec3,
+    lever: Vec3,
+}
+
+/// The simulated world.
+pub struct World {
+    config: Config,
+    classes: Vec<ParticleClass>,
+    constants: Vec<ClassConstants>,
+    radius: Vec<f64>,
+    weight: Vec<Vec3>,
+    contacts: Contacts,
+    stability: StabilityReport,
+    state: ParticleState,
+    neighbours: NeighbourList,
+    buffers: ForceBuffers,
+    shaking: Option<Shaking>,
+    time: f64,
+    steps: u64,
+    max_overlap: f64,
+    non_finite: Option<usize>,
+}
+
+impl World {
+    /// Builds a world, checking the set-up and the time step, and computes the forces of the
+    /// initial state.
+    pub fn new(config: Config, classes: Vec<ParticleClass>, mut state: ParticleState) -> Result<Self, SetupError> {
+        validate(&config, &classes, &state)?;
+        let g = config.gravity.norm();
+        let constants: Vec<ClassConstants> = classes.iter().map(|c| ClassConstants::new(c, &config.fluid, g)).collect();
+        let sides: Vec<Side> = classes.iter().zip(&constants).map(|(c, k)| Side::of(c, k)).collect();
+        let contacts = config.contact.pair_table(&sides, config.wall_material);
+        let stability = match &contacts {
+            Contacts::Voigt(t) => analyse::<Voigt>(t, &classes, &constants, &config),
+            Contacts::HertzMindlin(t) => analyse::<HertzMindlin>(t, &classes, &constants, &config),
+        };
+        check_time_step(config.dt, &stability)?;
+        if let Some(l) = config.domain.periodic_length {
+            for x in &mut state.position {
+                x.x = x.x.rem_euclid(l);
+            }
+        }
+        let n = state.len();
+        let g_hat = if g > 0.0 { config.gravity / g } else { Vec3::zeros() };
+        let mut world = World {
+            radius: constants.iter().map(|c| c.radius).collect(),
+            weight: constants.iter().map(|c| g_hat * c.buoyant_weight).collect(),
+            neighbours: NeighbourList::new(config.skin),
+            buffers: ForceBuffers {
+                pair: Vec::new(),
+                force: vec![Vec3::zeros(); n],
+                torque: vec![Vec3::zeros(); n],
+                wall_spring: vec![Vec3::zeros(); n * config.domain.walls.len().max(1)],
+            },
+            shaking: None,
+            time: 0.0,
+            steps: 0,
+            max_overlap: 0.0,
+            non_finite: None,
+            config,
+            classes,
+            constants,
+            contacts,
+            stability,
+            state,
+        };
+        world.refresh_neighbours();
+        world.compute_forces(&crate::fluid::QuiescentFluid);
+        Ok(world)
+    }
+
+    /// Advances the world by one time step in the order of LAMMPS's Verlet::run: integrate,
+    /// neighbours, forces, integrate, then the checks.
+    pub fn step(&mut self, fluid: &impl FluidField) -> Result<(), StepError> {
+        self.kick_and_drift();
+        self.refresh_neighbours();
+        self.compute_forces(fluid);
+        self.kick();
+        self.check()
+    }
+
+    /// Runs `steps` steps.
+    pub fn run(&mut self, steps: u64, fluid: &impl FluidField) -> Result<(), StepError> {
+        for _ in 0..steps {
+            self.step(fluid)?;
+        }
+        Ok(())
+    }
+
+    fn kick_and_drift(&mut self) {
+        let (dt, period) = (self.config.dt, self.config.domain.periodic_length);
+        integrate::kick_drift(&mut self.state, &self.buffers.force, &self.buffers.torque, &self.constants, dt, period);
+        self.time = (self.steps + 1) as f64 * dt;
+    }
+
+    fn refresh_neighbours(&mut self) {
+        let period = self.config.domain.periodic_length;
+        if self.neighbours.is_stale(self.neighbours.max_displacement2(&self.state.position, period)) {
+            self.neighbours.build(&self.state.position, &self.state.class, &self.radius, period);
+            self.buffers.pair.resize(self.neighbours.len(), PairForce::default());
+        }
+    }
+
+    fn compute_forces(&mut self, fluid: &impl FluidField) {
+        let view = View {
+            state: &self.state,
+            radius: &self.radius,
+            constants: &self.constants,
+            weight: &self.weight,
+            config: &self.config,
+            shaking: self.shaking.as_ref(),
+            time: self.time,
+        };
+        let (nl, out) = (&mut self.neighbours, &mut self.buffers);
+        self.max_overlap = match &self.contacts {
+            Contacts::Voigt(t) => pair_forces::<Voigt>(&view, t, nl, out).max(particle_forces::<Voigt>(&view, t, fluid, nl, out)),
+            Contacts::HertzMindlin(t) => {
+                pair_forces::<HertzMindlin>(&view, t, nl, out).max(particle_forces::<HertzMindlin>(&view, t, fluid, nl, out))
+            }
+        };
+    }
+
+    fn kick(&mut self) {
+        self.non_finite = integrate::kick(&mut self.state, &self.buffers.force, &self.buffers.torque, &self.constants, self.config.dt);
+        self.steps += 1;
+    }
+
+    fn check(&self) -> Result<(), StepError> {
+        if let Some(particle) = self.non_finite {
+            return Err(StepError::NonFinite {
+                time: self.time,
+                step: self.steps,
+                particle,
+            });
+        }
+        let limit = self.config.max_overlap_fraction;
+        if self.max_overlap > limit || self.max_overlap.is_nan() {
+            return Err(StepError::Overlap {
+                time: self.time,
+                step: self.steps,
+                what: self.worst_overlap(),
+                fraction: self.max_overlap,
+                limit,
+            });
+        }
+        Ok(())
+    }
+
+    /// Names the pair or wall contact with the largest overlap (for error messages).
+    fn worst_overlap(&self) -> String {
+        let period = self.config.domain.periodic_length;
+        let (x, class) = (&self.state.position, &self.state.class);
+        let mut worst = (f64::NEG_INFINITY, String::new());
+        for k in 0..self.neighbours.len() {
+            let (i, j) = (self.neighbours.owner[k] as usize, self.neighbours.partner[k] as usize);
+            let (ri, rj) = (self.radius[class[i] as usize], self.radius[class[j] as usize]);
+            let ratio = (ri + rj - minimum_image(x[j] - x[i], period).norm()) / (2.0 * ri.min(rj));
+            if ratio > worst.0 {
+                worst = (ratio, format!("particles {i} ({}) and {j} ({})", self.classes[class[i] as usize].name, self.classes[class[j] as usize].name));
+            }
+        }
+        for (p, xp) in x.iter().enumerate() {
+            let r = self.radius[class[p] as usize];
+            for wall in &self.config.domain.walls {
+                let ratio = (r - wall.distance(xp)) / (2.0 * r);
+                if ratio > worst.0 {
+                    worst = (ratio, format!("particle {p} ({}) and wall {}", self.classes[class[p] as usize].name, wall.name));
+                }
+            }
+        }
+        worst.1
+    }
+
+    /// Shakes a group of particles from now on (or stops shaking with `None`).
+    pub fn set_shaking(&mut self, shaking: Option<Shaking>) {
+        self.shaking = shaking;
+    }
+
+    /// The particle state.
+    pub fn state(&self) -> &ParticleState {
+        &self.state
+    }
+
+    /// The set-up.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// The particle classes.
+    pub fn classes(&self) -> &[ParticleClass] {
+        &self.classes
+    }
+
+    /// The derived constants of each class.
+    pub fn class_constants(&self) -> &[ClassConstants] {
+        &self.constants
+    }
+
+    /// The stable-step analysis of the set-up.
+    pub fn stability(&self) -> &StabilityReport {
+        &self.stability
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The total force on each particle at the current time, N.
+    pub fn forces(&self) -> &[Vec3] {
+        &self.buffers.force
+    }
+
+    /// The largest overlap ratio seen at the last force evaluation.
+    pub fn max_overlap(&self) -> f64 {
+        self.max_overlap
+    }
+
+    /// The neighbour list (pairs, springs, build count).
+    pub fn neighbours(&self) -> &NeighbourList {
+        &self.neighbours
+    }
+
+    /// Number of particle pairs in contact.
+    pub fn contact_count(&self) -> usize {
+        self.buffers.pair.iter().filter(|p| p.force != Vec3::zeros()).count()
+    }
+
+    /// Kinetic energy of translation (with added mass) and rotation, J.
+    pub fn kinetic_energy(&self) -> f64 {
+        let s = &self.state;
+        (0..s.len())
+            .map(|p| {
+                let k = &self.constants[s.class[p] as usize];
+                let rot = if k.inv_inertia > 0.0 { s.angular_velocity[p].norm_squared() / k.inv_inertia } else { 0.0 };
+                0.5 * (k.mass * s.velocity[p].norm_squared() + rot)
+            })
+            .sum()
+    }
+
+    /// Elastic energy stored in all contacts (particle pairs and walls), J.
+    pub fn elastic_energy(&self) -> f64 {
+        match &self.contacts {
+            Contacts::Voigt(t) => self.elastic_energy_of::<Voigt>(t),
+            Contacts::HertzMindlin(t) => self.elastic_energy_of::<HertzMindlin>(t),
+        }
+    }
+
+    fn elastic_energy_of<L: ContactLaw>(&self, table: &PairTable<L::Pair>) -> f64 {
+        let (x, class, period) = (&self.state.position, &self.state.class, self.config.domain.periodic_length);
+        let nl = &self.neighbours;
+        let mut e = 0.0;
+        for k in 0..nl.len() {
+            let (i, j) = (nl.owner[k] as usize, nl.partner[k] as usize);
+            let overlap = self.radius[class[i] as usize] + self.radius[class[j] as usize] - minimum_image(x[j] - x[i], period).norm();
+            if overlap > 0.0 {
+                e += L::elastic_energy(table.particle(class[i], class[j]), overlap, &nl.spring[k]);
+            }
+        }
+        let n_walls = self.config.domain.walls.len().max(1);
+        for (p, xp) in x.iter().enumerate() {
+            for (q, wall) in self.config.domain.walls.iter().enumerate() {
+                let overlap = self.radius[class[p] as usize] - wall.distance(xp);
+                if overlap > 0.0 {
+                    e += L::elastic_energy(table.wall(class[p]), overlap, &self.buffers.wall_spring[p * n_walls + q]);
+                }
+            }
+        }
+        e
+    }
+
+    /// Total linear momentum Σ m v, kg·m/s.
+    pub fn momentum(&self) -> Vec3 {
+        let s = &self.state;
+        (0..s.len()).map(|p| s.velocity[p] * self.constants[s.class[p] as usize].mass).sum()
+    }
+}
+
+fn analyse<L: ContactLaw>(table: &PairTable<L::Pair>, classes: &[ParticleClass], constants: &[ClassConstants], config: &Config) -> StabilityReport {
+    StabilityReport::analyse::<L>(table, classes, constants, config.max_overlap_fraction, config.safety_factor)
+}
+
+fn check_time_step(dt: f64, report: &StabilityReport) -> Result<(), SetupError> {
+    let allowed = report.dt_allowed();
+    if dt <= allowed {
+        return Ok(());
+    }
+    let mode = report.limiting();
+    let eq16 = report.eq16();
+    Err(SetupError::UnstableTimeStep {
+        dt,
+        mode: mode.label.clone(),
+        omega: mode.omega,
+        zeta: mode.zeta,
+        limit: mode.dt_limit,
+        safety: report.safety_factor,
+        allowed,
+        eq16,
+        eq16_note: if eq16 > mode.dt_limit {
+            ", which is itself unstable with this damping".into()
+        } else {
+            String::new()
+        },
+    })
+}
+
+fn validate(config: &Config, classes: &[ParticleClass], state: &ParticleState) -> Result<(), SetupError> {
+    let bad = |m: String| Err(SetupError::Invalid(m));
+    if !(config.dt > 0.0 && config.dt.is_finite()) {
+        return bad(format!("time step {} s must be positive", config.dt));
+    }
+    if classes.is_empty() {
+        return bad("at least one particle class is needed".into());
+    }
+    for c in classes {
+        if !(c.diameter > 0.0 && c.density > 0.0) {
+            return bad(format!("class {}: diameter {} m and density {} kg/m³ must be positive", c.name, c.diameter, c.density));
+        }
+    }
+    if !(config.skin > 0.0) {
+        return bad(format!("neighbour skin {} m must be positive", config.skin));
+    }
+    if !(config.safety_factor > 0.0 && config.safety_factor <= 1.0) {
+        return bad(format!("safety factor {} must be in (0, 1]", config.safety_factor));
+    }
+    if !(config.max_overlap_fraction > 0.0 && config.max_overlap_fraction < 1.0) {
+        return bad(format!("maximum overlap fraction {} must be in (0, 1)", config.max_overlap_fraction));
+    }
+    let d_max = classes.iter().map(|c| c.diameter).fold(0.0, f64::max);
+    if let Some(l) = config.domain.periodic_length {
+        if !(l > 2.0 * (d_max + config.skin)) {
+            return bad(format!(
+                "periodic length {l} m must exceed twice the largest diameter plus the skin ({} m)",
+                2.0 * (d_max + config.skin)
+            ));
+        }
+    }
+    if state.velocity.len() != state.len() || state.angular_velocity.len() != state.len() || state.class.len() != state.len() {
+        return bad("particle arrays have different lengths".into());
+    }
+    if let Some(p) = state.class.iter().position(|&c| c as usize >= classes.len()) {
+        return bad(format!("particle {p} has class {} but only {} classes exist", state.class[p], classes.len()));
+    }
+    if let Some(p) = (0..state.len()).find(|&p| !(state.position[p].iter().chain(state.velocity[p].iter()).all(|q| q.is_finite()))) {
+        return bad(format!("particle {p} has a non-finite position or velocity"));
+    }
+    Ok(())
+}
+
+/// What the force kernels read.
+struct View<'a> {
+    state: &'a ParticleState,
+    radius: &'a [f64],
+    constants: &'a [ClassConstants],
+    weight: &'a [Vec3],
+    config: &'a Config,
+    shaking: Option<&'a Shaking>,
+    time: f64,
+}
+
+/// What the force kernels write: the per-pair buffer, the per-particle totals, and the wall
+/// springs (one slot per particle and wall).
+#[derive(Default)]
+struct ForceBuffers {
+    pair: Vec<PairForce>,
+    force: Vec<Vec3>,
+    torque: Vec<Vec3>,
+    wall_spring: Vec<Vec3>,
+}
+
+/// Computes the force of every listed pair into a buffer indexed by pair, each pair on its
+/// own (in parallel); returns the largest overlap ratio.
+fn pair_forces<L: ContactLaw>(view: &View, table: &PairTable<L::Pair>, nl: &mut NeighbourList, out: &mut ForceBuffers) -> f64 {
+    let s = view.state;
+    let (x, v, w, class) = (&s.position, &s.velocity, &s.angular_velocity, &s.class);
+    let (radius, dt, period) = (view.radius, view.config.dt, view.config.domain.periodic_length);
+    (&nl.owner, &nl.partner, &mut nl.spring, &mut out.pair)
+        .into_par_iter()
+        .with_min_len(MIN_LEN)
+        .fold(
+            || 0.0f64,
+            |worst, (&i, &j, spring, slot)| {
+                let (i, j) = (i as usize, j as usize);
+                let (ci, cj) = (class[i], class[j]);
+                let (ri, rj) = (radius[ci as usize], radius[cj as usize]);
+                let d = minimum_image(x[j] - x[i], period);
+                let reach = ri + rj;
+                let dist2 = d.norm_squared();
+                if dist2 >= reach * reach {
+                    *spring = Vec3::zeros();
+                    *slot = PairForce::default();
+                    return worst;
+                }
+                let dist = dist2.sqrt();
+                let n = d / dist;
+                let overlap = reach - dist;
+                let rel = v[i] - v[j] + (w[i] * ri + w[j] * rj).cross(&n);
+                let vn = rel.dot(&n);
+                let g = Geometry {
+                    normal: n,
+                    overlap,
+                    normal_speed: vn,
+                    tangential_velocity: rel - n * vn,
+                };
+                let f = L::force(table.particle(ci, cj), &g, spring, dt);
+                *slot = PairForce {
+                    force: f.force,
+                    lever: n.cross(&f.tangential),
+                };
+                worst.max(overlap / (2.0 * ri.min(rj)))
+            },
+        )
+        .reduce(|| 0.0, f64::max)
+}
+
+/// Sums, for each particle in parallel, its pair forces in a fixed order, its wall contacts,
+/// the fluid forces of eq. (1), its buoyant weight and any body force; returns the largest
+/// wall overlap ratio.
+fn particle_forces<L: ContactLaw>(
+    view: &View,
+    table: &PairTable<L::Pair>,
+    fluid: &impl FluidField,
+    nl: &NeighbourList,
+    out: &mut ForceBuffers,
+) -> f64 {
+    let s = view.state;
+    let (x, v, w, class) = (&s.position, &s.velocity, &s.angular_velocity, &s.class);
+    let config = view.config;
+    let walls = &config.domain.walls;
+    let (dt, time, props) = (config.dt, view.time, config.fluid);
+    let needs_fluid = props.needs_field();
+    let damping = config.background_damping;
+    let shake = view.shaking.map(|s| {
+        let phase = 2.0 * std::f64::consts::PI * (time - s.start_time) / s.period;
+        (&s.members, Vec3::x() * (s.amplitude * phase.sin()))
+    });
+    let pairs = &out.pair;
+    (&mut out.force, &mut out.torque, out.wall_spring.par_chunks_mut(walls.len().max(1)))
+        .into_par_iter()
+        .enumerate()
+        .with_min_len(MIN_LEN)
+        .fold(
+            || 0.0f64,
+            |mut worst, (p, (force, torque, springs))| {
+                let c = class[p];
+                let k = &view.constants[c as usize];
+                let mut f = view.weight[c as usize];
+                let mut lever = Vec3::zeros();
+                for pf in &pairs[nl.row[p] as usize..nl.row[p + 1] as usize] {
+                    f += pf.force;
+                    lever += pf.lever;
+                }
+                for &q in &nl.by_partner[nl.by_partner_row[p] as usize..nl.by_partner_row[p + 1] as usize] {
+                    let pf = &pairs[q as usize];
+                    f -= pf.force;
+                    lever += pf.lever;
+                }
+                for (wall, spring) in walls.iter().zip(springs.iter_mut()) {
+                    let gap = wall.distance(&x[p]);
+                    if gap >= k.radius {
+                        *spring = Vec3::zeros();
+                        continue;
+                    }
+                    let n = -wall.normal;
+                    let rel = v[p] + (w[p] * k.radius).cross(&n);
+                    let vn = rel.dot(&n);
+                    let g = Geometry {
+                        normal: n,
+                        overlap: k.radius - gap,
+                        normal_speed: vn,
+                        tangential_velocity: rel - n * vn,
+                    };
+                    let cf = L::force(table.wall(c), &g, spring, dt);
+                    f += cf.force;
+                    lever += n.cross(&cf.tangential);
+                    worst = worst.max(g.overlap / (2.0 * k.radius));
+                }
+                if needs_fluid {
+                    let u = fluid.velocity(p, &x[p], time);
+                    f += props.drag_force(k, &u, &v[p]);
+                    if props.inertia_force {
+                        f += fluid.acceleration(p, &x[p], time) * k.fluid_inertia_factor;
+                    }
+                }
+                if damping > 0.0 {
+                    f -= v[p] * (damping * k.mass);
+                }
+                if let Some((members, a)) = &shake {
+                    if members[p] {
+                        f += a * k.mass;
+                    }
+                }
+                *force = f;
+                *torque = lever * k.radius;
+                worst
+            },
+        )
+        .reduce(|| 0.0, f64::max)
+}
