@@ -1,40 +1,81 @@
 //! The stable time step of the explicit integration.
 //!
-//! The engine's scheme is velocity Verlet with the dashpot and drag evaluated at the
-//! half-step velocity, which for one contact is leapfrog with the dashpot on the lagged
-//! velocity. For a mode of natural frequency ω = √(k/m) and damping ratio ζ = c/(2√(k m)) its
-//! amplification matrix has determinant 1 − 2ζωΔt and trace 2 − (ωΔt)² − 2ζωΔt, and Jury's
-//! criterion gives the exact bound
+//! The engine's scheme (see [`crate::integrate`]) is velocity Verlet whose velocity-dependent
+//! forces (dashpots, drag) see the velocity v* = vₙ + λ Δt aₙ (Groot & Warren's modified
+//! velocity Verlet): λ = 1/2 is the half-step velocity of LAMMPS and LIGGGHTS, λ = 1 a
+//! prediction that keeps damped contacts second order. For one mode
+//! ẍ = −ω² x − 2ζω ẋ, a step maps (xₙ, vₙ, aₙ) linearly to (xₙ₊₁, vₙ₊₁, aₙ₊₁); the scheme is
+//! stable while the spectral radius of that 3 × 3 matrix is at most 1. The engine finds the
+//! largest stable ω Δt for each mode numerically from that matrix: 2 for an undamped spring
+//! (the paper's eq. 16, Δt ≤ 2 √(M/k)), and less as soon as the contact is damped. With
+//! λ = 1/2 the scheme is leapfrog with the dashpot on the lagged velocity, stable for
+//! ω Δt ≤ 2/(ζ + √(1 + ζ²)) (0.83 at critical damping, model.md §4), see
+//! [`leapfrog_limit`]; λ = 1 buys its accuracy with a smaller stable step when ζ is large.
 //!
-//! ω Δt ≤ 2 (√(1 + ζ²) − ζ) = 2 / (ζ + √(1 + ζ²)),
-//!
-//! 2 for an undamped spring, 0.83 at critical damping. The paper's eq. (16),
-//! Δt ≤ 2 √(M_min/k_n), is the undamped bound and overestimates the stable step as soon as
-//! the contact is damped. Each contact has a normal mode (reduced mass) and a tangential
-//! mode whose effective mass includes the rotation of both spheres,
-//! 1/m_t = Σ (1/m + R²/I); the tangential mode is often the stiffer one.
+//! Each contact has a normal mode (reduced mass) and a tangential mode whose effective mass
+//! includes the rotation of both spheres, 1/m_t = Σ (1/m + R²/I); the tangential mode is
+//! often the stiffer one.
 
+use nalgebra::Matrix3;
 use crate::contact::{ContactLaw, Linearised, PairTable};
 use crate::particles::{ClassConstants, ParticleClass};
 
-/// The exact stability bound ω Δt ≤ 2/(ζ + √(1 + ζ²)) of the scheme, as a time step in s.
+/// The stability bound ω Δt ≤ 2/(ζ + √(1 + ζ²)) of leapfrog with a lagged dashpot, as a
+/// time step in s (model.md §4; reported for comparison).
 pub fn leapfrog_limit(omega: f64, zeta: f64) -> f64 {
     2.0 / (omega * (zeta + (1.0 + zeta * zeta).sqrt()))
 }
 
-/// The spectral radius of the scheme's amplification matrix for one mode at step `dt`:
-/// stable when at most 1. Used by tests to check [`leapfrog_limit`].
-pub fn amplification(omega: f64, zeta: f64, dt: f64) -> f64 {
-    let s = omega * dt;
-    let det = 1.0 - 2.0 * zeta * s;
-    let tr = 2.0 - s * s - 2.0 * zeta * s;
-    let disc = tr * tr - 4.0 * det;
-    if disc >= 0.0 {
-        let r = disc.sqrt();
-        ((tr + r) / 2.0).abs().max(((tr - r) / 2.0).abs())
-    } else {
-        det.abs().sqrt()
+/// The matrix that advances (x, v, a) of one damped mode by one step of the engine's scheme
+/// with velocity prediction `lambda`.
+pub fn step_matrix(omega: f64, zeta: f64, dt: f64, lambda: f64) -> Matrix3<f64> {
+    let (w2, g, h) = (omega * omega, 2.0 * zeta * omega, dt);
+    // x' = x + h v + h²/2 a;  v* = v + λ h a;  a' = −ω² x' − γ v*;  v' = v + h/2 (a + a').
+    let x_row = [1.0, h, 0.5 * h * h];
+    let a_row = [-w2 * x_row[0], -w2 * x_row[1] - g, -w2 * x_row[2] - g * lambda * h];
+    let v_row = [0.5 * h * a_row[0], 1.0 + 0.5 * h * a_row[1], 0.5 * h * (1.0 + a_row[2])];
+    Matrix3::new(
+        x_row[0], x_row[1], x_row[2], v_row[0], v_row[1], v_row[2], a_row[0], a_row[1], a_row[2],
+    )
+}
+
+/// The spectral radius of [`step_matrix`]: the step is stable when it is at most 1.
+pub fn amplification(omega: f64, zeta: f64, dt: f64, lambda: f64) -> f64 {
+    step_matrix(omega, zeta, dt, lambda)
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
+}
+
+/// The largest stable time step in s of the engine's scheme with velocity prediction
+/// `lambda` for a mode of natural frequency `omega` (rad/s) and damping ratio `zeta`: the
+/// first ω Δt at which the spectral radius exceeds 1, found on a fine scan and refined by
+/// bisection to 1e-10.
+pub fn stable_limit(omega: f64, zeta: f64, lambda: f64) -> f64 {
+    let unstable = |s: f64| amplification(1.0, zeta, s, lambda) > 1.0 + 1e-12;
+    let mut lo = 0.0;
+    let mut hi = f64::NAN;
+    for k in 1..=800 {
+        let s = 4.0 * k as f64 / 800.0;
+        if unstable(s) {
+            hi = s;
+            break;
+        }
+        lo = s;
     }
+    if hi.is_nan() {
+        return 4.0 / omega;
+    }
+    while hi - lo > 1e-10 {
+        let mid = 0.5 * (lo + hi);
+        if unstable(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    lo / omega
 }
 
 /// One oscillation mode of one contact type.
@@ -46,8 +87,10 @@ pub struct Mode {
     pub omega: f64,
     /// Damping ratio ζ.
     pub zeta: f64,
-    /// The scheme's exact stable step for this mode, s.
+    /// The engine's stable step for this mode, s.
     pub dt_limit: f64,
+    /// The stable step of leapfrog with a lagged dashpot for this mode, s (for comparison).
+    pub leapfrog: f64,
     /// The paper's eq. (16) for this mode, 2 √(m/k), s.
     pub eq16: f64,
 }
@@ -71,6 +114,7 @@ impl StabilityReport {
         constants: &[ClassConstants],
         overlap_fraction: f64,
         safety_factor: f64,
+        lambda: f64,
     ) -> Self {
         let mut modes = Vec::new();
         let rotational = |c: &ClassConstants| 1.0 / c.mass + c.radius * c.radius * c.inv_inertia;
@@ -88,7 +132,8 @@ impl StabilityReport {
                     label: format!("{label} {kind}"),
                     omega,
                     zeta,
-                    dt_limit: leapfrog_limit(omega, zeta),
+                    dt_limit: stable_limit(omega, zeta, lambda),
+                    leapfrog: leapfrog_limit(omega, zeta),
                     eq16: 2.0 / omega,
                 });
             }
@@ -133,15 +178,48 @@ impl StabilityReport {
 mod tests {
     use super::*;
 
-    /// The closed-form limit sits exactly where the amplification matrix's spectral radius
-    /// crosses 1, for damping ratios from 0 to well past critical.
+    /// The leapfrog closed form sits where the lagged-dashpot leapfrog's 2 × 2 amplification
+    /// matrix (determinant 1 − 2ζs, trace 2 − s² − 2ζs) reaches spectral radius 1.
     #[test]
-    fn closed_form_limit_is_where_the_amplification_crosses_one() {
+    fn leapfrog_closed_form_is_where_its_amplification_crosses_one() {
+        let radius = |zeta: f64, s: f64| {
+            let (det, tr) = (1.0 - 2.0 * zeta * s, 2.0 - s * s - 2.0 * zeta * s);
+            let disc = tr * tr - 4.0 * det;
+            if disc >= 0.0 {
+                ((tr.abs() + disc.sqrt()) / 2.0).max(0.0)
+            } else {
+                det.abs().sqrt()
+            }
+        };
         for &zeta in &[0.0, 0.05, 0.3, 0.9, 1.0, 2.0, 5.0] {
             let limit = leapfrog_limit(1.0, zeta);
-            assert!(amplification(1.0, zeta, limit * (1.0 - 1e-6)) <= 1.0 + 1e-9, "zeta {zeta}");
-            assert!(amplification(1.0, zeta, limit * (1.0 + 1e-4)) > 1.0, "zeta {zeta}");
+            assert!(radius(zeta, limit * (1.0 - 1e-6)) <= 1.0 + 1e-9, "zeta {zeta}");
+            assert!(radius(zeta, limit * (1.0 + 1e-4)) > 1.0, "zeta {zeta}");
         }
-        assert!((leapfrog_limit(1.0, 1.0) - 2.0 * (2f64.sqrt() - 1.0)).abs() < 1e-15);
+    }
+
+    /// Undamped, the scheme is plain velocity Verlet: ω Δt < 2 exactly. Damped, the bound
+    /// falls, and the found limit separates stable from unstable steps.
+    #[test]
+    fn engine_limit_is_two_undamped_and_separates_stable_from_unstable() {
+        for &lambda in &[0.5, 1.0] {
+            assert!((stable_limit(1.0, 0.0, lambda) - 2.0).abs() < 1e-8);
+            for &zeta in &[0.05, 0.3, 1.0, 2.1] {
+                let limit = stable_limit(1.0, zeta, lambda);
+                assert!(limit < 2.0, "zeta {zeta}: {limit}");
+                assert!(amplification(1.0, zeta, 0.999 * limit, lambda) <= 1.0 + 1e-9);
+                assert!(amplification(1.0, zeta, 1.001 * limit, lambda) > 1.0);
+            }
+        }
+    }
+
+    /// With λ = 1/2 the scheme is leapfrog with a lagged dashpot: the numerically found limit
+    /// equals the closed form to the bisection's precision.
+    #[test]
+    fn half_step_prediction_is_leapfrog() {
+        for &zeta in &[0.0, 0.1, 0.9, 1.0, 1.87, 4.0] {
+            let (found, closed) = (stable_limit(1.0, zeta, 0.5), leapfrog_limit(1.0, zeta));
+            assert!((found / closed - 1.0).abs() < 1e-8, "zeta {zeta}: {found} vs {closed}");
+        }
     }
 }

@@ -55,6 +55,9 @@ pub struct Config {
     /// The largest overlap allowed, as a fraction of the smaller diameter of a pair; beyond
     /// it the run stops with an error.
     pub max_overlap_fraction: f64,
+    /// Velocity prediction λ ∈ [1/2, 1] of the dashpot and drag forces (see
+    /// [`crate::integrate`]): 1/2 as in LAMMPS, 1 for second-order damped contacts.
+    pub velocity_prediction: f64,
     /// Rate γ in 1/s of a background damping force −γ m v on every grain: a packing aid for
     /// settling a dry bed, zero in a physical run.
     pub background_damping: f64,
@@ -156,6 +159,7 @@ pub struct World {
     stability: StabilityReport,
     state: ParticleState,
     neighbours: NeighbourList,
+    predicted: integrate::Predicted,
     buffers: ForceBuffers,
     shaking: Option<Shaking>,
     time: f64,
@@ -189,6 +193,10 @@ impl World {
             radius: constants.iter().map(|c| c.radius).collect(),
             weight: constants.iter().map(|c| g_hat * c.buoyant_weight).collect(),
             neighbours: NeighbourList::new(config.skin),
+            predicted: integrate::Predicted {
+                velocity: state.velocity.clone(),
+                angular_velocity: state.angular_velocity.clone(),
+            },
             buffers: ForceBuffers {
                 pair: Vec::new(),
                 force: vec![Vec3::zeros(); n],
@@ -231,9 +239,20 @@ impl World {
     }
 
     fn kick_and_drift(&mut self) {
-        let (dt, period) = (self.config.dt, self.config.domain.periodic_length);
-        integrate::kick_drift(&mut self.state, &self.buffers.force, &self.buffers.torque, &self.constants, dt, period);
-        self.time = (self.steps + 1) as f64 * dt;
+        let scheme = integrate::Scheme {
+            dt: self.config.dt,
+            lambda: self.config.velocity_prediction,
+            period: self.config.domain.periodic_length,
+        };
+        integrate::kick_drift(
+            &mut self.state,
+            &self.buffers.force,
+            &self.buffers.torque,
+            &self.constants,
+            scheme,
+            &mut self.predicted,
+        );
+        self.time = (self.steps + 1) as f64 * self.config.dt;
     }
 
     fn refresh_neighbours(&mut self) {
@@ -247,6 +266,7 @@ impl World {
     fn compute_forces(&mut self, fluid: &impl FluidField) {
         let view = View {
             state: &self.state,
+            predicted: &self.predicted,
             radius: &self.radius,
             constants: &self.constants,
             weight: &self.weight,
@@ -425,7 +445,14 @@ impl World {
 }
 
 fn analyse<L: ContactLaw>(table: &PairTable<L::Pair>, classes: &[ParticleClass], constants: &[ClassConstants], config: &Config) -> StabilityReport {
-    StabilityReport::analyse::<L>(table, classes, constants, config.max_overlap_fraction, config.safety_factor)
+    StabilityReport::analyse::<L>(
+        table,
+        classes,
+        constants,
+        config.max_overlap_fraction,
+        config.safety_factor,
+        config.velocity_prediction,
+    )
 }
 
 fn check_time_step(dt: f64, report: &StabilityReport) -> Result<(), SetupError> {
@@ -471,6 +498,9 @@ fn validate(config: &Config, classes: &[ParticleClass], state: &ParticleState) -
     if !(config.safety_factor > 0.0 && config.safety_factor <= 1.0) {
         return bad(format!("safety factor {} must be in (0, 1]", config.safety_factor));
     }
+    if !(0.5..=1.0).contains(&config.velocity_prediction) {
+        return bad(format!("velocity prediction λ = {} must be in [0.5, 1]", config.velocity_prediction));
+    }
     if !(config.max_overlap_fraction > 0.0 && config.max_overlap_fraction < 1.0) {
         return bad(format!("maximum overlap fraction {} must be in (0, 1)", config.max_overlap_fraction));
     }
@@ -498,6 +528,7 @@ fn validate(config: &Config, classes: &[ParticleClass], state: &ParticleState) -
 /// What the force kernels read.
 struct View<'a> {
     state: &'a ParticleState,
+    predicted: &'a integrate::Predicted,
     radius: &'a [f64],
     constants: &'a [ClassConstants],
     weight: &'a [Vec3],
@@ -519,8 +550,8 @@ struct ForceBuffers {
 /// Computes the force of every listed pair into a buffer indexed by pair, each pair on its
 /// own (in parallel); returns the largest overlap ratio.
 fn pair_forces<L: ContactLaw>(view: &View, table: &PairTable<L::Pair>, nl: &mut NeighbourList, out: &mut ForceBuffers) -> f64 {
-    let s = view.state;
-    let (x, v, w, class) = (&s.position, &s.velocity, &s.angular_velocity, &s.class);
+    let (x, class) = (&view.state.position, &view.state.class);
+    let (v, w) = (&view.predicted.velocity, &view.predicted.angular_velocity);
     let (radius, dt, period) = (view.radius, view.config.dt, view.config.domain.periodic_length);
     (&nl.owner, &nl.partner, &mut nl.spring, &mut out.pair)
         .into_par_iter()
@@ -571,8 +602,8 @@ fn particle_forces<L: ContactLaw>(
     nl: &NeighbourList,
     out: &mut ForceBuffers,
 ) -> f64 {
-    let s = view.state;
-    let (x, v, w, class) = (&s.position, &s.velocity, &s.angular_velocity, &s.class);
+    let (x, class) = (&view.state.position, &view.state.class);
+    let (v, w) = (&view.predicted.velocity, &view.predicted.angular_velocity);
     let config = view.config;
     let walls = &config.domain.walls;
     let (dt, time, props) = (config.dt, view.time, config.fluid);
