@@ -1,0 +1,232 @@
+//! The initial bed (paper §3.4, model.md §6): grains on the nodes of a 3-D grid, classes
+//! mixed at random in the given counts, positions jittered at random without overlap, then
+//! settled under gravity in still water until the bed is at rest.
+
+use crate::fluid::QuiescentFluid;
+use crate::particles::{ParticleClass, ParticleState};
+use crate::world::{StepError, World};
+use crate::Vec3;
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+
+/// How the grid of nodes is laid out over the flume section.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridLayout {
+    /// Number of grains of each class (the paper: 8017, 1047, 286).
+    pub counts: Vec<usize>,
+    /// Streamwise length L of the domain, m (nodes fill [0, L)).
+    pub length: f64,
+    /// Width W between the side walls, m (nodes fill [0, W]).
+    pub width: f64,
+    /// Clearance between neighbouring grains at their nodes, as a fraction of the diameter.
+    pub gap: f64,
+    /// How much of the free space around a grain in its node the random offset may use, in
+    /// [0, 1]; 1 lets a grain touch its node's boundary.
+    pub jitter: f64,
+    /// Seed of the class shuffle and the offsets.
+    pub seed: u64,
+}
+
+/// Places grains on a grid whose node spacing fits the largest grain. A node takes one grain;
+/// a node whose grain is small enough to fit k³ times takes up to k³ consecutive grains of
+/// that class from the shuffled sequence, on a k × k × k sub-grid, so that a bed of mostly
+/// small grains is not stretched into a tall column. Each grain stays inside its own
+/// (sub-)node, so no two grains overlap and none crosses a wall or the periodic boundary.
+pub fn grid_bed(classes: &[ParticleClass], layout: &GridLayout) -> Result<ParticleState, String> {
+    if layout.counts.len() != classes.len() {
+        return Err(format!("{} counts given for {} classes", layout.counts.len(), classes.len()));
+    }
+    if !(0.0..=1.0).contains(&layout.jitter) || layout.gap < 0.0 {
+        return Err(format!("jitter {} must be in [0, 1] and gap {} non-negative", layout.jitter, layout.gap));
+    }
+    let d_max = classes.iter().map(|c| c.diameter).fold(0.0, f64::max);
+    let spacing = d_max * (1.0 + layout.gap);
+    let nx = (layout.length / spacing).floor() as usize;
+    let nz = (layout.width / spacing).floor() as usize;
+    if nx == 0 || nz == 0 {
+        return Err(format!(
+            "the domain {} m × {} m is smaller than one grid node of {spacing:.4} m (largest diameter plus gap)",
+            layout.length, layout.width
+        ));
+    }
+    let node = Vec3::new(layout.length / nx as f64, spacing, layout.width / nz as f64);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(layout.seed);
+    let mut sequence: Vec<u16> = layout
+        .counts
+        .iter()
+        .enumerate()
+        .flat_map(|(c, &n)| std::iter::repeat(c as u16).take(n))
+        .collect();
+    sequence.shuffle(&mut rng);
+
+    let mut state = ParticleState::default();
+    let mut next = 0usize;
+    let mut index = 0usize;
+    while next < sequence.len() {
+        let (ix, iz, iy) = (index % nx, (index / nx) % nz, index / (nx * nz));
+        index += 1;
+        let corner = Vec3::new(ix as f64 * node.x, iy as f64 * node.y, iz as f64 * node.z);
+        let c = sequence[next];
+        let d = classes[c as usize].diameter;
+        let k = ((node.min() / (d * (1.0 + layout.gap))).floor() as usize).max(1);
+        let sub = node / k as f64;
+        for s in 0..k * k * k {
+            if next >= sequence.len() || sequence[next] != c {
+                break;
+            }
+            let cell = Vec3::new((s % k) as f64, (s / (k * k)) as f64, ((s / k) % k) as f64);
+            let free = (sub - Vec3::repeat(d)) * (0.5 * layout.jitter);
+            let offset = Vec3::new(rng.gen_range(-1.0..=1.0), rng.gen_range(-1.0..=1.0), rng.gen_range(-1.0..=1.0));
+            let centre = corner + (cell + Vec3::repeat(0.5)).component_mul(&sub);
+            state.push(c, centre + offset.component_mul(&free));
+            next += 1;
+        }
+    }
+    Ok(state)
+}
+
+/// When a bed counts as settled, and how long to try.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SettleCriteria {
+    /// The bed is at rest when the root-mean-square grain speed √(2 E_k / Σ m) falls below
+    /// this, m/s.
+    pub rms_speed: f64,
+    /// Give up after this much simulated time, s.
+    pub max_time: f64,
+    /// Test the criterion every this much simulated time, s.
+    pub check_interval: f64,
+}
+
+/// The outcome of settling.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settled {
+    /// Simulated time it took, s.
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Final root-mean-square speed, m/s.
+    pub rms_speed: f64,
+}
+
+/// Why a bed did not settle.
+#[derive(Debug, thiserror::Error)]
+pub enum SettleError {
+    /// The run itself failed.
+    #[error(transparent)]
+    Step(#[from] StepError),
+    /// The bed still moved when the time ran out.
+    #[error("the bed did not settle within {max_time} s of simulated time: the rms grain speed is still {rms_speed:.3e} m/s, above the threshold {threshold:.1e} m/s; raise the settling time limit, or add background damping for a dry bed")]
+    NotSettled {
+        /// The time limit, s.
+        max_time: f64,
+        /// The rms speed reached, m/s.
+        rms_speed: f64,
+        /// The threshold, m/s.
+        threshold: f64,
+    },
+}
+
+/// The root-mean-square grain speed √(2 E_k / Σ m) of a world, m/s.
+pub fn rms_speed(world: &World) -> f64 {
+    let s = world.state();
+    let c = world.class_constants();
+    let mass: f64 = s.class.iter().map(|&k| c[k as usize].mass).sum();
+    (2.0 * world.kinetic_energy() / mass).sqrt()
+}
+
+/// Runs `world` in still water until it is at rest. `progress` is called at every check
+/// with the world and its current rms speed.
+pub fn settle(world: &mut World, criteria: &SettleCriteria, mut progress: impl FnMut(&World, f64)) -> Result<Settled, SettleError> {
+    let dt = world.config().dt;
+    let per_check = ((criteria.check_interval / dt).round() as u64).max(1);
+    let start = (world.time(), world.steps());
+    loop {
+        world.run(per_check, &QuiescentFluid)?;
+        let speed = rms_speed(world);
+        progress(world, speed);
+        if speed < criteria.rms_speed {
+            return Ok(Settled {
+                time: world.time() - start.0,
+                steps: world.steps() - start.1,
+                rms_speed: speed,
+            });
+        }
+        if world.time() - start.0 >= criteria.max_time {
+            return Err(SettleError::NotSettled {
+                max_time: criteria.max_time,
+                rms_speed: speed,
+                threshold: criteria.rms_speed,
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::neighbour::minimum_image;
+    use crate::particles::Material;
+
+    fn classes() -> Vec<ParticleClass> {
+        let m = Material {
+            youngs_modulus: 5e5,
+            poisson_ratio: 0.3,
+        };
+        [("small", 5.15e-3), ("middle", 9.88e-3), ("large", 15.6e-3)]
+            .iter()
+            .map(|&(n, d)| ParticleClass {
+                name: n.into(),
+                diameter: d,
+                density: 1318.0,
+                material: m,
+                rotates: true,
+            })
+            .collect()
+    }
+
+    /// The grid holds the requested counts, with no overlap between any two grains
+    /// (periodic in x) and every grain inside the walls.
+    #[test]
+    fn grid_bed_has_the_counts_and_no_overlap() {
+        let layout = GridLayout {
+            counts: vec![800, 100, 30],
+            length: 0.1,
+            width: 0.05,
+            gap: 0.05,
+            jitter: 1.0,
+            seed: 3,
+        };
+        let cl = classes();
+        let s = grid_bed(&cl, &layout).unwrap();
+        for (c, &n) in layout.counts.iter().enumerate() {
+            assert_eq!(s.class.iter().filter(|&&k| k as usize == c).count(), n);
+        }
+        let r = |p: usize| cl[s.class[p] as usize].diameter / 2.0;
+        for i in 0..s.len() {
+            let p = s.position[i];
+            assert!(p.x - r(i) >= -1e-12 && p.x + r(i) <= 0.1 + 1e-12);
+            assert!(p.z - r(i) >= -1e-12 && p.z + r(i) <= 0.05 + 1e-12 && p.y - r(i) >= -1e-12);
+            for j in i + 1..s.len() {
+                let d = minimum_image(s.position[j] - p, Some(0.1)).norm();
+                assert!(d >= r(i) + r(j), "grains {i} and {j} overlap");
+            }
+        }
+    }
+
+    /// The same seed gives the same bed; another seed another.
+    #[test]
+    fn grid_bed_is_seeded() {
+        let layout = GridLayout {
+            counts: vec![50, 10, 5],
+            length: 0.1,
+            width: 0.05,
+            gap: 0.05,
+            jitter: 1.0,
+            seed: 1,
+        };
+        let a = grid_bed(&classes(), &layout).unwrap();
+        assert_eq!(a, grid_bed(&classes(), &layout).unwrap());
+        let b = grid_bed(&classes(), &GridLayout { seed: 2, ..layout }).unwrap();
+        assert_ne!(a.position, b.position);
+    }
+}

@@ -148,6 +148,26 @@ struct PairForce {
     lever: Vec3,
 }
 
+/// Everything needed to continue a run exactly where it stopped: the particle state, the
+/// forces of the last step, and the tangential springs of the contacts.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Snapshot {
+    /// Positions, velocities, angular velocities and classes.
+    pub state: ParticleState,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Total force on each particle at `time`, N.
+    pub force: Vec<Vec3>,
+    /// Total torque on each particle at `time`, N·m.
+    pub torque: Vec<Vec3>,
+    /// (i, j, spring) of each particle pair with a non-zero tangential spring, m.
+    pub pair_springs: Vec<(u32, u32, Vec3)>,
+    /// The wall springs, one per particle and wall (particle-major), m.
+    pub wall_springs: Vec<Vec3>,
+}
+
 /// The simulated world.
 pub struct World {
     config: Config,
@@ -171,7 +191,61 @@ pub struct World {
 impl World {
     /// Builds a world, checking the set-up and the time step, and computes the forces of the
     /// initial state.
-    pub fn new(config: Config, classes: Vec<ParticleClass>, mut state: ParticleState) -> Result<Self, SetupError> {
+    pub fn new(config: Config, classes: Vec<ParticleClass>, state: ParticleState) -> Result<Self, SetupError> {
+        let mut world = Self::assemble(config, classes, state)?;
+        world.compute_forces(&crate::fluid::QuiescentFluid);
+        Ok(world)
+    }
+
+    /// Continues a run from a snapshot; stepping on gives the same numbers, bit for bit, as
+    /// the run that took it.
+    pub fn resume(config: Config, classes: Vec<ParticleClass>, snapshot: Snapshot) -> Result<Self, SetupError> {
+        let n = snapshot.state.len();
+        let n_walls = config.domain.walls.len().max(1);
+        if snapshot.force.len() != n || snapshot.torque.len() != n || snapshot.wall_springs.len() != n * n_walls {
+            return Err(SetupError::Invalid(format!(
+                "snapshot arrays do not match its {n} particles and {n_walls} wall slots"
+            )));
+        }
+        let mut world = Self::assemble(config, classes, snapshot.state)?;
+        world.time = snapshot.time;
+        world.steps = snapshot.steps;
+        world.buffers.force = snapshot.force;
+        world.buffers.torque = snapshot.torque;
+        world.buffers.wall_spring = snapshot.wall_springs;
+        let nl = &mut world.neighbours;
+        for (i, j, spring) in snapshot.pair_springs {
+            let row = nl.row[i as usize] as usize..nl.row[i as usize + 1] as usize;
+            match nl.partner[row.clone()].binary_search(&j) {
+                Ok(k) => nl.spring[row.start + k] = spring,
+                Err(_) => {
+                    return Err(SetupError::Invalid(format!(
+                        "snapshot has a spring between particles {i} and {j}, which are not neighbours"
+                    )))
+                }
+            }
+        }
+        Ok(world)
+    }
+
+    /// The snapshot to resume from.
+    pub fn snapshot(&self) -> Snapshot {
+        let nl = &self.neighbours;
+        Snapshot {
+            state: self.state.clone(),
+            time: self.time,
+            steps: self.steps,
+            force: self.buffers.force.clone(),
+            torque: self.buffers.torque.clone(),
+            pair_springs: (0..nl.len())
+                .filter(|&k| nl.spring[k] != Vec3::zeros())
+                .map(|k| (nl.owner[k], nl.partner[k], nl.spring[k]))
+                .collect(),
+            wall_springs: self.buffers.wall_spring.clone(),
+        }
+    }
+
+    fn assemble(config: Config, classes: Vec<ParticleClass>, mut state: ParticleState) -> Result<Self, SetupError> {
         validate(&config, &classes, &state)?;
         let g = config.gravity.norm();
         let constants: Vec<ClassConstants> = classes.iter().map(|c| ClassConstants::new(c, &config.fluid, g)).collect();
@@ -216,7 +290,6 @@ impl World {
             state,
         };
         world.refresh_neighbours();
-        world.compute_forces(&crate::fluid::QuiescentFluid);
         Ok(world)
     }
 

@@ -1,1 +1,167 @@
-fn main() {}
+//! The `sheetflow` command-line program.
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use sheetflow::case::Case;
+use sheetflow::progress::Progress;
+use sheetflow::{bench, run, validate, with_threads};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// sheetflow: a 3-D DEM numerical movable bed (Harada & Gotoh) for graded sediment in
+/// oscillatory sheet flow.
+#[derive(Parser)]
+#[command(name = "sheetflow", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a case: generate and settle its bed (or reuse the stored one) and write the summary.
+    Run {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// Output folder (default: output/<case name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Verify a part of the model against analytic and published results.
+    Validate {
+        #[command(subcommand)]
+        what: Validate,
+    },
+    /// Time the engine on the reference scene.
+    Bench {
+        /// The benchmark case.
+        #[arg(long, default_value = "cases/bench.toml")]
+        case: PathBuf,
+        /// Threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output folder for the settled bed (default: output/<case name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override the steps of each phase.
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Write the LAMMPS and LIGGGHTS inputs of the scene into this folder and exit.
+        #[arg(long)]
+        write_peers: Option<PathBuf>,
+    },
+}
+
+#[derive(Subcommand)]
+enum Validate {
+    /// The DEM engine's verification suite.
+    Dem {
+        /// Threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+}
+
+fn main() -> ExitCode {
+    match execute(Cli::parse()) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn execute(cli: Cli) -> Result<ExitCode> {
+    let progress = Progress::stderr();
+    match cli.command {
+        Command::Run { case, out, threads } => {
+            let case = Case::load(&case)?;
+            let out = out.unwrap_or_else(|| run::default_out(&case));
+            let s = with_threads(threads, || run::run(&case, &out, &progress))??;
+            let t = &s.time_step;
+            println!("case {}: {} grains, results in {}", s.case, s.stats.particles, s.out.display());
+            println!(
+                "time step {:.3e} s = {:.2} of the stable step {:.3e} s ({}); eq. 16 gives {:.3e} s{}",
+                t.dt,
+                t.dt / t.stable_limit,
+                t.stable_limit,
+                t.limiting_mode,
+                t.eq16,
+                if t.eq16_unstable { ", unstable here" } else { "" }
+            );
+            if s.bed.reused {
+                println!("bed: reused {}", s.bed_file.display());
+            } else {
+                println!(
+                    "bed: settled in {:.2} s simulated ({} steps, rms speed {:.2e} m/s), saved to {}",
+                    s.bed.settle_time,
+                    s.bed.settle_steps,
+                    s.bed.rms_speed,
+                    s.bed_file.display()
+                );
+            }
+            for c in &s.stats.classes {
+                println!("  {:<8} {:>6} grains, mean centre height {:.4} m", c.name, c.count, c.mean_height);
+            }
+            println!(
+                "surface 2<y> = {:.4} m, solid fraction {:.3}, {:.2} contacts per grain, overlap mean {:.4} max {:.4} of d",
+                s.stats.surface_height,
+                s.stats.solid_fraction,
+                s.stats.contacts_per_grain,
+                s.stats.mean_overlap_fraction,
+                s.stats.max_overlap_fraction
+            );
+            println!(
+                "cost: {:.1} s wall, {:.1} ns per particle-step on {} threads",
+                s.cost.wall_seconds, s.cost.ns_per_particle_step, s.cost.threads
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Validate {
+            what: Validate::Dem { threads },
+        } => {
+            let checks = with_threads(threads, dem::verification::all)?;
+            print!("{}", validate::table(&checks));
+            Ok(if checks.iter().all(|c| c.passed()) {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
+        }
+        Command::Bench {
+            case,
+            threads,
+            out,
+            steps,
+            write_peers,
+        } => {
+            let mut case = Case::load(&case)?;
+            if let Some(n) = steps {
+                case.bench.settled_steps = n;
+                case.bench.shaken_steps = n;
+            }
+            let out = out.unwrap_or_else(|| run::default_out(&case));
+            if let Some(dir) = write_peers {
+                with_threads(threads, || bench::write_peers(&case, &out, &dir, &progress))??;
+                println!("peer inputs written to {}", dir.display());
+                return Ok(ExitCode::SUCCESS);
+            }
+            let timings = with_threads(threads, || bench::run(&case, &out, &progress))??;
+            println!("{:<8} {:>7} {:>9} {:>7} {:>9} {:>12} {:>10} {:>8} {:>9}", "phase", "threads", "particles", "steps", "seconds", "ns/(p·step)", "steps/s", "builds", "contacts");
+            for t in &timings {
+                println!(
+                    "{:<8} {:>7} {:>9} {:>7} {:>9.3} {:>12.2} {:>10.1} {:>8} {:>9.2}",
+                    t.phase, t.threads, t.particles, t.steps, t.seconds, t.ns_per_particle_step, t.steps_per_second, t.neighbour_builds, t.contacts_per_grain
+                );
+            }
+            for t in &timings {
+                println!("{}", t.line());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}

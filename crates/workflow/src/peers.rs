@@ -88,7 +88,8 @@ impl LoopTime {
 
 /// Returns every "Loop time of X on N procs for S steps with A atoms" line of a LAMMPS or LIGGGHTS log, in order.
 ///
-/// Lines that start like a loop-time line but do not parse are skipped.
+/// LIGGGHTS appends ", finish time ..." to the line, which is ignored. Lines that start like a
+/// loop-time line but do not parse are skipped.
 pub fn parse_loop_times(log: &str) -> Vec<LoopTime> {
     log.lines().filter_map(parse_loop_time_line).collect()
 }
@@ -96,9 +97,13 @@ pub fn parse_loop_times(log: &str) -> Vec<LoopTime> {
 /// Parses one "Loop time of X on N procs for S steps with A atoms" line, wherever it sits in the line.
 fn parse_loop_time_line(line: &str) -> Option<LoopTime> {
     let (_, rest) = line.split_once("Loop time of ")?;
-    let words: Vec<&str> = rest.split_whitespace().collect();
+    let words: Vec<&str> = rest
+        .split_whitespace()
+        .map(|w| w.trim_end_matches(','))
+        .collect();
     match words.as_slice() {
-        [seconds, "on", procs, "procs" | "proc", "for", steps, "steps" | "step", "with", atoms, "atoms" | "atom", ..] => {
+        [seconds, "on", procs, "procs" | "proc", "for", steps, "steps" | "step", "with", atoms, "atoms" | "atom", ..] =>
+        {
             let seconds: f64 = seconds.parse().ok()?;
             if !seconds.is_finite() || seconds < 0.0 {
                 return None;
@@ -162,7 +167,9 @@ impl PeerScene {
         ];
         for (name, value) in positive {
             if !(value.is_finite() && value > 0.0) {
-                return invalid(format!("the peer scene's {name} must be positive and finite, not {value}"));
+                return invalid(format!(
+                    "the peer scene's {name} must be positive and finite, not {value}"
+                ));
             }
         }
         let non_negative = [
@@ -176,15 +183,22 @@ impl PeerScene {
         ];
         for (name, value) in non_negative {
             if !(value.is_finite() && value >= 0.0) {
-                return invalid(format!("the peer scene's {name} must be non-negative and finite, not {value}"));
+                return invalid(format!(
+                    "the peer scene's {name} must be non-negative and finite, not {value}"
+                ));
             }
         }
         if !self.shake_y_min.is_finite() {
-            return invalid(format!("the peer scene's shake_y_min must be finite, not {}", self.shake_y_min));
+            return invalid(format!(
+                "the peer scene's shake_y_min must be finite, not {}",
+                self.shake_y_min
+            ));
         }
         for (i, (p, &d)) in self.positions.iter().zip(&self.diameters).enumerate() {
             if !(d.is_finite() && d > 0.0) {
-                return invalid(format!("particle {i} has diameter {d}, which is not positive"));
+                return invalid(format!(
+                    "particle {i} has diameter {d}, which is not positive"
+                ));
             }
             if !p.iter().all(|c| c.is_finite()) {
                 return invalid(format!("particle {i} has a non-finite position {p:?}"));
@@ -205,9 +219,12 @@ impl PeerScene {
         Ok(())
     }
 
-    /// Returns the thermo interval in steps for a run of `steps` steps: a quarter of the run, at most 5000 steps.
+    /// Returns the thermo interval in steps for a run of `steps` steps: a fifth of the run, at most 5000 steps.
+    ///
+    /// For the reference scene this is 4000 steps, 0.8 of the shaking period, so that the five thermo
+    /// lines of the shaken run sample five different phases of the shaking rather than always the same one.
     fn thermo_interval(steps: u64) -> u64 {
-        (steps / 4).clamp(1, 5000)
+        (steps / 5).clamp(1, 5000)
     }
 
     /// Returns the equal-style variable formula of the shaking acceleration in m/s², a function of the step number.
@@ -235,7 +252,11 @@ fn num(x: f64) -> String {
 /// Returns the data file, whose atom lines read `id type diameter density x y z` for both atom styles.
 fn data_file(scene: &PeerScene, atom_style: &str) -> String {
     let mut out = String::with_capacity(64 * scene.positions.len() + 512);
-    let _ = writeln!(out, "sheetflow reference scene, {} spheres, written by sheetflow", scene.positions.len());
+    let _ = writeln!(
+        out,
+        "sheetflow reference scene, {} spheres, written by sheetflow",
+        scene.positions.len()
+    );
     let _ = writeln!(out);
     let _ = writeln!(out, "{} atoms", scene.positions.len());
     let _ = writeln!(out, "1 atom types");
@@ -298,18 +319,36 @@ fn runs(scene: &PeerScene) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "thermo_style    custom step atoms ke cpu");
     let _ = writeln!(out, "thermo_modify   lost error norm no");
-    let _ = writeln!(out, "thermo          {}", PeerScene::thermo_interval(scene.settled_steps));
+    let _ = writeln!(
+        out,
+        "thermo          {}",
+        PeerScene::thermo_interval(scene.settled_steps)
+    );
     let _ = writeln!(out, "run             {}", scene.settled_steps);
     let _ = writeln!(out);
-    let _ = writeln!(out, "region          top block INF INF {} INF INF INF units box", num(scene.shake_y_min));
+    let _ = writeln!(
+        out,
+        "region          top block INF INF {} INF INF INF units box",
+        num(scene.shake_y_min)
+    );
     let _ = writeln!(out, "group           shaken region top");
     let _ = writeln!(out, "variable        shake equal {}", scene.shake_formula());
-    let _ = writeln!(out, "fix             shake shaken gravity v_shake vector 1 0 0");
+    let _ = writeln!(
+        out,
+        "fix             shake shaken gravity v_shake vector 1 0 0"
+    );
     let _ = writeln!(out, "variable        nshaken equal count(shaken)");
     let _ = writeln!(out, "variable        vxshaken equal vcm(shaken,x)");
-    let _ = writeln!(out, "thermo_style    custom step atoms ke v_nshaken v_shake v_vxshaken cpu");
+    let _ = writeln!(
+        out,
+        "thermo_style    custom step atoms ke v_nshaken v_shake v_vxshaken cpu"
+    );
     let _ = writeln!(out, "thermo_modify   lost error norm no");
-    let _ = writeln!(out, "thermo          {}", PeerScene::thermo_interval(scene.shaken_steps));
+    let _ = writeln!(
+        out,
+        "thermo          {}",
+        PeerScene::thermo_interval(scene.shaken_steps)
+    );
     let _ = writeln!(out, "run             {}", scene.shaken_steps);
     out
 }
@@ -343,9 +382,20 @@ fn lammps_input(scene: &PeerScene) -> String {
     let _ = writeln!(out, "timestep        {}", num(scene.dt));
     let _ = writeln!(out);
     let _ = writeln!(out, "fix             integrate all nve/sphere");
-    let _ = writeln!(out, "fix             gravity all gravity {} vector 0 -1 0", num(scene.gravity));
-    let _ = writeln!(out, "fix             bed all wall/gran hooke/history {contact} yplane 0 NULL");
-    let _ = writeln!(out, "fix             sides all wall/gran hooke/history {contact} zplane 0 {}", num(scene.width));
+    let _ = writeln!(
+        out,
+        "fix             gravity all gravity {} vector 0 -1 0",
+        num(scene.gravity)
+    );
+    let _ = writeln!(
+        out,
+        "fix             bed all wall/gran hooke/history {contact} yplane 0 NULL"
+    );
+    let _ = writeln!(
+        out,
+        "fix             sides all wall/gran hooke/history {contact} zplane 0 {}",
+        num(scene.width)
+    );
     let _ = writeln!(out);
     out.push_str(&runs(scene));
     out
@@ -376,17 +426,32 @@ fn liggghts_input(scene: &PeerScene) -> String {
         ("coefficientFriction", scene.friction),
     ];
     for (name, value) in properties {
-        let _ = writeln!(out, "fix             {name} all property/global {name} peratomtypepair 1 {}", num(value));
+        let _ = writeln!(
+            out,
+            "fix             {name} all property/global {name} peratomtypepair 1 {}",
+            num(value)
+        );
     }
-    let _ = writeln!(out, "pair_style      gran model hooke/stiffness tangential history");
+    let _ = writeln!(
+        out,
+        "pair_style      gran model hooke/stiffness tangential history"
+    );
     let _ = writeln!(out, "pair_coeff      * *");
     let _ = writeln!(out, "timestep        {}", num(scene.dt));
     let _ = writeln!(out);
     let _ = writeln!(out, "fix             integrate all nve/sphere");
-    let _ = writeln!(out, "fix             gravity all gravity {} vector 0 -1 0", num(scene.gravity));
+    let _ = writeln!(
+        out,
+        "fix             gravity all gravity {} vector 0 -1 0",
+        num(scene.gravity)
+    );
     let _ = writeln!(out, "fix             bed all {wall} yplane 0");
     let _ = writeln!(out, "fix             side_lo all {wall} zplane 0");
-    let _ = writeln!(out, "fix             side_hi all {wall} zplane {}", num(scene.width));
+    let _ = writeln!(
+        out,
+        "fix             side_hi all {wall} zplane {}",
+        num(scene.width)
+    );
     let _ = writeln!(out);
     out.push_str(&runs(scene));
     out
@@ -431,24 +496,44 @@ Loop time of 31.6143 on 2 procs for 20000 steps with 9350 atoms
 
 Performance: 5.466 tau/day, 632.624 timesteps/s
 99.6% CPU use with 2 MPI tasks x no OpenMP threads
-Loop time of 28.5 on 1 procs for 20000 steps with 9350 atoms
+Loop time of 28.5 on 1 procs for 20000 steps with 9350 atoms, finish time Tue Dec 15 01:02:05 2026
 Loop time of nonsense on 1 procs for 20000 steps with 9350 atoms
 ";
         let times = parse_loop_times(log);
         assert_eq!(times.len(), 2);
         assert_eq!(
             times[0],
-            LoopTime { seconds: 31.6143, procs: 2, steps: 20_000, atoms: 9350 }
+            LoopTime {
+                seconds: 31.6143,
+                procs: 2,
+                steps: 20_000,
+                atoms: 9350
+            }
         );
-        assert!((times[0].ns_per_particle_step() - 31.6143 / (20_000.0 * 9350.0) * 1e9).abs() < 1e-9);
+        assert!(
+            (times[0].ns_per_particle_step() - 31.6143 / (20_000.0 * 9350.0) * 1e9).abs() < 1e-9
+        );
         assert!((times[0].ns_per_particle_step() - 169.06).abs() < 0.01);
-        assert_eq!(times[1].procs, 1);
+        assert_eq!(
+            times[1],
+            LoopTime {
+                seconds: 28.5,
+                procs: 1,
+                steps: 20_000,
+                atoms: 9350
+            }
+        );
         assert!(parse_loop_times("no timing here\n").is_empty());
     }
 
     #[test]
     fn zero_steps_give_nan() {
-        let t = LoopTime { seconds: 0.0, procs: 1, steps: 0, atoms: 10 };
+        let t = LoopTime {
+            seconds: 0.0,
+            procs: 1,
+            steps: 0,
+            atoms: 10,
+        };
         assert!(t.ns_per_particle_step().is_nan());
     }
 
@@ -460,8 +545,15 @@ Loop time of nonsense on 1 procs for 20000 steps with 9350 atoms
         assert!(lines.contains(&"0 0.31 xlo xhi"));
         assert!(lines.contains(&"0 0.3 ylo yhi"));
         assert!(lines.contains(&"0 0.1 zlo zhi"));
-        let atoms_at = lines.iter().position(|l| l.starts_with("Atoms")).expect("an Atoms section");
-        let atom_lines: Vec<&str> = lines[atoms_at + 1..].iter().copied().filter(|l| !l.trim().is_empty()).collect();
+        let atoms_at = lines
+            .iter()
+            .position(|l| l.starts_with("Atoms"))
+            .expect("an Atoms section");
+        let atom_lines: Vec<&str> = lines[atoms_at + 1..]
+            .iter()
+            .copied()
+            .filter(|l| !l.trim().is_empty())
+            .collect();
         assert_eq!(atom_lines.len(), scene.positions.len());
         for (i, line) in atom_lines.iter().enumerate() {
             let fields: Vec<&str> = line.split_whitespace().collect();
@@ -499,15 +591,28 @@ Loop time of nonsense on 1 procs for 20000 steps with 9350 atoms
         for name in ["lammps.in", "liggghts.in"] {
             let text = std::fs::read_to_string(dir.path().join(name)).unwrap();
             let runs: Vec<&str> = text.lines().filter(|l| l.starts_with("run ")).collect();
-            assert_eq!(runs, ["run             20000", "run             20000"], "{name}");
+            assert_eq!(
+                runs,
+                ["run             20000", "run             20000"],
+                "{name}"
+            );
             assert!(text.contains("neighbor        0.002 bin\n"), "{name}");
-            assert!(text.contains("neigh_modify    delay 0 every 1 check yes\n"), "{name}");
+            assert!(
+                text.contains("neigh_modify    delay 0 every 1 check yes\n"),
+                "{name}"
+            );
             assert!(text.contains("newton          off\n"), "{name}");
             assert!(text.contains("processors      * 1 1\n"), "{name}");
             assert!(text.contains("timestep        1e-4\n"), "{name}");
-            assert!(text.contains("region          top block INF INF 0.04 INF INF INF units box\n"), "{name}");
-            assert!(text.contains("fix             shake shaken gravity v_shake vector 1 0 0\n"), "{name}");
-            assert!(text.contains("thermo          5000\n"), "{name}");
+            assert!(
+                text.contains("region          top block INF INF 0.04 INF INF INF units box\n"),
+                "{name}"
+            );
+            assert!(
+                text.contains("fix             shake shaken gravity v_shake vector 1 0 0\n"),
+                "{name}"
+            );
+            assert!(text.contains("thermo          4000\n"), "{name}");
             assert!(!text.contains("NaN"), "{name}");
         }
         let lammps = std::fs::read_to_string(dir.path().join("lammps.in")).unwrap();
@@ -515,7 +620,9 @@ Loop time of nonsense on 1 procs for 20000 steps with 9350 atoms
         assert!(lammps.contains("yplane 0 NULL\n"));
         assert!(lammps.contains("zplane 0 0.1\n"));
         let liggghts = std::fs::read_to_string(dir.path().join("liggghts.in")).unwrap();
-        assert!(liggghts.contains("fix             kt all property/global kt peratomtypepair 1 76.9\n"));
+        assert!(
+            liggghts.contains("fix             kt all property/global kt peratomtypepair 1 76.9\n")
+        );
         assert!(liggghts.contains("fix             side_hi all wall/gran model hooke/stiffness tangential history primitive type 1 zplane 0.1\n"));
     }
 

@@ -1,0 +1,110 @@
+//! Preparing the initial bed of a case: reuse the stored settled bed when it was made with
+//! the same parameters, otherwise generate it on the grid and settle it in still water, then
+//! store it atomically.
+
+use crate::case::Case;
+use crate::checkpoint::{fingerprint, Checkpoint};
+use crate::progress::Progress;
+use anyhow::{Context, Result};
+use dem::bed::{grid_bed, settle, GridLayout, SettleCriteria};
+use dem::{Config, World};
+use serde::Serialize;
+use std::path::Path;
+
+/// What preparing the bed did.
+#[derive(Clone, Debug, Serialize)]
+pub struct BedReport {
+    /// Whether a stored bed was reused.
+    pub reused: bool,
+    /// Simulated settling time, s (0 when reused).
+    pub settle_time: f64,
+    /// Settling steps (0 when reused).
+    pub settle_steps: u64,
+    /// Wall-clock settling time, s.
+    pub settle_wall_seconds: f64,
+    /// The rms grain speed at the end, m/s.
+    pub rms_speed: f64,
+}
+
+/// The parts of a case that shape its bed.
+#[derive(Serialize)]
+struct BedParameters<'a> {
+    case: &'a Case,
+    dt: f64,
+}
+
+/// The fingerprint of the case's bed.
+pub fn bed_fingerprint(case: &Case, config: &Config) -> String {
+    let mut shape = case.clone();
+    shape.name = None;
+    shape.shaking = None;
+    shape.bench = Default::default();
+    fingerprint(&BedParameters {
+        case: &shape,
+        dt: config.dt,
+    })
+}
+
+/// Loads the settled bed of `case` from `path`, or makes and stores it. Returns a world
+/// ready to run with `config` (no settling damping).
+pub fn prepare(case: &Case, config: &Config, path: &Path, progress: &Progress) -> Result<(World, BedReport)> {
+    let classes = case.particle_classes();
+    let print = bed_fingerprint(case, config);
+    if path.exists() {
+        let stored = Checkpoint::load(path)?;
+        if stored.fingerprint == print {
+            progress.note(&format!("reusing the settled bed {}", path.display()));
+            let world = World::resume(config.clone(), classes, stored.snapshot())
+                .with_context(|| format!("stored bed {} does not fit the case", path.display()))?;
+            let rms = dem::bed::rms_speed(&world);
+            return Ok((
+                world,
+                BedReport {
+                    reused: true,
+                    settle_time: 0.0,
+                    settle_steps: 0,
+                    settle_wall_seconds: 0.0,
+                    rms_speed: rms,
+                },
+            ));
+        }
+        progress.note(&format!("the stored bed {} was made with other parameters: settling a new one", path.display()));
+    }
+    let layout = GridLayout {
+        counts: case.classes.iter().map(|c| c.count).collect(),
+        length: case.domain.length,
+        width: case.domain.width,
+        gap: case.bed.gap,
+        jitter: case.bed.jitter,
+        seed: case.bed.seed,
+    };
+    let state = grid_bed(&classes, &layout).map_err(anyhow::Error::msg)?;
+    let mut settling = config.clone();
+    settling.background_damping = case.bed.settle_damping;
+    let mut world = World::new(settling, classes.clone(), state)?;
+    let criteria = SettleCriteria {
+        rms_speed: case.bed.settle_rms_speed,
+        max_time: case.bed.settle_max_time,
+        check_interval: case.bed.settle_check_interval,
+    };
+    let started = std::time::Instant::now();
+    let bar = progress.bar(&format!("settling {} grains", world.state().len()), criteria.max_time);
+    let settled = settle(&mut world, &criteria, |w, speed| {
+        bar.update(w.time(), &format!("rms speed {speed:.2e} m/s (target {:.1e})", criteria.rms_speed));
+    })?;
+    bar.finish(&format!("settled in {:.2} s simulated, {} steps", settled.time, settled.steps));
+    let snapshot = world.snapshot();
+    let names = classes.iter().map(|c| c.name.clone()).collect();
+    Checkpoint::new(case.name(), &print, names, &snapshot).save(path)?;
+    let world = World::resume(config.clone(), classes, snapshot)?;
+    Ok((
+        world,
+        BedReport {
+            reused: false,
+            settle_time: settled.time,
+            settle_steps: settled.steps,
+            settle_wall_seconds: started.elapsed().as_secs_f64(),
+            rms_speed: settled.rms_speed,
+        },
+    ))
+}

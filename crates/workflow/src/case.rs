@@ -1,0 +1,712 @@
+//! Case files: the TOML a user copies and edits. Every model constant and every choice that
+//! model.md marks is a named key with a documented default; unknown keys are errors, and
+//! every value is checked against its allowed range with a message that names the key, the
+//! value and the range.
+
+use dem::{
+    contact::ContactModel, Config, Domain, DragLaw, FluidProperties, Material, ParticleClass, Vec3, VoigtStiffness,
+    World,
+};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A case file that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum CaseError {
+    /// The file could not be read.
+    #[error("cannot read case file {path}: {source}")]
+    Read {
+        /// The path given.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The TOML is malformed or has unknown or mistyped keys.
+    #[error("case file {path} is not a valid case: {message}")]
+    Parse {
+        /// The path given.
+        path: String,
+        /// The parser's message (it names the line, the key and what was expected).
+        message: String,
+    },
+    /// A value is out of its range.
+    #[error("{key} = {value} is out of range: {allowed} ({meaning})")]
+    Range {
+        /// The dotted key, e.g. "contact.friction".
+        key: String,
+        /// The value found.
+        value: String,
+        /// The allowed range, in words.
+        allowed: String,
+        /// What the key means.
+        meaning: String,
+    },
+    /// Keys that do not fit together.
+    #[error("{0}")]
+    Inconsistent(String),
+    /// The engine refused the set-up (e.g. an unstable time step).
+    #[error("{0}")]
+    Engine(#[from] dem::SetupError),
+}
+
+/// A whole case.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// A name for outputs; default: the case file's stem.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// The flume section.
+    pub domain: DomainSpec,
+    /// The grain size classes.
+    pub classes: Vec<ClassSpec>,
+    /// Grain material.
+    #[serde(default)]
+    pub grains: GrainSpec,
+    /// Wall material.
+    #[serde(default)]
+    pub walls: WallSpec,
+    /// The fluid and the fluid forces of eq. (1).
+    #[serde(default)]
+    pub fluid: FluidSpec,
+    /// The contact law.
+    #[serde(default)]
+    pub contact: ContactSpec,
+    /// Time stepping.
+    #[serde(default)]
+    pub time: TimeSpec,
+    /// Run-time guards.
+    #[serde(default)]
+    pub stability: StabilitySpec,
+    /// Neighbour search.
+    #[serde(default)]
+    pub neighbour: NeighbourSpec,
+    /// Generation and settling of the initial bed.
+    #[serde(default)]
+    pub bed: BedSpec,
+    /// An optional horizontal shaking of the top of the bed (the reference benchmark).
+    #[serde(default)]
+    pub shaking: Option<ShakingSpec>,
+    /// Benchmark lengths.
+    #[serde(default)]
+    pub bench: BenchSpec,
+}
+
+/// `[domain]`: the flume section of the paper (periodic x, side walls, bed wall).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSpec {
+    /// Streamwise periodic length L, m. model.md's choice: about 0.5 m (a 5 cm deep bed).
+    pub length: f64,
+    /// Width W between the side walls, m (the paper: 0.10).
+    #[serde(default = "default_width")]
+    pub width: f64,
+    /// Gravitational acceleration, m/s², acting along −y (default 9.81).
+    #[serde(default = "default_gravity")]
+    pub gravity: f64,
+}
+
+fn default_width() -> f64 {
+    0.10
+}
+fn default_gravity() -> f64 {
+    9.81
+}
+
+/// `[[classes]]`: one grain size class.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ClassSpec {
+    /// Name used in reports.
+    pub name: String,
+    /// Diameter, m.
+    pub diameter: f64,
+    /// Number of grains of this class in the bed.
+    pub count: usize,
+    /// Grain density σ, kg/m³; default `grains.density`.
+    #[serde(default)]
+    pub density: Option<f64>,
+}
+
+/// `[grains]`: grain material (the paper's artificial pearl; constants tuned in §3.2).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct GrainSpec {
+    /// Grain density σ, kg/m³ (default 1318).
+    pub density: f64,
+    /// Young's modulus E, Pa (default 5.0e5, the paper's tuned value).
+    pub youngs_modulus: f64,
+    /// Poisson's ratio ν (default 0.3).
+    pub poisson_ratio: f64,
+    /// Mean diameter d_m, m, for the reference load; default the volume-weighted mean of the
+    /// classes (the paper gives 10.20 mm).
+    pub mean_diameter: Option<f64>,
+}
+
+impl Default for GrainSpec {
+    fn default() -> Self {
+        GrainSpec {
+            density: 1318.0,
+            youngs_modulus: 5.0e5,
+            poisson_ratio: 0.3,
+            mean_diameter: None,
+        }
+    }
+}
+
+/// `[walls]`: wall material (the paper: acrylic, E = 5.0e5 Pa, ν = 0.3).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct WallSpec {
+    /// Young's modulus, Pa (default 5.0e5; `inf` for a rigid wall).
+    pub youngs_modulus: f64,
+    /// Poisson's ratio (default 0.3).
+    pub poisson_ratio: f64,
+}
+
+impl Default for WallSpec {
+    fn default() -> Self {
+        WallSpec {
+            youngs_modulus: 5.0e5,
+            poisson_ratio: 0.3,
+        }
+    }
+}
+
+/// Drag law names in case files.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum DragName {
+    /// Constant C_D (`fluid.drag_coefficient`).
+    Constant,
+    /// Schiller–Naumann C_D(Re).
+    SchillerNaumann,
+    /// No drag.
+    Off,
+}
+
+/// `[fluid]`: water and the fluid forces of eq. (1).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct FluidSpec {
+    /// Fluid density ρ, kg/m³ (default 1000; 0 for a dry scene).
+    pub density: f64,
+    /// Kinematic viscosity ν, m²/s (default 1.0e-6).
+    pub kinematic_viscosity: f64,
+    /// Added-mass coefficient C_M (default 0.5, eq. 1).
+    pub added_mass_coefficient: f64,
+    /// Drag law: "constant" (default), "schiller-naumann" or "off".
+    pub drag: DragName,
+    /// C_D of the constant law (default 0.4, model.md's choice).
+    pub drag_coefficient: f64,
+    /// Fluid inertia force ρ (1 + C_M) A₃ d³ ∂u/∂t (default false: not in eq. 1).
+    pub inertia_force: bool,
+}
+
+impl Default for FluidSpec {
+    fn default() -> Self {
+        FluidSpec {
+            density: 1000.0,
+            kinematic_viscosity: 1.0e-6,
+            added_mass_coefficient: 0.5,
+            drag: DragName::Constant,
+            drag_coefficient: 0.4,
+            inertia_force: false,
+        }
+    }
+}
+
+/// Contact law names.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum LawName {
+    /// The paper's Voigt model.
+    Voigt,
+    /// Hertz–Mindlin.
+    HertzMindlin,
+}
+
+/// How the Voigt constants are found.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum StiffnessName {
+    /// Eqs. 13–15 from E, ν, the reference load and the damping ratio.
+    Paper,
+    /// Given k_n, k_t, γ_n, γ_t (LIGGGHTS' hooke/stiffness convention).
+    Explicit,
+}
+
+/// `[contact]`: the contact law.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContactSpec {
+    /// "voigt" (default, the paper) or "hertz-mindlin".
+    pub law: LawName,
+    /// Coulomb friction μ, grain–grain and grain–wall (default 0.4, model.md's choice).
+    pub friction: f64,
+    /// Voigt: "paper" (default) or "explicit".
+    pub stiffness: StiffnessName,
+    /// Voigt paper: damping ratio ζ of eq. (15) (default 1, critical).
+    pub damping_ratio: f64,
+    /// Voigt paper: reference load P_n of eq. (13), N; default the submerged weight of a
+    /// grain of diameter d_m (model.md's choice).
+    pub reference_load: Option<f64>,
+    /// Voigt: clamp the total normal force at zero (default false: the paper lets the
+    /// dashpot pull).
+    pub clamp_tension: bool,
+    /// Voigt explicit: k_n, N/m.
+    pub kn: Option<f64>,
+    /// Voigt explicit: k_t, N/m.
+    pub kt: Option<f64>,
+    /// Voigt explicit: γ_n, 1/s (damping force γ_n m_eff v_n).
+    pub gamma_n: Option<f64>,
+    /// Voigt explicit: γ_t, 1/s.
+    pub gamma_t: Option<f64>,
+    /// Hertz–Mindlin: coefficient of restitution (default 0.5).
+    pub restitution: f64,
+}
+
+impl Default for ContactSpec {
+    fn default() -> Self {
+        ContactSpec {
+            law: LawName::Voigt,
+            friction: 0.4,
+            stiffness: StiffnessName::Paper,
+            damping_ratio: 1.0,
+            reference_load: None,
+            clamp_tension: false,
+            kn: None,
+            kt: None,
+            gamma_n: None,
+            gamma_t: None,
+            restitution: 0.5,
+        }
+    }
+}
+
+/// `[time]`: time stepping.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct TimeSpec {
+    /// Time step Δt, s; default the largest the engine allows (safety factor × stable step).
+    pub dt: Option<f64>,
+    /// Velocity prediction λ of the dashpots and drag, in [0.5, 1] (default 0.5, as LAMMPS;
+    /// 1 makes damped contacts second order at a smaller stable step).
+    pub velocity_prediction: f64,
+}
+
+impl Default for TimeSpec {
+    fn default() -> Self {
+        TimeSpec {
+            dt: None,
+            velocity_prediction: 0.5,
+        }
+    }
+}
+
+/// `[stability]`: the guards of the explicit integration.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct StabilitySpec {
+    /// The fraction of the stable step a run may use (default 0.5: a grain in a packing has
+    /// several contacts, which raises its frequencies above those of one contact).
+    pub safety_factor: f64,
+    /// Stop when two grains overlap by more than this fraction of the smaller diameter
+    /// (default 0.25).
+    pub max_overlap_fraction: f64,
+}
+
+impl Default for StabilitySpec {
+    fn default() -> Self {
+        StabilitySpec {
+            safety_factor: 0.5,
+            max_overlap_fraction: 0.25,
+        }
+    }
+}
+
+/// `[neighbour]`: the Verlet list.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct NeighbourSpec {
+    /// Verlet skin, m; default 0.2 of the smallest diameter.
+    pub skin: Option<f64>,
+}
+
+impl Default for NeighbourSpec {
+    fn default() -> Self {
+        NeighbourSpec { skin: None }
+    }
+}
+
+/// `[bed]`: the initial bed (model.md §6).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct BedSpec {
+    /// Seed of the class shuffle and the jitter (default 1).
+    pub seed: u64,
+    /// Clearance between grains at the grid nodes, fraction of the diameter (default 0.05).
+    pub gap: f64,
+    /// Random offset within each node, fraction of the free space (default 1).
+    pub jitter: f64,
+    /// The bed counts as settled when the rms grain speed falls below this, m/s (default 1e-3).
+    pub settle_rms_speed: f64,
+    /// Give up settling after this much simulated time, s (default 20).
+    pub settle_max_time: f64,
+    /// Test the settling criterion every this much simulated time, s (default 0.02).
+    pub settle_check_interval: f64,
+    /// Background damping rate during settling only, 1/s (default 0: still water's drag
+    /// settles a wet bed; a dry bed needs some).
+    pub settle_damping: f64,
+}
+
+impl Default for BedSpec {
+    fn default() -> Self {
+        BedSpec {
+            seed: 1,
+            gap: 0.05,
+            jitter: 1.0,
+            settle_rms_speed: 1e-3,
+            settle_max_time: 20.0,
+            settle_check_interval: 0.02,
+            settle_damping: 0.0,
+        }
+    }
+}
+
+/// `[shaking]`: a horizontal body force a = A sin(2π t / T) on the grains of the top layer.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ShakingSpec {
+    /// Amplitude A, m/s².
+    pub amplitude: f64,
+    /// Period T, s.
+    pub period: f64,
+    /// Thickness of the shaken layer, m, measured down from 2⟨y⟩ (twice the mean centre
+    /// height, a robust bed surface).
+    pub depth: f64,
+}
+
+/// `[bench]`: benchmark lengths.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct BenchSpec {
+    /// Steps of the settled bed (default 20000).
+    pub settled_steps: u64,
+    /// Steps with the top layer shaken (default 20000).
+    pub shaken_steps: u64,
+}
+
+impl Default for BenchSpec {
+    fn default() -> Self {
+        BenchSpec {
+            settled_steps: 20_000,
+            shaken_steps: 20_000,
+        }
+    }
+}
+
+/// Checks that `value` lies in `[lo, hi]` (each bound optional, `open` for strict bounds).
+fn check(key: &str, value: f64, lo: Option<f64>, hi: Option<f64>, strict: bool, meaning: &str) -> Result<(), CaseError> {
+    let ok = value.is_finite() || (hi.is_none() && value == f64::INFINITY && key.ends_with("youngs_modulus"));
+    let above = lo.is_none_or(|l| if strict { value > l } else { value >= l });
+    let below = hi.is_none_or(|h| value <= h);
+    if ok && above && below {
+        return Ok(());
+    }
+    let op = if strict { "<" } else { "≤" };
+    let allowed = match (lo, hi) {
+        (Some(l), Some(h)) => format!("allowed {l} {op} {key} ≤ {h}"),
+        (Some(l), None) => format!("allowed {key} {} {l}", if strict { ">" } else { "≥" }),
+        (None, Some(h)) => format!("allowed {key} ≤ {h}"),
+        (None, None) => "allowed: a finite number".into(),
+    };
+    Err(CaseError::Range {
+        key: key.into(),
+        value: value.to_string(),
+        allowed,
+        meaning: meaning.into(),
+    })
+}
+
+impl Case {
+    /// Reads and checks a case file.
+    pub fn load(path: &Path) -> Result<Self, CaseError> {
+        let text = std::fs::read_to_string(path).map_err(|source| CaseError::Read {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let mut case = Self::parse(&text).map_err(|e| match e {
+            CaseError::Parse { message, .. } => CaseError::Parse {
+                path: path.display().to_string(),
+                message,
+            },
+            other => other,
+        })?;
+        if case.name.is_none() {
+            case.name = path.file_stem().map(|s| s.to_string_lossy().into_owned());
+        }
+        Ok(case)
+    }
+
+    /// Parses and checks case text.
+    pub fn parse(text: &str) -> Result<Self, CaseError> {
+        let case: Case = toml::from_str(text).map_err(|e| CaseError::Parse {
+            path: "<text>".into(),
+            message: e.to_string(),
+        })?;
+        case.validate()?;
+        Ok(case)
+    }
+
+    /// The case's name for outputs.
+    pub fn name(&self) -> &str {
+        self.name.as_deref().unwrap_or("case")
+    }
+
+    /// Checks every value against its range and the keys against each other.
+    pub fn validate(&self) -> Result<(), CaseError> {
+        let d = &self.domain;
+        check("domain.length", d.length, Some(0.0), None, true, "periodic streamwise length L in m")?;
+        check("domain.width", d.width, Some(0.0), None, true, "width W between the side walls in m")?;
+        check("domain.gravity", d.gravity, Some(0.0), Some(100.0), false, "gravitational acceleration in m/s²")?;
+        if self.classes.is_empty() {
+            return Err(CaseError::Inconsistent("the case has no [[classes]]: give at least one grain size class".into()));
+        }
+        for (k, c) in self.classes.iter().enumerate() {
+            check(&format!("classes[{k}].diameter"), c.diameter, Some(0.0), Some(d.width), true, "grain diameter in m, below the width")?;
+            if let Some(rho) = c.density {
+                check(&format!("classes[{k}].density"), rho, Some(0.0), None, true, "grain density in kg/m³")?;
+            }
+        }
+        let g = &self.grains;
+        check("grains.density", g.density, Some(0.0), None, true, "grain density σ in kg/m³")?;
+        check("grains.youngs_modulus", g.youngs_modulus, Some(0.0), None, true, "Young's modulus E in Pa")?;
+        check("grains.poisson_ratio", g.poisson_ratio, Some(-1.0), Some(0.5), false, "Poisson's ratio ν")?;
+        if let Some(dm) = g.mean_diameter {
+            check("grains.mean_diameter", dm, Some(0.0), None, true, "mean diameter d_m in m")?;
+        }
+        check("walls.youngs_modulus", self.walls.youngs_modulus, Some(0.0), None, true, "wall Young's modulus in Pa (inf: rigid)")?;
+        check("walls.poisson_ratio", self.walls.poisson_ratio, Some(-1.0), Some(0.5), false, "wall Poisson's ratio")?;
+        let f = &self.fluid;
+        check("fluid.density", f.density, Some(0.0), None, false, "fluid density ρ in kg/m³ (0: dry)")?;
+        check("fluid.kinematic_viscosity", f.kinematic_viscosity, Some(0.0), None, true, "kinematic viscosity in m²/s")?;
+        check("fluid.added_mass_coefficient", f.added_mass_coefficient, Some(0.0), Some(2.0), false, "added-mass coefficient C_M")?;
+        check("fluid.drag_coefficient", f.drag_coefficient, Some(0.0), Some(10.0), false, "constant drag coefficient C_D")?;
+        let c = &self.contact;
+        check("contact.friction", c.friction, Some(0.0), Some(2.0), false, "Coulomb friction coefficient μ")?;
+        check("contact.damping_ratio", c.damping_ratio, Some(0.0), Some(10.0), false, "damping ratio ζ of eq. 15")?;
+        check("contact.restitution", c.restitution, Some(0.0), Some(1.0), true, "coefficient of restitution")?;
+        if let Some(p) = c.reference_load {
+            check("contact.reference_load", p, Some(0.0), None, true, "reference load P_n of eq. 13 in N")?;
+        }
+        let explicit = [("kn", c.kn), ("kt", c.kt), ("gamma_n", c.gamma_n), ("gamma_t", c.gamma_t)];
+        let is_explicit = c.law == LawName::Voigt && c.stiffness == StiffnessName::Explicit;
+        for (key, value) in explicit {
+            match (is_explicit, value) {
+                (true, None) => {
+                    return Err(CaseError::Inconsistent(format!(
+                        "contact.stiffness = \"explicit\" needs contact.{key}: give kn, kt (N/m), gamma_n and gamma_t (1/s)"
+                    )))
+                }
+                (false, Some(_)) => {
+                    return Err(CaseError::Inconsistent(format!(
+                        "contact.{key} is only used with law = \"voigt\" and stiffness = \"explicit\"; remove it or set contact.stiffness = \"explicit\""
+                    )))
+                }
+                (true, Some(v)) => check(&format!("contact.{key}"), v, Some(0.0), None, false, "explicit Voigt constant")?,
+                (false, None) => {}
+            }
+        }
+        if let Some(dt) = self.time.dt {
+            check("time.dt", dt, Some(0.0), Some(1.0), true, "time step in s")?;
+        }
+        check("time.velocity_prediction", self.time.velocity_prediction, Some(0.5), Some(1.0), false, "velocity prediction λ of the dashpot")?;
+        check("stability.safety_factor", self.stability.safety_factor, Some(0.0), Some(1.0), true, "fraction of the stable step")?;
+        check("stability.max_overlap_fraction", self.stability.max_overlap_fraction, Some(0.0), Some(0.9), true, "largest overlap over the smaller diameter")?;
+        if let Some(skin) = self.neighbour.skin {
+            check("neighbour.skin", skin, Some(0.0), Some(d.length / 4.0), true, "Verlet skin in m")?;
+        }
+        let b = &self.bed;
+        check("bed.gap", b.gap, Some(0.0), Some(2.0), false, "clearance between grains at the nodes, fraction of d")?;
+        check("bed.jitter", b.jitter, Some(0.0), Some(1.0), false, "random offset, fraction of the free space")?;
+        check("bed.settle_rms_speed", b.settle_rms_speed, Some(0.0), None, true, "settled when the rms speed is below this, m/s")?;
+        check("bed.settle_max_time", b.settle_max_time, Some(0.0), None, true, "settling time limit in s")?;
+        check("bed.settle_check_interval", b.settle_check_interval, Some(0.0), None, true, "interval of the settling test in s")?;
+        check("bed.settle_damping", b.settle_damping, Some(0.0), None, false, "background damping during settling, 1/s")?;
+        if let Some(s) = &self.shaking {
+            check("shaking.amplitude", s.amplitude, None, None, false, "shaking acceleration in m/s²")?;
+            check("shaking.period", s.period, Some(0.0), None, true, "shaking period in s")?;
+            check("shaking.depth", s.depth, Some(0.0), None, true, "shaken layer thickness in m")?;
+        }
+        Ok(())
+    }
+
+    /// The engine's particle classes.
+    pub fn particle_classes(&self) -> Vec<ParticleClass> {
+        let material = Material {
+            youngs_modulus: self.grains.youngs_modulus,
+            poisson_ratio: self.grains.poisson_ratio,
+        };
+        self.classes
+            .iter()
+            .map(|c| ParticleClass {
+                name: c.name.clone(),
+                diameter: c.diameter,
+                density: c.density.unwrap_or(self.grains.density),
+                material,
+                rotates: true,
+            })
+            .collect()
+    }
+
+    /// The mean diameter d_m: given, or the volume-weighted mean of the classes, m.
+    pub fn mean_diameter(&self) -> f64 {
+        self.grains.mean_diameter.unwrap_or_else(|| {
+            let volume: f64 = self.classes.iter().map(|c| c.count as f64 * c.diameter.powi(3)).sum();
+            self.classes.iter().map(|c| c.count as f64 * c.diameter.powi(4)).sum::<f64>() / volume
+        })
+    }
+
+    /// The reference load P_n of eq. (13): given, or the submerged weight of a grain of
+    /// diameter d_m, N.
+    pub fn reference_load(&self) -> f64 {
+        self.contact.reference_load.unwrap_or_else(|| {
+            let dm = self.mean_diameter();
+            (self.grains.density - self.fluid.density) * dem::particles::A3 * dm.powi(3) * self.domain.gravity
+        })
+    }
+
+    fn contact_model(&self) -> Result<ContactModel, CaseError> {
+        let c = &self.contact;
+        Ok(match c.law {
+            LawName::HertzMindlin => ContactModel::HertzMindlin {
+                restitution: c.restitution,
+                friction: c.friction,
+            },
+            LawName::Voigt => {
+                let stiffness = match c.stiffness {
+                    StiffnessName::Paper => {
+                        let reference_load = self.reference_load();
+                        if !(reference_load > 0.0) {
+                            return Err(CaseError::Inconsistent(format!(
+                                "the reference load P_n = {reference_load} N (submerged weight of a d_m grain) is not positive: \
+                                 grains lighter than the fluid need contact.reference_load set"
+                            )));
+                        }
+                        VoigtStiffness::Hertz {
+                            reference_load,
+                            damping_ratio: c.damping_ratio,
+                        }
+                    }
+                    StiffnessName::Explicit => VoigtStiffness::Explicit {
+                        kn: c.kn.unwrap_or_default(),
+                        kt: c.kt.unwrap_or_default(),
+                        gamma_n: c.gamma_n.unwrap_or_default(),
+                        gamma_t: c.gamma_t.unwrap_or_default(),
+                    },
+                };
+                ContactModel::Voigt {
+                    stiffness,
+                    friction: c.friction,
+                    clamp_tension: c.clamp_tension,
+                }
+            }
+        })
+    }
+
+    /// The engine configuration. Without `time.dt` the step is the largest the engine
+    /// allows; with it, the engine checks it (and refuses an unstable one).
+    pub fn engine_config(&self) -> Result<Config, CaseError> {
+        let f = &self.fluid;
+        let fluid = FluidProperties {
+            density: f.density,
+            kinematic_viscosity: f.kinematic_viscosity,
+            added_mass_coefficient: f.added_mass_coefficient,
+            drag: if f.density == 0.0 {
+                DragLaw::Off
+            } else {
+                match f.drag {
+                    DragName::Constant => DragLaw::Constant { cd: f.drag_coefficient },
+                    DragName::SchillerNaumann => DragLaw::SchillerNaumann,
+                    DragName::Off => DragLaw::Off,
+                }
+            },
+            inertia_force: f.inertia_force && f.density > 0.0,
+        };
+        let d_min = self.classes.iter().map(|c| c.diameter).fold(f64::INFINITY, f64::min);
+        let mut config = Config {
+            dt: self.time.dt.unwrap_or(1e-12),
+            gravity: Vec3::new(0.0, -self.domain.gravity, 0.0),
+            domain: Domain::flume(self.domain.length, self.domain.width),
+            fluid,
+            contact: self.contact_model()?,
+            wall_material: Material {
+                youngs_modulus: self.walls.youngs_modulus,
+                poisson_ratio: self.walls.poisson_ratio,
+            },
+            skin: self.neighbour.skin.unwrap_or(0.2 * d_min),
+            safety_factor: self.stability.safety_factor,
+            max_overlap_fraction: self.stability.max_overlap_fraction,
+            velocity_prediction: self.time.velocity_prediction,
+            background_damping: 0.0,
+        };
+        let probe = World::new(config.clone(), self.particle_classes(), Default::default())?;
+        if self.time.dt.is_none() {
+            config.dt = round_down(probe.stability().dt_allowed());
+        } else {
+            config.dt = self.time.dt.unwrap_or_default();
+            World::new(config.clone(), self.particle_classes(), Default::default())?;
+        }
+        Ok(config)
+    }
+}
+
+/// Rounds a positive step down to two significant digits, so that a chosen step reads well.
+fn round_down(dt: f64) -> f64 {
+    let scale = 10f64.powf(dt.log10().floor() - 1.0);
+    (dt / scale).floor() * scale
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = "[domain]\nlength = 0.3\n[[classes]]\nname = \"small\"\ndiameter = 5.15e-3\ncount = 100\n";
+
+    #[test]
+    fn minimal_case_gets_documented_defaults() {
+        let case = Case::parse(MINIMAL).unwrap();
+        assert_eq!(case.domain.width, 0.10);
+        assert_eq!(case.contact.friction, 0.4);
+        assert_eq!(case.contact.damping_ratio, 1.0);
+        assert_eq!(case.fluid.drag_coefficient, 0.4);
+        let config = case.engine_config().unwrap();
+        assert!(config.dt > 0.0 && config.dt <= 1e-3);
+    }
+
+    #[test]
+    fn unknown_key_is_named() {
+        let err = Case::parse(&format!("{MINIMAL}[contact]\nfriciton = 0.3\n")).unwrap_err().to_string();
+        assert!(err.contains("friciton"), "{err}");
+    }
+
+    #[test]
+    fn out_of_range_value_names_key_value_and_range() {
+        let err = Case::parse(&format!("{MINIMAL}[contact]\nfriction = -0.1\n")).unwrap_err().to_string();
+        assert!(err.contains("contact.friction") && err.contains("-0.1") && err.contains("≤ 2"), "{err}");
+    }
+
+    #[test]
+    fn explicit_stiffness_needs_all_four_constants() {
+        let err = Case::parse(&format!("{MINIMAL}[contact]\nstiffness = \"explicit\"\nkn = 200.0\n")).unwrap_err().to_string();
+        assert!(err.contains("contact.kt"), "{err}");
+    }
+
+    #[test]
+    fn unstable_time_step_is_refused_with_both_numbers() {
+        let case = Case::parse(&format!("{MINIMAL}[time]\ndt = 5e-3\n")).unwrap();
+        let err = case.engine_config().unwrap_err().to_string();
+        assert!(err.contains("5.000e-3") && err.contains("allows at most"), "{err}");
+    }
+}

@@ -1,0 +1,189 @@
+//! The bed checkpoint: a versioned JSON file holding a [`dem::Snapshot`] and the fingerprint
+//! of the case parameters it was made with, written atomically (a temporary file in the same
+//! folder, renamed over the old one), so that a crash never leaves a half-written bed.
+
+use anyhow::{bail, Context, Result};
+use dem::{ParticleState, Snapshot, Vec3};
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::Path;
+
+/// The format name written into every checkpoint.
+pub const FORMAT: &str = "sheetflow-snapshot";
+/// The current format version.
+pub const VERSION: u32 = 1;
+
+/// A snapshot as stored on disk.
+#[derive(Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Checkpoint {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// The format version, [`VERSION`].
+    pub version: u32,
+    /// The case it belongs to.
+    pub case: String,
+    /// The fingerprint of the case parameters that shaped it (see `case_fingerprint`).
+    pub fingerprint: String,
+    /// Class names, in class-index order.
+    pub classes: Vec<String>,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Class index of each grain.
+    pub class: Vec<u16>,
+    /// Positions, m.
+    pub position: Vec<[f64; 3]>,
+    /// Velocities, m/s.
+    pub velocity: Vec<[f64; 3]>,
+    /// Angular velocities, rad/s.
+    pub angular_velocity: Vec<[f64; 3]>,
+    /// Forces at `time`, N.
+    pub force: Vec<[f64; 3]>,
+    /// Torques at `time`, N·m.
+    pub torque: Vec<[f64; 3]>,
+    /// (i, j, spring x, y, z) for each pair with a tangential spring, m.
+    pub pair_springs: Vec<(u32, u32, [f64; 3])>,
+    /// Wall springs, one per grain and wall, m.
+    pub wall_springs: Vec<[f64; 3]>,
+}
+
+fn arr(v: &[Vec3]) -> Vec<[f64; 3]> {
+    v.iter().map(|x| [x.x, x.y, x.z]).collect()
+}
+
+fn vecs(v: &[[f64; 3]]) -> Vec<Vec3> {
+    v.iter().map(|x| Vec3::new(x[0], x[1], x[2])).collect()
+}
+
+impl Checkpoint {
+    /// Wraps a snapshot.
+    pub fn new(case: &str, fingerprint: &str, classes: Vec<String>, s: &Snapshot) -> Self {
+        Checkpoint {
+            format: FORMAT.into(),
+            version: VERSION,
+            case: case.into(),
+            fingerprint: fingerprint.into(),
+            classes,
+            time: s.time,
+            steps: s.steps,
+            class: s.state.class.clone(),
+            position: arr(&s.state.position),
+            velocity: arr(&s.state.velocity),
+            angular_velocity: arr(&s.state.angular_velocity),
+            force: arr(&s.force),
+            torque: arr(&s.torque),
+            pair_springs: s.pair_springs.iter().map(|(i, j, v)| (*i, *j, [v.x, v.y, v.z])).collect(),
+            wall_springs: arr(&s.wall_springs),
+        }
+    }
+
+    /// The snapshot inside.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            state: ParticleState {
+                position: vecs(&self.position),
+                velocity: vecs(&self.velocity),
+                angular_velocity: vecs(&self.angular_velocity),
+                class: self.class.clone(),
+            },
+            time: self.time,
+            steps: self.steps,
+            force: vecs(&self.force),
+            torque: vecs(&self.torque),
+            pair_springs: self.pair_springs.iter().map(|(i, j, v)| (*i, *j, Vec3::new(v[0], v[1], v[2]))).collect(),
+            wall_springs: vecs(&self.wall_springs),
+        }
+    }
+
+    /// Writes the checkpoint atomically to `path`.
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let json = serde_json::to_vec(self)?;
+        write_atomically(path, &json)
+    }
+
+    /// Reads a checkpoint, rejecting other formats, versions and inconsistent arrays with an
+    /// error that names the file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let bytes = std::fs::read(path).with_context(|| format!("cannot read checkpoint {}", path.display()))?;
+        let c: Checkpoint = serde_json::from_slice(&bytes).with_context(|| {
+            format!(
+                "checkpoint {} is corrupted or not a sheetflow snapshot; delete it to regenerate the bed",
+                path.display()
+            )
+        })?;
+        if c.format != FORMAT || c.version != VERSION {
+            bail!(
+                "checkpoint {} is format {} version {}, this program reads {FORMAT} version {VERSION}; delete it to regenerate",
+                path.display(),
+                c.format,
+                c.version
+            );
+        }
+        let n = c.class.len();
+        if [c.position.len(), c.velocity.len(), c.angular_velocity.len(), c.force.len(), c.torque.len()]
+            .iter()
+            .any(|&m| m != n)
+        {
+            bail!("checkpoint {} has arrays of different lengths; delete it to regenerate", path.display());
+        }
+        Ok(c)
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder and a rename.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create folder {}", dir.display()))?;
+    let mut tmp = tempfile::NamedTempFile::new_in(dir).with_context(|| format!("cannot write in {}", dir.display()))?;
+    tmp.write_all(bytes)?;
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
+
+/// A 64-bit FNV-1a hash of the case parameters that shape a bed, as hex: a stored bed is
+/// reused only when it matches.
+pub fn fingerprint(parts: &impl Serialize) -> String {
+    let json = serde_json::to_vec(parts).expect("case parts serialise");
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in json {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn checkpoint_round_trips_bit_for_bit() {
+        let mut state = ParticleState::default();
+        state.push_moving(1, Vec3::new(0.1, 1.0 / 3.0, 2e-17), Vec3::new(-1e-300, 0.7, 1.1), Vec3::new(3.0, 2.0, 1.0));
+        let s = Snapshot {
+            state,
+            time: 0.123456789,
+            steps: 7,
+            force: vec![Vec3::new(1.0, 2.0, std::f64::consts::PI)],
+            torque: vec![Vec3::zeros()],
+            pair_springs: vec![],
+            wall_springs: vec![Vec3::new(1e-9, 0.0, 0.0); 3],
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bed.json");
+        Checkpoint::new("t", "f", vec!["a".into(), "b".into()], &s).save(&path).unwrap();
+        assert_eq!(Checkpoint::load(&path).unwrap().snapshot(), s);
+    }
+
+    #[test]
+    fn corrupted_checkpoint_is_named_and_explained() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bed.json");
+        std::fs::write(&path, b"{\"format\": \"sheetflow-snapshot\", \"version\": 1, \"ca").unwrap();
+        let err = format!("{:#}", Checkpoint::load(&path).unwrap_err());
+        assert!(err.contains("bed.json") && err.contains("corrupted"), "{err}");
+    }
+}
