@@ -10,11 +10,10 @@
 //! suite), at the price of a smaller stable step under heavy damping. [`crate::stability`]
 //! derives the stable step for either.
 
+use crate::neighbour::minimum_image;
 use crate::particles::{ClassConstants, ParticleState};
 use crate::Vec3;
 use rayon::prelude::*;
-
-const MIN_LEN: usize = 1024;
 
 /// The velocities v* = vₙ + λ Δt aₙ and ω* = ωₙ + λ Δt αₙ the forces see.
 #[derive(Clone, Debug, Default)]
@@ -36,8 +35,13 @@ pub struct Scheme {
     pub period: Option<f64>,
 }
 
+/// Particles per parallel task of the integration loops.
+const BLOCK: usize = 256;
+
 /// A half kick followed by the drift; x is wrapped into [0, L) along a periodic x. Also
-/// writes the predicted velocities for the force evaluation.
+/// writes the predicted velocities for the force evaluation, and returns the largest squared
+/// displacement (m²) from `reference` (the positions at the last neighbour build), which
+/// decides whether the neighbour list is stale.
 pub fn kick_drift(
     state: &mut ParticleState,
     force: &[Vec3],
@@ -45,66 +49,80 @@ pub fn kick_drift(
     constants: &[ClassConstants],
     scheme: Scheme,
     predicted: &mut Predicted,
-) {
+    reference: &[Vec3],
+) -> f64 {
     let Scheme { dt, lambda, period } = scheme;
     let half = 0.5 * dt;
     let extra = 2.0 * lambda - 1.0;
-    let ParticleState {
-        position,
-        velocity,
-        angular_velocity,
-        class,
-    } = state;
-    let n = position.len();
+    let n = state.len();
     predicted.velocity.resize(n, Vec3::zeros());
     predicted.angular_velocity.resize(n, Vec3::zeros());
-    let (pv, pw) = (&mut predicted.velocity, &mut predicted.angular_velocity);
-    (position, velocity, angular_velocity, &*class, force, torque, pv, pw)
-        .into_par_iter()
-        .with_min_len(MIN_LEN)
-        .for_each(|(x, v, w, &c, f, t, pv, pw)| {
-            let k = &constants[c as usize];
-            let dv = f * (k.inv_mass * half);
-            let dw = t * (k.inv_inertia * half);
-            *v += dv;
-            *w += dw;
-            *pv = *v + dv * extra;
-            *pw = *w + dw * extra;
-            *x += *v * dt;
-            if let Some(l) = period {
-                x.x = x.x.rem_euclid(l);
-                if x.x >= l {
-                    x.x = 0.0;
+    let stale = reference.len() != n;
+    let class = &state.class;
+    state
+        .position
+        .par_chunks_mut(BLOCK)
+        .zip(state.velocity.par_chunks_mut(BLOCK))
+        .zip(state.angular_velocity.par_chunks_mut(BLOCK))
+        .zip(predicted.velocity.par_chunks_mut(BLOCK))
+        .zip(predicted.angular_velocity.par_chunks_mut(BLOCK))
+        .enumerate()
+        .map(|(b, ((((x, v), w), pv), pw))| {
+            let first = b * BLOCK;
+            let mut moved = 0.0f64;
+            for q in 0..x.len() {
+                let p = first + q;
+                let k = &constants[class[p] as usize];
+                let dv = force[p] * (k.inv_mass * half);
+                let dw = torque[p] * (k.inv_inertia * half);
+                v[q] += dv;
+                w[q] += dw;
+                pv[q] = v[q] + dv * extra;
+                pw[q] = w[q] + dw * extra;
+                x[q] += v[q] * dt;
+                if let Some(l) = period {
+                    // A grain moves far less than L in a step: one shift wraps it.
+                    if x[q].x >= l {
+                        x[q].x -= l;
+                    } else if x[q].x < 0.0 {
+                        x[q].x += l;
+                        if x[q].x >= l {
+                            x[q].x = 0.0;
+                        }
+                    }
+                }
+                if !stale {
+                    moved = moved.max(minimum_image(x[q] - reference[p], period).norm_squared());
                 }
             }
-        });
+            moved
+        })
+        .reduce(|| if stale { f64::INFINITY } else { 0.0 }, f64::max)
 }
 
 /// The closing half kick. Returns the first particle whose state is not finite, if any.
-pub fn kick(
-    state: &mut ParticleState,
-    force: &[Vec3],
-    torque: &[Vec3],
-    constants: &[ClassConstants],
-    dt: f64,
-) -> Option<usize> {
+pub fn kick(state: &mut ParticleState, force: &[Vec3], torque: &[Vec3], constants: &[ClassConstants], dt: f64) -> Option<usize> {
     let half = 0.5 * dt;
-    let ParticleState {
-        position,
-        velocity,
-        angular_velocity,
-        class,
-    } = state;
-    (&*position, velocity, angular_velocity, &*class, force, torque)
-        .into_par_iter()
+    let (x, class) = (&state.position, &state.class);
+    state
+        .velocity
+        .par_chunks_mut(BLOCK)
+        .zip(state.angular_velocity.par_chunks_mut(BLOCK))
         .enumerate()
-        .with_min_len(MIN_LEN)
-        .filter_map(|(i, (x, v, w, &c, f, t))| {
-            let k = &constants[c as usize];
-            *v += f * (k.inv_mass * half);
-            *w += t * (k.inv_inertia * half);
-            let finite = x.iter().chain(v.iter()).chain(w.iter()).all(|q| q.is_finite());
-            (!finite).then_some(i)
+        .map(|(b, (v, w))| {
+            let first = b * BLOCK;
+            let mut bad = None;
+            for q in 0..v.len() {
+                let p = first + q;
+                let k = &constants[class[p] as usize];
+                v[q] += force[p] * (k.inv_mass * half);
+                w[q] += torque[p] * (k.inv_inertia * half);
+                // NaN and infinities survive a sum: one test per grain.
+                if bad.is_none() && !(x[p].sum() + v[q].sum() + w[q].sum()).is_finite() {
+                    bad = Some(p);
+                }
+            }
+            bad
         })
-        .min()
+        .reduce(|| None, |a, b| a.or(b))
 }

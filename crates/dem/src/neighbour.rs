@@ -10,11 +10,16 @@
 use crate::Vec3;
 use rayon::prelude::*;
 
-/// Minimum-image difference along a periodic x of length `period` (if any).
-#[inline]
+/// Minimum-image difference along a periodic x of length `period` (if any), for two points
+/// whose x lies in [0, L).
+#[inline(always)]
 pub fn minimum_image(mut d: Vec3, period: Option<f64>) -> Vec3 {
     if let Some(l) = period {
-        d.x -= l * (d.x / l).round();
+        if d.x > 0.5 * l {
+            d.x -= l;
+        } else if d.x < -0.5 * l {
+            d.x += l;
+        }
     }
     d
 }
@@ -149,16 +154,6 @@ impl NeighbourList {
     /// Whether no pair is listed.
     pub fn is_empty(&self) -> bool {
         self.owner.is_empty()
-    }
-
-    /// The largest squared displacement of any particle since the last build, m².
-    pub fn max_displacement2(&self, positions: &[Vec3], period: Option<f64>) -> f64 {
-        positions
-            .par_iter()
-            .zip(self.reference.par_iter())
-            .with_min_len(1024)
-            .map(|(p, r)| minimum_image(p - r, period).norm_squared())
-            .reduce(|| 0.0, f64::max)
     }
 
     /// Whether some particle moved more than half the skin since the last build.

@@ -10,7 +10,8 @@ use crate::walls::Wall;
 use crate::Vec3;
 use rayon::prelude::*;
 
-const MIN_LEN: usize = 1024;
+/// Particles per parallel task of the per-particle loops.
+const BLOCK: usize = 256;
 
 /// The computational domain: an optional periodic x and a set of flat walls.
 #[derive(Clone, Debug, PartialEq)]
@@ -273,6 +274,7 @@ impl World {
             },
             buffers: ForceBuffers {
                 pair: Vec::new(),
+                own: vec![PairForce::default(); n],
                 force: vec![Vec3::zeros(); n],
                 torque: vec![Vec3::zeros(); n],
                 wall_spring: vec![Vec3::zeros(); n * config.domain.walls.len().max(1)],
@@ -289,15 +291,15 @@ impl World {
             stability,
             state,
         };
-        world.refresh_neighbours();
+        world.refresh_neighbours(f64::INFINITY);
         Ok(world)
     }
 
     /// Advances the world by one time step in the order of LAMMPS's Verlet::run: integrate,
     /// neighbours, forces, integrate, then the checks.
     pub fn step(&mut self, fluid: &impl FluidField) -> Result<(), StepError> {
-        self.kick_and_drift();
-        self.refresh_neighbours();
+        let moved = self.kick_and_drift();
+        self.refresh_neighbours(moved);
         self.compute_forces(fluid);
         self.kick();
         self.check()
@@ -311,26 +313,30 @@ impl World {
         Ok(())
     }
 
-    fn kick_and_drift(&mut self) {
+    /// The first half of the integration; returns the largest squared displacement since
+    /// the last neighbour build, m².
+    fn kick_and_drift(&mut self) -> f64 {
         let scheme = integrate::Scheme {
             dt: self.config.dt,
             lambda: self.config.velocity_prediction,
             period: self.config.domain.periodic_length,
         };
-        integrate::kick_drift(
+        let moved = integrate::kick_drift(
             &mut self.state,
             &self.buffers.force,
             &self.buffers.torque,
             &self.constants,
             scheme,
             &mut self.predicted,
+            &self.neighbours.reference,
         );
         self.time = (self.steps + 1) as f64 * self.config.dt;
+        moved
     }
 
-    fn refresh_neighbours(&mut self) {
+    fn refresh_neighbours(&mut self, max_displacement2: f64) {
         let period = self.config.domain.periodic_length;
-        if self.neighbours.is_stale(self.neighbours.max_displacement2(&self.state.position, period)) {
+        if self.neighbours.is_stale(max_displacement2) {
             self.neighbours.build(&self.state.position, &self.state.class, &self.radius, period);
             self.buffers.pair.resize(self.neighbours.len(), PairForce::default());
         }
@@ -610,59 +616,122 @@ struct View<'a> {
     time: f64,
 }
 
-/// What the force kernels write: the per-pair buffer, the per-particle totals, and the wall
-/// springs (one slot per particle and wall).
+/// What the force kernels write: the per-pair buffer, the sums of each particle's own pairs,
+/// the per-particle totals, and the wall springs (one slot per particle and wall).
 #[derive(Default)]
 struct ForceBuffers {
     pair: Vec<PairForce>,
+    own: Vec<PairForce>,
     force: Vec<Vec3>,
     torque: Vec<Vec3>,
     wall_spring: Vec<Vec3>,
 }
 
-/// Computes the force of every listed pair into a buffer indexed by pair, each pair on its
-/// own (in parallel); returns the largest overlap ratio.
+/// Particles per parallel task of the pair kernel.
+const PAIR_CHUNK: usize = 256;
+
+/// Computes the force of every listed pair, in parallel over blocks of first particles i:
+/// each pair's force is kept in a buffer indexed by pair (for its second particle j), and the
+/// forces of i's own pairs are summed on the spot in row order. Returns the largest overlap
+/// ratio.
 fn pair_forces<L: ContactLaw>(view: &View, table: &PairTable<L::Pair>, nl: &mut NeighbourList, out: &mut ForceBuffers) -> f64 {
-    let (x, class) = (&view.state.position, &view.state.class);
-    let (v, w) = (&view.predicted.velocity, &view.predicted.angular_velocity);
-    let (radius, dt, period) = (view.radius, view.config.dt, view.config.domain.periodic_length);
-    (&nl.owner, &nl.partner, &mut nl.spring, &mut out.pair)
+    let n = view.state.len();
+    let row = &nl.row;
+    let mut blocks = Vec::with_capacity(n / PAIR_CHUNK + 1);
+    let (mut springs, mut pairs, mut own) = (&mut nl.spring[..], &mut out.pair[..], &mut out.own[..]);
+    for start in (0..n).step_by(PAIR_CHUNK) {
+        let end = (start + PAIR_CHUNK).min(n);
+        let len = (row[end] - row[start]) as usize;
+        let (s, s_rest) = std::mem::take(&mut springs).split_at_mut(len);
+        let (p, p_rest) = std::mem::take(&mut pairs).split_at_mut(len);
+        let (o, o_rest) = std::mem::take(&mut own).split_at_mut(end - start);
+        (springs, pairs, own) = (s_rest, p_rest, o_rest);
+        blocks.push((start, s, p, o));
+    }
+    let partner = &nl.partner;
+    blocks
         .into_par_iter()
-        .with_min_len(MIN_LEN)
-        .fold(
-            || 0.0f64,
-            |worst, (&i, &j, spring, slot)| {
-                let (i, j) = (i as usize, j as usize);
-                let (ci, cj) = (class[i], class[j]);
-                let (ri, rj) = (radius[ci as usize], radius[cj as usize]);
-                let d = minimum_image(x[j] - x[i], period);
-                let reach = ri + rj;
-                let dist2 = d.norm_squared();
-                if dist2 >= reach * reach {
-                    *spring = Vec3::zeros();
-                    *slot = PairForce::default();
-                    return worst;
+        .map(|(start, springs, pairs, own)| {
+            let base = row[start] as usize;
+            let mut worst = 0.0f64;
+            for (offset, own) in own.iter_mut().enumerate() {
+                let i = start + offset;
+                let mut sum = PairForce::default();
+                let ends = row[i] as usize - base..row[i + 1] as usize - base;
+                let first = Particle::new(view, i);
+                let listed = partner[ends.start + base..ends.end + base].iter();
+                for ((&j, spring), slot) in listed.zip(&mut springs[ends.clone()]).zip(&mut pairs[ends]) {
+                    match pair_kernel::<L>(view, table, &first, j as usize, spring) {
+                        Some((f, ratio)) => {
+                            sum.force += f.force;
+                            sum.lever += f.lever;
+                            *slot = f;
+                            worst = worst.max(ratio);
+                        }
+                        None => *slot = PairForce::default(),
+                    }
                 }
-                let dist = dist2.sqrt();
-                let n = d / dist;
-                let overlap = reach - dist;
-                let rel = v[i] - v[j] + (w[i] * ri + w[j] * rj).cross(&n);
-                let vn = rel.dot(&n);
-                let g = Geometry {
-                    normal: n,
-                    overlap,
-                    normal_speed: vn,
-                    tangential_velocity: rel - n * vn,
-                };
-                let f = L::force(table.particle(ci, cj), &g, spring, dt);
-                *slot = PairForce {
-                    force: f.force,
-                    lever: n.cross(&f.tangential),
-                };
-                worst.max(overlap / (2.0 * ri.min(rj)))
-            },
-        )
+                *own = sum;
+            }
+            worst
+        })
         .reduce(|| 0.0, f64::max)
+}
+
+/// What the pair kernel needs of a pair's first particle, loaded once per row.
+struct Particle {
+    index: usize,
+    class: u16,
+    radius: f64,
+    position: Vec3,
+}
+
+impl Particle {
+    #[inline(always)]
+    fn new(view: &View, i: usize) -> Self {
+        let class = view.state.class[i];
+        Particle {
+            index: i,
+            class,
+            radius: view.radius[class as usize],
+            position: view.state.position[i],
+        }
+    }
+}
+
+/// The contact of particles i and j, if they touch: the force on i with the lever of its
+/// moment, and the overlap over the smaller diameter. A pair that does not touch has its
+/// spring reset (the contact ended).
+#[inline(always)]
+fn pair_kernel<L: ContactLaw>(view: &View, table: &PairTable<L::Pair>, first: &Particle, j: usize, spring: &mut Vec3) -> Option<(PairForce, f64)> {
+    let cj = view.state.class[j];
+    let (ri, rj) = (first.radius, view.radius[cj as usize]);
+    let d = minimum_image(view.state.position[j] - first.position, view.config.domain.periodic_length);
+    let reach = ri + rj;
+    let dist2 = d.norm_squared();
+    if dist2 >= reach * reach {
+        *spring = Vec3::zeros();
+        return None;
+    }
+    let (i, ci) = (first.index, first.class);
+    let (v, w) = (&view.predicted.velocity, &view.predicted.angular_velocity);
+    let dist = dist2.sqrt();
+    let n = d * (1.0 / dist);
+    let overlap = reach - dist;
+    let rel = v[i] - v[j] + (w[i] * ri + w[j] * rj).cross(&n);
+    let vn = rel.dot(&n);
+    let g = Geometry {
+        normal: n,
+        overlap,
+        normal_speed: vn,
+        tangential_velocity: rel - n * vn,
+    };
+    let f = L::force(table.particle(ci, cj), &g, spring, view.config.dt);
+    let pf = PairForce {
+        force: f.force,
+        lever: n.cross(&f.tangential),
+    };
+    Some((pf, overlap / (2.0 * ri.min(rj))))
 }
 
 /// Sums, for each particle in parallel, its pair forces in a fixed order, its wall contacts,
@@ -686,24 +755,24 @@ fn particle_forces<L: ContactLaw>(
         let phase = 2.0 * std::f64::consts::PI * (time - s.start_time) / s.period;
         (&s.members, Vec3::x() * (s.amplitude * phase.sin()))
     });
-    let pairs = &out.pair;
-    (&mut out.force, &mut out.torque, out.wall_spring.par_chunks_mut(walls.len().max(1)))
-        .into_par_iter()
+    let (pairs, own) = (&out.pair, &out.own);
+    let n_walls = walls.len().max(1);
+    out.force
+        .par_chunks_mut(BLOCK)
+        .zip(out.torque.par_chunks_mut(BLOCK))
+        .zip(out.wall_spring.par_chunks_mut(BLOCK * n_walls))
         .enumerate()
-        .with_min_len(MIN_LEN)
-        .fold(
-            || 0.0f64,
-            |mut worst, (p, (force, torque, springs))| {
+        .map(|(b, ((forces, torques), wall_springs))| {
+            let mut worst = 0.0f64;
+            for (q, (force, torque)) in forces.iter_mut().zip(torques.iter_mut()).enumerate() {
+                let p = b * BLOCK + q;
+                let springs = &mut wall_springs[q * n_walls..(q + 1) * n_walls];
                 let c = class[p];
                 let k = &view.constants[c as usize];
-                let mut f = view.weight[c as usize];
-                let mut lever = Vec3::zeros();
-                for pf in &pairs[nl.row[p] as usize..nl.row[p + 1] as usize] {
-                    f += pf.force;
-                    lever += pf.lever;
-                }
-                for &q in &nl.by_partner[nl.by_partner_row[p] as usize..nl.by_partner_row[p + 1] as usize] {
-                    let pf = &pairs[q as usize];
+                let mut f = view.weight[c as usize] + own[p].force;
+                let mut lever = own[p].lever;
+                for &e in &nl.by_partner[nl.by_partner_row[p] as usize..nl.by_partner_row[p + 1] as usize] {
+                    let pf = &pairs[e as usize];
                     f -= pf.force;
                     lever += pf.lever;
                 }
@@ -744,8 +813,8 @@ fn particle_forces<L: ContactLaw>(
                 }
                 *force = f;
                 *torque = lever * k.radius;
-                worst
-            },
-        )
+            }
+            worst
+        })
         .reduce(|| 0.0, f64::max)
 }

@@ -32,6 +32,8 @@ pub struct PhaseTiming {
     pub neighbour_builds: u64,
     /// Grain–grain contacts per grain at the end.
     pub contacts_per_grain: f64,
+    /// Listed neighbour pairs per grain at the end.
+    pub pairs_per_grain: f64,
 }
 
 impl PhaseTiming {
@@ -66,6 +68,7 @@ fn time_phase(world: &mut World, phase: &str, steps: u64) -> Result<PhaseTiming>
         steps_per_second: steps as f64 / seconds,
         neighbour_builds: world.neighbours().builds - builds,
         contacts_per_grain: 2.0 * world.contact_count() as f64 / particles as f64,
+        pairs_per_grain: world.neighbours().len() as f64 / particles as f64,
     })
 }
 

@@ -151,11 +151,22 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                 return Ok(ExitCode::SUCCESS);
             }
             let timings = with_threads(threads, || bench::run(&case, &out, &progress))??;
-            println!("{:<8} {:>7} {:>9} {:>7} {:>9} {:>12} {:>10} {:>8} {:>9}", "phase", "threads", "particles", "steps", "seconds", "ns/(p·step)", "steps/s", "builds", "contacts");
+            println!("{:<8} {:>7} {:>9} {:>7} {:>9} {:>12} {:>10} {:>8} {:>9} {:>9}",
+                "phase", "threads", "particles", "steps", "seconds", "ns/(p·step)", "steps/s", "builds", "pairs/p", "contacts/p"
+            );
             for t in &timings {
                 println!(
-                    "{:<8} {:>7} {:>9} {:>7} {:>9.3} {:>12.2} {:>10.1} {:>8} {:>9.2}",
-                    t.phase, t.threads, t.particles, t.steps, t.seconds, t.ns_per_particle_step, t.steps_per_second, t.neighbour_builds, t.contacts_per_grain
+                    "{:<8} {:>7} {:>9} {:>7} {:>9.3} {:>12.2} {:>10.1} {:>8} {:>9.2} {:>9.2}",
+                    t.phase,
+                    t.threads,
+                    t.particles,
+                    t.steps,
+                    t.seconds,
+                    t.ns_per_particle_step,
+                    t.steps_per_second,
+                    t.neighbour_builds,
+                    t.pairs_per_grain,
+                    t.contacts_per_grain
                 );
             }
             for t in &timings {

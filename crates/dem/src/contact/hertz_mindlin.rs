@@ -54,7 +54,7 @@ impl ContactLaw for HertzMindlin {
     /// Normal: F_n = (4/3) E* √R* δ^(3/2) + 2√(5/6) β √(S_n m*) v_n, clamped at zero (no
     /// tension). Tangential: F_t = −S_t ξ − 2√(5/6) β √(S_t m*) v_t, the spring capped at
     /// μ F_n.
-    #[inline]
+    #[inline(always)]
     fn force(p: &HertzPair, g: &Geometry, spring: &mut Vec3, dt: f64) -> ContactForce {
         let (sn, st) = Self::stiffness(p, g.overlap);
         let elastic = 2.0 / 3.0 * sn * g.overlap;

@@ -246,7 +246,7 @@ impl ContactModel {
 
 /// Rotates a tangential spring into the tangent plane of normal `n`, keeping its length (the
 /// contact frame turns with the pair; model.md §3).
-#[inline]
+#[inline(always)]
 pub fn rotate_into_tangent_plane(spring: &mut Vec3, n: &Vec3) {
     let length2 = spring.norm_squared();
     if length2 == 0.0 {
@@ -265,13 +265,13 @@ pub fn rotate_into_tangent_plane(spring: &mut Vec3, n: &Vec3) {
 /// rotated into the tangent plane, extended by `vt · dt`, and, when its elastic force `kt |ξ|`
 /// exceeds `limit` (N), truncated to it; a sliding contact carries the limit force alone,
 /// without the dashpot. Returns the tangential force on i in N.
-#[inline]
+#[inline(always)]
 pub fn tangential_force(spring: &mut Vec3, g: &Geometry, kt: f64, ct: f64, limit: f64, dt: f64) -> Vec3 {
     rotate_into_tangent_plane(spring, &g.normal);
     *spring += g.tangential_velocity * dt;
-    let elastic = kt * spring.norm();
-    if elastic > limit {
-        *spring *= limit / elastic;
+    let elastic2 = kt * kt * spring.norm_squared();
+    if elastic2 > limit * limit {
+        *spring *= limit / elastic2.sqrt();
         -*spring * kt
     } else {
         -*spring * kt - g.tangential_velocity * ct

@@ -102,7 +102,7 @@ impl ContactLaw for Voigt {
     /// and the dashpot d_n = c_n v_n; no tension in the spring (eq. 7). Tangential: spring
     /// with history e_s = k_s ξ and dashpot d_s = c_s v_t (eqs. 5–6), capped at μ e_n
     /// (eqs. 8–9, the cap on the vector).
-    #[inline]
+    #[inline(always)]
     fn force(p: &VoigtPair, g: &Geometry, spring: &mut Vec3, dt: f64) -> ContactForce {
         let spring_normal = p.kn * g.overlap;
         let mut normal = spring_normal + p.cn * g.normal_speed;
