@@ -15,13 +15,35 @@ use crate::particles::{ClassConstants, ParticleState};
 use crate::Vec3;
 use rayon::prelude::*;
 
-/// The velocities v* = vₙ + λ Δt aₙ and ω* = ωₙ + λ Δt αₙ the forces see.
-#[derive(Clone, Debug, Default)]
-pub struct Predicted {
-    /// Predicted translational velocities, m/s.
-    pub velocity: Vec<Vec3>,
-    /// Predicted angular velocities, rad/s.
-    pub angular_velocity: Vec<Vec3>,
+/// What the force stage reads of a grain, packed in one record so that a pair costs one
+/// lookup and few cache lines: the position, the velocities the forces see
+/// (v* = vₙ + λ Δt aₙ, ω* = ωₙ + λ Δt αₙ), the radius and the class. Rewritten by every
+/// drift from the flat state arrays.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Kinematics {
+    /// Position, m.
+    pub position: Vec3,
+    /// Velocity seen by the dashpots and the drag, m/s.
+    pub velocity: Vec3,
+    /// Angular velocity seen by the dashpots, rad/s.
+    pub spin: Vec3,
+    /// Radius, m.
+    pub radius: f64,
+    /// Class index.
+    pub class: u16,
+}
+
+/// Packs the state as it is (no prediction), for the first force evaluation.
+pub fn pack(state: &ParticleState, constants: &[ClassConstants]) -> Vec<Kinematics> {
+    (0..state.len())
+        .map(|p| Kinematics {
+            position: state.position[p],
+            velocity: state.velocity[p],
+            spin: state.angular_velocity[p],
+            radius: constants[state.class[p] as usize].radius,
+            class: state.class[p],
+        })
+        .collect()
 }
 
 /// The integrator's parameters.
@@ -39,7 +61,7 @@ pub struct Scheme {
 const BLOCK: usize = 256;
 
 /// A half kick followed by the drift; x is wrapped into [0, L) along a periodic x. Also
-/// writes the predicted velocities for the force evaluation, and returns the largest squared
+/// packs the grains' [`Kinematics`] for the force evaluation, and returns the largest squared
 /// displacement (m²) from `reference` (the positions at the last neighbour build), which
 /// decides whether the neighbour list is stale.
 pub fn kick_drift(
@@ -48,15 +70,14 @@ pub fn kick_drift(
     torque: &[Vec3],
     constants: &[ClassConstants],
     scheme: Scheme,
-    predicted: &mut Predicted,
+    kinematics: &mut Vec<Kinematics>,
     reference: &[Vec3],
 ) -> f64 {
     let Scheme { dt, lambda, period } = scheme;
     let half = 0.5 * dt;
     let extra = 2.0 * lambda - 1.0;
     let n = state.len();
-    predicted.velocity.resize(n, Vec3::zeros());
-    predicted.angular_velocity.resize(n, Vec3::zeros());
+    kinematics.resize(n, Kinematics::default());
     let stale = reference.len() != n;
     let class = &state.class;
     state
@@ -64,21 +85,19 @@ pub fn kick_drift(
         .par_chunks_mut(BLOCK)
         .zip(state.velocity.par_chunks_mut(BLOCK))
         .zip(state.angular_velocity.par_chunks_mut(BLOCK))
-        .zip(predicted.velocity.par_chunks_mut(BLOCK))
-        .zip(predicted.angular_velocity.par_chunks_mut(BLOCK))
+        .zip(kinematics.par_chunks_mut(BLOCK))
         .enumerate()
-        .map(|(b, ((((x, v), w), pv), pw))| {
+        .map(|(b, (((x, v), w), kin))| {
             let first = b * BLOCK;
             let mut moved = 0.0f64;
             for q in 0..x.len() {
                 let p = first + q;
-                let k = &constants[class[p] as usize];
+                let c = class[p];
+                let k = &constants[c as usize];
                 let dv = force[p] * (k.inv_mass * half);
                 let dw = torque[p] * (k.inv_inertia * half);
                 v[q] += dv;
                 w[q] += dw;
-                pv[q] = v[q] + dv * extra;
-                pw[q] = w[q] + dw * extra;
                 x[q] += v[q] * dt;
                 if let Some(l) = period {
                     // A grain moves far less than L in a step: one shift wraps it.
@@ -94,6 +113,13 @@ pub fn kick_drift(
                 if !stale {
                     moved = moved.max(minimum_image(x[q] - reference[p], period).norm_squared());
                 }
+                kin[q] = Kinematics {
+                    position: x[q],
+                    velocity: v[q] + dv * extra,
+                    spin: w[q] + dw * extra,
+                    radius: k.radius,
+                    class: c,
+                };
             }
             moved
         })

@@ -180,7 +180,7 @@ pub struct World {
     stability: StabilityReport,
     state: ParticleState,
     neighbours: NeighbourList,
-    predicted: integrate::Predicted,
+    kinematics: Vec<integrate::Kinematics>,
     buffers: ForceBuffers,
     shaking: Option<Shaking>,
     time: f64,
@@ -268,10 +268,7 @@ impl World {
             radius: constants.iter().map(|c| c.radius).collect(),
             weight: constants.iter().map(|c| g_hat * c.buoyant_weight).collect(),
             neighbours: NeighbourList::new(config.skin),
-            predicted: integrate::Predicted {
-                velocity: state.velocity.clone(),
-                angular_velocity: state.angular_velocity.clone(),
-            },
+            kinematics: integrate::pack(&state, &constants),
             buffers: ForceBuffers {
                 pair: Vec::new(),
                 own: vec![PairForce::default(); n],
@@ -327,7 +324,7 @@ impl World {
             &self.buffers.torque,
             &self.constants,
             scheme,
-            &mut self.predicted,
+            &mut self.kinematics,
             &self.neighbours.reference,
         );
         self.time = (self.steps + 1) as f64 * self.config.dt;
@@ -345,8 +342,7 @@ impl World {
     fn compute_forces(&mut self, fluid: &impl FluidField) {
         let view = View {
             state: &self.state,
-            predicted: &self.predicted,
-            radius: &self.radius,
+            kinematics: &self.kinematics,
             constants: &self.constants,
             weight: &self.weight,
             config: &self.config,
@@ -607,8 +603,7 @@ fn validate(config: &Config, classes: &[ParticleClass], state: &ParticleState) -
 /// What the force kernels read.
 struct View<'a> {
     state: &'a ParticleState,
-    predicted: &'a integrate::Predicted,
-    radius: &'a [f64],
+    kinematics: &'a [integrate::Kinematics],
     constants: &'a [ClassConstants],
     weight: &'a [Vec3],
     config: &'a Config,
@@ -634,6 +629,7 @@ const PAIR_CHUNK: usize = 256;
 /// each pair's force is kept in a buffer indexed by pair (for its second particle j), and the
 /// forces of i's own pairs are summed on the spot in row order. Returns the largest overlap
 /// ratio.
+#[inline(never)]
 fn pair_forces<L: ContactLaw>(view: &View, table: &PairTable<L::Pair>, nl: &mut NeighbourList, out: &mut ForceBuffers) -> f64 {
     let n = view.state.len();
     let row = &nl.row;
@@ -658,10 +654,10 @@ fn pair_forces<L: ContactLaw>(view: &View, table: &PairTable<L::Pair>, nl: &mut 
                 let i = start + offset;
                 let mut sum = PairForce::default();
                 let ends = row[i] as usize - base..row[i + 1] as usize - base;
-                let first = Particle::new(view, i);
+                let first = &view.kinematics[i];
                 let listed = partner[ends.start + base..ends.end + base].iter();
                 for ((&j, spring), slot) in listed.zip(&mut springs[ends.clone()]).zip(&mut pairs[ends]) {
-                    match pair_kernel::<L>(view, table, &first, j as usize, spring) {
+                    match pair_kernel::<L>(table, first, &view.kinematics[j as usize], view.config, spring) {
                         Some((f, ratio)) => {
                             sum.force += f.force;
                             sum.lever += f.lever;
@@ -678,47 +674,28 @@ fn pair_forces<L: ContactLaw>(view: &View, table: &PairTable<L::Pair>, nl: &mut 
         .reduce(|| 0.0, f64::max)
 }
 
-/// What the pair kernel needs of a pair's first particle, loaded once per row.
-struct Particle {
-    index: usize,
-    class: u16,
-    radius: f64,
-    position: Vec3,
-}
-
-impl Particle {
-    #[inline(always)]
-    fn new(view: &View, i: usize) -> Self {
-        let class = view.state.class[i];
-        Particle {
-            index: i,
-            class,
-            radius: view.radius[class as usize],
-            position: view.state.position[i],
-        }
-    }
-}
-
-/// The contact of particles i and j, if they touch: the force on i with the lever of its
+/// The contact of grains a and b, if they touch: the force on a with the lever of its
 /// moment, and the overlap over the smaller diameter. A pair that does not touch has its
 /// spring reset (the contact ended).
 #[inline(always)]
-fn pair_kernel<L: ContactLaw>(view: &View, table: &PairTable<L::Pair>, first: &Particle, j: usize, spring: &mut Vec3) -> Option<(PairForce, f64)> {
-    let cj = view.state.class[j];
-    let (ri, rj) = (first.radius, view.radius[cj as usize]);
-    let d = minimum_image(view.state.position[j] - first.position, view.config.domain.periodic_length);
-    let reach = ri + rj;
+fn pair_kernel<L: ContactLaw>(
+    table: &PairTable<L::Pair>,
+    a: &integrate::Kinematics,
+    b: &integrate::Kinematics,
+    config: &Config,
+    spring: &mut Vec3,
+) -> Option<(PairForce, f64)> {
+    let d = minimum_image(b.position - a.position, config.domain.periodic_length);
+    let reach = a.radius + b.radius;
     let dist2 = d.norm_squared();
     if dist2 >= reach * reach {
         *spring = Vec3::zeros();
         return None;
     }
-    let (i, ci) = (first.index, first.class);
-    let (v, w) = (&view.predicted.velocity, &view.predicted.angular_velocity);
     let dist = dist2.sqrt();
     let n = d * (1.0 / dist);
     let overlap = reach - dist;
-    let rel = v[i] - v[j] + (w[i] * ri + w[j] * rj).cross(&n);
+    let rel = a.velocity - b.velocity + (a.spin * a.radius + b.spin * b.radius).cross(&n);
     let vn = rel.dot(&n);
     let g = Geometry {
         normal: n,
@@ -726,17 +703,18 @@ fn pair_kernel<L: ContactLaw>(view: &View, table: &PairTable<L::Pair>, first: &P
         normal_speed: vn,
         tangential_velocity: rel - n * vn,
     };
-    let f = L::force(table.particle(ci, cj), &g, spring, view.config.dt);
+    let f = L::force(table.particle(a.class, b.class), &g, spring, config.dt);
     let pf = PairForce {
         force: f.force,
         lever: n.cross(&f.tangential),
     };
-    Some((pf, overlap / (2.0 * ri.min(rj))))
+    Some((pf, overlap / (2.0 * a.radius.min(b.radius))))
 }
 
 /// Sums, for each particle in parallel, its pair forces in a fixed order, its wall contacts,
 /// the fluid forces of eq. (1), its buoyant weight and any body force; returns the largest
 /// wall overlap ratio.
+#[inline(never)]
 fn particle_forces<L: ContactLaw>(
     view: &View,
     table: &PairTable<L::Pair>,
@@ -744,8 +722,7 @@ fn particle_forces<L: ContactLaw>(
     nl: &NeighbourList,
     out: &mut ForceBuffers,
 ) -> f64 {
-    let (x, class) = (&view.state.position, &view.state.class);
-    let (v, w) = (&view.predicted.velocity, &view.predicted.angular_velocity);
+    let kinematics = view.kinematics;
     let config = view.config;
     let walls = &config.domain.walls;
     let (dt, time, props) = (config.dt, view.time, config.fluid);
@@ -767,7 +744,8 @@ fn particle_forces<L: ContactLaw>(
             for (q, (force, torque)) in forces.iter_mut().zip(torques.iter_mut()).enumerate() {
                 let p = b * BLOCK + q;
                 let springs = &mut wall_springs[q * n_walls..(q + 1) * n_walls];
-                let c = class[p];
+                let body = &kinematics[p];
+                let c = body.class;
                 let k = &view.constants[c as usize];
                 let mut f = view.weight[c as usize] + own[p].force;
                 let mut lever = own[p].lever;
@@ -777,13 +755,13 @@ fn particle_forces<L: ContactLaw>(
                     lever += pf.lever;
                 }
                 for (wall, spring) in walls.iter().zip(springs.iter_mut()) {
-                    let gap = wall.distance(&x[p]);
+                    let gap = wall.distance(&body.position);
                     if gap >= k.radius {
                         *spring = Vec3::zeros();
                         continue;
                     }
                     let n = -wall.normal;
-                    let rel = v[p] + (w[p] * k.radius).cross(&n);
+                    let rel = body.velocity + (body.spin * k.radius).cross(&n);
                     let vn = rel.dot(&n);
                     let g = Geometry {
                         normal: n,
@@ -797,14 +775,14 @@ fn particle_forces<L: ContactLaw>(
                     worst = worst.max(g.overlap / (2.0 * k.radius));
                 }
                 if needs_fluid {
-                    let u = fluid.velocity(p, &x[p], time);
-                    f += props.drag_force(k, &u, &v[p]);
+                    let u = fluid.velocity(p, &body.position, time);
+                    f += props.drag_force(k, &u, &body.velocity);
                     if props.inertia_force {
-                        f += fluid.acceleration(p, &x[p], time) * k.fluid_inertia_factor;
+                        f += fluid.acceleration(p, &body.position, time) * k.fluid_inertia_factor;
                     }
                 }
                 if damping > 0.0 {
-                    f -= v[p] * (damping * k.mass);
+                    f -= body.velocity * (damping * k.mass);
                 }
                 if let Some((members, a)) = &shake {
                     if members[p] {
