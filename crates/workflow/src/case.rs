@@ -308,8 +308,10 @@ impl Default for TimeSpec {
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct StabilitySpec {
-    /// The fraction of the stable step a run may use (default 0.5: a grain in a packing has
-    /// several contacts, which raises its frequencies above those of one contact).
+    /// The fraction of the single-contact stable step a run may use (default 0.3). A grain in
+    /// a dense packing has several contacts, which raises its highest frequency above that of
+    /// one contact: the paper's critically damped bed keeps rattling at a few mm/s with 0.5
+    /// and settles with 0.3.
     pub safety_factor: f64,
     /// Stop when two grains overlap by more than this fraction of the smaller diameter
     /// (default 0.25).
@@ -319,7 +321,7 @@ pub struct StabilitySpec {
 impl Default for StabilitySpec {
     fn default() -> Self {
         StabilitySpec {
-            safety_factor: 0.5,
+            safety_factor: 0.3,
             max_overlap_fraction: 0.25,
         }
     }

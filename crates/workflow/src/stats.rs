@@ -30,7 +30,7 @@ pub struct BedStats {
     pub contacts_per_grain: f64,
     /// Listed neighbour pairs per grain.
     pub pairs_per_grain: f64,
-    /// The largest overlap over the smaller diameter, among all contacts.
+    /// The largest overlap over the smaller diameter, among all contacts (walls included).
     pub max_overlap_fraction: f64,
     /// The mean overlap over the smaller diameter, among grain–grain contacts.
     pub mean_overlap_fraction: f64,
@@ -58,7 +58,7 @@ pub fn bed_stats(world: &World, length: f64, width: f64) -> BedStats {
         .collect();
     let nl = world.neighbours();
     let period = world.config().domain.periodic_length;
-    let (mut contacts, mut sum) = (0usize, 0.0);
+    let (mut contacts, mut sum, mut max) = (0usize, 0.0, 0.0f64);
     for q in 0..nl.len() {
         let (i, j) = (nl.owner[q] as usize, nl.partner[q] as usize);
         let (ri, rj) = (k[s.class[i] as usize].radius, k[s.class[j] as usize].radius);
@@ -66,6 +66,13 @@ pub fn bed_stats(world: &World, length: f64, width: f64) -> BedStats {
         if overlap > 0.0 {
             contacts += 1;
             sum += overlap / (2.0 * ri.min(rj));
+            max = max.max(overlap / (2.0 * ri.min(rj)));
+        }
+    }
+    for (p, x) in s.position.iter().enumerate() {
+        let r = k[s.class[p] as usize].radius;
+        for wall in &world.config().domain.walls {
+            max = max.max((r - wall.distance(x)) / (2.0 * r));
         }
     }
     BedStats {
@@ -75,7 +82,7 @@ pub fn bed_stats(world: &World, length: f64, width: f64) -> BedStats {
         solid_fraction: volume / (length * width * 2.0 * mean_y),
         contacts_per_grain: 2.0 * contacts as f64 / n.max(1) as f64,
         pairs_per_grain: nl.len() as f64 / n.max(1) as f64,
-        max_overlap_fraction: world.max_overlap(),
+        max_overlap_fraction: max,
         mean_overlap_fraction: sum / contacts.max(1) as f64,
     }
 }
