@@ -181,6 +181,7 @@ pub struct World {
     state: ParticleState,
     neighbours: NeighbourList,
     kinematics: Vec<integrate::Kinematics>,
+    near_walls: Vec<u8>,
     buffers: ForceBuffers,
     shaking: Option<Shaking>,
     time: f64,
@@ -269,6 +270,7 @@ impl World {
             weight: constants.iter().map(|c| g_hat * c.buoyant_weight).collect(),
             neighbours: NeighbourList::new(config.skin),
             kinematics: integrate::pack(&state, &constants),
+            near_walls: Vec::new(),
             buffers: ForceBuffers {
                 pair: Vec::new(),
                 own: vec![PairForce::default(); n],
@@ -336,6 +338,28 @@ impl World {
         if self.neighbours.is_stale(max_displacement2) {
             self.neighbours.build(&self.state.position, &self.state.class, &self.radius, period);
             self.buffers.pair.resize(self.neighbours.len(), PairForce::default());
+            self.find_wall_candidates();
+        }
+    }
+
+    /// Marks, for each grain, the walls it may touch before the next neighbour build (those
+    /// closer than its radius plus the skin), and drops the springs of the others: a grain
+    /// that may touch no wall costs no wall test in the force stage.
+    fn find_wall_candidates(&mut self) {
+        let walls = &self.config.domain.walls;
+        let n_walls = walls.len().max(1);
+        let skin = self.config.skin;
+        self.near_walls.resize(self.state.len(), 0);
+        for (p, (mask, x)) in self.near_walls.iter_mut().zip(&self.state.position).enumerate() {
+            let r = self.radius[self.state.class[p] as usize];
+            *mask = 0;
+            for (q, wall) in walls.iter().enumerate() {
+                if wall.distance(x) < r + skin {
+                    *mask |= 1 << q;
+                } else {
+                    self.buffers.wall_spring[p * n_walls + q] = Vec3::zeros();
+                }
+            }
         }
     }
 
@@ -343,6 +367,7 @@ impl World {
         let view = View {
             state: &self.state,
             kinematics: &self.kinematics,
+            near_walls: &self.near_walls,
             constants: &self.constants,
             weight: &self.weight,
             config: &self.config,
@@ -567,6 +592,9 @@ fn validate(config: &Config, classes: &[ParticleClass], state: &ParticleState) -
             return bad(format!("class {}: diameter {} m and density {} kg/m³ must be positive", c.name, c.diameter, c.density));
         }
     }
+    if config.domain.walls.len() > 8 {
+        return bad(format!("{} walls given; the engine handles at most 8", config.domain.walls.len()));
+    }
     if !(config.skin > 0.0) {
         return bad(format!("neighbour skin {} m must be positive", config.skin));
     }
@@ -604,6 +632,7 @@ fn validate(config: &Config, classes: &[ParticleClass], state: &ParticleState) -
 struct View<'a> {
     state: &'a ParticleState,
     kinematics: &'a [integrate::Kinematics],
+    near_walls: &'a [u8],
     constants: &'a [ClassConstants],
     weight: &'a [Vec3],
     config: &'a Config,
@@ -754,7 +783,11 @@ fn particle_forces<L: ContactLaw>(
                     f -= pf.force;
                     lever += pf.lever;
                 }
-                for (wall, spring) in walls.iter().zip(springs.iter_mut()) {
+                let near = view.near_walls[p];
+                for (q, (wall, spring)) in walls.iter().zip(springs.iter_mut()).enumerate() {
+                    if near & (1 << q) == 0 {
+                        continue;
+                    }
                     let gap = wall.distance(&body.position);
                     if gap >= k.radius {
                         *spring = Vec3::zeros();
