@@ -106,16 +106,24 @@ impl Grid {
         (c[0] * self.dims[1] + c[1]) * self.dims[2] + c[2]
     }
 
-    /// The distinct cells within `reach` (m) of cell `c` along each axis (itself included),
-    /// periodic in x where set.
-    fn around(&self, c: [usize; 3], reach: f64, out: &mut Vec<usize>) {
+    /// The cells within `reach` (m) of cell `c` along each axis (itself included), periodic
+    /// in x where set, as runs of consecutive cell indices (a run spans z): each run's grains
+    /// are one contiguous slice of the cell-sorted members.
+    fn around(&self, c: [usize; 3], reach: f64, out: &mut Vec<(usize, usize)>) {
         out.clear();
         let span = [0, 1, 2].map(|k| (reach / self.size[k]).ceil() as i64);
-        for dx in -span[0]..=span[0] {
-            let x = c[0] as i64 + dx;
+        let nx = self.dims[0] as i64;
+        let (x_lo, x_hi) = if self.periodic_x && 2 * span[0] + 1 >= nx {
+            (0, nx - 1)
+        } else {
+            (c[0] as i64 - span[0], c[0] as i64 + span[0])
+        };
+        let z_lo = (c[2] as i64 - span[2]).max(0) as usize;
+        let z_hi = (c[2] as i64 + span[2]).min(self.dims[2] as i64 - 1) as usize;
+        for x in x_lo..=x_hi {
             let x = if self.periodic_x {
-                x.rem_euclid(self.dims[0] as i64)
-            } else if x < 0 || x >= self.dims[0] as i64 {
+                x.rem_euclid(nx)
+            } else if x < 0 || x >= nx {
                 continue;
             } else {
                 x
@@ -125,17 +133,10 @@ impl Grid {
                 if y < 0 || y >= self.dims[1] as i64 {
                     continue;
                 }
-                for dz in -span[2]..=span[2] {
-                    let z = c[2] as i64 + dz;
-                    if z < 0 || z >= self.dims[2] as i64 {
-                        continue;
-                    }
-                    out.push(self.index([x as usize, y as usize, z as usize]));
-                }
+                let (x, y) = (x as usize, y as usize);
+                out.push((self.index([x, y, z_lo]), self.index([x, y, z_hi])));
             }
         }
-        out.sort_unstable();
-        out.dedup();
     }
 }
 
@@ -188,8 +189,8 @@ impl NeighbourList {
                 let ri = radius[class[i] as usize];
                 grid.around(grid.coords(&pi), ri + r_max + skin, around);
                 let mut js = Vec::new();
-                for &c in around.iter() {
-                    for &j in &cell_members[cell_row[c] as usize..cell_row[c + 1] as usize] {
+                for &(first, last) in around.iter() {
+                    for &j in &cell_members[cell_row[first] as usize..cell_row[last + 1] as usize] {
                         if j as usize <= i {
                             continue;
                         }
