@@ -34,10 +34,17 @@ pub struct GridLayout {
 /// (sub-)node, so no two grains overlap and none crosses a wall or the periodic boundary.
 pub fn grid_bed(classes: &[ParticleClass], layout: &GridLayout) -> Result<ParticleState, String> {
     if layout.counts.len() != classes.len() {
-        return Err(format!("{} counts given for {} classes", layout.counts.len(), classes.len()));
+        return Err(format!(
+            "{} counts given for {} classes",
+            layout.counts.len(),
+            classes.len()
+        ));
     }
     if !(0.0..=1.0).contains(&layout.jitter) || layout.gap < 0.0 {
-        return Err(format!("jitter {} must be in [0, 1] and gap {} non-negative", layout.jitter, layout.gap));
+        return Err(format!(
+            "jitter {} must be in [0, 1] and gap {} non-negative",
+            layout.jitter, layout.gap
+        ));
     }
     let d_max = classes.iter().map(|c| c.diameter).fold(0.0, f64::max);
     let spacing = d_max * (1.0 + layout.gap);
@@ -55,7 +62,7 @@ pub fn grid_bed(classes: &[ParticleClass], layout: &GridLayout) -> Result<Partic
         .counts
         .iter()
         .enumerate()
-        .flat_map(|(c, &n)| std::iter::repeat(c as u16).take(n))
+        .flat_map(|(c, &n)| std::iter::repeat_n(c as u16, n))
         .collect();
     sequence.shuffle(&mut rng);
 
@@ -76,7 +83,11 @@ pub fn grid_bed(classes: &[ParticleClass], layout: &GridLayout) -> Result<Partic
             }
             let cell = Vec3::new((s % k) as f64, (s / (k * k)) as f64, ((s / k) % k) as f64);
             let free = (sub - Vec3::repeat(d)) * (0.5 * layout.jitter);
-            let offset = Vec3::new(rng.gen_range(-1.0..=1.0), rng.gen_range(-1.0..=1.0), rng.gen_range(-1.0..=1.0));
+            let offset = Vec3::new(
+                rng.gen_range(-1.0..=1.0),
+                rng.gen_range(-1.0..=1.0),
+                rng.gen_range(-1.0..=1.0),
+            );
             let centre = corner + (cell + Vec3::repeat(0.5)).component_mul(&sub);
             state.push(c, centre + offset.component_mul(&free));
             next += 1;
@@ -88,8 +99,8 @@ pub fn grid_bed(classes: &[ParticleClass], layout: &GridLayout) -> Result<Partic
 /// When a bed counts as settled, and how long to try.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SettleCriteria {
-    /// The bed is at rest when the root-mean-square grain speed √(2 E_k / Σ m) falls below
-    /// this, m/s.
+    /// The bed is at rest when the root-mean-square translational grain speed
+    /// √(Σ m v² / Σ m) falls below this, m/s (see [`rms_speed`]).
     pub rms_speed: f64,
     /// Give up after this much simulated time, s.
     pub max_time: f64,
@@ -115,7 +126,7 @@ pub enum SettleError {
     #[error(transparent)]
     Step(#[from] StepError),
     /// The bed still moved when the time ran out.
-    #[error("the bed did not settle within {max_time} s of simulated time: the rms grain speed is still {rms_speed:.3e} m/s, above the threshold {threshold:.1e} m/s; raise the settling time limit, or add background damping for a dry bed")]
+    #[error("the bed did not settle within {max_time} s of simulated time: the rms translational grain speed is still {rms_speed:.3e} m/s, above the threshold {threshold:.1e} m/s; raise the settling time limit, or add background damping for a dry bed")]
     NotSettled {
         /// The time limit, s.
         max_time: f64,
@@ -126,17 +137,30 @@ pub enum SettleError {
     },
 }
 
-/// The root-mean-square grain speed √(2 E_k / Σ m) of a world, m/s.
+/// The root-mean-square translational grain speed √(Σ m v² / Σ m) of a world, m/s.
+///
+/// Rotation is left out on purpose: without rolling or twisting resistance nothing damps a
+/// grain's spin about the axis through its contact points, and a surface grain resting on two
+/// others may spin in place for ever without moving the bed.
 pub fn rms_speed(world: &World) -> f64 {
     let s = world.state();
     let c = world.class_constants();
-    let mass: f64 = s.class.iter().map(|&k| c[k as usize].mass).sum();
-    (2.0 * world.kinetic_energy() / mass).sqrt()
+    let (mut mass, mut momentum2) = (0.0, 0.0);
+    for (v, &k) in s.velocity.iter().zip(&s.class) {
+        let m = c[k as usize].mass;
+        mass += m;
+        momentum2 += m * v.norm_squared();
+    }
+    (momentum2 / mass).sqrt()
 }
 
 /// Runs `world` in still water until it is at rest. `progress` is called at every check
 /// with the world and its current rms speed.
-pub fn settle(world: &mut World, criteria: &SettleCriteria, mut progress: impl FnMut(&World, f64)) -> Result<Settled, SettleError> {
+pub fn settle(
+    world: &mut World,
+    criteria: &SettleCriteria,
+    mut progress: impl FnMut(&World, f64),
+) -> Result<Settled, SettleError> {
     let dt = world.config().dt;
     let per_check = ((criteria.check_interval / dt).round() as u64).max(1);
     let start = (world.time(), world.steps());

@@ -127,7 +127,13 @@ pub fn kick_drift(
 }
 
 /// The closing half kick. Returns the first particle whose state is not finite, if any.
-pub fn kick(state: &mut ParticleState, force: &[Vec3], torque: &[Vec3], constants: &[ClassConstants], dt: f64) -> Option<usize> {
+pub fn kick(
+    state: &mut ParticleState,
+    force: &[Vec3],
+    torque: &[Vec3],
+    constants: &[ClassConstants],
+    dt: f64,
+) -> Option<usize> {
     let half = 0.5 * dt;
     let (x, class) = (&state.position, &state.class);
     state

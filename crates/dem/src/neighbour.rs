@@ -215,7 +215,7 @@ impl NeighbourList {
         self.owner = rows
             .iter()
             .enumerate()
-            .flat_map(|(i, r)| std::iter::repeat(i as u32).take(r.len()))
+            .flat_map(|(i, r)| std::iter::repeat_n(i as u32, r.len()))
             .collect();
         self.partner = rows.into_iter().flatten().collect();
         let partners: Vec<usize> = self.partner.iter().map(|&j| j as usize).collect();
@@ -290,7 +290,13 @@ mod tests {
         let radius = [0.5e-3, 1.5e-3];
         for &(period, n) in &[(Some(0.012), 60usize), (Some(0.05), 400), (None, 300)] {
             let positions: Vec<Vec3> = (0..n)
-                .map(|_| Vec3::new(rng.gen::<f64>() * 0.012, rng.gen::<f64>() * 0.02, rng.gen::<f64>() * 0.01))
+                .map(|_| {
+                    Vec3::new(
+                        rng.gen::<f64>() * 0.012,
+                        rng.gen::<f64>() * 0.02,
+                        rng.gen::<f64>() * 0.01,
+                    )
+                })
                 .collect();
             let class: Vec<u16> = (0..n).map(|_| rng.gen_range(0..2)).collect();
             let mut list = NeighbourList::new(0.4e-3);

@@ -16,9 +16,9 @@
 //! includes the rotation of both spheres, 1/m_t = Σ (1/m + R²/I); the tangential mode is
 //! often the stiffer one.
 
-use nalgebra::Matrix3;
 use crate::contact::{ContactLaw, Linearised, PairTable};
 use crate::particles::{ClassConstants, ParticleClass};
+use nalgebra::Matrix3;
 
 /// The stability bound ω Δt ≤ 2/(ζ + √(1 + ζ²)) of leapfrog with a lagged dashpot, as a
 /// time step in s (model.md §4; reported for comparison).
@@ -149,10 +149,7 @@ impl StabilityReport {
             let lin = L::linearised(table.wall(a as u16), overlap_fraction * 2.0 * ka.radius);
             push(format!("{}–wall", ca.name), lin, ka.mass, 1.0 / rotational(ka));
         }
-        StabilityReport {
-            modes,
-            safety_factor,
-        }
+        StabilityReport { modes, safety_factor }
     }
 
     /// The mode with the smallest stable step.

@@ -167,8 +167,13 @@ fn impact(mut world: World, normal: Vec3, overlap_of: impl Fn(&World) -> f64) ->
 
 fn pair_overlap(w: &World) -> f64 {
     let s = w.state();
-    let r: Vec<f64> = s.class.iter().map(|&c| w.class_constants()[c as usize].radius).collect();
-    r[0] + r[1] - crate::neighbour::minimum_image(s.position[1] - s.position[0], w.config().domain.periodic_length).norm()
+    let r: Vec<f64> = s
+        .class
+        .iter()
+        .map(|&c| w.class_constants()[c as usize].radius)
+        .collect();
+    r[0] + r[1]
+        - crate::neighbour::minimum_image(s.position[1] - s.position[0], w.config().domain.periodic_length).norm()
 }
 
 fn bed_overlap(w: &World) -> f64 {
@@ -197,9 +202,19 @@ fn voigt_impact(zeta: f64, wall: bool, lambda: f64, steps: f64) -> VoigtImpact {
         friction: 0.4,
         clamp_tension: false,
     };
-    let probe = World::new(config(1e-7, contact, open(vec![Wall::bed()]), m), classes.clone(), ParticleState::default()).unwrap();
+    let probe = World::new(
+        config(1e-7, contact, open(vec![Wall::bed()]), m),
+        classes.clone(),
+        ParticleState::default(),
+    )
+    .unwrap();
     let label = if wall { "small–wall" } else { "small–large" };
-    let mode = probe.stability().modes.iter().find(|md| md.label == format!("{label} normal")).unwrap();
+    let mode = probe
+        .stability()
+        .modes
+        .iter()
+        .find(|md| md.label == format!("{label} normal"))
+        .unwrap();
     let damped = (1.0 - mode.zeta * mode.zeta).sqrt();
     let contact_time = PI / (mode.omega * damped);
     let restitution = (-mode.zeta * PI / damped).exp();
@@ -210,11 +225,21 @@ fn voigt_impact(zeta: f64, wall: bool, lambda: f64, steps: f64) -> VoigtImpact {
     let mut cfg = config(dt, contact, open(if wall { vec![Wall::bed()] } else { vec![] }), m);
     cfg.velocity_prediction = lambda;
     let result = if wall {
-        s.push_moving(0, Vec3::new(0.0, 2.575e-3 + gap, 0.0), Vec3::new(0.0, -speed, 0.0), Vec3::zeros());
+        s.push_moving(
+            0,
+            Vec3::new(0.0, 2.575e-3 + gap, 0.0),
+            Vec3::new(0.0, -speed, 0.0),
+            Vec3::zeros(),
+        );
         impact(World::new(cfg, classes, s).unwrap(), -Vec3::y(), bed_overlap)
     } else {
         s.push_moving(0, Vec3::zeros(), Vec3::new(speed, 0.0, 0.0), Vec3::zeros());
-        s.push_moving(1, Vec3::new(2.575e-3 + 7.8e-3 + gap, 0.0, 0.0), Vec3::zeros(), Vec3::zeros());
+        s.push_moving(
+            1,
+            Vec3::new(2.575e-3 + 7.8e-3 + gap, 0.0, 0.0),
+            Vec3::zeros(),
+            Vec3::zeros(),
+        );
         impact(World::new(cfg, classes, s).unwrap(), Vec3::x(), pair_overlap)
     };
     VoigtImpact {
@@ -239,8 +264,20 @@ pub fn voigt_normal_impacts() -> Vec<Check> {
                 let r = voigt_impact(zeta, wall, lambda, steps);
                 let label = if wall { "small–wall" } else { "small–large" };
                 let test = format!("Voigt {label} impact, ζ = {zeta}, λ = {lambda}");
-                checks.push(Check::new(&test, "restitution e", r.restitution, r.result.restitution, 5e-3));
-                checks.push(Check::new(&test, "contact time t_c (s)", r.contact_time, r.result.duration, 5e-3));
+                checks.push(Check::new(
+                    &test,
+                    "restitution e",
+                    r.restitution,
+                    r.result.restitution,
+                    5e-3,
+                ));
+                checks.push(Check::new(
+                    &test,
+                    "contact time t_c (s)",
+                    r.contact_time,
+                    r.result.duration,
+                    5e-3,
+                ));
             }
         }
         let error = |steps| {
@@ -249,7 +286,16 @@ pub fn voigt_normal_impacts() -> Vec<Check> {
         };
         let order = (error(2000.0) / error(4000.0)).log2();
         let expected = if lambda == 0.5 { 1.0 } else { 2.0 };
-        checks.push(Check::new(format!("Voigt restitution convergence, λ = {lambda}"), "observed order in Δt", expected, order, 0.2).with_scale(1.0));
+        checks.push(
+            Check::new(
+                format!("Voigt restitution convergence, λ = {lambda}"),
+                "observed order in Δt",
+                expected,
+                order,
+                0.2,
+            )
+            .with_scale(1.0),
+        );
     }
     checks
 }
@@ -285,8 +331,17 @@ pub fn hertz_chung_ooi() -> Vec<Check> {
     let dt = tc / 4000.0;
     let mut s = ParticleState::default();
     s.push_moving(0, Vec3::zeros(), Vec3::new(10.0, 0.0, 0.0), Vec3::zeros());
-    s.push_moving(0, Vec3::new(0.02 + 60.0 * dt, 0.0, 0.0), Vec3::new(-10.0, 0.0, 0.0), Vec3::zeros());
-    let r = impact(World::new(config(dt, contact, open(vec![]), glass), classes, s).unwrap(), Vec3::x(), pair_overlap);
+    s.push_moving(
+        0,
+        Vec3::new(0.02 + 60.0 * dt, 0.0, 0.0),
+        Vec3::new(-10.0, 0.0, 0.0),
+        Vec3::zeros(),
+    );
+    let r = impact(
+        World::new(config(dt, contact, open(vec![]), glass), classes, s).unwrap(),
+        Vec3::x(),
+        pair_overlap,
+    );
     let t = "Hertz, Chung & Ooi test 1 (glass spheres ±10 m/s)";
     checks.push(Check::new(t, "F_max (N), published", 10.7e3, r.peak_force, 1e-2));
     checks.push(Check::new(t, "t_c (s), published", 40.3e-6, r.duration, 1e-2));
@@ -310,8 +365,17 @@ pub fn hertz_chung_ooi() -> Vec<Check> {
     let (delta, force, tc) = hertz_closed_form(1.0 / al.compliance(), 0.1, m, 0.2);
     let dt = tc / 4000.0;
     let mut s = ParticleState::default();
-    s.push_moving(0, Vec3::new(0.0, 0.1 + 4.0 * 0.2 * dt, 0.0), Vec3::new(0.0, -0.2, 0.0), Vec3::zeros());
-    let r = impact(World::new(config(dt, contact, open(vec![Wall::bed()]), rigid), classes, s).unwrap(), -Vec3::y(), bed_overlap);
+    s.push_moving(
+        0,
+        Vec3::new(0.0, 0.1 + 4.0 * 0.2 * dt, 0.0),
+        Vec3::new(0.0, -0.2, 0.0),
+        Vec3::zeros(),
+    );
+    let r = impact(
+        World::new(config(dt, contact, open(vec![Wall::bed()]), rigid), classes, s).unwrap(),
+        -Vec3::y(),
+        bed_overlap,
+    );
     let t = "Hertz, Chung & Ooi test 2 (Al sphere on rigid wall 0.2 m/s)";
     checks.push(Check::new(t, "F_max (N), published", 11.4e3, r.peak_force, 1e-2));
     checks.push(Check::new(t, "t_c (s), published", 0.73e-3, r.duration, 1e-2));
@@ -364,14 +428,36 @@ pub fn oblique_impacts() -> Vec<Check> {
             let (_, _, tc) = hertz_closed_form(1.0 / (2.0 * alumina.compliance()), radius, m, vz);
             let dt = tc / 4000.0;
             let mut s = ParticleState::default();
-            s.push_moving(0, Vec3::new(0.0, radius + 4.0 * vz * dt, 0.0), Vec3::new(vx, -vz, 0.0), Vec3::zeros());
-            let w = World::new(config(dt, contact, open(vec![Wall::bed()]), alumina), classes.clone(), s).unwrap();
+            s.push_moving(
+                0,
+                Vec3::new(0.0, radius + 4.0 * vz * dt, 0.0),
+                Vec3::new(vx, -vz, 0.0),
+                Vec3::zeros(),
+            );
+            let w = World::new(
+                config(dt, contact, open(vec![Wall::bed()]), alumina),
+                classes.clone(),
+                s,
+            )
+            .unwrap();
             let r = impact(w, -Vec3::y(), bed_overlap);
             let e = r.restitution;
             let out = &r.world.state();
             let test = format!("{name} oblique impact {angle}° from normal");
-            checks.push(Check::new(&test, "tangential exit speed v_x' (m/s)", vx - mu * (1.0 + e) * vz, out.velocity[0].x, 1e-2));
-            checks.push(Check::new(&test, "spin ω (rad/s)", 2.5 * mu * (1.0 + e) * vz / radius, -out.angular_velocity[0].z, 1e-2));
+            checks.push(Check::new(
+                &test,
+                "tangential exit speed v_x' (m/s)",
+                vx - mu * (1.0 + e) * vz,
+                out.velocity[0].x,
+                1e-2,
+            ));
+            checks.push(Check::new(
+                &test,
+                "spin ω (rad/s)",
+                2.5 * mu * (1.0 + e) * vz / radius,
+                -out.angular_velocity[0].z,
+                1e-2,
+            ));
         }
     }
     checks
@@ -402,7 +488,12 @@ pub fn rolling_without_slip() -> Vec<Check> {
     let c = ClassConstants::new(&classes[0], &cfg.fluid, 9.81);
     let mut s = ParticleState::default();
     let k_wall = (16.0 / 9.0 * (1.0 / (2.0 * m.compliance())).powi(2) * c.radius * 1.733e-3).cbrt();
-    s.push_moving(0, Vec3::new(0.0, c.radius - c.mass * 9.81 / k_wall, 0.0), Vec3::new(u0, 0.0, 0.0), Vec3::zeros());
+    s.push_moving(
+        0,
+        Vec3::new(0.0, c.radius - c.mass * 9.81 / k_wall, 0.0),
+        Vec3::new(u0, 0.0, 0.0),
+        Vec3::zeros(),
+    );
     let mut world = World::new(cfg, classes, s).unwrap();
     world.run(1000, &QuiescentFluid).unwrap();
     let (mut u, mut spin, n) = (0.0, 0.0, 250);
@@ -450,7 +541,13 @@ pub fn block_on_incline() -> Vec<Check> {
             checks.push(Check::new(&test, "creep over 0.1 s (m)", 0.0, x1 - x0, 1e-3).with_scale(d));
         } else {
             let a = 9.81 * (th.sin() - mu * th.cos());
-            checks.push(Check::new(&test, "sliding acceleration (m/s²)", a, (v1 - v0) / 0.1, 5e-3));
+            checks.push(Check::new(
+                &test,
+                "sliding acceleration (m/s²)",
+                a,
+                (v1 - v0) / 0.1,
+                5e-3,
+            ));
         }
     }
     checks
@@ -470,8 +567,21 @@ pub fn free_fall() -> Vec<Check> {
     let t = world.time();
     let drop = 0.5 * 9.81 * t * t;
     vec![
-        Check::new("free fall, 0.5 s", "height (m)", 1.0 - drop, world.state().position[0].y, 1e-12).with_scale(drop),
-        Check::new("free fall, 0.5 s", "velocity (m/s)", -9.81 * t, world.state().velocity[0].y, 1e-12),
+        Check::new(
+            "free fall, 0.5 s",
+            "height (m)",
+            1.0 - drop,
+            world.state().position[0].y,
+            1e-12,
+        )
+        .with_scale(drop),
+        Check::new(
+            "free fall, 0.5 s",
+            "velocity (m/s)",
+            -9.81 * t,
+            world.state().velocity[0].y,
+            1e-12,
+        ),
     ]
 }
 
@@ -519,10 +629,22 @@ pub fn settling_velocity() -> Vec<Check> {
         if let DragLaw::Constant { .. } = drag {
             world.run((tau / 1e-4).round() as u64, &QuiescentFluid).unwrap();
             let t = world.time();
-            checks.push(Check::new(name, "speed at t = τ (m/s)", w * (t / tau).tanh(), -world.state().velocity[0].y, 5e-3));
+            checks.push(Check::new(
+                name,
+                "speed at t = τ (m/s)",
+                w * (t / tau).tanh(),
+                -world.state().velocity[0].y,
+                5e-3,
+            ));
         }
         world.run((20.0 * tau / 1e-4) as u64, &QuiescentFluid).unwrap();
-        checks.push(Check::new(name, "terminal speed (m/s)", w, -world.state().velocity[0].y, 1e-3));
+        checks.push(Check::new(
+            name,
+            "terminal speed (m/s)",
+            w,
+            -world.state().velocity[0].y,
+            1e-3,
+        ));
     }
     checks
 }
@@ -549,14 +671,35 @@ pub fn periodic_contact() -> Vec<Check> {
     };
     let dt = 2e-6;
     let mut s = ParticleState::default();
-    s.push_moving(0, Vec3::new(length - 0.002, 0.0, 0.0), Vec3::new(0.1, 0.0, 0.0), Vec3::zeros());
+    s.push_moving(
+        0,
+        Vec3::new(length - 0.002, 0.0, 0.0),
+        Vec3::new(0.1, 0.0, 0.0),
+        Vec3::zeros(),
+    );
     s.push_moving(1, Vec3::new(0.0084, 0.0, 0.0), Vec3::zeros(), Vec3::zeros());
-    let r = impact(World::new(config(dt, contact, domain, m), classes, s).unwrap(), Vec3::x(), pair_overlap);
+    let r = impact(
+        World::new(config(dt, contact, domain, m), classes, s).unwrap(),
+        Vec3::x(),
+        pair_overlap,
+    );
     let e = (-zeta * PI / (1.0 - zeta * zeta).sqrt()).exp();
     let inside = r.world.state().position.iter().all(|p| (0.0..length).contains(&p.x));
     vec![
-        Check::new("Voigt impact across the periodic boundary", "restitution e", e, r.restitution, 5e-3),
-        Check::new("Voigt impact across the periodic boundary", "positions wrapped (1 = yes)", 1.0, inside as u8 as f64, 0.0),
+        Check::new(
+            "Voigt impact across the periodic boundary",
+            "restitution e",
+            e,
+            r.restitution,
+            5e-3,
+        ),
+        Check::new(
+            "Voigt impact across the periodic boundary",
+            "positions wrapped (1 = yes)",
+            1.0,
+            inside as u8 as f64,
+            0.0,
+        ),
     ]
 }
 
@@ -593,7 +736,12 @@ pub fn conservation() -> Vec<Check> {
                 for k in 0..nz {
                     let jitter = Vec3::new(rng.gen(), rng.gen(), rng.gen()) * 0.3e-3;
                     let v = Vec3::new(rng.gen(), rng.gen(), rng.gen()).add_scalar(-0.5) * 0.4;
-                    s.push_moving(rng.gen_range(0..2), Vec3::new(i as f64, j as f64, k as f64) * h + jitter, v, Vec3::zeros());
+                    s.push_moving(
+                        rng.gen_range(0..2),
+                        Vec3::new(i as f64, j as f64, k as f64) * h + jitter,
+                        v,
+                        Vec3::zeros(),
+                    );
                 }
             }
         }
@@ -601,22 +749,44 @@ pub fn conservation() -> Vec<Check> {
             periodic_length: Some(length),
             walls: vec![],
         };
-        let probe = World::new(config(1e-6, contact, domain.clone(), m), classes.clone(), ParticleState::default()).unwrap();
+        let probe = World::new(
+            config(1e-6, contact, domain.clone(), m),
+            classes.clone(),
+            ParticleState::default(),
+        )
+        .unwrap();
         let dt = 0.01 * probe.stability().limiting().dt_limit;
         let mut world = World::new(config(dt, contact, domain, m), classes.clone(), s).unwrap();
         let p0 = world.momentum();
         let e0 = world.kinetic_energy() + world.elastic_energy();
         let scale: f64 = {
             let st = world.state();
-            (0..st.len()).map(|p| world.class_constants()[st.class[p] as usize].mass * st.velocity[p].norm()).sum()
+            (0..st.len())
+                .map(|p| world.class_constants()[st.class[p] as usize].mass * st.velocity[p].norm())
+                .sum()
         };
         world.run(2000, &QuiescentFluid).unwrap();
         if damped {
             let dp = (world.momentum() - p0).norm();
-            checks.push(Check::new("periodic gas, damped with friction", "momentum change |ΔP| / Σ m|v|", 0.0, dp, 1e-12).with_scale(scale));
+            checks.push(
+                Check::new(
+                    "periodic gas, damped with friction",
+                    "momentum change |ΔP| / Σ m|v|",
+                    0.0,
+                    dp,
+                    1e-12,
+                )
+                .with_scale(scale),
+            );
         } else {
             let e1 = world.kinetic_energy() + world.elastic_energy();
-            checks.push(Check::new("periodic gas, undamped frictionless", "energy (J)", e0, e1, 1e-4));
+            checks.push(Check::new(
+                "periodic gas, undamped frictionless",
+                "energy (J)",
+                e0,
+                e1,
+                1e-4,
+            ));
         }
     }
     checks

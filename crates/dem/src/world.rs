@@ -250,7 +250,10 @@ impl World {
     fn assemble(config: Config, classes: Vec<ParticleClass>, mut state: ParticleState) -> Result<Self, SetupError> {
         validate(&config, &classes, &state)?;
         let g = config.gravity.norm();
-        let constants: Vec<ClassConstants> = classes.iter().map(|c| ClassConstants::new(c, &config.fluid, g)).collect();
+        let constants: Vec<ClassConstants> = classes
+            .iter()
+            .map(|c| ClassConstants::new(c, &config.fluid, g))
+            .collect();
         let sides: Vec<Side> = classes.iter().zip(&constants).map(|(c, k)| Side::of(c, k)).collect();
         let contacts = config.contact.pair_table(&sides, config.wall_material);
         let stability = match &contacts {
@@ -336,7 +339,8 @@ impl World {
     fn refresh_neighbours(&mut self, max_displacement2: f64) {
         let period = self.config.domain.periodic_length;
         if self.neighbours.is_stale(max_displacement2) {
-            self.neighbours.build(&self.state.position, &self.state.class, &self.radius, period);
+            self.neighbours
+                .build(&self.state.position, &self.state.class, &self.radius, period);
             self.buffers.pair.resize(self.neighbours.len(), PairForce::default());
             self.find_wall_candidates();
         }
@@ -376,15 +380,24 @@ impl World {
         };
         let (nl, out) = (&mut self.neighbours, &mut self.buffers);
         self.max_overlap = match &self.contacts {
-            Contacts::Voigt(t) => pair_forces::<Voigt>(&view, t, nl, out).max(particle_forces::<Voigt>(&view, t, fluid, nl, out)),
+            Contacts::Voigt(t) => {
+                pair_forces::<Voigt>(&view, t, nl, out).max(particle_forces::<Voigt>(&view, t, fluid, nl, out))
+            }
             Contacts::HertzMindlin(t) => {
-                pair_forces::<HertzMindlin>(&view, t, nl, out).max(particle_forces::<HertzMindlin>(&view, t, fluid, nl, out))
+                pair_forces::<HertzMindlin>(&view, t, nl, out)
+                    .max(particle_forces::<HertzMindlin>(&view, t, fluid, nl, out))
             }
         };
     }
 
     fn kick(&mut self) {
-        self.non_finite = integrate::kick(&mut self.state, &self.buffers.force, &self.buffers.torque, &self.constants, self.config.dt);
+        self.non_finite = integrate::kick(
+            &mut self.state,
+            &self.buffers.force,
+            &self.buffers.torque,
+            &self.constants,
+            self.config.dt,
+        );
         self.steps += 1;
     }
 
@@ -419,7 +432,13 @@ impl World {
             let (ri, rj) = (self.radius[class[i] as usize], self.radius[class[j] as usize]);
             let ratio = (ri + rj - minimum_image(x[j] - x[i], period).norm()) / (2.0 * ri.min(rj));
             if ratio > worst.0 {
-                worst = (ratio, format!("particles {i} ({}) and {j} ({})", self.classes[class[i] as usize].name, self.classes[class[j] as usize].name));
+                worst = (
+                    ratio,
+                    format!(
+                        "particles {i} ({}) and {j} ({})",
+                        self.classes[class[i] as usize].name, self.classes[class[j] as usize].name
+                    ),
+                );
             }
         }
         for (p, xp) in x.iter().enumerate() {
@@ -427,7 +446,13 @@ impl World {
             for wall in &self.config.domain.walls {
                 let ratio = (r - wall.distance(xp)) / (2.0 * r);
                 if ratio > worst.0 {
-                    worst = (ratio, format!("particle {p} ({}) and wall {}", self.classes[class[p] as usize].name, wall.name));
+                    worst = (
+                        ratio,
+                        format!(
+                            "particle {p} ({}) and wall {}",
+                            self.classes[class[p] as usize].name, wall.name
+                        ),
+                    );
                 }
             }
         }
@@ -500,7 +525,11 @@ impl World {
         (0..s.len())
             .map(|p| {
                 let k = &self.constants[s.class[p] as usize];
-                let rot = if k.inv_inertia > 0.0 { s.angular_velocity[p].norm_squared() / k.inv_inertia } else { 0.0 };
+                let rot = if k.inv_inertia > 0.0 {
+                    s.angular_velocity[p].norm_squared() / k.inv_inertia
+                } else {
+                    0.0
+                };
                 0.5 * (k.mass * s.velocity[p].norm_squared() + rot)
             })
             .sum()
@@ -515,12 +544,17 @@ impl World {
     }
 
     fn elastic_energy_of<L: ContactLaw>(&self, table: &PairTable<L::Pair>) -> f64 {
-        let (x, class, period) = (&self.state.position, &self.state.class, self.config.domain.periodic_length);
+        let (x, class, period) = (
+            &self.state.position,
+            &self.state.class,
+            self.config.domain.periodic_length,
+        );
         let nl = &self.neighbours;
         let mut e = 0.0;
         for k in 0..nl.len() {
             let (i, j) = (nl.owner[k] as usize, nl.partner[k] as usize);
-            let overlap = self.radius[class[i] as usize] + self.radius[class[j] as usize] - minimum_image(x[j] - x[i], period).norm();
+            let overlap = self.radius[class[i] as usize] + self.radius[class[j] as usize]
+                - minimum_image(x[j] - x[i], period).norm();
             if overlap > 0.0 {
                 e += L::elastic_energy(table.particle(class[i], class[j]), overlap, &nl.spring[k]);
             }
@@ -530,7 +564,11 @@ impl World {
             for (q, wall) in self.config.domain.walls.iter().enumerate() {
                 let overlap = self.radius[class[p] as usize] - wall.distance(xp);
                 if overlap > 0.0 {
-                    e += L::elastic_energy(table.wall(class[p]), overlap, &self.buffers.wall_spring[p * n_walls + q]);
+                    e += L::elastic_energy(
+                        table.wall(class[p]),
+                        overlap,
+                        &self.buffers.wall_spring[p * n_walls + q],
+                    );
                 }
             }
         }
@@ -540,11 +578,18 @@ impl World {
     /// Total linear momentum Σ m v, kg·m/s.
     pub fn momentum(&self) -> Vec3 {
         let s = &self.state;
-        (0..s.len()).map(|p| s.velocity[p] * self.constants[s.class[p] as usize].mass).sum()
+        (0..s.len())
+            .map(|p| s.velocity[p] * self.constants[s.class[p] as usize].mass)
+            .sum()
     }
 }
 
-fn analyse<L: ContactLaw>(table: &PairTable<L::Pair>, classes: &[ParticleClass], constants: &[ClassConstants], config: &Config) -> StabilityReport {
+fn analyse<L: ContactLaw>(
+    table: &PairTable<L::Pair>,
+    classes: &[ParticleClass],
+    constants: &[ClassConstants],
+    config: &Config,
+) -> StabilityReport {
     StabilityReport::analyse::<L>(
         table,
         classes,
@@ -589,40 +634,64 @@ fn validate(config: &Config, classes: &[ParticleClass], state: &ParticleState) -
     }
     for c in classes {
         if !(c.diameter > 0.0 && c.density > 0.0) {
-            return bad(format!("class {}: diameter {} m and density {} kg/m³ must be positive", c.name, c.diameter, c.density));
+            return bad(format!(
+                "class {}: diameter {} m and density {} kg/m³ must be positive",
+                c.name, c.diameter, c.density
+            ));
         }
     }
     if config.domain.walls.len() > 8 {
-        return bad(format!("{} walls given; the engine handles at most 8", config.domain.walls.len()));
+        return bad(format!(
+            "{} walls given; the engine handles at most 8",
+            config.domain.walls.len()
+        ));
     }
-    if !(config.skin > 0.0) {
+    if config.skin.is_nan() || config.skin <= 0.0 {
         return bad(format!("neighbour skin {} m must be positive", config.skin));
     }
     if !(config.safety_factor > 0.0 && config.safety_factor <= 1.0) {
         return bad(format!("safety factor {} must be in (0, 1]", config.safety_factor));
     }
     if !(0.5..=1.0).contains(&config.velocity_prediction) {
-        return bad(format!("velocity prediction λ = {} must be in [0.5, 1]", config.velocity_prediction));
+        return bad(format!(
+            "velocity prediction λ = {} must be in [0.5, 1]",
+            config.velocity_prediction
+        ));
     }
     if !(config.max_overlap_fraction > 0.0 && config.max_overlap_fraction < 1.0) {
-        return bad(format!("maximum overlap fraction {} must be in (0, 1)", config.max_overlap_fraction));
+        return bad(format!(
+            "maximum overlap fraction {} must be in (0, 1)",
+            config.max_overlap_fraction
+        ));
     }
     let d_max = classes.iter().map(|c| c.diameter).fold(0.0, f64::max);
     if let Some(l) = config.domain.periodic_length {
-        if !(l > 2.0 * (d_max + config.skin)) {
+        if l.is_nan() || l <= 2.0 * (d_max + config.skin) {
             return bad(format!(
                 "periodic length {l} m must exceed twice the largest diameter plus the skin ({} m)",
                 2.0 * (d_max + config.skin)
             ));
         }
     }
-    if state.velocity.len() != state.len() || state.angular_velocity.len() != state.len() || state.class.len() != state.len() {
+    if state.velocity.len() != state.len()
+        || state.angular_velocity.len() != state.len()
+        || state.class.len() != state.len()
+    {
         return bad("particle arrays have different lengths".into());
     }
     if let Some(p) = state.class.iter().position(|&c| c as usize >= classes.len()) {
-        return bad(format!("particle {p} has class {} but only {} classes exist", state.class[p], classes.len()));
+        return bad(format!(
+            "particle {p} has class {} but only {} classes exist",
+            state.class[p],
+            classes.len()
+        ));
     }
-    if let Some(p) = (0..state.len()).find(|&p| !(state.position[p].iter().chain(state.velocity[p].iter()).all(|q| q.is_finite()))) {
+    if let Some(p) = (0..state.len()).find(|&p| {
+        !(state.position[p]
+            .iter()
+            .chain(state.velocity[p].iter())
+            .all(|q| q.is_finite()))
+    }) {
         return bad(format!("particle {p} has a non-finite position or velocity"));
     }
     Ok(())
@@ -659,7 +728,12 @@ const PAIR_CHUNK: usize = 256;
 /// forces of i's own pairs are summed on the spot in row order. Returns the largest overlap
 /// ratio.
 #[inline(never)]
-fn pair_forces<L: ContactLaw>(view: &View, table: &PairTable<L::Pair>, nl: &mut NeighbourList, out: &mut ForceBuffers) -> f64 {
+fn pair_forces<L: ContactLaw>(
+    view: &View,
+    table: &PairTable<L::Pair>,
+    nl: &mut NeighbourList,
+    out: &mut ForceBuffers,
+) -> f64 {
     let n = view.state.len();
     let row = &nl.row;
     let mut blocks = Vec::with_capacity(n / PAIR_CHUNK + 1);

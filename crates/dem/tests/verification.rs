@@ -9,7 +9,17 @@ fn assert_all(checks: Vec<Check>) {
     let failed: Vec<String> = checks
         .iter()
         .filter(|c| !c.passed())
-        .map(|c| format!("{} / {}: expected {:.6e}, got {:.6e}, error {:.2e} > {:.1e}", c.test, c.quantity, c.expected, c.got, c.relative_error(), c.tolerance))
+        .map(|c| {
+            format!(
+                "{} / {}: expected {:.6e}, got {:.6e}, error {:.2e} > {:.1e}",
+                c.test,
+                c.quantity,
+                c.expected,
+                c.got,
+                c.relative_error(),
+                c.tolerance
+            )
+        })
         .collect();
     assert!(failed.is_empty(), "failed checks:\n{}", failed.join("\n"));
 }

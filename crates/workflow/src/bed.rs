@@ -22,7 +22,7 @@ pub struct BedReport {
     pub settle_steps: u64,
     /// Wall-clock settling time, s.
     pub settle_wall_seconds: f64,
-    /// The rms grain speed at the end, m/s.
+    /// The rms translational grain speed at the end, m/s.
     pub rms_speed: f64,
 }
 
@@ -68,7 +68,10 @@ pub fn prepare(case: &Case, config: &Config, path: &Path, progress: &Progress) -
                 },
             ));
         }
-        progress.note(&format!("the stored bed {} was made with other parameters: settling a new one", path.display()));
+        progress.note(&format!(
+            "the stored bed {} was made with other parameters: settling a new one",
+            path.display()
+        ));
     }
     let layout = GridLayout {
         counts: case.classes.iter().map(|c| c.count).collect(),
@@ -90,9 +93,15 @@ pub fn prepare(case: &Case, config: &Config, path: &Path, progress: &Progress) -
     let started = std::time::Instant::now();
     let bar = progress.bar(&format!("settling {} grains", world.state().len()), criteria.max_time);
     let settled = settle(&mut world, &criteria, |w, speed| {
-        bar.update(w.time(), &format!("rms speed {speed:.2e} m/s (target {:.1e})", criteria.rms_speed));
+        bar.update(
+            w.time(),
+            &format!("rms speed {speed:.2e} m/s (target {:.1e})", criteria.rms_speed),
+        );
     })?;
-    bar.finish(&format!("settled in {:.2} s simulated, {} steps", settled.time, settled.steps));
+    bar.finish(&format!(
+        "settled in {:.2} s simulated, {} steps",
+        settled.time, settled.steps
+    ));
     let snapshot = world.snapshot();
     let names = classes.iter().map(|c| c.name.clone()).collect();
     Checkpoint::new(case.name(), &print, names, &snapshot).save(path)?;

@@ -104,7 +104,11 @@ pub fn write_peers(case: &Case, out: &Path, dir: &Path, progress: &Progress) -> 
     if case.fluid.density != 0.0 {
         bail!("the peer inputs model a dry bed: set fluid.density = 0 and reduce domain.gravity for buoyancy");
     }
-    if case.classes.iter().any(|k| k.density.is_some_and(|d| d != case.grains.density)) {
+    if case
+        .classes
+        .iter()
+        .any(|k| k.density.is_some_and(|d| d != case.grains.density))
+    {
         bail!("the peer inputs use one grain density: remove classes[].density");
     }
     let Some(s) = &case.shaking else {

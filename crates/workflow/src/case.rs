@@ -45,7 +45,7 @@ pub enum CaseError {
     #[error("{0}")]
     Inconsistent(String),
     /// The engine refused the set-up (e.g. an unstable time step).
-    #[error("{0}")]
+    #[error(transparent)]
     Engine(#[from] dem::SetupError),
 }
 
@@ -328,17 +328,11 @@ impl Default for StabilitySpec {
 }
 
 /// `[neighbour]`: the Verlet list.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct NeighbourSpec {
     /// Verlet skin, m; default 0.2 of the smallest diameter.
     pub skin: Option<f64>,
-}
-
-impl Default for NeighbourSpec {
-    fn default() -> Self {
-        NeighbourSpec { skin: None }
-    }
 }
 
 /// `[bed]`: the initial bed (model.md §6).
@@ -351,7 +345,8 @@ pub struct BedSpec {
     pub gap: f64,
     /// Random offset within each node, fraction of the free space (default 1).
     pub jitter: f64,
-    /// The bed counts as settled when the rms grain speed falls below this, m/s (default 1e-3).
+    /// The bed counts as settled when the rms translational grain speed falls below this,
+    /// m/s (default 1e-3; spin is left out, see `dem::bed::rms_speed`).
     pub settle_rms_speed: f64,
     /// Give up settling after this much simulated time, s (default 20).
     pub settle_max_time: f64,
@@ -409,7 +404,14 @@ impl Default for BenchSpec {
 }
 
 /// Checks that `value` lies in `[lo, hi]` (each bound optional, `open` for strict bounds).
-fn check(key: &str, value: f64, lo: Option<f64>, hi: Option<f64>, strict: bool, meaning: &str) -> Result<(), CaseError> {
+fn check(
+    key: &str,
+    value: f64,
+    lo: Option<f64>,
+    hi: Option<f64>,
+    strict: bool,
+    meaning: &str,
+) -> Result<(), CaseError> {
     let ok = value.is_finite() || (hi.is_none() && value == f64::INFINITY && key.ends_with("youngs_modulus"));
     let above = lo.is_none_or(|l| if strict { value > l } else { value >= l });
     let below = hi.is_none_or(|h| value <= h);
@@ -469,40 +471,180 @@ impl Case {
     /// Checks every value against its range and the keys against each other.
     pub fn validate(&self) -> Result<(), CaseError> {
         let d = &self.domain;
-        check("domain.length", d.length, Some(0.0), None, true, "periodic streamwise length L in m")?;
-        check("domain.width", d.width, Some(0.0), None, true, "width W between the side walls in m")?;
-        check("domain.gravity", d.gravity, Some(0.0), Some(100.0), false, "gravitational acceleration in m/s²")?;
+        check(
+            "domain.length",
+            d.length,
+            Some(0.0),
+            None,
+            true,
+            "periodic streamwise length L in m",
+        )?;
+        check(
+            "domain.width",
+            d.width,
+            Some(0.0),
+            None,
+            true,
+            "width W between the side walls in m",
+        )?;
+        check(
+            "domain.gravity",
+            d.gravity,
+            Some(0.0),
+            Some(100.0),
+            false,
+            "gravitational acceleration in m/s²",
+        )?;
         if self.classes.is_empty() {
-            return Err(CaseError::Inconsistent("the case has no [[classes]]: give at least one grain size class".into()));
+            return Err(CaseError::Inconsistent(
+                "the case has no [[classes]]: give at least one grain size class".into(),
+            ));
         }
         for (k, c) in self.classes.iter().enumerate() {
-            check(&format!("classes[{k}].diameter"), c.diameter, Some(0.0), Some(d.width), true, "grain diameter in m, below the width")?;
+            check(
+                &format!("classes[{k}].diameter"),
+                c.diameter,
+                Some(0.0),
+                Some(d.width),
+                true,
+                "grain diameter in m, below the width",
+            )?;
             if let Some(rho) = c.density {
-                check(&format!("classes[{k}].density"), rho, Some(0.0), None, true, "grain density in kg/m³")?;
+                check(
+                    &format!("classes[{k}].density"),
+                    rho,
+                    Some(0.0),
+                    None,
+                    true,
+                    "grain density in kg/m³",
+                )?;
             }
         }
         let g = &self.grains;
-        check("grains.density", g.density, Some(0.0), None, true, "grain density σ in kg/m³")?;
-        check("grains.youngs_modulus", g.youngs_modulus, Some(0.0), None, true, "Young's modulus E in Pa")?;
-        check("grains.poisson_ratio", g.poisson_ratio, Some(-1.0), Some(0.5), false, "Poisson's ratio ν")?;
+        check(
+            "grains.density",
+            g.density,
+            Some(0.0),
+            None,
+            true,
+            "grain density σ in kg/m³",
+        )?;
+        check(
+            "grains.youngs_modulus",
+            g.youngs_modulus,
+            Some(0.0),
+            None,
+            true,
+            "Young's modulus E in Pa",
+        )?;
+        check(
+            "grains.poisson_ratio",
+            g.poisson_ratio,
+            Some(-1.0),
+            Some(0.5),
+            false,
+            "Poisson's ratio ν",
+        )?;
         if let Some(dm) = g.mean_diameter {
-            check("grains.mean_diameter", dm, Some(0.0), None, true, "mean diameter d_m in m")?;
+            check(
+                "grains.mean_diameter",
+                dm,
+                Some(0.0),
+                None,
+                true,
+                "mean diameter d_m in m",
+            )?;
         }
-        check("walls.youngs_modulus", self.walls.youngs_modulus, Some(0.0), None, true, "wall Young's modulus in Pa (inf: rigid)")?;
-        check("walls.poisson_ratio", self.walls.poisson_ratio, Some(-1.0), Some(0.5), false, "wall Poisson's ratio")?;
+        check(
+            "walls.youngs_modulus",
+            self.walls.youngs_modulus,
+            Some(0.0),
+            None,
+            true,
+            "wall Young's modulus in Pa (inf: rigid)",
+        )?;
+        check(
+            "walls.poisson_ratio",
+            self.walls.poisson_ratio,
+            Some(-1.0),
+            Some(0.5),
+            false,
+            "wall Poisson's ratio",
+        )?;
         let f = &self.fluid;
-        check("fluid.density", f.density, Some(0.0), None, false, "fluid density ρ in kg/m³ (0: dry)")?;
-        check("fluid.kinematic_viscosity", f.kinematic_viscosity, Some(0.0), None, true, "kinematic viscosity in m²/s")?;
-        check("fluid.added_mass_coefficient", f.added_mass_coefficient, Some(0.0), Some(2.0), false, "added-mass coefficient C_M")?;
-        check("fluid.drag_coefficient", f.drag_coefficient, Some(0.0), Some(10.0), false, "constant drag coefficient C_D")?;
+        check(
+            "fluid.density",
+            f.density,
+            Some(0.0),
+            None,
+            false,
+            "fluid density ρ in kg/m³ (0: dry)",
+        )?;
+        check(
+            "fluid.kinematic_viscosity",
+            f.kinematic_viscosity,
+            Some(0.0),
+            None,
+            true,
+            "kinematic viscosity in m²/s",
+        )?;
+        check(
+            "fluid.added_mass_coefficient",
+            f.added_mass_coefficient,
+            Some(0.0),
+            Some(2.0),
+            false,
+            "added-mass coefficient C_M",
+        )?;
+        check(
+            "fluid.drag_coefficient",
+            f.drag_coefficient,
+            Some(0.0),
+            Some(10.0),
+            false,
+            "constant drag coefficient C_D",
+        )?;
         let c = &self.contact;
-        check("contact.friction", c.friction, Some(0.0), Some(2.0), false, "Coulomb friction coefficient μ")?;
-        check("contact.damping_ratio", c.damping_ratio, Some(0.0), Some(10.0), false, "damping ratio ζ of eq. 15")?;
-        check("contact.restitution", c.restitution, Some(0.0), Some(1.0), true, "coefficient of restitution")?;
+        check(
+            "contact.friction",
+            c.friction,
+            Some(0.0),
+            Some(2.0),
+            false,
+            "Coulomb friction coefficient μ",
+        )?;
+        check(
+            "contact.damping_ratio",
+            c.damping_ratio,
+            Some(0.0),
+            Some(10.0),
+            false,
+            "damping ratio ζ of eq. 15",
+        )?;
+        check(
+            "contact.restitution",
+            c.restitution,
+            Some(0.0),
+            Some(1.0),
+            true,
+            "coefficient of restitution",
+        )?;
         if let Some(p) = c.reference_load {
-            check("contact.reference_load", p, Some(0.0), None, true, "reference load P_n of eq. 13 in N")?;
+            check(
+                "contact.reference_load",
+                p,
+                Some(0.0),
+                None,
+                true,
+                "reference load P_n of eq. 13 in N",
+            )?;
         }
-        let explicit = [("kn", c.kn), ("kt", c.kt), ("gamma_n", c.gamma_n), ("gamma_t", c.gamma_t)];
+        let explicit = [
+            ("kn", c.kn),
+            ("kt", c.kt),
+            ("gamma_n", c.gamma_n),
+            ("gamma_t", c.gamma_t),
+        ];
         let is_explicit = c.law == LawName::Voigt && c.stiffness == StiffnessName::Explicit;
         for (key, value) in explicit {
             match (is_explicit, value) {
@@ -523,23 +665,107 @@ impl Case {
         if let Some(dt) = self.time.dt {
             check("time.dt", dt, Some(0.0), Some(1.0), true, "time step in s")?;
         }
-        check("time.velocity_prediction", self.time.velocity_prediction, Some(0.5), Some(1.0), false, "velocity prediction λ of the dashpot")?;
-        check("stability.safety_factor", self.stability.safety_factor, Some(0.0), Some(1.0), true, "fraction of the stable step")?;
-        check("stability.max_overlap_fraction", self.stability.max_overlap_fraction, Some(0.0), Some(0.9), true, "largest overlap over the smaller diameter")?;
+        check(
+            "time.velocity_prediction",
+            self.time.velocity_prediction,
+            Some(0.5),
+            Some(1.0),
+            false,
+            "velocity prediction λ of the dashpot",
+        )?;
+        check(
+            "stability.safety_factor",
+            self.stability.safety_factor,
+            Some(0.0),
+            Some(1.0),
+            true,
+            "fraction of the stable step",
+        )?;
+        check(
+            "stability.max_overlap_fraction",
+            self.stability.max_overlap_fraction,
+            Some(0.0),
+            Some(0.9),
+            true,
+            "largest overlap over the smaller diameter",
+        )?;
         if let Some(skin) = self.neighbour.skin {
-            check("neighbour.skin", skin, Some(0.0), Some(d.length / 4.0), true, "Verlet skin in m")?;
+            check(
+                "neighbour.skin",
+                skin,
+                Some(0.0),
+                Some(d.length / 4.0),
+                true,
+                "Verlet skin in m",
+            )?;
         }
         let b = &self.bed;
-        check("bed.gap", b.gap, Some(0.0), Some(2.0), false, "clearance between grains at the nodes, fraction of d")?;
-        check("bed.jitter", b.jitter, Some(0.0), Some(1.0), false, "random offset, fraction of the free space")?;
-        check("bed.settle_rms_speed", b.settle_rms_speed, Some(0.0), None, true, "settled when the rms speed is below this, m/s")?;
-        check("bed.settle_max_time", b.settle_max_time, Some(0.0), None, true, "settling time limit in s")?;
-        check("bed.settle_check_interval", b.settle_check_interval, Some(0.0), None, true, "interval of the settling test in s")?;
-        check("bed.settle_damping", b.settle_damping, Some(0.0), None, false, "background damping during settling, 1/s")?;
+        check(
+            "bed.gap",
+            b.gap,
+            Some(0.0),
+            Some(2.0),
+            false,
+            "clearance between grains at the nodes, fraction of d",
+        )?;
+        check(
+            "bed.jitter",
+            b.jitter,
+            Some(0.0),
+            Some(1.0),
+            false,
+            "random offset, fraction of the free space",
+        )?;
+        check(
+            "bed.settle_rms_speed",
+            b.settle_rms_speed,
+            Some(0.0),
+            None,
+            true,
+            "settled when the rms speed is below this, m/s",
+        )?;
+        check(
+            "bed.settle_max_time",
+            b.settle_max_time,
+            Some(0.0),
+            None,
+            true,
+            "settling time limit in s",
+        )?;
+        check(
+            "bed.settle_check_interval",
+            b.settle_check_interval,
+            Some(0.0),
+            None,
+            true,
+            "interval of the settling test in s",
+        )?;
+        check(
+            "bed.settle_damping",
+            b.settle_damping,
+            Some(0.0),
+            None,
+            false,
+            "background damping during settling, 1/s",
+        )?;
         if let Some(s) = &self.shaking {
-            check("shaking.amplitude", s.amplitude, None, None, false, "shaking acceleration in m/s²")?;
+            check(
+                "shaking.amplitude",
+                s.amplitude,
+                None,
+                None,
+                false,
+                "shaking acceleration in m/s²",
+            )?;
             check("shaking.period", s.period, Some(0.0), None, true, "shaking period in s")?;
-            check("shaking.depth", s.depth, Some(0.0), None, true, "shaken layer thickness in m")?;
+            check(
+                "shaking.depth",
+                s.depth,
+                Some(0.0),
+                None,
+                true,
+                "shaken layer thickness in m",
+            )?;
         }
         Ok(())
     }
@@ -566,7 +792,11 @@ impl Case {
     pub fn mean_diameter(&self) -> f64 {
         self.grains.mean_diameter.unwrap_or_else(|| {
             let volume: f64 = self.classes.iter().map(|c| c.count as f64 * c.diameter.powi(3)).sum();
-            self.classes.iter().map(|c| c.count as f64 * c.diameter.powi(4)).sum::<f64>() / volume
+            self.classes
+                .iter()
+                .map(|c| c.count as f64 * c.diameter.powi(4))
+                .sum::<f64>()
+                / volume
         })
     }
 
@@ -590,7 +820,7 @@ impl Case {
                 let stiffness = match c.stiffness {
                     StiffnessName::Paper => {
                         let reference_load = self.reference_load();
-                        if !(reference_load > 0.0) {
+                        if reference_load.is_nan() || reference_load <= 0.0 {
                             return Err(CaseError::Inconsistent(format!(
                                 "the reference load P_n = {reference_load} N (submerged weight of a d_m grain) is not positive: \
                                  grains lighter than the fluid need contact.reference_load set"
@@ -689,19 +919,28 @@ mod tests {
 
     #[test]
     fn unknown_key_is_named() {
-        let err = Case::parse(&format!("{MINIMAL}[contact]\nfriciton = 0.3\n")).unwrap_err().to_string();
+        let err = Case::parse(&format!("{MINIMAL}[contact]\nfriciton = 0.3\n"))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("friciton"), "{err}");
     }
 
     #[test]
     fn out_of_range_value_names_key_value_and_range() {
-        let err = Case::parse(&format!("{MINIMAL}[contact]\nfriction = -0.1\n")).unwrap_err().to_string();
-        assert!(err.contains("contact.friction") && err.contains("-0.1") && err.contains("≤ 2"), "{err}");
+        let err = Case::parse(&format!("{MINIMAL}[contact]\nfriction = -0.1\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("contact.friction") && err.contains("-0.1") && err.contains("≤ 2"),
+            "{err}"
+        );
     }
 
     #[test]
     fn explicit_stiffness_needs_all_four_constants() {
-        let err = Case::parse(&format!("{MINIMAL}[contact]\nstiffness = \"explicit\"\nkn = 200.0\n")).unwrap_err().to_string();
+        let err = Case::parse(&format!("{MINIMAL}[contact]\nstiffness = \"explicit\"\nkn = 200.0\n"))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("contact.kt"), "{err}");
     }
 

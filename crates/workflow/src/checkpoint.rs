@@ -74,7 +74,11 @@ impl Checkpoint {
             angular_velocity: arr(&s.state.angular_velocity),
             force: arr(&s.force),
             torque: arr(&s.torque),
-            pair_springs: s.pair_springs.iter().map(|(i, j, v)| (*i, *j, [v.x, v.y, v.z])).collect(),
+            pair_springs: s
+                .pair_springs
+                .iter()
+                .map(|(i, j, v)| (*i, *j, [v.x, v.y, v.z]))
+                .collect(),
             wall_springs: arr(&s.wall_springs),
         }
     }
@@ -92,7 +96,11 @@ impl Checkpoint {
             steps: self.steps,
             force: vecs(&self.force),
             torque: vecs(&self.torque),
-            pair_springs: self.pair_springs.iter().map(|(i, j, v)| (*i, *j, Vec3::new(v[0], v[1], v[2]))).collect(),
+            pair_springs: self
+                .pair_springs
+                .iter()
+                .map(|(i, j, v)| (*i, *j, Vec3::new(v[0], v[1], v[2])))
+                .collect(),
             wall_springs: vecs(&self.wall_springs),
         }
     }
@@ -122,11 +130,20 @@ impl Checkpoint {
             );
         }
         let n = c.class.len();
-        if [c.position.len(), c.velocity.len(), c.angular_velocity.len(), c.force.len(), c.torque.len()]
-            .iter()
-            .any(|&m| m != n)
+        if [
+            c.position.len(),
+            c.velocity.len(),
+            c.angular_velocity.len(),
+            c.force.len(),
+            c.torque.len(),
+        ]
+        .iter()
+        .any(|&m| m != n)
         {
-            bail!("checkpoint {} has arrays of different lengths; delete it to regenerate", path.display());
+            bail!(
+                "checkpoint {} has arrays of different lengths; delete it to regenerate",
+                path.display()
+            );
         }
         Ok(c)
     }
@@ -134,12 +151,16 @@ impl Checkpoint {
 
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create folder {}", dir.display()))?;
     let mut tmp = tempfile::NamedTempFile::new_in(dir).with_context(|| format!("cannot write in {}", dir.display()))?;
     tmp.write_all(bytes)?;
     tmp.as_file().sync_all()?;
-    tmp.persist(path).with_context(|| format!("cannot write {}", path.display()))?;
+    tmp.persist(path)
+        .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(())
 }
 
@@ -162,7 +183,12 @@ mod tests {
     #[test]
     fn checkpoint_round_trips_bit_for_bit() {
         let mut state = ParticleState::default();
-        state.push_moving(1, Vec3::new(0.1, 1.0 / 3.0, 2e-17), Vec3::new(-1e-300, 0.7, 1.1), Vec3::new(3.0, 2.0, 1.0));
+        state.push_moving(
+            1,
+            Vec3::new(0.1, 1.0 / 3.0, 2e-17),
+            Vec3::new(-1e-300, 0.7, 1.1),
+            Vec3::new(3.0, 2.0, 1.0),
+        );
         let s = Snapshot {
             state,
             time: 0.123456789,
@@ -174,7 +200,9 @@ mod tests {
         };
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("bed.json");
-        Checkpoint::new("t", "f", vec!["a".into(), "b".into()], &s).save(&path).unwrap();
+        Checkpoint::new("t", "f", vec!["a".into(), "b".into()], &s)
+            .save(&path)
+            .unwrap();
         assert_eq!(Checkpoint::load(&path).unwrap().snapshot(), s);
     }
 

@@ -83,7 +83,12 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             let out = out.unwrap_or_else(|| run::default_out(&case));
             let s = with_threads(threads, || run::run(&case, &out, &progress))??;
             let t = &s.time_step;
-            println!("case {}: {} grains, results in {}", s.case, s.stats.particles, s.out.display());
+            println!(
+                "case {}: {} grains, results in {}",
+                s.case,
+                s.stats.particles,
+                s.out.display()
+            );
             println!(
                 "time step {:.3e} s = {:.2} of the stable step {:.3e} s ({}); eq. 16 gives {:.3e} s{}",
                 t.dt,
@@ -105,7 +110,10 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                 );
             }
             for c in &s.stats.classes {
-                println!("  {:<8} {:>6} grains, mean centre height {:.4} m", c.name, c.count, c.mean_height);
+                println!(
+                    "  {:<8} {:>6} grains, mean centre height {:.4} m",
+                    c.name, c.count, c.mean_height
+                );
             }
             println!(
                 "surface 2<y> = {:.4} m, solid fraction {:.3}, {:.2} contacts per grain, overlap mean {:.4} max {:.4} of d",
@@ -151,8 +159,18 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                 return Ok(ExitCode::SUCCESS);
             }
             let timings = with_threads(threads, || bench::run(&case, &out, &progress))??;
-            println!("{:<8} {:>7} {:>9} {:>7} {:>9} {:>12} {:>10} {:>8} {:>9} {:>9}",
-                "phase", "threads", "particles", "steps", "seconds", "ns/(p·step)", "steps/s", "builds", "pairs/p", "contacts/p"
+            println!(
+                "{:<8} {:>7} {:>9} {:>7} {:>9} {:>12} {:>10} {:>8} {:>9} {:>9}",
+                "phase",
+                "threads",
+                "particles",
+                "steps",
+                "seconds",
+                "ns/(p·step)",
+                "steps/s",
+                "builds",
+                "pairs/p",
+                "contacts/p"
             );
             for t in &timings {
                 println!(

@@ -97,10 +97,7 @@ pub fn parse_loop_times(log: &str) -> Vec<LoopTime> {
 /// Parses one "Loop time of X on N procs for S steps with A atoms" line, wherever it sits in the line.
 fn parse_loop_time_line(line: &str) -> Option<LoopTime> {
     let (_, rest) = line.split_once("Loop time of ")?;
-    let words: Vec<&str> = rest
-        .split_whitespace()
-        .map(|w| w.trim_end_matches(','))
-        .collect();
+    let words: Vec<&str> = rest.split_whitespace().map(|w| w.trim_end_matches(',')).collect();
     match words.as_slice() {
         [seconds, "on", procs, "procs" | "proc", "for", steps, "steps" | "step", "with", atoms, "atoms" | "atom", ..] =>
         {
@@ -196,9 +193,7 @@ impl PeerScene {
         }
         for (i, (p, &d)) in self.positions.iter().zip(&self.diameters).enumerate() {
             if !(d.is_finite() && d > 0.0) {
-                return invalid(format!(
-                    "particle {i} has diameter {d}, which is not positive"
-                ));
+                return invalid(format!("particle {i} has diameter {d}, which is not positive"));
             }
             if !p.iter().all(|c| c.is_finite()) {
                 return invalid(format!("particle {i} has a non-finite position {p:?}"));
@@ -333,10 +328,7 @@ fn runs(scene: &PeerScene) -> String {
     );
     let _ = writeln!(out, "group           shaken region top");
     let _ = writeln!(out, "variable        shake equal {}", scene.shake_formula());
-    let _ = writeln!(
-        out,
-        "fix             shake shaken gravity v_shake vector 1 0 0"
-    );
+    let _ = writeln!(out, "fix             shake shaken gravity v_shake vector 1 0 0");
     let _ = writeln!(out, "variable        nshaken equal count(shaken)");
     let _ = writeln!(out, "variable        vxshaken equal vcm(shaken,x)");
     let _ = writeln!(
@@ -432,10 +424,7 @@ fn liggghts_input(scene: &PeerScene) -> String {
             num(value)
         );
     }
-    let _ = writeln!(
-        out,
-        "pair_style      gran model hooke/stiffness tangential history"
-    );
+    let _ = writeln!(out, "pair_style      gran model hooke/stiffness tangential history");
     let _ = writeln!(out, "pair_coeff      * *");
     let _ = writeln!(out, "timestep        {}", num(scene.dt));
     let _ = writeln!(out);
@@ -447,11 +436,7 @@ fn liggghts_input(scene: &PeerScene) -> String {
     );
     let _ = writeln!(out, "fix             bed all {wall} yplane 0");
     let _ = writeln!(out, "fix             side_lo all {wall} zplane 0");
-    let _ = writeln!(
-        out,
-        "fix             side_hi all {wall} zplane {}",
-        num(scene.width)
-    );
+    let _ = writeln!(out, "fix             side_hi all {wall} zplane {}", num(scene.width));
     let _ = writeln!(out);
     out.push_str(&runs(scene));
     out
@@ -510,9 +495,7 @@ Loop time of nonsense on 1 procs for 20000 steps with 9350 atoms
                 atoms: 9350
             }
         );
-        assert!(
-            (times[0].ns_per_particle_step() - 31.6143 / (20_000.0 * 9350.0) * 1e9).abs() < 1e-9
-        );
+        assert!((times[0].ns_per_particle_step() - 31.6143 / (20_000.0 * 9350.0) * 1e9).abs() < 1e-9);
         assert!((times[0].ns_per_particle_step() - 169.06).abs() < 0.01);
         assert_eq!(
             times[1],
@@ -591,16 +574,9 @@ Loop time of nonsense on 1 procs for 20000 steps with 9350 atoms
         for name in ["lammps.in", "liggghts.in"] {
             let text = std::fs::read_to_string(dir.path().join(name)).unwrap();
             let runs: Vec<&str> = text.lines().filter(|l| l.starts_with("run ")).collect();
-            assert_eq!(
-                runs,
-                ["run             20000", "run             20000"],
-                "{name}"
-            );
+            assert_eq!(runs, ["run             20000", "run             20000"], "{name}");
             assert!(text.contains("neighbor        0.002 bin\n"), "{name}");
-            assert!(
-                text.contains("neigh_modify    delay 0 every 1 check yes\n"),
-                "{name}"
-            );
+            assert!(text.contains("neigh_modify    delay 0 every 1 check yes\n"), "{name}");
             assert!(text.contains("newton          off\n"), "{name}");
             assert!(text.contains("processors      * 1 1\n"), "{name}");
             assert!(text.contains("timestep        1e-4\n"), "{name}");
@@ -620,9 +596,7 @@ Loop time of nonsense on 1 procs for 20000 steps with 9350 atoms
         assert!(lammps.contains("yplane 0 NULL\n"));
         assert!(lammps.contains("zplane 0 0.1\n"));
         let liggghts = std::fs::read_to_string(dir.path().join("liggghts.in")).unwrap();
-        assert!(
-            liggghts.contains("fix             kt all property/global kt peratomtypepair 1 76.9\n")
-        );
+        assert!(liggghts.contains("fix             kt all property/global kt peratomtypepair 1 76.9\n"));
         assert!(liggghts.contains("fix             side_hi all wall/gran model hooke/stiffness tangential history primitive type 1 zplane 0.1\n"));
     }
 

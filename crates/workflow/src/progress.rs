@@ -41,9 +41,11 @@ impl Progress {
         let bar = if self.terminal {
             let b = ProgressBar::new((total * 1000.0).round() as u64);
             b.set_style(
-                ProgressStyle::with_template("{prefix} [{bar:30}] t = {pos} ms of {len} ms, {per_sec}, {eta} left · {msg}")
-                    .expect("valid template")
-                    .progress_chars("=> "),
+                ProgressStyle::with_template(
+                    "{prefix} [{bar:30}] t = {pos} ms of {len} ms, {per_sec}, {eta} left · {msg}",
+                )
+                .expect("valid template")
+                .progress_chars("=> "),
             );
             b.set_prefix(label.to_string());
             Some(b)

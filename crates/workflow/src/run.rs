@@ -91,7 +91,8 @@ pub fn run(case: &Case, out: &Path, progress: &Progress) -> Result<RunSummary> {
         cost: Cost {
             wall_seconds: started.elapsed().as_secs_f64(),
             steps: report.settle_steps,
-            ns_per_particle_step: report.settle_wall_seconds * 1e9 / (report.settle_steps.max(1) as f64 * particles as f64),
+            ns_per_particle_step: report.settle_wall_seconds * 1e9
+                / (report.settle_steps.max(1) as f64 * particles as f64),
             threads: rayon::current_num_threads(),
         },
         bed: report,

@@ -42,13 +42,20 @@ pub fn bed_stats(world: &World, length: f64, width: f64) -> BedStats {
     let k = world.class_constants();
     let n = s.len();
     let mean_y = s.position.iter().map(|p| p.y).sum::<f64>() / n.max(1) as f64;
-    let volume: f64 = s.class.iter().map(|&c| dem::particles::A3 * (2.0 * k[c as usize].radius).powi(3)).sum();
+    let volume: f64 = s
+        .class
+        .iter()
+        .map(|&c| dem::particles::A3 * (2.0 * k[c as usize].radius).powi(3))
+        .sum();
     let classes = world
         .classes()
         .iter()
         .enumerate()
         .map(|(c, class)| {
-            let ys: Vec<f64> = (0..n).filter(|&p| s.class[p] as usize == c).map(|p| s.position[p].y).collect();
+            let ys: Vec<f64> = (0..n)
+                .filter(|&p| s.class[p] as usize == c)
+                .map(|p| s.position[p].y)
+                .collect();
             ClassStats {
                 name: class.name.clone(),
                 count: ys.len(),

@@ -7,7 +7,12 @@ use dem::verification::Check;
 pub fn table(checks: &[Check]) -> String {
     let mut out = String::new();
     let w = checks.iter().map(|c| c.test.chars().count()).max().unwrap_or(4).max(4);
-    let q = checks.iter().map(|c| c.quantity.chars().count()).max().unwrap_or(8).max(8);
+    let q = checks
+        .iter()
+        .map(|c| c.quantity.chars().count())
+        .max()
+        .unwrap_or(8)
+        .max(8);
     out.push_str(&format!(
         "{:<w$}  {:<q$}  {:>13}  {:>13}  {:>9}  {:>9}  pass\n",
         "test", "quantity", "expected", "got", "rel.error", "tolerance"

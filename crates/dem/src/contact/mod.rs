@@ -225,21 +225,18 @@ impl ContactModel {
             } => Contacts::Voigt(PairTable::build(sides, wall, |a, b| {
                 Voigt::pair(&stiffness, friction, clamp_tension, a, b)
             })),
-            ContactModel::HertzMindlin {
-                restitution,
-                friction,
-            } => Contacts::HertzMindlin(PairTable::build(sides, wall, |a, b| {
-                HertzMindlin::pair(restitution, friction, a, b)
-            })),
+            ContactModel::HertzMindlin { restitution, friction } => {
+                Contacts::HertzMindlin(PairTable::build(sides, wall, |a, b| {
+                    HertzMindlin::pair(restitution, friction, a, b)
+                }))
+            }
         }
     }
 
     /// The friction coefficient.
     pub fn friction(&self) -> f64 {
         match *self {
-            ContactModel::Voigt { friction, .. } | ContactModel::HertzMindlin { friction, .. } => {
-                friction
-            }
+            ContactModel::Voigt { friction, .. } | ContactModel::HertzMindlin { friction, .. } => friction,
         }
     }
 }

@@ -56,13 +56,7 @@ pub struct VoigtPair {
 
 impl Voigt {
     /// The constants of particle `a` against `b` (eqs. 13–15, or given constants).
-    pub fn pair(
-        stiffness: &VoigtStiffness,
-        friction: f64,
-        clamp_tension: bool,
-        a: &Side,
-        b: &Partner,
-    ) -> VoigtPair {
+    pub fn pair(stiffness: &VoigtStiffness, friction: f64, clamp_tension: bool, a: &Side, b: &Partner) -> VoigtPair {
         let reduced_mass = b.reduced_mass(a);
         let (kn, kt, cn, ct) = match *stiffness {
             VoigtStiffness::Hertz {

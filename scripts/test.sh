@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Builds and tests the whole workspace, then runs the engine's verification suite.
+#
+# First runs every scripts/install-*.sh, in name order, so that a test's external
+# dependency (a fluid solver, a peer code) is installed by the project's own script. Then one
+# build profile, release, for everything: the build of all targets, the tests (unit tests, the
+# engine's verification and guard tests, tests/cli.rs against the release binary), and
+# `sheetflow validate dem`, whose table ends with "N passed, 0 failed".
+#
+# Works from any folder. CARGO_BUILD_JOBS limits the build's jobs as usual.
+
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+shopt -s nullglob
+installers=(scripts/install-*.sh)
+shopt -u nullglob
+for installer in "${installers[@]}"; do
+    echo "== $installer"
+    bash "$installer"
+done
+
+echo "== cargo build --release --workspace --all-targets"
+cargo build --release --workspace --all-targets
+
+echo "== cargo test --release --workspace"
+cargo test --release --workspace
+
+echo "== sheetflow validate dem"
+target/release/sheetflow validate dem

@@ -1,0 +1,407 @@
+//! The `sheetflow` program as a user meets it: each test runs the real binary on a case file
+//! written into a temporary folder and checks its exit status, its output files and what it
+//! prints. A refused input must exit with status 1 (an error, not a panic's 101) and a message
+//! that names what is wrong and where (the key, the value, the allowed range, the file), so
+//! the checks are on those words and numbers. Output files are compared byte for byte: a
+//! stored bed is reused unchanged, and the bed does not depend on the thread count.
+//!
+//! The cases are small (under 300 grains in a 0.06 m × 0.04 m flume) so that a bed settles in
+//! a few seconds. The wet case is cases/paper.toml's physics, its safety factor 0.3 included,
+//! plus a background damping of 2/s while settling: without it, one grain of an unlucky bed
+//! can keep rocking in its pocket for good (seed 2 does at 0.3, whatever the step), and a
+//! test of the program must not hang on that. The dry bench case is cases/bench.toml's, but
+//! stops settling at an rms speed of 5e-3 m/s instead of 1e-3: its translation comes to rest,
+//! but a few grains on the bed keep spinning about the vertical (nothing in the model damps
+//! spin about a contact normal), and the rms speed counts that rotational energy.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// cases/paper.toml's grains, water, Voigt law and guards, with 295 grains of its three
+/// classes and some damping while settling.
+const WET_CASE: &str = r#"
+[domain]
+length = 0.06
+width = 0.04
+gravity = 9.81
+
+[[classes]]
+name = "small"
+diameter = 5.15e-3
+count = 250
+
+[[classes]]
+name = "middle"
+diameter = 9.88e-3
+count = 35
+
+[[classes]]
+name = "large"
+diameter = 15.60e-3
+count = 10
+
+[grains]
+density = 1318.0
+youngs_modulus = 5.0e5
+poisson_ratio = 0.3
+mean_diameter = 10.20e-3
+
+[fluid]
+density = 1000.0
+drag = "constant"
+drag_coefficient = 0.4
+
+[contact]
+law = "voigt"
+stiffness = "paper"
+damping_ratio = 1.0
+friction = 0.4
+
+[stability]
+safety_factor = 0.3
+max_overlap_fraction = 0.25
+
+[bed]
+seed = 1
+settle_rms_speed = 1.0e-3
+settle_max_time = 10.0
+settle_damping = 2.0
+"#;
+
+/// cases/bench.toml's dry scene (explicit Voigt constants, Δt = 1e-4 s, shaking) with 140
+/// grains.
+const BENCH_CASE: &str = r#"
+[domain]
+length = 0.06
+width = 0.04
+gravity = 2.3669044006069803
+
+[[classes]]
+name = "small"
+diameter = 5.15e-3
+count = 120
+
+[[classes]]
+name = "middle"
+diameter = 9.88e-3
+count = 16
+
+[[classes]]
+name = "large"
+diameter = 15.60e-3
+count = 4
+
+[grains]
+density = 1318.0
+
+[fluid]
+density = 0.0
+
+[contact]
+law = "voigt"
+stiffness = "explicit"
+kn = 200.0
+kt = 76.9
+gamma_n = 3700.0
+gamma_t = 1850.0
+friction = 0.4
+
+[time]
+dt = 1.0e-4
+
+[stability]
+safety_factor = 0.5
+
+[neighbour]
+skin = 2.0e-3
+
+[bed]
+seed = 1
+settle_damping = 5.0
+settle_rms_speed = 5.0e-3
+settle_max_time = 10.0
+
+[shaking]
+amplitude = 2.943
+period = 0.5
+depth = 0.02
+
+[bench]
+settled_steps = 20000
+shaken_steps = 20000
+"#;
+
+const WET_GRAINS: u64 = 250 + 35 + 10;
+const BENCH_GRAINS: u64 = 120 + 16 + 4;
+
+/// Writes `text` as `name` into `dir` and returns its path.
+fn write_case(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, text).expect("the case file is written");
+    path
+}
+
+/// Runs the binary with `args` in `dir`.
+fn sheetflow(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sheetflow"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the sheetflow binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Asserts a clean success and returns stdout.
+fn succeeded(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "sheetflow failed ({}):\n{}\n{}",
+        o.status,
+        stdout(o),
+        stderr(o)
+    );
+    stdout(o)
+}
+
+/// Asserts a refusal: exit status 1 (an error, not a panic) and no panic message; returns
+/// stderr.
+fn refused(o: &Output) -> String {
+    let err = stderr(o);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "expected an error exit:\nstdout: {}\nstderr: {err}",
+        stdout(o)
+    );
+    assert!(!err.contains("panicked"), "a refusal must not be a panic: {err}");
+    assert!(err.starts_with("error: "), "{err}");
+    err
+}
+
+fn summary(out: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(out.join("summary.json")).expect("summary.json is written");
+    serde_json::from_str(&text).expect("summary.json is JSON")
+}
+
+fn run_case(dir: &Path, case: &Path, out: &Path, threads: &str) -> Output {
+    sheetflow(
+        dir,
+        &[
+            "run",
+            case.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            threads,
+        ],
+    )
+}
+
+#[test]
+fn run_settles_bed_then_reuses_it_unchanged() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "small.toml", WET_CASE);
+    let out = dir.path().join("out");
+
+    let first = succeeded(&run_case(dir.path(), &case, &out, "1"));
+    assert!(first.contains("bed: settled in"), "{first}");
+    let s = summary(&out);
+    assert_eq!(s["stats"]["particles"], WET_GRAINS, "{s}");
+    assert_eq!(s["bed"]["reused"], false, "{s}");
+    assert_eq!(s["case"], "small", "the name defaults to the file stem: {s}");
+    assert_eq!(s["cost"]["threads"], 1, "{s}");
+    let counts: Vec<u64> = s["stats"]["classes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["count"].as_u64().unwrap())
+        .collect();
+    assert_eq!(counts, [250, 35, 10]);
+    assert!(s["bed"]["rms_speed"].as_f64().unwrap() < 1e-3, "{s}");
+    let bed = std::fs::read(out.join("bed.json")).expect("bed.json is written");
+
+    let second = succeeded(&run_case(dir.path(), &case, &out, "1"));
+    assert!(second.contains("bed: reused"), "{second}");
+    let s = summary(&out);
+    assert_eq!(s["bed"]["reused"], true, "{s}");
+    assert_eq!(s["stats"]["particles"], WET_GRAINS, "{s}");
+    assert!(
+        std::fs::read(out.join("bed.json")).unwrap() == bed,
+        "a reused bed.json must keep its bytes"
+    );
+}
+
+#[test]
+fn changed_bed_parameters_settle_a_new_bed() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let case = write_case(dir.path(), "small.toml", WET_CASE);
+    succeeded(&run_case(dir.path(), &case, &out, "1"));
+    let bed = std::fs::read(out.join("bed.json")).unwrap();
+    let reseeded = write_case(dir.path(), "small.toml", &WET_CASE.replace("seed = 1", "seed = 2"));
+    let o = run_case(dir.path(), &reseeded, &out, "1");
+    succeeded(&o);
+    assert!(stderr(&o).contains("made with other parameters"), "{}", stderr(&o));
+    assert_eq!(summary(&out)["bed"]["reused"], false);
+    assert!(
+        std::fs::read(out.join("bed.json")).unwrap() != bed,
+        "another seed gives another bed"
+    );
+}
+
+#[test]
+fn bed_file_is_byte_identical_for_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "small.toml", WET_CASE);
+    let (one, two) = (dir.path().join("one"), dir.path().join("two"));
+    succeeded(&run_case(dir.path(), &case, &one, "1"));
+    succeeded(&run_case(dir.path(), &case, &two, "2"));
+    assert_eq!(summary(&two)["cost"]["threads"], 2);
+    let (a, b) = (
+        std::fs::read(one.join("bed.json")).unwrap(),
+        std::fs::read(two.join("bed.json")).unwrap(),
+    );
+    assert!(a == b, "bed.json differs between 1 and 2 threads");
+}
+
+#[test]
+fn unknown_key_is_refused_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(
+        dir.path(),
+        "typo.toml",
+        &WET_CASE.replace("friction = 0.4", "friciton = 0.4"),
+    );
+    let err = refused(&run_case(dir.path(), &case, &dir.path().join("out"), "1"));
+    assert!(err.contains("friciton") && err.contains("typo.toml"), "{err}");
+    assert!(!dir.path().join("out").join("bed.json").exists());
+}
+
+#[test]
+fn out_of_range_value_is_refused_naming_key_value_and_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(
+        dir.path(),
+        "range.toml",
+        &WET_CASE.replace("friction = 0.4", "friction = -1"),
+    );
+    let err = refused(&run_case(dir.path(), &case, &dir.path().join("out"), "1"));
+    assert!(err.contains("contact.friction = -1"), "key and value: {err}");
+    assert!(err.contains("0 ≤ contact.friction ≤ 2"), "allowed range: {err}");
+}
+
+#[test]
+fn malformed_toml_is_refused_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "broken.toml", &WET_CASE.replace("[contact]", "[contact"));
+    let err = refused(&run_case(dir.path(), &case, &dir.path().join("out"), "1"));
+    assert!(err.contains(case.to_str().unwrap()), "the file: {err}");
+    assert!(err.contains("line"), "the parser's position: {err}");
+}
+
+#[test]
+fn missing_case_file_is_refused_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let err = refused(&sheetflow(dir.path(), &["run", "nowhere.toml"]));
+    assert!(err.contains("nowhere.toml"), "{err}");
+}
+
+#[test]
+fn unstable_time_step_is_refused_with_allowed_step() {
+    let dir = tempfile::tempdir().unwrap();
+    // The step the engine allows for this case, through the same library the program uses.
+    let parsed = sheetflow::case::Case::parse(WET_CASE).expect("the wet case parses");
+    let config = parsed.engine_config().expect("the wet case has a stable default step");
+    let allowed = dem::World::new(config, parsed.particle_classes(), Default::default())
+        .expect("a probe world")
+        .stability()
+        .dt_allowed();
+    let case = write_case(dir.path(), "fast.toml", &format!("{WET_CASE}\n[time]\ndt = 5.0e-3\n"));
+    let err = refused(&run_case(dir.path(), &case, &dir.path().join("out"), "1"));
+    assert!(err.contains("too large"), "{err}");
+    assert!(err.contains("5.000e-3"), "the requested step: {err}");
+    assert!(
+        err.contains(&format!("allows at most {allowed:.3e} s")),
+        "the allowed step {allowed:.3e}: {err}"
+    );
+}
+
+#[test]
+fn corrupted_bed_file_is_named_and_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "small.toml", WET_CASE);
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let junk = br#"{"format": "sheetflow-snapshot", "version": 1, "case": "sm"#;
+    std::fs::write(out.join("bed.json"), junk).unwrap();
+    let err = refused(&run_case(dir.path(), &case, &out, "1"));
+    assert!(err.contains(out.join("bed.json").to_str().unwrap()), "the file: {err}");
+    assert!(
+        err.contains("corrupted") && err.contains("delete it"),
+        "what is wrong and how to fix it: {err}"
+    );
+    assert_eq!(
+        std::fs::read(out.join("bed.json")).unwrap(),
+        junk,
+        "the corrupted file must not be overwritten"
+    );
+    assert!(!out.join("summary.json").exists());
+}
+
+#[test]
+fn validate_dem_passes_every_check() {
+    let dir = tempfile::tempdir().unwrap();
+    let table = succeeded(&sheetflow(dir.path(), &["validate", "dem", "--threads", "1"]));
+    let last = table.lines().last().expect("a table");
+    let passed: usize = last
+        .strip_suffix(" passed, 0 failed")
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("closing line {last:?} is not \"N passed, 0 failed\"\n{table}"));
+    let rows = table.lines().filter(|l| l.ends_with("  yes")).count();
+    assert!(
+        passed > 0 && rows == passed,
+        "{passed} passed but {rows} rows say yes:\n{table}"
+    );
+    assert!(!table.lines().any(|l| l.ends_with("  NO")), "{table}");
+}
+
+#[test]
+fn bench_prints_settled_and_shaken_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "bench-small.toml", BENCH_CASE);
+    let out = dir.path().join("out");
+    let text = succeeded(&sheetflow(
+        dir.path(),
+        &[
+            "bench",
+            "--case",
+            case.to_str().unwrap(),
+            "--steps",
+            "50",
+            "--threads",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    ));
+    assert!(out.join("bed.json").exists(), "the bench stores its settled bed");
+    for phase in ["settled", "shaken"] {
+        let prefix = format!("BENCH phase={phase} threads=1 particles={BENCH_GRAINS} steps=50 ns_per_particle_step=");
+        let line = text
+            .lines()
+            .find(|l| l.starts_with(&prefix))
+            .unwrap_or_else(|| panic!("no line {prefix}…:\n{text}"));
+        let ns: f64 = line[prefix.len()..]
+            .parse()
+            .unwrap_or_else(|_| panic!("not a number: {line}"));
+        assert!(ns.is_finite() && ns > 0.0, "{line}");
+    }
+    assert_eq!(text.lines().filter(|l| l.starts_with("BENCH ")).count(), 2, "{text}");
+}
