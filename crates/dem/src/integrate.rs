@@ -19,16 +19,20 @@ use rayon::prelude::*;
 /// lookup and few cache lines: the position, the velocities the forces see
 /// (v* = vₙ + λ Δt aₙ, ω* = ωₙ + λ Δt αₙ), the radius and the class. Rewritten by every
 /// drift from the flat state arrays.
+///
+/// The pair test reads only the first 32 bytes (position and radius); the record is aligned
+/// to 32 bytes so that they always lie in one cache line.
 #[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(32))]
 pub struct Kinematics {
     /// Position, m.
     pub position: Vec3,
+    /// Radius, m.
+    pub radius: f64,
     /// Velocity seen by the dashpots and the drag, m/s.
     pub velocity: Vec3,
     /// Angular velocity seen by the dashpots, rad/s.
     pub spin: Vec3,
-    /// Radius, m.
-    pub radius: f64,
     /// Class index.
     pub class: u16,
 }
