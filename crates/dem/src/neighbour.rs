@@ -167,13 +167,12 @@ impl NeighbourList {
     /// Rebuilds the list for particles at `positions` with radii `radius[class[i]]`, keeping
     /// the tangential springs of pairs that stay listed.
     ///
-    /// The cells are sized for the smallest pair (2 r_min + skin) and each particle searches
-    /// as far as its own largest cut-off r_i + r_max + skin: in a bed of mostly small grains
-    /// with a few three times larger, this tests a third as many candidates as cells sized
-    /// for the largest pair.
+    /// The cells are sized for the smallest pair (2 r_min + skin), and each pair is found by
+    /// the search of its larger grain (of equal grains, the one with the lower index), which
+    /// needs to look only as far as 2 r + skin: in a bed of mostly small grains with a few three
+    /// times larger, the small grains' searches stay within their neighbouring cells.
     pub fn build(&mut self, positions: &[Vec3], class: &[u16], radius: &[f64], period: Option<f64>) {
         let n = positions.len();
-        let r_max = radius.iter().cloned().fold(0.0, f64::max);
         let r_min = radius.iter().cloned().fold(f64::INFINITY, f64::min);
         let grid = Grid::new(positions, 2.0 * r_min + self.skin, period);
         let cells: Vec<usize> = positions.iter().map(|p| grid.index(grid.coords(p))).collect();
@@ -181,45 +180,59 @@ impl NeighbourList {
         let (cell_row, cell_members) = counting_sort(&cells, n_cells);
         let skin = self.skin;
 
-        let rows: Vec<Vec<u32>> = (0..n)
+        let found: Vec<Vec<u32>> = (0..n)
             .into_par_iter()
             .with_min_len(256)
-            .map_init(Vec::new, |around, i| {
-                let pi = positions[i];
-                let ri = radius[class[i] as usize];
-                grid.around(grid.coords(&pi), ri + r_max + skin, around);
-                let mut js = Vec::new();
+            .map_init(Vec::new, |around, p| {
+                let xp = positions[p];
+                let rp = radius[class[p] as usize];
+                grid.around(grid.coords(&xp), 2.0 * rp + skin, around);
+                let mut qs = Vec::new();
                 for &(first, last) in around.iter() {
-                    for &j in &cell_members[cell_row[first] as usize..cell_row[last + 1] as usize] {
-                        if j as usize <= i {
+                    for &q in &cell_members[cell_row[first] as usize..cell_row[last + 1] as usize] {
+                        let rq = radius[class[q as usize] as usize];
+                        if rq > rp || (rq == rp && q as usize <= p) {
                             continue;
                         }
-                        let cut = ri + radius[class[j as usize] as usize] + skin;
-                        let d = minimum_image(positions[j as usize] - pi, period);
-                        if d.norm_squared() < cut * cut {
-                            js.push(j);
+                        let cut = rp + rq + skin;
+                        if minimum_image(positions[q as usize] - xp, period).norm_squared() < cut * cut {
+                            qs.push(q);
                         }
                     }
                 }
-                js.sort_unstable();
-                js
+                qs
             })
             .collect();
 
-        let mut row = Vec::with_capacity(n + 1);
-        row.push(0u32);
-        for r in &rows {
-            row.push(row.last().unwrap() + r.len() as u32);
+        // Rows by first particle i = min(p, q), partners ascending.
+        let mut row = vec![0u32; n + 1];
+        for (p, qs) in found.iter().enumerate() {
+            for &q in qs {
+                row[p.min(q as usize) + 1] += 1;
+            }
         }
-        let spring = self.carry_springs(&rows, n);
-        self.owner = rows
-            .iter()
-            .enumerate()
-            .flat_map(|(i, r)| std::iter::repeat_n(i as u32, r.len()))
+        for i in 0..n {
+            row[i + 1] += row[i];
+        }
+        let mut fill = row.clone();
+        let mut partner = vec![0u32; row[n] as usize];
+        for (p, qs) in found.iter().enumerate() {
+            for &q in qs {
+                let (i, j) = (p.min(q as usize), p.max(q as usize));
+                partner[fill[i] as usize] = j as u32;
+                fill[i] += 1;
+            }
+        }
+        for i in 0..n {
+            partner[row[i] as usize..row[i + 1] as usize].sort_unstable();
+        }
+        let spring = self.carry_springs(&row, &partner);
+        self.owner = (0..n)
+            .flat_map(|i| std::iter::repeat_n(i as u32, (row[i + 1] - row[i]) as usize))
             .collect();
-        self.partner = rows.into_iter().flatten().collect();
-        let partners: Vec<usize> = self.partner.iter().map(|&j| j as usize).collect();
+        let partners: Vec<usize> = partner.iter().map(|&j| j as usize).collect();
         let (by_partner_row, by_partner) = counting_sort(&partners, n);
+        self.partner = partner;
         self.row = row;
         self.by_partner = by_partner;
         self.by_partner_row = by_partner_row;
@@ -228,14 +241,15 @@ impl NeighbourList {
         self.builds += 1;
     }
 
-    /// The springs of the new rows, taken from the old list where a pair was listed before
-    /// (a merge of two sorted rows per particle).
-    fn carry_springs(&self, rows: &[Vec<u32>], n: usize) -> Vec<Vec3> {
+    /// The springs of the new list (rows `row`, partners `partner`), taken from the old list
+    /// where a pair was listed before (a merge of two sorted rows per particle).
+    fn carry_springs(&self, row: &[u32], partner: &[u32]) -> Vec<Vec3> {
+        let n = row.len() - 1;
         let old_rows = if self.row.len() == n + 1 { n } else { 0 };
-        rows.par_iter()
-            .enumerate()
+        (0..n)
+            .into_par_iter()
             .with_min_len(256)
-            .flat_map_iter(|(i, new)| {
+            .flat_map_iter(|i| {
                 let old = if i < old_rows {
                     self.row[i] as usize..self.row[i + 1] as usize
                 } else {
@@ -244,7 +258,7 @@ impl NeighbourList {
                 let old_partner = &self.partner[old.clone()];
                 let old_spring = &self.spring[old];
                 let mut k = 0;
-                new.iter().map(move |&j| {
+                partner[row[i] as usize..row[i + 1] as usize].iter().map(move |&j| {
                     while k < old_partner.len() && old_partner[k] < j {
                         k += 1;
                     }
