@@ -847,8 +847,10 @@ fn particle_forces<L: ContactLaw>(
             for (q, (force, torque)) in forces.iter_mut().zip(torques.iter_mut()).enumerate() {
                 let p = b * BLOCK + q;
                 let springs = &mut wall_springs[q * n_walls..(q + 1) * n_walls];
+                // The kinematics record is read only by the terms that need it (walls, fluid,
+                // damping); most grains touch only their forces here.
                 let body = &kinematics[p];
-                let c = body.class;
+                let c = view.state.class[p];
                 let k = &view.constants[c as usize];
                 let mut f = view.weight[c as usize] + own[p].force;
                 let mut lever = own[p].lever;
