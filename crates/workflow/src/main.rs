@@ -62,6 +62,9 @@ enum Validate {
         /// Threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Folder for the report (report.json, report.md; default: output/validate-dem).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -130,10 +133,15 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Validate {
-            what: Validate::Dem { threads },
+            what: Validate::Dem { threads, out },
         } => {
+            let started = std::time::Instant::now();
             let checks = with_threads(threads, dem::verification::all)?;
-            print!("{}", validate::table(&checks));
+            let table = validate::table(&checks);
+            let out = out.unwrap_or_else(|| PathBuf::from("output/validate-dem"));
+            validate::write_report(&out, &checks, &table, started.elapsed().as_secs_f64())?;
+            eprintln!("report written to {}", out.join("report.json").display());
+            print!("{table}");
             Ok(if checks.iter().all(|c| c.passed()) {
                 ExitCode::SUCCESS
             } else {
@@ -190,6 +198,9 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             for t in &timings {
                 println!("{}", t.line());
             }
+            let report = out.join("bench.json");
+            sheetflow::checkpoint::write_atomically(&report, &serde_json::to_vec_pretty(&timings)?)?;
+            println!("timings written to {}", report.display());
             Ok(ExitCode::SUCCESS)
         }
     }

@@ -1,6 +1,57 @@
-//! `sheetflow validate dem`: the engine's verification suite as a table.
+//! `sheetflow validate dem`: the engine's verification suite as a table, and as a report
+//! (JSON with every figure, Markdown with the table) for charts and records.
 
+use crate::checkpoint::write_atomically;
+use anyhow::Result;
 use dem::verification::Check;
+use serde::Serialize;
+use std::path::Path;
+
+/// One row of the report.
+#[derive(Serialize)]
+struct Row<'a> {
+    test: &'a str,
+    quantity: &'a str,
+    expected: f64,
+    got: f64,
+    relative_error: f64,
+    tolerance: f64,
+    passed: bool,
+}
+
+/// The whole report.
+#[derive(Serialize)]
+struct Report<'a> {
+    passed: usize,
+    failed: usize,
+    wall_seconds: f64,
+    checks: Vec<Row<'a>>,
+}
+
+/// Writes `report.json` and `report.md` into `dir`, atomically.
+pub fn write_report(dir: &Path, checks: &[Check], table: &str, wall_seconds: f64) -> Result<()> {
+    let failed = checks.iter().filter(|c| !c.passed()).count();
+    let report = Report {
+        passed: checks.len() - failed,
+        failed,
+        wall_seconds,
+        checks: checks
+            .iter()
+            .map(|c| Row {
+                test: &c.test,
+                quantity: &c.quantity,
+                expected: c.expected,
+                got: c.got,
+                relative_error: c.relative_error(),
+                tolerance: c.tolerance,
+                passed: c.passed(),
+            })
+            .collect(),
+    };
+    write_atomically(&dir.join("report.json"), &serde_json::to_vec_pretty(&report)?)?;
+    let markdown = format!("# sheetflow validate dem\n\n```\n{table}```\n");
+    write_atomically(&dir.join("report.md"), markdown.as_bytes())
+}
 
 /// Formats the checks as a table: test, quantity, expected, got, relative error, tolerance,
 /// pass.
