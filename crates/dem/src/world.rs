@@ -192,7 +192,8 @@ pub struct World {
 
 impl World {
     /// Builds a world, checking the set-up and the time step, and computes the forces of the
-    /// initial state.
+    /// initial state (contacts, walls, weight; the fluid forces join from the first step on,
+    /// with the field passed to [`World::step`]).
     pub fn new(config: Config, classes: Vec<ParticleClass>, state: ParticleState) -> Result<Self, SetupError> {
         let mut world = Self::assemble(config, classes, state)?;
         world.compute_forces(&crate::fluid::QuiescentFluid);
@@ -460,7 +461,17 @@ impl World {
     }
 
     /// Shakes a group of particles from now on (or stops shaking with `None`).
+    ///
+    /// # Panics
+    /// If the member list does not have one entry per particle.
     pub fn set_shaking(&mut self, shaking: Option<Shaking>) {
+        if let Some(s) = &shaking {
+            assert_eq!(
+                s.members.len(),
+                self.state.len(),
+                "shaking needs one member flag per particle"
+            );
+        }
         self.shaking = shaking;
     }
 

@@ -9,7 +9,6 @@ use std::time::Instant;
 #[derive(Clone, Copy, Debug)]
 pub struct Progress {
     terminal: bool,
-    quiet: bool,
 }
 
 impl Progress {
@@ -17,23 +16,12 @@ impl Progress {
     pub fn stderr() -> Self {
         Progress {
             terminal: std::io::stderr().is_terminal(),
-            quiet: false,
-        }
-    }
-
-    /// No progress output at all (tests, benchmarks).
-    pub fn quiet() -> Self {
-        Progress {
-            terminal: false,
-            quiet: true,
         }
     }
 
     /// Prints a one-line note.
     pub fn note(&self, message: &str) {
-        if !self.quiet {
-            eprintln!("{message}");
-        }
+        eprintln!("{message}");
     }
 
     /// A bar over `total` seconds of simulated time.
@@ -55,7 +43,6 @@ impl Progress {
         };
         Bar {
             bar,
-            quiet: self.quiet,
             started: Instant::now(),
             last_line: Cell::new(0.0),
         }
@@ -65,7 +52,6 @@ impl Progress {
 /// One progress bar.
 pub struct Bar {
     bar: Option<ProgressBar>,
-    quiet: bool,
     started: Instant,
     last_line: Cell<f64>,
 }
@@ -79,14 +65,13 @@ impl Bar {
                 b.set_position((time * 1000.0).round() as u64);
                 b.set_message(message.to_string());
             }
-            None if !self.quiet => {
+            None => {
                 let wall = self.started.elapsed().as_secs_f64();
                 if wall - self.last_line.get() >= 10.0 {
                     eprintln!("  t = {time:.3} s simulated, {wall:.0} s elapsed: {message}");
                     self.last_line.set(wall);
                 }
             }
-            None => {}
         }
     }
 
@@ -94,8 +79,7 @@ impl Bar {
     pub fn finish(self, message: &str) {
         match self.bar {
             Some(b) => b.finish_with_message(message.to_string()),
-            None if !self.quiet => eprintln!("  {message} ({:.1} s elapsed)", self.started.elapsed().as_secs_f64()),
-            None => {}
+            None => eprintln!("  {message} ({:.1} s elapsed)", self.started.elapsed().as_secs_f64()),
         }
     }
 }
