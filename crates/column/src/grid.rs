@@ -1,0 +1,73 @@
+//! The column's grid: cells stretched geometrically away from the bed.
+
+/// A cell-centred finite-volume grid on 0 ≤ y ≤ height (y measured from the column's bottom,
+/// the bed's virtual wall), with cell thickness Δ_k = Δ₀ r^k.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grid {
+    /// Face heights, m: n + 1 values from 0 to the height.
+    pub faces: Vec<f64>,
+    /// Cell-centre heights, m: n values.
+    pub centres: Vec<f64>,
+}
+
+impl Grid {
+    /// `cells` cells over `height` (m) with stretching ratio `ratio` ≥ 1 between neighbours.
+    pub fn stretched(height: f64, cells: usize, ratio: f64) -> Self {
+        assert!(
+            cells > 0 && height > 0.0 && ratio >= 1.0,
+            "a grid needs cells, a height and a ratio ≥ 1"
+        );
+        let first = if ratio == 1.0 {
+            height / cells as f64
+        } else {
+            height * (ratio - 1.0) / (ratio.powi(cells as i32) - 1.0)
+        };
+        let mut faces = Vec::with_capacity(cells + 1);
+        faces.push(0.0);
+        let mut width = first;
+        for _ in 0..cells {
+            let next = faces.last().unwrap() + width;
+            faces.push(next);
+            width *= ratio;
+        }
+        faces[cells] = height;
+        let centres = faces.windows(2).map(|f| 0.5 * (f[0] + f[1])).collect();
+        Grid { faces, centres }
+    }
+
+    /// The number of cells.
+    pub fn len(&self) -> usize {
+        self.centres.len()
+    }
+
+    /// Whether the grid has no cells.
+    pub fn is_empty(&self) -> bool {
+        self.centres.is_empty()
+    }
+
+    /// The thickness of cell `i`, m.
+    pub fn width(&self, i: usize) -> f64 {
+        self.faces[i + 1] - self.faces[i]
+    }
+
+    /// The thickness of the cell at the bed, m.
+    pub fn first_width(&self) -> f64 {
+        self.width(0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stretched_grid_spans_the_height_with_the_ratio() {
+        let g = Grid::stretched(0.1, 80, 1.05);
+        assert_eq!(g.len(), 80);
+        assert!((g.faces[80] - 0.1).abs() < 1e-15);
+        for i in 1..79 {
+            assert!((g.width(i) / g.width(i - 1) - 1.05).abs() < 1e-9);
+        }
+        assert!(g.centres.windows(2).all(|c| c[1] > c[0]));
+    }
+}
