@@ -35,6 +35,31 @@ impl Grid {
         Grid { faces, centres }
     }
 
+    /// A grid over `height` (m) whose first cell is `first` (m) thick and whose cells grow by
+    /// `ratio` ≥ 1; the number of cells is the fewest that reach the height (the last cell
+    /// is trimmed to end exactly there). Wall functions need the first cell centre in the log
+    /// layer: for a rough bed, a first cell of about k_s.
+    pub fn from_first_cell(height: f64, first: f64, ratio: f64) -> Self {
+        assert!(
+            first > 0.0 && first <= height && ratio >= 1.0,
+            "first cell must be within the height"
+        );
+        let mut faces = vec![0.0];
+        let mut width = first;
+        while *faces.last().unwrap() < height * (1.0 - 1e-12) {
+            let next = (faces.last().unwrap() + width).min(height);
+            faces.push(next);
+            width *= ratio;
+        }
+        let n = faces.len() - 1;
+        // A sliver at the top would spoil the last face's gradient: merge it into its neighbour.
+        if n >= 2 && faces[n] - faces[n - 1] < 0.5 * (faces[n - 1] - faces[n - 2]) {
+            faces.remove(n - 1);
+        }
+        let centres = faces.windows(2).map(|f| 0.5 * (f[0] + f[1])).collect();
+        Grid { faces, centres }
+    }
+
     /// The number of cells.
     pub fn len(&self) -> usize {
         self.centres.len()
@@ -69,5 +94,14 @@ mod tests {
             assert!((g.width(i) / g.width(i - 1) - 1.05).abs() < 1e-9);
         }
         assert!(g.centres.windows(2).all(|c| c[1] > c[0]));
+    }
+
+    #[test]
+    fn grid_from_first_cell_keeps_the_first_cell_and_ends_at_the_height() {
+        let g = Grid::from_first_cell(0.1, 0.0102, 1.05);
+        assert!((g.first_width() - 0.0102).abs() < 1e-15);
+        assert!((g.faces[g.len()] - 0.1).abs() < 1e-15);
+        let last = g.width(g.len() - 1);
+        assert!(last >= 0.5 * g.width(g.len() - 2), "sliver at the top: {last}");
     }
 }

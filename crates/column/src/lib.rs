@@ -3,12 +3,16 @@
 //! on a grid stretched towards the bed. It knows nothing of particles: a coupling layer reads
 //! its profile and (later) hands it momentum sources.
 //!
-//! Today the column is laminar (molecular viscosity only), verified against Stokes' second
-//! problem; the k–ε closure with wall functions is the next step of its issue.
+//! Two closures: laminar (molecular viscosity only, [`Column`], verified against Stokes'
+//! second problem) and the standard k–ε model with smooth or rough wall functions
+//! ([`KEpsilonColumn`], verified against Dean's channel correlation and Tanaka & Thu's wave
+//! friction factor).
 
 pub mod grid;
+pub mod kepsilon;
 pub mod laminar;
 pub mod tridiagonal;
 
 pub use grid::Grid;
+pub use kepsilon::{Drive, KEpsilonColumn, Wall};
 pub use laminar::{Column, Forcing};

@@ -1,0 +1,297 @@
+//! The turbulent column: unsteady 1-D RANS for u(y, t) with the standard k–ε model
+//! (Launder & Spalding 1974; C_μ 0.09, C₁ 1.44, C₂ 1.92, σ_k 1.0, σ_ε 1.3), the paper's closure
+//! for the oscillatory boundary layer (Harada & Gotoh §3.3, model.md §5).
+//!
+//! Bottom: wall functions at the first cell, for a smooth wall (u/u* = ln(E y⁺)/κ) or a rough
+//! wall of equivalent roughness k_s (u/u* = ln(30 y/k_s)/κ), with u* = C_μ^¼ √k; the first
+//! cell's ε is set to C_μ^¾ k^(3/2)/(κ y) and its production to τ_w ∂u/∂y with the log-law
+//! gradient. Top: symmetry. Time: momentum by Crank–Nicolson with ν_t lagged, k and ε by
+//! implicit Euler with their sinks implicit (source linearisation), which keeps both positive
+//! by construction (the matrices are M-matrices and the right-hand sides positive).
+
+use crate::grid::Grid;
+use crate::laminar::Forcing;
+use crate::tridiagonal;
+
+/// The model constants.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Constants {
+    /// C_μ.
+    pub c_mu: f64,
+    /// C₁.
+    pub c1: f64,
+    /// C₂.
+    pub c2: f64,
+    /// σ_k.
+    pub sigma_k: f64,
+    /// σ_ε.
+    pub sigma_eps: f64,
+    /// von Kármán's κ.
+    pub kappa: f64,
+    /// The smooth-wall log-law constant E.
+    pub e: f64,
+}
+
+impl Default for Constants {
+    fn default() -> Self {
+        Constants {
+            c_mu: 0.09,
+            c1: 1.44,
+            c2: 1.92,
+            sigma_k: 1.0,
+            sigma_eps: 1.3,
+            kappa: 0.41,
+            e: 9.8,
+        }
+    }
+}
+
+/// The bed as the wall functions see it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Wall {
+    /// A hydraulically smooth wall.
+    Smooth,
+    /// A rough wall of equivalent sand roughness k_s, m.
+    Rough {
+        /// k_s, m.
+        roughness: f64,
+    },
+}
+
+/// How the column is driven.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Drive {
+    /// A pressure gradient given in time.
+    Pressure(Forcing),
+    /// The pressure gradient that holds the depth-mean velocity at this value, m/s (a steady
+    /// channel of half-height equal to the column's height).
+    MeanVelocity(f64),
+}
+
+/// The k–ε column.
+#[derive(Clone, Debug)]
+pub struct KEpsilonColumn {
+    grid: Grid,
+    viscosity: f64,
+    constants: Constants,
+    wall: Wall,
+    drive: Drive,
+    u: Vec<f64>,
+    k: Vec<f64>,
+    eps: Vec<f64>,
+    time: f64,
+    gradient: f64,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    scratch: Vec<f64>,
+}
+
+impl KEpsilonColumn {
+    /// A column at rest with a small seed of turbulence (k = 1e-6 m²/s², ε in equilibrium
+    /// with it at each height).
+    pub fn new(grid: Grid, viscosity: f64, wall: Wall, drive: Drive) -> Self {
+        let n = grid.len();
+        let constants = Constants::default();
+        let k0: f64 = 1e-6;
+        let eps = grid
+            .centres
+            .iter()
+            .map(|&y| constants.c_mu.powf(0.75) * k0.powf(1.5) / (constants.kappa * y))
+            .collect();
+        let u = match drive {
+            Drive::MeanVelocity(ub) => vec![ub; n],
+            Drive::Pressure(_) => vec![0.0; n],
+        };
+        KEpsilonColumn {
+            grid,
+            viscosity,
+            constants,
+            wall,
+            drive,
+            u,
+            k: vec![k0; n],
+            eps,
+            time: 0.0,
+            gradient: 0.0,
+            a: vec![0.0; n],
+            b: vec![0.0; n],
+            c: vec![0.0; n],
+            scratch: vec![0.0; n],
+        }
+    }
+
+    /// The eddy viscosity ν_t = C_μ k²/ε of each cell, m²/s.
+    pub fn eddy_viscosity(&self) -> Vec<f64> {
+        self.k
+            .iter()
+            .zip(&self.eps)
+            .map(|(k, e)| self.constants.c_mu * k * k / e)
+            .collect()
+    }
+
+    /// The friction velocity the wall function gives from the first cell, m/s
+    /// (u* = C_μ^¼ √k_P).
+    fn u_star(&self) -> f64 {
+        self.constants.c_mu.powf(0.25) * self.k[0].max(0.0).sqrt()
+    }
+
+    /// The wall coefficient C_w with τ_w/ρ = C_w u_P: κ u*/ln(E y⁺) or κ u*/ln(30 y/k_s), m/s.
+    /// Below the log layer (y⁺ < 11.2 on a smooth wall) the laminar ν/y_P is used.
+    fn wall_coefficient(&self) -> f64 {
+        let (y, us, kappa) = (self.grid.centres[0], self.u_star(), self.constants.kappa);
+        match self.wall {
+            Wall::Smooth => {
+                let y_plus = us * y / self.viscosity;
+                if y_plus > 11.2 {
+                    kappa * us / (self.constants.e * y_plus).ln()
+                } else {
+                    self.viscosity / y
+                }
+            }
+            Wall::Rough { roughness } => kappa * us / (30.0 * y / roughness).ln().max(1.0),
+        }
+    }
+
+    /// The wall shear stress over density τ_b/ρ, m²/s² (signed with the near-bed flow).
+    pub fn wall_shear(&self) -> f64 {
+        self.wall_coefficient() * self.u[0]
+    }
+
+    /// The friction velocity √|τ_b/ρ|, m/s.
+    pub fn friction_velocity(&self) -> f64 {
+        self.wall_shear().abs().sqrt()
+    }
+
+    /// Velocity, k and ε of each cell.
+    pub fn fields(&self) -> (&[f64], &[f64], &[f64]) {
+        (&self.u, &self.k, &self.eps)
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The depth-mean velocity, m/s.
+    pub fn mean_velocity(&self) -> f64 {
+        let g = &self.grid;
+        (0..g.len()).map(|i| self.u[i] * g.width(i)).sum::<f64>() / g.faces[g.len()]
+    }
+
+    /// Advances the column by `dt` (s).
+    pub fn step(&mut self, dt: f64) {
+        let nu_t = self.eddy_viscosity();
+        self.step_momentum(dt, &nu_t);
+        self.step_k_epsilon(dt, &nu_t);
+        self.time += dt;
+    }
+
+    /// Crank–Nicolson for u with the lagged total viscosity; the wall function's shear is
+    /// implicit in the first cell's velocity.
+    fn step_momentum(&mut self, dt: f64, nu_t: &[f64]) {
+        let n = self.grid.len();
+        let y = &self.grid.centres;
+        let face_nu = |i: usize| self.viscosity + 0.5 * (nu_t[i] + nu_t[i + 1]);
+        let wall = self.wall_coefficient();
+        let source = match self.drive {
+            Drive::Pressure(f) => 0.5 * (f.acceleration(self.time) + f.acceleration(self.time + dt)),
+            Drive::MeanVelocity(_) => self.gradient,
+        };
+        let mut rhs = vec![0.0; n];
+        for i in 0..n {
+            let below = if i == 0 {
+                wall
+            } else {
+                face_nu(i - 1) / (y[i] - y[i - 1])
+            };
+            let above = if i + 1 < n { face_nu(i) / (y[i + 1] - y[i]) } else { 0.0 };
+            let s = 0.5 * dt / self.grid.width(i);
+            let down = if i > 0 { self.u[i - 1] } else { 0.0 };
+            let up = if i + 1 < n { self.u[i + 1] } else { self.u[i] };
+            rhs[i] = self.u[i] + s * (above * (up - self.u[i]) - below * (self.u[i] - down)) + dt * source;
+            self.a[i] = if i > 0 { -s * below } else { 0.0 };
+            self.c[i] = if i + 1 < n { -s * above } else { 0.0 };
+            self.b[i] = 1.0 + s * (below + above);
+        }
+        tridiagonal::solve(&self.a, &self.b, &self.c, &mut rhs, &mut self.scratch);
+        self.u = rhs;
+        if let Drive::MeanVelocity(target) = self.drive {
+            // A uniform impulse restores the mean velocity exactly; a tenth of it joins the
+            // pressure gradient of the following steps (a relaxation, as in boundaryFoam's
+            // flow-rate control), which at steady state balances the wall shear, G = τ_w/(ρ h).
+            let correction = target - self.mean_velocity();
+            for u in &mut self.u {
+                *u += correction;
+            }
+            self.gradient += 0.1 * correction / dt;
+        }
+    }
+
+    /// Implicit Euler for k and then ε, production explicit, sinks implicit.
+    fn step_k_epsilon(&mut self, dt: f64, nu_t: &[f64]) {
+        let n = self.grid.len();
+        let cst = self.constants;
+        let y = self.grid.centres.clone();
+        let us = self.u_star();
+        let tau = self.wall_shear().abs();
+        let production: Vec<f64> = (0..n)
+            .map(|i| {
+                if i == 0 {
+                    tau * us / (cst.kappa * y[0])
+                } else {
+                    let up = if i + 1 < n { self.u[i + 1] } else { self.u[i] };
+                    let dudy = if i + 1 < n {
+                        (up - self.u[i - 1]) / (y[i + 1] - y[i - 1])
+                    } else {
+                        (self.u[i] - self.u[i - 1]) / (y[i] - y[i - 1])
+                    };
+                    nu_t[i] * dudy * dudy
+                }
+            })
+            .collect();
+        // k
+        let mut rhs = vec![0.0; n];
+        for i in 0..n {
+            let d = |j: usize| self.viscosity + 0.5 * (nu_t[j] + nu_t[j + 1]) / cst.sigma_k;
+            let below = if i == 0 { 0.0 } else { d(i - 1) / (y[i] - y[i - 1]) };
+            let above = if i + 1 < n { d(i) / (y[i + 1] - y[i]) } else { 0.0 };
+            let s = dt / self.grid.width(i);
+            let sink = self.eps[i] / self.k[i];
+            self.a[i] = -s * below;
+            self.c[i] = -s * above;
+            self.b[i] = 1.0 + s * (below + above) + dt * sink;
+            rhs[i] = self.k[i] + dt * production[i];
+        }
+        tridiagonal::solve(&self.a, &self.b, &self.c, &mut rhs, &mut self.scratch);
+        let k_new = rhs;
+        // ε
+        let mut rhs = vec![0.0; n];
+        for i in 0..n {
+            if i == 0 {
+                self.a[0] = 0.0;
+                self.c[0] = 0.0;
+                self.b[0] = 1.0;
+                rhs[0] = cst.c_mu.powf(0.75) * k_new[0].powf(1.5) / (cst.kappa * y[0]);
+                continue;
+            }
+            let d = |j: usize| self.viscosity + 0.5 * (nu_t[j] + nu_t[j + 1]) / cst.sigma_eps;
+            let below = d(i - 1) / (y[i] - y[i - 1]);
+            let above = if i + 1 < n { d(i) / (y[i + 1] - y[i]) } else { 0.0 };
+            let s = dt / self.grid.width(i);
+            let ratio = self.eps[i] / self.k[i];
+            self.a[i] = -s * below;
+            self.c[i] = -s * above;
+            self.b[i] = 1.0 + s * (below + above) + dt * cst.c2 * ratio;
+            rhs[i] = self.eps[i] + dt * cst.c1 * ratio * production[i];
+        }
+        tridiagonal::solve(&self.a, &self.b, &self.c, &mut rhs, &mut self.scratch);
+        self.k = k_new;
+        self.eps = rhs;
+    }
+}

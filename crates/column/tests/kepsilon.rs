@@ -1,0 +1,94 @@
+//! The k–ε column against turbulent references.
+//!
+//! - A steady channel of half-height 0.05 m at mean velocity 0.5 m/s on a smooth wall: the
+//!   friction velocity within 5 % of Dean's (1978) correlation C_f = 0.073 Re_m^(−1/4)
+//!   (u_τ = 0.0247 m/s; OpenFOAM's boundaryFoam gives 0.0237 on the same case), and a log-law
+//!   region where u⁺ follows ln(E y⁺)/κ within 5 % (the wall function's own law, so the
+//!   check is that the outer solution carries it on).
+//! - The paper's oscillatory flow (T = 5 s, U_max = 0.85 m/s, rough bed k_s = d_m =
+//!   10.2 mm): a periodic state (the peak bed shear of the last two periods within 1 %), and
+//!   the wave friction factor within 15 % of Tanaka & Thu (1994),
+//!   f_w = exp(−7.53 + 8.07 (a_m/z₀)^−0.1), and the Shields number of d_m within 15 % of the
+//!   paper's 0.27: the tolerances, which cover the empirical formula's own scatter.
+//! - k and ε positive at every step, by construction of the scheme.
+
+use column::{Drive, Forcing, Grid, KEpsilonColumn, Wall};
+
+const NU: f64 = 1.0e-6;
+
+fn channel() -> KEpsilonColumn {
+    // Uniform 2.5 mm cells put the first centre at y⁺ ≈ 30, in the log layer.
+    let mut c = KEpsilonColumn::new(
+        Grid::stretched(0.05, 20, 1.0),
+        NU,
+        Wall::Smooth,
+        Drive::MeanVelocity(0.5),
+    );
+    for _ in 0..40_000 {
+        c.step(1e-3);
+    }
+    c
+}
+
+#[test]
+fn steady_channel_friction_velocity_matches_dean_within_five_percent() {
+    let c = channel();
+    let re_m = 2.0 * 0.05 * 0.5 / NU;
+    let dean = 0.5 * (0.073 * re_m.powf(-0.25) / 2.0).sqrt();
+    let u_tau = c.friction_velocity();
+    assert!(
+        (u_tau / dean - 1.0).abs() < 0.05,
+        "u_tau {u_tau:.5} m/s against Dean's {dean:.5} m/s"
+    );
+    assert!((c.mean_velocity() - 0.5).abs() < 1e-9);
+}
+
+#[test]
+fn steady_channel_has_a_log_law_region() {
+    let c = channel();
+    let u_tau = c.friction_velocity();
+    let (u, _, _) = c.fields();
+    let mut checked = 0;
+    for (&y, &ui) in c.grid().centres.iter().zip(u) {
+        let y_plus = y * u_tau / NU;
+        if (30.0..0.2 * 0.05 * u_tau / NU).contains(&y_plus) {
+            let law = (9.8 * y_plus).ln() / 0.41;
+            assert!(
+                ((ui / u_tau) / law - 1.0).abs() < 0.05,
+                "y+ {y_plus:.0}: u+ {:.2} against {law:.2}",
+                ui / u_tau
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 2, "only {checked} cells in the log region");
+}
+
+#[test]
+fn paper_flow_reaches_periodic_state_with_tanaka_thu_friction_and_paper_shields() {
+    let (u_max, period, ks) = (0.85, 5.0, 0.0102);
+    let grid = Grid::from_first_cell(0.10, ks, 1.05);
+    let drive = Drive::Pressure(Forcing::Oscillatory { u_max, period });
+    let mut c = KEpsilonColumn::new(grid, NU, Wall::Rough { roughness: ks }, drive);
+    let steps = 2000;
+    let mut peak = vec![0.0f64; 6];
+    for s in 0..6 * steps {
+        c.step(period / steps as f64);
+        peak[s / steps] = peak[s / steps].max(c.wall_shear().abs());
+        let (_, k, e) = c.fields();
+        assert!(k.iter().chain(e).all(|&q| q > 0.0), "k or ε not positive at step {s}");
+    }
+    assert!((peak[5] / peak[4] - 1.0).abs() < 0.01, "not periodic: {peak:?}");
+    let f_w = 2.0 * peak[5] / (u_max * u_max);
+    let a_m = u_max * period / (2.0 * std::f64::consts::PI);
+    let tanaka_thu = (-7.53 + 8.07 * (a_m / (ks / 30.0)).powf(-0.1)).exp();
+    assert!(
+        (f_w / tanaka_thu - 1.0).abs() < 0.15,
+        "f_w {f_w:.4} against Tanaka & Thu {tanaka_thu:.4}"
+    );
+    let shields = peak[5] / ((1318.0 / 1000.0 - 1.0) * 9.81 * ks);
+    assert!(
+        (shields / 0.27 - 1.0).abs() < 0.15,
+        "Shields number {shields:.3} against the paper's 0.27"
+    );
+}
