@@ -3,16 +3,13 @@
 //! on a grid stretched towards the bed. It knows nothing of particles: a coupling layer reads
 //! its profile and (later) hands it momentum sources.
 //!
-//! Two closures: laminar (molecular viscosity only, [`Column`], verified against Stokes'
-//! second problem) and the standard k–ε model with smooth or rough wall functions
-//! ([`KEpsilonColumn`], verified against Dean's channel correlation and Tanaka & Thu's wave
-//! friction factor).
+//! Two closures ([`Closure`]): laminar (molecular viscosity only, verified against Stokes'
+//! second problem) and the standard k–ε model with smooth or rough wall functions (verified
+//! against Dean's channel correlation and Tanaka & Thu's wave friction factor).
 
+pub mod column;
 pub mod grid;
-pub mod kepsilon;
-pub mod laminar;
 pub mod tridiagonal;
 
+pub use column::{Closure, Column, Drive, Forcing, PeriodStats, Wall};
 pub use grid::Grid;
-pub use kepsilon::{Drive, KEpsilonColumn, Wall};
-pub use laminar::{Column, Forcing};

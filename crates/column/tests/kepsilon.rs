@@ -10,20 +10,19 @@
 //!   the wave friction factor within 15 % of Tanaka & Thu (1994),
 //!   f_w = exp(−7.53 + 8.07 (a_m/z₀)^−0.1), and the Shields number of d_m within 15 % of the
 //!   paper's 0.27: the tolerances, which cover the empirical formula's own scatter.
-//! - k and ε positive at every step, by construction of the scheme.
+//!   Its bed shear leads the free stream by 5°–45° (a rough turbulent wave boundary layer
+//!   leads by a few tens of degrees; the band only guards the sign and the order).
+//! - k and ε positive after every period, by construction of the scheme.
+//! - The coupling's implicit drag source balances a steady pressure gradient exactly.
 
-use column::{Drive, Forcing, Grid, KEpsilonColumn, Wall};
+use column::{Closure, Column, Drive, Forcing, Grid, Wall};
 
 const NU: f64 = 1.0e-6;
 
-fn channel() -> KEpsilonColumn {
+fn channel() -> Column {
     // Uniform 2.5 mm cells put the first centre at y⁺ ≈ 30, in the log layer.
-    let mut c = KEpsilonColumn::new(
-        Grid::stretched(0.05, 20, 1.0),
-        NU,
-        Wall::Smooth,
-        Drive::MeanVelocity(0.5),
-    );
+    let closure = Closure::KEpsilon(Wall::Smooth);
+    let mut c = Column::new(Grid::stretched(0.05, 20, 1.0), NU, closure, Drive::MeanVelocity(0.5));
     for _ in 0..40_000 {
         c.step(1e-3);
     }
@@ -69,26 +68,58 @@ fn paper_flow_reaches_periodic_state_with_tanaka_thu_friction_and_paper_shields(
     let (u_max, period, ks) = (0.85, 5.0, 0.0102);
     let grid = Grid::from_first_cell(0.10, ks, 1.05);
     let drive = Drive::Pressure(Forcing::Oscillatory { u_max, period });
-    let mut c = KEpsilonColumn::new(grid, NU, Wall::Rough { roughness: ks }, drive);
-    let steps = 2000;
-    let mut peak = vec![0.0f64; 6];
-    for s in 0..6 * steps {
-        c.step(period / steps as f64);
-        peak[s / steps] = peak[s / steps].max(c.wall_shear().abs());
+    let mut c = Column::new(grid, NU, Closure::KEpsilon(Wall::Rough { roughness: ks }), drive);
+    let mut stats = Vec::new();
+    for _ in 0..6 {
+        stats.push(c.run_period(2000).expect("oscillatory forcing"));
         let (_, k, e) = c.fields();
-        assert!(k.iter().chain(e).all(|&q| q > 0.0), "k or ε not positive at step {s}");
+        assert!(k.iter().chain(e).all(|&q| q > 0.0), "k or ε not positive");
     }
-    assert!((peak[5] / peak[4] - 1.0).abs() < 0.01, "not periodic: {peak:?}");
-    let f_w = 2.0 * peak[5] / (u_max * u_max);
+    let (last, before) = (stats[5], stats[4]);
+    assert!(
+        (last.peak_shear / before.peak_shear - 1.0).abs() < 0.01,
+        "not periodic: {stats:?}"
+    );
     let a_m = u_max * period / (2.0 * std::f64::consts::PI);
     let tanaka_thu = (-7.53 + 8.07 * (a_m / (ks / 30.0)).powf(-0.1)).exp();
+    let f_w = last.friction_factor;
     assert!(
         (f_w / tanaka_thu - 1.0).abs() < 0.15,
         "f_w {f_w:.4} against Tanaka & Thu {tanaka_thu:.4}"
     );
-    let shields = peak[5] / ((1318.0 / 1000.0 - 1.0) * 9.81 * ks);
+    let shields = last.shields(1.318, 9.81, ks);
     assert!(
         (shields / 0.27 - 1.0).abs() < 0.15,
         "Shields number {shields:.3} against the paper's 0.27"
+    );
+    // A rough turbulent wave boundary layer leads the free stream by a few tens of degrees.
+    let lead = last.phase_lead.to_degrees();
+    eprintln!("f_w {f_w:.4} (Tanaka & Thu {tanaka_thu:.4}), Shields {shields:.3}, phase lead {lead:.1}°");
+    assert!((5.0..45.0).contains(&lead), "phase lead {lead:.1}°");
+}
+
+/// A laminar column with a uniform implicit sink S = −S_i u (particle drag, as the coupling
+/// hands it) and a steady pressure gradient G reaches u = G / S_i away from the wall: checked
+/// at the top cell to 1e-9 relative after 40 relaxation times.
+#[test]
+fn implicit_drag_source_balances_the_pressure_gradient() {
+    let (gradient, sink) = (0.02, 5.0);
+    let grid = Grid::stretched(0.1, 40, 1.05);
+    let n = grid.len();
+    let mut c = Column::new(
+        grid,
+        NU,
+        Closure::Laminar,
+        Drive::Pressure(Forcing::Steady { gradient }),
+    );
+    c.set_sources(&vec![0.0; n], &vec![sink; n]);
+    for _ in 0..800 {
+        c.step(0.01);
+    }
+    let top = c.velocity()[n - 1];
+    assert!(
+        (top / (gradient / sink) - 1.0).abs() < 1e-9,
+        "top velocity {top} against {}",
+        gradient / sink
     );
 }

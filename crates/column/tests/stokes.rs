@@ -6,7 +6,7 @@
 //! halving every cell and the step must cut the error by the factor 4 of a second-order
 //! scheme (observed order within 1.8–2.2; measured 2.01).
 
-use column::{Column, Forcing, Grid};
+use column::{Closure, Column, Drive, Forcing, Grid};
 use std::f64::consts::PI;
 
 const NU: f64 = 1.0e-6;
@@ -23,16 +23,12 @@ fn exact(y: f64, t: f64) -> f64 {
 /// The largest |u − u_exact| / U_max over two periods, checked every step.
 fn max_error(cells: usize, ratio: f64, steps_per_period: usize) -> f64 {
     let grid = Grid::stretched(HEIGHT, cells, ratio);
-    let mut column = Column::new(
-        grid,
-        NU,
-        Forcing::Oscillatory {
-            u_max: U_MAX,
-            period: PERIOD,
-        },
-        0.0,
-        |y| exact(y, 0.0),
-    );
+    let drive = Drive::Pressure(Forcing::Oscillatory {
+        u_max: U_MAX,
+        period: PERIOD,
+    });
+    let mut column = Column::new(grid, NU, Closure::Laminar, drive);
+    column.set_state(0.0, |y| exact(y, 0.0));
     let dt = PERIOD / steps_per_period as f64;
     let mut worst = 0.0f64;
     for _ in 0..2 * steps_per_period {

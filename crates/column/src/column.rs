@@ -1,8 +1,12 @@
-//! The turbulent column: unsteady 1-D RANS for u(y, t) with the standard k–ε model
-//! (Launder & Spalding 1974; C_μ 0.09, C₁ 1.44, C₂ 1.92, σ_k 1.0, σ_ε 1.3), the paper's closure
-//! for the oscillatory boundary layer (Harada & Gotoh §3.3, model.md §5).
+//! The column: the unsteady 1-D momentum equation
+//! ∂u/∂t = −(1/ρ) ∂p/∂x + ∂/∂y ((ν + ν_t) ∂u/∂y) + S, by cell-centred finite volumes, with
+//! either no turbulence model (laminar: no slip at the bed, second order in space and time by
+//! Crank–Nicolson) or the standard k–ε model (Launder & Spalding 1974; C_μ 0.09, C₁ 1.44,
+//! C₂ 1.92, σ_k 1.0, σ_ε 1.3), the paper's closure for the oscillatory boundary layer
+//! (Harada & Gotoh §3.3, model.md §5). S is an optional per-cell momentum source of the
+//! coupling, semi-implicit: S = S_e − S_i u.
 //!
-//! Bottom: wall functions at the first cell, for a smooth wall (u/u* = ln(E y⁺)/κ) or a rough
+//! k–ε bottom: wall functions at the first cell, for a smooth wall (u/u* = ln(E y⁺)/κ) or a rough
 //! wall of equivalent roughness k_s (u/u* = ln(30 y/k_s)/κ), with u* = C_μ^¼ √k; the first
 //! cell's ε is set to C_μ^¾ k^(3/2)/(κ y) and its production to τ_w ∂u/∂y with the log-law
 //! gradient. Top: symmetry. Time: momentum by Crank–Nicolson with ν_t lagged, k and ε by
@@ -10,8 +14,56 @@
 //! by construction (the matrices are M-matrices and the right-hand sides positive).
 
 use crate::grid::Grid;
-use crate::laminar::Forcing;
 use crate::tridiagonal;
+use std::f64::consts::PI;
+
+/// The uniform pressure gradient that drives the column.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Forcing {
+    /// −(1/ρ) ∂p/∂x = dU∞/dt, so that the free stream follows U∞ = U_max sin(2πt/T)
+    /// (model.md §5).
+    Oscillatory {
+        /// Velocity amplitude U_max, m/s.
+        u_max: f64,
+        /// Period T, s.
+        period: f64,
+    },
+    /// A constant −(1/ρ) ∂p/∂x, m/s² (channel checks).
+    Steady {
+        /// The kinematic pressure gradient, m/s².
+        gradient: f64,
+    },
+}
+
+impl Forcing {
+    /// The kinematic pressure gradient −(1/ρ) ∂p/∂x at time `t`, m/s².
+    pub fn acceleration(&self, t: f64) -> f64 {
+        match *self {
+            Forcing::Oscillatory { u_max, period } => {
+                let omega = 2.0 * PI / period;
+                u_max * omega * (omega * t).cos()
+            }
+            Forcing::Steady { gradient } => gradient,
+        }
+    }
+
+    /// The free-stream velocity the forcing imposes, m/s (oscillatory forcing only).
+    pub fn free_stream(&self, t: f64) -> Option<f64> {
+        match *self {
+            Forcing::Oscillatory { u_max, period } => Some(u_max * (2.0 * PI * t / period).sin()),
+            Forcing::Steady { .. } => None,
+        }
+    }
+}
+
+/// The turbulence closure.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Closure {
+    /// No turbulence model: molecular viscosity and no slip at the bed.
+    Laminar,
+    /// The standard k–ε model with wall functions at the bed.
+    KEpsilon(Wall),
+}
 
 /// The model constants.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -68,14 +120,36 @@ pub enum Drive {
     MeanVelocity(f64),
 }
 
-/// The k–ε column.
+/// The bed shear over one period of an oscillatory forcing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PeriodStats {
+    /// The largest |τ_b|/ρ over the period, m²/s².
+    pub peak_shear: f64,
+    /// The wave friction factor f_w = 2 τ_max / (ρ U_max²).
+    pub friction_factor: f64,
+    /// The phase lead of τ_b over U∞ from their first harmonics, rad (positive: the shear
+    /// peaks first).
+    pub phase_lead: f64,
+}
+
+impl PeriodStats {
+    /// The Shields number Ψ = τ_max / ((σ − ρ) g d) of a grain of relative density
+    /// `specific_gravity` σ/ρ and diameter `diameter` (m) under gravity `g` (m/s²).
+    pub fn shields(&self, specific_gravity: f64, g: f64, diameter: f64) -> f64 {
+        self.peak_shear / ((specific_gravity - 1.0) * g * diameter)
+    }
+}
+
+/// The column.
 #[derive(Clone, Debug)]
-pub struct KEpsilonColumn {
+pub struct Column {
     grid: Grid,
     viscosity: f64,
     constants: Constants,
-    wall: Wall,
+    closure: Closure,
     drive: Drive,
+    source_explicit: Vec<f64>,
+    source_implicit: Vec<f64>,
     u: Vec<f64>,
     k: Vec<f64>,
     eps: Vec<f64>,
@@ -87,10 +161,11 @@ pub struct KEpsilonColumn {
     scratch: Vec<f64>,
 }
 
-impl KEpsilonColumn {
-    /// A column at rest with a small seed of turbulence (k = 1e-6 m²/s², ε in equilibrium
-    /// with it at each height).
-    pub fn new(grid: Grid, viscosity: f64, wall: Wall, drive: Drive) -> Self {
+impl Column {
+    /// A column with kinematic viscosity `viscosity` (m²/s) at rest (or at the mean velocity
+    /// of a [`Drive::MeanVelocity`]), with a small seed of turbulence for k–ε (k = 1e-6 m²/s²,
+    /// ε in equilibrium with it at each height).
+    pub fn new(grid: Grid, viscosity: f64, closure: Closure, drive: Drive) -> Self {
         let n = grid.len();
         let constants = Constants::default();
         let k0: f64 = 1e-6;
@@ -103,11 +178,13 @@ impl KEpsilonColumn {
             Drive::MeanVelocity(ub) => vec![ub; n],
             Drive::Pressure(_) => vec![0.0; n],
         };
-        KEpsilonColumn {
+        Column {
+            source_explicit: vec![0.0; n],
+            source_implicit: vec![0.0; n],
             grid,
             viscosity,
             constants,
-            wall,
+            closure,
             drive,
             u,
             k: vec![k0; n],
@@ -121,13 +198,35 @@ impl KEpsilonColumn {
         }
     }
 
-    /// The eddy viscosity ν_t = C_μ k²/ε of each cell, m²/s.
+    /// Sets the velocity profile to `u(y)` at time `time` (s), e.g. an analytic start.
+    pub fn set_state(&mut self, time: f64, u: impl Fn(f64) -> f64) {
+        self.time = time;
+        self.u = self.grid.centres.iter().map(|&y| u(y)).collect();
+    }
+
+    /// Sets the coupling's momentum source S = S_e − S_i u of each cell: `explicit` S_e in
+    /// m/s², `implicit` S_i ≥ 0 in 1/s (particle drag, semi-implicit). Both stay until set
+    /// again.
+    pub fn set_sources(&mut self, explicit: &[f64], implicit: &[f64]) {
+        assert!(
+            explicit.len() == self.grid.len() && implicit.len() == self.grid.len(),
+            "one source per cell"
+        );
+        self.source_explicit.copy_from_slice(explicit);
+        self.source_implicit.copy_from_slice(implicit);
+    }
+
+    /// The eddy viscosity ν_t = C_μ k²/ε of each cell, m²/s (zero for a laminar column).
     pub fn eddy_viscosity(&self) -> Vec<f64> {
-        self.k
-            .iter()
-            .zip(&self.eps)
-            .map(|(k, e)| self.constants.c_mu * k * k / e)
-            .collect()
+        match self.closure {
+            Closure::Laminar => vec![0.0; self.grid.len()],
+            Closure::KEpsilon(_) => self
+                .k
+                .iter()
+                .zip(&self.eps)
+                .map(|(k, e)| self.constants.c_mu * k * k / e)
+                .collect(),
+        }
     }
 
     /// The friction velocity the wall function gives from the first cell, m/s
@@ -136,11 +235,16 @@ impl KEpsilonColumn {
         self.constants.c_mu.powf(0.25) * self.k[0].max(0.0).sqrt()
     }
 
-    /// The wall coefficient C_w with τ_w/ρ = C_w u_P: κ u*/ln(E y⁺) or κ u*/ln(30 y/k_s), m/s.
-    /// Below the log layer (y⁺ < 11.2 on a smooth wall) the laminar ν/y_P is used.
+    /// The wall coefficient C_w with τ_w/ρ = C_w u_P: ν/y_P for no slip (laminar), or the
+    /// wall function's κ u*/ln(E y⁺) or κ u*/ln(30 y/k_s), m/s. Below the log layer
+    /// (y⁺ < 11.2 on a smooth wall) the laminar ν/y_P is used.
     fn wall_coefficient(&self) -> f64 {
         let (y, us, kappa) = (self.grid.centres[0], self.u_star(), self.constants.kappa);
-        match self.wall {
+        let wall = match self.closure {
+            Closure::Laminar => return self.viscosity / y,
+            Closure::KEpsilon(wall) => wall,
+        };
+        match wall {
             Wall::Smooth => {
                 let y_plus = us * y / self.viscosity;
                 if y_plus > 11.2 {
@@ -161,6 +265,11 @@ impl KEpsilonColumn {
     /// The friction velocity √|τ_b/ρ|, m/s.
     pub fn friction_velocity(&self) -> f64 {
         self.wall_shear().abs().sqrt()
+    }
+
+    /// The velocity of each cell, m/s.
+    pub fn velocity(&self) -> &[f64] {
+        &self.u
     }
 
     /// Velocity, k and ε of each cell.
@@ -188,12 +297,49 @@ impl KEpsilonColumn {
     pub fn step(&mut self, dt: f64) {
         let nu_t = self.eddy_viscosity();
         self.step_momentum(dt, &nu_t);
-        self.step_k_epsilon(dt, &nu_t);
+        if let Closure::KEpsilon(_) = self.closure {
+            self.step_k_epsilon(dt, &nu_t);
+        }
         self.time += dt;
     }
 
-    /// Crank–Nicolson for u with the lagged total viscosity; the wall function's shear is
-    /// implicit in the first cell's velocity.
+    /// Runs one period of the oscillatory forcing in `steps` steps and returns its bed-shear
+    /// statistics; `None` when the column is not driven by an oscillatory forcing.
+    pub fn run_period(&mut self, steps: usize) -> Option<PeriodStats> {
+        let Some(&Forcing::Oscillatory { u_max, period }) = self.forcing() else {
+            return None;
+        };
+        let dt = period / steps as f64;
+        let omega = 2.0 * PI / period;
+        let (mut peak, mut tau_cos, mut tau_sin, mut u_cos, mut u_sin) = (0.0f64, 0.0, 0.0, 0.0, 0.0);
+        for _ in 0..steps {
+            self.step(dt);
+            let (tau, phase) = (self.wall_shear(), omega * self.time);
+            let u = u_max * phase.sin();
+            peak = peak.max(tau.abs());
+            tau_cos += tau * phase.cos();
+            tau_sin += tau * phase.sin();
+            u_cos += u * phase.cos();
+            u_sin += u * phase.sin();
+        }
+        let lead = tau_cos.atan2(tau_sin) - u_cos.atan2(u_sin);
+        Some(PeriodStats {
+            peak_shear: peak,
+            friction_factor: 2.0 * peak / (u_max * u_max),
+            phase_lead: (lead + PI).rem_euclid(2.0 * PI) - PI,
+        })
+    }
+
+    /// The forcing, when the column is driven by a given pressure gradient.
+    pub fn forcing(&self) -> Option<&Forcing> {
+        match &self.drive {
+            Drive::Pressure(f) => Some(f),
+            Drive::MeanVelocity(_) => None,
+        }
+    }
+
+    /// Crank–Nicolson for u with the lagged total viscosity; the wall shear is implicit in the
+    /// first cell's velocity, and the coupling's implicit source fully implicit.
     fn step_momentum(&mut self, dt: f64, nu_t: &[f64]) {
         let n = self.grid.len();
         let y = &self.grid.centres;
@@ -214,10 +360,12 @@ impl KEpsilonColumn {
             let s = 0.5 * dt / self.grid.width(i);
             let down = if i > 0 { self.u[i - 1] } else { 0.0 };
             let up = if i + 1 < n { self.u[i + 1] } else { self.u[i] };
-            rhs[i] = self.u[i] + s * (above * (up - self.u[i]) - below * (self.u[i] - down)) + dt * source;
+            rhs[i] = self.u[i]
+                + s * (above * (up - self.u[i]) - below * (self.u[i] - down))
+                + dt * (source + self.source_explicit[i]);
             self.a[i] = if i > 0 { -s * below } else { 0.0 };
             self.c[i] = if i + 1 < n { -s * above } else { 0.0 };
-            self.b[i] = 1.0 + s * (below + above);
+            self.b[i] = 1.0 + s * (below + above) + dt * self.source_implicit[i];
         }
         tridiagonal::solve(&self.a, &self.b, &self.c, &mut rhs, &mut self.scratch);
         self.u = rhs;
