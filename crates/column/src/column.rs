@@ -165,8 +165,12 @@ impl Column {
     /// A column with kinematic viscosity `viscosity` (m²/s) at rest (or at the mean velocity
     /// of a [`Drive::MeanVelocity`]), with a small seed of turbulence for k–ε (k = 1e-6 m²/s²,
     /// ε in equilibrium with it at each height).
+    ///
+    /// # Panics
+    /// On an empty grid.
     pub fn new(grid: Grid, viscosity: f64, closure: Closure, drive: Drive) -> Self {
         let n = grid.len();
+        assert!(n > 0, "a column needs at least one cell");
         let constants = Constants::default();
         let k0: f64 = 1e-6;
         let eps = grid
@@ -174,6 +178,7 @@ impl Column {
             .iter()
             .map(|&y| constants.c_mu.powf(0.75) * k0.powf(1.5) / (constants.kappa * y))
             .collect();
+        let turbulent = matches!(closure, Closure::KEpsilon(_));
         let u = match drive {
             Drive::MeanVelocity(ub) => vec![ub; n],
             Drive::Pressure(_) => vec![0.0; n],
@@ -187,8 +192,8 @@ impl Column {
             closure,
             drive,
             u,
-            k: vec![k0; n],
-            eps,
+            k: if turbulent { vec![k0; n] } else { Vec::new() },
+            eps: if turbulent { eps } else { Vec::new() },
             time: 0.0,
             gradient: 0.0,
             a: vec![0.0; n],
@@ -239,11 +244,12 @@ impl Column {
     /// wall function's κ u*/ln(E y⁺) or κ u*/ln(30 y/k_s), m/s. Below the log layer
     /// (y⁺ < 11.2 on a smooth wall) the laminar ν/y_P is used.
     fn wall_coefficient(&self) -> f64 {
-        let (y, us, kappa) = (self.grid.centres[0], self.u_star(), self.constants.kappa);
+        let y = self.grid.centres[0];
         let wall = match self.closure {
             Closure::Laminar => return self.viscosity / y,
             Closure::KEpsilon(wall) => wall,
         };
+        let (us, kappa) = (self.u_star(), self.constants.kappa);
         match wall {
             Wall::Smooth => {
                 let y_plus = us * y / self.viscosity;
@@ -272,7 +278,28 @@ impl Column {
         &self.u
     }
 
-    /// Velocity, k and ε of each cell.
+    /// The mean velocity (m/s) and turbulent kinetic energy (m²/s²) at height `y` (m above
+    /// the column's bottom), linear between cell centres and constant above the top centre;
+    /// both zero below the first cell centre, the paper's rule for grains inside the bed.
+    pub fn at(&self, y: f64) -> (f64, f64) {
+        let c = &self.grid.centres;
+        let k_of = |i: usize| self.k.get(i).copied().unwrap_or(0.0);
+        if y < c[0] {
+            return (0.0, 0.0);
+        }
+        let n = c.len();
+        if y >= c[n - 1] {
+            return (self.u[n - 1], k_of(n - 1));
+        }
+        let i = c.partition_point(|&yc| yc <= y) - 1;
+        let w = (y - c[i]) / (c[i + 1] - c[i]);
+        (
+            self.u[i] + w * (self.u[i + 1] - self.u[i]),
+            k_of(i) + w * (k_of(i + 1) - k_of(i)),
+        )
+    }
+
+    /// Velocity, k and ε of each cell (k and ε empty for a laminar column).
     pub fn fields(&self) -> (&[f64], &[f64], &[f64]) {
         (&self.u, &self.k, &self.eps)
     }
@@ -441,5 +468,27 @@ impl Column {
         tridiagonal::solve(&self.a, &self.b, &self.c, &mut rhs, &mut self.scratch);
         self.k = k_new;
         self.eps = rhs;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The profile seen by a grain: zero below the first centre, linear between centres,
+    /// constant above the top one.
+    #[test]
+    fn profile_at_a_height_interpolates_and_is_zero_in_the_bed() {
+        let mut c = Column::new(
+            Grid::stretched(1.0, 4, 1.0),
+            1e-6,
+            Closure::Laminar,
+            Drive::MeanVelocity(0.0),
+        );
+        c.set_state(0.0, |y| 2.0 * y);
+        assert_eq!(c.at(0.1), (0.0, 0.0));
+        let (u, k) = c.at(0.5);
+        assert!((u - 1.0).abs() < 1e-15 && k == 0.0);
+        assert!((c.at(0.99).0 - 1.75).abs() < 1e-15);
     }
 }

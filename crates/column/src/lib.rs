@@ -8,8 +8,10 @@
 //! against Dean's channel correlation and Tanaka & Thu's wave friction factor).
 
 pub mod column;
+pub mod fluctuation;
 pub mod grid;
 pub mod tridiagonal;
 
 pub use column::{Closure, Column, Drive, Forcing, PeriodStats, Wall};
+pub use fluctuation::Fluctuation;
 pub use grid::Grid;
