@@ -405,3 +405,61 @@ fn bench_prints_settled_and_shaken_lines() {
     }
     assert_eq!(text.lines().filter(|l| l.starts_with("BENCH ")).count(), 2, "{text}");
 }
+
+/// A column-only case: the paper's oscillatory flow over a rough bed, three periods.
+const COLUMN_CASE: &str = r#"
+[grains]
+density = 1318.0
+mean_diameter = 10.20e-3
+
+[flow]
+u_max = 0.85
+period = 5.0
+periods = 3
+steps_per_period = 1000
+outputs_per_period = 8
+"#;
+
+/// `sheetflow run` on a case with a [flow] section and no grains runs the column alone: the
+/// profiles (one row per cell per output), the per-period summary, and f_w within 15 % of
+/// Tanaka & Thu (the issue's tolerance for the paper's flow).
+#[test]
+fn column_only_run_writes_profiles_and_periods() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "column.toml", COLUMN_CASE);
+    let out = dir.path().join("out");
+    let text = succeeded(&sheetflow(
+        dir.path(),
+        &["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()],
+    ));
+    assert!(text.contains("Tanaka & Thu"), "{text}");
+    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let cells = summary["cells"].as_u64().unwrap() as usize;
+    assert_eq!(summary["periods"].as_array().unwrap().len(), 3);
+    let error = summary["reference"]["relative_error"].as_f64().unwrap();
+    assert!(error.abs() < 0.15, "f_w error {error}");
+    let csv = std::fs::read_to_string(out.join("profiles.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + cells * 8 * 3);
+    assert!(out.join("periods.json").exists());
+}
+
+/// Bad fluid parameters are refused with the key, the value and the range.
+#[test]
+fn bad_flow_parameters_name_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    for (text, key) in [
+        (
+            format!("{COLUMN_CASE}[fluid]\nkinematic_viscosity = -1e-6\n"),
+            "fluid.kinematic_viscosity",
+        ),
+        (COLUMN_CASE.replace("period = 5.0", "period = 0.0"), "flow.period"),
+        (
+            COLUMN_CASE.replace("[flow]\n", "[flow]\nfirst_cell = 0.5\n"),
+            "flow.first_cell",
+        ),
+    ] {
+        let case = write_case(dir.path(), "bad.toml", &text);
+        let err = refused(&sheetflow(dir.path(), &["run", case.to_str().unwrap()]));
+        assert!(err.contains(key), "{key}: {err}");
+    }
+}

@@ -333,14 +333,24 @@ impl Column {
     /// Runs one period of the oscillatory forcing in `steps` steps and returns its bed-shear
     /// statistics; `None` when the column is not driven by an oscillatory forcing.
     pub fn run_period(&mut self, steps: usize) -> Option<PeriodStats> {
+        self.run_period_observed(steps, |_, _| {})
+    }
+
+    /// [`Column::run_period`], calling `observe(column, step)` after each step (from 1).
+    pub fn run_period_observed(
+        &mut self,
+        steps: usize,
+        mut observe: impl FnMut(&Column, usize),
+    ) -> Option<PeriodStats> {
         let Some(&Forcing::Oscillatory { u_max, period }) = self.forcing() else {
             return None;
         };
         let dt = period / steps as f64;
         let omega = 2.0 * PI / period;
         let (mut peak, mut tau_cos, mut tau_sin, mut u_cos, mut u_sin) = (0.0f64, 0.0, 0.0, 0.0, 0.0);
-        for _ in 0..steps {
+        for step in 1..=steps {
             self.step(dt);
+            observe(self, step);
             let (tau, phase) = (self.wall_shear(), omega * self.time);
             let u = u_max * phase.sin();
             peak = peak.max(tau.abs());

@@ -46,6 +46,44 @@ impl PhaseTiming {
     }
 }
 
+/// The cost of the fluid column on one grid.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ColumnTiming {
+    /// Cells.
+    pub cells: usize,
+    /// Wall time per period, ms.
+    pub ms_per_period: f64,
+    /// Wall time per cell and step, ns.
+    pub ns_per_cell_step: f64,
+}
+
+/// Times the case's column: first on its own grid, then on uniform grids of 16 to 1024 cells
+/// (the cost, not the physics, of finer grids), three periods each after one to warm up.
+pub fn column(case: &Case, flow: &crate::case::FlowSpec) -> Vec<ColumnTiming> {
+    let time = |mut c: column::Column| {
+        let cells = c.grid().len();
+        c.run_period(flow.steps_per_period);
+        let started = Instant::now();
+        for _ in 0..3 {
+            c.run_period(flow.steps_per_period);
+        }
+        let seconds = started.elapsed().as_secs_f64() / 3.0;
+        ColumnTiming {
+            cells,
+            ms_per_period: 1000.0 * seconds,
+            ns_per_cell_step: 1e9 * seconds / (cells * flow.steps_per_period) as f64,
+        }
+    };
+    let mut rows = vec![time(crate::flow::build_column(case, flow))];
+    for cells in [16, 64, 256, 1024] {
+        let mut uniform = flow.clone();
+        uniform.first_cell = Some(flow.height / cells as f64);
+        uniform.grading = 1.0;
+        rows.push(time(crate::flow::build_column(case, &uniform)));
+    }
+    rows
+}
+
 /// The height below which the top `depth` of the bed lies: 2⟨y⟩ − depth.
 pub fn shake_cut(world: &World, depth: f64) -> f64 {
     let p = &world.state().position;

@@ -57,9 +57,14 @@ pub struct Case {
     #[serde(default)]
     pub name: Option<String>,
     /// The flume section.
+    #[serde(default)]
     pub domain: DomainSpec,
-    /// The grain size classes.
+    /// The grain size classes (none for a column-only run).
+    #[serde(default)]
     pub classes: Vec<ClassSpec>,
+    /// The oscillatory flow and the fluid column that carries it.
+    #[serde(default)]
+    pub flow: Option<FlowSpec>,
     /// Grain material.
     #[serde(default)]
     pub grains: GrainSpec,
@@ -96,7 +101,9 @@ pub struct Case {
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct DomainSpec {
-    /// Streamwise periodic length L, m. model.md's choice: about 0.5 m (a 5 cm deep bed).
+    /// Streamwise periodic length L, m (default 0.5: model.md's choice, a 5 cm deep bed of
+    /// the paper's grains).
+    #[serde(default = "default_length")]
     pub length: f64,
     /// Width W between the side walls, m (the paper: 0.10).
     #[serde(default = "default_width")]
@@ -106,6 +113,19 @@ pub struct DomainSpec {
     pub gravity: f64,
 }
 
+impl Default for DomainSpec {
+    fn default() -> Self {
+        DomainSpec {
+            length: default_length(),
+            width: default_width(),
+            gravity: default_gravity(),
+        }
+    }
+}
+
+fn default_length() -> f64 {
+    0.5
+}
 fn default_width() -> f64 {
     0.10
 }
@@ -384,6 +404,73 @@ pub struct ShakingSpec {
     pub depth: f64,
 }
 
+/// Turbulence closures of the column.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ClosureName {
+    /// The standard k–ε model with wall functions.
+    KEpsilon,
+    /// No turbulence model.
+    Laminar,
+}
+
+/// The bed as the column's wall functions see it.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallName {
+    /// Rough, with equivalent roughness `flow.roughness`.
+    Rough,
+    /// Hydraulically smooth.
+    Smooth,
+}
+
+/// `[flow]`: the oscillatory flow and its 1-D column (model.md §5).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct FlowSpec {
+    /// Free-stream velocity amplitude U_max, m/s (default 0.85, the paper).
+    pub u_max: f64,
+    /// Period T, s (default 5.0, the paper).
+    pub period: f64,
+    /// Periods to run (default 5).
+    pub periods: usize,
+    /// Steps per period (default 2000).
+    pub steps_per_period: usize,
+    /// "k-epsilon" (default, the paper) or "laminar".
+    pub closure: ClosureName,
+    /// "rough" (default, the paper: k_s = d_m) or "smooth".
+    pub wall: WallName,
+    /// Equivalent roughness k_s, m; default the mean diameter d_m.
+    pub roughness: Option<f64>,
+    /// Column height above its bottom, m (default 0.10, model.md's choice).
+    pub height: f64,
+    /// Thickness of the cell at the bed, m; default k_s on a rough bed (wall functions need
+    /// the first centre in the log layer) and height/100 otherwise.
+    pub first_cell: Option<f64>,
+    /// Growth ratio of the cells away from the bed (default 1.05).
+    pub grading: f64,
+    /// Profiles are written this many times per period (default 8: every 45°).
+    pub outputs_per_period: usize,
+}
+
+impl Default for FlowSpec {
+    fn default() -> Self {
+        FlowSpec {
+            u_max: 0.85,
+            period: 5.0,
+            periods: 5,
+            steps_per_period: 2000,
+            closure: ClosureName::KEpsilon,
+            wall: WallName::Rough,
+            roughness: None,
+            height: 0.10,
+            first_cell: None,
+            grading: 1.05,
+            outputs_per_period: 8,
+        }
+    }
+}
+
 /// `[bench]`: benchmark lengths.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -495,10 +582,21 @@ impl Case {
             false,
             "gravitational acceleration in m/s²",
         )?;
-        if self.classes.is_empty() {
-            return Err(CaseError::Inconsistent(
-                "the case has no [[classes]]: give at least one grain size class".into(),
-            ));
+        match (&self.flow, self.classes.is_empty()) {
+            (None, true) => {
+                return Err(CaseError::Inconsistent(
+                    "the case has neither [[classes]] (a bed) nor [flow] (a column-only run): give one of them".into(),
+                ))
+            }
+            (Some(_), false) => {
+                return Err(CaseError::Inconsistent(
+                    "coupled runs of a bed and the flow are not implemented yet: remove [flow] to settle the bed, \
+                     or the [[classes]] to run the column alone"
+                        .into(),
+                ))
+            }
+            (Some(flow), true) => self.validate_flow(flow)?,
+            (None, false) => {}
         }
         for (k, c) in self.classes.iter().enumerate() {
             check(
@@ -765,6 +863,81 @@ impl Case {
                 None,
                 true,
                 "shaken layer thickness in m",
+            )?;
+        }
+        Ok(())
+    }
+
+    fn validate_flow(&self, f: &FlowSpec) -> Result<(), CaseError> {
+        check(
+            "flow.u_max",
+            f.u_max,
+            Some(0.0),
+            None,
+            true,
+            "free-stream velocity amplitude in m/s",
+        )?;
+        check(
+            "flow.period",
+            f.period,
+            Some(0.0),
+            None,
+            true,
+            "period of the oscillation in s",
+        )?;
+        check("flow.height", f.height, Some(0.0), None, true, "column height in m")?;
+        check(
+            "flow.grading",
+            f.grading,
+            Some(1.0),
+            Some(2.0),
+            false,
+            "growth ratio of the cells",
+        )?;
+        check(
+            "fluid.kinematic_viscosity",
+            self.fluid.kinematic_viscosity,
+            Some(0.0),
+            None,
+            true,
+            "kinematic viscosity in m²/s",
+        )?;
+        if f.periods == 0 || f.steps_per_period < 8 || f.outputs_per_period == 0 {
+            return Err(CaseError::Inconsistent(format!(
+                "flow.periods = {}, flow.steps_per_period = {}, flow.outputs_per_period = {}: give at least 1 period, \
+                 8 steps and 1 output per period",
+                f.periods, f.steps_per_period, f.outputs_per_period
+            )));
+        }
+        if !f.steps_per_period.is_multiple_of(f.outputs_per_period) {
+            return Err(CaseError::Inconsistent(format!(
+                "flow.steps_per_period = {} is not a multiple of flow.outputs_per_period = {}",
+                f.steps_per_period, f.outputs_per_period
+            )));
+        }
+        if f.wall == WallName::Rough && f.roughness.is_none() && self.grains.mean_diameter.is_none() {
+            return Err(CaseError::Inconsistent(
+                "a rough bed needs flow.roughness or grains.mean_diameter (k_s = d_m)".into(),
+            ));
+        }
+        if let Some(ks) = f.roughness {
+            check(
+                "flow.roughness",
+                ks,
+                Some(0.0),
+                Some(f.height),
+                true,
+                "equivalent roughness k_s in m",
+            )?;
+        }
+        if let Some(first) = f.first_cell {
+            check(
+                "flow.first_cell",
+                first,
+                Some(0.0),
+                Some(f.height),
+                true,
+                "thickness of the cell at the bed in m",
             )?;
         }
         Ok(())

@@ -6,6 +6,7 @@ pub mod bed;
 pub mod bench;
 pub mod case;
 pub mod checkpoint;
+pub mod flow;
 pub mod peers;
 pub mod progress;
 pub mod run;

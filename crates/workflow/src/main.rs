@@ -35,11 +35,15 @@ enum Command {
         #[command(subcommand)]
         what: Validate,
     },
-    /// Time the engine on the reference scene.
+    /// Time the engine on the reference scene (or, with --column, the fluid column).
     Bench {
-        /// The benchmark case.
-        #[arg(long, default_value = "cases/bench.toml")]
-        case: PathBuf,
+        /// The benchmark case (default: cases/bench.toml, or cases/column.toml with --column).
+        #[arg(long)]
+        case: Option<PathBuf>,
+        /// Time the fluid column of the case's [flow] instead: cost per period on its grid
+        /// and how it grows with the number of cells.
+        #[arg(long)]
+        column: bool,
         /// Threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
@@ -84,6 +88,36 @@ fn execute(cli: Cli) -> Result<ExitCode> {
         Command::Run { case, out, threads } => {
             let case = Case::load(&case)?;
             let out = out.unwrap_or_else(|| run::default_out(&case));
+            if let Some(flow) = &case.flow {
+                let s = sheetflow::flow::run(&case, flow, &out, &progress)?;
+                println!(
+                    "case {}: column of {} cells (first {:.2e} m), results in {}",
+                    s.case,
+                    s.cells,
+                    s.first_cell,
+                    s.out.display()
+                );
+                for p in &s.periods {
+                    let shields = p.shields.map(|v| format!(", Shields {v:.3}")).unwrap_or_default();
+                    println!(
+                        "  period {}: peak bed shear {:.3} Pa, f_w {:.4}, phase lead {:.1}°{shields}",
+                        p.period, p.peak_shear, p.friction_factor, p.phase_lead_degrees
+                    );
+                }
+                if let Some(r) = &s.reference {
+                    println!(
+                        "last period against {}: f_w {:.4}, error {:+.1} %",
+                        r.source,
+                        r.friction_factor,
+                        100.0 * r.relative_error
+                    );
+                }
+                println!(
+                    "cost: {:.2} ms per period ({:.3} s wall)",
+                    s.ms_per_period, s.wall_seconds
+                );
+                return Ok(ExitCode::SUCCESS);
+            }
             let s = with_threads(threads, || run::run(&case, &out, &progress))??;
             let t = &s.time_step;
             println!(
@@ -150,12 +184,25 @@ fn execute(cli: Cli) -> Result<ExitCode> {
         }
         Command::Bench {
             case,
+            column,
             threads,
             out,
             steps,
             write_peers,
         } => {
-            let mut case = Case::load(&case)?;
+            if column {
+                let case = Case::load(&case.unwrap_or_else(|| PathBuf::from("cases/column.toml")))?;
+                let Some(flow) = &case.flow else {
+                    anyhow::bail!("--column needs a case with a [flow] section (e.g. cases/column.toml)");
+                };
+                let rows = bench::column(&case, flow);
+                println!("{:>6} {:>14} {:>18}", "cells", "ms per period", "ns per cell-step");
+                for r in &rows {
+                    println!("{:>6} {:>14.3} {:>18.1}", r.cells, r.ms_per_period, r.ns_per_cell_step);
+                }
+                return Ok(ExitCode::SUCCESS);
+            }
+            let mut case = Case::load(&case.unwrap_or_else(|| PathBuf::from("cases/bench.toml")))?;
             if let Some(n) = steps {
                 case.bench.settled_steps = n;
                 case.bench.shaken_steps = n;

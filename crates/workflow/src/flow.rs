@@ -1,0 +1,192 @@
+//! Column-only runs: `sheetflow run` on a case with a `[flow]` section and no grains runs the
+//! built-in fluid column, writes its profiles and its per-period bed-shear summary, and
+//! compares the last period with the closed form or formula that fits the case.
+
+use crate::case::{Case, ClosureName, FlowSpec, WallName};
+use crate::checkpoint::write_atomically;
+use crate::progress::Progress;
+use anyhow::Result;
+use column::{Closure, Column, Drive, Forcing, Grid, Wall};
+use serde::Serialize;
+use std::f64::consts::PI;
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// One period's bed shear.
+#[derive(Clone, Debug, Serialize)]
+pub struct PeriodRow {
+    /// Period number, from 1.
+    pub period: usize,
+    /// Peak bed shear stress, Pa.
+    pub peak_shear: f64,
+    /// Wave friction factor f_w = 2 τ_max / (ρ U_max²).
+    pub friction_factor: f64,
+    /// Phase lead of τ_b over U∞, degrees.
+    pub phase_lead_degrees: f64,
+    /// Shields number of d_m, when d_m is known.
+    pub shields: Option<f64>,
+}
+
+/// The reference the last period is compared with.
+#[derive(Clone, Debug, Serialize)]
+pub struct Reference {
+    /// What the reference is.
+    pub source: String,
+    /// Its friction factor.
+    pub friction_factor: f64,
+    /// The column's relative error against it.
+    pub relative_error: f64,
+}
+
+/// What a column-only run writes to `summary.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct FlowSummary {
+    /// Case name.
+    pub case: String,
+    /// Output folder.
+    pub out: PathBuf,
+    /// Cells of the column.
+    pub cells: usize,
+    /// Thickness of the cell at the bed, m.
+    pub first_cell: f64,
+    /// Each period's bed shear.
+    pub periods: Vec<PeriodRow>,
+    /// The last period against its reference, where the case has one.
+    pub reference: Option<Reference>,
+    /// Wall time of the run, s.
+    pub wall_seconds: f64,
+    /// Wall time per period, ms.
+    pub ms_per_period: f64,
+}
+
+/// The equivalent roughness k_s of the case's bed, m.
+fn roughness(case: &Case, flow: &FlowSpec) -> f64 {
+    flow.roughness.unwrap_or_else(|| case.mean_diameter())
+}
+
+/// The column of a `[flow]` section.
+pub fn build_column(case: &Case, flow: &FlowSpec) -> Column {
+    let rough = flow.wall == WallName::Rough && flow.closure == ClosureName::KEpsilon;
+    let first = flow.first_cell.unwrap_or(if rough {
+        roughness(case, flow)
+    } else {
+        flow.height / 100.0
+    });
+    let grid = Grid::from_first_cell(flow.height, first, flow.grading);
+    let closure = match (flow.closure, flow.wall) {
+        (ClosureName::Laminar, _) => Closure::Laminar,
+        (ClosureName::KEpsilon, WallName::Smooth) => Closure::KEpsilon(Wall::Smooth),
+        (ClosureName::KEpsilon, WallName::Rough) => Closure::KEpsilon(Wall::Rough {
+            roughness: roughness(case, flow),
+        }),
+    };
+    let forcing = Forcing::Oscillatory {
+        u_max: flow.u_max,
+        period: flow.period,
+    };
+    Column::new(grid, case.fluid.kinematic_viscosity, closure, Drive::Pressure(forcing))
+}
+
+/// The friction factor the last period is held against: Stokes' closed form
+/// f_w = 2√2 ν/(δ U_max) for a laminar column, Tanaka & Thu (1994) for a rough turbulent one.
+fn reference(case: &Case, flow: &FlowSpec) -> Option<(String, f64)> {
+    let nu = case.fluid.kinematic_viscosity;
+    match (flow.closure, flow.wall) {
+        (ClosureName::Laminar, _) => {
+            let delta = (2.0 * nu * flow.period / (2.0 * PI)).sqrt();
+            Some((
+                "Stokes' second problem".into(),
+                2.0 * 2f64.sqrt() * nu / (delta * flow.u_max),
+            ))
+        }
+        (ClosureName::KEpsilon, WallName::Rough) => {
+            let a_m = flow.u_max * flow.period / (2.0 * PI);
+            let z0 = roughness(case, flow) / 30.0;
+            Some((
+                "Tanaka & Thu (1994)".into(),
+                (-7.53 + 8.07 * (a_m / z0).powf(-0.1)).exp(),
+            ))
+        }
+        (ClosureName::KEpsilon, WallName::Smooth) => None,
+    }
+}
+
+/// Runs the case's column and writes `profiles.csv`, `periods.json` and `summary.json` into
+/// `out`.
+pub fn run(case: &Case, flow: &FlowSpec, out: &Path, progress: &Progress) -> Result<FlowSummary> {
+    std::fs::create_dir_all(out)?;
+    let started = Instant::now();
+    let mut column = build_column(case, flow);
+    let rho = case.fluid.density;
+    let dm = case
+        .grains
+        .mean_diameter
+        .or((!case.classes.is_empty()).then(|| case.mean_diameter()));
+    let mut csv = String::from("time_s,phase_deg,cell,y_m,u_m_s,k_m2_s2,epsilon_m2_s3,nu_t_m2_s\n");
+    let per_output = flow.steps_per_period / flow.outputs_per_period;
+    let bar = progress.bar(
+        &format!("column, {} cells", column.grid().len()),
+        flow.period * flow.periods as f64,
+    );
+    let mut rows = Vec::new();
+    for period in 1..=flow.periods {
+        let stats = column
+            .run_period_observed(flow.steps_per_period, |c, step| {
+                if step.is_multiple_of(per_output) {
+                    write_profile(&mut csv, c, flow.period);
+                }
+            })
+            .expect("a [flow] column is driven by an oscillatory forcing");
+        bar.update(
+            column.time(),
+            &format!("period {period} of {}: f_w {:.4}", flow.periods, stats.friction_factor),
+        );
+        rows.push(PeriodRow {
+            period,
+            peak_shear: rho * stats.peak_shear,
+            friction_factor: stats.friction_factor,
+            phase_lead_degrees: stats.phase_lead.to_degrees(),
+            shields: dm.map(|d| stats.shields(case.grains.density / rho, case.domain.gravity, d)),
+        });
+    }
+    bar.finish("column done");
+    let last = rows.last().expect("at least one period");
+    let reference = reference(case, flow).map(|(source, f)| Reference {
+        relative_error: last.friction_factor / f - 1.0,
+        source,
+        friction_factor: f,
+    });
+    let wall_seconds = started.elapsed().as_secs_f64();
+    let summary = FlowSummary {
+        case: case.name().into(),
+        out: out.to_path_buf(),
+        cells: column.grid().len(),
+        first_cell: column.grid().first_width(),
+        periods: rows,
+        reference,
+        wall_seconds,
+        ms_per_period: 1000.0 * wall_seconds / flow.periods as f64,
+    };
+    write_atomically(&out.join("profiles.csv"), csv.as_bytes())?;
+    write_atomically(&out.join("periods.json"), &serde_json::to_vec_pretty(&summary.periods)?)?;
+    write_atomically(&out.join("summary.json"), &serde_json::to_vec_pretty(&summary)?)?;
+    Ok(summary)
+}
+
+fn write_profile(csv: &mut String, column: &Column, period: f64) {
+    let (u, k, eps) = column.fields();
+    let nu_t = column.eddy_viscosity();
+    let phase = 360.0 * (column.time() / period).fract();
+    for (i, &y) in column.grid().centres.iter().enumerate() {
+        let (ki, ei) = (k.get(i).copied().unwrap_or(0.0), eps.get(i).copied().unwrap_or(0.0));
+        let _ = writeln!(
+            csv,
+            "{:.6},{:.1},{i},{y:.6e},{:.6e},{ki:.6e},{ei:.6e},{:.6e}",
+            column.time(),
+            phase,
+            u[i],
+            nu_t[i]
+        );
+    }
+}
