@@ -150,6 +150,7 @@ pub struct Column {
     drive: Drive,
     source_explicit: Vec<f64>,
     source_implicit: Vec<f64>,
+    fluid_fraction: Vec<f64>,
     u: Vec<f64>,
     k: Vec<f64>,
     eps: Vec<f64>,
@@ -186,6 +187,7 @@ impl Column {
         Column {
             source_explicit: vec![0.0; n],
             source_implicit: vec![0.0; n],
+            fluid_fraction: vec![1.0; n],
             grid,
             viscosity,
             constants,
@@ -219,6 +221,20 @@ impl Column {
         );
         self.source_explicit.copy_from_slice(explicit);
         self.source_implicit.copy_from_slice(implicit);
+    }
+
+    /// Sets the fluid volume fraction α of each cell (1 without grains). The momentum
+    /// equation becomes α ∂u/∂t = α (−(1/ρ) ∂p/∂x) + ∂/∂y (α (ν + ν_t) ∂u/∂y) + S, with the
+    /// coupling's source S per unit total volume; the k–ε equations are left as they are.
+    ///
+    /// # Panics
+    /// Unless there is one fraction per cell, each in (0, 1].
+    pub fn set_fluid_fraction(&mut self, fraction: &[f64]) {
+        assert!(
+            fraction.len() == self.grid.len() && fraction.iter().all(|&a| a > 0.0 && a <= 1.0),
+            "one fluid fraction in (0, 1] per cell"
+        );
+        self.fluid_fraction.copy_from_slice(fraction);
     }
 
     /// The eddy viscosity ν_t = C_μ k²/ε of each cell, m²/s (zero for a laminar column).
@@ -380,8 +396,9 @@ impl Column {
     fn step_momentum(&mut self, dt: f64, nu_t: &[f64]) {
         let n = self.grid.len();
         let y = &self.grid.centres;
-        let face_nu = |i: usize| self.viscosity + 0.5 * (nu_t[i] + nu_t[i + 1]);
-        let wall = self.wall_coefficient();
+        let alpha = &self.fluid_fraction;
+        let face_nu = |i: usize| (self.viscosity + 0.5 * (nu_t[i] + nu_t[i + 1])) * 0.5 * (alpha[i] + alpha[i + 1]);
+        let wall = self.wall_coefficient() * alpha[0];
         let source = match self.drive {
             Drive::Pressure(f) => 0.5 * (f.acceleration(self.time) + f.acceleration(self.time + dt)),
             Drive::MeanVelocity(_) => self.gradient,
@@ -394,15 +411,15 @@ impl Column {
                 face_nu(i - 1) / (y[i] - y[i - 1])
             };
             let above = if i + 1 < n { face_nu(i) / (y[i + 1] - y[i]) } else { 0.0 };
-            let s = 0.5 * dt / self.grid.width(i);
+            let s = 0.5 * dt / (alpha[i] * self.grid.width(i));
             let down = if i > 0 { self.u[i - 1] } else { 0.0 };
             let up = if i + 1 < n { self.u[i + 1] } else { self.u[i] };
             rhs[i] = self.u[i]
                 + s * (above * (up - self.u[i]) - below * (self.u[i] - down))
-                + dt * (source + self.source_explicit[i]);
+                + dt * (source + self.source_explicit[i] / alpha[i]);
             self.a[i] = if i > 0 { -s * below } else { 0.0 };
             self.c[i] = if i + 1 < n { -s * above } else { 0.0 };
-            self.b[i] = 1.0 + s * (below + above) + dt * self.source_implicit[i];
+            self.b[i] = 1.0 + s * (below + above) + dt * self.source_implicit[i] / alpha[i];
         }
         tridiagonal::solve(&self.a, &self.b, &self.c, &mut rhs, &mut self.scratch);
         self.u = rhs;

@@ -13,7 +13,8 @@
 //!   Its bed shear leads the free stream by 5°–45° (a rough turbulent wave boundary layer
 //!   leads by a few tens of degrees; the band only guards the sign and the order).
 //! - k and ε positive after every period, by construction of the scheme.
-//! - The coupling's implicit drag source balances a steady pressure gradient exactly.
+//! - The coupling's implicit drag source balances a steady pressure gradient exactly, scaled
+//!   by the fluid fraction α where one is set; a uniform α alone changes nothing.
 
 use column::{Closure, Column, Drive, Forcing, Grid, Wall};
 
@@ -122,4 +123,41 @@ fn implicit_drag_source_balances_the_pressure_gradient() {
         "top velocity {top} against {}",
         gradient / sink
     );
+}
+
+/// With a fluid fraction α the implicit drag balances α G: a laminar column with α = 0.6, a
+/// uniform sink S_i and a steady gradient G reaches u = α G / S_i away from the wall (to 1e-9);
+/// and a uniform α without sources changes nothing (it cancels, to round-off).
+#[test]
+fn fluid_fraction_scales_the_drag_balance_and_cancels_when_uniform() {
+    let (gradient, sink, alpha) = (0.02, 5.0, 0.6);
+    let forcing = Drive::Pressure(Forcing::Steady { gradient });
+    let mut c = Column::new(Grid::stretched(0.1, 40, 1.05), NU, Closure::Laminar, forcing);
+    let n = c.grid().len();
+    c.set_sources(&vec![0.0; n], &vec![sink; n]);
+    c.set_fluid_fraction(&vec![alpha; n]);
+    for _ in 0..800 {
+        c.step(0.01);
+    }
+    let top = c.velocity()[n - 1];
+    assert!(
+        (top / (alpha * gradient / sink) - 1.0).abs() < 1e-9,
+        "top velocity {top}"
+    );
+
+    let oscillatory = Drive::Pressure(Forcing::Oscillatory {
+        u_max: 0.85,
+        period: 5.0,
+    });
+    let closure = Closure::KEpsilon(Wall::Rough { roughness: 0.0102 });
+    let mut plain = Column::new(Grid::from_first_cell(0.1, 0.0102, 1.05), NU, closure, oscillatory);
+    let mut scaled = plain.clone();
+    scaled.set_fluid_fraction(&vec![alpha; plain.grid().len()]);
+    for _ in 0..2000 {
+        plain.step(2.5e-3);
+        scaled.step(2.5e-3);
+    }
+    for (a, b) in plain.velocity().iter().zip(scaled.velocity()) {
+        assert!((a - b).abs() < 1e-12, "{a} against {b}");
+    }
 }
