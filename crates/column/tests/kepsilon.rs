@@ -36,6 +36,10 @@ fn steady_channel_friction_velocity_matches_dean_within_five_percent() {
     let re_m = 2.0 * 0.05 * 0.5 / NU;
     let dean = 0.5 * (0.073 * re_m.powf(-0.25) / 2.0).sqrt();
     let u_tau = c.friction_velocity();
+    eprintln!(
+        "channel: u_tau {u_tau:.5} m/s, Dean {dean:.5} m/s, error {:+.1} %",
+        100.0 * (u_tau / dean - 1.0)
+    );
     assert!(
         (u_tau / dean - 1.0).abs() < 0.05,
         "u_tau {u_tau:.5} m/s against Dean's {dean:.5} m/s"
