@@ -156,10 +156,40 @@ pub struct Column {
     eps: Vec<f64>,
     time: f64,
     gradient: f64,
+    work: Work,
+}
+
+/// Buffers reused by every step, so that the time loop allocates nothing.
+#[derive(Clone, Debug)]
+struct Work {
     a: Vec<f64>,
     b: Vec<f64>,
     c: Vec<f64>,
     scratch: Vec<f64>,
+    rhs: Vec<f64>,
+    next: Vec<f64>,
+    production: Vec<f64>,
+    nu_t: Vec<f64>,
+}
+
+impl Work {
+    fn new(n: usize) -> Self {
+        Work {
+            a: vec![0.0; n],
+            b: vec![0.0; n],
+            c: vec![0.0; n],
+            scratch: vec![0.0; n],
+            rhs: vec![0.0; n],
+            next: vec![0.0; n],
+            production: vec![0.0; n],
+            nu_t: vec![0.0; n],
+        }
+    }
+
+    /// Solves the system in (a, b, c) for the right-hand side `rhs`, in place.
+    fn solve(&mut self) {
+        tridiagonal::solve(&self.a, &self.b, &self.c, &mut self.rhs, &mut self.scratch);
+    }
 }
 
 impl Column {
@@ -198,10 +228,7 @@ impl Column {
             eps: if turbulent { eps } else { Vec::new() },
             time: 0.0,
             gradient: 0.0,
-            a: vec![0.0; n],
-            b: vec![0.0; n],
-            c: vec![0.0; n],
-            scratch: vec![0.0; n],
+            work: Work::new(n),
         }
     }
 
@@ -239,14 +266,19 @@ impl Column {
 
     /// The eddy viscosity ν_t = C_μ k²/ε of each cell, m²/s (zero for a laminar column).
     pub fn eddy_viscosity(&self) -> Vec<f64> {
+        let mut nu_t = vec![0.0; self.grid.len()];
+        self.fill_eddy_viscosity(&mut nu_t);
+        nu_t
+    }
+
+    fn fill_eddy_viscosity(&self, nu_t: &mut [f64]) {
         match self.closure {
-            Closure::Laminar => vec![0.0; self.grid.len()],
-            Closure::KEpsilon(_) => self
-                .k
-                .iter()
-                .zip(&self.eps)
-                .map(|(k, e)| self.constants.c_mu * k * k / e)
-                .collect(),
+            Closure::Laminar => nu_t.fill(0.0),
+            Closure::KEpsilon(_) => {
+                for ((nu, k), e) in nu_t.iter_mut().zip(&self.k).zip(&self.eps) {
+                    *nu = self.constants.c_mu * k * k / e;
+                }
+            }
         }
     }
 
@@ -338,11 +370,13 @@ impl Column {
 
     /// Advances the column by `dt` (s).
     pub fn step(&mut self, dt: f64) {
-        let nu_t = self.eddy_viscosity();
-        self.step_momentum(dt, &nu_t);
+        let mut work = std::mem::replace(&mut self.work, Work::new(0));
+        self.fill_eddy_viscosity(&mut work.nu_t);
+        self.step_momentum(dt, &mut work);
         if let Closure::KEpsilon(_) = self.closure {
-            self.step_k_epsilon(dt, &nu_t);
+            self.step_k_epsilon(dt, &mut work);
         }
+        self.work = work;
         self.time += dt;
     }
 
@@ -393,7 +427,8 @@ impl Column {
 
     /// Crank–Nicolson for u with the lagged total viscosity; the wall shear is implicit in the
     /// first cell's velocity, and the coupling's implicit source fully implicit.
-    fn step_momentum(&mut self, dt: f64, nu_t: &[f64]) {
+    fn step_momentum(&mut self, dt: f64, w: &mut Work) {
+        let nu_t = &w.nu_t;
         let n = self.grid.len();
         let y = &self.grid.centres;
         let alpha = &self.fluid_fraction;
@@ -403,7 +438,6 @@ impl Column {
             Drive::Pressure(f) => 0.5 * (f.acceleration(self.time) + f.acceleration(self.time + dt)),
             Drive::MeanVelocity(_) => self.gradient,
         };
-        let mut rhs = vec![0.0; n];
         for i in 0..n {
             let below = if i == 0 {
                 wall
@@ -414,15 +448,15 @@ impl Column {
             let s = 0.5 * dt / (alpha[i] * self.grid.width(i));
             let down = if i > 0 { self.u[i - 1] } else { 0.0 };
             let up = if i + 1 < n { self.u[i + 1] } else { self.u[i] };
-            rhs[i] = self.u[i]
+            w.rhs[i] = self.u[i]
                 + s * (above * (up - self.u[i]) - below * (self.u[i] - down))
                 + dt * (source + self.source_explicit[i] / alpha[i]);
-            self.a[i] = if i > 0 { -s * below } else { 0.0 };
-            self.c[i] = if i + 1 < n { -s * above } else { 0.0 };
-            self.b[i] = 1.0 + s * (below + above) + dt * self.source_implicit[i] / alpha[i];
+            w.a[i] = if i > 0 { -s * below } else { 0.0 };
+            w.c[i] = if i + 1 < n { -s * above } else { 0.0 };
+            w.b[i] = 1.0 + s * (below + above) + dt * self.source_implicit[i] / alpha[i];
         }
-        tridiagonal::solve(&self.a, &self.b, &self.c, &mut rhs, &mut self.scratch);
-        self.u = rhs;
+        w.solve();
+        std::mem::swap(&mut self.u, &mut w.rhs);
         if let Drive::MeanVelocity(target) = self.drive {
             // A uniform impulse restores the mean velocity exactly; a tenth of it joins the
             // pressure gradient of the following steps (a relaxation, as in boundaryFoam's
@@ -436,65 +470,60 @@ impl Column {
     }
 
     /// Implicit Euler for k and then ε, production explicit, sinks implicit.
-    fn step_k_epsilon(&mut self, dt: f64, nu_t: &[f64]) {
+    fn step_k_epsilon(&mut self, dt: f64, w: &mut Work) {
         let n = self.grid.len();
         let cst = self.constants;
-        let y = self.grid.centres.clone();
+        let y = &self.grid.centres;
         let us = self.u_star();
         let tau = self.wall_shear().abs();
-        let production: Vec<f64> = (0..n)
-            .map(|i| {
-                if i == 0 {
-                    tau * us / (cst.kappa * y[0])
-                } else {
-                    let up = if i + 1 < n { self.u[i + 1] } else { self.u[i] };
-                    let dudy = if i + 1 < n {
-                        (up - self.u[i - 1]) / (y[i + 1] - y[i - 1])
-                    } else {
-                        (self.u[i] - self.u[i - 1]) / (y[i] - y[i - 1])
-                    };
-                    nu_t[i] * dudy * dudy
-                }
-            })
-            .collect();
-        // k
-        let mut rhs = vec![0.0; n];
         for i in 0..n {
-            let d = |j: usize| self.viscosity + 0.5 * (nu_t[j] + nu_t[j + 1]) / cst.sigma_k;
+            w.production[i] = if i == 0 {
+                tau * us / (cst.kappa * y[0])
+            } else {
+                let dudy = if i + 1 < n {
+                    (self.u[i + 1] - self.u[i - 1]) / (y[i + 1] - y[i - 1])
+                } else {
+                    (self.u[i] - self.u[i - 1]) / (y[i] - y[i - 1])
+                };
+                w.nu_t[i] * dudy * dudy
+            };
+        }
+        // k
+        for i in 0..n {
+            let d = |j: usize| self.viscosity + 0.5 * (w.nu_t[j] + w.nu_t[j + 1]) / cst.sigma_k;
             let below = if i == 0 { 0.0 } else { d(i - 1) / (y[i] - y[i - 1]) };
             let above = if i + 1 < n { d(i) / (y[i + 1] - y[i]) } else { 0.0 };
             let s = dt / self.grid.width(i);
             let sink = self.eps[i] / self.k[i];
-            self.a[i] = -s * below;
-            self.c[i] = -s * above;
-            self.b[i] = 1.0 + s * (below + above) + dt * sink;
-            rhs[i] = self.k[i] + dt * production[i];
+            w.a[i] = -s * below;
+            w.c[i] = -s * above;
+            w.b[i] = 1.0 + s * (below + above) + dt * sink;
+            w.rhs[i] = self.k[i] + dt * w.production[i];
         }
-        tridiagonal::solve(&self.a, &self.b, &self.c, &mut rhs, &mut self.scratch);
-        let k_new = rhs;
-        // ε
-        let mut rhs = vec![0.0; n];
+        w.solve();
+        std::mem::swap(&mut w.next, &mut w.rhs);
+        // ε, with the new k fixing the first cell's value
         for i in 0..n {
             if i == 0 {
-                self.a[0] = 0.0;
-                self.c[0] = 0.0;
-                self.b[0] = 1.0;
-                rhs[0] = cst.c_mu.powf(0.75) * k_new[0].powf(1.5) / (cst.kappa * y[0]);
+                w.a[0] = 0.0;
+                w.c[0] = 0.0;
+                w.b[0] = 1.0;
+                w.rhs[0] = cst.c_mu.powf(0.75) * w.next[0].powf(1.5) / (cst.kappa * y[0]);
                 continue;
             }
-            let d = |j: usize| self.viscosity + 0.5 * (nu_t[j] + nu_t[j + 1]) / cst.sigma_eps;
+            let d = |j: usize| self.viscosity + 0.5 * (w.nu_t[j] + w.nu_t[j + 1]) / cst.sigma_eps;
             let below = d(i - 1) / (y[i] - y[i - 1]);
             let above = if i + 1 < n { d(i) / (y[i + 1] - y[i]) } else { 0.0 };
             let s = dt / self.grid.width(i);
             let ratio = self.eps[i] / self.k[i];
-            self.a[i] = -s * below;
-            self.c[i] = -s * above;
-            self.b[i] = 1.0 + s * (below + above) + dt * cst.c2 * ratio;
-            rhs[i] = self.eps[i] + dt * cst.c1 * ratio * production[i];
+            w.a[i] = -s * below;
+            w.c[i] = -s * above;
+            w.b[i] = 1.0 + s * (below + above) + dt * cst.c2 * ratio;
+            w.rhs[i] = self.eps[i] + dt * cst.c1 * ratio * w.production[i];
         }
-        tridiagonal::solve(&self.a, &self.b, &self.c, &mut rhs, &mut self.scratch);
-        self.k = k_new;
-        self.eps = rhs;
+        w.solve();
+        std::mem::swap(&mut self.k, &mut w.next);
+        std::mem::swap(&mut self.eps, &mut w.rhs);
     }
 }
 

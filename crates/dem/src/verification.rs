@@ -194,14 +194,7 @@ struct VoigtImpact {
 fn voigt_impact(zeta: f64, wall: bool, lambda: f64, steps: f64) -> VoigtImpact {
     let m = paper_material();
     let classes = vec![class("small", 5.15e-3, 1318.0, m), class("large", 15.6e-3, 1318.0, m)];
-    let contact = ContactModel::Voigt {
-        stiffness: VoigtStiffness::Hertz {
-            reference_load: 1.7e-3,
-            damping_ratio: zeta,
-        },
-        friction: 0.4,
-        clamp_tension: false,
-    };
+    let contact = voigt(1.7e-3, zeta, 0.4);
     let probe = World::new(
         config(1e-7, contact, open(vec![Wall::bed()]), m),
         classes.clone(),
@@ -409,17 +402,7 @@ pub fn oblique_impacts() -> Vec<Check> {
                 friction: mu,
             },
         ),
-        (
-            "Voigt, undamped",
-            ContactModel::Voigt {
-                stiffness: VoigtStiffness::Hertz {
-                    reference_load: 50.0,
-                    damping_ratio: 0.0,
-                },
-                friction: mu,
-                clamp_tension: false,
-            },
-        ),
+        ("Voigt, undamped", voigt(50.0, 0.0, mu)),
     ];
     let mut checks = Vec::new();
     for (name, contact) in laws {
@@ -463,16 +446,22 @@ pub fn oblique_impacts() -> Vec<Check> {
     checks
 }
 
-/// The paper's Voigt contact with critical damping, for a bed-level scene.
-fn paper_voigt() -> ContactModel {
+/// The Voigt law with the paper's constants (eqs. 13–15) at reference load `load` (N),
+/// damping ratio `zeta` and friction `friction`; the dashpot may pull (model.md §3).
+fn voigt(load: f64, zeta: f64, friction: f64) -> ContactModel {
     ContactModel::Voigt {
         stiffness: VoigtStiffness::Hertz {
-            reference_load: 1.733e-3,
-            damping_ratio: 1.0,
+            reference_load: load,
+            damping_ratio: zeta,
         },
-        friction: 0.4,
+        friction,
         clamp_tension: false,
     }
+}
+
+/// The paper's Voigt contact with critical damping, for a bed-level scene.
+fn paper_voigt() -> ContactModel {
+    voigt(1.733e-3, 1.0, 0.4)
 }
 
 /// A sphere launched sliding along the bed without spin ends rolling without slip at
@@ -656,14 +645,7 @@ pub fn periodic_contact() -> Vec<Check> {
     let m = paper_material();
     let classes = vec![class("small", 5.15e-3, 1318.0, m), class("large", 15.6e-3, 1318.0, m)];
     let zeta = 0.3;
-    let contact = ContactModel::Voigt {
-        stiffness: VoigtStiffness::Hertz {
-            reference_load: 1.7e-3,
-            damping_ratio: zeta,
-        },
-        friction: 0.4,
-        clamp_tension: false,
-    };
+    let contact = voigt(1.7e-3, zeta, 0.4);
     let length = 0.05;
     let domain = Domain {
         periodic_length: Some(length),
@@ -713,20 +695,7 @@ pub fn conservation() -> Vec<Check> {
     let m = paper_material();
     let classes = vec![class("small", 5.15e-3, 1318.0, m), class("middle", 9.88e-3, 1318.0, m)];
     let mut checks = Vec::new();
-    for (damped, contact) in [
-        (true, paper_voigt()),
-        (
-            false,
-            ContactModel::Voigt {
-                stiffness: VoigtStiffness::Hertz {
-                    reference_load: 1.733e-3,
-                    damping_ratio: 0.0,
-                },
-                friction: 0.0,
-                clamp_tension: false,
-            },
-        ),
-    ] {
+    for (damped, contact) in [(true, paper_voigt()), (false, voigt(1.733e-3, 0.0, 0.0))] {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2026);
         let (nx, ny, nz, h) = (8, 5, 5, 10.5e-3);
         let length = nx as f64 * h;
