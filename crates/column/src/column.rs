@@ -6,12 +6,22 @@
 //! (Harada & Gotoh §3.3, model.md §5). S is an optional per-cell momentum source of the
 //! coupling, semi-implicit: S = S_e − S_i u.
 //!
-//! k–ε bottom: wall functions at the first cell, for a smooth wall (u/u* = ln(E y⁺)/κ) or a rough
-//! wall of equivalent roughness k_s (u/u* = ln(30 y/k_s)/κ), with u* = C_μ^¼ √k; the first
-//! cell's ε is set to C_μ^¾ k^(3/2)/(κ y) and its production to τ_w ∂u/∂y with the log-law
-//! gradient. Top: symmetry. Time: momentum by Crank–Nicolson with ν_t lagged, k and ε by
-//! implicit Euler with their sinks implicit (source linearisation), which keeps both positive
-//! by construction (the matrices are M-matrices and the right-hand sides positive).
+//! The discretisation follows OpenFOAM's `kEpsilon` with wall functions (v1912), so that the
+//! cross-check against it (`sheetflow validate fluid`) compares the same equations:
+//! - bed: the wall viscosity ν_w of `nutkWallFunction` (smooth: ν(y⁺κ/ln(E y⁺) − 1) above
+//!   OpenFOAM's y⁺_lam ≈ 11.53, else 0) or `nutkRoughWallFunction` (E divided by the roughness
+//!   function of k_s⁺ and C_s, limited to between half and twice its previous value), with
+//!   y⁺ = C_μ^¼ √k_P y_P/ν; τ_w/ρ = (ν + ν_w) u_P/y_P. `epsilonWallFunction`: the first
+//!   cell's ε is fixed at C_μ^¾ k_P^(3/2)/(κ y_P) and its production is τ_w C_μ^¼ √k_P/(κ y_P).
+//! - interior: linear interpolation of the diffusivities to the faces, production
+//!   ν_t (∂u/∂y)² with the Gauss-linear cell gradient (symmetry at the top);
+//! - order within a step: momentum, then ε, then k with the new ε, then ν_t and ν_w;
+//! - top: symmetry.
+//!
+//! Time: momentum by Crank–Nicolson with ν_t lagged, k and ε by implicit Euler with their
+//! sinks implicit (source linearisation), which keeps both positive by construction (the
+//! matrices are M-matrices and the right-hand sides positive). OpenFOAM's case uses backward
+//! differences; the cross-check reports what that difference amounts to.
 
 use crate::grid::Grid;
 use crate::tridiagonal;
@@ -84,6 +94,19 @@ pub struct Constants {
     pub e: f64,
 }
 
+impl Constants {
+    /// The y⁺ where the viscous sublayer u⁺ = y⁺ meets the log law u⁺ = ln(E y⁺)/κ,
+    /// found as OpenFOAM's `nutWallFunction::yPlusLam` finds it: ten fixed-point iterations
+    /// from 11 (≈ 11.53 with the default κ and E).
+    pub fn y_plus_lam(&self) -> f64 {
+        let mut y = 11.0f64;
+        for _ in 0..10 {
+            y = (self.e * y).max(1.0).ln() / self.kappa;
+        }
+        y
+    }
+}
+
 impl Default for Constants {
     fn default() -> Self {
         Constants {
@@ -103,11 +126,30 @@ impl Default for Constants {
 pub enum Wall {
     /// A hydraulically smooth wall.
     Smooth,
-    /// A rough wall of equivalent sand roughness k_s, m.
+    /// A rough wall of equivalent sand roughness k_s, m, with OpenFOAM's
+    /// `nutkRoughWallFunction` roughness function (Cebeci & Bradshaw's fit).
     Rough {
         /// k_s, m.
         roughness: f64,
+        /// The roughness constant C_s. In the fully rough regime the wall law is
+        /// u/u* = ln(E y / (C_s k_s))/κ: C_s = E/30 gives Nikuradse's z₀ = k_s/30
+        /// ([`Wall::NIKURADSE`]), OpenFOAM's usual 0.5 gives z₀ = k_s/19.6.
+        constant: f64,
     },
+}
+
+impl Wall {
+    /// C_s = E/30 with E = 9.8: the fully rough log law u/u* = ln(30 y/k_s)/κ
+    /// (Nikuradse, z₀ = k_s/30), the roughness length of Tanaka & Thu's friction factor.
+    pub const NIKURADSE: f64 = 9.8 / 30.0;
+
+    /// A rough wall of roughness `roughness` (m) with Nikuradse's z₀ = k_s/30.
+    pub fn nikuradse(roughness: f64) -> Self {
+        Wall::Rough {
+            roughness,
+            constant: Self::NIKURADSE,
+        }
+    }
 }
 
 /// How the column is driven.
@@ -154,6 +196,7 @@ pub struct Column {
     u: Vec<f64>,
     k: Vec<f64>,
     eps: Vec<f64>,
+    wall_nut: f64,
     time: f64,
     gradient: f64,
     work: Work,
@@ -226,10 +269,18 @@ impl Column {
             u,
             k: if turbulent { vec![k0; n] } else { Vec::new() },
             eps: if turbulent { eps } else { Vec::new() },
+            wall_nut: 0.0,
             time: 0.0,
             gradient: 0.0,
             work: Work::new(n),
         }
+        .with_wall_viscosity()
+    }
+
+    /// Sets the wall viscosity from the initial k, as OpenFOAM's model does when it is built.
+    fn with_wall_viscosity(mut self) -> Self {
+        self.update_wall_nut();
+        self
     }
 
     /// Sets the velocity profile to `u(y)` at time `time` (s), e.g. an analytic start.
@@ -288,27 +339,49 @@ impl Column {
         self.constants.c_mu.powf(0.25) * self.k[0].max(0.0).sqrt()
     }
 
-    /// The wall coefficient C_w with τ_w/ρ = C_w u_P: ν/y_P for no slip (laminar), or the
-    /// wall function's κ u*/ln(E y⁺) or κ u*/ln(30 y/k_s), m/s. Below the log layer
-    /// (y⁺ < 11.2 on a smooth wall) the laminar ν/y_P is used.
+    /// The wall coefficient C_w with τ_w/ρ = C_w u_P: (ν + ν_w)/y_P, ν_w = 0 when laminar, m/s.
     fn wall_coefficient(&self) -> f64 {
-        let y = self.grid.centres[0];
-        let wall = match self.closure {
-            Closure::Laminar => return self.viscosity / y,
-            Closure::KEpsilon(wall) => wall,
+        (self.viscosity + self.wall_nut) / self.grid.centres[0]
+    }
+
+    /// The eddy viscosity at the bed, ν_w, m²/s (zero for a laminar column).
+    pub fn wall_viscosity(&self) -> f64 {
+        self.wall_nut
+    }
+
+    /// Updates ν_w from the first cell's k: OpenFOAM's `nutkWallFunction` or
+    /// `nutkRoughWallFunction` (v1912), see the module documentation.
+    fn update_wall_nut(&mut self) {
+        let Closure::KEpsilon(wall) = self.closure else {
+            return;
         };
-        let (us, kappa) = (self.u_star(), self.constants.kappa);
-        match wall {
+        let (nu, c) = (self.viscosity, self.constants);
+        let us = self.u_star();
+        let y_plus = us * self.grid.centres[0] / nu;
+        self.wall_nut = match wall {
             Wall::Smooth => {
-                let y_plus = us * y / self.viscosity;
-                if y_plus > 11.2 {
-                    kappa * us / (self.constants.e * y_plus).ln()
+                if y_plus > c.y_plus_lam() {
+                    nu * (y_plus * c.kappa / (c.e * y_plus).ln() - 1.0)
                 } else {
-                    self.viscosity / y
+                    0.0
                 }
             }
-            Wall::Rough { roughness } => kappa * us / (30.0 * y / roughness).ln().max(1.0),
-        }
+            Wall::Rough { roughness, constant } => {
+                let ks_plus = us * roughness / nu;
+                let mut e = c.e;
+                if ks_plus > 2.25 {
+                    let f = if ks_plus < 90.0 {
+                        ((ks_plus - 2.25) / 87.75 + constant * ks_plus).powf((0.4258 * (ks_plus.ln() - 0.811)).sin())
+                    } else {
+                        1.0 + constant * ks_plus
+                    };
+                    e /= f;
+                }
+                let raw = nu * (y_plus * c.kappa / (e * y_plus).max(1.0 + 1e-4).ln() - 1.0);
+                let limit = self.wall_nut.max(nu);
+                raw.min(2.0 * limit).max(0.5 * limit)
+            }
+        };
     }
 
     /// The wall shear stress over density τ_b/ρ, m²/s² (signed with the near-bed flow).
@@ -350,6 +423,21 @@ impl Column {
     /// Velocity, k and ε of each cell (k and ε empty for a laminar column).
     pub fn fields(&self) -> (&[f64], &[f64], &[f64]) {
         (&self.u, &self.k, &self.eps)
+    }
+
+    /// The kinematic viscosity, m²/s.
+    pub fn viscosity(&self) -> f64 {
+        self.viscosity
+    }
+
+    /// The model constants.
+    pub fn constants(&self) -> &Constants {
+        &self.constants
+    }
+
+    /// The closure.
+    pub fn closure(&self) -> Closure {
+        self.closure
     }
 
     /// The grid.
@@ -432,7 +520,10 @@ impl Column {
         let n = self.grid.len();
         let y = &self.grid.centres;
         let alpha = &self.fluid_fraction;
-        let face_nu = |i: usize| (self.viscosity + 0.5 * (nu_t[i] + nu_t[i + 1])) * 0.5 * (alpha[i] + alpha[i + 1]);
+        let face_nu = |i: usize| {
+            let w = self.grid.face_weight(i);
+            (self.viscosity + w * nu_t[i] + (1.0 - w) * nu_t[i + 1]) * (w * alpha[i] + (1.0 - w) * alpha[i + 1])
+        };
         let wall = self.wall_coefficient() * alpha[0];
         let source = match self.drive {
             Drive::Pressure(f) => 0.5 * (f.acceleration(self.time) + f.acceleration(self.time + dt)),
@@ -469,52 +560,56 @@ impl Column {
         }
     }
 
-    /// Implicit Euler for k and then ε, production explicit, sinks implicit.
+    /// Implicit Euler for ε and then k (with the new ε), production explicit, sinks
+    /// implicit; then the wall viscosity from the new k (OpenFOAM's `kEpsilon::correct`).
     fn step_k_epsilon(&mut self, dt: f64, w: &mut Work) {
         let n = self.grid.len();
         let cst = self.constants;
-        let y = &self.grid.centres;
+        let g = &self.grid;
+        let y = &g.centres;
         let us = self.u_star();
         let tau = self.wall_shear().abs();
+        // Gauss-linear cell gradients: face values by linear interpolation, no slip at the
+        // bed, the cell's own value at the symmetry top.
+        let face_u = |f: usize| -> f64 {
+            if f == 0 {
+                0.0
+            } else if f == n {
+                self.u[n - 1]
+            } else {
+                let wt = g.face_weight(f - 1);
+                wt * self.u[f - 1] + (1.0 - wt) * self.u[f]
+            }
+        };
         for i in 0..n {
             w.production[i] = if i == 0 {
                 tau * us / (cst.kappa * y[0])
             } else {
-                let dudy = if i + 1 < n {
-                    (self.u[i + 1] - self.u[i - 1]) / (y[i + 1] - y[i - 1])
-                } else {
-                    (self.u[i] - self.u[i - 1]) / (y[i] - y[i - 1])
-                };
+                let dudy = (face_u(i + 1) - face_u(i)) / g.width(i);
                 w.nu_t[i] * dudy * dudy
             };
         }
-        // k
-        for i in 0..n {
-            let d = |j: usize| self.viscosity + 0.5 * (w.nu_t[j] + w.nu_t[j + 1]) / cst.sigma_k;
-            let below = if i == 0 { 0.0 } else { d(i - 1) / (y[i] - y[i - 1]) };
-            let above = if i + 1 < n { d(i) / (y[i + 1] - y[i]) } else { 0.0 };
-            let s = dt / self.grid.width(i);
-            let sink = self.eps[i] / self.k[i];
-            w.a[i] = -s * below;
-            w.c[i] = -s * above;
-            w.b[i] = 1.0 + s * (below + above) + dt * sink;
-            w.rhs[i] = self.k[i] + dt * w.production[i];
-        }
-        w.solve();
-        std::mem::swap(&mut w.next, &mut w.rhs);
-        // ε, with the new k fixing the first cell's value
+        let nu_t = std::mem::take(&mut w.nu_t);
+        let face_d = |j: usize, sigma: f64| {
+            let wt = g.face_weight(j);
+            self.viscosity + (wt * nu_t[j] + (1.0 - wt) * nu_t[j + 1]) / sigma
+        };
+        // ε, the first cell fixed by the wall function from the current k
         for i in 0..n {
             if i == 0 {
                 w.a[0] = 0.0;
                 w.c[0] = 0.0;
                 w.b[0] = 1.0;
-                w.rhs[0] = cst.c_mu.powf(0.75) * w.next[0].powf(1.5) / (cst.kappa * y[0]);
+                w.rhs[0] = cst.c_mu.powf(0.75) * self.k[0].powf(1.5) / (cst.kappa * y[0]);
                 continue;
             }
-            let d = |j: usize| self.viscosity + 0.5 * (w.nu_t[j] + w.nu_t[j + 1]) / cst.sigma_eps;
-            let below = d(i - 1) / (y[i] - y[i - 1]);
-            let above = if i + 1 < n { d(i) / (y[i + 1] - y[i]) } else { 0.0 };
-            let s = dt / self.grid.width(i);
+            let below = face_d(i - 1, cst.sigma_eps) / (y[i] - y[i - 1]);
+            let above = if i + 1 < n {
+                face_d(i, cst.sigma_eps) / (y[i + 1] - y[i])
+            } else {
+                0.0
+            };
+            let s = dt / g.width(i);
             let ratio = self.eps[i] / self.k[i];
             w.a[i] = -s * below;
             w.c[i] = -s * above;
@@ -522,8 +617,31 @@ impl Column {
             w.rhs[i] = self.eps[i] + dt * cst.c1 * ratio * w.production[i];
         }
         w.solve();
-        std::mem::swap(&mut self.k, &mut w.next);
-        std::mem::swap(&mut self.eps, &mut w.rhs);
+        std::mem::swap(&mut w.next, &mut w.rhs);
+        // k, its sink with the new ε
+        for i in 0..n {
+            let below = if i == 0 {
+                0.0
+            } else {
+                face_d(i - 1, cst.sigma_k) / (y[i] - y[i - 1])
+            };
+            let above = if i + 1 < n {
+                face_d(i, cst.sigma_k) / (y[i + 1] - y[i])
+            } else {
+                0.0
+            };
+            let s = dt / g.width(i);
+            let sink = w.next[i] / self.k[i];
+            w.a[i] = -s * below;
+            w.c[i] = -s * above;
+            w.b[i] = 1.0 + s * (below + above) + dt * sink;
+            w.rhs[i] = self.k[i] + dt * w.production[i];
+        }
+        w.solve();
+        w.nu_t = nu_t;
+        std::mem::swap(&mut self.eps, &mut w.next);
+        std::mem::swap(&mut self.k, &mut w.rhs);
+        self.update_wall_nut();
     }
 }
 

@@ -75,6 +75,12 @@ impl Grid {
         self.faces[i + 1] - self.faces[i]
     }
 
+    /// The weight of cell `i` in the linear interpolation to the face between cells `i` and
+    /// `i + 1`: (y_{i+1} − y_f)/(y_{i+1} − y_i), OpenFOAM's `linear` scheme.
+    pub fn face_weight(&self, i: usize) -> f64 {
+        (self.centres[i + 1] - self.faces[i + 1]) / (self.centres[i + 1] - self.centres[i])
+    }
+
     /// The thickness of the cell at the bed, m.
     pub fn first_width(&self) -> f64 {
         self.width(0)

@@ -442,6 +442,11 @@ pub struct FlowSpec {
     pub wall: WallName,
     /// Equivalent roughness k_s, m; default the mean diameter d_m.
     pub roughness: Option<f64>,
+    /// The rough wall function's roughness constant C_s (OpenFOAM's `Cs` of
+    /// `nutkRoughWallFunction`); default E/30 ≈ 0.327, which makes the fully rough law
+    /// u/u* = ln(30 y/k_s)/κ (Nikuradse's z₀ = k_s/30, as in Tanaka & Thu). model.md's
+    /// choice of wall law; OpenFOAM's tutorials use 0.5 (z₀ = k_s/19.6).
+    pub roughness_constant: f64,
     /// Column height above its bottom, m (default 0.10, model.md's choice).
     pub height: f64,
     /// Thickness of the cell at the bed, m; default k_s on a rough bed (wall functions need
@@ -463,6 +468,7 @@ impl Default for FlowSpec {
             closure: ClosureName::KEpsilon,
             wall: WallName::Rough,
             roughness: None,
+            roughness_constant: column::Wall::NIKURADSE,
             height: 0.10,
             first_cell: None,
             grading: 1.05,
@@ -930,6 +936,14 @@ impl Case {
                 "equivalent roughness k_s in m",
             )?;
         }
+        check(
+            "flow.roughness_constant",
+            f.roughness_constant,
+            Some(0.0),
+            Some(10.0),
+            true,
+            "roughness constant C_s of the rough wall function",
+        )?;
         if let Some(first) = f.first_cell {
             check(
                 "flow.first_cell",

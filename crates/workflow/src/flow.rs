@@ -79,6 +79,7 @@ pub fn build_column(case: &Case, flow: &FlowSpec) -> Column {
         (ClosureName::KEpsilon, WallName::Smooth) => Closure::KEpsilon(Wall::Smooth),
         (ClosureName::KEpsilon, WallName::Rough) => Closure::KEpsilon(Wall::Rough {
             roughness: roughness(case, flow),
+            constant: flow.roughness_constant,
         }),
     };
     let forcing = Forcing::Oscillatory {

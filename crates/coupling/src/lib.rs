@@ -1,0 +1,7 @@
+//! The coupling between the DEM engine and a fluid solver. Today it holds the OpenFOAM
+//! adapter: it writes the built-in column's problem as an OpenFOAM case, runs the stock
+//! solvers as separate processes and reads their fields back, so that the built-in column can
+//! be cross-checked against OpenFOAM and, later, replaced by it in a coupled run.
+
+pub mod crosscheck;
+pub mod openfoam;
