@@ -95,6 +95,53 @@ pub struct Case {
     /// Benchmark lengths.
     #[serde(default)]
     pub bench: BenchSpec,
+    /// Tolerances and settings of `sheetflow validate fluid`.
+    #[serde(default)]
+    pub crosscheck: CrosscheckSpec,
+}
+
+/// `[crosscheck]`: how `sheetflow validate fluid` compares the built-in column with OpenFOAM
+/// (and with Stokes' solution, boundaryFoam, or measurements).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct CrosscheckSpec {
+    /// Largest allowed |Δu| between the models at the compared phases, as a fraction of
+    /// U_max (default 0.02).
+    pub velocity_tolerance: f64,
+    /// Largest allowed relative difference of f_w (default 0.05).
+    pub friction_factor_tolerance: f64,
+    /// Largest allowed difference of the bed shear's phase lead, degrees (default 2).
+    pub phase_lead_tolerance: f64,
+    /// Largest allowed |Δk| at the compared phases, as a fraction of the largest k
+    /// (default 0.05).
+    pub k_tolerance: f64,
+    /// Phases of the last period compared (default 8: every 45°).
+    pub phases: usize,
+    /// Time limit for each OpenFOAM utility, s (default 900).
+    pub timeout: f64,
+    /// The bulk velocity of the steady channel of `--steady`, m/s; default flow.u_max.
+    pub bulk_velocity: Option<f64>,
+    /// Iterations of boundaryFoam for `--steady` (default 3000).
+    pub steady_iterations: usize,
+    /// A folder of Jensen, Sumer & Fredsøe (1989) test 10 data (P10MEANU.DAT, TAUMEAN.DAT),
+    /// relative to the case file, drawn on the charts with both models' errors.
+    pub measurements: Option<String>,
+}
+
+impl Default for CrosscheckSpec {
+    fn default() -> Self {
+        CrosscheckSpec {
+            velocity_tolerance: 0.02,
+            friction_factor_tolerance: 0.05,
+            phase_lead_tolerance: 2.0,
+            k_tolerance: 0.05,
+            phases: 8,
+            timeout: 900.0,
+            bulk_velocity: None,
+            steady_iterations: 3000,
+            measurements: None,
+        }
+    }
 }
 
 /// `[domain]`: the flume section of the paper (periodic x, side walls, bed wall).
@@ -454,6 +501,9 @@ pub struct FlowSpec {
     pub first_cell: Option<f64>,
     /// Growth ratio of the cells away from the bed (default 1.05).
     pub grading: f64,
+    /// The number of cells; given, the grid is this many cells growing by `grading` over the
+    /// height and `first_cell` is not used.
+    pub cells: Option<usize>,
     /// Profiles are written this many times per period (default 8: every 45°).
     pub outputs_per_period: usize,
 }
@@ -472,6 +522,7 @@ impl Default for FlowSpec {
             height: 0.10,
             first_cell: None,
             grading: 1.05,
+            cells: None,
             outputs_per_period: 8,
         }
     }
@@ -934,6 +985,64 @@ impl Case {
                 Some(f.height),
                 true,
                 "equivalent roughness k_s in m",
+            )?;
+        }
+        if f.cells == Some(0) {
+            return Err(CaseError::Inconsistent(
+                "flow.cells = 0: a column needs at least one cell".into(),
+            ));
+        }
+        if f.cells.is_some() && f.first_cell.is_some() {
+            return Err(CaseError::Inconsistent(
+                "flow.cells and flow.first_cell both fix the grid: give one of them".into(),
+            ));
+        }
+        let x = &self.crosscheck;
+        for (key, value, meaning) in [
+            (
+                "crosscheck.velocity_tolerance",
+                x.velocity_tolerance,
+                "fraction of U_max",
+            ),
+            (
+                "crosscheck.friction_factor_tolerance",
+                x.friction_factor_tolerance,
+                "relative difference of f_w",
+            ),
+            ("crosscheck.k_tolerance", x.k_tolerance, "fraction of the largest k"),
+        ] {
+            check(key, value, Some(0.0), Some(1.0), true, meaning)?;
+        }
+        check(
+            "crosscheck.phase_lead_tolerance",
+            x.phase_lead_tolerance,
+            Some(0.0),
+            Some(180.0),
+            true,
+            "degrees",
+        )?;
+        check(
+            "crosscheck.timeout",
+            x.timeout,
+            Some(0.0),
+            None,
+            true,
+            "seconds per OpenFOAM utility",
+        )?;
+        if x.phases == 0 || !f.steps_per_period.is_multiple_of(x.phases) {
+            return Err(CaseError::Inconsistent(format!(
+                "crosscheck.phases = {} must be at least 1 and divide flow.steps_per_period = {}",
+                x.phases, f.steps_per_period
+            )));
+        }
+        if let Some(ub) = x.bulk_velocity {
+            check(
+                "crosscheck.bulk_velocity",
+                ub,
+                Some(0.0),
+                Some(100.0),
+                true,
+                "bulk velocity in m/s",
             )?;
         }
         check(

@@ -73,7 +73,10 @@ pub fn build_column(case: &Case, flow: &FlowSpec) -> Column {
     } else {
         flow.height / 100.0
     });
-    let grid = Grid::from_first_cell(flow.height, first, flow.grading);
+    let grid = match flow.cells {
+        Some(n) => Grid::stretched(flow.height, n, flow.grading),
+        None => Grid::from_first_cell(flow.height, first, flow.grading),
+    };
     let closure = match (flow.closure, flow.wall) {
         (ClosureName::Laminar, _) => Closure::Laminar,
         (ClosureName::KEpsilon, WallName::Smooth) => Closure::KEpsilon(Wall::Smooth),

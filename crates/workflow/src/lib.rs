@@ -5,8 +5,10 @@
 pub mod bed;
 pub mod bench;
 pub mod case;
+pub mod charts;
 pub mod checkpoint;
 pub mod flow;
+pub mod fluid_check;
 pub mod peers;
 pub mod progress;
 pub mod run;

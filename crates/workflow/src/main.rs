@@ -70,6 +70,26 @@ enum Validate {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The built-in fluid column against OpenFOAM on the case's [flow] (same cells, closure,
+    /// forcing and start): profiles, k and bed shear of the last period. Exits non-zero when a
+    /// difference exceeds the case's [crosscheck] tolerances.
+    Fluid {
+        /// The case file with a [flow] section (e.g. cases/column.toml).
+        case: PathBuf,
+        /// The same flow without turbulence model; both models also against Stokes' solution.
+        #[arg(long, conflicts_with_all = ["steady", "sweep"])]
+        laminar: bool,
+        /// The steady half channel at crosscheck.bulk_velocity, against boundaryFoam.
+        #[arg(long, conflicts_with = "sweep")]
+        steady: bool,
+        /// Both models over grids and time steps: error against the finest OpenFOAM run
+        /// against wall time.
+        #[arg(long)]
+        sweep: bool,
+        /// Folder for the report (default: output/validate-fluid-<case>[-mode]).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -177,6 +197,41 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             eprintln!("report written to {}", out.join("report.json").display());
             print!("{table}");
             Ok(if checks.iter().all(|c| c.passed()) {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
+        }
+        Command::Validate {
+            what:
+                Validate::Fluid {
+                    case: path,
+                    laminar,
+                    steady,
+                    sweep,
+                    out,
+                },
+        } => {
+            use sheetflow::fluid_check::{self, Mode};
+            let case = Case::load(&path)?;
+            let Some(flow) = &case.flow else {
+                anyhow::bail!(
+                    "{} has no [flow] section: validate fluid needs the column to compare (see cases/column.toml)",
+                    path.display()
+                );
+            };
+            let mode = match (laminar, steady, sweep) {
+                (true, _, _) => Mode::Laminar,
+                (_, true, _) => Mode::Steady,
+                (_, _, true) => Mode::Sweep,
+                _ => Mode::Oscillatory,
+            };
+            let out = out.unwrap_or_else(|| fluid_check::default_out(&case, mode));
+            let case_dir = path.parent().map(PathBuf::from).unwrap_or_default();
+            let report = fluid_check::run(&case, flow, mode, &out, &case_dir, &progress)?;
+            print!("{}", report.table());
+            println!("report written to {}", out.join("report.md").display());
+            Ok(if report.passed() {
                 ExitCode::SUCCESS
             } else {
                 ExitCode::FAILURE

@@ -1,0 +1,933 @@
+//! `sheetflow validate fluid`: the built-in column cross-checked against OpenFOAM on the same
+//! column (same cells, closure, constants, forcing and start), with a report folder of
+//! figures (report.json), a summary table (report.md) and charts (PNG).
+//!
+//! - default: the case's oscillatory flow, built-in against pimpleFoam over the last period:
+//!   u and k at the compared phases, the bed shear of every step (f_w, phase lead); with
+//!   `crosscheck.measurements`, both against Jensen et al.'s (1989) test 10 as well;
+//! - `--laminar`: the same flow without turbulence model, both started from and compared
+//!   with Stokes' second problem;
+//! - `--steady`: the half channel at a bulk velocity, built-in against boundaryFoam;
+//! - `--sweep`: both models over grids and time steps, error against the finest OpenFOAM run
+//!   against wall time (the speed–accuracy chart).
+
+use crate::case::{Case, ClosureName, FlowSpec, WallName};
+use crate::charts::{self, Panel, Series, Style};
+use crate::checkpoint::write_atomically;
+use crate::progress::Progress;
+use anyhow::{Context, Result};
+use column::{Closure, Column, Drive, Forcing, Grid, Wall};
+use coupling::crosscheck::{self, Comparison, Setup};
+use coupling::openfoam::case::ChannelCase;
+use coupling::openfoam::Installation;
+use serde::Serialize;
+use std::f64::consts::PI;
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// What `validate fluid` compares.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// The case's flow, built-in against pimpleFoam.
+    Oscillatory,
+    /// The case's flow without turbulence model, both against Stokes.
+    Laminar,
+    /// The steady half channel, built-in against boundaryFoam.
+    Steady,
+    /// Both models over grids and time steps.
+    Sweep,
+}
+
+/// One figure held against its tolerance.
+#[derive(Clone, Debug, Serialize)]
+pub struct Check {
+    /// What is compared.
+    pub name: String,
+    /// The figure.
+    pub value: f64,
+    /// The largest value allowed.
+    pub tolerance: f64,
+    /// value ≤ tolerance.
+    pub passed: bool,
+}
+
+fn check(name: &str, value: f64, tolerance: f64) -> Check {
+    Check {
+        name: name.into(),
+        value,
+        tolerance,
+        passed: value.abs() <= tolerance,
+    }
+}
+
+/// What the command writes to report.json.
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    /// The case.
+    pub case: String,
+    /// "oscillatory", "laminar", "steady" or "sweep".
+    pub mode: String,
+    /// Cells of the column.
+    pub cells: usize,
+    /// Every figure, by name.
+    pub figures: Vec<(String, f64)>,
+    /// The figures with tolerances.
+    pub checks: Vec<Check>,
+    /// The known differences between the two models' formulations and their measured size.
+    pub notes: Vec<String>,
+    /// Charts written, relative to the report folder.
+    pub charts: Vec<String>,
+}
+
+impl Report {
+    /// Whether every check passed.
+    pub fn passed(&self) -> bool {
+        self.checks.iter().all(|c| c.passed)
+    }
+
+    /// The report as a Markdown table.
+    pub fn markdown(&self) -> String {
+        let mut md = format!(
+            "# Fluid cross-check: {} ({})\n\n{} cells.\n\n",
+            self.case, self.mode, self.cells
+        );
+        if !self.checks.is_empty() {
+            md.push_str("| check | value | tolerance | |\n| --- | ---: | ---: | --- |\n");
+            for c in &self.checks {
+                let _ = writeln!(
+                    md,
+                    "| {} | {:.4e} | {:.4e} | {} |",
+                    c.name,
+                    c.value,
+                    c.tolerance,
+                    if c.passed { "pass" } else { "FAIL" }
+                );
+            }
+            md.push('\n');
+        }
+        md.push_str("| figure | value |\n| --- | ---: |\n");
+        for (name, value) in &self.figures {
+            let _ = writeln!(md, "| {name} | {value:.6} |");
+        }
+        if !self.notes.is_empty() {
+            md.push_str("\n## Differences between the formulations\n\n");
+            for n in &self.notes {
+                let _ = writeln!(md, "- {n}");
+            }
+        }
+        if !self.charts.is_empty() {
+            md.push_str("\n## Charts\n\n");
+            for c in &self.charts {
+                let _ = writeln!(md, "![{c}]({c})");
+            }
+        }
+        md
+    }
+
+    /// The table printed on the terminal.
+    pub fn table(&self) -> String {
+        let mut t = String::new();
+        for c in &self.checks {
+            let _ = writeln!(
+                t,
+                "{:<58} {:>12.4e}  (tolerance {:.2e})  {}",
+                c.name,
+                c.value,
+                c.tolerance,
+                if c.passed { "pass" } else { "FAIL" }
+            );
+        }
+        for (name, value) in &self.figures {
+            let _ = writeln!(t, "  {name:<56} {value:>12.6}");
+        }
+        let failed = self.checks.iter().filter(|c| !c.passed).count();
+        let _ = writeln!(t, "{} passed, {failed} failed", self.checks.len() - failed);
+        t
+    }
+}
+
+/// Runs the cross-check of `mode` on the case's `[flow]` and writes the report into `out`.
+/// `case_dir` is the case file's folder (measurements are relative to it).
+pub fn run(
+    case: &Case,
+    flow: &FlowSpec,
+    mode: Mode,
+    out: &Path,
+    case_dir: &Path,
+    progress: &Progress,
+) -> Result<Report> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let foam = Installation::locate()?;
+    let timeout = Duration::from_secs_f64(case.crosscheck.timeout);
+    let report = match mode {
+        Mode::Oscillatory | Mode::Laminar => oscillatory(case, flow, mode, out, case_dir, &foam, timeout, progress)?,
+        Mode::Steady => steady(case, flow, out, &foam, timeout, progress)?,
+        Mode::Sweep => sweep(case, flow, out, &foam, timeout, progress)?,
+    };
+    write_atomically(&out.join("report.json"), &serde_json::to_vec_pretty(&report)?)?;
+    write_atomically(&out.join("report.md"), report.markdown().as_bytes())?;
+    Ok(report)
+}
+
+/// Stokes' second problem: u = U_max [sin ωt − e^(−y/δ) sin(ωt − y/δ)], δ = √(2ν/ω).
+fn stokes(u_max: f64, period: f64, nu: f64) -> impl Fn(f64, f64) -> f64 {
+    let omega = 2.0 * PI / period;
+    let delta = (2.0 * nu / omega).sqrt();
+    move |y, t| u_max * ((omega * t).sin() - (-y / delta).exp() * (omega * t - y / delta).sin())
+}
+
+/// The laminar column of `--laminar`: the case's grid where the case is laminar, else 100
+/// cells graded 200:1 towards the bed (the Stokes layer needs cells far below a wall
+/// function's first cell), started from Stokes' profile at t = 0.
+fn laminar_column(case: &Case, flow: &FlowSpec) -> Column {
+    let built = crate::flow::build_column(case, flow);
+    let grid = if flow.closure == ClosureName::Laminar {
+        built.grid().clone()
+    } else {
+        Grid::stretched(flow.height, 100, 200f64.powf(1.0 / 99.0))
+    };
+    let forcing = Forcing::Oscillatory {
+        u_max: flow.u_max,
+        period: flow.period,
+    };
+    let nu = case.fluid.kinematic_viscosity;
+    let mut c = Column::new(grid, nu, Closure::Laminar, Drive::Pressure(forcing));
+    let exact = stokes(flow.u_max, flow.period, nu);
+    c.set_state(0.0, |y| exact(y, 0.0));
+    c
+}
+
+/// Jensen et al.'s test 10: profiles (y in m, u in m/s at 0°, 15°, …, 180°) and the bed
+/// shear magnitude (phase in degrees, Pa).
+struct Measurements {
+    profiles: Vec<(f64, Vec<f64>)>,
+    shear: Vec<(f64, f64)>,
+}
+
+fn read_table(path: &Path) -> Result<Vec<Vec<f64>>> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading measurements {}", path.display()))?;
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(n, l)| {
+            l.split_whitespace()
+                .map(|v| {
+                    v.parse::<f64>()
+                        .with_context(|| format!("{}, line {}: {v:?} is not a number", path.display(), n + 1))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn measurements(folder: &Path) -> Result<Measurements> {
+    let profiles = read_table(&folder.join("P10MEANU.DAT"))?
+        .into_iter()
+        .map(|r| (r[0] / 1000.0, r[1..].iter().map(|v| v / 1000.0).collect()))
+        .collect();
+    let shear = read_table(&folder.join("TAUMEAN.DAT"))?
+        .into_iter()
+        .map(|r| (r[0], r[9] / 1000.0))
+        .collect();
+    Ok(Measurements { profiles, shear })
+}
+
+impl Measurements {
+    /// The measured u at height index `row` and phase (degrees, a multiple of 15), using
+    /// u(φ + 180°) = −u(φ) past 180°.
+    fn at(&self, row: usize, phase: f64) -> Option<f64> {
+        let p = phase.rem_euclid(360.0);
+        let (p, sign) = if p > 180.0 { (p - 180.0, -1.0) } else { (p, 1.0) };
+        let j = (p / 15.0).round() as usize;
+        ((p - 15.0 * j as f64).abs() < 1e-6).then(|| sign * self.profiles[row].1[j])
+    }
+}
+
+/// Linear interpolation of cell values to height y, clamped to the end cells.
+fn interpolate(centres: &[f64], values: &[f64], y: f64) -> f64 {
+    let i = centres.partition_point(|&c| c <= y);
+    if i == 0 {
+        return values[0];
+    }
+    if i == centres.len() {
+        return values[i - 1];
+    }
+    let w = (y - centres[i - 1]) / (centres[i] - centres[i - 1]);
+    values[i - 1] + w * (values[i] - values[i - 1])
+}
+
+#[allow(clippy::too_many_arguments)]
+fn oscillatory(
+    case: &Case,
+    flow: &FlowSpec,
+    mode: Mode,
+    out: &Path,
+    case_dir: &Path,
+    foam: &Installation,
+    timeout: Duration,
+    progress: &Progress,
+) -> Result<Report> {
+    let x = &case.crosscheck;
+    let column = if mode == Mode::Laminar {
+        laminar_column(case, flow)
+    } else {
+        crate::flow::build_column(case, flow)
+    };
+    let laminar = matches!(column.closure(), Closure::Laminar);
+    let setup = Setup {
+        column,
+        periods: flow.periods,
+        steps_per_period: flow.steps_per_period,
+        phases: x.phases,
+    };
+    let cells = setup.column.grid().len();
+    let bar = progress.bar(&format!("OpenFOAM pimpleFoam, {cells} cells"), 1.0);
+    let comparison = crosscheck::run(&setup, foam, &out.join("openfoam"), timeout)?;
+    bar.finish("pimpleFoam done");
+    let c = &comparison;
+    let mut checks = vec![
+        check(
+            "velocity: max |Δu|/U_max over the phases",
+            c.velocity_error(),
+            x.velocity_tolerance,
+        ),
+        check(
+            "friction factor: f_w built-in / OpenFOAM − 1",
+            c.friction_factor_error(),
+            x.friction_factor_tolerance,
+        ),
+        check(
+            "phase lead of τ_b: built-in − OpenFOAM, degrees",
+            c.phase_lead_difference(),
+            x.phase_lead_tolerance,
+        ),
+    ];
+    if !laminar {
+        checks.push(check("k: max |Δk|/max k over the phases", c.k_error(), x.k_tolerance));
+    }
+    let mut figures = vec![
+        ("f_w built-in".to_string(), c.builtin.friction_factor),
+        ("f_w OpenFOAM".to_string(), c.foam.friction_factor),
+        ("phase lead built-in, degrees".to_string(), c.builtin.phase_lead_degrees),
+        ("phase lead OpenFOAM, degrees".to_string(), c.foam.phase_lead_degrees),
+        (
+            "peak bed shear built-in, Pa".to_string(),
+            case.fluid.density * c.builtin.peak,
+        ),
+        (
+            "peak bed shear OpenFOAM, Pa".to_string(),
+            case.fluid.density * c.foam.peak,
+        ),
+        ("built-in wall time, s".to_string(), c.builtin_seconds),
+        ("OpenFOAM pimpleFoam wall time, s".to_string(), c.foam_seconds),
+        ("OpenFOAM meshing and reading, s".to_string(), c.foam_other_seconds),
+        (
+            "speed-up of the built-in column".to_string(),
+            c.foam_seconds / c.builtin_seconds.max(1e-9),
+        ),
+    ];
+    let nu = case.fluid.kinematic_viscosity;
+    let exact = stokes(flow.u_max, flow.period, nu);
+    let exact = &exact;
+    if laminar {
+        let last = (flow.periods - 1) as f64 * flow.period;
+        let error = |pick: &dyn Fn(&crosscheck::PhaseProfiles) -> &Vec<f64>| {
+            c.phases
+                .iter()
+                .flat_map(|p| {
+                    let t = last + p.phase_degrees / 360.0 * flow.period;
+                    c.centres
+                        .iter()
+                        .zip(pick(p))
+                        .map(move |(&y, &u)| (u - exact(y, t)).abs())
+                })
+                .fold(0.0, f64::max)
+                / flow.u_max
+        };
+        let builtin = error(&|p| &p.builtin_u);
+        let openfoam = error(&|p| &p.foam_u);
+        checks.push(check(
+            "built-in against Stokes: max |Δu|/U_max",
+            builtin,
+            x.velocity_tolerance,
+        ));
+        checks.push(check(
+            "OpenFOAM against Stokes: max |Δu|/U_max",
+            openfoam,
+            x.velocity_tolerance,
+        ));
+        let delta = (2.0 * nu * flow.period / (2.0 * PI)).sqrt();
+        figures.push((
+            "f_w Stokes (2√2 ν/(δ U_max))".into(),
+            2.0 * 2f64.sqrt() * nu / (delta * flow.u_max),
+        ));
+        figures.push(("phase lead Stokes, degrees".into(), 45.0));
+    }
+    let data = match &x.measurements {
+        Some(folder) if mode == Mode::Oscillatory => Some(measurements(&case_dir.join(folder))?),
+        _ => None,
+    };
+    if let Some(m) = &data {
+        let a = flow.u_max * flow.period / (2.0 * PI);
+        for (name, pick) in [("built-in", true), ("OpenFOAM", false)] {
+            let (mut sum2, mut count, mut worst) = (0.0, 0usize, 0.0f64);
+            for p in &c.phases {
+                let u = if pick { &p.builtin_u } else { &p.foam_u };
+                for (row, (y, _)) in m.profiles.iter().enumerate() {
+                    if *y / a <= 0.001 || *y < c.centres[0] {
+                        continue;
+                    }
+                    if let Some(measured) = m.at(row, p.phase_degrees) {
+                        let e = (interpolate(&c.centres, u, *y) - measured).abs() / flow.u_max;
+                        sum2 += e * e;
+                        count += 1;
+                        worst = worst.max(e);
+                    }
+                }
+            }
+            figures.push((
+                format!("{name} against the measured profiles: RMS |Δu|/U_max"),
+                (sum2 / count.max(1) as f64).sqrt(),
+            ));
+            figures.push((format!("{name} against the measured profiles: max |Δu|/U_max"), worst));
+            let series = if pick { &c.shear.builtin } else { &c.shear.foam };
+            let (peak, at) = series
+                .iter()
+                .zip(&c.shear.times)
+                .map(|(tau, t)| (case.fluid.density * tau.abs(), (360.0 * t / flow.period) % 180.0))
+                .fold((0.0, 0.0), |m, v| if v.0 > m.0 { v } else { m });
+            let (measured, measured_at) = m
+                .shear
+                .iter()
+                .fold((0.0, 0.0), |m, &(ph, tau)| if tau > m.0 { (tau, ph) } else { m });
+            figures.push((format!("{name} peak bed shear / measured − 1"), peak / measured - 1.0));
+            figures.push((
+                format!("{name} phase of the peak − measured, degrees"),
+                at - measured_at,
+            ));
+            figures.push(("measured peak bed shear, Pa".into(), measured));
+        }
+        figures.dedup_by(|a, b| a.0 == b.0);
+    }
+    let notes = vec![
+        "Time scheme: the built-in column steps momentum by Crank–Nicolson (pressure gradient at mid-step) and k, ε by implicit Euler; \
+         the OpenFOAM case uses backward differences (BDF2) with the source at the new time. Both are run at the same Δt; \
+         `--sweep` shows each model's change with Δt."
+            .to_string(),
+        "Wall treatment, interpolation, production and the order ε → k → ν_t follow OpenFOAM v1912's kEpsilon, \
+         nutkWallFunction / nutkRoughWallFunction and epsilonWallFunction in the built-in column, so no formulation \
+         difference is left there; the remaining differences are the time scheme and the linear solvers' tolerances (1e-13)."
+            .to_string(),
+        "OpenFOAM's bed shear is (ν + ν_w) u_P / y_P from the probes of the first cell and the wall's ν_t at every step, \
+         which is what its wallShearStress function object computes."
+            .to_string(),
+    ];
+    let exact: &dyn Fn(f64, f64) -> f64 = exact;
+    let charts = draw_oscillatory(
+        out,
+        flow,
+        c,
+        laminar.then_some(exact),
+        data.as_ref(),
+        case.fluid.density,
+    )?;
+    Ok(Report {
+        case: case.name().into(),
+        mode: if mode == Mode::Laminar {
+            "laminar"
+        } else {
+            "oscillatory"
+        }
+        .into(),
+        cells,
+        figures,
+        checks,
+        notes,
+        charts,
+    })
+}
+
+fn draw_oscillatory(
+    out: &Path,
+    flow: &FlowSpec,
+    c: &Comparison,
+    exact: Option<&dyn Fn(f64, f64) -> f64>,
+    data: Option<&Measurements>,
+    rho: f64,
+) -> Result<Vec<String>> {
+    let last = (flow.periods - 1) as f64 * flow.period;
+    let mut profile_panels = Vec::new();
+    let mut k_panels = Vec::new();
+    for p in &c.phases {
+        let pts = |u: &[f64]| c.centres.iter().zip(u).map(|(&y, &v)| (v, y)).collect::<Vec<_>>();
+        let mut series = vec![
+            Series::new("built-in", pts(&p.builtin_u), Style::Line, 0),
+            Series::new("OpenFOAM", pts(&p.foam_u), Style::Points, 1),
+        ];
+        if let Some(f) = exact {
+            let t = last + p.phase_degrees / 360.0 * flow.period;
+            let top = *c.centres.last().unwrap();
+            let ys = (0..=200).map(|i| top * (i as f64 / 200.0).powi(2));
+            series.push(Series::new(
+                "Stokes",
+                ys.map(|y| (f(y, t), y)).collect(),
+                Style::Line,
+                3,
+            ));
+        }
+        if let Some(m) = data {
+            let pts = m
+                .profiles
+                .iter()
+                .enumerate()
+                .filter_map(|(row, (y, _))| m.at(row, p.phase_degrees).map(|u| (u, *y)))
+                .collect();
+            series.push(Series::new("measured", pts, Style::Points, 2));
+        }
+        profile_panels.push(Panel {
+            title: format!("u at ωt = {:.0}°", p.phase_degrees),
+            x_label: "u (m/s)".into(),
+            y_label: "y (m)".into(),
+            series,
+            ..Panel::default()
+        });
+        if !p.foam_k.is_empty() {
+            k_panels.push(Panel {
+                title: format!("k at ωt = {:.0}°", p.phase_degrees),
+                x_label: "k (m²/s²)".into(),
+                y_label: "y (m)".into(),
+                series: vec![
+                    Series::new("built-in", pts(&p.builtin_k), Style::Line, 0),
+                    Series::new("OpenFOAM", pts(&p.foam_k), Style::Points, 1),
+                ],
+                ..Panel::default()
+            });
+        }
+    }
+    let mut written = Vec::new();
+    charts::draw(&out.join("profiles.png"), &profile_panels, 4, (420, 380))?;
+    written.push("profiles.png".to_string());
+    if !k_panels.is_empty() {
+        charts::draw(&out.join("k.png"), &k_panels, 4, (420, 380))?;
+        written.push("k.png".to_string());
+    }
+    let phase = |t: f64| 360.0 * (t - last) / flow.period;
+    let magnitude = data.is_some();
+    let tau = |v: f64| if magnitude { rho * v.abs() } else { rho * v };
+    let mut series = vec![
+        Series::new(
+            "built-in",
+            c.shear
+                .times
+                .iter()
+                .zip(&c.shear.builtin)
+                .map(|(&t, &v)| (phase(t), tau(v)))
+                .collect(),
+            Style::Line,
+            0,
+        ),
+        Series::new(
+            "OpenFOAM",
+            c.shear
+                .times
+                .iter()
+                .zip(&c.shear.foam)
+                .step_by((c.shear.times.len() / 90).max(1))
+                .map(|(&t, &v)| (phase(t), tau(v)))
+                .collect(),
+            Style::Points,
+            1,
+        ),
+    ];
+    if let Some(m) = data {
+        series.push(Series::new(
+            "measured",
+            m.shear.iter().map(|&(p, t)| (p, t)).collect(),
+            Style::Points,
+            2,
+        ));
+    }
+    let panel = Panel {
+        title: "bed shear stress over the last period".into(),
+        x_label: "ωt (degrees)".into(),
+        y_label: if magnitude { "|τ_b| (Pa)" } else { "τ_b (Pa)" }.into(),
+        series,
+        ..Panel::default()
+    };
+    charts::draw(&out.join("shear.png"), &[panel], 1, (900, 500))?;
+    written.push("shear.png".to_string());
+    Ok(written)
+}
+
+/// The built-in half channel at `bulk` (m/s), run to a steady state.
+fn steady_column(grid: Grid, nu: f64, wall: Wall, bulk: f64) -> Column {
+    let height = grid.faces[grid.len()];
+    let mut c = Column::new(grid, nu, Closure::KEpsilon(wall), Drive::MeanVelocity(bulk));
+    let dt = 0.02 * height / bulk;
+    let mut previous = c.velocity().to_vec();
+    for _ in 0..400 {
+        for _ in 0..500 {
+            c.step(dt);
+        }
+        let change = c
+            .velocity()
+            .iter()
+            .zip(&previous)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        if change < 1e-10 * bulk {
+            break;
+        }
+        previous.copy_from_slice(c.velocity());
+    }
+    c
+}
+
+fn case_wall(case: &Case, flow: &FlowSpec) -> Wall {
+    match flow.wall {
+        WallName::Smooth => Wall::Smooth,
+        WallName::Rough => Wall::Rough {
+            roughness: flow.roughness.unwrap_or_else(|| case.mean_diameter()),
+            constant: flow.roughness_constant,
+        },
+    }
+}
+
+fn steady(
+    case: &Case,
+    flow: &FlowSpec,
+    out: &Path,
+    foam: &Installation,
+    timeout: Duration,
+    progress: &Progress,
+) -> Result<Report> {
+    let x = &case.crosscheck;
+    let bulk = x.bulk_velocity.unwrap_or(flow.u_max);
+    let nu = case.fluid.kinematic_viscosity;
+    let grid = crate::flow::build_column(case, flow).grid().clone();
+    let wall = case_wall(case, flow);
+    let started = Instant::now();
+    let builtin = steady_column(grid.clone(), nu, wall, bulk);
+    let builtin_seconds = started.elapsed().as_secs_f64();
+    let channel = ChannelCase {
+        grid: grid.clone(),
+        viscosity: nu,
+        wall,
+        constants: *builtin.constants(),
+        bulk_velocity: bulk,
+        iterations: x.steady_iterations,
+    };
+    let dir = out.join("openfoam");
+    channel.write(&dir)?;
+    let bar = progress.bar(&format!("OpenFOAM boundaryFoam, {} cells", grid.len()), 1.0);
+    let result = channel.run(foam, &dir, timeout)?;
+    bar.finish("boundaryFoam done");
+    let du = builtin
+        .velocity()
+        .iter()
+        .zip(&result.profile.u)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max)
+        / bulk;
+    let (ut_b, ut_f) = (builtin.friction_velocity(), result.friction_velocity);
+    let checks = vec![
+        check("velocity: max |Δu|/U_bulk", du, x.velocity_tolerance),
+        check(
+            "wall shear: (u_τ built-in / boundaryFoam)² − 1",
+            (ut_b / ut_f).powi(2) - 1.0,
+            x.friction_factor_tolerance,
+        ),
+    ];
+    let figures = vec![
+        ("u_τ built-in, m/s".to_string(), ut_b),
+        ("u_τ boundaryFoam, m/s".to_string(), ut_f),
+        ("bulk velocity, m/s".to_string(), bulk),
+        ("built-in wall time, s".to_string(), builtin_seconds),
+        ("boundaryFoam wall time, s".to_string(), result.solver_seconds),
+    ];
+    let pts = |u: &[f64]| grid.centres.iter().zip(u).map(|(&y, &v)| (v, y)).collect::<Vec<_>>();
+    let panel = Panel {
+        title: format!("steady half channel, U_bulk = {bulk} m/s"),
+        x_label: "u (m/s)".into(),
+        y_label: "y (m)".into(),
+        series: vec![
+            Series::new("built-in", pts(builtin.velocity()), Style::Line, 0),
+            Series::new("boundaryFoam", pts(&result.profile.u), Style::Points, 1),
+        ],
+        ..Panel::default()
+    };
+    charts::draw(&out.join("steady.png"), &[panel], 1, (600, 500))?;
+    Ok(Report {
+        case: case.name().into(),
+        mode: "steady".into(),
+        cells: grid.len(),
+        figures,
+        checks,
+        notes: vec![
+            "The built-in column holds the bulk velocity by a uniform correction each step and relaxes the pressure \
+             gradient towards the wall shear; boundaryFoam corrects U and the gradient from its momentum matrix. Both \
+             converge to the same steady state, where the gradient balances τ_w/(ρh)."
+                .into(),
+        ],
+        charts: vec!["steady.png".into()],
+    })
+}
+
+/// One run of the sweep.
+#[derive(Clone, Debug, Serialize)]
+pub struct SweepRow {
+    /// "built-in" or "OpenFOAM".
+    pub model: String,
+    /// Cells.
+    pub cells: usize,
+    /// Steps per period.
+    pub steps_per_period: usize,
+    /// Wall time, s (the solver alone).
+    pub seconds: f64,
+    /// max |Δu|/U_max against the reference at the phases, over heights above every grid's
+    /// first centre.
+    pub velocity_error: f64,
+    /// |f_w / f_w,ref − 1|.
+    pub friction_factor_error: f64,
+}
+
+/// A grid of `cells` cells over `height` whose first cell is `first` thick, cells growing
+/// (or shrinking) geometrically: the wall functions see the same first cell on every grid.
+fn grid_with_first(height: f64, first: f64, cells: usize) -> Grid {
+    let total = |r: f64| {
+        if (r - 1.0).abs() < 1e-12 {
+            first * cells as f64
+        } else {
+            first * (r.powi(cells as i32) - 1.0) / (r - 1.0)
+        }
+    };
+    let (mut lo, mut hi) = (0.01f64, 10.0f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if total(mid) > height {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let r = 0.5 * (lo + hi);
+    let mut faces = vec![0.0];
+    for i in 0..cells {
+        faces.push(faces[i] + first * r.powi(i as i32));
+    }
+    faces[cells] = height;
+    let centres = faces.windows(2).map(|f| 0.5 * (f[0] + f[1])).collect();
+    Grid { faces, centres }
+}
+
+fn sweep(
+    case: &Case,
+    flow: &FlowSpec,
+    out: &Path,
+    foam: &Installation,
+    timeout: Duration,
+    progress: &Progress,
+) -> Result<Report> {
+    let base = crate::flow::build_column(case, flow);
+    let (n0, first) = (base.grid().len(), base.grid().first_width());
+    let s0 = flow.steps_per_period;
+    let mut settings: Vec<(usize, usize)> = [1, 2, 4, 8].iter().map(|m| (n0 * m, s0)).collect();
+    for s in [s0 / 4, s0 / 2, 2 * s0] {
+        settings.push((n0, s));
+    }
+    let reference_setting = (8 * n0, 2 * s0);
+    settings.push(reference_setting);
+    let phases = case.crosscheck.phases;
+    settings.retain(|&(_, s)| s >= phases && s.is_multiple_of(phases));
+    let mut runs = Vec::new();
+    let bar = progress.bar("sweep: OpenFOAM and built-in runs", settings.len() as f64);
+    for (i, &(cells, steps)) in settings.iter().enumerate() {
+        let grid = grid_with_first(flow.height, first, cells);
+        let mut column = Column::new(
+            grid,
+            base.viscosity(),
+            base.closure(),
+            Drive::Pressure(*base.forcing().expect("oscillatory")),
+        );
+        if matches!(base.closure(), Closure::Laminar) {
+            let exact = stokes(flow.u_max, flow.period, base.viscosity());
+            column.set_state(0.0, |y| exact(y, 0.0));
+        }
+        let setup = Setup {
+            column,
+            periods: flow.periods,
+            steps_per_period: steps,
+            phases,
+        };
+        let c = crosscheck::run(&setup, foam, &out.join(format!("openfoam-{cells}-{steps}")), timeout)?;
+        bar.update((i + 1) as f64, &format!("{cells} cells, {steps} steps per period"));
+        runs.push(((cells, steps), c));
+    }
+    bar.finish("sweep done");
+    let reference = &runs
+        .iter()
+        .find(|(s, _)| *s == reference_setting)
+        .expect("the reference run")
+        .1;
+    let floor = runs.iter().map(|(_, c)| c.centres[0]).fold(0.0, f64::max);
+    let error = |c: &Comparison, foam: bool| -> (f64, f64) {
+        let mut worst = 0.0f64;
+        for (p, r) in c.phases.iter().zip(&reference.phases) {
+            let u = if foam { &p.foam_u } else { &p.builtin_u };
+            for (&y, &ur) in reference.centres.iter().zip(&r.foam_u) {
+                if y >= floor {
+                    worst = worst.max((interpolate(&c.centres, u, y) - ur).abs());
+                }
+            }
+        }
+        let fw = if foam {
+            c.foam.friction_factor
+        } else {
+            c.builtin.friction_factor
+        };
+        (worst / flow.u_max, (fw / reference.foam.friction_factor - 1.0).abs())
+    };
+    let mut rows = Vec::new();
+    for ((cells, steps), c) in &runs {
+        for (model, foam_side) in [("built-in", false), ("OpenFOAM", true)] {
+            if foam_side && (*cells, *steps) == reference_setting {
+                continue;
+            }
+            let (velocity_error, friction_factor_error) = error(c, foam_side);
+            rows.push(SweepRow {
+                model: model.into(),
+                cells: *cells,
+                steps_per_period: *steps,
+                seconds: if foam_side { c.foam_seconds } else { c.builtin_seconds },
+                velocity_error,
+                friction_factor_error,
+            });
+        }
+    }
+    let mut csv = String::from("model,cells,steps_per_period,seconds,velocity_error,friction_factor_error,pareto\n");
+    let pareto = |r: &SweepRow| {
+        !rows
+            .iter()
+            .any(|o| o.seconds < r.seconds && o.velocity_error < r.velocity_error)
+    };
+    for r in &rows {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{:.6e},{:.6e},{:.6e},{}",
+            r.model,
+            r.cells,
+            r.steps_per_period,
+            r.seconds,
+            r.velocity_error,
+            r.friction_factor_error,
+            pareto(r)
+        );
+    }
+    write_atomically(&out.join("sweep.csv"), csv.as_bytes())?;
+    let points = |model: &str, f: &dyn Fn(&SweepRow) -> f64| {
+        rows.iter()
+            .filter(|r| r.model == model)
+            .map(|r| (r.seconds, f(r).max(1e-7)))
+            .collect::<Vec<_>>()
+    };
+    let front: Vec<(f64, f64)> = {
+        let mut f: Vec<&SweepRow> = rows.iter().filter(|r| pareto(r)).collect();
+        f.sort_by(|a, b| a.seconds.total_cmp(&b.seconds));
+        f.iter().map(|r| (r.seconds, r.velocity_error.max(1e-7))).collect()
+    };
+    let panels = vec![
+        Panel {
+            title: "velocity error against wall time".into(),
+            x_label: "wall time (s)".into(),
+            y_label: "max |Δu|/U_max against the finest OpenFOAM run".into(),
+            series: vec![
+                Series::new("built-in", points("built-in", &|r| r.velocity_error), Style::Points, 0),
+                Series::new("OpenFOAM", points("OpenFOAM", &|r| r.velocity_error), Style::Points, 1),
+                Series::new("Pareto front", front, Style::Line, 3),
+            ],
+            log_x: true,
+            log_y: true,
+        },
+        Panel {
+            title: "f_w error against wall time".into(),
+            x_label: "wall time (s)".into(),
+            y_label: "|f_w/f_w,ref − 1|".into(),
+            series: vec![
+                Series::new(
+                    "built-in",
+                    points("built-in", &|r| r.friction_factor_error),
+                    Style::Points,
+                    0,
+                ),
+                Series::new(
+                    "OpenFOAM",
+                    points("OpenFOAM", &|r| r.friction_factor_error),
+                    Style::Points,
+                    1,
+                ),
+            ],
+            log_x: true,
+            log_y: true,
+        },
+    ];
+    charts::draw(&out.join("sweep.png"), &panels, 2, (650, 500))?;
+    let tolerance = case.crosscheck.velocity_tolerance;
+    let mut figures: Vec<(String, f64)> = Vec::new();
+    if let Some(best) = rows
+        .iter()
+        .filter(|r| r.velocity_error <= tolerance)
+        .min_by(|a, b| a.seconds.total_cmp(&b.seconds))
+    {
+        figures.push((
+            format!(
+                "cheapest within {:.0} % of U_max: {} with {} cells, {} steps per period, s",
+                100.0 * tolerance,
+                best.model,
+                best.cells,
+                best.steps_per_period
+            ),
+            best.seconds,
+        ));
+    }
+    for r in &rows {
+        figures.push((
+            format!(
+                "{} {} cells {} steps: wall s / velocity error",
+                r.model, r.cells, r.steps_per_period
+            ),
+            r.seconds,
+        ));
+        figures.push((
+            format!(
+                "{} {} cells {} steps: velocity error",
+                r.model, r.cells, r.steps_per_period
+            ),
+            r.velocity_error,
+        ));
+    }
+    Ok(Report {
+        case: case.name().into(),
+        mode: "sweep".into(),
+        cells: n0,
+        figures,
+        checks: Vec::new(),
+        notes: vec![format!(
+            "Grids keep the case's first cell ({first:.3e} m: the wall functions' first cell) and change the growth of the \
+             others; the reference is OpenFOAM with {} cells and {} steps per period.",
+            reference_setting.0, reference_setting.1
+        )],
+        charts: vec!["sweep.png".into(), "sweep.csv".into()],
+    })
+}
+
+/// The default report folder of a case and mode.
+pub fn default_out(case: &Case, mode: Mode) -> PathBuf {
+    let suffix = match mode {
+        Mode::Oscillatory => "",
+        Mode::Laminar => "-laminar",
+        Mode::Steady => "-steady",
+        Mode::Sweep => "-sweep",
+    };
+    PathBuf::from("output").join(format!("validate-fluid-{}{suffix}", case.name()))
+}
