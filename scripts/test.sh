@@ -5,7 +5,10 @@
 # dependency (a fluid solver, a peer code) is installed by the project's own script. Then one
 # build profile, release, for everything: the build of all targets, the tests (unit tests, the
 # engine's verification and guard tests, tests/cli.rs against the release binary), and
-# `sheetflow validate dem`, whose table ends with "N passed, 0 failed".
+# `sheetflow validate dem`, whose table ends with "N passed, 0 failed"; then the fluid
+# column's cross-check against OpenFOAM on the paper's flow (oscillatory, laminar, steady),
+# each of which exits non-zero beyond its tolerances. The installers put OpenFOAM in place,
+# so the tests that need it are required to run (SHEETFLOW_REQUIRE_OPENFOAM), not skipped.
 #
 # Works from any folder. CARGO_BUILD_JOBS limits the build's jobs as usual.
 
@@ -24,8 +27,15 @@ done
 echo "== cargo build --release --workspace --all-targets"
 cargo build --release --workspace --all-targets
 
+export SHEETFLOW_REQUIRE_OPENFOAM=1
+
 echo "== cargo test --release --workspace"
 cargo test --release --workspace
 
 echo "== sheetflow validate dem"
 target/release/sheetflow validate dem
+
+for mode in "" --laminar --steady; do
+    echo "== sheetflow validate fluid cases/column.toml $mode"
+    target/release/sheetflow validate fluid cases/column.toml $mode
+done

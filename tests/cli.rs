@@ -463,3 +463,91 @@ fn bad_flow_parameters_name_the_key() {
         assert!(err.contains(key), "{key}: {err}");
     }
 }
+
+/// Whether OpenFOAM's pimpleFoam is on PATH; prints why a test is skipped when not (and
+/// fails when CI requires OpenFOAM through SHEETFLOW_REQUIRE_OPENFOAM).
+fn openfoam_installed() -> bool {
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    let found = std::env::split_paths(&path).any(|d| d.join("pimpleFoam").is_file());
+    if !found {
+        assert!(
+            std::env::var_os("SHEETFLOW_REQUIRE_OPENFOAM").is_none(),
+            "SHEETFLOW_REQUIRE_OPENFOAM is set but pimpleFoam is not on PATH"
+        );
+        eprintln!("skipped: OpenFOAM is not installed (scripts/install-openfoam.sh installs it)");
+    }
+    found
+}
+
+/// A short cross-check of the paper's column (2 periods of 400 steps): within the default
+/// tolerances, with the report folder complete.
+#[test]
+fn validate_fluid_writes_report_and_charts() {
+    if !openfoam_installed() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let text = COLUMN_CASE
+        .replace("periods = 3", "periods = 2")
+        .replace("steps_per_period = 1000", "steps_per_period = 400");
+    let case = write_case(dir.path(), "column.toml", &text);
+    let out = dir.path().join("report");
+    let printed = succeeded(&sheetflow(
+        dir.path(),
+        &[
+            "validate",
+            "fluid",
+            case.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    ));
+    assert!(printed.contains("4 passed, 0 failed"), "{printed}");
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["checks"].as_array().unwrap().len(), 4);
+    for chart in ["profiles.png", "k.png", "shear.png", "report.md"] {
+        assert!(out.join(chart).is_file(), "{chart} is missing");
+    }
+}
+
+/// A difference beyond the case's tolerance makes the command fail (status 1) and says which.
+#[test]
+fn validate_fluid_fails_beyond_the_tolerance() {
+    if !openfoam_installed() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let text = COLUMN_CASE
+        .replace("periods = 3", "periods = 1")
+        .replace("steps_per_period = 1000", "steps_per_period = 200")
+        + "\n[crosscheck]\nvelocity_tolerance = 1e-9\n";
+    let case = write_case(dir.path(), "column.toml", &text);
+    let o = sheetflow(dir.path(), &["validate", "fluid", case.to_str().unwrap(), "--out", "r"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    assert!(stdout(&o).contains("velocity: max |Δu|/U_max over the phases") && stdout(&o).contains("FAIL"));
+}
+
+/// Without OpenFOAM the cross-check says how to install it.
+#[test]
+fn validate_fluid_without_openfoam_names_the_install_script() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "column.toml", COLUMN_CASE);
+    std::fs::create_dir_all(dir.path().join("nothing")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_sheetflow"))
+        .args(["validate", "fluid", case.to_str().unwrap()])
+        .current_dir(dir.path())
+        .env("SHEETFLOW_OPENFOAM_BIN", dir.path().join("nothing"))
+        .output()
+        .unwrap();
+    let err = refused(&o);
+    assert!(err.contains("scripts/install-openfoam.sh"), "{err}");
+}
+
+/// A case without a [flow] section has nothing to cross-check.
+#[test]
+fn validate_fluid_needs_a_flow_section() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "bed.toml", WET_CASE);
+    let err = refused(&sheetflow(dir.path(), &["validate", "fluid", case.to_str().unwrap()]));
+    assert!(err.contains("no [flow] section"), "{err}");
+}

@@ -282,9 +282,11 @@ fn oscillatory(
         phases: x.phases,
     };
     let cells = setup.column.grid().len();
-    let bar = progress.bar(&format!("OpenFOAM pimpleFoam, {cells} cells"), 1.0);
+    progress.note(&format!(
+        "OpenFOAM pimpleFoam and the built-in column: {cells} cells, {} periods of {} steps",
+        flow.periods, flow.steps_per_period
+    ));
     let comparison = crosscheck::run(&setup, foam, &out.join("openfoam"), timeout)?;
-    bar.finish("pimpleFoam done");
     let c = &comparison;
     let mut checks = vec![
         check(
@@ -620,9 +622,12 @@ fn steady(
     };
     let dir = out.join("openfoam");
     channel.write(&dir)?;
-    let bar = progress.bar(&format!("OpenFOAM boundaryFoam, {} cells", grid.len()), 1.0);
+    progress.note(&format!(
+        "OpenFOAM boundaryFoam: {} cells, {} iterations",
+        grid.len(),
+        x.steady_iterations
+    ));
     let result = channel.run(foam, &dir, timeout)?;
-    bar.finish("boundaryFoam done");
     let du = builtin
         .velocity()
         .iter()
@@ -741,7 +746,10 @@ fn sweep(
     let phases = case.crosscheck.phases;
     settings.retain(|&(_, s)| s >= phases && s.is_multiple_of(phases));
     let mut runs = Vec::new();
-    let bar = progress.bar("sweep: OpenFOAM and built-in runs", settings.len() as f64);
+    progress.note(&format!(
+        "sweep: {} settings, each run by OpenFOAM and the built-in column",
+        settings.len()
+    ));
     for (i, &(cells, steps)) in settings.iter().enumerate() {
         let grid = grid_with_first(flow.height, first, cells);
         let mut column = Column::new(
@@ -761,10 +769,15 @@ fn sweep(
             phases,
         };
         let c = crosscheck::run(&setup, foam, &out.join(format!("openfoam-{cells}-{steps}")), timeout)?;
-        bar.update((i + 1) as f64, &format!("{cells} cells, {steps} steps per period"));
+        progress.note(&format!(
+            "  {} of {}: {cells} cells, {steps} steps per period: pimpleFoam {:.2} s, built-in {:.4} s",
+            i + 1,
+            settings.len(),
+            c.foam_seconds,
+            c.builtin_seconds
+        ));
         runs.push(((cells, steps), c));
     }
-    bar.finish("sweep done");
     let reference = &runs
         .iter()
         .find(|(s, _)| *s == reference_setting)

@@ -352,6 +352,17 @@ impl ColumnCase {
         let Elapsed {
             seconds: solver_seconds,
         } = foam.run("pimpleFoam", &[], dir, timeout)?;
+        let mut result = self.read(dir)?;
+        result.centres = centres;
+        result.solver_seconds = solver_seconds;
+        result.other_seconds = started.elapsed().as_secs_f64() - solver_seconds;
+        Ok(result)
+    }
+
+    /// Reads back what pimpleFoam wrote in `dir`: every written time and the probes, checked
+    /// against the case (a step missing from the probes is an error). The centres are the
+    /// grid's, the timings zero.
+    pub fn read(&self, dir: &Path) -> Result<ColumnResult, FoamError> {
         let profiles = read_times(dir, self.grid.len(), self.turbulent(), "pimpleFoam")?;
         let wall = self.read_wall_series(dir)?;
         if wall.times.len() < self.steps {
@@ -362,13 +373,21 @@ impl ColumnCase {
                 log: dir.join("log.pimpleFoam"),
             });
         }
-        let other_seconds = started.elapsed().as_secs_f64() - solver_seconds;
+        let expected = self.steps / self.write_every;
+        if profiles.len() < expected {
+            return Err(FoamError::NoOutput {
+                program: "pimpleFoam".into(),
+                case: dir.to_path_buf(),
+                what: format!("{} of {expected} written times", profiles.len()),
+                log: dir.join("log.pimpleFoam"),
+            });
+        }
         Ok(ColumnResult {
-            centres,
+            centres: self.grid.centres.clone(),
             profiles,
             wall,
-            solver_seconds,
-            other_seconds,
+            solver_seconds: 0.0,
+            other_seconds: 0.0,
         })
     }
 

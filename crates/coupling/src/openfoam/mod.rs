@@ -132,7 +132,13 @@ impl Installation {
     /// `/usr/share/openfoam` (Debian), else `share/openfoam` beside the binaries.
     pub fn locate() -> Result<Self, FoamError> {
         let bin = match std::env::var_os("SHEETFLOW_OPENFOAM_BIN") {
-            Some(dir) => PathBuf::from(dir),
+            Some(dir) if PathBuf::from(&dir).join("pimpleFoam").is_file() => PathBuf::from(dir),
+            Some(dir) => {
+                return Err(FoamError::NotInstalled {
+                    program: "pimpleFoam".into(),
+                    searched: format!("SHEETFLOW_OPENFOAM_BIN = {}", PathBuf::from(dir).display()),
+                })
+            }
             None => {
                 let path = std::env::var_os("PATH").unwrap_or_default();
                 std::env::split_paths(&path)
