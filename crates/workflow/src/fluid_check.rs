@@ -906,7 +906,7 @@ fn sweep(
     for r in &rows {
         figures.push((
             format!(
-                "{} {} cells {} steps: wall s / velocity error",
+                "{} {} cells {} steps: wall time, s",
                 r.model, r.cells, r.steps_per_period
             ),
             r.seconds,
