@@ -13,6 +13,11 @@
 //! stops settling at an rms speed of 5e-3 m/s instead of 1e-3: its translation comes to rest,
 //! but a few grains on the bed keep spinning about the vertical (nothing in the model damps
 //! spin about a contact normal), and the rms speed counts that rotational energy.
+//!
+//! `validate fluid` runs the paper's column against the real OpenFOAM (skipped with a printed
+//! reason where it is not installed; scripts/test.sh requires it): a short run within the
+//! default tolerances writes the whole report folder, a tolerance of 1e-9 fails it with
+//! status 1, and a missing OpenFOAM or a case without [flow] is refused naming the fix.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
