@@ -329,6 +329,8 @@ fn oscillatory(
             c.foam_seconds / c.builtin_seconds.max(1e-9),
         ),
     ];
+    let halved = time_step_change(&setup, c);
+    figures.push(("built-in: max change of u at half the time step, /U_max".into(), halved));
     let nu = case.fluid.kinematic_viscosity;
     let exact = stokes(flow.u_max, flow.period, nu);
     let exact = &exact;
@@ -413,10 +415,14 @@ fn oscillatory(
         figures.dedup_by(|a, b| a.0 == b.0);
     }
     let notes = vec![
-        "Time scheme: the built-in column steps momentum by Crank–Nicolson (pressure gradient at mid-step) and k, ε by implicit Euler; \
-         the OpenFOAM case uses backward differences (BDF2) with the source at the new time. Both are run at the same Δt; \
-         `--sweep` shows each model's change with Δt."
-            .to_string(),
+        format!(
+            "Time scheme: the built-in column steps momentum by Crank–Nicolson (pressure gradient at mid-step) and k, ε by \
+             implicit Euler; the OpenFOAM case uses backward differences (BDF2) with the source at the new time. Both are run \
+             at the same Δt. Halving the built-in's step changes its velocity by {:.2e} U_max, the size of the time-scheme \
+             difference between the models ({:.2e} U_max here); `--sweep` shows each model's change with Δt.",
+            halved,
+            c.velocity_error()
+        ),
         "Wall treatment, interpolation, production and the order ε → k → ν_t follow OpenFOAM v1912's kEpsilon, \
          nutkWallFunction / nutkRoughWallFunction and epsilonWallFunction in the built-in column, so no formulation \
          difference is left there; the remaining differences are the time scheme and the linear solvers' tolerances (1e-13)."
@@ -448,6 +454,30 @@ fn oscillatory(
         notes,
         charts,
     })
+}
+
+/// The largest change of the built-in's velocity at the compared phases when its step is
+/// halved, over U_max: the size of its time discretisation error.
+fn time_step_change(setup: &Setup, c: &Comparison) -> f64 {
+    let Some(&Forcing::Oscillatory { period, .. }) = setup.column.forcing() else {
+        return 0.0;
+    };
+    let mut column = setup.column.clone();
+    let n = 2 * setup.steps_per_period;
+    let (every, last) = (n / setup.phases, (setup.periods - 1) * n);
+    let dt = period / n as f64;
+    let mut phase = c.phases.iter();
+    let mut worst = 0.0f64;
+    for step in 1..=setup.periods * n {
+        column.step(dt);
+        if step > last && (step - last).is_multiple_of(every) {
+            if let Some(p) = phase.next() {
+                let d = column.velocity().iter().zip(&p.builtin_u).map(|(a, b)| (a - b).abs());
+                worst = worst.max(d.fold(0.0, f64::max));
+            }
+        }
+    }
+    worst / c.u_max
 }
 
 fn draw_oscillatory(
