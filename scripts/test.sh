@@ -28,14 +28,15 @@ echo "== cargo build --release --workspace --all-targets"
 cargo build --release --workspace --all-targets
 
 export SHEETFLOW_REQUIRE_OPENFOAM=1
+sheetflow="${CARGO_TARGET_DIR:-target}/release/sheetflow"
 
 echo "== cargo test --release --workspace"
 cargo test --release --workspace
 
 echo "== sheetflow validate dem"
-target/release/sheetflow validate dem
+"$sheetflow" validate dem
 
 for mode in "" --laminar --steady; do
     echo "== sheetflow validate fluid cases/column.toml $mode"
-    target/release/sheetflow validate fluid cases/column.toml $mode
+    "$sheetflow" validate fluid cases/column.toml $mode
 done

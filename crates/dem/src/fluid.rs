@@ -116,8 +116,16 @@ impl FluidProperties {
     #[inline]
     pub fn drag_force(&self, c: &ClassConstants, u: &Vec3, v: &Vec3) -> Vec3 {
         let rel = u - v;
+        rel * self.drag_coefficient(c, &rel)
+    }
+
+    /// The drag coefficient β = ½ ρ A₂ d² C_D |u − v| in kg/s at relative velocity `rel` =
+    /// u − v, so that the drag force is β (u − v): what a two-way coupling hands the fluid
+    /// as the implicit part of its momentum sink.
+    #[inline]
+    pub fn drag_coefficient(&self, c: &ClassConstants, rel: &Vec3) -> f64 {
         let speed = rel.norm();
         let re = speed * 2.0 * c.radius / self.kinematic_viscosity;
-        rel * (c.drag_factor * self.drag.coefficient(re) * speed)
+        c.drag_factor * self.drag.coefficient(re) * speed
     }
 }

@@ -460,6 +460,27 @@ impl World {
         worst.1
     }
 
+    /// The drag of eq. (1) on each particle at the last force evaluation, recomputed from the
+    /// same kinematics, time and field (so equal to the drag in the forces, bit for bit):
+    /// `out[p]` = (β, F) with F = β (u − v), β in kg/s, F in N. Only a two-way coupling
+    /// asks for it; a run without costs nothing. `fluid` must be the field of the last step.
+    pub fn drag(&self, fluid: &impl FluidField, out: &mut Vec<(f64, Vec3)>) {
+        let props = &self.config.fluid;
+        out.resize(self.state.len(), (0.0, Vec3::zeros()));
+        if props.drag == crate::fluid::DragLaw::Off {
+            out.fill((0.0, Vec3::zeros()));
+            return;
+        }
+        let time = self.time;
+        out.par_iter_mut().enumerate().for_each(|(p, slot)| {
+            let body = &self.kinematics[p];
+            let k = &self.constants[self.state.class[p] as usize];
+            let rel = fluid.velocity(p, &body.position, time) - body.velocity;
+            let beta = props.drag_coefficient(k, &rel);
+            *slot = (beta, rel * beta);
+        });
+    }
+
     /// Shakes a group of particles from now on (or stops shaking with `None`).
     ///
     /// # Panics
