@@ -182,6 +182,25 @@ impl PeriodStats {
     }
 }
 
+/// Everything that evolves in a column: what a checkpoint stores so that a resumed column
+/// continues bit for bit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ColumnState {
+    /// Simulated time, s.
+    pub time: f64,
+    /// Velocity per cell, m/s.
+    pub u: Vec<f64>,
+    /// k per cell, m²/s² (empty when laminar).
+    pub k: Vec<f64>,
+    /// ε per cell, m²/s³ (empty when laminar).
+    pub epsilon: Vec<f64>,
+    /// The wall viscosity ν_w, m²/s (it depends on its own past through the rough wall
+    /// function's limiter).
+    pub wall_viscosity: f64,
+    /// The pressure gradient of a held mean velocity, m/s².
+    pub gradient: f64,
+}
+
 /// The column.
 #[derive(Clone, Debug)]
 pub struct Column {
@@ -423,6 +442,44 @@ impl Column {
     /// Velocity, k and ε of each cell (k and ε empty for a laminar column).
     pub fn fields(&self) -> (&[f64], &[f64], &[f64]) {
         (&self.u, &self.k, &self.eps)
+    }
+
+    /// The evolving state, for a checkpoint.
+    pub fn state(&self) -> ColumnState {
+        ColumnState {
+            time: self.time,
+            u: self.u.clone(),
+            k: self.k.clone(),
+            epsilon: self.eps.clone(),
+            wall_viscosity: self.wall_nut,
+            gradient: self.gradient,
+        }
+    }
+
+    /// Restores a state taken by [`Column::state`] from a column of the same grid and
+    /// closure.
+    ///
+    /// # Errors
+    /// When the arrays do not fit the grid and closure (a checkpoint of another column).
+    pub fn restore(&mut self, state: ColumnState) -> Result<(), String> {
+        let n = self.grid.len();
+        let turbulent = matches!(self.closure, Closure::KEpsilon(_));
+        let fits = |v: &Vec<f64>| if turbulent { v.len() == n } else { v.is_empty() };
+        if state.u.len() != n || !fits(&state.k) || !fits(&state.epsilon) {
+            return Err(format!(
+                "the stored column has {} cells ({} k values) but this one has {n} cells{}",
+                state.u.len(),
+                state.k.len(),
+                if turbulent { " with k–ε" } else { ", laminar" }
+            ));
+        }
+        self.time = state.time;
+        self.u = state.u;
+        self.k = state.k;
+        self.eps = state.epsilon;
+        self.wall_nut = state.wall_viscosity;
+        self.gradient = state.gradient;
+        Ok(())
     }
 
     /// The kinematic viscosity, m²/s.

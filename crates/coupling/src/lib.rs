@@ -3,5 +3,7 @@
 //! solvers as separate processes and reads their fields back, so that the built-in column can
 //! be cross-checked against OpenFOAM and, later, replaced by it in a coupled run.
 
+pub mod coupler;
 pub mod crosscheck;
+pub mod exchange;
 pub mod openfoam;

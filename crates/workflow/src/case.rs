@@ -98,6 +98,85 @@ pub struct Case {
     /// Tolerances and settings of `sheetflow validate fluid`.
     #[serde(default)]
     pub crosscheck: CrosscheckSpec,
+    /// How a bed and a flow are coupled (a case with both [[classes]] and [flow]).
+    #[serde(default)]
+    pub coupling: CouplingSpec,
+}
+
+/// One-way or two-way coupling.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum CouplingMode {
+    /// The paper: the fluid moves the grains, not back.
+    OneWay,
+    /// The grains' drag and volume act on the fluid.
+    TwoWay,
+}
+
+/// The fluid solver of a coupled run.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum FluidName {
+    /// The built-in column, in process.
+    Builtin,
+    /// OpenFOAM's pimpleFoam, a separate process.
+    Openfoam,
+}
+
+/// `[coupling]`: the coupled run of the bed and the flow.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct CouplingSpec {
+    /// "one-way" (default, the paper) or "two-way".
+    pub mode: CouplingMode,
+    /// "builtin" (default) or "openfoam".
+    pub fluid: FluidName,
+    /// Time between exchanges, s; a whole number of DEM steps. Default: the whole number of
+    /// DEM steps nearest to T/2000.
+    pub exchange_interval: Option<f64>,
+    /// Fluid steps per exchange interval (default 1).
+    pub fluid_steps: u64,
+    /// Length of the run in periods T (default 2, the paper's two stages).
+    pub periods: f64,
+    /// Particle snapshots and fluid profiles every this many seconds (default T/8).
+    pub output_interval: Option<f64>,
+    /// Per-class statistics every this many seconds (default T/100).
+    pub series_interval: Option<f64>,
+    /// A checkpoint every this many seconds (default T/4).
+    pub checkpoint_interval: Option<f64>,
+    /// The paper's Monte Carlo turbulent fluctuation (default on).
+    pub fluctuation: bool,
+    /// Seed of the fluctuation (default 1).
+    pub seed: u64,
+    /// The surface grains whose mean centre height places the column: those within this
+    /// many d_m of the highest centre (default 1.0; model.md: the first grid point is d/4
+    /// below the surface grains' mean centroid elevation).
+    pub surface_layer: f64,
+    /// How far below the surface grains' mean centre the column's bottom lies, in d_m
+    /// (default 0.25, the paper's d/4).
+    pub bottom_offset: f64,
+    /// The smallest fluid fraction a two-way run hands the fluid (default 0.2).
+    pub fluid_fraction_floor: f64,
+}
+
+impl Default for CouplingSpec {
+    fn default() -> Self {
+        CouplingSpec {
+            mode: CouplingMode::OneWay,
+            fluid: FluidName::Builtin,
+            exchange_interval: None,
+            fluid_steps: 1,
+            periods: 2.0,
+            output_interval: None,
+            series_interval: None,
+            checkpoint_interval: None,
+            fluctuation: true,
+            seed: 1,
+            surface_layer: 1.0,
+            bottom_offset: 0.25,
+            fluid_fraction_floor: 0.2,
+        }
+    }
 }
 
 /// `[crosscheck]`: how `sheetflow validate fluid` compares the built-in column with OpenFOAM
@@ -645,12 +724,9 @@ impl Case {
                     "the case has neither [[classes]] (a bed) nor [flow] (a column-only run): give one of them".into(),
                 ))
             }
-            (Some(_), false) => {
-                return Err(CaseError::Inconsistent(
-                    "coupled runs of a bed and the flow are not implemented yet: remove [flow] to settle the bed, \
-                     or the [[classes]] to run the column alone"
-                        .into(),
-                ))
+            (Some(flow), false) => {
+                self.validate_flow(flow)?;
+                self.validate_coupling()?;
             }
             (Some(flow), true) => self.validate_flow(flow)?,
             (None, false) => {}
@@ -922,6 +998,37 @@ impl Case {
                 "shaken layer thickness in m",
             )?;
         }
+        Ok(())
+    }
+
+    fn validate_coupling(&self) -> Result<(), CaseError> {
+        let c = &self.coupling;
+        check("coupling.periods", c.periods, Some(0.0), Some(1e4), true, "length of the run in periods T")?;
+        for (key, value) in [
+            ("coupling.exchange_interval", c.exchange_interval),
+            ("coupling.output_interval", c.output_interval),
+            ("coupling.series_interval", c.series_interval),
+            ("coupling.checkpoint_interval", c.checkpoint_interval),
+        ] {
+            if let Some(v) = value {
+                check(key, v, Some(0.0), None, true, "seconds")?;
+            }
+        }
+        if c.fluid_steps == 0 {
+            return Err(CaseError::Inconsistent(
+                "coupling.fluid_steps = 0: the fluid needs at least one step per exchange".into(),
+            ));
+        }
+        check("coupling.surface_layer", c.surface_layer, Some(0.0), Some(20.0), true, "in d_m")?;
+        check("coupling.bottom_offset", c.bottom_offset, Some(-5.0), Some(5.0), false, "in d_m")?;
+        check(
+            "coupling.fluid_fraction_floor",
+            c.fluid_fraction_floor,
+            Some(0.0),
+            Some(1.0),
+            true,
+            "smallest fluid fraction",
+        )?;
         Ok(())
     }
 

@@ -12,6 +12,7 @@ pub mod fluid_check;
 pub mod peers;
 pub mod progress;
 pub mod run;
+pub mod snapshots;
 pub mod stats;
 pub mod validate;
 

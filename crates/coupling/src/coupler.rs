@@ -1,0 +1,292 @@
+//! The coupled run: the DEM engine and a fluid solver stepped alternately. Each exchange
+//! interval the grains take `steps_per_exchange` DEM steps in the fluid profile of the last
+//! exchange; then (two-way only) their accumulated drag per cell is handed to the fluid,
+//! which advances over the same interval and returns its new profile:
+//!
+//! ```text
+//! profile(tₙ) → DEM steps tₙ … tₙ₊₁ → sources(tₙ₊₁) → fluid tₙ … tₙ₊₁ → profile(tₙ₊₁)
+//! ```
+//!
+//! The fluid is a [`FluidSolver`]: the built-in column in process ([`BuiltinFluid`]), or
+//! OpenFOAM in a separate process.
+
+use crate::exchange::{ColumnField, ExchangeError, Profile, Sources, Stamp};
+use crate::openfoam::FoamError;
+use column::{Column, ColumnState, Fluctuation};
+use dem::{StepError, Vec3, World};
+use std::time::Instant;
+
+/// Whether the grains act back on the fluid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// The paper: the fluid moves the grains, not back.
+    OneWay,
+    /// The grains' drag is a momentum sink of the fluid, and their volume reduces its
+    /// fluid fraction.
+    TwoWay,
+}
+
+/// Why a coupled run stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum CouplingError {
+    /// The DEM stopped.
+    #[error("DEM: {0}")]
+    Dem(#[from] StepError),
+    /// A message out of order.
+    #[error(transparent)]
+    Exchange(#[from] ExchangeError),
+    /// OpenFOAM failed.
+    #[error("fluid (OpenFOAM): {0}")]
+    Foam(#[from] FoamError),
+    /// The fluid produced something unusable.
+    #[error("fluid: {0}")]
+    Fluid(String),
+}
+
+/// A fluid solver the coupler can drive.
+pub trait FluidSolver {
+    /// The profile at the current state, stamped `stamp`.
+    fn profile(&self, stamp: Stamp) -> Profile;
+
+    /// Advances the fluid to `stamp.time` with the two-way sources (`explicit` m/s²,
+    /// `implicit` 1/s and the fluid fraction per cell), or none; returns the new profile.
+    fn advance(&mut self, stamp: Stamp, sources: Option<&FluidSources>) -> Result<Profile, CouplingError>;
+}
+
+/// The per-cell inputs of a two-way step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FluidSources {
+    /// S_e, m/s².
+    pub explicit: Vec<f64>,
+    /// S_i, 1/s.
+    pub implicit: Vec<f64>,
+    /// Fluid volume fraction.
+    pub fluid_fraction: Vec<f64>,
+}
+
+/// The built-in column, stepped `substeps` times per exchange.
+#[derive(Clone, Debug)]
+pub struct BuiltinFluid {
+    /// The column.
+    pub column: Column,
+    /// Fluid steps per exchange interval.
+    pub substeps: u64,
+    /// The exchange interval, s.
+    interval: f64,
+}
+
+impl BuiltinFluid {
+    /// The column, stepping `substeps` times per exchange interval of `interval` s.
+    pub fn new(column: Column, substeps: u64, interval: f64) -> Self {
+        BuiltinFluid {
+            column,
+            substeps,
+            interval,
+        }
+    }
+
+    /// The evolving state, for a checkpoint.
+    pub fn state(&self) -> ColumnState {
+        self.column.state()
+    }
+}
+
+impl FluidSolver for BuiltinFluid {
+    fn profile(&self, stamp: Stamp) -> Profile {
+        let (u, k, _) = self.column.fields();
+        let g = self.column.grid();
+        Profile {
+            stamp,
+            centres: g.centres.clone(),
+            faces: g.faces.clone(),
+            u: u.to_vec(),
+            k: if k.is_empty() { vec![0.0; u.len()] } else { k.to_vec() },
+        }
+    }
+
+    fn advance(&mut self, stamp: Stamp, sources: Option<&FluidSources>) -> Result<Profile, CouplingError> {
+        if let Some(s) = sources {
+            self.column.set_sources(&s.explicit, &s.implicit);
+            self.column.set_fluid_fraction(&s.fluid_fraction);
+        }
+        let dt = self.interval / self.substeps as f64;
+        for _ in 0..self.substeps {
+            self.column.step(dt);
+        }
+        if self.column.velocity().iter().any(|u| !u.is_finite()) {
+            return Err(CouplingError::Fluid(format!(
+                "the built-in column's velocity is not finite at t = {} s",
+                self.column.time()
+            )));
+        }
+        let mut p = self.profile(stamp);
+        p.stamp.time = self.column.time();
+        Ok(p)
+    }
+}
+
+/// Fixed settings of a coupled run.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// One-way or two-way.
+    pub mode: Mode,
+    /// DEM steps per exchange.
+    pub steps_per_exchange: u64,
+    /// The DEM elevation of the column's bottom, m.
+    pub bottom: f64,
+    /// The Monte Carlo fluctuation, or none.
+    pub fluctuation: Option<Fluctuation>,
+    /// Fluid density, kg/m³.
+    pub density: f64,
+    /// The volume of each fluid cell, m³ (its thickness times the flume's length and width).
+    pub cell_volume: Vec<f64>,
+    /// The smallest fluid fraction handed to the fluid.
+    pub fluid_fraction_floor: f64,
+}
+
+/// Wall time per stage, s.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StageTimes {
+    /// DEM steps.
+    pub dem: f64,
+    /// The fluid solver.
+    pub fluid: f64,
+    /// Building the exchanged fields (profiles, drag per cell, sources).
+    pub exchange: f64,
+}
+
+/// The coupled DEM and fluid.
+pub struct Coupler<F: FluidSolver> {
+    /// The grains.
+    pub world: World,
+    /// The fluid.
+    pub fluid: F,
+    settings: Settings,
+    profile: Profile,
+    exchange: u64,
+    sources: Sources,
+    drag: Vec<(f64, Vec3)>,
+    /// The drag impulse on the grains over the last interval, N·s (x), for the budget.
+    pub last_impulse: f64,
+    /// Wall time per stage so far.
+    pub times: StageTimes,
+}
+
+impl<F: FluidSolver> Coupler<F> {
+    /// Couples `world` and `fluid` at exchange number `exchange` (0 for a new run).
+    pub fn new(world: World, fluid: F, settings: Settings, exchange: u64) -> Self {
+        let stamp = Stamp {
+            exchange,
+            time: world.time(),
+        };
+        let profile = fluid.profile(stamp);
+        let cells = profile.u.len();
+        Coupler {
+            world,
+            fluid,
+            settings,
+            profile,
+            exchange,
+            sources: Sources::new(cells),
+            drag: Vec::new(),
+            last_impulse: 0.0,
+            times: StageTimes::default(),
+        }
+    }
+
+    /// The exchange number reached.
+    pub fn exchange(&self) -> u64 {
+        self.exchange
+    }
+
+    /// The profile of the last exchange.
+    pub fn profile(&self) -> &Profile {
+        &self.profile
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// The sources of the last two-way interval.
+    pub fn sources(&self) -> &Sources {
+        &self.sources
+    }
+
+    /// One exchange interval: DEM steps in the last profile, then the fluid.
+    pub fn exchange_step(&mut self) -> Result<(), CouplingError> {
+        let started = Instant::now();
+        let dt = self.world.config().dt;
+        let two_way = self.settings.mode == Mode::TwoWay;
+        let bottom = self.settings.bottom;
+        self.sources.clear();
+        let mut exchange_seconds = 0.0;
+        {
+            let field = ColumnField {
+                profile: &self.profile,
+                bottom,
+                fluctuation: self.settings.fluctuation.as_ref(),
+                dt,
+            };
+            for _ in 0..self.settings.steps_per_exchange {
+                self.world.step(&field)?;
+                if two_way {
+                    let t = Instant::now();
+                    self.world.drag(&field, &mut self.drag);
+                    let state = self.world.state();
+                    let radius = self.world.class_constants();
+                    let grains = state
+                        .position
+                        .iter()
+                        .zip(&state.class)
+                        .zip(&self.drag)
+                        .map(|((x, &c), d)| (x.y - bottom, radius[c as usize].radius, *d));
+                    self.sources.add_step(&self.profile.faces, grains, dt);
+                    exchange_seconds += t.elapsed().as_secs_f64();
+                }
+            }
+        }
+        self.times.dem += started.elapsed().as_secs_f64() - exchange_seconds;
+        let t = Instant::now();
+        let stamp = Stamp {
+            exchange: self.exchange + 1,
+            time: self.world.time(),
+        };
+        self.sources.stamp = stamp;
+        let inputs = if two_way {
+            let state = self.world.state();
+            let constants = self.world.class_constants();
+            self.sources.set_solid_volume(
+                &self.profile.faces,
+                state
+                    .position
+                    .iter()
+                    .zip(&state.class)
+                    .map(|(x, &c)| (x.y - bottom, constants[c as usize].radius)),
+            );
+            self.last_impulse = self.sources.impulse.iter().sum();
+            let (explicit, implicit) =
+                self.sources
+                    .column_source(&self.settings.cell_volume, self.settings.density, &self.profile.u);
+            Some(FluidSources {
+                explicit,
+                implicit,
+                fluid_fraction: self
+                    .sources
+                    .fluid_fraction(&self.settings.cell_volume, self.settings.fluid_fraction_floor),
+            })
+        } else {
+            None
+        };
+        self.times.exchange += exchange_seconds + t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let profile = self.fluid.advance(stamp, inputs.as_ref())?;
+        self.times.fluid += t.elapsed().as_secs_f64();
+        let interval = dt * self.settings.steps_per_exchange as f64;
+        stamp.expect(&profile.stamp, "fluid profile", interval)?;
+        self.profile = profile;
+        self.exchange += 1;
+        Ok(())
+    }
+}

@@ -1,0 +1,289 @@
+//! What the DEM and the fluid exchange (model.md §5, issue "coupled runs"):
+//!
+//! - fluid → DEM: the locally averaged velocity profile u(y) and k(y) of the column at the
+//!   exchange ([`Profile`]), seen by the grains through [`ColumnField`] (linear between cell
+//!   centres, zero below the first centre, plus the paper's Monte Carlo fluctuation);
+//! - DEM → fluid (two-way only): the drag of the grains per fluid cell as a semi-implicit
+//!   source and the solid volume fraction per cell ([`Sources`]), each grain's share split
+//!   among the cells by the volume of the sphere in each.
+//!
+//! Both directions carry the time and the exchange number ([`Stamp`]); a receiver rejects
+//! a stale or out-of-order message with [`ExchangeError::OutOfOrder`].
+
+use column::Fluctuation;
+use dem::{FluidField, Vec3};
+use std::f64::consts::PI;
+
+/// The time and the exchange number a message belongs to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stamp {
+    /// The exchange number, from 0 at the start of the run.
+    pub exchange: u64,
+    /// The simulated time of the exchange, s.
+    pub time: f64,
+}
+
+/// A message that does not follow the one before it.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ExchangeError {
+    /// Wrong exchange number or time.
+    #[error(
+        "{what} message out of order: expected exchange {expected} at t = {expected_time} s, got exchange {got} at \
+         t = {got_time} s (a stale file or a partner that skipped or repeated a step)"
+    )]
+    OutOfOrder {
+        /// Which direction.
+        what: &'static str,
+        /// The exchange number expected.
+        expected: u64,
+        /// Its time, s.
+        expected_time: f64,
+        /// The exchange number received.
+        got: u64,
+        /// Its time, s.
+        got_time: f64,
+    },
+}
+
+impl Stamp {
+    /// Checks that `got` is this stamp (within 1e-9 of the exchange interval in time).
+    pub fn expect(&self, got: &Stamp, what: &'static str, interval: f64) -> Result<(), ExchangeError> {
+        if got.exchange != self.exchange || (got.time - self.time).abs() > 1e-9 * interval.max(1e-300) {
+            return Err(ExchangeError::OutOfOrder {
+                what,
+                expected: self.exchange,
+                expected_time: self.time,
+                got: got.exchange,
+                got_time: got.time,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The fluid's side of an exchange: the column's profile at cell centres.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Profile {
+    /// When.
+    pub stamp: Stamp,
+    /// Cell centres above the column's bottom, m.
+    pub centres: Vec<f64>,
+    /// Cell faces above the column's bottom, m (n + 1).
+    pub faces: Vec<f64>,
+    /// Velocity per cell, m/s.
+    pub u: Vec<f64>,
+    /// k per cell, m²/s² (zeros when laminar).
+    pub k: Vec<f64>,
+}
+
+impl Profile {
+    /// u and k at height `y` above the column's bottom: zero below the first centre (the
+    /// paper's rule for grains in the bed), linear between centres, constant above the top.
+    pub fn at(&self, y: f64) -> (f64, f64) {
+        let c = &self.centres;
+        if y < c[0] {
+            return (0.0, 0.0);
+        }
+        let n = c.len();
+        if y >= c[n - 1] {
+            return (self.u[n - 1], self.k[n - 1]);
+        }
+        let i = c.partition_point(|&yc| yc <= y) - 1;
+        let w = (y - c[i]) / (c[i + 1] - c[i]);
+        (self.u[i] + w * (self.u[i + 1] - self.u[i]), self.k[i] + w * (self.k[i + 1] - self.k[i]))
+    }
+}
+
+/// The fluid velocity the grains feel between two exchanges: the profile in x, the column's
+/// bottom at `bottom` in the DEM's y, plus the Monte Carlo fluctuation of √(2k/3) per
+/// component drawn for (grain, DEM step) when switched on.
+pub struct ColumnField<'a> {
+    /// The profile of the last exchange.
+    pub profile: &'a Profile,
+    /// The DEM elevation of the column's bottom, m.
+    pub bottom: f64,
+    /// The seeded fluctuation, or none.
+    pub fluctuation: Option<&'a Fluctuation>,
+    /// The DEM time step, s (the fluctuation is drawn once per step).
+    pub dt: f64,
+}
+
+impl FluidField for ColumnField<'_> {
+    fn velocity(&self, particle: usize, position: &Vec3, time: f64) -> Vec3 {
+        let (u, k) = self.profile.at(position.y - self.bottom);
+        match self.fluctuation {
+            Some(f) if k > 0.0 => {
+                let step = (time / self.dt).round() as u64;
+                let s = f.sample(particle as u64, step, k);
+                Vec3::new(u + s[0], s[1], s[2])
+            }
+            _ => Vec3::new(u, 0.0, 0.0),
+        }
+    }
+}
+
+/// The volume (m³) of the part of a sphere of radius `r` centred at height `yc` that lies
+/// between heights `a` < `b`.
+pub fn slice_volume(yc: f64, r: f64, a: f64, b: f64) -> f64 {
+    let lo = (a - yc).clamp(-r, r);
+    let hi = (b - yc).clamp(-r, r);
+    let cap = |z: f64| PI * (r * r * z - z * z * z / 3.0);
+    cap(hi) - cap(lo)
+}
+
+/// The share of a grain of radius `r` at height `yc` (above the column's bottom) in each
+/// cell between `faces`: its volume in the cell over its whole volume. What lies below the
+/// bottom goes to the first cell and what lies above the top to the last, so the shares
+/// sum to one and no momentum is lost. Calls `share(cell, fraction)` for each non-zero share.
+pub fn shares(faces: &[f64], yc: f64, r: f64, mut share: impl FnMut(usize, f64)) {
+    let n = faces.len() - 1;
+    let volume = 4.0 / 3.0 * PI * r * r * r;
+    let first = faces.partition_point(|&f| f <= yc - r).saturating_sub(1).min(n - 1);
+    for i in first..n {
+        let a = if i == 0 { f64::NEG_INFINITY } else { faces[i] };
+        let b = if i == n - 1 { f64::INFINITY } else { faces[i + 1] };
+        if a >= yc + r {
+            break;
+        }
+        let v = slice_volume(yc, r, a, b);
+        if v > 0.0 {
+            share(i, v / volume);
+        }
+    }
+}
+
+/// The DEM's side of a two-way exchange, accumulated over the DEM steps of one interval.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sources {
+    /// When (the end of the interval).
+    pub stamp: Stamp,
+    /// Σ_steps Σ_grains w F_drag Δt per cell: the drag impulse on the grains, N·s (x).
+    pub impulse: Vec<f64>,
+    /// Σ_steps Σ_grains w β Δt per cell, kg.
+    pub beta_time: Vec<f64>,
+    /// The grains' volume per cell at the end of the interval, m³.
+    pub solid_volume: Vec<f64>,
+    /// The interval's length, s.
+    pub interval: f64,
+}
+
+impl Sources {
+    /// Empty sources for `cells` cells.
+    pub fn new(cells: usize) -> Self {
+        Sources {
+            stamp: Stamp { exchange: 0, time: 0.0 },
+            impulse: vec![0.0; cells],
+            beta_time: vec![0.0; cells],
+            solid_volume: vec![0.0; cells],
+            interval: 0.0,
+        }
+    }
+
+    /// Clears the sums for a new interval.
+    pub fn clear(&mut self) {
+        self.impulse.fill(0.0);
+        self.beta_time.fill(0.0);
+        self.solid_volume.fill(0.0);
+        self.interval = 0.0;
+    }
+
+    /// Adds one DEM step of length `dt`: each grain's drag (β, F) with its height above the
+    /// column's bottom and radius.
+    pub fn add_step(&mut self, faces: &[f64], grains: impl Iterator<Item = (f64, f64, (f64, Vec3))>, dt: f64) {
+        for (y, r, (beta, force)) in grains {
+            shares(faces, y, r, |i, w| {
+                self.impulse[i] += w * force.x * dt;
+                self.beta_time[i] += w * beta * dt;
+            });
+        }
+        self.interval += dt;
+    }
+
+    /// Sets the solid volume per cell from the grains' heights and radii.
+    pub fn set_solid_volume(&mut self, faces: &[f64], grains: impl Iterator<Item = (f64, f64)>) {
+        self.solid_volume.fill(0.0);
+        for (y, r) in grains {
+            let v = 4.0 / 3.0 * PI * r * r * r;
+            shares(faces, y, r, |i, w| self.solid_volume[i] += w * v);
+        }
+    }
+
+    /// The column's semi-implicit source S = S_e − S_i u per unit volume and fluid density
+    /// (m/s², 1/s) for cells of volume `cell_volume[i]` (m³) and fluid density `rho`, given the
+    /// cell velocities `u_seen` the grains saw over the interval:
+    /// S_i = Σβ Δt / (ρ V Δt_x), S_e = −Σ F Δt / (ρ V Δt_x) + S_i u_seen. At u = u_seen the
+    /// source hands the fluid exactly minus the grains' drag impulse; the implicit part only
+    /// damps the fluid's response to it (stable for any β Δt).
+    pub fn column_source(&self, cell_volume: &[f64], rho: f64, u_seen: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let t = self.interval.max(1e-300);
+        let implicit: Vec<f64> = self
+            .beta_time
+            .iter()
+            .zip(cell_volume)
+            .map(|(b, v)| b / (rho * v * t))
+            .collect();
+        let explicit = self
+            .impulse
+            .iter()
+            .zip(cell_volume)
+            .zip(implicit.iter().zip(u_seen))
+            .map(|((j, v), (si, u))| -j / (rho * v * t) + si * u)
+            .collect();
+        (explicit, implicit)
+    }
+
+    /// The fluid fraction per cell, 1 − solid volume / cell volume, kept at least `floor`.
+    pub fn fluid_fraction(&self, cell_volume: &[f64], floor: f64) -> Vec<f64> {
+        self.solid_volume
+            .iter()
+            .zip(cell_volume)
+            .map(|(s, v)| (1.0 - s / v).clamp(floor, 1.0))
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sphere's slices over any set of cells sum to its volume; its shares to one.
+    #[test]
+    fn shares_of_a_grain_sum_to_one() {
+        let faces = [0.0, 0.002, 0.005, 0.009, 0.014, 0.02];
+        for yc in [-0.01, 0.0005, 0.003, 0.0049, 0.0131, 0.019, 0.05] {
+            let mut sum = 0.0;
+            shares(&faces, yc, 0.004, |_, w| sum += w);
+            assert!((sum - 1.0).abs() < 1e-12, "yc {yc}: {sum}");
+        }
+        let r = 0.003;
+        let whole = slice_volume(0.0, r, -1.0, 1.0);
+        assert!((whole - 4.0 / 3.0 * PI * r.powi(3)).abs() < 1e-18);
+        assert!((slice_volume(0.0, r, 0.0, 1.0) - whole / 2.0).abs() < 1e-18);
+    }
+
+    #[test]
+    fn out_of_order_message_is_rejected() {
+        let expected = Stamp { exchange: 4, time: 0.01 };
+        assert!(expected.expect(&Stamp { exchange: 4, time: 0.01 }, "profile", 2.5e-3).is_ok());
+        let e = expected
+            .expect(&Stamp { exchange: 3, time: 0.0075 }, "profile", 2.5e-3)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("expected exchange 4") && e.contains("got exchange 3"), "{e}");
+    }
+
+    #[test]
+    fn profile_is_zero_below_the_first_centre_and_linear_above() {
+        let p = Profile {
+            stamp: Stamp { exchange: 0, time: 0.0 },
+            centres: vec![0.01, 0.03],
+            faces: vec![0.0, 0.02, 0.04],
+            u: vec![1.0, 3.0],
+            k: vec![0.1, 0.3],
+        };
+        assert_eq!(p.at(0.005), (0.0, 0.0));
+        let (u, k) = p.at(0.02);
+        assert!((u - 2.0).abs() < 1e-12 && (k - 0.2).abs() < 1e-12);
+        assert_eq!(p.at(0.1), (3.0, 0.3));
+    }
+}
