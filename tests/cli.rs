@@ -556,3 +556,101 @@ fn validate_fluid_needs_a_flow_section() {
     let err = refused(&sheetflow(dir.path(), &["validate", "fluid", case.to_str().unwrap()]));
     assert!(err.contains("no [flow] section"), "{err}");
 }
+
+/// cases/quick.toml for a tenth of a period, checkpointing every 0.05 s.
+fn quick_case(extra: &str) -> String {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../cases/quick.toml")).unwrap();
+    text.replace("periods = 0.25", "periods = 0.1").replace(
+        "output_interval = 0.125     # s: ten snapshots",
+        "output_interval = 0.05\ncheckpoint_interval = 0.05",
+    ) + extra
+}
+
+/// A coupled run killed mid-way and resumed from its last checkpoint ends with the same
+/// snapshot, statistics and profiles, byte for byte, as the run left alone (the built-in
+/// fluid and the engine are deterministic, and the checkpoint holds all their state).
+#[test]
+fn killed_coupled_run_resumes_bit_identically() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "quick.toml", &quick_case(""));
+    let whole = dir.path().join("whole");
+    succeeded(&sheetflow(
+        dir.path(),
+        &["run", case.to_str().unwrap(), "--out", whole.to_str().unwrap()],
+    ));
+    let cut = dir.path().join("cut");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sheetflow"))
+        .args(["run", case.to_str().unwrap(), "--out", cut.to_str().unwrap()])
+        .current_dir(dir.path())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let checkpoint = cut.join("checkpoint.json");
+    let started = std::time::Instant::now();
+    while !checkpoint.exists() {
+        assert!(started.elapsed().as_secs() < 120, "no checkpoint appeared");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!cut.join("summary.json").exists(), "the run ended before it was killed");
+    let text = succeeded(&sheetflow(dir.path(), &["run", "--resume", cut.to_str().unwrap()]));
+    assert!(text.contains("coupled"), "{text}");
+    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(cut.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["resumed_from_exchange"].as_u64().unwrap() > 0);
+    for file in ["series.csv", "fluid.csv", "snapshots/00000200.bin"] {
+        assert!(
+            std::fs::read(whole.join(file)).unwrap() == std::fs::read(cut.join(file)).unwrap(),
+            "{file} differs after the resume"
+        );
+    }
+}
+
+/// A coupled run writes its folder: the case, snapshots, profiles, statistics, a summary
+/// with the wall time of each stage.
+#[test]
+fn coupled_run_writes_snapshots_series_and_stage_times() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "quick.toml", &quick_case(""));
+    let out = dir.path().join("out");
+    succeeded(&sheetflow(
+        dir.path(),
+        &["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()],
+    ));
+    assert!(out.join("case.toml").is_file());
+    let snapshots = std::fs::read_dir(out.join("snapshots")).unwrap().count();
+    assert_eq!(snapshots, 11, "one snapshot at the start and one per 0.05 s");
+    let series = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    assert!(series.starts_with("time_s,phase_deg,exchange,kinetic_energy_J,height_small_m"));
+    assert_eq!(
+        series.lines().count(),
+        1 + 1 + 10,
+        "a header, a row at the start and one every T/100"
+    );
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    for stage in ["dem", "fluid", "exchange", "output"] {
+        assert!(s["stage_seconds"][stage].as_f64().unwrap() >= 0.0);
+    }
+    assert_eq!(s["schedule"]["exchanges"].as_u64().unwrap(), 200);
+}
+
+/// An exchange interval that is not a whole number of DEM steps is refused, naming the
+/// nearest ones.
+#[test]
+fn exchange_interval_off_the_dem_step_is_refused_with_the_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(
+        dir.path(),
+        "quick.toml",
+        &quick_case("").replace("[coupling]\n", "[coupling]\nexchange_interval = 2.55e-3\n"),
+    );
+    let err = refused(&sheetflow(dir.path(), &["run", case.to_str().unwrap()]));
+    assert!(
+        err.contains("coupling.exchange_interval = 0.00255 s is not a whole number of DEM steps"),
+        "{err}"
+    );
+    assert!(
+        err.contains("Δt = 1e-4 s") && err.contains("2.5e-3 s (25 steps)") && err.contains("2.6e-3 s (26 steps)"),
+        "{err}"
+    );
+}

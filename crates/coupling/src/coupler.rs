@@ -166,8 +166,11 @@ pub struct Coupler<F: FluidSolver> {
     exchange: u64,
     sources: Sources,
     drag: Vec<(f64, Vec3)>,
-    /// The drag impulse on the grains over the last interval, N·s (x), for the budget.
+    /// The drag impulse on the grains over the last interval, N·s (x).
     pub last_impulse: f64,
+    /// The momentum the last source handed the fluid at the cell velocities the grains saw,
+    /// Σ ρ V Δt (S_e − S_i u_seen), N·s (x): minus [`Coupler::last_impulse`] to round-off.
+    pub last_handed_momentum: f64,
     /// Wall time per stage so far.
     pub times: StageTimes,
 }
@@ -190,6 +193,7 @@ impl<F: FluidSolver> Coupler<F> {
             sources: Sources::new(cells),
             drag: Vec::new(),
             last_impulse: 0.0,
+            last_handed_momentum: 0.0,
             times: StageTimes::default(),
         }
     }
@@ -269,6 +273,10 @@ impl<F: FluidSolver> Coupler<F> {
             let (explicit, implicit) =
                 self.sources
                     .column_source(&self.settings.cell_volume, self.settings.density, &self.profile.u);
+            let (rho, t) = (self.settings.density, self.sources.interval);
+            self.last_handed_momentum = (0..explicit.len())
+                .map(|i| rho * self.settings.cell_volume[i] * t * (explicit[i] - implicit[i] * self.profile.u[i]))
+                .sum();
             Some(FluidSources {
                 explicit,
                 implicit,

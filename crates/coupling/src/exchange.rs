@@ -90,7 +90,10 @@ impl Profile {
         }
         let i = c.partition_point(|&yc| yc <= y) - 1;
         let w = (y - c[i]) / (c[i + 1] - c[i]);
-        (self.u[i] + w * (self.u[i + 1] - self.u[i]), self.k[i] + w * (self.k[i + 1] - self.k[i]))
+        (
+            self.u[i] + w * (self.u[i + 1] - self.u[i]),
+            self.k[i] + w * (self.k[i + 1] - self.k[i]),
+        )
     }
 }
 
@@ -263,10 +266,29 @@ mod tests {
 
     #[test]
     fn out_of_order_message_is_rejected() {
-        let expected = Stamp { exchange: 4, time: 0.01 };
-        assert!(expected.expect(&Stamp { exchange: 4, time: 0.01 }, "profile", 2.5e-3).is_ok());
+        let expected = Stamp {
+            exchange: 4,
+            time: 0.01,
+        };
+        assert!(expected
+            .expect(
+                &Stamp {
+                    exchange: 4,
+                    time: 0.01
+                },
+                "profile",
+                2.5e-3
+            )
+            .is_ok());
         let e = expected
-            .expect(&Stamp { exchange: 3, time: 0.0075 }, "profile", 2.5e-3)
+            .expect(
+                &Stamp {
+                    exchange: 3,
+                    time: 0.0075,
+                },
+                "profile",
+                2.5e-3,
+            )
             .unwrap_err()
             .to_string();
         assert!(e.contains("expected exchange 4") && e.contains("got exchange 3"), "{e}");

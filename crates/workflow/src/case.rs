@@ -1003,7 +1003,14 @@ impl Case {
 
     fn validate_coupling(&self) -> Result<(), CaseError> {
         let c = &self.coupling;
-        check("coupling.periods", c.periods, Some(0.0), Some(1e4), true, "length of the run in periods T")?;
+        check(
+            "coupling.periods",
+            c.periods,
+            Some(0.0),
+            Some(1e4),
+            true,
+            "length of the run in periods T",
+        )?;
         for (key, value) in [
             ("coupling.exchange_interval", c.exchange_interval),
             ("coupling.output_interval", c.output_interval),
@@ -1019,8 +1026,22 @@ impl Case {
                 "coupling.fluid_steps = 0: the fluid needs at least one step per exchange".into(),
             ));
         }
-        check("coupling.surface_layer", c.surface_layer, Some(0.0), Some(20.0), true, "in d_m")?;
-        check("coupling.bottom_offset", c.bottom_offset, Some(-5.0), Some(5.0), false, "in d_m")?;
+        check(
+            "coupling.surface_layer",
+            c.surface_layer,
+            Some(0.0),
+            Some(20.0),
+            true,
+            "in d_m",
+        )?;
+        check(
+            "coupling.bottom_offset",
+            c.bottom_offset,
+            Some(-5.0),
+            Some(5.0),
+            false,
+            "in d_m",
+        )?;
         check(
             "coupling.fluid_fraction_floor",
             c.fluid_fraction_floor,

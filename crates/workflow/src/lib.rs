@@ -7,6 +7,7 @@ pub mod bench;
 pub mod case;
 pub mod charts;
 pub mod checkpoint;
+pub mod coupled;
 pub mod flow;
 pub mod fluid_check;
 pub mod peers;

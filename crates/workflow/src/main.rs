@@ -1,6 +1,6 @@
 //! The `sheetflow` command-line program.
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use sheetflow::case::Case;
 use sheetflow::progress::Progress;
@@ -19,10 +19,16 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a case: generate and settle its bed (or reuse the stored one) and write the summary.
+    /// Run a case: generate and settle its bed (or reuse the stored one); with a [flow] as
+    /// well, run the bed and the flow coupled; with only a [flow], run the column alone.
     Run {
-        /// The case file (TOML).
-        case: PathBuf,
+        /// The case file (TOML); not needed with --resume.
+        #[arg(required_unless_present = "resume")]
+        case: Option<PathBuf>,
+        /// Continue the coupled run in this output folder from its last checkpoint (its
+        /// case.toml is the case).
+        #[arg(long, conflicts_with_all = ["case", "out"])]
+        resume: Option<PathBuf>,
         /// Output folder (default: output/<case name>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -105,9 +111,56 @@ fn main() -> ExitCode {
 fn execute(cli: Cli) -> Result<ExitCode> {
     let progress = Progress::stderr();
     match cli.command {
-        Command::Run { case, out, threads } => {
-            let case = Case::load(&case)?;
-            let out = out.unwrap_or_else(|| run::default_out(&case));
+        Command::Run {
+            case,
+            resume,
+            out,
+            threads,
+        } => {
+            let path = match (&resume, case) {
+                (Some(dir), _) => dir.join("case.toml"),
+                (None, Some(path)) => path,
+                (None, None) => unreachable!("clap requires a case or --resume"),
+            };
+            let text =
+                std::fs::read_to_string(&path).with_context(|| format!("cannot read case file {}", path.display()))?;
+            let case = Case::load(&path)?;
+            let out = resume.clone().or(out).unwrap_or_else(|| run::default_out(&case));
+            if let (Some(flow), false) = (&case.flow, case.classes.is_empty()) {
+                let s = with_threads(threads, || {
+                    sheetflow::coupled::run(&case, &text, flow, &out, resume.is_some(), &progress)
+                })??;
+                println!(
+                    "case {}: {} grains coupled {} with the {} column of {} cells, {:.3} s simulated, results in {}",
+                    s.case,
+                    s.particles,
+                    s.mode,
+                    s.fluid,
+                    s.cells,
+                    s.time,
+                    s.out.display()
+                );
+                let st = &s.stage_seconds;
+                println!(
+                    "wall time: DEM {:.2} s, fluid {:.3} s, exchange {:.3} s, output {:.3} s ({:.2} % outside the DEM); {:.1} ns per particle-step",
+                    st.dem,
+                    st.fluid,
+                    st.exchange,
+                    st.output,
+                    100.0 * s.non_dem_fraction,
+                    s.ns_per_particle_step
+                );
+                for (name, h, rise) in &s.classes {
+                    println!("  {name:<8} mean centre {h:.4} m, risen {rise:+.2e} m");
+                }
+                return Ok(ExitCode::SUCCESS);
+            }
+            if resume.is_some() {
+                anyhow::bail!(
+                    "--resume continues a coupled run (a case with [[classes]] and [flow]); {} is not one",
+                    path.display()
+                );
+            }
             if let Some(flow) = &case.flow {
                 let s = sheetflow::flow::run(&case, flow, &out, &progress)?;
                 println!(

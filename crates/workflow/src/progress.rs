@@ -75,6 +75,14 @@ impl Bar {
         }
     }
 
+    /// A log line: above the bar on a terminal, on its own line otherwise.
+    pub fn line(&self, message: &str) {
+        match &self.bar {
+            Some(b) => b.println(message),
+            None => eprintln!("  {message}"),
+        }
+    }
+
     /// Ends the bar with a message.
     pub fn finish(self, message: &str) {
         match self.bar {

@@ -45,7 +45,11 @@ pub struct Snapshot {
 impl Snapshot {
     /// The named field's three columns.
     pub fn field(&self, name: &str) -> Option<&[Vec<f64>; 3]> {
-        self.header.fields.iter().position(|f| f == name).map(|i| &self.fields[i])
+        self.header
+            .fields
+            .iter()
+            .position(|f| f == name)
+            .map(|i| &self.fields[i])
     }
 }
 
@@ -59,7 +63,9 @@ pub fn write(path: &Path, world: &World) -> Result<()> {
         particles: n,
         classes: world.classes().iter().map(|c| c.name.clone()).collect(),
         diameters: world.class_constants().iter().map(|c| 2.0 * c.radius).collect(),
-        fields: ["position", "velocity", "angular_velocity", "force"].map(String::from).to_vec(),
+        fields: ["position", "velocity", "angular_velocity", "force"]
+            .map(String::from)
+            .to_vec(),
     };
     let json = serde_json::to_vec(&header)?;
     let mut bytes = Vec::with_capacity(16 + json.len() + n * (2 + 12 * 8));

@@ -1,0 +1,547 @@
+//! Coupled runs: `sheetflow run` on a case with both a bed ([[classes]]) and a flow
+//! ([flow]) steps the DEM and the fluid column alternately (coupling crate), writes particle
+//! snapshots, fluid profiles and per-class statistics, checkpoints atomically, and resumes
+//! from the last checkpoint (`sheetflow run --resume DIR`) bit for bit.
+//!
+//! The output folder holds `case.toml` (the case as run), `bed.json` (the settled bed),
+//! `snapshots/NNNNNN.bin` (one per output interval, see [`crate::snapshots`]),
+//! `fluid.csv` (the column's profile per output), `series.csv` (per-class statistics per
+//! series interval), `checkpoint.json` and, at the end, `summary.json` with the wall time of
+//! each stage.
+
+use crate::bed;
+use crate::case::{Case, CouplingMode, FlowSpec, FluidName};
+use crate::checkpoint::{fingerprint, write_atomically, Checkpoint};
+use crate::progress::Progress;
+use crate::snapshots;
+use anyhow::{bail, Context, Result};
+use column::{ColumnState, Fluctuation};
+use coupling::coupler::{BuiltinFluid, Coupler, Mode, Settings, StageTimes};
+use dem::World;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// How the run's time is cut: DEM steps per exchange, exchanges per output and so on.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Schedule {
+    /// DEM time step, s.
+    pub dt: f64,
+    /// DEM steps per exchange.
+    pub steps_per_exchange: u64,
+    /// Exchange interval, s.
+    pub interval: f64,
+    /// Fluid time step, s.
+    pub fluid_dt: f64,
+    /// Exchanges in the run.
+    pub exchanges: u64,
+    /// Exchanges between snapshots and profiles.
+    pub output_every: u64,
+    /// Exchanges between statistics rows.
+    pub series_every: u64,
+    /// Exchanges between checkpoints.
+    pub checkpoint_every: u64,
+}
+
+/// Cuts the run's time; every interval that does not fit is an error saying what to change.
+pub fn schedule(case: &Case, flow: &FlowSpec, dt: f64) -> Result<Schedule> {
+    let c = &case.coupling;
+    let period = flow.period;
+    let steps_per_exchange = match c.exchange_interval {
+        None => ((period / 2000.0) / dt).round().max(1.0) as u64,
+        Some(interval) => {
+            let n = (interval / dt).round();
+            if n < 1.0 {
+                bail!(
+                    "coupling.exchange_interval = {interval} s is shorter than the DEM time step {dt:e} s: the fluid \
+                     cannot be exchanged more often than the grains step; use at least {dt:e} s"
+                );
+            }
+            if (n * dt - interval).abs() > 1e-6 * dt {
+                let lo = (interval / dt).floor().max(1.0);
+                bail!(
+                    "coupling.exchange_interval = {interval} s is not a whole number of DEM steps (Δt = {} s): use \
+                     {} s ({lo} steps) or {} s ({} steps), or leave it out for the multiple nearest T/2000",
+                    short(dt),
+                    short(lo * dt),
+                    short((lo + 1.0) * dt),
+                    lo + 1.0
+                );
+            }
+            n as u64
+        }
+    };
+    let interval = steps_per_exchange as f64 * dt;
+    if interval > period / 20.0 {
+        bail!(
+            "the exchange interval {interval} s resolves the period T = {period} s in only {:.1} exchanges: the grains \
+             would see a stale flow; use coupling.exchange_interval ≤ T/20 = {} s",
+            period / interval,
+            period / 20.0
+        );
+    }
+    let fluid_dt = interval / c.fluid_steps as f64;
+    let exchanges = (c.periods * period / interval).round().max(1.0) as u64;
+    let every = |key: &str, value: Option<f64>, default: f64| -> Result<u64> {
+        let v = value.unwrap_or(default);
+        let n = (v / interval).round();
+        if n < 1.0 {
+            bail!("{key} = {v} s is shorter than the exchange interval {interval} s: use at least {interval} s");
+        }
+        Ok(n as u64)
+    };
+    Ok(Schedule {
+        dt,
+        steps_per_exchange,
+        interval,
+        fluid_dt,
+        exchanges,
+        output_every: every("coupling.output_interval", c.output_interval, period / 8.0)?,
+        series_every: every("coupling.series_interval", c.series_interval, period / 100.0)?,
+        checkpoint_every: every("coupling.checkpoint_interval", c.checkpoint_interval, period / 4.0)?,
+    })
+}
+
+/// A number in scientific notation with at most 10 significant digits and no trailing
+/// zeros (2.6e-3, not 2.6000000000000003e-3).
+fn short(x: f64) -> String {
+    let s = format!("{x:.9e}");
+    let (mantissa, exponent) = s.split_once('e').expect("scientific notation");
+    let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+    format!("{mantissa}e{exponent}")
+}
+
+/// The column's bottom in the DEM's y: `bottom_offset` d_m below the mean centre height of
+/// the surface grains (those within `surface_layer` d_m of the highest centre), model.md §5.
+pub fn column_bottom(case: &Case, world: &World) -> f64 {
+    let dm = case.mean_diameter();
+    let ys: Vec<f64> = world.state().position.iter().map(|x| x.y).collect();
+    let top = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let surface: Vec<f64> = ys
+        .iter()
+        .copied()
+        .filter(|&y| y >= top - case.coupling.surface_layer * dm)
+        .collect();
+    surface.iter().sum::<f64>() / surface.len().max(1) as f64 - case.coupling.bottom_offset * dm
+}
+
+/// The column's state as stored.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+struct StoredColumn {
+    time: f64,
+    u: Vec<f64>,
+    k: Vec<f64>,
+    epsilon: Vec<f64>,
+    wall_viscosity: f64,
+    gradient: f64,
+}
+
+impl From<ColumnState> for StoredColumn {
+    fn from(s: ColumnState) -> Self {
+        StoredColumn {
+            time: s.time,
+            u: s.u,
+            k: s.k,
+            epsilon: s.epsilon,
+            wall_viscosity: s.wall_viscosity,
+            gradient: s.gradient,
+        }
+    }
+}
+
+impl From<StoredColumn> for ColumnState {
+    fn from(s: StoredColumn) -> Self {
+        ColumnState {
+            time: s.time,
+            u: s.u,
+            k: s.k,
+            epsilon: s.epsilon,
+            wall_viscosity: s.wall_viscosity,
+            gradient: s.gradient,
+        }
+    }
+}
+
+const FORMAT: &str = "sheetflow-coupled-checkpoint";
+const VERSION: u32 = 1;
+
+/// A coupled run's checkpoint: the grains, the column, where the outputs stood.
+#[derive(Debug, Serialize, Deserialize)]
+struct RunCheckpoint {
+    format: String,
+    version: u32,
+    fingerprint: String,
+    exchange: u64,
+    bottom: f64,
+    dem: Checkpoint,
+    column: StoredColumn,
+    series_bytes: u64,
+    fluid_bytes: u64,
+    times: [f64; 4],
+    initial_heights: Vec<f64>,
+}
+
+/// What a coupled run writes to summary.json.
+#[derive(Clone, Debug, Serialize)]
+pub struct CoupledSummary {
+    /// Case name.
+    pub case: String,
+    /// Output folder.
+    pub out: PathBuf,
+    /// Grains.
+    pub particles: usize,
+    /// "one-way" or "two-way".
+    pub mode: String,
+    /// "builtin" or "openfoam".
+    pub fluid: String,
+    /// Fluid cells.
+    pub cells: usize,
+    /// The time cuts.
+    pub schedule: Schedule,
+    /// The DEM elevation of the column's bottom, m.
+    pub column_bottom: f64,
+    /// Simulated time at the end, s.
+    pub time: f64,
+    /// Whether the run was resumed from a checkpoint.
+    pub resumed_from_exchange: Option<u64>,
+    /// Wall time per stage, s: dem, fluid, exchange, output.
+    pub stage_seconds: StageSeconds,
+    /// Share of the wall time outside the DEM.
+    pub non_dem_fraction: f64,
+    /// DEM cost, ns per particle-step.
+    pub ns_per_particle_step: f64,
+    /// Per class at the end: name, mean centre height (m), its rise since the start (m).
+    pub classes: Vec<(String, f64, f64)>,
+    /// Two-way only: the drag impulse on the grains over the last interval, N·s, and the
+    /// momentum the source handed the fluid at the velocity the grains saw, N·s.
+    pub last_momentum_exchange: Option<(f64, f64)>,
+}
+
+/// Wall time per stage, s.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct StageSeconds {
+    /// DEM steps.
+    pub dem: f64,
+    /// The fluid.
+    pub fluid: f64,
+    /// Building the exchanged fields.
+    pub exchange: f64,
+    /// Snapshots, profiles, statistics and checkpoints.
+    pub output: f64,
+}
+
+/// Runs (or, with `resume`, continues) the coupled case in `out`. `case_text` is the case
+/// file as given, copied into the folder.
+pub fn run(
+    case: &Case,
+    case_text: &str,
+    flow: &FlowSpec,
+    out: &Path,
+    resume: bool,
+    progress: &Progress,
+) -> Result<CoupledSummary> {
+    if case.coupling.fluid == FluidName::Openfoam {
+        bail!(
+            "coupling.fluid = \"openfoam\" is not available in coupled runs yet (the OpenFOAM transports are being \
+             built); use coupling.fluid = \"builtin\", or cross-check the column against OpenFOAM with sheetflow \
+             validate fluid"
+        );
+    }
+    std::fs::create_dir_all(out.join("snapshots")).with_context(|| format!("cannot create {}", out.display()))?;
+    let config = case.engine_config()?;
+    let plan = schedule(case, flow, config.dt)?;
+    let print = {
+        let mut unnamed = case.clone();
+        unnamed.name = None;
+        fingerprint(&unnamed)
+    };
+    let checkpoint_path = out.join("checkpoint.json");
+    let mut column = crate::flow::build_column(case, flow);
+    let (world, bottom, start, stored_times, initial_heights) = if resume {
+        let bytes = std::fs::read(&checkpoint_path).with_context(|| {
+            format!(
+                "cannot resume: no checkpoint {} (was the run started?)",
+                checkpoint_path.display()
+            )
+        })?;
+        let c: RunCheckpoint = serde_json::from_slice(&bytes).with_context(|| {
+            format!(
+                "checkpoint {} is corrupted; the previous one was replaced atomically, so this file was edited or \
+                 damaged outside sheetflow: start the run again without --resume",
+                checkpoint_path.display()
+            )
+        })?;
+        if c.format != FORMAT || c.version != VERSION {
+            bail!(
+                "{} is not a version {VERSION} coupled checkpoint",
+                checkpoint_path.display()
+            );
+        }
+        if c.fingerprint != print {
+            bail!(
+                "{} was written for other case parameters than {}: resume with the case.toml of that run",
+                checkpoint_path.display(),
+                out.join("case.toml").display()
+            );
+        }
+        column
+            .restore(c.column.into())
+            .map_err(|e| anyhow::anyhow!("{}: {e}", checkpoint_path.display()))?;
+        truncate(&out.join("series.csv"), c.series_bytes)?;
+        truncate(&out.join("fluid.csv"), c.fluid_bytes)?;
+        let world = World::resume(config.clone(), case.particle_classes(), c.dem.snapshot())?;
+        (world, c.bottom, c.exchange, c.times, c.initial_heights)
+    } else {
+        // The copy keeps the case's name, which came from its file name.
+        let named = if toml::from_str::<toml::Table>(case_text).is_ok_and(|t| t.contains_key("name")) {
+            case_text.to_string()
+        } else {
+            format!("name = {:?}\n{case_text}", case.name())
+        };
+        write_atomically(&out.join("case.toml"), named.as_bytes())?;
+        let (settled, _) = bed::prepare(case, &config, &out.join("bed.json"), progress)?;
+        // The flow starts at t = 0 on the settled bed: the run's clock starts there too.
+        let mut snapshot = settled.snapshot();
+        snapshot.time = 0.0;
+        snapshot.steps = 0;
+        let world = World::resume(config.clone(), case.particle_classes(), snapshot)?;
+        let bottom = column_bottom(case, &world);
+        for f in ["series.csv", "fluid.csv"] {
+            let _ = std::fs::remove_file(out.join(f));
+        }
+        let heights = class_heights(&world);
+        (world, bottom, 0, [0.0; 4], heights)
+    };
+    let area = case.domain.length * case.domain.width;
+    let settings = Settings {
+        mode: match case.coupling.mode {
+            CouplingMode::OneWay => Mode::OneWay,
+            CouplingMode::TwoWay => Mode::TwoWay,
+        },
+        steps_per_exchange: plan.steps_per_exchange,
+        bottom,
+        fluctuation: case.coupling.fluctuation.then(|| Fluctuation::new(case.coupling.seed)),
+        density: case.fluid.density,
+        cell_volume: (0..column.grid().len())
+            .map(|i| column.grid().width(i) * area)
+            .collect(),
+        fluid_fraction_floor: case.coupling.fluid_fraction_floor,
+    };
+    let cells = column.grid().len();
+    let fluid = BuiltinFluid::new(column, case.coupling.fluid_steps, plan.interval);
+    let mut coupler = Coupler::new(world, fluid, settings, start);
+    coupler.times = StageTimes {
+        dem: stored_times[0],
+        fluid: stored_times[1],
+        exchange: stored_times[2],
+    };
+    let mut output_seconds = stored_times[3];
+    let names: Vec<String> = coupler.world.classes().iter().map(|c| c.name.clone()).collect();
+    if start == 0 {
+        let t = Instant::now();
+        write_outputs(out, &coupler, &plan, &names, &initial_heights, case, true)?;
+        output_seconds += t.elapsed().as_secs_f64();
+    }
+    let total = plan.exchanges as f64 * plan.interval;
+    let bar = progress.bar(&format!("coupled run, {} grains", coupler.world.state().len()), total);
+    let started = Instant::now();
+    let first_step = coupler.world.steps();
+    while coupler.exchange() < plan.exchanges {
+        coupler.exchange_step()?;
+        let e = coupler.exchange();
+        let t = Instant::now();
+        if e.is_multiple_of(plan.series_every) || e.is_multiple_of(plan.output_every) {
+            write_outputs(out, &coupler, &plan, &names, &initial_heights, case, false)?;
+        }
+        if e.is_multiple_of(plan.checkpoint_every) || e == plan.exchanges {
+            output_seconds += t.elapsed().as_secs_f64();
+            let stored = StoredRun {
+                print: &print,
+                bottom,
+                output_seconds,
+                initial_heights: &initial_heights,
+            };
+            save_checkpoint(&checkpoint_path, &coupler, case, out, &stored)?;
+        } else {
+            output_seconds += t.elapsed().as_secs_f64();
+        }
+        let steps = coupler.world.steps() - first_step;
+        let rate = steps as f64 / started.elapsed().as_secs_f64().max(1e-9);
+        bar.update(coupler.world.time(), &format!("{rate:.0} steps/s"));
+        if e.is_multiple_of(plan.output_every) && !progress_is_terminal() {
+            bar.line(&format!(
+                "t = {:.4} s: exchange {e} of {}, {rate:.0} DEM steps/s",
+                coupler.world.time(),
+                plan.exchanges
+            ));
+        }
+    }
+    bar.finish("coupled run done");
+    let times = coupler.times;
+    let wall = times.dem + times.fluid + times.exchange + output_seconds;
+    let particles = coupler.world.state().len();
+    let now = class_heights(&coupler.world);
+    let summary = CoupledSummary {
+        case: case.name().into(),
+        out: out.to_path_buf(),
+        particles,
+        mode: format!("{:?}", case.coupling.mode),
+        fluid: format!("{:?}", case.coupling.fluid),
+        cells,
+        column_bottom: bottom,
+        time: coupler.world.time(),
+        resumed_from_exchange: resume.then_some(start),
+        stage_seconds: StageSeconds {
+            dem: times.dem,
+            fluid: times.fluid,
+            exchange: times.exchange,
+            output: output_seconds,
+        },
+        non_dem_fraction: (wall - times.dem) / wall.max(1e-12),
+        ns_per_particle_step: times.dem * 1e9 / (coupler.world.steps().max(1) as f64 * particles as f64),
+        classes: names
+            .iter()
+            .zip(now.iter().zip(&initial_heights))
+            .map(|(n, (h, h0))| (n.clone(), *h, h - h0))
+            .collect(),
+        last_momentum_exchange: (case.coupling.mode == CouplingMode::TwoWay)
+            .then_some((coupler.last_impulse, coupler.last_handed_momentum)),
+        schedule: plan,
+    };
+    write_atomically(&out.join("summary.json"), &serde_json::to_vec_pretty(&summary)?)?;
+    Ok(summary)
+}
+
+fn progress_is_terminal() -> bool {
+    use std::io::IsTerminal;
+    std::io::stderr().is_terminal()
+}
+
+/// Mean centre height per class, m.
+fn class_heights(world: &World) -> Vec<f64> {
+    let s = world.state();
+    let n = world.classes().len();
+    let (mut sum, mut count) = (vec![0.0; n], vec![0usize; n]);
+    for (x, &c) in s.position.iter().zip(&s.class) {
+        sum[c as usize] += x.y;
+        count[c as usize] += 1;
+    }
+    sum.iter().zip(&count).map(|(s, &c)| s / c.max(1) as f64).collect()
+}
+
+fn truncate(path: &Path, len: u64) -> Result<()> {
+    let f = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .with_context(|| format!("cannot resume: {} is missing", path.display()))?;
+    f.set_len(len)?;
+    Ok(())
+}
+
+fn append(path: &Path, header: &str, text: &str) -> Result<()> {
+    let new = !path.exists();
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(path)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    if new {
+        f.write_all(header.as_bytes())?;
+    }
+    f.write_all(text.as_bytes())?;
+    f.sync_data()?;
+    Ok(())
+}
+
+/// The per-class statistics row (and, at output times, the snapshot and profile).
+fn write_outputs(
+    out: &Path,
+    coupler: &Coupler<BuiltinFluid>,
+    plan: &Schedule,
+    names: &[String],
+    initial: &[f64],
+    case: &Case,
+    force_all: bool,
+) -> Result<()> {
+    let e = coupler.exchange();
+    let world = &coupler.world;
+    let time = world.time();
+    let phase = 360.0 * (time / case.flow.as_ref().map_or(1.0, |f| f.period)).fract();
+    if force_all || e.is_multiple_of(plan.series_every) {
+        let s = world.state();
+        let k = world.class_constants();
+        let n = names.len();
+        let area = case.domain.length * case.domain.width;
+        let (mut height, mut count, mut flux) = (vec![0.0; n], vec![0usize; n], vec![0.0; n]);
+        for ((x, v), &c) in s.position.iter().zip(&s.velocity).zip(&s.class) {
+            let c = c as usize;
+            height[c] += x.y;
+            count[c] += 1;
+            flux[c] += dem::particles::A3 * (2.0 * k[c].radius).powi(3) * v.x / area;
+        }
+        let mut header = String::from("time_s,phase_deg,exchange,kinetic_energy_J");
+        for name in names {
+            let _ = write!(header, ",height_{name}_m,rise_{name}_m,transport_{name}_m2_s");
+        }
+        header.push('\n');
+        let mut row = format!("{time:.9},{phase:.3},{e},{:.9e}", world.kinetic_energy());
+        for c in 0..n {
+            let h = height[c] / count[c].max(1) as f64;
+            let _ = write!(row, ",{h:.9e},{:.9e},{:.9e}", h - initial[c], flux[c]);
+        }
+        row.push('\n');
+        append(&out.join("series.csv"), &header, &row)?;
+    }
+    if force_all || e.is_multiple_of(plan.output_every) {
+        snapshots::write(&out.join("snapshots").join(format!("{e:08}.bin")), world)?;
+        let p = coupler.profile();
+        let mut rows = String::new();
+        for (i, y) in p.centres.iter().enumerate() {
+            let _ = writeln!(rows, "{time:.9},{phase:.3},{i},{y:.6e},{:.9e},{:.9e}", p.u[i], p.k[i]);
+        }
+        append(
+            &out.join("fluid.csv"),
+            "time_s,phase_deg,cell,y_above_bottom_m,u_m_s,k_m2_s2\n",
+            &rows,
+        )?;
+    }
+    Ok(())
+}
+
+/// What a checkpoint keeps besides the grains and the column.
+struct StoredRun<'a> {
+    print: &'a str,
+    bottom: f64,
+    output_seconds: f64,
+    initial_heights: &'a [f64],
+}
+
+fn save_checkpoint(
+    path: &Path,
+    coupler: &Coupler<BuiltinFluid>,
+    case: &Case,
+    out: &Path,
+    run: &StoredRun,
+) -> Result<()> {
+    let (print, bottom, output_seconds) = (run.print, run.bottom, run.output_seconds);
+    let world = &coupler.world;
+    let names = world.classes().iter().map(|c| c.name.clone()).collect();
+    let size = |f: &str| std::fs::metadata(out.join(f)).map(|m| m.len()).unwrap_or(0);
+    let t = coupler.times;
+    let c = RunCheckpoint {
+        format: FORMAT.into(),
+        version: VERSION,
+        fingerprint: print.into(),
+        exchange: coupler.exchange(),
+        bottom,
+        dem: Checkpoint::new(case.name(), print, names, &world.snapshot()),
+        column: coupler.fluid.state().into(),
+        series_bytes: size("series.csv"),
+        fluid_bytes: size("fluid.csv"),
+        times: [t.dem, t.fluid, t.exchange, output_seconds],
+        initial_heights: run.initial_heights.to_vec(),
+    };
+    write_atomically(path, &serde_json::to_vec(&c)?)
+}
