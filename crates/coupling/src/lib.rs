@@ -6,4 +6,5 @@
 pub mod coupler;
 pub mod crosscheck;
 pub mod exchange;
+pub mod hook;
 pub mod openfoam;

@@ -155,3 +155,103 @@ fn grain_drag_slows_the_fluid_near_the_bed_in_two_way_coupling() {
     let (u1, u2) = (one.profile().u[0], two.profile().u[0]);
     assert!(u2 < u1, "two-way first cell {u2} m/s, one-way {u1} m/s");
 }
+
+/// The installed OpenFOAM, or None with the reason printed (an error when CI requires it).
+fn openfoam() -> Option<coupling::openfoam::Installation> {
+    match coupling::openfoam::Installation::locate() {
+        Ok(i) => Some(i),
+        Err(e) if std::env::var_os("SHEETFLOW_REQUIRE_OPENFOAM").is_some() => {
+            panic!("SHEETFLOW_REQUIRE_OPENFOAM is set but OpenFOAM is not usable: {e}")
+        }
+        Err(e) => {
+            eprintln!("skipped: {e}");
+            None
+        }
+    }
+}
+
+/// A folder other users may enter (a solver run as `nobody` must reach its case).
+fn open_tempdir() -> tempfile::TempDir {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
+    dir
+}
+
+fn foam_coupler(
+    foam: coupling::openfoam::Installation,
+    mode: Mode,
+    transport: coupling::openfoam::live::Transport,
+    dir: &std::path::Path,
+    exchanges: usize,
+) -> Coupler<coupling::openfoam::live::FoamFluid> {
+    let world = world();
+    let dt = world.config().dt;
+    let builtin = column();
+    let (u, k, eps) = builtin.fields();
+    let case = coupling::openfoam::case::ColumnCase {
+        grid: builtin.grid().clone(),
+        viscosity: 1e-6,
+        closure: builtin.closure(),
+        constants: *builtin.constants(),
+        forcing: *builtin.forcing().unwrap(),
+        dt: 10.0 * dt,
+        steps: exchanges,
+        write_every: 1,
+        initial: coupling::openfoam::case::InitialState {
+            u: u.to_vec(),
+            k: k.to_vec(),
+            epsilon: eps.to_vec(),
+        },
+    };
+    let fluid =
+        coupling::openfoam::live::FoamFluid::start(foam, case, dir, 1, transport, std::time::Duration::from_secs(120))
+            .unwrap();
+    let area = LENGTH * WIDTH;
+    let settings = Settings {
+        mode,
+        steps_per_exchange: 10,
+        bottom: BOTTOM,
+        fluctuation: None,
+        density: 1000.0,
+        cell_volume: (0..builtin.grid().len())
+            .map(|i| builtin.grid().width(i) * area)
+            .collect(),
+        fluid_fraction_floor: 1.0,
+    };
+    Coupler::new(world, fluid, settings, 0)
+}
+
+#[test]
+fn file_and_socket_transports_give_the_same_run() {
+    let Some(foam) = openfoam() else { return };
+    let hook = std::path::PathBuf::from(env!("CARGO_BIN_EXE_sheetflow-hook"));
+    let n = 6;
+    let (d1, d2) = (open_tempdir(), open_tempdir());
+    let mut file = foam_coupler(
+        foam.clone(),
+        Mode::OneWay,
+        coupling::openfoam::live::Transport::File,
+        d1.path(),
+        n,
+    );
+    let mut socket = foam_coupler(
+        foam,
+        Mode::OneWay,
+        coupling::openfoam::live::Transport::Socket { hook },
+        d2.path(),
+        n,
+    );
+    let mut builtin = coupler(Mode::OneWay, 1.0);
+    for _ in 0..n {
+        file.exchange_step().unwrap();
+        socket.exchange_step().unwrap();
+        builtin.exchange_step().unwrap();
+    }
+    socket.fluid.finish().unwrap();
+    let (a, b, c) = (&file.profile().u, &socket.profile().u, &builtin.profile().u);
+    let d_fs = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let d_fb = a.iter().zip(c).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    eprintln!("file vs socket {d_fs:.3e} m/s, file vs built-in {d_fb:.3e} m/s");
+    assert!(d_fs < 1e-9, "file and socket transports differ by {d_fs} m/s");
+}

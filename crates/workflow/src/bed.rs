@@ -26,23 +26,18 @@ pub struct BedReport {
     pub rms_speed: f64,
 }
 
-/// The parts of a case that shape its bed.
-#[derive(Serialize)]
-struct BedParameters<'a> {
-    case: &'a Case,
-    dt: f64,
-}
-
-/// The fingerprint of the case's bed.
+/// The fingerprint of the case's bed: every key of the case except those that do not shape
+/// the settled bed (its name, the shaking, the benchmark lengths, the flow, the coupling and
+/// the cross-check), and the time step.
 pub fn bed_fingerprint(case: &Case, config: &Config) -> String {
-    let mut shape = case.clone();
-    shape.name = None;
-    shape.shaking = None;
-    shape.bench = Default::default();
-    fingerprint(&BedParameters {
-        case: &shape,
-        dt: config.dt,
-    })
+    let mut shape = serde_json::to_value(case).expect("a case serialises");
+    if let Some(map) = shape.as_object_mut() {
+        for key in ["name", "shaking", "bench", "flow", "coupling", "crosscheck"] {
+            map.remove(key);
+        }
+        map.insert("dt".into(), serde_json::json!(config.dt));
+    }
+    fingerprint(&shape)
 }
 
 /// Loads the settled bed of `case` from `path`, or makes and stores it. Returns a world

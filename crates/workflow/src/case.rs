@@ -123,6 +123,16 @@ pub enum FluidName {
     Openfoam,
 }
 
+/// How the coupler talks to OpenFOAM.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum TransportName {
+    /// One pimpleFoam call per exchange (restart mode): exact, slow.
+    File,
+    /// One running pimpleFoam held in lock-step over a Unix socket (persistent mode).
+    Socket,
+}
+
 /// `[coupling]`: the coupled run of the bed and the flow.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -131,6 +141,10 @@ pub struct CouplingSpec {
     pub mode: CouplingMode,
     /// "builtin" (default) or "openfoam".
     pub fluid: FluidName,
+    /// With OpenFOAM: "socket" (default, persistent mode) or "file" (restart mode).
+    pub transport: TransportName,
+    /// How long OpenFOAM may take for one exchange before the run stops, s (default 120).
+    pub timeout: f64,
     /// Time between exchanges, s; a whole number of DEM steps. Default: the whole number of
     /// DEM steps nearest to T/2000.
     pub exchange_interval: Option<f64>,
@@ -164,6 +178,8 @@ impl Default for CouplingSpec {
         CouplingSpec {
             mode: CouplingMode::OneWay,
             fluid: FluidName::Builtin,
+            transport: TransportName::Socket,
+            timeout: 120.0,
             exchange_interval: None,
             fluid_steps: 1,
             periods: 2.0,

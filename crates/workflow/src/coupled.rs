@@ -10,13 +10,16 @@
 //! each stage.
 
 use crate::bed;
-use crate::case::{Case, CouplingMode, FlowSpec, FluidName};
+use crate::case::{Case, CouplingMode, FlowSpec, FluidName, TransportName};
 use crate::checkpoint::{fingerprint, write_atomically, Checkpoint};
 use crate::progress::Progress;
 use crate::snapshots;
 use anyhow::{bail, Context, Result};
 use column::{ColumnState, Fluctuation};
-use coupling::coupler::{BuiltinFluid, Coupler, Mode, Settings, StageTimes};
+use coupling::coupler::{BuiltinFluid, Coupler, FluidSolver, Mode, Settings, StageTimes};
+use coupling::openfoam::case::{ColumnCase, InitialState};
+use coupling::openfoam::live::{FoamFluid, Transport};
+use coupling::openfoam::Installation;
 use dem::World;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -176,7 +179,8 @@ struct RunCheckpoint {
     exchange: u64,
     bottom: f64,
     dem: Checkpoint,
-    column: StoredColumn,
+    /// The built-in column's state (none with OpenFOAM, whose runs cannot be resumed yet).
+    column: Option<StoredColumn>,
     series_bytes: u64,
     fluid_bytes: u64,
     times: [f64; 4],
@@ -242,13 +246,6 @@ pub fn run(
     resume: bool,
     progress: &Progress,
 ) -> Result<CoupledSummary> {
-    if case.coupling.fluid == FluidName::Openfoam {
-        bail!(
-            "coupling.fluid = \"openfoam\" is not available in coupled runs yet (the OpenFOAM transports are being \
-             built); use coupling.fluid = \"builtin\", or cross-check the column against OpenFOAM with sheetflow \
-             validate fluid"
-        );
-    }
     std::fs::create_dir_all(out.join("snapshots")).with_context(|| format!("cannot create {}", out.display()))?;
     let config = case.engine_config()?;
     let plan = schedule(case, flow, config.dt)?;
@@ -286,8 +283,15 @@ pub fn run(
                 out.join("case.toml").display()
             );
         }
+        let Some(stored) = c.column else {
+            bail!(
+                "{} is from a run with OpenFOAM, which cannot be resumed yet: start it again, or use \
+                 coupling.fluid = \"builtin\"",
+                checkpoint_path.display()
+            );
+        };
         column
-            .restore(c.column.into())
+            .restore(stored.into())
             .map_err(|e| anyhow::anyhow!("{}: {e}", checkpoint_path.display()))?;
         truncate(&out.join("series.csv"), c.series_bytes)?;
         truncate(&out.join("fluid.csv"), c.fluid_bytes)?;
@@ -330,8 +334,135 @@ pub fn run(
         fluid_fraction_floor: case.coupling.fluid_fraction_floor,
     };
     let cells = column.grid().len();
-    let fluid = BuiltinFluid::new(column, case.coupling.fluid_steps, plan.interval);
-    let mut coupler = Coupler::new(world, fluid, settings, start);
+    let begin = Begin {
+        start,
+        stored_times,
+        initial_heights,
+        bottom,
+        print,
+        resume,
+        cells,
+    };
+    match case.coupling.fluid {
+        FluidName::Builtin => {
+            let fluid = BuiltinFluid::new(column, case.coupling.fluid_steps, plan.interval);
+            drive(
+                case,
+                out,
+                plan,
+                Coupler::new(world, fluid, settings, start),
+                begin,
+                progress,
+            )
+        }
+        FluidName::Openfoam => {
+            let foam = Installation::locate()?;
+            let (u, k, epsilon) = column.fields();
+            let foam_case = ColumnCase {
+                grid: column.grid().clone(),
+                viscosity: column.viscosity(),
+                closure: column.closure(),
+                constants: *column.constants(),
+                forcing: *column.forcing().expect("a [flow] column is driven by its forcing"),
+                dt: plan.fluid_dt,
+                steps: (plan.exchanges * case.coupling.fluid_steps) as usize,
+                write_every: case.coupling.fluid_steps as usize,
+                initial: InitialState {
+                    u: u.to_vec(),
+                    k: k.to_vec(),
+                    epsilon: epsilon.to_vec(),
+                },
+            };
+            let transport = match case.coupling.transport {
+                TransportName::File => Transport::File,
+                TransportName::Socket => Transport::Socket { hook: hook_path()? },
+            };
+            let timeout = std::time::Duration::from_secs_f64(case.coupling.timeout);
+            let dir = out.join("openfoam");
+            std::fs::create_dir_all(&dir)?;
+            let fluid = FoamFluid::start(foam, foam_case, &dir, case.coupling.fluid_steps, transport, timeout)?;
+            drive(
+                case,
+                out,
+                plan,
+                Coupler::new(world, fluid, settings, start),
+                begin,
+                progress,
+            )
+        }
+    }
+}
+
+/// The hook program, beside this one.
+fn hook_path() -> Result<PathBuf> {
+    let exe = std::env::current_exe().context("cannot find the running program")?;
+    let hook = exe.with_file_name("sheetflow-hook");
+    if !hook.is_file() {
+        bail!(
+            "{} is missing: the socket transport needs it beside sheetflow (cargo build --release builds both), \
+             or use coupling.transport = \"file\"",
+            hook.display()
+        );
+    }
+    Ok(hook)
+}
+
+/// Where a run starts from.
+struct Begin {
+    start: u64,
+    stored_times: [f64; 4],
+    initial_heights: Vec<f64>,
+    bottom: f64,
+    print: String,
+    resume: bool,
+    cells: usize,
+}
+
+/// What a fluid keeps in a checkpoint.
+trait Checkpointed {
+    /// The state to store, or none where the fluid cannot be resumed.
+    fn stored(&self) -> Option<StoredColumn>;
+    /// Ends the fluid (a running solver) and checks how it ended.
+    fn finish(&mut self) -> Result<()>;
+}
+
+impl Checkpointed for BuiltinFluid {
+    fn stored(&self) -> Option<StoredColumn> {
+        Some(self.state().into())
+    }
+    fn finish(&mut self) -> Result<()> {
+        Ok(())
+    }
+}
+
+impl Checkpointed for FoamFluid {
+    fn stored(&self) -> Option<StoredColumn> {
+        None
+    }
+    fn finish(&mut self) -> Result<()> {
+        Ok(FoamFluid::finish(self)?)
+    }
+}
+
+/// Runs the coupled loop to the end, with outputs and checkpoints, and writes the summary.
+fn drive<F: FluidSolver + Checkpointed>(
+    case: &Case,
+    out: &Path,
+    plan: Schedule,
+    mut coupler: Coupler<F>,
+    begin: Begin,
+    progress: &Progress,
+) -> Result<CoupledSummary> {
+    let Begin {
+        start,
+        stored_times,
+        initial_heights,
+        bottom,
+        print,
+        resume,
+        cells,
+    } = begin;
+    let checkpoint_path = out.join("checkpoint.json");
     coupler.times = StageTimes {
         dem: stored_times[0],
         fluid: stored_times[1],
@@ -349,7 +480,15 @@ pub fn run(
     let started = Instant::now();
     let first_step = coupler.world.steps();
     while coupler.exchange() < plan.exchanges {
-        coupler.exchange_step()?;
+        if let Err(e) = coupler.exchange_step() {
+            let _ = coupler.fluid.finish();
+            return Err(anyhow::Error::new(e).context(format!(
+                "the coupled run stopped at t = {:.6} s (exchange {}); the last checkpoint, {}, is kept",
+                coupler.world.time(),
+                coupler.exchange(),
+                checkpoint_path.display()
+            )));
+        }
         let e = coupler.exchange();
         let t = Instant::now();
         if e.is_multiple_of(plan.series_every) || e.is_multiple_of(plan.output_every) {
@@ -378,6 +517,7 @@ pub fn run(
             ));
         }
     }
+    coupler.fluid.finish()?;
     bar.finish("coupled run done");
     let times = coupler.times;
     let wall = times.dem + times.fluid + times.exchange + output_seconds;
@@ -456,9 +596,9 @@ fn append(path: &Path, header: &str, text: &str) -> Result<()> {
 }
 
 /// The per-class statistics row (and, at output times, the snapshot and profile).
-fn write_outputs(
+fn write_outputs<F: FluidSolver>(
     out: &Path,
-    coupler: &Coupler<BuiltinFluid>,
+    coupler: &Coupler<F>,
     plan: &Schedule,
     names: &[String],
     initial: &[f64],
@@ -518,9 +658,9 @@ struct StoredRun<'a> {
     initial_heights: &'a [f64],
 }
 
-fn save_checkpoint(
+fn save_checkpoint<F: FluidSolver + Checkpointed>(
     path: &Path,
-    coupler: &Coupler<BuiltinFluid>,
+    coupler: &Coupler<F>,
     case: &Case,
     out: &Path,
     run: &StoredRun,
@@ -537,7 +677,7 @@ fn save_checkpoint(
         exchange: coupler.exchange(),
         bottom,
         dem: Checkpoint::new(case.name(), print, names, &world.snapshot()),
-        column: coupler.fluid.state().into(),
+        column: coupler.fluid.stored(),
         series_bytes: size("series.csv"),
         fluid_bytes: size("fluid.csv"),
         times: [t.dem, t.fluid, t.exchange, output_seconds],

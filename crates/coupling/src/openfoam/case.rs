@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 /// The column's width in x and z, m (one cell; irrelevant to a 1-D solution).
-const WIDTH: f64 = 0.01;
+pub(crate) const WIDTH: f64 = 0.01;
 
 /// The templates, compiled into the program so that it runs from any folder.
 mod templates {
@@ -78,6 +78,27 @@ pub struct ColumnCase {
     pub write_every: usize,
     /// The state at t = 0.
     pub initial: InitialState,
+}
+
+/// What a coupled run adds to a column case.
+#[derive(Clone, Debug, Default)]
+pub struct Extras {
+    /// The end time, s, where it is not the case's steps × Δt (a restart run stops at each
+    /// exchange).
+    pub end_time: Option<f64>,
+    /// Fields are written every this many steps, where not the case's `write_every`.
+    pub write_every: Option<usize>,
+    /// More function objects (dictionary entries of `functions`).
+    pub functions: String,
+    /// Top-level controlDict entries (e.g. `OptimisationSwitches`).
+    pub switches: String,
+    /// Whether the solver re-reads changed dictionaries while it runs.
+    pub modifiable: bool,
+    /// More fvOptions entries (the two-way sources).
+    pub sources: String,
+    /// Leave out the per-step probes of the first cell and the wall (a coupled run reads
+    /// whole profiles instead).
+    pub no_wall_probes: bool,
 }
 
 /// The boundaryFoam half channel.
@@ -180,7 +201,7 @@ fn write(dir: &Path, relative: &str, text: &str) -> Result<(), FoamError> {
 }
 
 /// A number as OpenFOAM reads it back bit for bit.
-fn num(x: f64) -> String {
+pub(crate) fn num(x: f64) -> String {
     format!("{x:e}")
 }
 
@@ -271,12 +292,18 @@ fn write_initial(
 }
 
 impl ColumnCase {
-    fn turbulent(&self) -> bool {
+    /// Whether the case has a turbulence model.
+    pub fn turbulent(&self) -> bool {
         matches!(self.closure, Closure::KEpsilon(_))
     }
 
     /// Writes the case into `dir` (created if needed; an existing case there is replaced).
     pub fn write(&self, dir: &Path) -> Result<(), FoamError> {
+        self.write_with(dir, &Extras::default())
+    }
+
+    /// Writes the case with the additions of a coupled run (see [`Extras`]).
+    pub fn write_with(&self, dir: &Path, extras: &Extras) -> Result<(), FoamError> {
         let n = self.grid.len();
         assert!(
             self.initial.u.len() == n
@@ -294,9 +321,20 @@ impl ColumnCase {
             Closure::Laminar => None,
         };
         let mut values = common(&self.grid, self.viscosity, &self.constants, wall);
-        let end = self.dt * self.steps as f64;
+        let end = extras.end_time.unwrap_or(self.dt * self.steps as f64);
         let probe_fields = if self.turbulent() { "U k" } else { "U" };
-        let wall_probe = if self.turbulent() {
+        let first_cell = if extras.no_wall_probes {
+            String::new()
+        } else {
+            format!(
+                "    firstCell\n    {{\n        type            probes;\n        libs            (\"libsampling.so\");\n        \
+                 writeControl    timeStep;\n        writeInterval   1;\n        fields          ({probe_fields});\n        \
+                 probeLocations  (({c} {y} {c}));\n    }}",
+                c = num(0.5 * WIDTH),
+                y = num(self.grid.centres[0])
+            )
+        };
+        let wall_probe = if self.turbulent() && !extras.no_wall_probes {
             format!(
                 "    wallNut\n    {{\n        type            patchProbes;\n        libs            (\"libsampling.so\");\n        \
                  writeControl    timeStep;\n        writeInterval   1;\n        patches         (bottom);\n        \
@@ -309,11 +347,19 @@ impl ColumnCase {
         values.extend([
             ("endTime", num(end)),
             ("deltaT", num(self.dt)),
-            ("writeInterval", self.write_every.to_string()),
-            ("probeFields", probe_fields.to_string()),
-            ("centre", num(0.5 * WIDTH)),
-            ("firstCentre", num(self.grid.centres[0])),
+            (
+                "writeInterval",
+                extras.write_every.unwrap_or(self.write_every).to_string(),
+            ),
+            ("firstCell", first_cell),
             ("wallProbe", wall_probe),
+            ("functions", extras.functions.clone()),
+            ("switches", extras.switches.clone()),
+            (
+                "modifiable",
+                if extras.modifiable { "true" } else { "false" }.to_string(),
+            ),
+            ("sources", extras.sources.clone()),
             (
                 "simulationType",
                 if self.turbulent() { "RAS" } else { "laminar" }.to_string(),
@@ -505,7 +551,12 @@ fn wall_value(dir: &Path, profile: &Profile) -> Result<f64, FoamError> {
 
 /// Writes the cell centres with `postProcess -func writeCellCentres` and checks them against
 /// the grid (to 1e-9 of the height).
-fn mesh_centres(foam: &Installation, dir: &Path, grid: &Grid, timeout: Duration) -> Result<Vec<f64>, FoamError> {
+pub(crate) fn mesh_centres(
+    foam: &Installation,
+    dir: &Path,
+    grid: &Grid,
+    timeout: Duration,
+) -> Result<Vec<f64>, FoamError> {
     foam.run(
         "postProcess",
         &["-func", "writeCellCentres", "-time", "0"],
@@ -541,7 +592,7 @@ fn mesh_centres(foam: &Installation, dir: &Path, grid: &Grid, timeout: Duration)
 }
 
 /// The time folders after 0, in order.
-fn time_folders(dir: &Path) -> Result<Vec<(f64, PathBuf)>, FoamError> {
+pub(crate) fn time_folders(dir: &Path) -> Result<Vec<(f64, PathBuf)>, FoamError> {
     let entries = std::fs::read_dir(dir).map_err(|e| FoamError::Io {
         path: dir.to_path_buf(),
         source: e,

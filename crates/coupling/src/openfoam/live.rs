@@ -1,0 +1,546 @@
+//! OpenFOAM as the fluid of a coupled run ([`FoamFluid`], a [`FluidSolver`]), with two
+//! transports:
+//!
+//! - **file** (restart mode): each exchange rewrites the sources and the end time, runs
+//!   pimpleFoam from the latest time to the exchange time, and reads the written U and k
+//!   back. Exact, and slow: about 0.09 s per call, most of it start-up.
+//! - **socket** (persistent mode): one pimpleFoam runs the whole time. A `probes` function
+//!   object samples U and k at every cell centre at the end of each exchange interval, and
+//!   a `systemCall` function object then runs `sheetflow-hook`, which connects to this
+//!   process's Unix socket and blocks until it is told to go on. Sources are rewritten
+//!   atomically between exchanges and re-read by the running solver (timeStamp checking,
+//!   zero skew). Two facts of the stock solver shape it (../shared/docs/openfoam-notes.md):
+//!   a rewritten source takes effect one fluid step late (the solver re-reads changed files
+//!   before it runs the hook of the step that ends the interval), so a two-way source acts
+//!   on the interval's steps 2 … n and the next interval's first step, shifting it by one
+//!   fluid step; and `systemCall` refuses to run as root, so a root orchestrator runs the
+//!   solver as the unprivileged user `nobody` (through runuser), with the case folder and the
+//!   socket opened to it.
+//!
+//! Either way a solver that exits, hangs past the timeout or writes something unreadable
+//! stops the run with a [`FoamError`] that says so.
+
+use super::case::{num, time_folders, ColumnCase, Extras, WIDTH};
+use super::fields::{parse_probes, read_field};
+use super::{excerpt, FoamError, Installation};
+use crate::coupler::{CouplingError, FluidSolver, FluidSources};
+use crate::exchange::{Profile, Stamp};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+use tokio::io::{AsyncBufReadExt, AsyncWriteExt, BufReader};
+use tokio::net::{UnixListener, UnixStream};
+
+/// How the coupler talks to OpenFOAM.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Transport {
+    /// One pimpleFoam call per exchange.
+    File,
+    /// One running pimpleFoam in lock-step; `hook` is the path of `sheetflow-hook`.
+    Socket {
+        /// The hook program.
+        hook: PathBuf,
+    },
+}
+
+enum Live {
+    File,
+    Socket {
+        runtime: tokio::runtime::Runtime,
+        listener: UnixListener,
+        socket: PathBuf,
+        hook: PathBuf,
+        child: Option<Child>,
+        held: Option<UnixStream>,
+    },
+}
+
+/// OpenFOAM's pimpleFoam as the fluid of a coupled run.
+pub struct FoamFluid {
+    foam: Installation,
+    dir: PathBuf,
+    case: ColumnCase,
+    substeps: u64,
+    interval: f64,
+    timeout: Duration,
+    live: Live,
+    latest: Profile,
+    /// Wall time inside OpenFOAM calls or waiting for the solver, s.
+    pub solver_seconds: f64,
+}
+
+/// The effective user id of this process, from /proc (0 for root).
+fn effective_uid() -> Option<u32> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("Uid:"))?;
+    line.split_whitespace().nth(2)?.parse().ok()
+}
+
+/// Opens `dir` and everything in it to other users (the solver run as `nobody`).
+fn open_to_others(dir: &Path) -> std::io::Result<()> {
+    use std::os::unix::fs::PermissionsExt;
+    let meta = std::fs::metadata(dir)?;
+    let mode = if meta.is_dir() { 0o777 } else { 0o666 };
+    std::fs::set_permissions(dir, std::fs::Permissions::from_mode(mode))?;
+    if meta.is_dir() {
+        for entry in std::fs::read_dir(dir)? {
+            open_to_others(&entry?.path())?;
+        }
+    }
+    Ok(())
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> FoamError + '_ {
+    move |source| FoamError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Writes `text` to `path` through a temporary file and a rename, so that a running solver
+/// never reads half a file.
+fn write_atomically(path: &Path, text: &str) -> Result<(), FoamError> {
+    let tmp = path.with_extension("sheetflow-tmp");
+    std::fs::write(&tmp, text).map_err(io(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(io(path))
+}
+
+impl FoamFluid {
+    /// Writes `case` (its initial state the built-in column's) into `dir`, meshes it, and
+    /// prepares the transport; `substeps` fluid steps of `case.dt` make one exchange
+    /// interval, and `case.steps` steps the whole run.
+    pub fn start(
+        foam: Installation,
+        case: ColumnCase,
+        dir: &Path,
+        substeps: u64,
+        transport: Transport,
+        timeout: Duration,
+    ) -> Result<Self, FoamError> {
+        std::fs::create_dir_all(dir).map_err(io(dir))?;
+        // The solver runs in the case folder: the socket's path must not be relative.
+        let dir = &std::fs::canonicalize(dir).map_err(io(dir))?;
+        let interval = case.dt * substeps as f64;
+        let centres = case.grid.centres.clone();
+        let mut functions = String::new();
+        let socket_mode = matches!(transport, Transport::Socket { .. });
+        let socket = dir.join("exchange.sock");
+        if socket_mode {
+            let points: String = centres
+                .iter()
+                .map(|y| format!("({} {} {})", num(0.5 * WIDTH), num(*y), num(0.5 * WIDTH)))
+                .collect::<Vec<_>>()
+                .join(" ");
+            let Transport::Socket { hook } = &transport else {
+                unreachable!()
+            };
+            let _ = write!(
+                functions,
+                "    profile\n    {{\n        type            probes;\n        libs            (\"libsampling.so\");\n        \
+                 writeControl    timeStep;\n        writeInterval   {substeps};\n        fields          ({});\n        \
+                 probeLocations  ({points});\n    }}\n    exchange\n    {{\n        type            systemCall;\n        \
+                 libs            (\"libutilityFunctionObjects.so\");\n        executeControl  timeStep;\n        \
+                 executeInterval {substeps};\n        writeControl    none;\n        executeCalls    (\"{} {}\");\n        \
+                 writeCalls      ();\n        endCalls        ();\n    }}",
+                if case.turbulent() { "U k" } else { "U" },
+                hook.display(),
+                socket.display()
+            );
+        }
+        let extras = Extras {
+            end_time: Some(if socket_mode {
+                case.dt * case.steps as f64
+            } else {
+                interval
+            }),
+            write_every: Some(if socket_mode { case.steps + 1 } else { substeps as usize }),
+            functions,
+            switches: if socket_mode {
+                "OptimisationSwitches\n{\n    fileModificationSkew 0;\n    fileModificationChecking timeStamp;\n}\n"
+                    .into()
+            } else {
+                String::new()
+            },
+            modifiable: socket_mode,
+            sources: "#include \"sources\"".into(),
+            no_wall_probes: true,
+        };
+        case.write_with(dir, &extras)?;
+        write_atomically(&dir.join("constant/sources"), "")?;
+        foam.run("blockMesh", &[], dir, timeout)?;
+        super::case::mesh_centres(&foam, dir, &case.grid, timeout)?;
+        let live = match transport {
+            Transport::File => Live::File,
+            Transport::Socket { hook } => {
+                if !hook.is_file() {
+                    return Err(FoamError::NotInstalled {
+                        program: "sheetflow-hook".into(),
+                        searched: hook.display().to_string(),
+                    });
+                }
+                let runtime = tokio::runtime::Builder::new_current_thread()
+                    .enable_all()
+                    .build()
+                    .map_err(io(dir))?;
+                let _ = std::fs::remove_file(&socket);
+                let listener = {
+                    let _guard = runtime.enter();
+                    UnixListener::bind(&socket).map_err(io(&socket))?
+                };
+                Live::Socket {
+                    runtime,
+                    listener,
+                    socket,
+                    hook,
+                    child: None,
+                    held: None,
+                }
+            }
+        };
+        let k = if case.turbulent() {
+            case.initial.k.clone()
+        } else {
+            vec![0.0; centres.len()]
+        };
+        let latest = Profile {
+            stamp: Stamp { exchange: 0, time: 0.0 },
+            centres,
+            faces: case.grid.faces.clone(),
+            u: case.initial.u.clone(),
+            k,
+        };
+        Ok(FoamFluid {
+            foam,
+            dir: dir.to_path_buf(),
+            case,
+            substeps,
+            interval,
+            timeout,
+            live,
+            latest,
+            solver_seconds: 0.0,
+        })
+    }
+
+    /// The fvOptions entries of the two-way sources, one pair per cell: the explicit part
+    /// S_e (`vectorSemiImplicitSource`, specific) and the implicit coefficient S_i
+    /// (`explicitPorositySource`, fixedCoeff; solved implicitly by the solver).
+    fn sources_text(&self, s: &FluidSources) -> String {
+        let mut text = String::new();
+        for (i, y) in self.case.grid.centres.iter().enumerate() {
+            let point = format!("({} {} {})", num(0.5 * WIDTH), num(*y), num(0.5 * WIDTH));
+            let _ = write!(
+                text,
+                "drag{i}\n{{\n    type vectorSemiImplicitSource;\n    selectionMode points;\n    points ({point});\n    \
+                 volumeMode specific;\n    injectionRateSuSp\n    {{\n        U (({} 0 0) 0);\n    }}\n}}\n",
+                num(s.explicit[i])
+            );
+            if s.implicit[i] > 0.0 && matches!(self.live, Live::File) {
+                let a = num(s.implicit[i]);
+                let _ = write!(
+                    text,
+                    "implicitDrag{i}\n{{\n    type explicitPorositySource;\n    selectionMode points;\n    points ({point});\n    \
+                     explicitPorositySourceCoeffs\n    {{\n        selectionMode points;\n        points ({point});\n        \
+                     type fixedCoeff;\n        active yes;\n        fixedCoeffCoeffs\n        {{\n            alpha ({a} {a} {a});\n            \
+                     beta (0 0 0);\n            rhoRef 1;\n            coordinateSystem\n            {{\n                \
+                     origin (0 0 0);\n                e1 (1 0 0);\n                e2 (0 1 0);\n            }}\n        }}\n    }}\n}}\n"
+                );
+            }
+        }
+        text
+    }
+
+    /// Reads the latest written time (file mode).
+    fn read_written(&self, stamp: Stamp) -> Result<Profile, FoamError> {
+        let folders = time_folders(&self.dir)?;
+        let Some((time, folder)) = folders.last().cloned() else {
+            return Err(FoamError::NoOutput {
+                program: "pimpleFoam".into(),
+                case: self.dir.clone(),
+                what: "no time folder after 0".into(),
+                log: self.dir.join("log.pimpleFoam"),
+            });
+        };
+        let n = self.case.grid.len();
+        let u = read_field(&folder.join("U"), n)?.internal.x();
+        let k = if self.case.turbulent() {
+            read_field(&folder.join("k"), n)?.internal.x()
+        } else {
+            vec![0.0; n]
+        };
+        for (t, old) in &folders[..folders.len() - 1] {
+            if *t < time {
+                let _ = std::fs::remove_dir_all(old);
+            }
+        }
+        Ok(self.profile_of(stamp, time, u, k))
+    }
+
+    fn profile_of(&self, stamp: Stamp, time: f64, u: Vec<f64>, k: Vec<f64>) -> Profile {
+        Profile {
+            stamp: Stamp {
+                exchange: stamp.exchange,
+                time,
+            },
+            centres: self.case.grid.centres.clone(),
+            faces: self.case.grid.faces.clone(),
+            u,
+            k,
+        }
+    }
+
+    /// The last sample of a probes file: its time and one value per probe.
+    fn last_probe(&self, field: &str) -> Result<(f64, Vec<f64>), FoamError> {
+        let path = self.dir.join("postProcessing/profile/0").join(field);
+        let text = std::fs::read_to_string(&path).map_err(io(&path))?;
+        let last = text
+            .lines()
+            .rev()
+            .find(|l| !l.trim().is_empty() && !l.starts_with('#'))
+            .unwrap_or("");
+        let series = parse_probes(last, &path)?;
+        let values = series.values[0].clone();
+        if values.len() != self.case.grid.len() {
+            return Err(FoamError::Malformed {
+                path,
+                line: text.lines().count(),
+                what: format!(
+                    "{} probe values for {} cells (truncated line?)",
+                    values.len(),
+                    self.case.grid.len()
+                ),
+            });
+        }
+        Ok((series.times[0], values))
+    }
+
+    /// Ends the solver (socket mode) and checks that it finished cleanly.
+    pub fn finish(&mut self) -> Result<(), FoamError> {
+        let dir = self.dir.clone();
+        let timeout = self.timeout;
+        if let Live::Socket {
+            runtime, held, child, ..
+        } = &mut self.live
+        {
+            if let Some(mut stream) = held.take() {
+                let _ = runtime.block_on(stream.write_all(b"go\n"));
+            }
+            if let Some(mut c) = child.take() {
+                let started = std::time::Instant::now();
+                loop {
+                    if let Some(status) = c.try_wait().map_err(io(&dir))? {
+                        return check_exit(&dir, status.success(), status.code());
+                    }
+                    if started.elapsed() > timeout {
+                        let _ = c.kill();
+                        let _ = c.wait();
+                        return Err(FoamError::Timeout {
+                            program: "pimpleFoam".into(),
+                            case: dir.clone(),
+                            seconds: timeout.as_secs_f64(),
+                            log: dir.join("log.pimpleFoam"),
+                        });
+                    }
+                    std::thread::sleep(Duration::from_millis(5));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Socket mode: starts the solver on the first call.
+    fn spawn_solver(&mut self) -> Result<(), FoamError> {
+        let Live::Socket {
+            child, socket, hook, ..
+        } = &mut self.live
+        else {
+            return Ok(());
+        };
+        if child.is_some() {
+            return Ok(());
+        }
+        let _ = hook;
+        let exe = self.foam.program("pimpleFoam")?;
+        let log = self.dir.join("log.pimpleFoam");
+        let out = std::fs::File::create(&log).map_err(io(&log))?;
+        let err = out.try_clone().map_err(io(&log))?;
+        let project = format!("WM_PROJECT_DIR={}", self.foam.project_dir.display());
+        let mut command = if effective_uid() == Some(0) {
+            // systemCall refuses to run as root: run the solver as nobody.
+            open_to_others(&self.dir).map_err(io(&self.dir))?;
+            let mut c = Command::new("runuser");
+            c.args(["-u", "nobody", "--", "env", &project]).arg(&exe);
+            c
+        } else {
+            let mut c = Command::new(&exe);
+            c.env("WM_PROJECT_DIR", &self.foam.project_dir);
+            c
+        };
+        let _ = socket;
+        let spawned = command
+            .current_dir(&self.dir)
+            .stdin(Stdio::null())
+            .stdout(out)
+            .stderr(err)
+            .spawn()
+            .map_err(io(&exe))?;
+        *child = Some(spawned);
+        Ok(())
+    }
+
+    /// Socket mode: lets the solver go on (if it is held) and waits for its next `ready`.
+    fn step_socket(&mut self) -> Result<(), FoamError> {
+        let dir = self.dir.clone();
+        let timeout = self.timeout;
+        let Live::Socket {
+            runtime,
+            listener,
+            held,
+            child,
+            ..
+        } = &mut self.live
+        else {
+            unreachable!("socket mode")
+        };
+        let previous = held.take();
+        let child = child.as_mut().expect("the solver was started");
+        let waited = runtime.block_on(async {
+            if let Some(mut stream) = previous {
+                stream.write_all(b"go\n").await?;
+            }
+            let deadline = tokio::time::Instant::now() + timeout;
+            loop {
+                match tokio::time::timeout(Duration::from_millis(50), listener.accept()).await {
+                    Ok(accepted) => {
+                        let (stream, _) = accepted?;
+                        let mut reader = BufReader::new(stream);
+                        let mut line = String::new();
+                        tokio::time::timeout(timeout, reader.read_line(&mut line))
+                            .await
+                            .map_err(|_| std::io::Error::new(std::io::ErrorKind::TimedOut, "hook said nothing"))??;
+                        if line.trim() != "ready" {
+                            return Err(std::io::Error::new(
+                                std::io::ErrorKind::InvalidData,
+                                format!("the hook said {line:?} instead of ready"),
+                            ));
+                        }
+                        return Ok(Some(reader.into_inner()));
+                    }
+                    Err(_) => {
+                        if child.try_wait()?.is_some() || tokio::time::Instant::now() > deadline {
+                            return Ok(None);
+                        }
+                    }
+                }
+            }
+        });
+        match waited.map_err(io(&dir.join("exchange.sock")))? {
+            Some(stream) => {
+                *held = Some(stream);
+                Ok(())
+            }
+            None => match child.try_wait().map_err(io(&dir))? {
+                Some(status) => {
+                    check_exit(&dir, status.success(), status.code())?;
+                    Err(FoamError::NoOutput {
+                        program: "pimpleFoam".into(),
+                        case: dir.clone(),
+                        what: "it ended before the coupled run did (endTime reached, or the hook failed)".into(),
+                        log: dir.join("log.pimpleFoam"),
+                    })
+                }
+                None => {
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    Err(FoamError::Timeout {
+                        program: "pimpleFoam".into(),
+                        case: dir.clone(),
+                        seconds: timeout.as_secs_f64(),
+                        log: dir.join("log.pimpleFoam"),
+                    })
+                }
+            },
+        }
+    }
+}
+
+/// A finished solver's status as an error where it failed.
+fn check_exit(dir: &Path, success: bool, code: Option<i32>) -> Result<(), FoamError> {
+    let log = dir.join("log.pimpleFoam");
+    let text = std::fs::read_to_string(&log).unwrap_or_default();
+    if !success || text.contains("FOAM FATAL") {
+        return Err(FoamError::Failed {
+            program: "pimpleFoam".into(),
+            case: dir.to_path_buf(),
+            status: match code {
+                Some(c) => format!("exit status {c}"),
+                None => "killed by a signal".into(),
+            },
+            log,
+            excerpt: excerpt(&text),
+        });
+    }
+    Ok(())
+}
+
+impl FluidSolver for FoamFluid {
+    fn profile(&self, stamp: Stamp) -> Profile {
+        let mut p = self.latest.clone();
+        p.stamp = stamp;
+        p
+    }
+
+    fn advance(&mut self, stamp: Stamp, sources: Option<&FluidSources>) -> Result<Profile, CouplingError> {
+        let started = std::time::Instant::now();
+        let text = sources.map(|s| self.sources_text(s)).unwrap_or_default();
+        write_atomically(&self.dir.join("constant/sources"), &text)?;
+        let profile = match self.live {
+            Live::File => {
+                let control = self.dir.join("system/controlDict");
+                let dict = std::fs::read_to_string(&control).map_err(io(&control))?;
+                let dict: String = dict
+                    .lines()
+                    .map(|l| {
+                        if l.starts_with("endTime") {
+                            format!("endTime         {};", num(stamp.time))
+                        } else {
+                            l.to_string()
+                        }
+                    })
+                    .collect::<Vec<_>>()
+                    .join("\n");
+                write_atomically(&control, &(dict + "\n"))?;
+                self.foam.run("pimpleFoam", &[], &self.dir, self.timeout)?;
+                self.read_written(stamp)?
+            }
+            Live::Socket { .. } => {
+                self.spawn_solver()?;
+                self.step_socket()?;
+                let (t, u) = self.last_probe("U")?;
+                let k = if self.case.turbulent() {
+                    let (tk, k) = self.last_probe("k")?;
+                    if (tk - t).abs() > 1e-9 * self.interval {
+                        return Err(CouplingError::Fluid(format!(
+                            "the probes of U (t = {t} s) and k (t = {tk} s) disagree: a probe file is truncated"
+                        )));
+                    }
+                    k
+                } else {
+                    vec![0.0; u.len()]
+                };
+                self.profile_of(stamp, t, u, k)
+            }
+        };
+        if profile.u.iter().chain(&profile.k).any(|v| !v.is_finite()) {
+            return Err(CouplingError::Fluid(format!(
+                "OpenFOAM's profile at t = {} s is not finite",
+                profile.stamp.time
+            )));
+        }
+        self.solver_seconds += started.elapsed().as_secs_f64();
+        self.latest = profile.clone();
+        let _ = self.substeps;
+        Ok(profile)
+    }
+}
