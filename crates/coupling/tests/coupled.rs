@@ -1,4 +1,6 @@
-//! Two-way coupling hands the fluid exactly the momentum the grains lose to drag.
+//! Coupled runs: two-way coupling hands the fluid exactly the momentum the grains lose to
+//! drag, and OpenFOAM's two transports (file, socket) give the same run as each other and as
+//! the built-in column within the stated tolerances (each test says its own).
 //!
 //! The scene: 424 seeded grains of the paper's three sizes in a small periodic flume with the
 //! paper's Voigt law, water with C_D = 0.4, and the built-in k–ε column placed with its bottom
@@ -222,6 +224,9 @@ fn foam_coupler(
     Coupler::new(world, fluid, settings, 0)
 }
 
+/// One-way with OpenFOAM over 6 exchanges: the file and socket transports give the same
+/// profile to 1e-9 m/s (the file transport restarts from fields written with 15 digits; the
+/// socket transport reads probes with 15 digits).
 #[test]
 fn file_and_socket_transports_give_the_same_run() {
     let Some(foam) = openfoam() else { return };
@@ -254,4 +259,181 @@ fn file_and_socket_transports_give_the_same_run() {
     let d_fb = a.iter().zip(c).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
     eprintln!("file vs socket {d_fs:.3e} m/s, file vs built-in {d_fb:.3e} m/s");
     assert!(d_fs < 1e-9, "file and socket transports differ by {d_fs} m/s");
+}
+
+/// Two-way with OpenFOAM over 20 exchanges: the grains' drag changes the near-bed flow by
+/// about 0.19 m/s (the built-in two-way column against its one-way twin). The file transport
+/// (implicit drag through a porosity source per cell) stays within 0.01 m/s of the built-in
+/// column (the same difference as one-way: the time schemes during the start-up from a
+/// steep profile). The socket transport hands a running solver its sources one fluid step
+/// late (here one exchange, with one fluid step per exchange): it stays within a tenth of the
+/// two-way effect of the file transport (measured 1.5e-2 m/s), the stated tolerance for the
+/// lag.
+#[test]
+fn two_way_transports_agree_with_the_built_in_column() {
+    let Some(foam) = openfoam() else { return };
+    let hook = std::path::PathBuf::from(env!("CARGO_BIN_EXE_sheetflow-hook"));
+    let n = 20;
+    let (d1, d2) = (open_tempdir(), open_tempdir());
+    let mut file = foam_coupler(
+        foam.clone(),
+        Mode::TwoWay,
+        coupling::openfoam::live::Transport::File,
+        d1.path(),
+        n,
+    );
+    let mut socket = foam_coupler(
+        foam,
+        Mode::TwoWay,
+        coupling::openfoam::live::Transport::Socket { hook },
+        d2.path(),
+        n,
+    );
+    let (mut builtin, mut one_way) = (coupler(Mode::TwoWay, 1.0), coupler(Mode::OneWay, 1.0));
+    for _ in 0..n {
+        file.exchange_step().unwrap();
+        socket.exchange_step().unwrap();
+        builtin.exchange_step().unwrap();
+        one_way.exchange_step().unwrap();
+    }
+    socket.fluid.finish().unwrap();
+    let diff = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let (f, s, b, o) = (
+        &file.profile().u,
+        &socket.profile().u,
+        &builtin.profile().u,
+        &one_way.profile().u,
+    );
+    eprintln!(
+        "two-way: file vs socket {:.3e}, file vs built-in {:.3e}, built-in two-way vs one-way {:.3e} m/s",
+        diff(f, s),
+        diff(f, b),
+        diff(b, o)
+    );
+    let effect = diff(b, o);
+    assert!(effect > 0.05, "the two-way drag changes the flow by only {effect} m/s");
+    assert!(
+        diff(f, b) < 0.01,
+        "file transport against the built-in column: {} m/s",
+        diff(f, b)
+    );
+    assert!(
+        diff(f, s) < 0.1 * effect,
+        "socket against file transport: {} m/s, the two-way effect {effect} m/s",
+        diff(f, s)
+    );
+}
+
+/// A folder of fake OpenFOAM utilities for `FoamFluid`: meshing succeeds (postProcess
+/// writing the centres of `column()`), topoSet does nothing, `pimpleFoam` runs `solver`.
+fn fake_openfoam(root: &std::path::Path, solver: &str) -> coupling::openfoam::Installation {
+    use std::os::unix::fs::PermissionsExt;
+    let bin = root.join("bin");
+    let project = root.join("share");
+    std::fs::create_dir_all(&bin).unwrap();
+    std::fs::create_dir_all(project.join("etc")).unwrap();
+    std::fs::write(project.join("etc/controlDict"), "").unwrap();
+    let grid = column().grid().clone();
+    let centres: String = grid.centres.iter().map(|c| format!("{c:e}\\n")).collect();
+    let scripts = [
+        ("blockMesh", "exit 0".to_string()),
+        ("topoSet", "exit 0".to_string()),
+        (
+            "postProcess",
+            format!(
+                "printf 'internalField nonuniform List<scalar> {}\\n(\\n{centres})\\n;\\n' > 0/Cy",
+                grid.len()
+            ),
+        ),
+        ("pimpleFoam", solver.to_string()),
+    ];
+    for (name, body) in scripts {
+        let path = bin.join(name);
+        std::fs::write(&path, format!("#!/bin/sh\n{body}\n")).unwrap();
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+    for dir in [root.to_path_buf(), bin.clone()] {
+        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+    coupling::openfoam::Installation {
+        bin,
+        project_dir: project,
+    }
+}
+
+/// Runs one exchange of the socket transport against the fake `solver`; its error text.
+fn socket_failure(solver: &str, timeout: std::time::Duration) -> String {
+    let root = open_tempdir();
+    let foam = fake_openfoam(root.path(), solver);
+    let world = world();
+    let builtin = column();
+    let (u, k, eps) = builtin.fields();
+    let case = coupling::openfoam::case::ColumnCase {
+        grid: builtin.grid().clone(),
+        viscosity: 1e-6,
+        closure: builtin.closure(),
+        constants: *builtin.constants(),
+        forcing: *builtin.forcing().unwrap(),
+        dt: 10.0 * world.config().dt,
+        steps: 4,
+        write_every: 1,
+        initial: coupling::openfoam::case::InitialState {
+            u: u.to_vec(),
+            k: k.to_vec(),
+            epsilon: eps.to_vec(),
+        },
+    };
+    let hook = std::path::PathBuf::from(env!("CARGO_BIN_EXE_sheetflow-hook"));
+    let transport = coupling::openfoam::live::Transport::Socket { hook };
+    let fluid =
+        coupling::openfoam::live::FoamFluid::start(foam, case, &root.path().join("case"), 1, transport, timeout)
+            .unwrap();
+    let settings = Settings {
+        mode: Mode::OneWay,
+        steps_per_exchange: 10,
+        bottom: BOTTOM,
+        fluctuation: None,
+        density: 1000.0,
+        cell_volume: vec![1e-6; builtin.grid().len()],
+        fluid_fraction_floor: 1.0,
+    };
+    let mut c = Coupler::new(world, fluid, settings, 0);
+    let e = c.exchange_step().expect_err("the fake solver must fail the exchange");
+    e.to_string()
+}
+
+/// The hook command the case asks pimpleFoam to run, from its controlDict.
+const HOOK: &str = "hook=$(sed -n 's/.*executeCalls *(\"\\(.*\\)\");/\\1/p' system/controlDict)";
+
+#[test]
+fn solver_that_dies_stops_the_run_quoting_its_log() {
+    let e = socket_failure(
+        "echo 'Time = 0.001'; echo '--> FOAM FATAL ERROR: Maximum number of iterations exceeded'; exit 1",
+        std::time::Duration::from_secs(30),
+    );
+    assert!(
+        e.contains("pimpleFoam failed") && e.contains("Maximum number of iterations exceeded"),
+        "{e}"
+    );
+}
+
+#[test]
+fn solver_that_hangs_is_stopped_at_the_timeout() {
+    let started = std::time::Instant::now();
+    let e = socket_failure("sleep 60", std::time::Duration::from_millis(500));
+    assert!(e.contains("did not finish within 0.5 s"), "{e}");
+    assert!(started.elapsed().as_secs() < 20);
+}
+
+#[test]
+fn solver_that_writes_garbage_is_named_with_the_file() {
+    let solver = format!(
+        "{HOOK}\nmkdir -p postProcessing/profile/0\nprintf '# Probe\\n0.001 (0.1 0 0) (0.2 0 0) garbage\\n' > \
+         postProcessing/profile/0/U\ncp postProcessing/profile/0/U postProcessing/profile/0/k\n$hook\nsleep 5"
+    );
+    let e = socket_failure(&solver, std::time::Duration::from_secs(30));
+    assert!(
+        e.contains("postProcessing/profile/0/U") && e.contains("\"garbage\""),
+        "{e}"
+    );
 }

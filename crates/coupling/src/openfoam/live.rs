@@ -210,7 +210,7 @@ impl FoamFluid {
             u: case.initial.u.clone(),
             k,
         };
-        Ok(FoamFluid {
+        let fluid = FoamFluid {
             foam,
             dir: dir.to_path_buf(),
             case,
@@ -220,35 +220,79 @@ impl FoamFluid {
             live,
             latest,
             solver_seconds: 0.0,
-        })
+        };
+        write_atomically(&dir.join("system/topoSetDict"), &fluid.topo_set())?;
+        fluid.foam.run("topoSet", &[], dir, timeout)?;
+        Ok(fluid)
     }
 
-    /// The fvOptions entries of the two-way sources, one pair per cell: the explicit part
-    /// S_e (`vectorSemiImplicitSource`, specific) and the implicit coefficient S_i
-    /// (`explicitPorositySource`, fixedCoeff; solved implicitly by the solver).
-    fn sources_text(&self, s: &FluidSources) -> String {
+    /// The fvOptions entries of the two-way sources, per cell (each cell its own cellZone,
+    /// made by topoSet at the start).
+    ///
+    /// File transport: the explicit part S_e (`vectorSemiImplicitSource`, specific) and the
+    /// implicit coefficient S_i (`explicitPorositySource`, fixedCoeff, solved implicitly).
+    /// Socket transport: a running solver does not re-read porosity coefficients, so the
+    /// whole source goes into the explicit part at the velocities the grains saw,
+    /// S_e − S_i u_seen (minus the drag impulse exactly); explicit drag is stable only for
+    /// S_i Δt_fluid < 1, checked here.
+    fn sources_text(&self, s: &FluidSources) -> Result<String, CouplingError> {
         let mut text = String::new();
-        for (i, y) in self.case.grid.centres.iter().enumerate() {
-            let point = format!("({} {} {})", num(0.5 * WIDTH), num(*y), num(0.5 * WIDTH));
+        let socket = matches!(self.live, Live::Socket { .. });
+        for i in 0..self.case.grid.len() {
+            let explicit = if socket {
+                let stiffness = s.implicit[i] * self.case.dt;
+                if stiffness >= 1.0 {
+                    return Err(CouplingError::Fluid(format!(
+                        "the grains' drag in fluid cell {i} has S_i Δt = {stiffness:.2} ≥ 1, unstable as the explicit \
+                         source the socket transport hands a running pimpleFoam: use coupling.transport = \"file\" \
+                         (implicit drag), or more coupling.fluid_steps per exchange"
+                    )));
+                }
+                s.explicit[i] - s.implicit[i] * self.latest.u[i]
+            } else {
+                s.explicit[i]
+            };
             let _ = write!(
                 text,
-                "drag{i}\n{{\n    type vectorSemiImplicitSource;\n    selectionMode points;\n    points ({point});\n    \
+                "drag{i}\n{{\n    type vectorSemiImplicitSource;\n    selectionMode cellZone;\n    cellZone cell{i};\n    \
                  volumeMode specific;\n    injectionRateSuSp\n    {{\n        U (({} 0 0) 0);\n    }}\n}}\n",
-                num(s.explicit[i])
+                num(explicit)
             );
-            if s.implicit[i] > 0.0 && matches!(self.live, Live::File) {
+            if s.implicit[i] > 0.0 && !socket {
                 let a = num(s.implicit[i]);
                 let _ = write!(
                     text,
-                    "implicitDrag{i}\n{{\n    type explicitPorositySource;\n    selectionMode points;\n    points ({point});\n    \
-                     explicitPorositySourceCoeffs\n    {{\n        selectionMode points;\n        points ({point});\n        \
+                    "implicitDrag{i}\n{{\n    type explicitPorositySource;\n    selectionMode cellZone;\n    cellZone cell{i};\n    \
+                     explicitPorositySourceCoeffs\n    {{\n        selectionMode cellZone;\n        cellZone cell{i};\n        \
                      type fixedCoeff;\n        active yes;\n        fixedCoeffCoeffs\n        {{\n            alpha ({a} {a} {a});\n            \
                      beta (0 0 0);\n            rhoRef 1;\n            coordinateSystem\n            {{\n                \
                      origin (0 0 0);\n                e1 (1 0 0);\n                e2 (0 1 0);\n            }}\n        }}\n    }}\n}}\n"
                 );
             }
         }
-        text
+        Ok(text)
+    }
+
+    /// A topoSetDict that puts each cell in its own cellZone `cell<i>` (boxes between the
+    /// faces, shrunk by a hundredth of the cell so that no face is ambiguous).
+    fn topo_set(&self) -> String {
+        let g = &self.case.grid;
+        let mut actions = String::new();
+        for i in 0..g.len() {
+            let pad = 0.01 * g.width(i);
+            let (lo, hi) = (g.faces[i] + pad, g.faces[i + 1] - pad);
+            let _ = write!(
+                actions,
+                "    {{ name cell{i}; type cellSet; action new; source boxToCell; box (-1 {} -1) (1 {} 1); }}\n    \
+                 {{ name cell{i}; type cellZoneSet; action new; source setToCellZone; set cell{i}; }}\n",
+                num(lo),
+                num(hi)
+            );
+        }
+        format!(
+            "FoamFile\n{{\n    version 2.0;\n    format ascii;\n    class dictionary;\n    object topoSetDict;\n}}\n\n\
+             actions\n(\n{actions});\n"
+        )
     }
 
     /// Reads the latest written time (file mode).
@@ -333,8 +377,7 @@ impl FoamFluid {
                         return check_exit(&dir, status.success(), status.code());
                     }
                     if started.elapsed() > timeout {
-                        let _ = c.kill();
-                        let _ = c.wait();
+                        kill_group(&mut c);
                         return Err(FoamError::Timeout {
                             program: "pimpleFoam".into(),
                             case: dir.clone(),
@@ -378,7 +421,9 @@ impl FoamFluid {
             c
         };
         let _ = socket;
+        use std::os::unix::process::CommandExt;
         let spawned = command
+            .process_group(0)
             .current_dir(&self.dir)
             .stdin(Stdio::null())
             .stdout(out)
@@ -451,8 +496,7 @@ impl FoamFluid {
                     })
                 }
                 None => {
-                    let _ = child.kill();
-                    let _ = child.wait();
+                    kill_group(child);
                     Err(FoamError::Timeout {
                         program: "pimpleFoam".into(),
                         case: dir.clone(),
@@ -461,6 +505,26 @@ impl FoamFluid {
                     })
                 }
             },
+        }
+    }
+}
+
+/// Kills the solver's whole process group (runuser, the solver, a hook it runs) and reaps it.
+fn kill_group(child: &mut Child) {
+    let _ = Command::new("kill")
+        .args(["-KILL", &format!("-{}", child.id())])
+        .status();
+    let _ = child.kill();
+    let _ = child.wait();
+}
+
+impl Drop for FoamFluid {
+    /// A solver still running when the run ends early (an error elsewhere) is stopped.
+    fn drop(&mut self) {
+        if let Live::Socket { child: Some(c), .. } = &mut self.live {
+            if matches!(c.try_wait(), Ok(None)) {
+                kill_group(c);
+            }
         }
     }
 }
@@ -493,7 +557,10 @@ impl FluidSolver for FoamFluid {
 
     fn advance(&mut self, stamp: Stamp, sources: Option<&FluidSources>) -> Result<Profile, CouplingError> {
         let started = std::time::Instant::now();
-        let text = sources.map(|s| self.sources_text(s)).unwrap_or_default();
+        let text = match sources {
+            Some(s) => self.sources_text(s)?,
+            None => String::new(),
+        };
         write_atomically(&self.dir.join("constant/sources"), &text)?;
         let profile = match self.live {
             Live::File => {
