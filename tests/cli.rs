@@ -654,3 +654,30 @@ fn exchange_interval_off_the_dem_step_is_refused_with_the_fix() {
         "{err}"
     );
 }
+
+/// The quick case with OpenFOAM, for 0.02 s (8 exchanges), in both transports: it runs, and
+/// the two give the same statistics to 1e-9 m of class height.
+#[test]
+fn quick_case_runs_with_openfoam_in_both_transports() {
+    if !openfoam_installed() {
+        return;
+    }
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    // The socket transport runs the solver as nobody when we are root: it must reach the case.
+    std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
+    let mut heights = Vec::new();
+    for transport in ["file", "socket"] {
+        let text = quick_case("")
+            .replace("periods = 0.1", "periods = 0.004")
+            .replace("fluid = \"builtin\"", &format!("fluid = \"openfoam\"\ntransport = \"{transport}\""));
+        let case = write_case(dir.path(), &format!("{transport}.toml"), &text);
+        let out = dir.path().join(transport);
+        let printed = succeeded(&sheetflow(dir.path(), &["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+        assert!(printed.contains("Openfoam column"), "{printed}");
+        let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(s["schedule"]["exchanges"].as_u64().unwrap(), 8);
+        heights.push(s["classes"][0][1].as_f64().unwrap());
+    }
+    assert!((heights[0] - heights[1]).abs() < 1e-9, "{heights:?}");
+}
