@@ -668,12 +668,16 @@ fn quick_case_runs_with_openfoam_in_both_transports() {
     std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
     let mut heights = Vec::new();
     for transport in ["file", "socket"] {
-        let text = quick_case("")
-            .replace("periods = 0.1", "periods = 0.004")
-            .replace("fluid = \"builtin\"", &format!("fluid = \"openfoam\"\ntransport = \"{transport}\""));
+        let text = quick_case("").replace("periods = 0.1", "periods = 0.004").replace(
+            "fluid = \"builtin\"",
+            &format!("fluid = \"openfoam\"\ntransport = \"{transport}\""),
+        );
         let case = write_case(dir.path(), &format!("{transport}.toml"), &text);
         let out = dir.path().join(transport);
-        let printed = succeeded(&sheetflow(dir.path(), &["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+        let printed = succeeded(&sheetflow(
+            dir.path(),
+            &["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()],
+        ));
         assert!(printed.contains("Openfoam column"), "{printed}");
         let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
         assert_eq!(s["schedule"]["exchanges"].as_u64().unwrap(), 8);
