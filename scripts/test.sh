@@ -8,7 +8,8 @@
 # `sheetflow validate dem`, whose table ends with "N passed, 0 failed"; then the fluid
 # column's cross-check against OpenFOAM on the paper's flow (oscillatory, laminar, steady),
 # each of which exits non-zero beyond its tolerances. The installers put OpenFOAM in place,
-# so the tests that need it are required to run (SHEETFLOW_REQUIRE_OPENFOAM), not skipped.
+# and VTK's Python, so the tests that need them are required to run (SHEETFLOW_REQUIRE_OPENFOAM,
+# SHEETFLOW_REQUIRE_VTK), not skipped.
 #
 # Works from any folder. CARGO_BUILD_JOBS limits the build's jobs as usual.
 
@@ -27,7 +28,7 @@ done
 echo "== cargo build --release --workspace --all-targets"
 cargo build --release --workspace --all-targets
 
-export SHEETFLOW_REQUIRE_OPENFOAM=1
+export SHEETFLOW_REQUIRE_OPENFOAM=1 SHEETFLOW_REQUIRE_VTK=1
 sheetflow="${CARGO_TARGET_DIR:-target}/release/sheetflow"
 
 echo "== cargo test --release --workspace"

@@ -8,6 +8,7 @@ pub mod case;
 pub mod charts;
 pub mod checkpoint;
 pub mod coupled;
+pub mod export;
 pub mod flow;
 pub mod fluid_check;
 pub mod peers;

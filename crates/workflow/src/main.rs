@@ -41,6 +41,11 @@ enum Command {
         #[command(subcommand)]
         what: Validate,
     },
+    /// Write a run folder as files for other tools.
+    Export {
+        #[command(subcommand)]
+        what: Export,
+    },
     /// Time the engine on the reference scene (or, with --column, the fluid column).
     Bench {
         /// The benchmark case (default: cases/bench.toml, or cases/column.toml with --column).
@@ -62,6 +67,16 @@ enum Command {
         /// Write the LAMMPS and LIGGGHTS inputs of the scene into this folder and exit.
         #[arg(long)]
         write_peers: Option<PathBuf>,
+    },
+}
+
+#[derive(Subcommand)]
+enum Export {
+    /// ParaView files (XML VTK) of a coupled run's snapshots, fluid profiles and walls, with a
+    /// .pvd time series, into RUN_DIR/vtk.
+    Vtk {
+        /// The run folder (it holds case.toml and snapshots/).
+        run: PathBuf,
     },
 }
 
@@ -289,6 +304,18 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             } else {
                 ExitCode::FAILURE
             })
+        }
+        Command::Export {
+            what: Export::Vtk { run },
+        } => {
+            let e = sheetflow::export::vtk(&run)?;
+            println!(
+                "{} snapshots exported to {}; open {} in ParaView",
+                e.snapshots,
+                e.dir.display(),
+                e.series.display()
+            );
+            Ok(ExitCode::SUCCESS)
         }
         Command::Bench {
             case,
