@@ -771,3 +771,38 @@ print("read", len(files), "files")
     );
     assert!(stdout(&o).contains("read 9 files"), "{}", stdout(&o));
 }
+
+/// `post` turns a coupled run into the paper's figures and a report: every chart and table
+/// is written, and the report names each observation with a yes or no.
+#[test]
+fn post_writes_the_figures_and_the_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "quick.toml", &quick_case(""));
+    let out = dir.path().join("run");
+    succeeded(&sheetflow(
+        dir.path(),
+        &["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()],
+    ));
+    let printed = succeeded(&sheetflow(dir.path(), &["post", out.to_str().unwrap()]));
+    assert!(printed.contains("the paper observes"), "{printed}");
+    for file in [
+        "fig5_centroid_rise.csv",
+        "fig5_centroid_rise.png",
+        "fig9_velocity.csv",
+        "fig9_velocity_developing.png",
+        "fig10_12_number_density.csv",
+        "fig10_12_number_density.png",
+        "fig13_transport.csv",
+        "fig13_transport.png",
+        "fig7_8_views_t0T.png",
+        "report.md",
+    ] {
+        assert!(out.join("post").join(file).is_file(), "{file} is missing");
+    }
+    let report = std::fs::read_to_string(out.join("post/report.md")).unwrap();
+    assert!(
+        report.contains("Shields number of the flow") && report.contains("| the paper observes |"),
+        "{report}"
+    );
+    assert!(report.contains("| yes |") || report.contains("| **no** |"));
+}

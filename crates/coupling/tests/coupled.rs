@@ -230,7 +230,7 @@ fn foam_coupler(
 #[test]
 fn file_and_socket_transports_give_the_same_run() {
     let Some(foam) = openfoam() else { return };
-    let hook = std::path::PathBuf::from(env!("CARGO_BIN_EXE_sheetflow-hook"));
+    let hook = std::path::PathBuf::from(env!("CARGO_BIN_EXE_coupling-test-hook"));
     let n = 6;
     let (d1, d2) = (open_tempdir(), open_tempdir());
     let mut file = foam_coupler(
@@ -272,7 +272,7 @@ fn file_and_socket_transports_give_the_same_run() {
 #[test]
 fn two_way_transports_agree_with_the_built_in_column() {
     let Some(foam) = openfoam() else { return };
-    let hook = std::path::PathBuf::from(env!("CARGO_BIN_EXE_sheetflow-hook"));
+    let hook = std::path::PathBuf::from(env!("CARGO_BIN_EXE_coupling-test-hook"));
     let n = 20;
     let (d1, d2) = (open_tempdir(), open_tempdir());
     let mut file = foam_coupler(
@@ -383,7 +383,7 @@ fn socket_failure(solver: &str, timeout: std::time::Duration) -> String {
             epsilon: eps.to_vec(),
         },
     };
-    let hook = std::path::PathBuf::from(env!("CARGO_BIN_EXE_sheetflow-hook"));
+    let hook = std::path::PathBuf::from(env!("CARGO_BIN_EXE_coupling-test-hook"));
     let transport = coupling::openfoam::live::Transport::Socket { hook };
     let fluid =
         coupling::openfoam::live::FoamFluid::start(foam, case, &root.path().join("case"), 1, transport, timeout)

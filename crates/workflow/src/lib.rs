@@ -12,6 +12,7 @@ pub mod export;
 pub mod flow;
 pub mod fluid_check;
 pub mod peers;
+pub mod post;
 pub mod progress;
 pub mod run;
 pub mod snapshots;

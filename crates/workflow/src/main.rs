@@ -41,6 +41,12 @@ enum Command {
         #[command(subcommand)]
         what: Validate,
     },
+    /// The paper's quantities from a coupled run's folder: CSV and PNG per figure and a
+    /// reproduction report, into RUN_DIR/post.
+    Post {
+        /// The run folder.
+        run: PathBuf,
+    },
     /// Write a run folder as files for other tools.
     Export {
         #[command(subcommand)]
@@ -304,6 +310,21 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             } else {
                 ExitCode::FAILURE
             })
+        }
+        Command::Post { run } => {
+            let started = std::time::Instant::now();
+            let p = sheetflow::post::run(&run)?;
+            println!("{:<70} {:<60} matches", "the paper observes", "this run shows");
+            for (o, shown, ok) in &p.observations {
+                println!("{o:<70} {shown:<60} {}", if *ok { "yes" } else { "no" });
+            }
+            println!(
+                "{} files written to {} in {:.2} s",
+                p.files.len(),
+                p.dir.display(),
+                started.elapsed().as_secs_f64()
+            );
+            Ok(ExitCode::SUCCESS)
         }
         Command::Export {
             what: Export::Vtk { run },

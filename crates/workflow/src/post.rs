@@ -1,0 +1,713 @@
+//! `sheetflow post RUN_DIR`: the quantities of the paper (model.md §7) from a coupled run's
+//! folder, each as a CSV and a PNG chart under `RUN_DIR/post/`, and `report.md`, which holds
+//! each of the paper's observations against what the run shows.
+//!
+//! Stages: the developing stage is t/T in (0, 1], the fully developed stage t/T in (1, 2]
+//! (and later periods); phase averages say how many periods went into them. Heights are in
+//! units of d_m above the flume floor. Choices where the paper is silent, named here:
+//! - the wall layer is the d₃-wide layer next to either side wall (both walls pooled);
+//! - the central region is 0.0425 < z < 0.0575 m for the paper's W = 0.1 m, i.e. W/2 ±
+//!   0.0075 m for any width;
+//! - the Shields number of a class is ½ f_w U_max² / ((s − 1) g d_k) with Tanaka & Thu's
+//!   f_w for k_s = d_m (model.md §1), the paper's own check;
+//! - settling velocities w_s = √(4 (s − 1) g d / (3 C_D)) with the case's C_D;
+//! - the top layer (for the excursion check and the top view) is the grains within d₃ of the
+//!   highest centre at the start of each half period.
+
+use crate::case::Case;
+use crate::charts::{self, Panel, Series, Style};
+use crate::checkpoint::write_atomically;
+use crate::snapshots::{self, Snapshot};
+use anyhow::{bail, Context, Result};
+use std::f64::consts::PI;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// What `post` found, for the terminal.
+#[derive(Clone, Debug)]
+pub struct Posted {
+    /// The folder written.
+    pub dir: PathBuf,
+    /// Files written, relative to it.
+    pub files: Vec<String>,
+    /// The report's table of observations: (observation, what the run shows, matches).
+    pub observations: Vec<(String, String, bool)>,
+}
+
+struct Run {
+    case: Case,
+    period: f64,
+    u_max: f64,
+    snapshots: Vec<Snapshot>,
+    series: Vec<Vec<f64>>,
+    header: Vec<String>,
+    names: Vec<String>,
+    diameters: Vec<f64>,
+    dm: f64,
+}
+
+impl Run {
+    fn load(dir: &Path) -> Result<Self> {
+        let case =
+            Case::load(&dir.join("case.toml")).with_context(|| format!("{} is not a run folder", dir.display()))?;
+        let flow = case
+            .flow
+            .clone()
+            .context("the run has no [flow]: post needs a coupled run")?;
+        let mut files: Vec<PathBuf> = std::fs::read_dir(dir.join("snapshots"))
+            .with_context(|| format!("{} has no snapshots", dir.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|e| e == "bin"))
+            .collect();
+        files.sort();
+        let snapshots = files.iter().map(|f| snapshots::read(f)).collect::<Result<Vec<_>>>()?;
+        let Some(first) = snapshots.first() else {
+            bail!("{} has no snapshots", dir.join("snapshots").display());
+        };
+        let text = std::fs::read_to_string(dir.join("series.csv")).context("the run has no series.csv")?;
+        let mut lines = text.lines();
+        let header: Vec<String> = lines.next().unwrap_or_default().split(',').map(String::from).collect();
+        let series = lines
+            .enumerate()
+            .map(|(n, l)| {
+                l.split(',')
+                    .map(|v| {
+                        v.parse::<f64>()
+                            .with_context(|| format!("series.csv line {}: {v:?}", n + 2))
+                    })
+                    .collect()
+            })
+            .collect::<Result<Vec<Vec<f64>>>>()?;
+        Ok(Run {
+            names: first.header.classes.clone(),
+            diameters: first.header.diameters.clone(),
+            dm: case.mean_diameter(),
+            period: flow.period,
+            u_max: flow.u_max,
+            case,
+            snapshots,
+            series,
+            header,
+        })
+    }
+
+    fn column(&self, name: &str) -> Option<usize> {
+        self.header.iter().position(|h| h == name)
+    }
+
+    /// The phase of a time, degrees in [0, 360).
+    fn phase(&self, t: f64) -> f64 {
+        (360.0 * t / self.period).rem_euclid(360.0)
+    }
+
+    /// The stage of a time: 0 developing (t/T ≤ 1), 1 fully developed.
+    fn stage(&self, t: f64) -> usize {
+        usize::from(t / self.period > 1.0 + 1e-9)
+    }
+
+    fn width(&self) -> f64 {
+        self.case.domain.width
+    }
+
+    fn wall_layer(&self, z: f64) -> bool {
+        let d3 = self.diameters.iter().copied().fold(0.0, f64::max);
+        z < d3 || z > self.width() - d3
+    }
+
+    fn central(&self, z: f64) -> bool {
+        (z - 0.5 * self.width()).abs() < 0.0075
+    }
+}
+
+const STAGES: [&str; 2] = ["developing (t/T 0–1)", "fully developed (t/T 1–2)"];
+
+/// Post-processes the run in `dir`.
+pub fn run(dir: &Path) -> Result<Posted> {
+    let r = Run::load(dir)?;
+    let out = dir.join("post");
+    std::fs::create_dir_all(&out)?;
+    let mut files = Vec::new();
+    let mut observations = Vec::new();
+    let rises = centroid_rise(&r, &out, &mut files)?;
+    velocity_profiles(&r, &out, &mut files)?;
+    let layers = number_density(&r, &out, &mut files)?;
+    let transport = transport_rates(&r, &out, &mut files)?;
+    let excursion = excursion(&r);
+    views(&r, &out, &mut files)?;
+    observe(&r, &rises, &layers, &transport, excursion, &mut observations);
+    let report = report(&r, &observations, &files, excursion);
+    write_atomically(&out.join("report.md"), report.as_bytes())?;
+    files.push("report.md".into());
+    Ok(Posted {
+        dir: out,
+        files,
+        observations,
+    })
+}
+
+/// Fig. 5: each class's centroid rise against t/T, whole width (series.csv) and wall layer
+/// (snapshots). Returns, per class, the whole-width rise at t/T = 1 and at the end (in d_m).
+fn centroid_rise(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Vec<(f64, f64)>> {
+    let t_col = r.column("time_s").context("series.csv has no time column")?;
+    let mut csv = String::from("t_over_T,class,rise_whole_width_dm,rise_wall_layer_dm\n");
+    let mut whole_panels = Vec::new();
+    let mut result = Vec::new();
+    let initial_wall: Vec<f64> = wall_heights(r, &r.snapshots[0]);
+    let mut wall_series: Vec<Vec<(f64, f64)>> = vec![Vec::new(); r.names.len()];
+    for s in &r.snapshots {
+        let h = wall_heights(r, s);
+        for c in 0..r.names.len() {
+            wall_series[c].push((s.header.time / r.period, (h[c] - initial_wall[c]) / r.dm));
+        }
+    }
+    for (c, name) in r.names.iter().enumerate() {
+        let col = r
+            .column(&format!("rise_{name}_m"))
+            .context("series.csv has no rise column")?;
+        let pts: Vec<(f64, f64)> = r
+            .series
+            .iter()
+            .map(|row| (row[t_col] / r.period, row[col] / r.dm))
+            .collect();
+        let at = |tt: f64| {
+            pts.iter()
+                .min_by(|a, b| (a.0 - tt).abs().total_cmp(&(b.0 - tt).abs()))
+                .map_or(0.0, |p| p.1)
+        };
+        result.push((at(1.0), pts.last().map_or(0.0, |p| p.1)));
+        for p in &pts {
+            let wall = wall_series[c]
+                .iter()
+                .find(|w| (w.0 - p.0).abs() < 1e-9)
+                .map(|w| format!("{:.6e}", w.1))
+                .unwrap_or_default();
+            let _ = writeln!(csv, "{:.6},{name},{:.6e},{wall}", p.0, p.1);
+        }
+        whole_panels.push(Series::new(name.clone(), pts, Style::Line, c));
+    }
+    let wall_panel: Vec<Series> = r
+        .names
+        .iter()
+        .enumerate()
+        .map(|(c, n)| Series::new(n.clone(), wall_series[c].clone(), Style::LinePoints, c))
+        .collect();
+    write_atomically(&out.join("fig5_centroid_rise.csv"), csv.as_bytes())?;
+    charts::draw(
+        &out.join("fig5_centroid_rise.png"),
+        &[
+            Panel {
+                title: "centroid rise, whole width".into(),
+                x_label: "t/T".into(),
+                y_label: "rise / d_m".into(),
+                series: whole_panels,
+                ..Panel::default()
+            },
+            Panel {
+                title: "centroid rise, wall layer (d₃ next to a side wall)".into(),
+                x_label: "t/T".into(),
+                y_label: "rise / d_m".into(),
+                series: wall_panel,
+                ..Panel::default()
+            },
+        ],
+        2,
+        (600, 450),
+    )?;
+    files.extend(["fig5_centroid_rise.csv".into(), "fig5_centroid_rise.png".into()]);
+    Ok(result)
+}
+
+/// Mean centre height per class of the grains in the wall layer of a snapshot.
+fn wall_heights(r: &Run, s: &Snapshot) -> Vec<f64> {
+    let x = s.field("position").expect("snapshots hold positions");
+    let mut sum = vec![0.0; r.names.len()];
+    let mut count = vec![0usize; r.names.len()];
+    for (i, &c) in s.class.iter().enumerate() {
+        if r.wall_layer(x[2][i]) {
+            sum[c as usize] += x[1][i];
+            count[c as usize] += 1;
+        }
+    }
+    sum.iter().zip(&count).map(|(s, &n)| s / n.max(1) as f64).collect()
+}
+
+/// Height bins of half a d_m over the bed's range.
+fn bins(r: &Run) -> (f64, f64, usize) {
+    let top = r
+        .snapshots
+        .iter()
+        .flat_map(|s| s.field("position").expect("positions")[1].iter().copied())
+        .fold(0.0, f64::max);
+    let width = 0.5 * r.dm;
+    (0.0, width, ((top / width).ceil() as usize).max(1) + 1)
+}
+
+/// Figs. 9, 14: phase-averaged streamwise velocity of each class against y/d_m at 45°, 90°,
+/// 135°, in the wall layer and the central region, per stage.
+fn velocity_profiles(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<()> {
+    let (_, width, n) = bins(r);
+    let mut csv = String::from("stage,phase_deg,region,class,y_over_dm,mean_u_m_s,samples,periods\n");
+    for (stage, stage_name) in STAGES.iter().enumerate() {
+        let mut panels = Vec::new();
+        for phase in [45.0, 90.0, 135.0] {
+            for (region, inside) in [("wall layer", 0usize), ("central region", 1)] {
+                let mut series = Vec::new();
+                let chosen: Vec<&Snapshot> = r
+                    .snapshots
+                    .iter()
+                    .filter(|s| s.header.time > 0.0 && r.stage(s.header.time) == stage)
+                    .filter(|s| (r.phase(s.header.time) - phase).abs() < 1.0)
+                    .collect();
+                for (c, name) in r.names.iter().enumerate() {
+                    let (mut sum, mut count) = (vec![0.0; n], vec![0usize; n]);
+                    for s in &chosen {
+                        let x = s.field("position").expect("positions");
+                        let v = s.field("velocity").expect("velocities");
+                        for i in 0..s.header.particles {
+                            let z = x[2][i];
+                            let keep = if inside == 0 { r.wall_layer(z) } else { r.central(z) };
+                            if s.class[i] as usize == c && keep {
+                                let b = ((x[1][i] / width) as usize).min(n - 1);
+                                sum[b] += v[0][i];
+                                count[b] += 1;
+                            }
+                        }
+                    }
+                    let pts: Vec<(f64, f64)> = (0..n)
+                        .filter(|&b| count[b] > 0)
+                        .map(|b| (sum[b] / count[b] as f64, (b as f64 + 0.5) * width / r.dm))
+                        .collect();
+                    for (b, p) in (0..n).filter(|&b| count[b] > 0).zip(&pts) {
+                        let _ = writeln!(
+                            csv,
+                            "{stage},{phase},{region},{name},{:.4},{:.6e},{},{}",
+                            p.1,
+                            p.0,
+                            count[b],
+                            chosen.len()
+                        );
+                    }
+                    series.push(Series::new(name.clone(), pts, Style::LinePoints, c));
+                }
+                panels.push(Panel {
+                    title: format!("{region}, φ = {phase:.0}° ({} periods)", chosen.len()),
+                    x_label: "mean u (m/s)".into(),
+                    y_label: "y / d_m".into(),
+                    series,
+                    ..Panel::default()
+                });
+            }
+        }
+        let name = format!("fig9_velocity_{}.png", ["developing", "developed"][stage]);
+        let _ = stage_name;
+        charts::draw(&out.join(&name), &panels, 2, (520, 420))?;
+        files.push(name);
+    }
+    write_atomically(&out.join("fig9_velocity.csv"), csv.as_bytes())?;
+    files.push("fig9_velocity.csv".into());
+    Ok(())
+}
+
+/// Figs. 10–12: per class, the volume concentration in 3-D layers and the projected-area
+/// fraction in the wall slice, averaged over the snapshots of the last stage the run reached.
+/// Returns the mean height of each class in that stage (m).
+fn number_density(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Vec<f64>> {
+    let (_, width, n) = bins(r);
+    let last_stage = r.stage(r.snapshots.last().expect("snapshots").header.time);
+    let chosen: Vec<&Snapshot> = r
+        .snapshots
+        .iter()
+        .filter(|s| s.header.time > 0.0 && r.stage(s.header.time) == last_stage)
+        .collect();
+    let (l, w) = (r.case.domain.length, r.width());
+    let d3 = r.diameters.iter().copied().fold(0.0, f64::max);
+    let mut csv = String::from("class,y_over_dm,concentration_3d,projected_area_fraction_wall_slice\n");
+    let mut series = Vec::new();
+    let mut heights = vec![0.0; r.names.len()];
+    for (c, name) in r.names.iter().enumerate() {
+        let radius = 0.5 * r.diameters[c];
+        let volume = PI / 6.0 * r.diameters[c].powi(3);
+        let (mut count, mut chord) = (vec![0.0; n], vec![0.0; n]);
+        let (mut hsum, mut hn) = (0.0, 0usize);
+        for s in &chosen {
+            let x = s.field("position").expect("positions");
+            for (i, &class) in s.class.iter().enumerate() {
+                if class as usize != c {
+                    continue;
+                }
+                let y = x[1][i];
+                hsum += y;
+                hn += 1;
+                count[((y / width) as usize).min(n - 1)] += 1.0;
+                if x[2][i] < d3 {
+                    for (b, ch) in chord.iter_mut().enumerate() {
+                        let yb = (b as f64 + 0.5) * width;
+                        let h = radius * radius - (yb - y) * (yb - y);
+                        if h > 0.0 {
+                            *ch += 2.0 * h.sqrt();
+                        }
+                    }
+                }
+            }
+        }
+        heights[c] = hsum / hn.max(1) as f64;
+        let k = chosen.len().max(1) as f64;
+        let conc: Vec<f64> = count.iter().map(|c| c * volume / (l * w * width * k)).collect();
+        let area: Vec<f64> = chord.iter().map(|c| c / (l * k)).collect();
+        for b in 0..n {
+            let _ = writeln!(
+                csv,
+                "{name},{:.4},{:.6e},{:.6e}",
+                (b as f64 + 0.5) * width / r.dm,
+                conc[b],
+                area[b]
+            );
+        }
+        let y = |b: usize| (b as f64 + 0.5) * width / r.dm;
+        series.push(Series::new(
+            format!("{name}, 3-D layers"),
+            (0..n).map(|b| (conc[b], y(b))).collect(),
+            Style::Line,
+            c,
+        ));
+        series.push(Series::new(
+            format!("{name}, wall slice projection"),
+            (0..n).map(|b| (area[b], y(b))).collect(),
+            Style::Points,
+            c,
+        ));
+    }
+    write_atomically(&out.join("fig10_12_number_density.csv"), csv.as_bytes())?;
+    charts::draw(
+        &out.join("fig10_12_number_density.png"),
+        &[Panel {
+            title: format!(
+                "{} stage, {} snapshots: 3-D layers (lines) and the wall slice's projection (points)",
+                ["developing", "fully developed"][last_stage],
+                chosen.len()
+            ),
+            x_label: "concentration / projected area fraction".into(),
+            y_label: "y / d_m".into(),
+            series,
+            ..Panel::default()
+        }],
+        1,
+        (900, 650),
+    )?;
+    files.extend([
+        "fig10_12_number_density.csv".into(),
+        "fig10_12_number_density.png".into(),
+    ]);
+    Ok(heights)
+}
+
+/// One class's transport in a stage.
+#[derive(Clone, Copy, Debug, Default)]
+struct Transport {
+    /// Half-period mean |q|, m²/s, per stage.
+    q: [f64; 2],
+}
+
+/// Fig. 13: half-period mean transport rate of each class against its Shields number.
+fn transport_rates(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Vec<Transport>> {
+    let t_col = r.column("time_s").context("series.csv has no time column")?;
+    let s = r.case.grains.density / r.case.fluid.density;
+    let g = r.case.domain.gravity;
+    let a_m = r.u_max * r.period / (2.0 * PI);
+    let fw = (-7.53 + 8.07 * (a_m / (r.dm / 30.0)).powf(-0.1)).exp();
+    let cd = r.case.fluid.drag_coefficient;
+    let mut csv = String::from("class,stage,half_periods,q_m2_s,phi_ws,phi_sqrt,shields\n");
+    let mut result = Vec::new();
+    let mut points = Vec::new();
+    for (c, name) in r.names.iter().enumerate() {
+        let col = r
+            .column(&format!("transport_{name}_m2_s"))
+            .context("series.csv has no transport column")?;
+        let d = r.diameters[c];
+        let shields = 0.5 * fw * r.u_max * r.u_max / ((s - 1.0) * g * d);
+        let ws = (4.0 * (s - 1.0) * g * d / (3.0 * cd)).sqrt();
+        let mut t = Transport::default();
+        for stage in 0..2 {
+            let rows: Vec<f64> = r
+                .series
+                .iter()
+                .filter(|row| row[t_col] > 0.0 && r.stage(row[t_col]) == stage)
+                .map(|row| row[col].abs())
+                .collect();
+            if rows.is_empty() {
+                continue;
+            }
+            t.q[stage] = rows.iter().sum::<f64>() / rows.len() as f64;
+            let phi = t.q[stage] / (ws * d);
+            let phi_sqrt = t.q[stage] / ((s - 1.0) * g * d.powi(3)).sqrt();
+            let halves = rows.len() as f64 * (r.period / 100.0) / (0.5 * r.period);
+            let _ = writeln!(
+                csv,
+                "{name},{stage},{halves:.1},{:.6e},{phi:.6e},{phi_sqrt:.6e},{shields:.4}",
+                t.q[stage]
+            );
+            points.push((stage, c, (shields, phi.max(1e-9))));
+        }
+        result.push(t);
+    }
+    write_atomically(&out.join("fig13_transport.csv"), csv.as_bytes())?;
+    let mut series: Vec<Series> = (0..2)
+        .map(|stage| {
+            Series::new(
+                STAGES[stage],
+                points.iter().filter(|p| p.0 == stage).map(|p| p.2).collect(),
+                Style::Points,
+                stage,
+            )
+        })
+        .collect();
+    let (lo, hi) = points
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(l, h), p| (l.min(p.2 .0), h.max(p.2 .0)));
+    if lo.is_finite() {
+        series.push(Series::new(
+            "Madsen & Grant Φ = 12.5 Ψ³",
+            (0..=20)
+                .map(|i| {
+                    let psi = lo * 0.8 * (hi * 1.25 / (lo * 0.8)).powf(i as f64 / 20.0);
+                    (psi, 12.5 * psi.powi(3))
+                })
+                .collect(),
+            Style::Line,
+            3,
+        ));
+    }
+    charts::draw(
+        &out.join("fig13_transport.png"),
+        &[Panel {
+            title: "half-period mean transport rate per class".into(),
+            x_label: "Shields number Ψ of the class".into(),
+            y_label: "Φ = q / (w_s d)".into(),
+            series,
+            log_x: true,
+            log_y: true,
+        }],
+        1,
+        (800, 600),
+    )?;
+    files.extend(["fig13_transport.csv".into(), "fig13_transport.png".into()]);
+    Ok(result)
+}
+
+/// The paper's consistency check: the largest streamwise excursion of a top-layer grain in a
+/// half period, over the domain length, from the snapshots (displacements between
+/// consecutive snapshots taken as the shortest periodic image).
+fn excursion(r: &Run) -> Option<f64> {
+    let l = r.case.domain.length;
+    let d3 = r.diameters.iter().copied().fold(0.0, f64::max);
+    let mut worst = None;
+    let halves = (r.snapshots.last()?.header.time / (0.5 * r.period)).round() as usize;
+    for h in 0..halves {
+        let (t0, t1) = (h as f64 * 0.5 * r.period, (h + 1) as f64 * 0.5 * r.period);
+        let span: Vec<&Snapshot> = r
+            .snapshots
+            .iter()
+            .filter(|s| s.header.time >= t0 - 1e-9 && s.header.time <= t1 + 1e-9)
+            .collect();
+        if span.len() < 2 {
+            continue;
+        }
+        let x0 = span[0].field("position")?;
+        let top = x0[1].iter().copied().fold(0.0, f64::max);
+        let mut moved = vec![0.0f64; span[0].header.particles];
+        for pair in span.windows(2) {
+            let (a, b) = (pair[0].field("position")?, pair[1].field("position")?);
+            for (i, m) in moved.iter_mut().enumerate() {
+                let mut dx = b[0][i] - a[0][i];
+                dx -= l * (dx / l).round();
+                *m += dx;
+            }
+        }
+        for (i, m) in moved.iter().enumerate() {
+            if x0[1][i] > top - d3 {
+                worst = Some(worst.unwrap_or(0.0f64).max(m.abs() / l));
+            }
+        }
+    }
+    worst
+}
+
+/// Figs. 7, 8: side view (grains within d₃ of the z = 0 wall, in x–y) and top view (the top
+/// layer, in x–z) at the start and at the end of each stage the run reached.
+fn views(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<()> {
+    use plotters::prelude::*;
+    let (l, w) = (r.case.domain.length, r.width());
+    let d3 = r.diameters.iter().copied().fold(0.0, f64::max);
+    let colours = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44)];
+    let times: Vec<f64> = [0.0, 1.0, 2.0].iter().map(|k| k * r.period).collect();
+    for t in times {
+        let Some(s) = r.snapshots.iter().find(|s| (s.header.time - t).abs() < 1e-6) else {
+            continue;
+        };
+        let x = s.field("position").context("positions")?;
+        let top = x[1].iter().copied().fold(0.0, f64::max);
+        let scale = 2400.0 / l;
+        let (pw, side_h, top_h) = (2400u32, (top * 1.1 * scale) as u32 + 20, (w * scale) as u32 + 20);
+        let name = format!("fig7_8_views_t{:.0}T.png", t / r.period);
+        let path = out.join(&name);
+        let partial = path.with_extension("partial.png");
+        {
+            let root = BitMapBackend::new(&partial, (pw, side_h + top_h + 20)).into_drawing_area();
+            root.fill(&WHITE)?;
+            let (side, rest) = root.split_vertically(side_h);
+            let (_, topv) = rest.split_vertically(20);
+            for (i, &class) in s.class.iter().enumerate() {
+                let c = class as usize;
+                let rad = 0.5 * r.diameters[c] * scale;
+                let colour = colours[c % 3];
+                if x[2][i] < d3 {
+                    let p = ((x[0][i] * scale) as i32, side_h as i32 - 10 - (x[1][i] * scale) as i32);
+                    side.draw(&Circle::new(p, rad as i32, colour.filled()))?;
+                }
+                if x[1][i] > top - d3 {
+                    let p = ((x[0][i] * scale) as i32, 10 + (x[2][i] * scale) as i32);
+                    topv.draw(&Circle::new(p, rad as i32, colour.filled()))?;
+                }
+            }
+            root.present()?;
+        }
+        std::fs::rename(&partial, &path)?;
+        files.push(name);
+    }
+    Ok(())
+}
+
+fn observe(
+    r: &Run,
+    rises: &[(f64, f64)],
+    heights: &[f64],
+    transport: &[Transport],
+    excursion: Option<f64>,
+    out: &mut Vec<(String, String, bool)>,
+) {
+    let (small, large) = (0, r.names.len() - 1);
+    let reached = r.snapshots.last().map_or(0.0, |s| s.header.time) / r.period;
+    out.push((
+        "By t/T ≈ 1 the small grains' centroid has fallen and the large grains' risen".into(),
+        format!(
+            "rise at t/T = 1: {} {:+.3} d_m, {} {:+.3} d_m",
+            r.names[small], rises[small].0, r.names[large], rises[large].0
+        ),
+        rises[small].0 < 0.0 && rises[large].0 > 0.0,
+    ));
+    if reached > 1.5 {
+        let first = |c: usize| rises[c].0.abs();
+        let second = |c: usize| (rises[c].1 - rises[c].0).abs();
+        out.push((
+            "The grading develops within the first period, then levels off".into(),
+            format!(
+                "change of the rise in period 1 / period 2: {} {:.3} / {:.3} d_m, {} {:.3} / {:.3} d_m",
+                r.names[small],
+                first(small),
+                second(small),
+                r.names[large],
+                first(large),
+                second(large)
+            ),
+            second(small) < first(small) && second(large) < first(large),
+        ));
+    }
+    let order: Vec<String> = {
+        let mut idx: Vec<usize> = (0..r.names.len()).collect();
+        idx.sort_by(|a, b| heights[*b].total_cmp(&heights[*a]));
+        idx.iter()
+            .map(|&c| format!("{} {:.2} d_m", r.names[c], heights[c] / r.dm))
+            .collect()
+    };
+    out.push((
+        "In the fully developed stage the layers are, from the top, large, middle, small".into(),
+        format!("mean centre height from the top: {}", order.join(", ")),
+        heights.windows(2).all(|h| h[1] > h[0]),
+    ));
+    if reached > 1.5 {
+        out.push((
+            "The small class's transport rate falls from the developing to the fully developed stage, the large class's rises"
+                .into(),
+            format!(
+                "half-period mean q, stage 1 → 2: {} {:.3e} → {:.3e} m²/s, {} {:.3e} → {:.3e} m²/s",
+                r.names[small],
+                transport[small].q[0],
+                transport[small].q[1],
+                r.names[large],
+                transport[large].q[0],
+                transport[large].q[1]
+            ),
+            transport[small].q[1] < transport[small].q[0] && transport[large].q[1] > transport[large].q[0],
+        ));
+    }
+    if let Some(e) = excursion {
+        let spacing = r
+            .snapshots
+            .windows(2)
+            .map(|p| p[1].header.time - p[0].header.time)
+            .fold(0.0, f64::max);
+        let aliased = r.u_max * spacing > 0.5 * r.case.domain.length;
+        out.push((
+            "The largest excursion of a top-layer grain in a half period stays within the domain length L".into(),
+            if aliased {
+                format!(
+                    "largest excursion {e:.2} L, unreliable: snapshots {spacing:.3} s apart let a grain at U_max move \
+                     more than L/2 between them (coupling.output_interval ≤ {:.3} s resolves it)",
+                    0.5 * r.case.domain.length / r.u_max
+                )
+            } else {
+                format!("largest excursion {e:.2} L")
+            },
+            e < 1.0,
+        ));
+    }
+}
+
+fn report(r: &Run, observations: &[(String, String, bool)], files: &[String], excursion: Option<f64>) -> String {
+    let s = r.case.grains.density / r.case.fluid.density;
+    let a_m = r.u_max * r.period / (2.0 * PI);
+    let fw = (-7.53 + 8.07 * (a_m / (r.dm / 30.0)).powf(-0.1)).exp();
+    let shields = 0.5 * fw * r.u_max * r.u_max / ((s - 1.0) * r.case.domain.gravity * r.dm);
+    let reached = r.snapshots.last().map_or(0.0, |s| s.header.time) / r.period;
+    let grains = r.snapshots[0].header.particles;
+    let mut md = format!(
+        "# Reproduction report: {}\n\n{grains} grains ({}), flume L = {} m × W = {} m, T = {} s, U_max = {} m/s, \
+         {reached:.2} periods run, {} snapshots.\n\nShields number of the flow (Tanaka & Thu's f_w = {fw:.4} for \
+         k_s = d_m = {} m): Ψ = {shields:.3}, against the paper's 0.27.\n\n",
+        r.case.name(),
+        r.names
+            .iter()
+            .zip(&r.diameters)
+            .map(|(n, d)| format!("{n} {:.2} mm", d * 1000.0))
+            .collect::<Vec<_>>()
+            .join(", "),
+        r.case.domain.length,
+        r.width(),
+        r.period,
+        r.u_max,
+        r.snapshots.len(),
+        r.dm
+    );
+    md.push_str("| the paper observes | this run shows | matches |\n| --- | --- | --- |\n");
+    for (o, shown, ok) in observations {
+        let _ = writeln!(md, "| {o} | {shown} | {} |", if *ok { "yes" } else { "**no**" });
+    }
+    if reached < 1.5 {
+        md.push_str(
+            "\nThe run did not reach the fully developed stage (t/T > 1): the observations about it are made on the last \
+             stage reached, and the stage comparisons are left out.\n",
+        );
+    }
+    if excursion.is_none() {
+        md.push_str("\nNo half period had two snapshots: the excursion check needs outputs within half periods.\n");
+    }
+    md.push_str("\nNot computed yet: Fig. 6 (the critical shear for the onset of motion of each class).\n\n## Charts and data\n\n");
+    for f in files {
+        if f.ends_with(".png") {
+            let _ = writeln!(md, "![{f}]({f})");
+        } else {
+            let _ = writeln!(md, "- [{f}]({f})");
+        }
+    }
+    md
+}
