@@ -101,6 +101,7 @@ impl FluidSolver for BuiltinFluid {
             faces: g.faces.clone(),
             u: u.to_vec(),
             k: if k.is_empty() { vec![0.0; u.len()] } else { k.to_vec() },
+            bed_shear: Some(self.column.wall_shear()),
         }
     }
 

@@ -74,6 +74,9 @@ pub struct Profile {
     pub u: Vec<f64>,
     /// k per cell, m²/s² (zeros when laminar).
     pub k: Vec<f64>,
+    /// The bed shear stress over density τ_b/ρ, m²/s², where the fluid reports it (the
+    /// built-in column does; OpenFOAM's transports read profiles only).
+    pub bed_shear: Option<f64>,
 }
 
 impl Profile {
@@ -302,6 +305,7 @@ mod tests {
             faces: vec![0.0, 0.02, 0.04],
             u: vec![1.0, 3.0],
             k: vec![0.1, 0.3],
+            bed_shear: None,
         };
         assert_eq!(p.at(0.005), (0.0, 0.0));
         let (u, k) = p.at(0.02);

@@ -621,15 +621,38 @@ fn write_outputs<F: FluidSolver>(
             count[c] += 1;
             flux[c] += dem::particles::A3 * (2.0 * k[c].radius).powi(3) * v.x / area;
         }
+        // The top layer: grains whose centre is within the largest diameter of the highest.
+        let d3 = k.iter().map(|c| 2.0 * c.radius).fold(0.0, f64::max);
+        let top = s.position.iter().map(|x| x.y).fold(f64::NEG_INFINITY, f64::max);
+        let (mut speed, mut in_top) = (vec![0.0; n], vec![0usize; n]);
+        for ((x, v), &c) in s.position.iter().zip(&s.velocity).zip(&s.class) {
+            if x.y > top - d3 {
+                speed[c as usize] += v.norm();
+                in_top[c as usize] += 1;
+            }
+        }
         let mut header = String::from("time_s,phase_deg,exchange,kinetic_energy_J");
         for name in names {
             let _ = write!(header, ",height_{name}_m,rise_{name}_m,transport_{name}_m2_s");
+        }
+        header.push_str(",bed_shear_Pa");
+        for name in names {
+            let _ = write!(header, ",top_speed_{name}_m_s");
         }
         header.push('\n');
         let mut row = format!("{time:.9},{phase:.3},{e},{:.9e}", world.kinetic_energy());
         for c in 0..n {
             let h = height[c] / count[c].max(1) as f64;
             let _ = write!(row, ",{h:.9e},{:.9e},{:.9e}", h - initial[c], flux[c]);
+        }
+        match coupler.profile().bed_shear {
+            Some(tau) => {
+                let _ = write!(row, ",{:.9e}", tau * case.fluid.density);
+            }
+            None => row.push_str(",nan"),
+        }
+        for c in 0..n {
+            let _ = write!(row, ",{:.9e}", speed[c] / in_top[c].max(1) as f64);
         }
         row.push('\n');
         append(&out.join("series.csv"), &header, &row)?;

@@ -12,7 +12,11 @@
 //!   f_w for k_s = d_m (model.md §1), the paper's own check;
 //! - settling velocities w_s = √(4 (s − 1) g d / (3 C_D)) with the case's C_D;
 //! - the top layer (for the excursion check and the top view) is the grains within d₃ of the
-//!   highest centre at the start of each half period.
+//!   highest centre at the start of each half period;
+//! - Fig. 6: a class starts to move in an accelerating quarter period when the mean speed of
+//!   its top-layer grains (series.csv) first exceeds 0.1 √((s − 1) g d_k); its critical bed
+//!   shear is the column's |τ_b| then, averaged over the quarter periods where it started;
+//!   the run is said to follow Egiazaroff's curve when every class is within a factor 1.5.
 
 use crate::case::Case;
 use crate::charts::{self, Panel, Series, Style};
@@ -132,10 +136,14 @@ pub fn run(dir: &Path) -> Result<Posted> {
     velocity_profiles(&r, &out, &mut files)?;
     let layers = number_density(&r, &out, &mut files)?;
     let transport = transport_rates(&r, &out, &mut files)?;
+    let onset = onset_of_motion(&r, &out, &mut files)?;
     let excursion = excursion(&r);
     views(&r, &out, &mut files)?;
     observe(&r, &rises, &layers, &transport, excursion, &mut observations);
-    let report = report(&r, &observations, &files, excursion);
+    if let Some(o) = &onset {
+        observations.push(o.clone());
+    }
+    let report = report(&r, &observations, &files, excursion, onset.is_some());
     write_atomically(&out.join("report.md"), report.as_bytes())?;
     files.push("report.md".into());
     Ok(Posted {
@@ -494,6 +502,128 @@ fn transport_rates(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Vec<T
     Ok(result)
 }
 
+/// Fig. 6: the critical bed shear for the onset of motion of each class against d_k/d_m, as
+/// τ*_ck/τ*_cm (Shields numbers relative to d_m's, interpolated in log d), with Egiazaroff's
+/// (1965) τ*_ck/τ*_cm = [log 19 / log(19 d_k/d_m)]². None where the run lacks the bed shear.
+fn onset_of_motion(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Option<(String, String, bool)>> {
+    let (Some(t_col), Some(tau_col)) = (r.column("time_s"), r.column("bed_shear_Pa")) else {
+        return Ok(None);
+    };
+    if r.series.iter().all(|row| row[tau_col].is_nan()) {
+        return Ok(None);
+    }
+    let s = r.case.grains.density / r.case.fluid.density;
+    let g = r.case.domain.gravity;
+    let mut critical = Vec::new();
+    let mut csv = String::from(
+        "class,d_over_dm,quarter_periods,critical_shear_Pa,shields_ratio_run,shields_ratio_egiazaroff
+",
+    );
+    for (c, name) in r.names.iter().enumerate() {
+        let Some(col) = r.column(&format!("top_speed_{name}_m_s")) else {
+            return Ok(None);
+        };
+        let threshold = 0.1 * ((s - 1.0) * g * r.diameters[c]).sqrt();
+        let end = r.series.last().map_or(0.0, |row| row[t_col]);
+        let quarters = (end / (0.5 * r.period)).floor() as usize;
+        let mut found = Vec::new();
+        for h in 0..quarters {
+            let (t0, t1) = (h as f64 * 0.5 * r.period, (h as f64 + 0.5) * 0.5 * r.period);
+            if let Some(row) = r
+                .series
+                .iter()
+                .filter(|row| row[t_col] > t0 && row[t_col] <= t1)
+                .find(|row| row[col] > threshold)
+            {
+                found.push(row[tau_col].abs());
+            }
+        }
+        if found.is_empty() {
+            critical.push((c, f64::NAN, 0));
+        } else {
+            critical.push((c, found.iter().sum::<f64>() / found.len() as f64, found.len()));
+        }
+    }
+    // Shields numbers of the classes, and d_m's by log-linear interpolation.
+    let shields: Vec<(f64, f64)> = critical
+        .iter()
+        .filter(|(_, tau, _)| tau.is_finite())
+        .map(|&(c, tau, _)| {
+            (
+                (r.diameters[c] / r.dm).ln(),
+                tau / ((s - 1.0) * g * r.case.fluid.density * r.diameters[c]),
+            )
+        })
+        .collect();
+    if shields.len() < 2 {
+        return Ok(None);
+    }
+    let at_dm = {
+        let i = shields.partition_point(|p| p.0 < 0.0).clamp(1, shields.len() - 1);
+        let (a, b) = (shields[i - 1], shields[i]);
+        a.1 + (b.1 - a.1) * (0.0 - a.0) / (b.0 - a.0)
+    };
+    let egiazaroff = |x: f64| (19f64.log10() / (19.0 * x).log10()).powi(2);
+    let mut run_points = Vec::new();
+    for &(c, tau, n) in &critical {
+        let x = r.diameters[c] / r.dm;
+        let ratio = tau / ((s - 1.0) * g * r.case.fluid.density * r.diameters[c]) / at_dm;
+        let _ = writeln!(
+            csv,
+            "{},{x:.4},{n},{tau:.6e},{ratio:.6e},{:.6e}",
+            r.names[c],
+            egiazaroff(x)
+        );
+        if ratio.is_finite() {
+            run_points.push((x, ratio));
+        }
+    }
+    write_atomically(&out.join("fig6_onset.csv"), csv.as_bytes())?;
+    let curve: Vec<(f64, f64)> = (0..=40)
+        .map(|i| 0.3 * (3.0f64 / 0.3).powf(i as f64 / 40.0))
+        .map(|x| (x, egiazaroff(x)))
+        .collect();
+    charts::draw(
+        &out.join("fig6_onset.png"),
+        &[Panel {
+            title: "critical bed shear for the onset of motion".into(),
+            x_label: "d_k / d_m".into(),
+            y_label: "τ*_ck / τ*_cm".into(),
+            series: vec![
+                Series::new("this run", run_points.clone(), Style::Points, 1),
+                Series::new("Egiazaroff (1965)", curve, Style::Line, 3),
+            ],
+            log_x: true,
+            log_y: true,
+        }],
+        1,
+        (700, 520),
+    )?;
+    files.extend(["fig6_onset.csv".into(), "fig6_onset.png".into()]);
+    let worst = run_points
+        .iter()
+        .map(|&(x, y)| (y / egiazaroff(x)).ln().abs())
+        .fold(0.0, f64::max)
+        .exp();
+    Ok(Some((
+        "The critical Shields number of each class follows Egiazaroff's hiding curve (Fig. 6)".into(),
+        format!(
+            "τ*_ck/τ*_cm {} against Egiazaroff's {}: within a factor {worst:.2}",
+            run_points
+                .iter()
+                .map(|p| format!("{:.2}", p.1))
+                .collect::<Vec<_>>()
+                .join(", "),
+            run_points
+                .iter()
+                .map(|p| format!("{:.2}", egiazaroff(p.0)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        worst < 1.5,
+    )))
+}
+
 /// The paper's consistency check: the largest streamwise excursion of a top-layer grain in a
 /// half period, over the domain length, from the snapshots (displacements between
 /// consecutive snapshots taken as the shortest periodic image).
@@ -663,7 +793,13 @@ fn observe(
     }
 }
 
-fn report(r: &Run, observations: &[(String, String, bool)], files: &[String], excursion: Option<f64>) -> String {
+fn report(
+    r: &Run,
+    observations: &[(String, String, bool)],
+    files: &[String],
+    excursion: Option<f64>,
+    onset: bool,
+) -> String {
     let s = r.case.grains.density / r.case.fluid.density;
     let a_m = r.u_max * r.period / (2.0 * PI);
     let fw = (-7.53 + 8.07 * (a_m / (r.dm / 30.0)).powf(-0.1)).exp();
@@ -701,7 +837,13 @@ fn report(r: &Run, observations: &[(String, String, bool)], files: &[String], ex
     if excursion.is_none() {
         md.push_str("\nNo half period had two snapshots: the excursion check needs outputs within half periods.\n");
     }
-    md.push_str("\nNot computed yet: Fig. 6 (the critical shear for the onset of motion of each class).\n\n## Charts and data\n\n");
+    if !onset {
+        md.push_str(
+            "\nFig. 6 needs the bed shear of the built-in column and the top-layer speeds in series.csv (runs of \
+             this version with coupling.fluid = \"builtin\"); this run has no onset of motion to show.\n",
+        );
+    }
+    md.push_str("\n## Charts and data\n\n");
     for f in files {
         if f.ends_with(".png") {
             let _ = writeln!(md, "![{f}]({f})");

@@ -209,6 +209,7 @@ impl FoamFluid {
             faces: case.grid.faces.clone(),
             u: case.initial.u.clone(),
             k,
+            bed_shear: None,
         };
         let fluid = FoamFluid {
             foam,
@@ -331,6 +332,7 @@ impl FoamFluid {
             faces: self.case.grid.faces.clone(),
             u,
             k,
+            bed_shear: None,
         }
     }
 
