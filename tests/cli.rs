@@ -806,3 +806,21 @@ fn post_writes_the_figures_and_the_report() {
     );
     assert!(report.contains("| yes |") || report.contains("| **no** |"));
 }
+
+/// An output interval that is not a whole number of exchanges is refused, naming the nearest
+/// ones (rounding it would put the snapshots off the phases the post-processing averages).
+#[test]
+fn output_interval_off_the_exchanges_is_refused_with_the_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(
+        dir.path(),
+        "quick.toml",
+        &quick_case("").replace("output_interval = 0.05", "output_interval = 0.15625"),
+    );
+    let err = refused(&sheetflow(dir.path(), &["run", case.to_str().unwrap()]));
+    assert!(
+        err.contains("coupling.output_interval = 0.15625 s is not a whole number of exchange intervals (2.5e-3 s)"),
+        "{err}"
+    );
+    assert!(err.contains("0.155 s") || err.contains("1.55e-1 s"), "{err}");
+}

@@ -166,8 +166,8 @@ pub struct CouplingSpec {
     /// many d_m of the highest centre (default 1.0; model.md: the first grid point is d/4
     /// below the surface grains' mean centroid elevation).
     pub surface_layer: f64,
-    /// How far below the surface grains' mean centre the column's bottom lies, in d_m
-    /// (default 0.25, the paper's d/4).
+    /// How far below the surface grains' mean centre the column's first grid point (its first
+    /// cell centre) lies, in d_m (default 0.25, the paper's d/4).
     pub bottom_offset: f64,
     /// The smallest fluid fraction a two-way run hands the fluid (default 0.2).
     pub fluid_fraction_floor: f64,

@@ -87,11 +87,21 @@ pub fn schedule(case: &Case, flow: &FlowSpec, dt: f64) -> Result<Schedule> {
     }
     let fluid_dt = interval / c.fluid_steps as f64;
     let exchanges = (c.periods * period / interval).round().max(1.0) as u64;
+    // A given interval must be a whole number of exchanges; a default is rounded to one.
     let every = |key: &str, value: Option<f64>, default: f64| -> Result<u64> {
         let v = value.unwrap_or(default);
         let n = (v / interval).round();
         if n < 1.0 {
             bail!("{key} = {v} s is shorter than the exchange interval {interval} s: use at least {interval} s");
+        }
+        if value.is_some() && (n * interval - v).abs() > 1e-6 * interval {
+            let lo = (v / interval).floor().max(1.0);
+            bail!(
+                "{key} = {v} s is not a whole number of exchange intervals ({} s): use {} s or {} s",
+                short(interval),
+                short(lo * interval),
+                short((lo + 1.0) * interval)
+            );
         }
         Ok(n as u64)
     };
@@ -116,9 +126,11 @@ fn short(x: f64) -> String {
     format!("{mantissa}e{exponent}")
 }
 
-/// The column's bottom in the DEM's y: `bottom_offset` d_m below the mean centre height of
-/// the surface grains (those within `surface_layer` d_m of the highest centre), model.md §5.
-pub fn column_bottom(case: &Case, world: &World) -> f64 {
+/// The column's bottom in the DEM's y, placed so that its first grid point (the first cell
+/// centre, `first_centre` m above the bottom) lies `bottom_offset` d_m below the mean centre
+/// height of the surface grains (those within `surface_layer` d_m of the highest centre),
+/// model.md §5.
+pub fn column_bottom(case: &Case, world: &World, first_centre: f64) -> f64 {
     let dm = case.mean_diameter();
     let ys: Vec<f64> = world.state().position.iter().map(|x| x.y).collect();
     let top = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -127,7 +139,7 @@ pub fn column_bottom(case: &Case, world: &World) -> f64 {
         .copied()
         .filter(|&y| y >= top - case.coupling.surface_layer * dm)
         .collect();
-    surface.iter().sum::<f64>() / surface.len().max(1) as f64 - case.coupling.bottom_offset * dm
+    surface.iter().sum::<f64>() / surface.len().max(1) as f64 - case.coupling.bottom_offset * dm - first_centre
 }
 
 /// The column's state as stored.
@@ -311,7 +323,7 @@ pub fn run(
         snapshot.time = 0.0;
         snapshot.steps = 0;
         let world = World::resume(config.clone(), case.particle_classes(), snapshot)?;
-        let bottom = column_bottom(case, &world);
+        let bottom = column_bottom(case, &world, column.grid().centres[0]);
         for f in ["series.csv", "fluid.csv"] {
             let _ = std::fs::remove_file(out.join(f));
         }

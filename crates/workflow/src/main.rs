@@ -315,8 +315,13 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             let started = std::time::Instant::now();
             let p = sheetflow::post::run(&run)?;
             println!("{:<70} {:<60} matches", "the paper observes", "this run shows");
-            for (o, shown, ok) in &p.observations {
-                println!("{o:<70} {shown:<60} {}", if *ok { "yes" } else { "no" });
+            for o in &p.observations {
+                println!(
+                    "{:<70} {:<60} {}",
+                    o.paper,
+                    o.shown,
+                    if o.matches { "yes" } else { "no" }
+                );
             }
             println!(
                 "{} files written to {} in {:.2} s",

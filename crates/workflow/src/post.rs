@@ -27,6 +27,19 @@ use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+/// One of the paper's observations against the run.
+#[derive(Clone, Debug)]
+pub struct Observation {
+    /// What the paper observes.
+    pub paper: String,
+    /// What this run shows, with its numbers.
+    pub shown: String,
+    /// Whether the run matches the paper's statement.
+    pub matches: bool,
+    /// The chart that shows it, relative to the post folder.
+    pub chart: &'static str,
+}
+
 /// What `post` found, for the terminal.
 #[derive(Clone, Debug)]
 pub struct Posted {
@@ -34,8 +47,8 @@ pub struct Posted {
     pub dir: PathBuf,
     /// Files written, relative to it.
     pub files: Vec<String>,
-    /// The report's table of observations: (observation, what the run shows, matches).
-    pub observations: Vec<(String, String, bool)>,
+    /// The report's table of observations.
+    pub observations: Vec<Observation>,
 }
 
 struct Run {
@@ -140,8 +153,8 @@ pub fn run(dir: &Path) -> Result<Posted> {
     let excursion = excursion(&r);
     views(&r, &out, &mut files)?;
     observe(&r, &rises, &layers, &transport, excursion, &mut observations);
-    if let Some(o) = &onset {
-        observations.push(o.clone());
+    if let Some(o) = onset.clone() {
+        observations.push(o);
     }
     let report = report(&r, &observations, &files, excursion, onset.is_some());
     write_atomically(&out.join("report.md"), report.as_bytes())?;
@@ -505,7 +518,7 @@ fn transport_rates(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Vec<T
 /// Fig. 6: the critical bed shear for the onset of motion of each class against d_k/d_m, as
 /// τ*_ck/τ*_cm (Shields numbers relative to d_m's, interpolated in log d), with Egiazaroff's
 /// (1965) τ*_ck/τ*_cm = [log 19 / log(19 d_k/d_m)]². None where the run lacks the bed shear.
-fn onset_of_motion(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Option<(String, String, bool)>> {
+fn onset_of_motion(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Option<Observation>> {
     let (Some(t_col), Some(tau_col)) = (r.column("time_s"), r.column("bed_shear_Pa")) else {
         return Ok(None);
     };
@@ -605,9 +618,9 @@ fn onset_of_motion(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Optio
         .map(|&(x, y)| (y / egiazaroff(x)).ln().abs())
         .fold(0.0, f64::max)
         .exp();
-    Ok(Some((
-        "The critical Shields number of each class follows Egiazaroff's hiding curve (Fig. 6)".into(),
-        format!(
+    Ok(Some(Observation {
+        paper: "The critical Shields number of each class follows Egiazaroff's hiding curve (Fig. 6)".into(),
+        shown: format!(
             "τ*_ck/τ*_cm {} against Egiazaroff's {}: within a factor {worst:.2}",
             run_points
                 .iter()
@@ -620,8 +633,9 @@ fn onset_of_motion(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Optio
                 .collect::<Vec<_>>()
                 .join(", ")
         ),
-        worst < 1.5,
-    )))
+        matches: worst < 1.5,
+        chart: "fig6_onset.png",
+    }))
 }
 
 /// The paper's consistency check: the largest streamwise excursion of a top-layer grain in a
@@ -669,7 +683,7 @@ fn views(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<()> {
     let (l, w) = (r.case.domain.length, r.width());
     let d3 = r.diameters.iter().copied().fold(0.0, f64::max);
     let colours = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44)];
-    let times: Vec<f64> = [0.0, 1.0, 2.0].iter().map(|k| k * r.period).collect();
+    let times: Vec<f64> = [0.0, 0.5, 1.0, 1.5, 2.0].iter().map(|k| k * r.period).collect();
     for t in times {
         let Some(s) = r.snapshots.iter().find(|s| (s.header.time - t).abs() < 1e-6) else {
             continue;
@@ -678,7 +692,7 @@ fn views(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<()> {
         let top = x[1].iter().copied().fold(0.0, f64::max);
         let scale = 2400.0 / l;
         let (pw, side_h, top_h) = (2400u32, (top * 1.1 * scale) as u32 + 20, (w * scale) as u32 + 20);
-        let name = format!("fig7_8_views_t{:.0}T.png", t / r.period);
+        let name = format!("fig7_8_views_t{}T.png", t / r.period);
         let path = out.join(&name);
         let partial = path.with_extension("partial.png");
         {
@@ -713,24 +727,25 @@ fn observe(
     heights: &[f64],
     transport: &[Transport],
     excursion: Option<f64>,
-    out: &mut Vec<(String, String, bool)>,
+    out: &mut Vec<Observation>,
 ) {
     let (small, large) = (0, r.names.len() - 1);
     let reached = r.snapshots.last().map_or(0.0, |s| s.header.time) / r.period;
-    out.push((
-        "By t/T ≈ 1 the small grains' centroid has fallen and the large grains' risen".into(),
-        format!(
+    out.push(Observation {
+        paper: "By t/T ≈ 1 the small grains' centroid has fallen and the large grains' risen".into(),
+        shown: format!(
             "rise at t/T = 1: {} {:+.3} d_m, {} {:+.3} d_m",
             r.names[small], rises[small].0, r.names[large], rises[large].0
         ),
-        rises[small].0 < 0.0 && rises[large].0 > 0.0,
-    ));
+        matches: rises[small].0 < 0.0 && rises[large].0 > 0.0,
+        chart: "fig5_centroid_rise.png",
+    });
     if reached > 1.5 {
         let first = |c: usize| rises[c].0.abs();
         let second = |c: usize| (rises[c].1 - rises[c].0).abs();
-        out.push((
-            "The grading develops within the first period, then levels off".into(),
-            format!(
+        out.push(Observation {
+            paper: "The grading develops within the first period, then levels off".into(),
+            shown: format!(
                 "change of the rise in period 1 / period 2: {} {:.3} / {:.3} d_m, {} {:.3} / {:.3} d_m",
                 r.names[small],
                 first(small),
@@ -739,8 +754,9 @@ fn observe(
                 first(large),
                 second(large)
             ),
-            second(small) < first(small) && second(large) < first(large),
-        ));
+            matches: second(small) < first(small) && second(large) < first(large),
+            chart: "fig5_centroid_rise.png",
+        });
     }
     let order: Vec<String> = {
         let mut idx: Vec<usize> = (0..r.names.len()).collect();
@@ -749,16 +765,17 @@ fn observe(
             .map(|&c| format!("{} {:.2} d_m", r.names[c], heights[c] / r.dm))
             .collect()
     };
-    out.push((
-        "In the fully developed stage the layers are, from the top, large, middle, small".into(),
-        format!("mean centre height from the top: {}", order.join(", ")),
-        heights.windows(2).all(|h| h[1] > h[0]),
-    ));
+    out.push(Observation {
+        paper: "In the fully developed stage the layers are, from the top, large, middle, small".into(),
+        shown: format!("mean centre height from the top: {}", order.join(", ")),
+        matches: heights.windows(2).all(|h| h[1] > h[0]),
+        chart: "fig10_12_number_density.png",
+    });
     if reached > 1.5 {
-        out.push((
-            "The small class's transport rate falls from the developing to the fully developed stage, the large class's rises"
+        out.push(Observation {
+            paper: "The small class's transport rate falls from the developing to the fully developed stage, the large class's rises"
                 .into(),
-            format!(
+            shown: format!(
                 "half-period mean q, stage 1 → 2: {} {:.3e} → {:.3e} m²/s, {} {:.3e} → {:.3e} m²/s",
                 r.names[small],
                 transport[small].q[0],
@@ -767,8 +784,27 @@ fn observe(
                 transport[large].q[0],
                 transport[large].q[1]
             ),
-            transport[small].q[1] < transport[small].q[0] && transport[large].q[1] > transport[large].q[0],
-        ));
+            matches: transport[small].q[1] < transport[small].q[0] && transport[large].q[1] > transport[large].q[0],
+            chart: "fig13_transport.png",
+        });
+    }
+    let accelerating = top_layer_velocity(r, |phase| phase > 0.5 && phase < 89.5);
+    if accelerating.iter().all(|v| v.is_finite()) {
+        let fastest = (0..r.names.len()).all(|c| c == small || accelerating[small] > accelerating[c]);
+        out.push(Observation {
+            paper: "The small grains move fastest in the accelerating phase".into(),
+            shown: format!(
+                "mean streamwise velocity of the top layer at 0° < φ < 90°: {}",
+                r.names
+                    .iter()
+                    .zip(&accelerating)
+                    .map(|(n, v)| format!("{n} {v:.3} m/s"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            matches: fastest,
+            chart: "fig9_velocity_developed.png",
+        });
     }
     if let Some(e) = excursion {
         let spacing = r
@@ -777,9 +813,10 @@ fn observe(
             .map(|p| p[1].header.time - p[0].header.time)
             .fold(0.0, f64::max);
         let aliased = r.u_max * spacing > 0.5 * r.case.domain.length;
-        out.push((
-            "The largest excursion of a top-layer grain in a half period stays within the domain length L".into(),
-            if aliased {
+        out.push(Observation {
+            paper: "The largest excursion of a top-layer grain in a half period stays within the domain length L"
+                .into(),
+            shown: if aliased {
                 format!(
                     "largest excursion {e:.2} L, unreliable: snapshots {spacing:.3} s apart let a grain at U_max move \
                      more than L/2 between them (coupling.output_interval ≤ {:.3} s resolves it)",
@@ -788,18 +825,41 @@ fn observe(
             } else {
                 format!("largest excursion {e:.2} L")
             },
-            e < 1.0,
-        ));
+            matches: e < 1.0,
+            chart: "fig7_8_views_t1T.png",
+        });
     }
 }
 
-fn report(
-    r: &Run,
-    observations: &[(String, String, bool)],
-    files: &[String],
-    excursion: Option<f64>,
-    onset: bool,
-) -> String {
+/// The mean streamwise velocity per class of the top-layer grains (within d₃ of the highest
+/// centre), over the snapshots after t = 0 whose phase passes `keep`.
+fn top_layer_velocity(r: &Run, keep: impl Fn(f64) -> bool) -> Vec<f64> {
+    let d3 = r.diameters.iter().copied().fold(0.0, f64::max);
+    let (mut sum, mut count) = (vec![0.0; r.names.len()], vec![0usize; r.names.len()]);
+    for s in r
+        .snapshots
+        .iter()
+        .filter(|s| s.header.time > 0.0 && keep(r.phase(s.header.time)))
+    {
+        let (x, v) = (
+            s.field("position").expect("positions"),
+            s.field("velocity").expect("velocities"),
+        );
+        let top = x[1].iter().copied().fold(0.0, f64::max);
+        for (i, &c) in s.class.iter().enumerate() {
+            if x[1][i] > top - d3 {
+                sum[c as usize] += v[0][i];
+                count[c as usize] += 1;
+            }
+        }
+    }
+    sum.iter()
+        .zip(&count)
+        .map(|(s, &n)| if n > 0 { s / n as f64 } else { f64::NAN })
+        .collect()
+}
+
+fn report(r: &Run, observations: &[Observation], files: &[String], excursion: Option<f64>, onset: bool) -> String {
     let s = r.case.grains.density / r.case.fluid.density;
     let a_m = r.u_max * r.period / (2.0 * PI);
     let fw = (-7.53 + 8.07 * (a_m / (r.dm / 30.0)).powf(-0.1)).exp();
@@ -824,9 +884,16 @@ fn report(
         r.snapshots.len(),
         r.dm
     );
-    md.push_str("| the paper observes | this run shows | matches |\n| --- | --- | --- |\n");
-    for (o, shown, ok) in observations {
-        let _ = writeln!(md, "| {o} | {shown} | {} |", if *ok { "yes" } else { "**no**" });
+    md.push_str("| the paper observes | this run shows | matches | chart |\n| --- | --- | --- | --- |\n");
+    for o in observations {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | [{c}]({c}) |",
+            o.paper,
+            o.shown,
+            if o.matches { "yes" } else { "**no**" },
+            c = o.chart
+        );
     }
     if reached < 1.5 {
         md.push_str(
