@@ -17,6 +17,7 @@ pub mod integrate;
 pub mod neighbour;
 pub mod particles;
 pub mod stability;
+pub mod stability_map;
 pub mod verification;
 pub mod walls;
 pub mod world;

@@ -195,7 +195,20 @@ impl World {
     /// initial state (contacts, walls, weight; the fluid forces join from the first step on,
     /// with the field passed to [`World::step`]).
     pub fn new(config: Config, classes: Vec<ParticleClass>, state: ParticleState) -> Result<Self, SetupError> {
-        let mut world = Self::assemble(config, classes, state)?;
+        let mut world = Self::assemble(config, classes, state, true)?;
+        world.compute_forces(&crate::fluid::QuiescentFluid);
+        Ok(world)
+    }
+
+    /// [`World::new`] without the refusal of a time step beyond the stable one: for stability
+    /// studies that must run past the bound to see where a scheme fails. The run-time guards
+    /// still stop a blow-up (a NaN or an excessive overlap) with a [`StepError`].
+    pub fn new_unchecked(
+        config: Config,
+        classes: Vec<ParticleClass>,
+        state: ParticleState,
+    ) -> Result<Self, SetupError> {
+        let mut world = Self::assemble(config, classes, state, false)?;
         world.compute_forces(&crate::fluid::QuiescentFluid);
         Ok(world)
     }
@@ -210,7 +223,7 @@ impl World {
                 "snapshot arrays do not match its {n} particles and {n_walls} wall slots"
             )));
         }
-        let mut world = Self::assemble(config, classes, snapshot.state)?;
+        let mut world = Self::assemble(config, classes, snapshot.state, true)?;
         world.time = snapshot.time;
         world.steps = snapshot.steps;
         world.buffers.force = snapshot.force;
@@ -248,7 +261,12 @@ impl World {
         }
     }
 
-    fn assemble(config: Config, classes: Vec<ParticleClass>, mut state: ParticleState) -> Result<Self, SetupError> {
+    fn assemble(
+        config: Config,
+        classes: Vec<ParticleClass>,
+        mut state: ParticleState,
+        check_step: bool,
+    ) -> Result<Self, SetupError> {
         validate(&config, &classes, &state)?;
         let g = config.gravity.norm();
         let constants: Vec<ClassConstants> = classes
@@ -261,7 +279,9 @@ impl World {
             Contacts::Voigt(t) => analyse::<Voigt>(t, &classes, &constants, &config),
             Contacts::HertzMindlin(t) => analyse::<HertzMindlin>(t, &classes, &constants, &config),
         };
-        check_time_step(config.dt, &stability)?;
+        if check_step {
+            check_time_step(config.dt, &stability)?;
+        }
         if let Some(l) = config.domain.periodic_length {
             for x in &mut state.position {
                 x.x = x.x.rem_euclid(l);

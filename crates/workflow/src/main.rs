@@ -47,6 +47,11 @@ enum Command {
         /// The run folder.
         run: PathBuf,
     },
+    /// Charts that put cost, accuracy and stability side by side.
+    Chart {
+        #[command(subcommand)]
+        what: Chart,
+    },
     /// Write a run folder as files for other tools.
     Export {
         #[command(subcommand)]
@@ -73,6 +78,17 @@ enum Command {
         /// Write the LAMMPS and LIGGGHTS inputs of the scene into this folder and exit.
         #[arg(long)]
         write_peers: Option<PathBuf>,
+    },
+}
+
+#[derive(Subcommand)]
+enum Chart {
+    /// The stability map of the DEM integration: time step against damping ratio and mass
+    /// ratio, stable or unstable from actual runs, with the engine's bound and eq. (16).
+    Stability {
+        /// Folder for stability.csv and stability.png (default: output/chart-stability).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -310,6 +326,27 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             } else {
                 ExitCode::FAILURE
             })
+        }
+        Command::Chart {
+            what: Chart::Stability { out },
+        } => {
+            let out = out.unwrap_or_else(|| PathBuf::from("output/chart-stability"));
+            let sweeps = sheetflow::stability_chart::run(&out)?;
+            for s in &sweeps {
+                println!("{}:", s.variable);
+                println!(
+                    "  {:>10} {:>16} {:>16} {:>28}",
+                    "x", "normal mode", "all modes", "measured (stable, unstable)"
+                );
+                for b in &s.bounds {
+                    println!(
+                        "  {:>10.3} {:>16.3} {:>16.3} {:>14.3} {:>13.3}",
+                        b.x, b.predicted_normal, b.predicted, b.measured.0, b.measured.1
+                    );
+                }
+            }
+            println!("chart and data written to {}", out.display());
+            Ok(ExitCode::SUCCESS)
         }
         Command::Post { run } => {
             let started = std::time::Instant::now();

@@ -53,10 +53,19 @@ impl Snapshot {
     }
 }
 
-/// Writes the grains of `world` to `path` (atomically).
+/// Writes the grains of `world` to `path` (atomically); a state with a non-finite value is
+/// refused rather than written.
 pub fn write(path: &Path, world: &World) -> Result<()> {
     let s = world.state();
     let n = s.len();
+    let finite = |v: &[dem::Vec3]| v.iter().all(|x| x.iter().all(|c| c.is_finite()));
+    if !(finite(&s.position) && finite(&s.velocity) && finite(&s.angular_velocity) && finite(world.forces())) {
+        bail!(
+            "not writing {}: the grains' state at t = {} s holds a non-finite value (the run has blown up; reduce the time step)",
+            path.display(),
+            world.time()
+        );
+    }
     let header = Header {
         time: world.time(),
         step: world.steps(),
