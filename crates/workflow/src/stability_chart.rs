@@ -2,7 +2,10 @@
 //! ([`dem::stability_map`]) as a chart and a CSV: time step over the paper's eq. (16) bound
 //! against the damping ratio and against the mass ratio of a contact pair, each point stable
 //! or unstable from an actual run, with the engine's predicted bound and eq. (16) drawn over
-//! it.
+//! it; and the fluid side of a two-way coupling: the growth per exchange of the fluid's
+//! velocity under the grains' drag against the exchange interval over the drag relaxation
+//! time, for the explicit drag source (what a running OpenFOAM gets over the socket) and the
+//! semi-implicit one (the built-in column, OpenFOAM through files).
 
 use crate::charts::{self, Panel, Series, Style};
 use crate::checkpoint::write_atomically;
@@ -62,7 +65,141 @@ pub fn run(out: &Path) -> Result<Vec<Sweep>> {
             ..Panel::default()
         });
     }
+    let drag = drag_sweep();
+    csv.push_str("\ndrag source,exchange_over_relaxation,measured_growth,predicted_growth\n");
+    for d in &drag {
+        let _ = writeln!(csv, "{},{:.4},{:.6e},{:.6e}", d.form, d.ratio, d.measured, d.predicted);
+    }
+    let line = |form: &str, f: fn(&DragPoint) -> f64| {
+        drag.iter()
+            .filter(|d| d.form == form)
+            .map(|d| (d.ratio, f(d)))
+            .collect()
+    };
+    panels.push(Panel {
+        title: "fluid velocity under the grains' drag, growth per exchange".into(),
+        x_label: "exchange interval / drag relaxation time (S_i Δt)".into(),
+        y_label: "|u(n+1) / u(n)|".into(),
+        series: vec![
+            Series::new(
+                "explicit source, measured",
+                line("explicit", |d| d.measured),
+                Style::Points,
+                1,
+            ),
+            Series::new(
+                "explicit, |1 − S_i Δt|",
+                line("explicit", |d| d.predicted),
+                Style::Line,
+                1,
+            ),
+            Series::new(
+                "semi-implicit source, measured",
+                line("semi-implicit", |d| d.measured),
+                Style::Points,
+                0,
+            ),
+            Series::new(
+                "semi-implicit, 1/(1 + S_i Δt)",
+                line("semi-implicit", |d| d.predicted),
+                Style::Line,
+                0,
+            ),
+            Series::new("neutral", vec![(0.0, 1.0), (4.0, 1.0)], Style::Line, 3),
+        ],
+        ..Panel::default()
+    });
     write_atomically(&out.join("stability.csv"), csv.as_bytes())?;
-    charts::draw(&out.join("stability.png"), &panels, 2, (700, 520))?;
+    charts::draw(&out.join("stability.png"), &panels, 3, (700, 520))?;
     Ok(sweeps)
+}
+
+/// One point of the drag sweep.
+#[derive(Clone, Debug)]
+pub struct DragPoint {
+    /// "explicit" or "semi-implicit".
+    pub form: &'static str,
+    /// S_i Δt.
+    pub ratio: f64,
+    /// The measured mean growth factor per exchange.
+    pub measured: f64,
+    /// The scheme's amplification of the drag term alone.
+    pub predicted: f64,
+}
+
+/// The built-in column (laminar, 20 cells, still water moving at 1 m/s, no pressure
+/// gradient) under a uniform drag towards grains at rest, S = −S_i u, for 40 exchanges of
+/// Δt = 1 ms, the source either semi-implicit (S_i in the matrix) or explicit (−S_i u_seen
+/// with the velocity of the last exchange, as a running solver gets it).
+pub fn drag_sweep() -> Vec<DragPoint> {
+    use column::{Closure, Column, Drive, Forcing, Grid};
+    let dt = 1e-3;
+    let mut points = Vec::new();
+    for i in 1..=16 {
+        let ratio = 0.25 * i as f64;
+        let s_i = ratio / dt;
+        for form in ["explicit", "semi-implicit"] {
+            let mut c = Column::new(
+                Grid::stretched(0.1, 20, 1.0),
+                1e-6,
+                Closure::Laminar,
+                Drive::Pressure(Forcing::Steady { gradient: 0.0 }),
+            );
+            c.set_state(0.0, |_| 1.0);
+            let n = c.grid().len();
+            let probe = n / 2;
+            let start = c.velocity()[probe].abs();
+            let exchanges = 40;
+            for _ in 0..exchanges {
+                if form == "explicit" {
+                    let seen: Vec<f64> = c.velocity().iter().map(|u| -s_i * u).collect();
+                    c.set_sources(&seen, &vec![0.0; n]);
+                } else {
+                    c.set_sources(&vec![0.0; n], &vec![s_i; n]);
+                }
+                c.step(dt);
+            }
+            let end = c.velocity()[probe].abs();
+            let measured = if end.is_finite() {
+                (end / start).powf(1.0 / exchanges as f64)
+            } else {
+                f64::INFINITY
+            };
+            let predicted = if form == "explicit" {
+                (1.0 - ratio).abs()
+            } else {
+                1.0 / (1.0 + ratio)
+            };
+            points.push(DragPoint {
+                form,
+                ratio,
+                measured,
+                predicted,
+            });
+        }
+    }
+    points
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The measured growth of the drag sweep is the scheme's amplification, |1 − S_i Δt| for
+    /// the explicit source (unstable beyond S_i Δt = 2) and 1/(1 + S_i Δt) for the
+    /// semi-implicit one (stable for any interval), to 1e-3 (the viscous diffusion of a
+    /// uniform profile is nil away from the wall; the probe is mid-column).
+    #[test]
+    fn drag_growth_follows_the_amplification_of_each_form() {
+        for d in drag_sweep() {
+            if d.predicted > 1e-3 {
+                assert!((d.measured / d.predicted - 1.0).abs() < 1e-3, "{d:?}");
+            }
+            if d.form == "semi-implicit" {
+                assert!(d.measured < 1.0, "{d:?}");
+            } else if d.ratio > 2.0 {
+                assert!(d.measured > 1.0, "{d:?}");
+            }
+        }
+    }
 }
