@@ -46,9 +46,10 @@ pub enum ExchangeError {
 }
 
 impl Stamp {
-    /// Checks that `got` is this stamp (within 1e-9 of the exchange interval in time).
+    /// Checks that `got` is this stamp (within 1e-6 of the exchange interval in time: a stale
+    /// message is off by a whole interval, while the two clocks accumulate round-off).
     pub fn expect(&self, got: &Stamp, what: &'static str, interval: f64) -> Result<(), ExchangeError> {
-        if got.exchange != self.exchange || (got.time - self.time).abs() > 1e-9 * interval.max(1e-300) {
+        if got.exchange != self.exchange || (got.time - self.time).abs() > 1e-6 * interval.max(1e-300) {
             return Err(ExchangeError::OutOfOrder {
                 what,
                 expected: self.exchange,

@@ -16,6 +16,7 @@ pub mod post;
 pub mod progress;
 pub mod run;
 pub mod snapshots;
+pub mod speed_chart;
 pub mod stability_chart;
 pub mod stats;
 pub mod validate;

@@ -83,6 +83,19 @@ enum Command {
 
 #[derive(Subcommand)]
 enum Chart {
+    /// Cost against error for the exchange interval between the fluid and the DEM, on a
+    /// coupled case; prints the cheapest interval within the tolerance.
+    SpeedAccuracy {
+        /// The coupled case (default: cases/quick.toml).
+        #[arg(long)]
+        case: Option<PathBuf>,
+        /// The error allowed, in d_m of centroid rise (default 0.01).
+        #[arg(long, default_value_t = 0.01)]
+        tolerance: f64,
+        /// Folder for the runs, exchange_interval.csv and .png (default: output/chart-speed-accuracy).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// The stability map of the DEM integration: time step against damping ratio and mass
     /// ratio, stable or unstable from actual runs, with the engine's bound and eq. (16).
     Stability {
@@ -326,6 +339,35 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             } else {
                 ExitCode::FAILURE
             })
+        }
+        Command::Chart {
+            what: Chart::SpeedAccuracy { case, tolerance, out },
+        } => {
+            let path = case.unwrap_or_else(|| PathBuf::from("cases/quick.toml"));
+            let text =
+                std::fs::read_to_string(&path).with_context(|| format!("cannot read case file {}", path.display()))?;
+            let case = Case::load(&path)?;
+            let out = out.unwrap_or_else(|| PathBuf::from("output/chart-speed-accuracy"));
+            let rows = sheetflow::speed_chart::exchange_interval(&case, &text, &out, tolerance, &progress)?;
+            println!(
+                "{:>18} {:>12} {:>10} {:>14} {:>7}",
+                "steps/exchange", "interval s", "wall s", "error / d_m", "pareto"
+            );
+            for r in &rows {
+                println!(
+                    "{:>18} {:>12.3e} {:>10.2} {:>14.3e} {:>7}",
+                    r.steps_per_exchange, r.interval, r.seconds, r.error, r.pareto
+                );
+            }
+            match rows.iter().filter(|r| r.error <= tolerance).min_by(|a, b| a.seconds.total_cmp(&b.seconds)) {
+                Some(best) => println!(
+                    "recommended: {} DEM steps per exchange (coupling.exchange_interval = {:e} s), {:.2} s, error {:.2e} d_m ≤ {tolerance}",
+                    best.steps_per_exchange, best.interval, best.seconds, best.error
+                ),
+                None => println!("no setting is within {tolerance} d_m"),
+            }
+            println!("chart and data written to {}", out.display());
+            Ok(ExitCode::SUCCESS)
         }
         Command::Chart {
             what: Chart::Stability { out },
