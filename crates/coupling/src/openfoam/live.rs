@@ -338,8 +338,18 @@ impl FoamFluid {
 
     /// The last sample of a probes file: its time and one value per probe.
     fn last_probe(&self, field: &str) -> Result<(f64, Vec<f64>), FoamError> {
+        use std::io::{Read, Seek, SeekFrom};
         let path = self.dir.join("postProcessing/profile/0").join(field);
-        let text = std::fs::read_to_string(&path).map_err(io(&path))?;
+        // Only the file's tail is read: the probes file grows by a line per exchange, and
+        // reading it whole each time would cost the square of the run's length.
+        let mut file = std::fs::File::open(&path).map_err(io(&path))?;
+        let len = file.metadata().map_err(io(&path))?.len();
+        let tail = (200 * self.case.grid.len() as u64 + 4096).max(65_536);
+        file.seek(SeekFrom::Start(len.saturating_sub(tail)))
+            .map_err(io(&path))?;
+        let mut bytes = Vec::new();
+        file.read_to_end(&mut bytes).map_err(io(&path))?;
+        let text = String::from_utf8_lossy(&bytes);
         let last = text
             .lines()
             .rev()
