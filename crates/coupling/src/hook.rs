@@ -33,7 +33,10 @@ pub fn main() {
     }
 }
 
-/// SIGTERM to the grandparent (the solver that ran `sh -c sheetflow-hook …`).
+/// SIGTERM to the grandparent, the solver that ran `sh -c sheetflow-hook …`, but only when
+/// it is one: the grandparent's command name must end in "Foam" (pimpleFoam). A hook whose
+/// parent died has been handed to another process (init, or a supervisor), and that
+/// process's parent must never be signalled.
 fn stop_solver() {
     let parent = std::os::unix::process::parent_id();
     let stat = std::fs::read_to_string(format!("/proc/{parent}/stat")).unwrap_or_default();
@@ -43,7 +46,11 @@ fn stop_solver() {
         .rsplit_once(')')
         .and_then(|(_, rest)| rest.split_whitespace().nth(1))
         .and_then(|p| p.parse::<u32>().ok());
-    if let Some(pid) = grandparent.filter(|&p| p > 1) {
+    let Some(pid) = grandparent.filter(|&p| p > 1) else {
+        return;
+    };
+    let name = std::fs::read_to_string(format!("/proc/{pid}/comm")).unwrap_or_default();
+    if name.trim().ends_with("Foam") {
         let _ = std::process::Command::new("kill")
             .args(["-TERM", &pid.to_string()])
             .status();

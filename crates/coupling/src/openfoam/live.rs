@@ -14,7 +14,7 @@
 //!   before it runs the hook of the step that ends the interval), so a two-way source acts
 //!   on the interval's steps 2 … n and the next interval's first step, shifting it by one
 //!   fluid step; and `systemCall` refuses to run as root, so a root orchestrator runs the
-//!   solver as the unprivileged user `nobody` (through runuser), with the case folder and the
+//!   solver as the unprivileged user `nobody` (through setpriv), with the case folder and the
 //!   socket opened to it.
 //!
 //! Either way a solver that exits, hangs past the timeout or writes something unreadable
@@ -422,10 +422,20 @@ impl FoamFluid {
         let err = out.try_clone().map_err(io(&log))?;
         let project = format!("WM_PROJECT_DIR={}", self.foam.project_dir.display());
         let mut command = if effective_uid() == Some(0) {
-            // systemCall refuses to run as root: run the solver as nobody.
+            // systemCall refuses to run as root: run the solver as nobody. setpriv changes the
+            // ids and executes the solver in place (runuser would fork and keep the solver out
+            // of reach of the process group this program kills on a timeout).
             open_to_others(&self.dir).map_err(io(&self.dir))?;
-            let mut c = Command::new("runuser");
-            c.args(["-u", "nobody", "--", "env", &project]).arg(&exe);
+            let mut c = Command::new("setpriv");
+            c.args([
+                "--reuid=nobody",
+                "--regid=nogroup",
+                "--clear-groups",
+                "--",
+                "env",
+                &project,
+            ])
+            .arg(&exe);
             c
         } else {
             let mut c = Command::new(&exe);
@@ -521,10 +531,10 @@ impl FoamFluid {
     }
 }
 
-/// Kills the solver's whole process group (runuser, the solver, a hook it runs) and reaps it.
+/// Kills the solver's whole process group (the solver, the shell and hook it runs) and reaps it.
 fn kill_group(child: &mut Child) {
     let _ = Command::new("kill")
-        .args(["-KILL", &format!("-{}", child.id())])
+        .args(["-KILL", "--", &format!("-{}", child.id())])
         .status();
     let _ = child.kill();
     let _ = child.wait();
