@@ -31,6 +31,12 @@ impl Grid {
             width *= ratio;
         }
         faces[cells] = height;
+        Grid::from_faces(faces)
+    }
+
+    /// The grid with these face heights (m, increasing from 0): each centre midway between
+    /// its faces.
+    pub fn from_faces(faces: Vec<f64>) -> Self {
         let centres = faces.windows(2).map(|f| 0.5 * (f[0] + f[1])).collect();
         Grid { faces, centres }
     }
@@ -56,8 +62,7 @@ impl Grid {
         if n >= 2 && faces[n] - faces[n - 1] < 0.5 * (faces[n - 1] - faces[n - 2]) {
             faces.remove(n - 1);
         }
-        let centres = faces.windows(2).map(|f| 0.5 * (f[0] + f[1])).collect();
-        Grid { faces, centres }
+        Grid::from_faces(faces)
     }
 
     /// The number of cells.

@@ -14,6 +14,10 @@
 //!   two-way column (fluid fraction held at 1, so that the drag acts alone) is slower than the
 //!   one-way one (the grains are slower than the flow).
 
+mod common;
+use common::open_tempdir;
+use common::openfoam;
+
 use column::{Closure, Column, Drive, Forcing, Grid, Wall};
 use coupling::coupler::{BuiltinFluid, Coupler, Mode, Settings};
 use coupling::exchange::ColumnField;
@@ -156,28 +160,6 @@ fn grain_drag_slows_the_fluid_near_the_bed_in_two_way_coupling() {
     }
     let (u1, u2) = (one.profile().u[0], two.profile().u[0]);
     assert!(u2 < u1, "two-way first cell {u2} m/s, one-way {u1} m/s");
-}
-
-/// The installed OpenFOAM, or None with the reason printed (an error when CI requires it).
-fn openfoam() -> Option<coupling::openfoam::Installation> {
-    match coupling::openfoam::Installation::locate() {
-        Ok(i) => Some(i),
-        Err(e) if std::env::var_os("SHEETFLOW_REQUIRE_OPENFOAM").is_some() => {
-            panic!("SHEETFLOW_REQUIRE_OPENFOAM is set but OpenFOAM is not usable: {e}")
-        }
-        Err(e) => {
-            eprintln!("skipped: {e}");
-            None
-        }
-    }
-}
-
-/// A folder other users may enter (a solver run as `nobody` must reach its case).
-fn open_tempdir() -> tempfile::TempDir {
-    use std::os::unix::fs::PermissionsExt;
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
-    dir
 }
 
 fn foam_coupler(

@@ -18,6 +18,9 @@
 //! is quoted from its log; one that writes nothing, or a field file that is cut short, is
 //! named with its file (and line).
 
+mod common;
+use common::openfoam;
+
 use column::{Closure, Column, Drive, Forcing, Grid, Wall};
 use coupling::crosscheck::{self, Setup};
 use coupling::openfoam::case::{ChannelCase, ColumnCase};
@@ -27,20 +30,6 @@ use std::path::Path;
 use std::time::Duration;
 
 const TIMEOUT: Duration = Duration::from_secs(300);
-
-/// The installed OpenFOAM, or None with the reason printed (an error when CI requires it).
-fn openfoam() -> Option<Installation> {
-    match Installation::locate() {
-        Ok(i) => Some(i),
-        Err(e) if std::env::var_os("SHEETFLOW_REQUIRE_OPENFOAM").is_some() => {
-            panic!("SHEETFLOW_REQUIRE_OPENFOAM is set but OpenFOAM is not usable: {e}")
-        }
-        Err(e) => {
-            eprintln!("skipped: {e}");
-            None
-        }
-    }
-}
 
 fn paper_column() -> Column {
     let forcing = Forcing::Oscillatory {

@@ -752,8 +752,7 @@ fn grid_with_first(height: f64, first: f64, cells: usize) -> Grid {
         faces.push(faces[i] + first * r.powi(i as i32));
     }
     faces[cells] = height;
-    let centres = faces.windows(2).map(|f| 0.5 * (f[0] + f[1])).collect();
-    Grid { faces, centres }
+    Grid::from_faces(faces)
 }
 
 fn sweep(

@@ -252,23 +252,23 @@ fn wall_heights(r: &Run, s: &Snapshot) -> Vec<f64> {
     sum.iter().zip(&count).map(|(s, &n)| s / n.max(1) as f64).collect()
 }
 
-/// Height bins of half a d_m over the bed's range.
-fn bins(r: &Run) -> (f64, f64, usize) {
+/// Height bins of half a d_m from the floor over the bed's range: (bin width, count).
+fn bins(r: &Run) -> (f64, usize) {
     let top = r
         .snapshots
         .iter()
         .flat_map(|s| s.field("position").expect("positions")[1].iter().copied())
         .fold(0.0, f64::max);
     let width = 0.5 * r.dm;
-    (0.0, width, ((top / width).ceil() as usize).max(1) + 1)
+    (width, ((top / width).ceil() as usize).max(1) + 1)
 }
 
 /// Figs. 9, 14: phase-averaged streamwise velocity of each class against y/d_m at 45°, 90°,
 /// 135°, in the wall layer and the central region, per stage.
 fn velocity_profiles(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<()> {
-    let (_, width, n) = bins(r);
+    let (width, n) = bins(r);
     let mut csv = String::from("stage,phase_deg,region,class,y_over_dm,mean_u_m_s,samples,periods\n");
-    for (stage, stage_name) in STAGES.iter().enumerate() {
+    for (stage, stage_file) in ["developing", "developed"].iter().enumerate() {
         let mut panels = Vec::new();
         for phase in [45.0, 90.0, 135.0] {
             for (region, inside) in [("wall layer", 0usize), ("central region", 1)] {
@@ -319,8 +319,7 @@ fn velocity_profiles(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<()>
                 });
             }
         }
-        let name = format!("fig9_velocity_{}.png", ["developing", "developed"][stage]);
-        let _ = stage_name;
+        let name = format!("fig9_velocity_{stage_file}.png");
         charts::draw(&out.join(&name), &panels, 2, (520, 420))?;
         files.push(name);
     }
@@ -333,7 +332,7 @@ fn velocity_profiles(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<()>
 /// fraction in the wall slice, averaged over the snapshots of the last stage the run reached.
 /// Returns the mean height of each class in that stage (m).
 fn number_density(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Vec<f64>> {
-    let (_, width, n) = bins(r);
+    let (width, n) = bins(r);
     let last_stage = r.stage(r.snapshots.last().expect("snapshots").header.time);
     let chosen: Vec<&Snapshot> = r
         .snapshots

@@ -49,8 +49,6 @@ enum Live {
     Socket {
         runtime: tokio::runtime::Runtime,
         listener: UnixListener,
-        socket: PathBuf,
-        hook: PathBuf,
         child: Option<Child>,
         held: Option<UnixStream>,
     },
@@ -61,7 +59,6 @@ pub struct FoamFluid {
     foam: Installation,
     dir: PathBuf,
     case: ColumnCase,
-    substeps: u64,
     interval: f64,
     timeout: Duration,
     live: Live,
@@ -191,8 +188,6 @@ impl FoamFluid {
                 Live::Socket {
                     runtime,
                     listener,
-                    socket,
-                    hook,
                     child: None,
                     held: None,
                 }
@@ -215,7 +210,6 @@ impl FoamFluid {
             foam,
             dir: dir.to_path_buf(),
             case,
-            substeps,
             interval,
             timeout,
             live,
@@ -406,16 +400,12 @@ impl FoamFluid {
 
     /// Socket mode: starts the solver on the first call.
     fn spawn_solver(&mut self) -> Result<(), FoamError> {
-        let Live::Socket {
-            child, socket, hook, ..
-        } = &mut self.live
-        else {
+        let Live::Socket { child, .. } = &mut self.live else {
             return Ok(());
         };
         if child.is_some() {
             return Ok(());
         }
-        let _ = hook;
         let exe = self.foam.program("pimpleFoam")?;
         let log = self.dir.join("log.pimpleFoam");
         let out = std::fs::File::create(&log).map_err(io(&log))?;
@@ -442,7 +432,6 @@ impl FoamFluid {
             c.env("WM_PROJECT_DIR", &self.foam.project_dir);
             c
         };
-        let _ = socket;
         use std::os::unix::process::CommandExt;
         let spawned = command
             .process_group(0)
@@ -629,7 +618,6 @@ impl FluidSolver for FoamFluid {
         }
         self.solver_seconds += started.elapsed().as_secs_f64();
         self.latest = profile.clone();
-        let _ = self.substeps;
         Ok(profile)
     }
 }

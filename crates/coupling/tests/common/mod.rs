@@ -1,0 +1,27 @@
+//! Helpers shared by the crate's integration tests that need OpenFOAM.
+
+#![allow(dead_code)]
+
+use coupling::openfoam::Installation;
+
+/// The installed OpenFOAM, or None with the reason printed (an error when CI requires it).
+pub fn openfoam() -> Option<Installation> {
+    match Installation::locate() {
+        Ok(i) => Some(i),
+        Err(e) if std::env::var_os("SHEETFLOW_REQUIRE_OPENFOAM").is_some() => {
+            panic!("SHEETFLOW_REQUIRE_OPENFOAM is set but OpenFOAM is not usable: {e}")
+        }
+        Err(e) => {
+            eprintln!("skipped: {e}");
+            None
+        }
+    }
+}
+
+/// A folder other users may enter (a solver run as `nobody` must reach its case).
+pub fn open_tempdir() -> tempfile::TempDir {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
+    dir
+}
