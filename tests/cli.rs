@@ -604,6 +604,12 @@ fn killed_coupled_run_resumes_bit_identically() {
             "{file} differs after the resume"
         );
     }
+    let straight: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(whole.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        straight["force_budget"], summary["force_budget"],
+        "the force budget differs after the resume"
+    );
 }
 
 /// A coupled run writes its folder: the case, snapshots, profiles, statistics, a summary
@@ -632,6 +638,26 @@ fn coupled_run_writes_snapshots_series_and_stage_times() {
         assert!(s["stage_seconds"][stage].as_f64().unwrap() >= 0.0);
     }
     assert_eq!(s["schedule"]["exchanges"].as_u64().unwrap(), 200);
+    // The force budget: one row per class; the contacts carry at least the buoyant weight
+    // (a bed at rest carries exactly it, a moving one more), and the fluid inertia force,
+    // off in eq. (1), is estimated but marked inactive.
+    let budget = s["force_budget"].as_array().unwrap();
+    assert_eq!(budget.len(), 3);
+    for class in budget {
+        let term = |name: &str| {
+            class["terms"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|t| t["term"] == name)
+                .unwrap_or_else(|| panic!("no {name} in the budget"))
+                .clone()
+        };
+        assert!(term("net_contact")["of_weight"].as_f64().unwrap() > 0.9, "{class}");
+        assert!(term("drag")["mean"].as_f64().unwrap() > 0.0, "{class}");
+        assert_eq!(term("fluid_inertia")["active"], false);
+        assert!(term("fluid_inertia")["of_weight"].as_f64().unwrap() > 0.1, "{class}");
+    }
 }
 
 /// An exchange interval that is not a whole number of DEM steps is refused, naming the

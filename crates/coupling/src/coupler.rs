@@ -12,8 +12,8 @@
 
 use crate::exchange::{ColumnField, ExchangeError, Profile, Sources, Stamp};
 use crate::openfoam::FoamError;
-use column::{Column, ColumnState, Fluctuation};
-use dem::{StepError, Vec3, World};
+use column::{Column, ColumnState, Fluctuation, Forcing};
+use dem::{ForceBudget, StepError, Vec3, World};
 use std::time::Instant;
 
 /// Whether the grains act back on the fluid.
@@ -143,6 +143,8 @@ pub struct Settings {
     pub cell_volume: Vec<f64>,
     /// The smallest fluid fraction handed to the fluid.
     pub fluid_fraction_floor: f64,
+    /// The column's forcing: its dU∞/dt is the fluid acceleration of the inertia force.
+    pub forcing: Option<Forcing>,
 }
 
 /// Wall time per stage, s.
@@ -219,6 +221,15 @@ impl<F: FluidSolver> Coupler<F> {
         &self.sources
     }
 
+    /// Adds a sample of the grains' force budget, in the field of the last DEM step.
+    pub fn sample_budget(&self, budget: &mut ForceBudget) {
+        let dt = self.world.config().dt;
+        let mean = field(&self.profile, &self.settings, dt, false);
+        let with_fluctuation = self.settings.fluctuation.is_some().then_some(&mean);
+        let field = field(&self.profile, &self.settings, dt, true);
+        self.world.sample_budget(&field, with_fluctuation, budget);
+    }
+
     /// One exchange interval: DEM steps in the last profile, then the fluid.
     pub fn exchange_step(&mut self) -> Result<(), CouplingError> {
         let started = Instant::now();
@@ -228,12 +239,7 @@ impl<F: FluidSolver> Coupler<F> {
         self.sources.clear();
         let mut exchange_seconds = 0.0;
         {
-            let field = ColumnField {
-                profile: &self.profile,
-                bottom,
-                fluctuation: self.settings.fluctuation.as_ref(),
-                dt,
-            };
+            let field = field(&self.profile, &self.settings, dt, true);
             for _ in 0..self.settings.steps_per_exchange {
                 self.world.step(&field)?;
                 if two_way {
@@ -297,5 +303,18 @@ impl<F: FluidSolver> Coupler<F> {
         self.profile = profile;
         self.exchange += 1;
         Ok(())
+    }
+}
+
+/// The field the grains feel until the next exchange: `profile` placed at the settings'
+/// bottom, with the turbulent fluctuation where the settings draw one and `fluctuating` asks
+/// for it (false gives the mean field of the force budget).
+fn field<'a>(profile: &'a Profile, settings: &'a Settings, dt: f64, fluctuating: bool) -> ColumnField<'a> {
+    ColumnField {
+        profile,
+        bottom: settings.bottom,
+        fluctuation: settings.fluctuation.as_ref().filter(|_| fluctuating),
+        dt,
+        forcing: settings.forcing,
     }
 }

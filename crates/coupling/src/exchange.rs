@@ -10,7 +10,7 @@
 //! Both directions carry the time and the exchange number ([`Stamp`]); a receiver rejects
 //! a stale or out-of-order message with [`ExchangeError::OutOfOrder`].
 
-use column::Fluctuation;
+use column::{Fluctuation, Forcing};
 use dem::{FluidField, Vec3};
 use std::f64::consts::PI;
 
@@ -103,7 +103,9 @@ impl Profile {
 
 /// The fluid velocity the grains feel between two exchanges: the profile in x, the column's
 /// bottom at `bottom` in the DEM's y, plus the Monte Carlo fluctuation of √(2k/3) per
-/// component drawn for (grain, DEM step) when switched on.
+/// component drawn for (grain, DEM step) when switched on. Its acceleration is the free
+/// stream's dU∞/dt = −(1/ρ) ∂p/∂x of the column's forcing, the same at every grain: the
+/// du∞/dt of the fluid inertia force (model.md §2).
 pub struct ColumnField<'a> {
     /// The profile of the last exchange.
     pub profile: &'a Profile,
@@ -113,6 +115,9 @@ pub struct ColumnField<'a> {
     pub fluctuation: Option<&'a Fluctuation>,
     /// The DEM time step, s (the fluctuation is drawn once per step).
     pub dt: f64,
+    /// The column's forcing, whose dU∞/dt is the fluid acceleration; none for a column
+    /// without one (the fluid inertia force is then zero).
+    pub forcing: Option<Forcing>,
 }
 
 impl FluidField for ColumnField<'_> {
@@ -126,6 +131,10 @@ impl FluidField for ColumnField<'_> {
             }
             _ => Vec3::new(u, 0.0, 0.0),
         }
+    }
+
+    fn acceleration(&self, _particle: usize, _position: &Vec3, time: f64) -> Vec3 {
+        Vec3::new(self.forcing.map_or(0.0, |f| f.acceleration(time)), 0.0, 0.0)
     }
 }
 
@@ -252,6 +261,35 @@ impl Sources {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The grains' fluid acceleration is the forcing's dU∞/dt = U_max ω cos ωt at every
+    /// height, in the bed too (the pressure gradient acts there as well); regression test
+    /// for a field that returned zero, so that the fluid inertia force, when switched on,
+    /// silently did nothing in coupled runs.
+    #[test]
+    fn fluid_acceleration_is_the_free_stream_forcing_everywhere() {
+        let profile = Profile {
+            stamp: Stamp { exchange: 0, time: 0.0 },
+            centres: vec![0.01, 0.03],
+            faces: vec![0.0, 0.02, 0.04],
+            u: vec![0.1, 0.2],
+            k: vec![0.0, 0.0],
+            bed_shear: None,
+        };
+        let (u_max, period) = (0.85, 5.0);
+        let field = ColumnField {
+            profile: &profile,
+            bottom: 0.02,
+            fluctuation: None,
+            dt: 1e-4,
+            forcing: Some(Forcing::Oscillatory { u_max, period }),
+        };
+        let omega = 2.0 * PI / period;
+        for (t, y) in [(0.0, 0.0), (0.7, 0.025), (1.3, 0.1)] {
+            let a = field.acceleration(0, &Vec3::new(0.0, y, 0.0), t);
+            assert!((a.x - u_max * omega * (omega * t).cos()).abs() < 1e-15 && a.y == 0.0 && a.z == 0.0);
+        }
+    }
 
     /// A sphere's slices over any set of cells sum to its volume; its shares to one.
     #[test]

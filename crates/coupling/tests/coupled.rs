@@ -111,6 +111,7 @@ fn coupler(mode: Mode, floor: f64) -> Coupler<BuiltinFluid> {
             .map(|i| column.grid().width(i) * area)
             .collect(),
         fluid_fraction_floor: floor,
+        forcing: None,
     };
     Coupler::new(world, BuiltinFluid::new(column, 1, interval), settings, 0)
 }
@@ -127,6 +128,7 @@ fn momentum_handed_to_the_fluid_is_minus_the_drag_impulse() {
             bottom: BOTTOM,
             fluctuation: None,
             dt: twin.config().dt,
+            forcing: None,
         };
         let mut impulse = 0.0;
         for _ in 0..10 {
@@ -202,6 +204,7 @@ fn foam_coupler(
             .map(|i| builtin.grid().width(i) * area)
             .collect(),
         fluid_fraction_floor: 1.0,
+        forcing: None,
     };
     Coupler::new(world, fluid, settings, 0)
 }
@@ -378,6 +381,7 @@ fn socket_failure(solver: &str, timeout: std::time::Duration) -> String {
         density: 1000.0,
         cell_volume: vec![1e-6; builtin.grid().len()],
         fluid_fraction_floor: 1.0,
+        forcing: None,
     };
     let mut c = Coupler::new(world, fluid, settings, 0);
     let e = c.exchange_step().expect_err("the fake solver must fail the exchange");

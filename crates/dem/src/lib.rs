@@ -30,4 +30,4 @@ pub use fluid::{DragLaw, FluidField, FluidProperties, QuiescentFluid};
 pub use particles::{Material, ParticleClass, ParticleState};
 pub use stability::StabilityReport;
 pub use walls::Wall;
-pub use world::{Config, Domain, SetupError, Shaking, Snapshot, StepError, World};
+pub use world::{ClassBudget, Config, Domain, ForceBudget, SetupError, Shaking, Snapshot, StepError, Term, World};

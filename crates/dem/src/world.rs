@@ -10,6 +10,9 @@ use crate::walls::Wall;
 use crate::Vec3;
 use rayon::prelude::*;
 
+mod budget;
+pub use budget::{ClassBudget, ForceBudget, Term};
+
 /// Particles per parallel task of the per-particle loops.
 const BLOCK: usize = 256;
 

@@ -10,6 +10,7 @@
 //! each stage.
 
 use crate::bed;
+use crate::budget::{self, StoredBudget};
 use crate::case::{Case, CouplingMode, FlowSpec, FluidName, TransportName};
 use crate::checkpoint::{fingerprint, write_atomically, Checkpoint};
 use crate::progress::Progress;
@@ -20,7 +21,7 @@ use coupling::coupler::{BuiltinFluid, Coupler, FluidSolver, Mode, Settings, Stag
 use coupling::openfoam::case::{ColumnCase, InitialState};
 use coupling::openfoam::live::{FoamFluid, Transport};
 use coupling::openfoam::Installation;
-use dem::World;
+use dem::{ForceBudget, World};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -197,6 +198,9 @@ struct RunCheckpoint {
     fluid_bytes: u64,
     times: [f64; 4],
     initial_heights: Vec<f64>,
+    /// The force budget's sums so far.
+    #[serde(default)]
+    budget: StoredBudget,
 }
 
 /// What a coupled run writes to summary.json.
@@ -233,6 +237,8 @@ pub struct CoupledSummary {
     /// Two-way only: the drag impulse on the grains over the last interval, N·s, and the
     /// momentum the source handed the fluid at the velocity the grains saw, N·s.
     pub last_momentum_exchange: Option<(f64, f64)>,
+    /// Per class, the mean magnitude of each force term over the series samples.
+    pub force_budget: Vec<budget::ClassRow>,
 }
 
 /// Wall time per stage, s.
@@ -268,7 +274,7 @@ pub fn run(
     };
     let checkpoint_path = out.join("checkpoint.json");
     let mut column = crate::flow::build_column(case, flow);
-    let (world, bottom, start, stored_times, initial_heights) = if resume {
+    let (world, bottom, start, stored_times, initial_heights, force_budget) = if resume {
         let bytes = std::fs::read(&checkpoint_path).with_context(|| {
             format!(
                 "cannot resume: no checkpoint {} (was the run started?)",
@@ -308,7 +314,11 @@ pub fn run(
         truncate(&out.join("series.csv"), c.series_bytes)?;
         truncate(&out.join("fluid.csv"), c.fluid_bytes)?;
         let world = World::resume(config.clone(), case.particle_classes(), c.dem.snapshot())?;
-        (world, c.bottom, c.exchange, c.times, c.initial_heights)
+        let force_budget = c
+            .budget
+            .restore()
+            .map_err(|e| anyhow::anyhow!("{}: {e}", checkpoint_path.display()))?;
+        (world, c.bottom, c.exchange, c.times, c.initial_heights, force_budget)
     } else {
         // The copy keeps the case's name, which came from its file name.
         let named = if toml::from_str::<toml::Table>(case_text).is_ok_and(|t| t.contains_key("name")) {
@@ -328,7 +338,7 @@ pub fn run(
             let _ = std::fs::remove_file(out.join(f));
         }
         let heights = class_heights(&world);
-        (world, bottom, 0, [0.0; 4], heights)
+        (world, bottom, 0, [0.0; 4], heights, ForceBudget::default())
     };
     let area = case.domain.length * case.domain.width;
     let settings = Settings {
@@ -344,12 +354,14 @@ pub fn run(
             .map(|i| column.grid().width(i) * area)
             .collect(),
         fluid_fraction_floor: case.coupling.fluid_fraction_floor,
+        forcing: column.forcing().copied(),
     };
     let cells = column.grid().len();
     let begin = Begin {
         start,
         stored_times,
         initial_heights,
+        force_budget,
         bottom,
         print,
         resume,
@@ -424,6 +436,7 @@ struct Begin {
     start: u64,
     stored_times: [f64; 4],
     initial_heights: Vec<f64>,
+    force_budget: ForceBudget,
     bottom: f64,
     print: String,
     resume: bool,
@@ -469,6 +482,7 @@ fn drive<F: FluidSolver + Checkpointed>(
         start,
         stored_times,
         initial_heights,
+        mut force_budget,
         bottom,
         print,
         resume,
@@ -485,6 +499,7 @@ fn drive<F: FluidSolver + Checkpointed>(
     if start == 0 {
         let t = Instant::now();
         write_outputs(out, &coupler, &plan, &names, &initial_heights, case, true)?;
+        coupler.sample_budget(&mut force_budget);
         output_seconds += t.elapsed().as_secs_f64();
     }
     let total = plan.exchanges as f64 * plan.interval;
@@ -506,6 +521,9 @@ fn drive<F: FluidSolver + Checkpointed>(
         if e.is_multiple_of(plan.series_every) || e.is_multiple_of(plan.output_every) {
             write_outputs(out, &coupler, &plan, &names, &initial_heights, case, false)?;
         }
+        if e.is_multiple_of(plan.series_every) {
+            coupler.sample_budget(&mut force_budget);
+        }
         if e.is_multiple_of(plan.checkpoint_every) || e == plan.exchanges {
             output_seconds += t.elapsed().as_secs_f64();
             let stored = StoredRun {
@@ -513,6 +531,7 @@ fn drive<F: FluidSolver + Checkpointed>(
                 bottom,
                 output_seconds,
                 initial_heights: &initial_heights,
+                budget: &force_budget,
             };
             save_checkpoint(&checkpoint_path, &coupler, case, out, &stored)?;
         } else {
@@ -560,6 +579,16 @@ fn drive<F: FluidSolver + Checkpointed>(
             .collect(),
         last_momentum_exchange: (case.coupling.mode == CouplingMode::TwoWay)
             .then_some((coupler.last_impulse, coupler.last_handed_momentum)),
+        force_budget: budget::table(
+            &force_budget,
+            &names,
+            &coupler
+                .world
+                .class_constants()
+                .iter()
+                .map(|k| k.radius)
+                .collect::<Vec<_>>(),
+        ),
         schedule: plan,
     };
     write_atomically(&out.join("summary.json"), &serde_json::to_vec_pretty(&summary)?)?;
@@ -691,6 +720,7 @@ struct StoredRun<'a> {
     bottom: f64,
     output_seconds: f64,
     initial_heights: &'a [f64],
+    budget: &'a ForceBudget,
 }
 
 fn save_checkpoint<F: FluidSolver + Checkpointed>(
@@ -717,6 +747,7 @@ fn save_checkpoint<F: FluidSolver + Checkpointed>(
         fluid_bytes: size("fluid.csv"),
         times: [t.dem, t.fluid, t.exchange, output_seconds],
         initial_heights: run.initial_heights.to_vec(),
+        budget: run.budget.into(),
     };
     write_atomically(path, &serde_json::to_vec(&c)?)
 }

@@ -4,6 +4,7 @@
 
 pub mod bed;
 pub mod bench;
+pub mod budget;
 pub mod case;
 pub mod charts;
 pub mod checkpoint;

@@ -203,6 +203,7 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                 for (name, h, rise) in &s.classes {
                     println!("  {name:<8} mean centre {h:.4} m, risen {rise:+.2e} m");
                 }
+                print!("{}", sheetflow::budget::text(&s.force_budget));
                 return Ok(ExitCode::SUCCESS);
             }
             if resume.is_some() {
