@@ -850,3 +850,69 @@ fn output_interval_off_the_exchanges_is_refused_with_the_fix() {
     );
     assert!(err.contains("0.155 s") || err.contains("1.55e-1 s"), "{err}");
 }
+
+/// `chart speed-accuracy` on a short coupled case: each sweep asked for writes its CSV and
+/// chart, its reference has error 0, the Pareto flags mark exactly the settings no other
+/// beats in both cost and error, and the recommendation is the cheapest setting within the
+/// larger of the tolerance and the noise floor.
+#[test]
+fn speed_accuracy_sweeps_write_charts_and_recommend_the_cheapest_adequate_setting() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = quick_case("").replace("periods = 0.1", "periods = 0.02").replace(
+        "output_interval = 0.05\ncheckpoint_interval = 0.05",
+        "output_interval = 0.1",
+    );
+    let case = write_case(dir.path(), "quick.toml", &text);
+    let out = dir.path().join("sa");
+    let printed = succeeded(&sheetflow(
+        dir.path(),
+        &[
+            "chart",
+            "speed-accuracy",
+            "--case",
+            case.to_str().unwrap(),
+            "--sweep",
+            "dt",
+            "--sweep",
+            "contact",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    ));
+    assert!(printed.contains("recommended:"), "{printed}");
+    for file in [
+        "dt.csv",
+        "dt.png",
+        "contact_law.csv",
+        "contact_law.png",
+        "speed_accuracy.json",
+    ] {
+        assert!(out.join(file).is_file(), "{file} missing");
+    }
+    let sweeps: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("speed_accuracy.json")).unwrap()).unwrap();
+    for sweep in sweeps.as_array().unwrap() {
+        let rows = sweep["rows"].as_array().unwrap();
+        let field = |r: &serde_json::Value, k: &str| r[k].as_f64().unwrap();
+        let reference: Vec<_> = rows.iter().filter(|r| r["reference"] == true).collect();
+        assert_eq!(reference.len(), 1, "{sweep}");
+        assert_eq!(field(reference[0], "error"), 0.0);
+        for r in rows {
+            let beaten = rows
+                .iter()
+                .any(|o| field(o, "seconds") < field(r, "seconds") && field(o, "error") < field(r, "error"));
+            assert_eq!(r["pareto"] == true, !beaten, "{r}");
+            assert!(field(r, "error").is_finite() && field(r, "error") >= 0.0);
+        }
+        let threshold = field(sweep, "threshold");
+        assert!(threshold >= field(sweep, "tolerance"));
+        let best = &rows[sweep["recommended"].as_u64().unwrap() as usize];
+        assert!(field(best, "error") <= threshold);
+        assert!(rows
+            .iter()
+            .filter(|r| field(r, "error") <= threshold)
+            .all(|r| field(r, "seconds") >= field(best, "seconds")));
+    }
+    let dt = std::fs::read_to_string(out.join("dt.csv")).unwrap();
+    assert!(dt.lines().next().unwrap().contains("impact_error"), "{dt}");
+}

@@ -760,3 +760,114 @@ pub fn conservation() -> Vec<Check> {
     }
     checks
 }
+
+/// What a head-on impact measures: the peak overlap, and, where the grains part, the
+/// restitution coefficient and the contact time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImpactMeasure {
+    /// The largest overlap δ_max, m.
+    pub peak_overlap: f64,
+    /// The restitution coefficient e (separation over approach speed), where the grains part.
+    pub restitution: Option<f64>,
+    /// The contact time t_c, s, where the grains part.
+    pub contact_time: Option<f64>,
+}
+
+/// The closed forms of a linear spring–dashpot impact with natural frequency ω₀ = `omega`
+/// (rad/s), damping ratio ζ = `zeta` and approach speed v₀ = `speed` (m/s), the overlap
+/// obeying δ'' + 2ζω₀δ' + ω₀²δ = 0 from δ = 0, δ' = v₀. The peak overlap comes at δ' = 0:
+/// for ζ < 1 at t* = atan2(√(1−ζ²), ζ)/ω_d with δ_max = v₀/ω_d e^(−ζω₀t*) sin(ω_d t*),
+/// ω_d = ω₀√(1−ζ²); for ζ = 1 at t* = 1/ω₀ with δ_max = v₀/(e ω₀); for ζ > 1 at
+/// t* = ln(r₂/r₁)/(r₁ − r₂) with r₁,₂ = −ζω₀ ± ω₀√(ζ²−1). Only for ζ < 1 do the grains
+/// part: e = exp(−ζπ/√(1−ζ²)), t_c = π/ω_d. A ζ within 1e-6 of 1 (critical damping computed
+/// with round-off) is taken as critical.
+pub fn linear_impact(omega: f64, zeta: f64, speed: f64) -> ImpactMeasure {
+    if (zeta - 1.0).abs() <= 1e-6 {
+        ImpactMeasure {
+            peak_overlap: speed / (std::f64::consts::E * omega),
+            restitution: None,
+            contact_time: None,
+        }
+    } else if zeta < 1.0 {
+        let wd = omega * (1.0 - zeta * zeta).sqrt();
+        let t = (1.0 - zeta * zeta).sqrt().atan2(zeta) / wd;
+        ImpactMeasure {
+            peak_overlap: speed / wd * (-zeta * omega * t).exp() * (wd * t).sin(),
+            restitution: Some((-zeta * PI / (1.0 - zeta * zeta).sqrt()).exp()),
+            contact_time: Some(PI / wd),
+        }
+    } else {
+        let s = omega * (zeta * zeta - 1.0).sqrt();
+        let (r1, r2) = (-zeta * omega + s, -zeta * omega - s);
+        let t = (r2 / r1).ln() / (r1 - r2);
+        ImpactMeasure {
+            peak_overlap: speed / (2.0 * s) * ((r1 * t).exp() - (r2 * t).exp()),
+            restitution: None,
+            contact_time: None,
+        }
+    }
+}
+
+/// Two grains of class `class` meeting head-on at relative speed `speed` (m/s) under
+/// `config`'s contact law and time step, with gravity, walls and fluid forces removed (the
+/// added mass stays in the inertia, as in the bed). Followed until they part or for twenty
+/// natural periods of the pair's normal mode: the peak overlap, and the restitution and
+/// contact time (its crossings interpolated, O(Δt²)) where they part. The time step is not
+/// checked against the stable one, so that a sweep may go up to it.
+pub fn head_on_impact(config: &Config, classes: &[ParticleClass], class: u16, speed: f64) -> ImpactMeasure {
+    let mut cfg = config.clone();
+    cfg.gravity = Vec3::zeros();
+    cfg.domain = open(vec![]);
+    cfg.fluid.drag = DragLaw::Off;
+    cfg.fluid.inertia_force = false;
+    cfg.background_damping = 0.0;
+    let d = classes[class as usize].diameter;
+    let gap = 4.0 * speed * cfg.dt;
+    let mut s = ParticleState::default();
+    s.push_moving(class, Vec3::zeros(), Vec3::new(speed / 2.0, 0.0, 0.0), Vec3::zeros());
+    s.push_moving(
+        class,
+        Vec3::new(d + gap, 0.0, 0.0),
+        Vec3::new(-speed / 2.0, 0.0, 0.0),
+        Vec3::zeros(),
+    );
+    let mut world = World::new_unchecked(cfg, classes.to_vec(), s).expect("an impact scene is valid");
+    let name = &classes[class as usize].name;
+    let omega = world
+        .stability()
+        .modes
+        .iter()
+        .find(|m| m.label == format!("{name}–{name} normal"))
+        .map_or(1.0, |m| m.omega);
+    let dt = world.config().dt;
+    let steps = ((40.0 * PI / omega) / dt).ceil() as u64 + 10;
+    let (mut start, mut end, mut peak) = (None, None, 0.0f64);
+    let mut previous = pair_overlap(&world);
+    for _ in 0..steps {
+        if world.step(&QuiescentFluid).is_err() {
+            break;
+        }
+        let now = pair_overlap(&world);
+        let t = world.time();
+        if previous <= 0.0 && now > 0.0 && start.is_none() {
+            start = Some(t - dt * now / (now - previous));
+        }
+        if start.is_some() && previous > 0.0 && now <= 0.0 {
+            end = Some(t - dt * now / (now - previous));
+            break;
+        }
+        peak = peak.max(now);
+        previous = now;
+    }
+    let parted = start.zip(end).map(|(a, b)| b - a);
+    let restitution = parted.map(|_| {
+        let _ = world.run(3, &QuiescentFluid);
+        let v = &world.state().velocity;
+        (v[1].x - v[0].x) / speed
+    });
+    ImpactMeasure {
+        peak_overlap: peak,
+        restitution,
+        contact_time: parted,
+    }
+}

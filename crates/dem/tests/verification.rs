@@ -68,3 +68,81 @@ fn contact_across_periodic_boundary() {
 fn momentum_and_energy_are_conserved() {
     assert_all(verification::conservation());
 }
+
+/// The head-on impact the speed–accuracy sweep measures converges on the linear closed forms
+/// for an under-damped, a critically damped and an over-damped Voigt contact at a step of
+/// π/(1000 ω₀): the peak overlap, restitution and contact time within 0.5 %. The contact
+/// begins between two steps and the dashpot's force jumps there, an O(Δt) error: 0.3 % in
+/// the peak overlap at critical damping, the worst of the three.
+#[test]
+fn head_on_impact_matches_the_linear_closed_forms() {
+    use dem::verification::{head_on_impact, linear_impact};
+    use dem::{Config, ContactModel, Domain, FluidProperties, Material, ParticleClass, Vec3, VoigtStiffness, World};
+    let material = Material {
+        youngs_modulus: 5.0e5,
+        poisson_ratio: 0.3,
+    };
+    let classes = vec![ParticleClass {
+        name: "small".into(),
+        diameter: 5.15e-3,
+        density: 1318.0,
+        material,
+        rotates: true,
+    }];
+    for zeta in [0.3, 1.0, 1.5] {
+        let mut config = Config {
+            dt: 1.0,
+            gravity: Vec3::zeros(),
+            domain: Domain {
+                periodic_length: None,
+                walls: vec![],
+            },
+            fluid: FluidProperties::water(),
+            contact: ContactModel::Voigt {
+                stiffness: VoigtStiffness::Hertz {
+                    reference_load: 1.7e-3,
+                    damping_ratio: zeta,
+                },
+                friction: 0.4,
+                clamp_tension: false,
+            },
+            wall_material: material,
+            skin: 1e-3,
+            safety_factor: 1.0,
+            max_overlap_fraction: 0.5,
+            velocity_prediction: 1.0,
+            background_damping: 0.0,
+        };
+        let probe = World::new_unchecked(config.clone(), classes.clone(), Default::default()).unwrap();
+        let mode = probe
+            .stability()
+            .modes
+            .iter()
+            .find(|m| m.label == "small–small normal")
+            .unwrap()
+            .clone();
+        config.dt = std::f64::consts::PI / mode.omega / 1000.0;
+        let got = head_on_impact(&config, &classes, 0, 0.1);
+        let want = linear_impact(mode.omega, mode.zeta, 0.1);
+        assert!(
+            (got.peak_overlap / want.peak_overlap - 1.0).abs() < 5e-3,
+            "ζ = {zeta}: peak overlap {} against {}",
+            got.peak_overlap,
+            want.peak_overlap
+        );
+        match (want.restitution, want.contact_time) {
+            (Some(e), Some(tc)) => {
+                let (ge, gt) = (got.restitution.unwrap(), got.contact_time.unwrap());
+                assert!((ge / e - 1.0).abs() < 5e-3, "ζ = {zeta}: e {ge} against {e}");
+                assert!((gt / tc - 1.0).abs() < 5e-3, "ζ = {zeta}: t_c {gt} against {tc}");
+            }
+            // The closed form never parts them; the discrete overlap may creep across zero
+            // long after the peak, at a speed that is a round-off of the approach.
+            _ => assert!(
+                got.restitution.is_none_or(|e| e.abs() < 1e-3),
+                "ζ = {zeta}: the grains rebound with e = {:?}",
+                got.restitution
+            ),
+        }
+    }
+}

@@ -239,6 +239,8 @@ pub struct CoupledSummary {
     pub last_momentum_exchange: Option<(f64, f64)>,
     /// Per class, the mean magnitude of each force term over the series samples.
     pub force_budget: Vec<budget::ClassRow>,
+    /// The largest overlap at the end, over the smaller diameter of its pair.
+    pub max_overlap_fraction: f64,
 }
 
 /// Wall time per stage, s.
@@ -579,6 +581,7 @@ fn drive<F: FluidSolver + Checkpointed>(
             .collect(),
         last_momentum_exchange: (case.coupling.mode == CouplingMode::TwoWay)
             .then_some((coupler.last_impulse, coupler.last_handed_momentum)),
+        max_overlap_fraction: coupler.world.max_overlap(),
         force_budget: budget::table(
             &force_budget,
             &names,

@@ -78,6 +78,9 @@ pub struct Report {
     pub notes: Vec<String>,
     /// Charts written, relative to the report folder.
     pub charts: Vec<String>,
+    /// The sweep's runs (`--sweep` only).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub sweep: Vec<SweepRow>,
 }
 
 impl Report {
@@ -453,6 +456,7 @@ fn oscillatory(
         checks,
         notes,
         charts,
+        sweep: Vec::new(),
     })
 }
 
@@ -706,6 +710,7 @@ fn steady(
                 .into(),
         ],
         charts: vec!["steady.png".into()],
+        sweep: Vec::new(),
     })
 }
 
@@ -960,6 +965,7 @@ fn sweep(
             reference_setting.0, reference_setting.1
         )],
         charts: vec!["sweep.png".into(), "sweep.csv".into()],
+        sweep: rows,
     })
 }
 

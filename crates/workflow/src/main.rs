@@ -83,16 +83,21 @@ enum Command {
 
 #[derive(Subcommand)]
 enum Chart {
-    /// Cost against error for the exchange interval between the fluid and the DEM, on a
-    /// coupled case; prints the cheapest interval within the tolerance.
+    /// Cost against error for each choice that trades one for the other (DEM time step,
+    /// contact stiffness, exchange interval, contact law, fluid grid), on a coupled case;
+    /// prints the cheapest setting of each within the tolerance.
     SpeedAccuracy {
         /// The coupled case (default: cases/quick.toml).
         #[arg(long)]
         case: Option<PathBuf>,
-        /// The error allowed, in d_m of centroid rise (default 0.01).
+        /// The sweeps to run (repeat the option; default: all).
+        #[arg(long, value_enum)]
+        sweep: Vec<sheetflow::speed_chart::SweepName>,
+        /// The error allowed, in d_m of centroid rise (the fluid sweep uses the case's
+        /// crosscheck.velocity_tolerance, in U_max).
         #[arg(long, default_value_t = 0.01)]
         tolerance: f64,
-        /// Folder for the runs, exchange_interval.csv and .png (default: output/chart-speed-accuracy).
+        /// Folder for the runs and each sweep's CSV and PNG (default: output/chart-speed-accuracy).
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -342,32 +347,50 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             })
         }
         Command::Chart {
-            what: Chart::SpeedAccuracy { case, tolerance, out },
+            what:
+                Chart::SpeedAccuracy {
+                    case,
+                    sweep,
+                    tolerance,
+                    out,
+                },
         } => {
             let path = case.unwrap_or_else(|| PathBuf::from("cases/quick.toml"));
             let text =
                 std::fs::read_to_string(&path).with_context(|| format!("cannot read case file {}", path.display()))?;
             let case = Case::load(&path)?;
             let out = out.unwrap_or_else(|| PathBuf::from("output/chart-speed-accuracy"));
-            let rows = sheetflow::speed_chart::exchange_interval(&case, &text, &out, tolerance, &progress)?;
-            println!(
-                "{:>18} {:>12} {:>10} {:>14} {:>7}",
-                "steps/exchange", "interval s", "wall s", "error / d_m", "pareto"
-            );
-            for r in &rows {
-                println!(
-                    "{:>18} {:>12.3e} {:>10.2} {:>14.3e} {:>7}",
-                    r.steps_per_exchange, r.interval, r.seconds, r.error, r.pareto
-                );
+            let which = if sweep.is_empty() {
+                sheetflow::speed_chart::SweepName::ALL.to_vec()
+            } else {
+                sweep
+            };
+            let sweeps = sheetflow::speed_chart::run(&case, &text, &which, &out, tolerance, &progress)?;
+            for s in &sweeps {
+                println!("\n{}: {}", s.name, s.parameter);
+                println!("  {:<52} {:>9} {:>12} {:>7}", "setting", "wall s", "error", "pareto");
+                for r in &s.rows {
+                    let mark = if r.reference { " (reference)" } else { "" };
+                    println!(
+                        "  {:<52} {:>9.3} {:>12.3e} {:>7}",
+                        format!("{}{mark}", r.setting),
+                        r.seconds,
+                        r.error,
+                        r.pareto
+                    );
+                }
+                if let Some(f) = s.floor {
+                    println!("  noise floor (another fluctuation seed): {f:.3e}");
+                }
+                match s.recommended.map(|i| &s.rows[i]) {
+                    Some(r) => println!(
+                        "  recommended: {} — {:.3} s, error {:.2e} ≤ {:.2e} (the larger of the tolerance and the noise floor)",
+                        r.setting, r.seconds, r.error, s.threshold
+                    ),
+                    None => println!("  no setting is within {:.2e}", s.threshold),
+                }
             }
-            match rows.iter().filter(|r| r.error <= tolerance).min_by(|a, b| a.seconds.total_cmp(&b.seconds)) {
-                Some(best) => println!(
-                    "recommended: {} DEM steps per exchange (coupling.exchange_interval = {:e} s), {:.2} s, error {:.2e} d_m ≤ {tolerance}",
-                    best.steps_per_exchange, best.interval, best.seconds, best.error
-                ),
-                None => println!("no setting is within {tolerance} d_m"),
-            }
-            println!("chart and data written to {}", out.display());
+            println!("charts and data written to {}", out.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Chart {
