@@ -409,6 +409,26 @@ fn bench_prints_settled_and_shaken_lines() {
         assert!(ns.is_finite() && ns > 0.0, "{line}");
     }
     assert_eq!(text.lines().filter(|l| l.starts_with("BENCH ")).count(), 2, "{text}");
+    // The terms benchmark reuses the bed and times eight variants, the first the reference.
+    let terms = succeeded(&sheetflow(
+        dir.path(),
+        &[
+            "bench",
+            "--case",
+            case.to_str().unwrap(),
+            "--terms",
+            "--steps",
+            "20",
+            "--threads",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    ));
+    let csv = std::fs::read_to_string(out.join("terms.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 8, "{csv}");
+    assert!(csv.lines().nth(1).unwrap().ends_with(",1.0000"), "{csv}");
+    assert!(terms.contains("water, every fluid term off"), "{terms}");
 }
 
 /// A column-only case: the paper's oscillatory flow over a rough bed, three periods.

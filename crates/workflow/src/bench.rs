@@ -183,3 +183,171 @@ pub fn write_peers(case: &Case, out: &Path, dir: &Path, progress: &Progress) -> 
     peers::write_liggghts(&scene, dir)?;
     Ok(())
 }
+
+/// The cost of one set of model terms in the benchmark scene.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct TermTiming {
+    /// The terms, in words.
+    pub terms: String,
+    /// The fastest round, ns per particle-step.
+    pub ns_per_particle_step: f64,
+    /// Over the first variant (every fluid term off).
+    pub ratio: f64,
+}
+
+/// A variant of the scene: the fluid properties, the field and whether the two-way drag is
+/// accounted each step.
+struct Variant {
+    label: &'static str,
+    fluid: dem::FluidProperties,
+    field: Field,
+    two_way: bool,
+}
+
+/// Which fluid field a variant steps in.
+#[derive(Clone, Copy, PartialEq)]
+enum Field {
+    Still,
+    Column { fluctuating: bool },
+}
+
+/// Times the model's optional terms on the benchmark scene: the settled bed stepped with
+/// every fluid term off, then with each term switched on in turn (drag in still water and in
+/// a column profile, the turbulent fluctuation, the fluid inertia force, Schiller–Naumann
+/// drag, the per-step drag accounting of two-way coupling), and once more with water but
+/// every term off, which must cost what the dry scene costs. Each variant restarts from the
+/// same settled state; the variants are run in turn, `rounds` times, and the fastest round of
+/// each is kept (the machines are shared and noisy).
+pub fn terms(case: &Case, out: &Path, steps: u64, rounds: usize, progress: &Progress) -> Result<Vec<TermTiming>> {
+    use coupling::exchange::{ColumnField, Profile, Sources, Stamp};
+    use dem::{DragLaw, FluidProperties};
+    let config = case.engine_config()?;
+    let (world, _) = bed::prepare(case, &config, &out.join("bed.json"), progress)?;
+    let snapshot = world.snapshot();
+    let bottom = shake_cut(&world, 0.02);
+    let cells = 8;
+    let faces: Vec<f64> = (0..=cells).map(|i| 0.1 * i as f64 / cells as f64).collect();
+    let profile = Profile {
+        stamp: Stamp { exchange: 0, time: 0.0 },
+        centres: faces.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect(),
+        faces: faces.clone(),
+        u: (0..cells).map(|i| 0.05 + 0.01 * i as f64).collect(),
+        k: vec![1e-4; cells],
+        bed_shear: None,
+    };
+    let fluctuation = column::Fluctuation::new(1);
+    let forcing = column::Forcing::Oscillatory {
+        u_max: 0.85,
+        period: 5.0,
+    };
+    let water = FluidProperties::water();
+    let off = FluidProperties {
+        drag: DragLaw::Off,
+        ..water
+    };
+    let column = |fluctuating| Field::Column { fluctuating };
+    let variants = [
+        Variant {
+            label: "every fluid term off (the scene as given)",
+            fluid: config.fluid,
+            field: Field::Still,
+            two_way: false,
+        },
+        Variant {
+            label: "drag C_D = 0.4, still water",
+            fluid: water,
+            field: Field::Still,
+            two_way: false,
+        },
+        Variant {
+            label: "drag in a column profile",
+            fluid: water,
+            field: column(false),
+            two_way: false,
+        },
+        Variant {
+            label: "drag + turbulent fluctuation",
+            fluid: water,
+            field: column(true),
+            two_way: false,
+        },
+        Variant {
+            label: "drag + fluid inertia force",
+            fluid: FluidProperties {
+                inertia_force: true,
+                ..water
+            },
+            field: column(false),
+            two_way: false,
+        },
+        Variant {
+            label: "Schiller–Naumann drag",
+            fluid: FluidProperties {
+                drag: DragLaw::SchillerNaumann,
+                ..water
+            },
+            field: column(false),
+            two_way: false,
+        },
+        Variant {
+            label: "drag + two-way accounting each step",
+            fluid: water,
+            field: column(false),
+            two_way: true,
+        },
+        Variant {
+            label: "water, every fluid term off",
+            fluid: off,
+            field: column(false),
+            two_way: false,
+        },
+    ];
+    let mut best = vec![f64::INFINITY; variants.len()];
+    let n = snapshot.state.len();
+    for round in 0..rounds {
+        for (v, b) in variants.iter().zip(&mut best) {
+            let mut cfg = config.clone();
+            cfg.fluid = v.fluid;
+            let mut w = World::resume(cfg, case.particle_classes(), snapshot.clone())?;
+            let field = ColumnField {
+                profile: &profile,
+                bottom,
+                fluctuation: matches!(v.field, Field::Column { fluctuating: true }).then_some(&fluctuation),
+                dt: config.dt,
+                forcing: Some(forcing),
+            };
+            let mut drag = Vec::new();
+            let mut sources = Sources::new(cells);
+            let started = Instant::now();
+            for _ in 0..steps {
+                if v.field == Field::Still {
+                    w.step(&dem::QuiescentFluid)?;
+                } else {
+                    w.step(&field)?;
+                }
+                if v.two_way {
+                    w.drag(&field, &mut drag);
+                    let (s, k) = (w.state(), w.class_constants());
+                    let grains = s
+                        .position
+                        .iter()
+                        .zip(&s.class)
+                        .zip(&drag)
+                        .map(|((x, &c), d)| (x.y - bottom, k[c as usize].radius, *d));
+                    sources.add_step(&faces, grains, config.dt);
+                }
+            }
+            *b = b.min(started.elapsed().as_secs_f64() * 1e9 / (steps as f64 * n as f64));
+        }
+        progress.note(&format!("  round {} of {rounds} done", round + 1));
+    }
+    Ok(variants
+        .iter()
+        .zip(&best)
+        .map(|(v, &ns)| TermTiming {
+            terms: v.label.into(),
+            ns_per_particle_step: ns,
+            ratio: ns / best[0],
+        })
+        .collect())
+}

@@ -78,6 +78,10 @@ enum Command {
         /// Write the LAMMPS and LIGGGHTS inputs of the scene into this folder and exit.
         #[arg(long)]
         write_peers: Option<PathBuf>,
+        /// Time the optional model terms instead (drag, fluctuation, fluid inertia,
+        /// Schiller–Naumann, two-way accounting) against the scene with every term off.
+        #[arg(long)]
+        terms: bool,
     },
 }
 
@@ -453,6 +457,7 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             out,
             steps,
             write_peers,
+            terms,
         } => {
             if column {
                 let case = Case::load(&case.unwrap_or_else(|| PathBuf::from("cases/column.toml")))?;
@@ -475,6 +480,27 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             if let Some(dir) = write_peers {
                 with_threads(threads, || bench::write_peers(&case, &out, &dir, &progress))??;
                 println!("peer inputs written to {}", dir.display());
+                return Ok(ExitCode::SUCCESS);
+            }
+            if terms {
+                let steps = steps.unwrap_or(1000);
+                let rows = with_threads(threads, || bench::terms(&case, &out, steps, 3, &progress))??;
+                println!("{:<44} {:>12} {:>14}", "terms", "ns/(p·step)", "÷ terms off");
+                let mut csv = String::from("terms,ns_per_particle_step,ratio\n");
+                for r in &rows {
+                    println!("{:<44} {:>12.1} {:>14.3}", r.terms, r.ns_per_particle_step, r.ratio);
+                    csv.push_str(&format!(
+                        "\"{}\",{:.3},{:.4}\n",
+                        r.terms, r.ns_per_particle_step, r.ratio
+                    ));
+                }
+                let path = out.join("terms.csv");
+                sheetflow::checkpoint::write_atomically(&path, csv.as_bytes())?;
+                println!(
+                    "fastest of 3 rounds of {steps} steps each, on {} threads; written to {}",
+                    with_threads(threads, rayon::current_num_threads)?,
+                    path.display()
+                );
                 return Ok(ExitCode::SUCCESS);
             }
             let timings = with_threads(threads, || bench::run(&case, &out, &progress))??;
