@@ -936,3 +936,31 @@ fn speed_accuracy_sweeps_write_charts_and_recommend_the_cheapest_adequate_settin
     let dt = std::fs::read_to_string(out.join("dt.csv")).unwrap();
     assert!(dt.lines().next().unwrap().contains("impact_error"), "{dt}");
 }
+
+/// `check` on a coupled case after a run: each suggestion names its number. The fluid inertia
+/// force, off in the paper's eq. (1), is about U_max ω ρ (1 + C_M)/((σ − ρ) g) ≈ 0.5 of the
+/// buoyant weight at its peak, far above the 10 % that deserves switching on, so check must
+/// suggest it; the settled bed fills the column's first cell, so the grains relax the fluid
+/// there faster than the flow oscillates and check must suggest two-way coupling.
+#[test]
+fn check_suggests_the_model_with_its_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "quick.toml", &quick_case(""));
+    let out = dir.path().join("run");
+    succeeded(&sheetflow(
+        dir.path(),
+        &["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()],
+    ));
+    let text = succeeded(&sheetflow(
+        dir.path(),
+        &["check", case.to_str().unwrap(), "--run", out.to_str().unwrap()],
+    ));
+    assert!(text.contains("coupling: one-way → two-way"), "{text}");
+    assert!(text.contains("S/ω = "), "{text}");
+    assert!(text.contains("force term: fluid_inertia: off → on"), "{text}");
+    assert!(text.contains("fluid solver: "), "{text}");
+    assert!(text.contains("DEM time step: "), "{text}");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("output/quick/check.json")).unwrap()).unwrap();
+    assert!(json.as_array().unwrap().len() >= 5, "{json}");
+}

@@ -7,6 +7,7 @@ pub mod bench;
 pub mod budget;
 pub mod case;
 pub mod charts;
+pub mod check;
 pub mod checkpoint;
 pub mod coupled;
 pub mod export;

@@ -47,6 +47,15 @@ enum Command {
         /// The run folder.
         run: PathBuf,
     },
+    /// Suggests the cheapest adequate model for a coupled case (coupling, fluid solver,
+    /// contact law, force terms, time step), each with the number that justifies it.
+    Check {
+        /// The coupled case.
+        case: PathBuf,
+        /// A finished run of the case, for its force budget (default: its output folder).
+        #[arg(long)]
+        run: Option<PathBuf>,
+    },
     /// Charts that put cost, accuracy and stability side by side.
     Chart {
         #[command(subcommand)]
@@ -395,6 +404,17 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                 }
             }
             println!("charts and data written to {}", out.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Check { case: path, run } => {
+            let case = Case::load(&path)?;
+            let out = run::default_out(&case);
+            let run_dir = run.unwrap_or_else(|| out.clone());
+            let suggestions = sheetflow::check::run(&case, &run_dir, &out, &progress)?;
+            for s in &suggestions {
+                println!("{}: {} → {}\n    {}", s.topic, s.current, s.suggested, s.because);
+            }
+            println!("written to {}", out.join("check.json").display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Chart {

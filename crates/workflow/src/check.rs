@@ -1,0 +1,317 @@
+//! `sheetflow check CASE`: the cheapest adequate model for a coupled case, each suggestion
+//! with the number that justifies it.
+//!
+//! - **Coupling**: the rate at which the grains would relax the fluid's velocity, per cell of
+//!   the column, S = Σ β w/(ρ V) with each settled grain's drag coefficient β at the relative
+//!   speed U_max and w the share of its volume inside the cell (grains below the column's
+//!   bottom feel no flow), against the flow's angular frequency ω. Where
+//!   S/ω is small everywhere, the grains cannot change the flow within a period: one-way
+//!   coupling is adequate.
+//! - **Fluid solver**: the built-in column where the cross-check against OpenFOAM
+//!   (`validate fluid`) passes its tolerances, with the two wall times. The report of an
+//!   earlier cross-check is reused; without one the check runs it where OpenFOAM is installed.
+//! - **Contact law**: from the contact-law sweep of `chart speed-accuracy` where it has been
+//!   run: the linear law where its difference from Hertz–Mindlin is within the noise floor.
+//!   Without it, the head-on impact of two small grains under both laws.
+//! - **Force terms**: from the force budget of a run of the case (`--run DIR`, or the case's
+//!   default output folder): terms on that stay below 1 % of every class's buoyant weight can
+//!   be switched off; terms off that would reach 10 % of it deserve switching on.
+//! - **Time step**: the case's step against the largest the engine allows.
+
+use crate::bed;
+use crate::case::{Case, CouplingMode, FluidName, LawName};
+use crate::checkpoint::write_atomically;
+use crate::progress::Progress;
+use anyhow::{Context, Result};
+use coupling::exchange::slice_volume;
+use dem::verification::head_on_impact;
+use dem::Vec3;
+use serde::Serialize;
+use std::path::Path;
+
+/// One suggestion.
+#[derive(Clone, Debug, Serialize)]
+pub struct Suggestion {
+    /// What it is about.
+    pub topic: String,
+    /// What the case has.
+    pub current: String,
+    /// The cheapest adequate choice.
+    pub suggested: String,
+    /// The number and what it means.
+    pub because: String,
+}
+
+/// Below this S/ω everywhere, one-way coupling is adequate.
+pub const ONE_WAY_RATIO: f64 = 0.05;
+/// Terms on that stay below this fraction of every class's buoyant weight can be switched off.
+pub const NEGLIGIBLE: f64 = 0.01;
+/// Terms off that reach this fraction of some class's buoyant weight deserve switching on.
+pub const SIGNIFICANT: f64 = 0.1;
+
+/// Checks `case`; `run_dir` is a finished run of it (for the force budget), `out` the folder
+/// where its settled bed is (or will be) and where check.json is written.
+pub fn run(case: &Case, run_dir: &Path, out: &Path, progress: &Progress) -> Result<Vec<Suggestion>> {
+    let flow = case
+        .flow
+        .as_ref()
+        .context("check needs a coupled case ([[classes]] and [flow])")?;
+    anyhow::ensure!(!case.classes.is_empty(), "check needs a coupled case with [[classes]]");
+    std::fs::create_dir_all(out)?;
+    let config = case.engine_config()?;
+    let mut suggestions = Vec::new();
+
+    let (world, _) = bed::prepare(case, &config, &out.join("bed.json"), progress)?;
+    let column = crate::flow::build_column(case, flow);
+    let grid = column.grid();
+    let bottom = crate::coupled::column_bottom(case, &world, grid.centres[0]);
+    let area = case.domain.length * case.domain.width;
+    let (mut beta, mut solid) = (vec![0.0; grid.len()], vec![0.0; grid.len()]);
+    let state = world.state();
+    for (x, &c) in state.position.iter().zip(&state.class) {
+        let k = &world.class_constants()[c as usize];
+        let b = config.fluid.drag_coefficient(k, &Vec3::new(flow.u_max, 0.0, 0.0));
+        let volume = dem::particles::A3 * (2.0 * k.radius).powi(3);
+        for i in 0..grid.len() {
+            let inside = slice_volume(x.y - bottom, k.radius, grid.faces[i], grid.faces[i + 1]);
+            beta[i] += b * inside / volume;
+            solid[i] += inside;
+        }
+    }
+    let omega = 2.0 * std::f64::consts::PI / flow.period;
+    let (worst_cell, ratio) = (0..grid.len())
+        .map(|i| (i, beta[i] / (case.fluid.density * grid.width(i) * area) / omega))
+        .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    let fraction = solid[worst_cell] / (grid.width(worst_cell) * area);
+    let current = match case.coupling.mode {
+        CouplingMode::OneWay => "one-way",
+        CouplingMode::TwoWay => "two-way",
+    }
+    .to_string();
+    suggestions.push(Suggestion {
+        topic: "coupling".into(),
+        current,
+        suggested: if ratio < ONE_WAY_RATIO { "one-way" } else { "two-way" }.into(),
+        because: format!(
+            "the grains would relax the fluid at S/ω = {ratio:.3} in the column's cell {worst_cell} (solid fraction \
+             {fraction:.3}), {} the {ONE_WAY_RATIO} below which they cannot change the flow within a period",
+            if ratio < ONE_WAY_RATIO { "below" } else { "above" }
+        ),
+    });
+
+    let fluid_out = crate::fluid_check::default_out(case, crate::fluid_check::Mode::Oscillatory);
+    let report_path = fluid_out.join("report.json");
+    let report: Option<serde_json::Value> = if report_path.is_file() {
+        serde_json::from_slice(&std::fs::read(&report_path)?).ok()
+    } else if coupling::openfoam::Installation::locate().is_ok() {
+        progress.note("cross-checking the built-in column against OpenFOAM");
+        let r = crate::fluid_check::run(
+            case,
+            flow,
+            crate::fluid_check::Mode::Oscillatory,
+            &fluid_out,
+            Path::new("."),
+            progress,
+        )?;
+        Some(serde_json::to_value(&r)?)
+    } else {
+        None
+    };
+    let current = format!("{:?}", case.coupling.fluid).to_lowercase();
+    suggestions.push(match report {
+        Some(r) => {
+            let checks = r["checks"].as_array().cloned().unwrap_or_default();
+            let passed = !checks.is_empty() && checks.iter().all(|c| c["passed"] == true);
+            let velocity = checks
+                .first()
+                .map_or(f64::NAN, |c| c["value"].as_f64().unwrap_or(f64::NAN));
+            let figure = |name: &str| {
+                r["figures"]
+                    .as_array()
+                    .and_then(|f| f.iter().find(|p| p[0] == name))
+                    .and_then(|p| p[1].as_f64())
+                    .unwrap_or(f64::NAN)
+            };
+            Suggestion {
+                topic: "fluid solver".into(),
+                current,
+                suggested: if passed { "builtin" } else { "openfoam" }.into(),
+                because: format!(
+                    "the built-in column {} the cross-check against OpenFOAM ({}): velocity {velocity:.2e} U_max, in \
+                     {:.3} s against OpenFOAM's {:.1} s",
+                    if passed { "passes every tolerance of" } else { "fails" },
+                    report_path.display(),
+                    figure("built-in wall time, s"),
+                    figure("OpenFOAM pimpleFoam wall time, s")
+                ),
+            }
+        }
+        None => Suggestion {
+            topic: "fluid solver".into(),
+            current,
+            suggested: "builtin (unverified)".into(),
+            because: "OpenFOAM is not installed, so the built-in column cannot be cross-checked here: run \
+                      scripts/install-openfoam.sh, then `sheetflow validate fluid CASE`"
+                .into(),
+        },
+    });
+
+    let sweep_path = Path::new("output/chart-speed-accuracy/speed_accuracy.json");
+    let sweep = std::fs::read(sweep_path)
+        .ok()
+        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+        .and_then(|v| {
+            v.as_array()
+                .and_then(|a| a.iter().find(|s| s["name"] == "contact_law").cloned())
+        });
+    let current = format!("{:?}", case.contact.law).to_lowercase();
+    suggestions.push(match sweep {
+        Some(s) => {
+            let rows = s["rows"].as_array().cloned().unwrap_or_default();
+            let voigt = rows
+                .iter()
+                .filter(|r| r["setting"].as_str().is_some_and(|t| t.starts_with("Voigt")))
+                .min_by(|a, b| {
+                    a["error"]
+                        .as_f64()
+                        .unwrap_or(f64::NAN)
+                        .total_cmp(&b["error"].as_f64().unwrap_or(f64::NAN))
+                });
+            let threshold = s["threshold"].as_f64().unwrap_or(0.0);
+            match voigt.and_then(|v| v["error"].as_f64()) {
+                Some(e) => Suggestion {
+                    topic: "contact law".into(),
+                    current,
+                    suggested: if e <= threshold { "voigt" } else { "hertz-mindlin" }.into(),
+                    because: format!(
+                        "in {} the linear law's centroid rise differs from Hertz–Mindlin's by {e:.2e} d_m, {} the \
+                         noise floor and tolerance {threshold:.2e} d_m",
+                        sweep_path.display(),
+                        if e <= threshold { "within" } else { "beyond" }
+                    ),
+                },
+                None => impact_suggestion(case, &config, current)?,
+            }
+        }
+        None => impact_suggestion(case, &config, current)?,
+    });
+
+    let summary = std::fs::read(run_dir.join("summary.json"))
+        .ok()
+        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok());
+    match summary.as_ref().and_then(|s| s["force_budget"].as_array().cloned()) {
+        Some(classes) if !classes.is_empty() => {
+            let terms = classes[0]["terms"].as_array().cloned().unwrap_or_default();
+            for (t, term) in terms.iter().enumerate() {
+                let name = term["term"].as_str().unwrap_or("?");
+                if matches!(
+                    name,
+                    "buoyant_weight" | "net_contact" | "normal_contact" | "contact_torque"
+                ) {
+                    continue;
+                }
+                let of_weight: Vec<f64> = classes
+                    .iter()
+                    .map(|c| c["terms"][t]["of_weight"].as_f64().unwrap_or(0.0))
+                    .collect();
+                let largest = of_weight.iter().cloned().fold(0.0, f64::max);
+                let active = term["active"] == true;
+                let list = of_weight
+                    .iter()
+                    .map(|v| format!("{v:.3}"))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                let (suggested, verdict) = match (active, largest) {
+                    (true, l) if l < NEGLIGIBLE => ("off", format!("below {NEGLIGIBLE} of every class's weight")),
+                    (false, l) if l >= SIGNIFICANT => ("on", format!("at least {SIGNIFICANT} of a class's weight")),
+                    _ => (if active { "on" } else { "off" }, "as the case has it".to_string()),
+                };
+                suggestions.push(Suggestion {
+                    topic: format!("force term: {name}"),
+                    current: if active { "on" } else { "off" }.into(),
+                    suggested: suggested.into(),
+                    because: format!(
+                        "its mean over the buoyant weight per class is {list} in {}: {verdict}",
+                        run_dir.join("summary.json").display()
+                    ),
+                });
+            }
+        }
+        _ => suggestions.push(Suggestion {
+            topic: "force terms".into(),
+            current: "—".into(),
+            suggested: "—".into(),
+            because: format!(
+                "no force budget in {}: run the case (`sheetflow run CASE`) and check again, or pass --run DIR",
+                run_dir.join("summary.json").display()
+            ),
+        }),
+    }
+
+    let probe = dem::World::new(config.clone(), case.particle_classes(), Default::default())?;
+    let allowed = probe.stability().dt_allowed();
+    let limit = probe.stability().limiting().dt_limit;
+    suggestions.push(Suggestion {
+        topic: "DEM time step".into(),
+        current: format!("{:.3e} s", config.dt),
+        suggested: if config.dt < 0.5 * allowed {
+            format!("{allowed:.3e} s")
+        } else {
+            format!("{:.3e} s", config.dt)
+        },
+        because: format!(
+            "the engine's stable step is {limit:.3e} s ({} mode) and the safety factor {} allows {allowed:.3e} s; \
+             `chart speed-accuracy --sweep dt` measures what a larger step costs in accuracy",
+            probe.stability().limiting().label,
+            case.stability.safety_factor
+        ),
+    });
+    if case.coupling.mode == CouplingMode::TwoWay && case.coupling.fluid == FluidName::Openfoam {
+        suggestions.push(Suggestion {
+            topic: "two-way with OpenFOAM".into(),
+            current: format!("{:?}", case.coupling.transport).to_lowercase(),
+            suggested: "socket".into(),
+            because: "the socket transport keeps one solver running instead of one per exchange".into(),
+        });
+    }
+    write_atomically(&out.join("check.json"), &serde_json::to_vec_pretty(&suggestions)?)?;
+    Ok(suggestions)
+}
+
+/// The contact-law suggestion from the head-on impact of two grains of the smallest class at
+/// U_max under both laws, each at its own allowed step.
+fn impact_suggestion(case: &Case, config: &dem::Config, current: String) -> Result<Suggestion> {
+    let smallest = case
+        .classes
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.diameter.total_cmp(&b.1.diameter))
+        .map_or(0, |(i, _)| i as u16);
+    let speed = case.flow.as_ref().map_or(0.1, |f| f.u_max);
+    let measure = |law: LawName| -> Result<dem::verification::ImpactMeasure> {
+        let mut c = case.clone();
+        c.contact.law = law;
+        c.time.dt = None;
+        let mut cfg = c.engine_config()?;
+        cfg.dt = cfg.dt.min(config.dt);
+        Ok(head_on_impact(&cfg, &c.particle_classes(), smallest, speed))
+    };
+    let (linear, hertz) = (measure(LawName::Voigt)?, measure(LawName::HertzMindlin)?);
+    let d = case.classes[smallest as usize].diameter;
+    let e = |m: &dem::verification::ImpactMeasure| m.restitution.unwrap_or(0.0);
+    Ok(Suggestion {
+        topic: "contact law".into(),
+        current,
+        suggested: "run `sheetflow chart speed-accuracy --sweep contact` to decide".into(),
+        because: format!(
+            "two {} grains meeting at U_max = {speed} m/s overlap at most {:.3} d (linear) against {:.3} d \
+             (Hertz–Mindlin), restitution {:.3} against {:.3}; whether the bed feels that difference is measured by \
+             the contact-law sweep",
+            case.classes[smallest as usize].name,
+            linear.peak_overlap / d,
+            hertz.peak_overlap / d,
+            e(&linear),
+            e(&hertz)
+        ),
+    })
+}
