@@ -911,7 +911,8 @@ fn speed_accuracy_sweeps_write_charts_and_recommend_the_cheapest_adequate_settin
     }
     let sweeps: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("speed_accuracy.json")).unwrap()).unwrap();
-    for sweep in sweeps.as_array().unwrap() {
+    assert_eq!(sweeps["case"], "quick");
+    for sweep in sweeps["sweeps"].as_array().unwrap() {
         let rows = sweep["rows"].as_array().unwrap();
         let field = |r: &serde_json::Value, k: &str| r[k].as_f64().unwrap();
         let reference: Vec<_> = rows.iter().filter(|r| r["reference"] == true).collect();

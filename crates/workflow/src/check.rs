@@ -11,7 +11,8 @@
 //!   (`validate fluid`) passes its tolerances, with the two wall times. The report of an
 //!   earlier cross-check is reused; without one the check runs it where OpenFOAM is installed.
 //! - **Contact law**: from the contact-law sweep of `chart speed-accuracy` where it has been
-//!   run: the linear law where its difference from Hertz–Mindlin is within the noise floor.
+//!   run on this case (its default folder): the linear law where its difference from
+//!   Hertz–Mindlin is within the noise floor.
 //!   Without it, the head-on impact of two small grains under both laws.
 //! - **Force terms**: from the force budget of a run of the case (`--run DIR`, or the case's
 //!   default output folder): terms on that stay below 1 % of every class's buoyant weight can
@@ -160,8 +161,10 @@ pub fn run(case: &Case, run_dir: &Path, out: &Path, progress: &Progress) -> Resu
     let sweep = std::fs::read(sweep_path)
         .ok()
         .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+        .filter(|v| v["case"] == case.name())
         .and_then(|v| {
-            v.as_array()
+            v["sweeps"]
+                .as_array()
                 .and_then(|a| a.iter().find(|s| s["name"] == "contact_law").cloned())
         });
     let current = format!("{:?}", case.contact.law).to_lowercase();

@@ -231,7 +231,7 @@ pub fn run(
         };
         sweeps.push(finish(sweep, out, name.file())?);
     }
-    let json = serde_json::to_vec_pretty(&sweeps)?;
+    let json = serde_json::to_vec_pretty(&serde_json::json!({ "case": case.name(), "sweeps": &sweeps }))?;
     write_atomically(&out.join("speed_accuracy.json"), &json)?;
     Ok(sweeps)
 }
