@@ -965,3 +965,25 @@ fn check_suggests_the_model_with_its_numbers() {
         serde_json::from_slice(&std::fs::read(dir.path().join("output/quick/check.json")).unwrap()).unwrap();
     assert!(json.as_array().unwrap().len() >= 5, "{json}");
 }
+
+/// The speed-accuracy sweeps and check need a coupled case; a column-only case is refused
+/// with exit status 1 and a message that says so.
+#[test]
+fn speed_accuracy_and_check_refuse_a_case_without_grains() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "column.toml", COLUMN_CASE);
+    let err = refused(&sheetflow(
+        dir.path(),
+        &[
+            "chart",
+            "speed-accuracy",
+            "--case",
+            case.to_str().unwrap(),
+            "--sweep",
+            "dt",
+        ],
+    ));
+    assert!(err.contains("need a coupled case"), "{err}");
+    let err = refused(&sheetflow(dir.path(), &["check", case.to_str().unwrap()]));
+    assert!(err.contains("check needs a coupled case"), "{err}");
+}

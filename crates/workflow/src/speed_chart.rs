@@ -218,6 +218,9 @@ pub fn run(
     tolerance: f64,
     progress: &Progress,
 ) -> Result<Vec<Sweep>> {
+    if case.flow.is_none() || case.classes.is_empty() {
+        bail!("the speed-accuracy sweeps need a coupled case ([[classes]] and [flow])");
+    }
     let mut sweeps = Vec::new();
     for &name in which {
         progress.note(&format!("speed-accuracy sweep: {}", name.file()));
