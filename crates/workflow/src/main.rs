@@ -106,6 +106,10 @@ enum Chart {
         /// The sweeps to run (repeat the option; default: all).
         #[arg(long, value_enum)]
         sweep: Vec<sheetflow::speed_chart::SweepName>,
+        /// Run every setting for this many flow periods instead of the case's
+        /// coupling.periods (longer runs lift the bed errors above the noise floor).
+        #[arg(long)]
+        periods: Option<f64>,
         /// The error allowed, in d_m of centroid rise (the fluid sweep uses the case's
         /// crosscheck.velocity_tolerance, in U_max).
         #[arg(long, default_value_t = 0.01)]
@@ -364,21 +368,24 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                 Chart::SpeedAccuracy {
                     case,
                     sweep,
+                    periods,
                     tolerance,
                     out,
                 },
         } => {
             let path = case.unwrap_or_else(|| PathBuf::from("cases/quick.toml"));
-            let text =
-                std::fs::read_to_string(&path).with_context(|| format!("cannot read case file {}", path.display()))?;
-            let case = Case::load(&path)?;
+            let mut case = Case::load(&path)?;
+            if let Some(p) = periods {
+                anyhow::ensure!(p > 0.0 && p.is_finite(), "--periods {p} must be positive");
+                case.coupling.periods = p;
+            }
             let out = out.unwrap_or_else(|| PathBuf::from("output/chart-speed-accuracy"));
             let which = if sweep.is_empty() {
                 sheetflow::speed_chart::SweepName::ALL.to_vec()
             } else {
                 sweep
             };
-            let sweeps = sheetflow::speed_chart::run(&case, &text, &which, &out, tolerance, &progress)?;
+            let sweeps = sheetflow::speed_chart::run(&case, &which, &out, tolerance, &progress)?;
             for s in &sweeps {
                 println!("\n{}: {}", s.name, s.parameter);
                 println!("  {:<52} {:>9} {:>12} {:>7}", "setting", "wall s", "error", "pareto");

@@ -125,7 +125,6 @@ struct Outcome {
 /// Runs settings of one case from one settled bed.
 struct Runner<'a> {
     case: &'a Case,
-    text: &'a str,
     flow: &'a FlowSpec,
     progress: &'a Progress,
     /// The settled bed every setting starts from.
@@ -134,7 +133,7 @@ struct Runner<'a> {
 
 impl<'a> Runner<'a> {
     /// Settles (or reuses) the bed of `bed_case` in `out` for all settings of a sweep.
-    fn new(case: &'a Case, text: &'a str, bed_case: &Case, out: &Path, progress: &'a Progress) -> Result<Self> {
+    fn new(case: &'a Case, bed_case: &Case, out: &Path, progress: &'a Progress) -> Result<Self> {
         let flow = case
             .flow
             .as_ref()
@@ -148,7 +147,6 @@ impl<'a> Runner<'a> {
         bed::prepare(bed_case, &config, &path, progress)?;
         Ok(Runner {
             case,
-            text,
             flow,
             progress,
             bed: Checkpoint::load(&path)?,
@@ -168,7 +166,12 @@ impl<'a> Runner<'a> {
         let names = c.classes.iter().map(|k| k.name.clone()).collect();
         Checkpoint::new(c.name(), &bed_fingerprint(&c, &config), names, &self.bed.snapshot())
             .save(&dir.join("bed.json"))?;
-        let text = format!("{}\n# speed-accuracy sweep: {note}\n", self.text);
+        // The folder's case.toml is the setting as run (the sweep's changes included).
+        let text = format!(
+            "# speed-accuracy sweep of {}: {note}\n{}",
+            self.case.name(),
+            toml::to_string(&c).context("cannot write the setting's case file")?
+        );
         let s = coupled::run(&c, &text, self.flow, dir, false, self.progress)?;
         let st = &s.stage_seconds;
         let seconds = st.dem + st.fluid + st.exchange + st.output;
@@ -207,17 +210,10 @@ fn step_dividing(interval: f64, allowed: f64) -> f64 {
     interval / (interval / allowed).ceil()
 }
 
-/// Runs the sweeps `which` of `case` (its text `text`) into `out`; `tolerance` is the error
+/// Runs the sweeps `which` of `case` into `out`; `tolerance` is the error
 /// in d_m the recommendations must stay within (the fluid sweep uses the case's
 /// `[crosscheck]` velocity tolerance, in U_max).
-pub fn run(
-    case: &Case,
-    text: &str,
-    which: &[SweepName],
-    out: &Path,
-    tolerance: f64,
-    progress: &Progress,
-) -> Result<Vec<Sweep>> {
+pub fn run(case: &Case, which: &[SweepName], out: &Path, tolerance: f64, progress: &Progress) -> Result<Vec<Sweep>> {
     if case.flow.is_none() || case.classes.is_empty() {
         bail!("the speed-accuracy sweeps need a coupled case ([[classes]] and [flow])");
     }
@@ -226,10 +222,10 @@ pub fn run(
         progress.note(&format!("speed-accuracy sweep: {}", name.file()));
         let dir = out.join(name.file());
         let sweep = match name {
-            SweepName::Dt => time_step(case, text, &dir, tolerance, progress)?,
-            SweepName::Stiffness => stiffness(case, text, &dir, tolerance, progress)?,
-            SweepName::Exchange => exchange_interval(case, text, &dir, tolerance, progress)?,
-            SweepName::Contact => contact_law(case, text, &dir, tolerance, progress)?,
+            SweepName::Dt => time_step(case, &dir, tolerance, progress)?,
+            SweepName::Stiffness => stiffness(case, &dir, tolerance, progress)?,
+            SweepName::Exchange => exchange_interval(case, &dir, tolerance, progress)?,
+            SweepName::Contact => contact_law(case, &dir, tolerance, progress)?,
             SweepName::Fluid => fluid_grid(case, &dir, progress)?,
         };
         sweeps.push(finish(sweep, out, name.file())?);
@@ -240,8 +236,8 @@ pub fn run(
 }
 
 /// The DEM time step at fractions of the stable step, at the case's exchange interval.
-fn time_step(case: &Case, text: &str, out: &Path, tolerance: f64, progress: &Progress) -> Result<Sweep> {
-    let runner = Runner::new(case, text, case, out, progress)?;
+fn time_step(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Result<Sweep> {
+    let runner = Runner::new(case, case, out, progress)?;
     let mut base = case.clone();
     base.stability.safety_factor = 1.0;
     let config = case.engine_config()?;
@@ -329,7 +325,7 @@ fn time_step(case: &Case, text: &str, out: &Path, tolerance: f64, progress: &Pro
 }
 
 /// The Young's modulus of grains and walls scaled ¼ … 4 times, each at its allowed step.
-fn stiffness(case: &Case, text: &str, out: &Path, tolerance: f64, progress: &Progress) -> Result<Sweep> {
+fn stiffness(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Result<Sweep> {
     let factors = [4.0, 2.0, 1.0, 0.5, 0.25];
     let interval = {
         let config = case.engine_config()?;
@@ -346,7 +342,7 @@ fn stiffness(case: &Case, text: &str, out: &Path, tolerance: f64, progress: &Pro
         Ok(c)
     };
     let stiffest = scaled(factors[0])?;
-    let runner = Runner::new(case, text, &stiffest, out, progress)?;
+    let runner = Runner::new(case, &stiffest, out, progress)?;
     let mut runs = Vec::new();
     for &f in &factors {
         let c = scaled(f)?;
@@ -388,8 +384,8 @@ fn stiffness(case: &Case, text: &str, out: &Path, tolerance: f64, progress: &Pro
 }
 
 /// The exchange interval, 1 … 100 DEM steps (at most T/20).
-fn exchange_interval(case: &Case, text: &str, out: &Path, tolerance: f64, progress: &Progress) -> Result<Sweep> {
-    let runner = Runner::new(case, text, case, out, progress)?;
+fn exchange_interval(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Result<Sweep> {
+    let runner = Runner::new(case, case, out, progress)?;
     let dt = case.engine_config()?.dt;
     let max_steps = ((runner.flow.period / 20.0) / dt).floor() as u64;
     let mut runs = Vec::new();
@@ -429,7 +425,7 @@ fn exchange_interval(case: &Case, text: &str, out: &Path, tolerance: f64, progre
 }
 
 /// The case's linear Voigt law against Hertz–Mindlin on the same bed.
-fn contact_law(case: &Case, text: &str, out: &Path, tolerance: f64, progress: &Progress) -> Result<Sweep> {
+fn contact_law(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Result<Sweep> {
     let config = case.engine_config()?;
     let interval = coupled::schedule(case, case.flow.as_ref().context("a coupled case")?, config.dt)?.interval;
     let with_law = |law: LawName, fraction: f64| -> Result<Case> {
@@ -441,7 +437,7 @@ fn contact_law(case: &Case, text: &str, out: &Path, tolerance: f64, progress: &P
         c.coupling.exchange_interval = Some(interval);
         Ok(c)
     };
-    let runner = Runner::new(case, text, case, out, progress)?;
+    let runner = Runner::new(case, case, out, progress)?;
     let settings = [
         (LawName::HertzMindlin, 0.25, "Hertz–Mindlin, ¼ of its allowed Δt"),
         (LawName::HertzMindlin, 1.0, "Hertz–Mindlin, its allowed Δt"),
