@@ -400,7 +400,7 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                     );
                 }
                 if let Some(f) = s.floor {
-                    println!("  noise floor (another fluctuation seed): {f:.3e}");
+                    println!("  noise floor (two other fluctuation seeds): {f:.3e}");
                 }
                 match s.recommended.map(|i| &s.rows[i]) {
                     Some(r) => println!(

@@ -18,9 +18,9 @@
 //! - `fluid`: the fluid grid and time step, built-in column and OpenFOAM, against the finest
 //!   OpenFOAM run (`validate fluid --sweep`; needs OpenFOAM).
 //!
-//! Each sweep also reruns its reference with another seed of the Monte Carlo fluctuation
-//! (where the case draws one): the change that makes is the noise floor, the smallest error
-//! any setting can be told apart from, drawn on the chart. Each sweep writes `NAME.csv` and
+//! Each sweep also reruns its reference with the next two seeds of the Monte Carlo
+//! fluctuation (where the case draws one): the larger change they make is the noise floor,
+//! the smallest error any setting can be told apart from, drawn on the chart. Each sweep writes `NAME.csv` and
 //! `NAME.png` (error against wall time, log–log, the Pareto front marked) and recommends the
 //! cheapest setting within the tolerance or the noise floor, whichever is larger.
 
@@ -104,7 +104,7 @@ pub struct Sweep {
     pub tolerance: f64,
     /// The settings.
     pub rows: Vec<Row>,
-    /// The noise floor (the reference against itself with another fluctuation seed), if any.
+    /// The noise floor (the reference against itself with two other fluctuation seeds), if any.
     pub floor: Option<f64>,
     /// What the recommendation allows: the tolerance or the noise floor, whichever is larger
     /// (a setting within the floor cannot be told apart from the reference).
@@ -193,17 +193,27 @@ impl<'a> Runner<'a> {
             / self.case.mean_diameter()
     }
 
-    /// The noise floor: `reference_case` rerun with the next fluctuation seed, against `run`.
+    /// The noise floor: the larger difference from `reference` of `reference_case` rerun
+    /// with the next two fluctuation seeds (one rerun alone is a single sample of the noise,
+    /// which can fall well below its usual size).
     fn floor(&self, reference_case: &Case, reference: &Outcome, dir: &Path) -> Result<Option<f64>> {
         if !reference_case.coupling.fluctuation {
             return Ok(None);
         }
-        let mut c = reference_case.clone();
-        c.coupling.seed = c.coupling.seed.wrapping_add(1);
-        let other = self.run(&c, dir, "the reference with the next fluctuation seed (noise floor)")?;
-        Ok(Some(self.error(&other, reference)))
+        let mut worst = 0.0f64;
+        for shift in 1..=FLOOR_SEEDS {
+            let mut c = reference_case.clone();
+            c.coupling.seed = c.coupling.seed.wrapping_add(shift);
+            let note = format!("the reference with fluctuation seed +{shift} (noise floor)");
+            let other = self.run(&c, &dir.join(format!("seed+{shift}")), &note)?;
+            worst = worst.max(self.error(&other, reference));
+        }
+        Ok(Some(worst))
     }
 }
+
+/// Reruns of a sweep's reference with other fluctuation seeds that make its noise floor.
+const FLOOR_SEEDS: u64 = 2;
 
 /// The largest step at most `allowed` that divides `interval` into whole steps.
 fn step_dividing(interval: f64, allowed: f64) -> f64 {
@@ -546,7 +556,7 @@ fn finish(mut sweep: Sweep, out: &Path, file: &str) -> Result<Sweep> {
         csv.push('\n');
     }
     if let Some(f) = sweep.floor {
-        let _ = writeln!(csv, "# noise floor (another fluctuation seed): {f:.6e}");
+        let _ = writeln!(csv, "# noise floor (two other fluctuation seeds): {f:.6e}");
     }
     let csv_path = out.join(format!("{file}.csv"));
     write_atomically(&csv_path, csv.as_bytes())?;
@@ -584,7 +594,7 @@ fn finish(mut sweep: Sweep, out: &Path, file: &str) -> Result<Sweep> {
     ];
     if let Some(f) = sweep.floor {
         series.push(Series::new(
-            "noise floor: another fluctuation seed",
+            "noise floor: two other fluctuation seeds",
             vec![(t_lo, f.max(floor_value)), (t_hi, f.max(floor_value))],
             Style::Line,
             2,
