@@ -149,6 +149,25 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     }
 }
 
+/// A tick label: at most three significant digits, in scientific notation where a plain
+/// number would be long.
+fn tick(v: &f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e4).contains(&a) {
+        let s = format!("{v:.2e}");
+        let (mantissa, exponent) = s.split_once('e').unwrap_or((&s, "0"));
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        return format!("{mantissa}e{exponent}");
+    }
+    let digits = (2 - a.log10().floor() as i32).clamp(0, 6) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
 fn draw_panel(area: &DrawingArea<BitMapBackend, plotters::coord::Shift>, panel: &Panel) -> Result<()> {
     let (x0, x1) = range(
         panel.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)),
@@ -186,6 +205,8 @@ where
         .label_style(("sans-serif", 13))
         .x_labels(6)
         .y_labels(6)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
         .draw()?;
     for s in &panel.series {
         let colour = PALETTE[s.colour % PALETTE.len()];
@@ -222,6 +243,18 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tick_labels_are_short_and_exact_enough() {
+        assert_eq!(tick(&10.0), "10");
+        assert_eq!(tick(&2.5), "2.5");
+        assert_eq!(tick(&0.05), "0.05");
+        assert_eq!(tick(&0.0123), "0.0123");
+        assert_eq!(tick(&0.0), "0");
+        assert_eq!(tick(&2.5e-4), "2.5e-4");
+        assert_eq!(tick(&123456.0), "1.23e5");
+        assert_eq!(tick(&-3.0), "-3");
+    }
 
     #[test]
     fn log_range_ignores_non_positive_values() {
