@@ -851,6 +851,10 @@ fn post_writes_the_figures_and_the_report() {
         "{report}"
     );
     assert!(report.contains("| yes |") || report.contains("| **no** |"));
+    assert!(
+        report.contains("## Force budget") && report.contains("| fluid_inertia (off) |"),
+        "{report}"
+    );
 }
 
 /// An output interval that is not a whole number of exchanges is refused, naming the nearest

@@ -61,6 +61,8 @@ struct Run {
     names: Vec<String>,
     diameters: Vec<f64>,
     dm: f64,
+    /// The force budget of the run's summary.json, where the run finished with one.
+    budget: Option<Vec<serde_json::Value>>,
 }
 
 impl Run {
@@ -95,7 +97,13 @@ impl Run {
                     .collect()
             })
             .collect::<Result<Vec<Vec<f64>>>>()?;
+        let budget = std::fs::read(dir.join("summary.json"))
+            .ok()
+            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+            .and_then(|s| s["force_budget"].as_array().cloned())
+            .filter(|b| !b.is_empty());
         Ok(Run {
+            budget,
             names: first.header.classes.clone(),
             diameters: first.header.diameters.clone(),
             dm: case.mean_diameter(),
@@ -908,6 +916,28 @@ fn report(r: &Run, observations: &[Observation], files: &[String], excursion: Op
             "\nFig. 6 needs the bed shear of the built-in column and the top-layer speeds in series.csv (runs of \
              this version with coupling.fluid = \"builtin\"); this run has no onset of motion to show.\n",
         );
+    }
+    if let Some(classes) = &r.budget {
+        md.push_str(
+            "\n## Force budget\n\nMean magnitude of each force term per grain over the run's series samples, over the \
+             class's buoyant weight (the torque over weight × radius); terms the case has off are estimated and marked \
+             (off).\n\n| term |",
+        );
+        for c in classes {
+            let _ = write!(md, " {} |", c["class"].as_str().unwrap_or("?"));
+        }
+        md.push_str("\n| --- |");
+        md.push_str(&" ---: |".repeat(classes.len()));
+        md.push('\n');
+        let terms = classes[0]["terms"].as_array().cloned().unwrap_or_default();
+        for (t, term) in terms.iter().enumerate() {
+            let off = if term["active"] == false { " (off)" } else { "" };
+            let _ = write!(md, "| {}{off} |", term["term"].as_str().unwrap_or("?"));
+            for c in classes {
+                let _ = write!(md, " {:.3} |", c["terms"][t]["of_weight"].as_f64().unwrap_or(f64::NAN));
+            }
+            md.push('\n');
+        }
     }
     md.push_str("\n## Charts and data\n\n");
     for f in files {
