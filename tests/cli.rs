@@ -939,7 +939,10 @@ fn speed_accuracy_sweeps_write_charts_and_recommend_the_cheapest_adequate_settin
             .all(|r| field(r, "seconds") >= field(best, "seconds")));
     }
     let dt = std::fs::read_to_string(out.join("dt.csv")).unwrap();
-    assert!(dt.lines().next().unwrap().contains("impact_error"), "{dt}");
+    let header = dt.lines().next().unwrap();
+    for column in ["impact_error", "transport_error", "max_overlap_fraction"] {
+        assert!(header.contains(column), "no {column}: {dt}");
+    }
 }
 
 /// `check` on a coupled case after a run: each suggestion names its number. The fluid inertia

@@ -119,6 +119,8 @@ pub struct Sweep {
 struct Outcome {
     seconds: f64,
     rises: Vec<f64>,
+    /// Per class, the mean transport rate over the run's series rows, m²/s.
+    transport: Vec<f64>,
     summary: CoupledSummary,
 }
 
@@ -179,8 +181,26 @@ impl<'a> Runner<'a> {
         Ok(Outcome {
             seconds,
             rises: s.classes.iter().map(|(_, _, rise)| *rise).collect(),
+            transport: mean_transport(&dir.join("series.csv"), &c)?,
             summary: s,
         })
+    }
+
+    /// What every bed sweep reports of a setting besides its error: the largest overlap at
+    /// the end (over the smaller diameter), and the change of the transport rate against
+    /// `reference`, the largest over the classes relative to the reference's largest.
+    fn details(&self, o: &Outcome, reference: &Outcome) -> Vec<(String, f64)> {
+        let scale = reference.transport.iter().map(|q| q.abs()).fold(0.0, f64::max);
+        let change = o
+            .transport
+            .iter()
+            .zip(&reference.transport)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        vec![
+            ("max_overlap_fraction".into(), o.summary.max_overlap_fraction),
+            ("transport_error".into(), change / scale.max(f64::MIN_POSITIVE)),
+        ]
     }
 
     /// The error of `a` against `reference`: the largest |Δ rise| over the classes, in d_m.
@@ -210,6 +230,37 @@ impl<'a> Runner<'a> {
         }
         Ok(Some(worst))
     }
+}
+
+/// Per class, the mean of series.csv's transport column `transport_<class>_m2_s` over its
+/// rows, m²/s.
+fn mean_transport(series: &Path, case: &Case) -> Result<Vec<f64>> {
+    let text = std::fs::read_to_string(series).with_context(|| format!("cannot read {}", series.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let columns: Vec<usize> = case
+        .classes
+        .iter()
+        .map(|c| {
+            let name = format!("transport_{}_m2_s", c.name);
+            header
+                .iter()
+                .position(|h| *h == name)
+                .with_context(|| format!("{} has no column {name}", series.display()))
+        })
+        .collect::<Result<_>>()?;
+    let (mut sum, mut rows) = (vec![0.0; columns.len()], 0usize);
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        for (s, &k) in sum.iter_mut().zip(&columns) {
+            *s += cells
+                .get(k)
+                .and_then(|v| v.parse::<f64>().ok())
+                .with_context(|| format!("{}: a row without a number in column {k}", series.display()))?;
+        }
+        rows += 1;
+    }
+    Ok(sum.into_iter().map(|s| s / rows.max(1) as f64).collect())
 }
 
 /// Reruns of a sweep's reference with other fluctuation seeds that make its noise floor.
@@ -303,10 +354,8 @@ fn time_step(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Re
         .iter()
         .enumerate()
         .map(|(i, (_, dt, o, impact))| {
-            let mut detail = vec![
-                ("dt_s".to_string(), *dt),
-                ("max_overlap_fraction".into(), o.summary.max_overlap_fraction),
-            ];
+            let mut detail = vec![("dt_s".to_string(), *dt)];
+            detail.extend(runner.details(o, reference));
             if let Some(e) = impact {
                 detail.push(("impact_error".into(), *e));
             }
@@ -371,11 +420,14 @@ fn stiffness(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Re
             value: c.grains.youngs_modulus,
             seconds: o.seconds,
             error: runner.error(o, reference),
-            detail: vec![
-                ("youngs_modulus_Pa".into(), c.grains.youngs_modulus),
-                ("dt_s".into(), *dt),
-                ("max_overlap_fraction".into(), o.summary.max_overlap_fraction),
-            ],
+            detail: [
+                vec![
+                    ("youngs_modulus_Pa".into(), c.grains.youngs_modulus),
+                    ("dt_s".into(), *dt),
+                ],
+                runner.details(o, reference),
+            ]
+            .concat(),
             reference: i == 0,
             pareto: false,
         })
@@ -416,7 +468,11 @@ fn exchange_interval(case: &Case, out: &Path, tolerance: f64, progress: &Progres
             value: *m as f64,
             seconds: o.seconds,
             error: runner.error(o, reference),
-            detail: vec![("interval_s".into(), *m as f64 * dt)],
+            detail: [
+                vec![("interval_s".into(), *m as f64 * dt)],
+                runner.details(o, reference),
+            ]
+            .concat(),
             reference: i == 0,
             pareto: false,
         })
@@ -471,10 +527,7 @@ fn contact_law(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> 
             value: *dt,
             seconds: o.seconds,
             error: runner.error(o, reference),
-            detail: vec![
-                ("dt_s".into(), *dt),
-                ("max_overlap_fraction".into(), o.summary.max_overlap_fraction),
-            ],
+            detail: [vec![("dt_s".into(), *dt)], runner.details(o, reference)].concat(),
             reference: i == 0,
             pareto: false,
         })
