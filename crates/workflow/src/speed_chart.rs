@@ -296,6 +296,68 @@ pub fn run(case: &Case, which: &[SweepName], out: &Path, tolerance: f64, progres
     Ok(sweeps)
 }
 
+/// One setting of a bed sweep: the changed case, its label and swept value, what it reports
+/// besides the run's own figures, and its folder's name.
+struct Setting {
+    case: Case,
+    label: String,
+    value: f64,
+    detail: Vec<(String, f64)>,
+    folder: String,
+}
+
+impl Runner<'_> {
+    /// Runs `settings` (the first is the reference), and the noise floor of the reference;
+    /// returns the rows and the floor.
+    fn sweep(&self, settings: Vec<Setting>, out: &Path) -> Result<(Vec<Row>, Option<f64>)> {
+        let mut runs = Vec::new();
+        for s in settings {
+            let o = self.run(&s.case, &out.join(&s.folder), &s.label)?;
+            runs.push((s, o));
+        }
+        let (first, reference) = runs.first().context("no setting to run")?;
+        let floor = self.floor(&first.case, reference, &out.join("floor"))?;
+        let rows = runs
+            .iter()
+            .enumerate()
+            .map(|(i, (s, o))| Row {
+                setting: s.label.clone(),
+                value: s.value,
+                seconds: o.seconds,
+                error: self.error(o, reference),
+                detail: [s.detail.clone(), self.details(o, reference)].concat(),
+                reference: i == 0,
+                pareto: false,
+            })
+            .collect();
+        Ok((rows, floor))
+    }
+}
+
+impl Sweep {
+    /// A sweep's result before [`finish`] marks it.
+    fn new(
+        name: &str,
+        parameter: String,
+        error_label: String,
+        tolerance: f64,
+        rows: Vec<Row>,
+        floor: Option<f64>,
+    ) -> Self {
+        Sweep {
+            name: name.into(),
+            parameter,
+            error_label,
+            tolerance,
+            rows,
+            floor,
+            threshold: 0.0,
+            recommended: None,
+            files: Vec::new(),
+        }
+    }
+}
+
 /// The DEM time step at fractions of the stable step, at the case's exchange interval.
 fn time_step(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Result<Sweep> {
     let runner = Runner::new(case, case, out, progress)?;
@@ -330,119 +392,79 @@ fn time_step(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Re
     let speed = 0.1;
     let exact = linear_impact(pair_mode.omega, pair_mode.zeta, speed);
     let linear = case.contact.law == LawName::Voigt;
-    let mut runs = Vec::new();
-    for &m in &steps {
-        let mut c = base.clone();
-        let dt = interval / m as f64;
-        c.time.dt = Some(dt);
-        let note = format!("Δt = {dt:.3e} s = {:.3} of the stable step", dt / limit);
-        let outcome = runner.run(&c, &out.join(format!("dt-{m}")), &note)?;
-        let mut impact_config = config.clone();
-        impact_config.dt = dt;
-        let got = head_on_impact(&impact_config, &classes, smallest, speed);
-        let mut impact = (got.peak_overlap / exact.peak_overlap - 1.0).abs();
-        if let (Some(e), Some(tc), Some(ge), Some(gt)) =
-            (exact.restitution, exact.contact_time, got.restitution, got.contact_time)
-        {
-            impact = impact.max((ge - e).abs() / e.max(1e-3)).max((gt / tc - 1.0).abs());
-        }
-        runs.push((c, dt, outcome, linear.then_some(impact)));
-    }
-    let (reference_case, _, reference, _) = runs.first().context("no time step fits the interval")?;
-    let floor = runner.floor(reference_case, reference, &out.join("floor"))?;
-    let rows = runs
+    let settings = steps
         .iter()
-        .enumerate()
-        .map(|(i, (_, dt, o, impact))| {
-            let mut detail = vec![("dt_s".to_string(), *dt)];
-            detail.extend(runner.details(o, reference));
-            if let Some(e) = impact {
-                detail.push(("impact_error".into(), *e));
+        .map(|&m| {
+            let mut c = base.clone();
+            let dt = interval / m as f64;
+            c.time.dt = Some(dt);
+            let mut detail = vec![("dt_s".to_string(), dt)];
+            if linear {
+                let mut impact_config = config.clone();
+                impact_config.dt = dt;
+                let got = head_on_impact(&impact_config, &classes, smallest, speed);
+                let mut impact = (got.peak_overlap / exact.peak_overlap - 1.0).abs();
+                if let (Some(e), Some(tc), Some(ge), Some(gt)) =
+                    (exact.restitution, exact.contact_time, got.restitution, got.contact_time)
+                {
+                    impact = impact.max((ge - e).abs() / e.max(1e-3)).max((gt / tc - 1.0).abs());
+                }
+                detail.push(("impact_error".into(), impact));
             }
-            Row {
-                setting: format!("Δt = {:.3} stable ({dt:.2e} s)", dt / limit),
+            Setting {
+                case: c,
+                label: format!("Δt = {:.3} stable ({dt:.2e} s)", dt / limit),
                 value: dt / limit,
-                seconds: o.seconds,
-                error: runner.error(o, reference),
                 detail,
-                reference: i == 0,
-                pareto: false,
+                folder: format!("dt-{m}"),
             }
         })
         .collect();
-    Ok(Sweep {
-        name: "dt".into(),
-        parameter: format!("Δt / stable Δt ({} mode, {limit:.3e} s)", mode.label),
-        error_label: "max |Δ centroid rise| / d_m against the smallest Δt".into(),
+    let (rows, floor) = runner.sweep(settings, out)?;
+    Ok(Sweep::new(
+        "dt",
+        format!("Δt / stable Δt ({} mode, {limit:.3e} s)", mode.label),
+        "max |Δ centroid rise| / d_m against the smallest Δt".into(),
         tolerance,
         rows,
         floor,
-        threshold: 0.0,
-        recommended: None,
-        files: Vec::new(),
-    })
+    ))
 }
 
 /// The Young's modulus of grains and walls scaled ¼ … 4 times, each at its allowed step.
 fn stiffness(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Result<Sweep> {
     let factors = [4.0, 2.0, 1.0, 0.5, 0.25];
-    let interval = {
-        let config = case.engine_config()?;
-        coupled::schedule(case, case.flow.as_ref().context("a coupled case")?, config.dt)?.interval
-    };
+    let interval = case_interval(case)?;
     let scaled = |f: f64| -> Result<Case> {
         let mut c = case.clone();
         c.grains.youngs_modulus *= f;
         c.walls.youngs_modulus *= f;
-        c.time.dt = None;
-        let allowed = c.engine_config()?.dt;
-        c.time.dt = Some(step_dividing(interval, allowed));
-        c.coupling.exchange_interval = Some(interval);
-        Ok(c)
+        at_allowed_step(c, interval, 1.0)
     };
-    let stiffest = scaled(factors[0])?;
-    let runner = Runner::new(case, &stiffest, out, progress)?;
-    let mut runs = Vec::new();
-    for &f in &factors {
-        let c = scaled(f)?;
-        let dt = c.time.dt.unwrap_or_default();
-        let note = format!("E × {f} = {:.3e} Pa, Δt = {dt:.3e} s", c.grains.youngs_modulus);
-        let o = runner.run(&c, &out.join(format!("stiffness-{f}")), &note)?;
-        runs.push((c, f, dt, o));
-    }
-    let (reference_case, _, _, reference) = &runs[0];
-    let floor = runner.floor(reference_case, reference, &out.join("floor"))?;
-    let rows = runs
+    let runner = Runner::new(case, &scaled(factors[0])?, out, progress)?;
+    let settings = factors
         .iter()
-        .enumerate()
-        .map(|(i, (c, f, dt, o))| Row {
-            setting: format!("E × {f} ({:.2e} Pa, Δt {dt:.2e} s)", c.grains.youngs_modulus),
-            value: c.grains.youngs_modulus,
-            seconds: o.seconds,
-            error: runner.error(o, reference),
-            detail: [
-                vec![
-                    ("youngs_modulus_Pa".into(), c.grains.youngs_modulus),
-                    ("dt_s".into(), *dt),
-                ],
-                runner.details(o, reference),
-            ]
-            .concat(),
-            reference: i == 0,
-            pareto: false,
+        .map(|&f| {
+            let c = scaled(f)?;
+            let (e, dt) = (c.grains.youngs_modulus, c.time.dt.unwrap_or_default());
+            Ok(Setting {
+                label: format!("E × {f} ({e:.2e} Pa, Δt {dt:.2e} s)"),
+                value: e,
+                detail: vec![("youngs_modulus_Pa".into(), e), ("dt_s".into(), dt)],
+                folder: format!("stiffness-{f}"),
+                case: c,
+            })
         })
-        .collect();
-    Ok(Sweep {
-        name: "stiffness".into(),
-        parameter: "Young's modulus of grains and walls, Pa".into(),
-        error_label: format!("max |Δ centroid rise| / d_m against E × {}", factors[0]),
+        .collect::<Result<Vec<_>>>()?;
+    let (rows, floor) = runner.sweep(settings, out)?;
+    Ok(Sweep::new(
+        "stiffness",
+        "Young's modulus of grains and walls, Pa".into(),
+        format!("max |Δ centroid rise| / d_m against E × {}", factors[0]),
         tolerance,
         rows,
         floor,
-        threshold: 0.0,
-        recommended: None,
-        files: Vec::new(),
-    })
+    ))
 }
 
 /// The exchange interval, 1 … 100 DEM steps (at most T/20).
@@ -450,99 +472,84 @@ fn exchange_interval(case: &Case, out: &Path, tolerance: f64, progress: &Progres
     let runner = Runner::new(case, case, out, progress)?;
     let dt = case.engine_config()?.dt;
     let max_steps = ((runner.flow.period / 20.0) / dt).floor() as u64;
-    let mut runs = Vec::new();
-    for m in [1, 2, 5, 10, 25, 50, 100].into_iter().filter(|&m| m <= max_steps) {
-        let mut c = case.clone();
-        c.coupling.exchange_interval = Some(m as f64 * dt);
-        let note = format!("{m} DEM steps per exchange");
-        let o = runner.run(&c, &out.join(format!("exchange-{m}")), &note)?;
-        runs.push((c, m, o));
-    }
-    let (reference_case, _, reference) = runs.first().context("no setting fits the period")?;
-    let floor = runner.floor(reference_case, reference, &out.join("floor"))?;
-    let rows = runs
-        .iter()
-        .enumerate()
-        .map(|(i, (_, m, o))| Row {
-            setting: format!("{m} DEM steps per exchange ({:.2e} s)", *m as f64 * dt),
-            value: *m as f64,
-            seconds: o.seconds,
-            error: runner.error(o, reference),
-            detail: [
-                vec![("interval_s".into(), *m as f64 * dt)],
-                runner.details(o, reference),
-            ]
-            .concat(),
-            reference: i == 0,
-            pareto: false,
+    let settings = [1, 2, 5, 10, 25, 50, 100]
+        .into_iter()
+        .filter(|&m| m <= max_steps)
+        .map(|m| {
+            let mut c = case.clone();
+            let interval = m as f64 * dt;
+            c.coupling.exchange_interval = Some(interval);
+            Setting {
+                case: c,
+                label: format!("{m} DEM steps per exchange ({interval:.2e} s)"),
+                value: m as f64,
+                detail: vec![("interval_s".into(), interval)],
+                folder: format!("exchange-{m}"),
+            }
         })
         .collect();
-    Ok(Sweep {
-        name: "exchange_interval".into(),
-        parameter: "DEM steps per exchange".into(),
-        error_label: "max |Δ centroid rise| / d_m against 1 DEM step per exchange".into(),
+    let (rows, floor) = runner.sweep(settings, out)?;
+    Ok(Sweep::new(
+        "exchange_interval",
+        "DEM steps per exchange".into(),
+        "max |Δ centroid rise| / d_m against 1 DEM step per exchange".into(),
         tolerance,
         rows,
         floor,
-        threshold: 0.0,
-        recommended: None,
-        files: Vec::new(),
-    })
+    ))
 }
 
 /// The case's linear Voigt law against Hertz–Mindlin on the same bed.
 fn contact_law(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Result<Sweep> {
-    let config = case.engine_config()?;
-    let interval = coupled::schedule(case, case.flow.as_ref().context("a coupled case")?, config.dt)?.interval;
-    let with_law = |law: LawName, fraction: f64| -> Result<Case> {
-        let mut c = case.clone();
-        c.contact.law = law;
-        c.time.dt = None;
-        let allowed = c.engine_config()?.dt;
-        c.time.dt = Some(step_dividing(interval, allowed * fraction));
-        c.coupling.exchange_interval = Some(interval);
-        Ok(c)
-    };
+    let interval = case_interval(case)?;
     let runner = Runner::new(case, case, out, progress)?;
     let settings = [
         (LawName::HertzMindlin, 0.25, "Hertz–Mindlin, ¼ of its allowed Δt"),
         (LawName::HertzMindlin, 1.0, "Hertz–Mindlin, its allowed Δt"),
         (LawName::Voigt, 0.25, "Voigt, ¼ of its allowed Δt"),
         (LawName::Voigt, 1.0, "Voigt, its allowed Δt"),
-    ];
-    let mut runs = Vec::new();
-    for (i, &(law, fraction, label)) in settings.iter().enumerate() {
-        let c = with_law(law, fraction)?;
+    ]
+    .iter()
+    .enumerate()
+    .map(|(i, &(law, fraction, label))| {
+        let mut c = case.clone();
+        c.contact.law = law;
+        let c = at_allowed_step(c, interval, fraction)?;
         let dt = c.time.dt.unwrap_or_default();
-        let o = runner.run(&c, &out.join(format!("contact-{i}")), &format!("{label} ({dt:.2e} s)"))?;
-        runs.push((c, dt, label, o));
-    }
-    let (reference_case, _, _, reference) = &runs[0];
-    let floor = runner.floor(reference_case, reference, &out.join("floor"))?;
-    let rows = runs
-        .iter()
-        .enumerate()
-        .map(|(i, (_, dt, label, o))| Row {
-            setting: format!("{label} ({dt:.2e} s)"),
-            value: *dt,
-            seconds: o.seconds,
-            error: runner.error(o, reference),
-            detail: [vec![("dt_s".into(), *dt)], runner.details(o, reference)].concat(),
-            reference: i == 0,
-            pareto: false,
+        Ok(Setting {
+            case: c,
+            label: format!("{label} ({dt:.2e} s)"),
+            value: dt,
+            detail: vec![("dt_s".into(), dt)],
+            folder: format!("contact-{i}"),
         })
-        .collect();
-    Ok(Sweep {
-        name: "contact_law".into(),
-        parameter: "contact law and Δt".into(),
-        error_label: "max |Δ centroid rise| / d_m against Hertz–Mindlin at ¼ of its Δt".into(),
+    })
+    .collect::<Result<Vec<_>>>()?;
+    let (rows, floor) = runner.sweep(settings, out)?;
+    Ok(Sweep::new(
+        "contact_law",
+        "contact law and Δt".into(),
+        "max |Δ centroid rise| / d_m against Hertz–Mindlin at ¼ of its Δt".into(),
         tolerance,
         rows,
         floor,
-        threshold: 0.0,
-        recommended: None,
-        files: Vec::new(),
-    })
+    ))
+}
+
+/// The case's exchange interval, s.
+fn case_interval(case: &Case) -> Result<f64> {
+    let flow = case.flow.as_ref().context("a coupled case")?;
+    Ok(coupled::schedule(case, flow, case.engine_config()?.dt)?.interval)
+}
+
+/// `c` at `fraction` of the largest step its contacts allow (rounded down to divide
+/// `interval`), exchanging every `interval`.
+fn at_allowed_step(mut c: Case, interval: f64, fraction: f64) -> Result<Case> {
+    c.time.dt = None;
+    let allowed = c.engine_config()?.dt;
+    c.time.dt = Some(step_dividing(interval, allowed * fraction));
+    c.coupling.exchange_interval = Some(interval);
+    Ok(c)
 }
 
 /// The fluid sweep of `validate fluid --sweep`, as a speed-accuracy sweep.
@@ -565,17 +572,14 @@ fn fluid_grid(case: &Case, out: &Path, progress: &Progress) -> Result<Sweep> {
             pareto: false,
         })
         .collect();
-    Ok(Sweep {
-        name: "fluid_grid".into(),
-        parameter: "fluid model, cells and steps per period".into(),
-        error_label: "max |Δu| / U_max against the finest OpenFOAM run".into(),
-        tolerance: case.crosscheck.velocity_tolerance,
+    Ok(Sweep::new(
+        "fluid_grid",
+        "fluid model, cells and steps per period".into(),
+        "max |Δu| / U_max against the finest OpenFOAM run".into(),
+        case.crosscheck.velocity_tolerance,
         rows,
-        floor: None,
-        threshold: 0.0,
-        recommended: None,
-        files: Vec::new(),
-    })
+        None,
+    ))
 }
 
 /// Marks the Pareto front and the recommendation, and writes the CSV and the chart.
