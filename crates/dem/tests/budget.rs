@@ -10,58 +10,20 @@
 //! stage used its predicted velocity, which differs by less than |v|; the tolerance is
 //! 4 |v|/|u − v| (about 1e-3 here) and 1e-12 for the inertia term, which does not depend on v.
 
-use dem::{
-    Config, ContactModel, Domain, FluidField, FluidProperties, ForceBudget, Material, ParticleClass, ParticleState,
-    QuiescentFluid, Term, Vec3, VoigtStiffness, Wall, World,
-};
+use dem::{Config, FluidField, ForceBudget, ParticleState, QuiescentFluid, Term, Vec3, World};
 use std::f64::consts::PI;
 
-const SMALL: f64 = 5.15e-3;
-const LARGE: f64 = 15.6e-3;
+mod common;
 
-fn material() -> Material {
-    Material {
-        youngs_modulus: 5.0e5,
-        poisson_ratio: 0.3,
-    }
-}
+use common::{small_and_large as classes, LARGE, SMALL};
 
-fn classes() -> Vec<ParticleClass> {
-    [("small", SMALL), ("large", LARGE)]
-        .iter()
-        .map(|&(name, diameter)| ParticleClass {
-            name: name.into(),
-            diameter,
-            density: 1318.0,
-            material: material(),
-            rotates: true,
-        })
-        .collect()
-}
-
+/// The shared bed-wall set-up at Δt = 2e-5 s with gravity `gravity` (m/s²) and second-order
+/// dashpots (λ = 1).
 fn config(gravity: f64) -> Config {
     Config {
-        dt: 2e-5,
         gravity: Vec3::new(0.0, -gravity, 0.0),
-        domain: Domain {
-            periodic_length: None,
-            walls: vec![Wall::bed()],
-        },
-        fluid: FluidProperties::water(),
-        contact: ContactModel::Voigt {
-            stiffness: VoigtStiffness::Hertz {
-                reference_load: 1.7e-3,
-                damping_ratio: 1.0,
-            },
-            friction: 0.4,
-            clamp_tension: false,
-        },
-        wall_material: material(),
-        skin: 1e-3,
-        safety_factor: 0.5,
-        max_overlap_fraction: 0.25,
         velocity_prediction: 1.0,
-        background_damping: 0.0,
+        ..common::bed_wall_config(2e-5)
     }
 }
 

@@ -11,10 +11,12 @@
 //! contacts with tangential springs, wall contacts, grains crossing the periodic boundary,
 //! and neighbour-list rebuilds that carry springs over.
 
+mod common;
+
 use dem::bed::{grid_bed, GridLayout};
 use dem::{
-    Config, ContactModel, Domain, FluidProperties, Material, ParticleClass, ParticleState, QuiescentFluid, Snapshot,
-    Vec3, VoigtStiffness, World,
+    Config, ContactModel, Domain, FluidProperties, ParticleClass, ParticleState, QuiescentFluid, Snapshot, Vec3,
+    VoigtStiffness, World,
 };
 use rand::{Rng, SeedableRng};
 
@@ -22,24 +24,8 @@ const LENGTH: f64 = 0.06;
 const WIDTH: f64 = 0.04;
 const STEPS: u64 = 300;
 
-fn material() -> Material {
-    Material {
-        youngs_modulus: 5.0e5,
-        poisson_ratio: 0.3,
-    }
-}
-
 fn classes() -> Vec<ParticleClass> {
-    [("small", 5.15e-3), ("middle", 9.88e-3), ("large", 15.6e-3)]
-        .iter()
-        .map(|&(name, diameter)| ParticleClass {
-            name: name.into(),
-            diameter,
-            density: 1318.0,
-            material: material(),
-            rotates: true,
-        })
-        .collect()
+    common::classes(&[("small", 5.15e-3), ("middle", 9.88e-3), ("large", 15.6e-3)])
 }
 
 /// The paper's set-up: Voigt with eqs. 13–15 at the reference load of a submerged d_m grain,
@@ -61,7 +47,7 @@ fn config() -> Config {
             friction: 0.4,
             clamp_tension: false,
         },
-        wall_material: material(),
+        wall_material: common::material(),
         skin: 0.1 * 5.15e-3,
         safety_factor: 0.5,
         max_overlap_fraction: 0.25,

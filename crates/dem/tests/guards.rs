@@ -11,60 +11,11 @@
 //! the run-time stops are provoked instead by grains hurled into a wall and into each other,
 //! by grains placed overlapping, and by a fluid field that turns non-finite mid-run.
 
-use dem::{
-    Config, ContactModel, Domain, FluidField, FluidProperties, Material, ParticleClass, ParticleState, QuiescentFluid,
-    SetupError, StepError, Vec3, VoigtStiffness, Wall, World,
-};
+use dem::{FluidField, ParticleState, QuiescentFluid, SetupError, StepError, Vec3, World};
 
-const SMALL: f64 = 5.15e-3;
-const LARGE: f64 = 15.6e-3;
+mod common;
 
-fn material() -> Material {
-    Material {
-        youngs_modulus: 5.0e5,
-        poisson_ratio: 0.3,
-    }
-}
-
-fn classes() -> Vec<ParticleClass> {
-    [("small", SMALL), ("large", LARGE)]
-        .iter()
-        .map(|&(name, diameter)| ParticleClass {
-            name: name.into(),
-            diameter,
-            density: 1318.0,
-            material: material(),
-            rotates: true,
-        })
-        .collect()
-}
-
-/// The paper's Voigt law in water, an open x with the bed wall only, and the step `dt`.
-fn config(dt: f64) -> Config {
-    Config {
-        dt,
-        gravity: Vec3::new(0.0, -9.81, 0.0),
-        domain: Domain {
-            periodic_length: None,
-            walls: vec![Wall::bed()],
-        },
-        fluid: FluidProperties::water(),
-        contact: ContactModel::Voigt {
-            stiffness: VoigtStiffness::Hertz {
-                reference_load: 1.7e-3,
-                damping_ratio: 1.0,
-            },
-            friction: 0.4,
-            clamp_tension: false,
-        },
-        wall_material: material(),
-        skin: 1e-3,
-        safety_factor: 0.5,
-        max_overlap_fraction: 0.25,
-        velocity_prediction: 0.5,
-        background_damping: 0.0,
-    }
-}
+use common::{bed_wall_config as config, small_and_large as classes, LARGE, SMALL};
 
 /// The largest step the engine allows for this set-up.
 fn allowed() -> f64 {
