@@ -14,6 +14,7 @@ pub mod bed;
 pub mod contact;
 pub mod fluid;
 pub mod integrate;
+pub mod lanes;
 pub mod neighbour;
 pub mod particles;
 pub mod stability;

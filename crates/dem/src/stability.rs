@@ -109,7 +109,7 @@ impl StabilityReport {
     /// `overlap_fraction` of the smaller diameter of the pair (the largest the engine
     /// allows, so the bound is conservative).
     pub fn analyse<L: ContactLaw>(
-        table: &PairTable<L::Pair>,
+        table: &PairTable<L::Pair<f64>>,
         classes: &[ParticleClass],
         constants: &[ClassConstants],
         overlap_fraction: f64,

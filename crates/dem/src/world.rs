@@ -11,7 +11,9 @@ use crate::Vec3;
 use rayon::prelude::*;
 
 mod budget;
+mod pairs;
 pub use budget::{ClassBudget, ForceBudget, Term};
+use pairs::pair_forces;
 
 /// Particles per parallel task of the per-particle loops.
 const BLOCK: usize = 256;
@@ -598,7 +600,7 @@ impl World {
         }
     }
 
-    fn elastic_energy_of<L: ContactLaw>(&self, table: &PairTable<L::Pair>) -> f64 {
+    fn elastic_energy_of<L: ContactLaw>(&self, table: &PairTable<L::Pair<f64>>) -> f64 {
         let (x, class, period) = (
             &self.state.position,
             &self.state.class,
@@ -640,7 +642,7 @@ impl World {
 }
 
 fn analyse<L: ContactLaw>(
-    table: &PairTable<L::Pair>,
+    table: &PairTable<L::Pair<f64>>,
     classes: &[ParticleClass],
     constants: &[ClassConstants],
     config: &Config,
@@ -775,107 +777,13 @@ struct ForceBuffers {
     wall_spring: Vec<Vec3>,
 }
 
-/// Particles per parallel task of the pair kernel.
-const PAIR_CHUNK: usize = 256;
-
-/// Computes the force of every listed pair, in parallel over blocks of first particles i:
-/// each pair's force is kept in a buffer indexed by pair (for its second particle j), and the
-/// forces of i's own pairs are summed on the spot in row order. Returns the largest overlap
-/// ratio.
-#[inline(never)]
-fn pair_forces<L: ContactLaw>(
-    view: &View,
-    table: &PairTable<L::Pair>,
-    nl: &mut NeighbourList,
-    out: &mut ForceBuffers,
-) -> f64 {
-    let n = view.state.len();
-    let row = &nl.row;
-    let mut blocks = Vec::with_capacity(n / PAIR_CHUNK + 1);
-    let (mut springs, mut pairs, mut own) = (&mut nl.spring[..], &mut out.pair[..], &mut out.own[..]);
-    for start in (0..n).step_by(PAIR_CHUNK) {
-        let end = (start + PAIR_CHUNK).min(n);
-        let len = (row[end] - row[start]) as usize;
-        let (s, s_rest) = std::mem::take(&mut springs).split_at_mut(len);
-        let (p, p_rest) = std::mem::take(&mut pairs).split_at_mut(len);
-        let (o, o_rest) = std::mem::take(&mut own).split_at_mut(end - start);
-        (springs, pairs, own) = (s_rest, p_rest, o_rest);
-        blocks.push((start, s, p, o));
-    }
-    let partner = &nl.partner;
-    blocks
-        .into_par_iter()
-        .map(|(start, springs, pairs, own)| {
-            let base = row[start] as usize;
-            let mut worst = 0.0f64;
-            for (offset, own) in own.iter_mut().enumerate() {
-                let i = start + offset;
-                let mut sum = PairForce::default();
-                let ends = row[i] as usize - base..row[i + 1] as usize - base;
-                let first = &view.kinematics[i];
-                let listed = partner[ends.start + base..ends.end + base].iter();
-                for ((&j, spring), slot) in listed.zip(&mut springs[ends.clone()]).zip(&mut pairs[ends]) {
-                    match pair_kernel::<L>(table, first, &view.kinematics[j as usize], view.config, spring) {
-                        Some((f, ratio)) => {
-                            sum.force += f.force;
-                            sum.lever += f.lever;
-                            *slot = f;
-                            worst = worst.max(ratio);
-                        }
-                        None => *slot = PairForce::default(),
-                    }
-                }
-                *own = sum;
-            }
-            worst
-        })
-        .reduce(|| 0.0, f64::max)
-}
-
-/// The contact of grains a and b, if they touch: the force on a with the lever of its
-/// moment, and the overlap over the smaller diameter. A pair that does not touch has its
-/// spring reset (the contact ended).
-#[inline(always)]
-fn pair_kernel<L: ContactLaw>(
-    table: &PairTable<L::Pair>,
-    a: &integrate::Kinematics,
-    b: &integrate::Kinematics,
-    config: &Config,
-    spring: &mut Vec3,
-) -> Option<(PairForce, f64)> {
-    let d = minimum_image(b.position - a.position, config.domain.periodic_length);
-    let reach = a.radius + b.radius;
-    let dist2 = d.norm_squared();
-    if dist2 >= reach * reach {
-        *spring = Vec3::zeros();
-        return None;
-    }
-    let dist = dist2.sqrt();
-    let n = d * (1.0 / dist);
-    let overlap = reach - dist;
-    let rel = a.velocity - b.velocity + (a.spin * a.radius + b.spin * b.radius).cross(&n);
-    let vn = rel.dot(&n);
-    let g = Geometry {
-        normal: n,
-        overlap,
-        normal_speed: vn,
-        tangential_velocity: rel - n * vn,
-    };
-    let f = L::force(table.particle(a.class, b.class), &g, spring, config.dt);
-    let pf = PairForce {
-        force: f.force,
-        lever: n.cross(&f.tangential),
-    };
-    Some((pf, overlap / (2.0 * a.radius.min(b.radius))))
-}
-
 /// Sums, for each particle in parallel, its pair forces in a fixed order, its wall contacts,
 /// the fluid forces of eq. (1), its buoyant weight and any body force; returns the largest
 /// wall overlap ratio.
 #[inline(never)]
 fn particle_forces<L: ContactLaw>(
     view: &View,
-    table: &PairTable<L::Pair>,
+    table: &PairTable<L::Pair<f64>>,
     fluid: &impl FluidField,
     nl: &NeighbourList,
     out: &mut ForceBuffers,

@@ -3,26 +3,28 @@
 //! Tsuji et al. (1992) in the form used by EDEM and LIGGGHTS.
 
 use super::{tangential_force, ContactForce, ContactLaw, Geometry, Linearised, Partner, Side};
+use crate::lanes::{F64x4, Real, LANES};
 use crate::Vec3;
+use nalgebra::Vector3;
 
 /// The Hertz–Mindlin law.
 pub struct HertzMindlin;
 
-/// Constants of one Hertz–Mindlin pair.
+/// Constants of one Hertz–Mindlin pair (or of one pair per lane).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct HertzPair {
+pub struct HertzPair<R: Real = f64> {
     /// Contact modulus E* in Pa.
-    pub e_star: f64,
+    pub e_star: R,
     /// Shear contact modulus G* in Pa.
-    pub g_star: f64,
+    pub g_star: R,
     /// Effective radius R* in m.
-    pub r_star: f64,
+    pub r_star: R,
     /// Reduced mass m* in kg.
-    pub m_star: f64,
+    pub m_star: R,
     /// Damping factor 2 √(5/6) β with β = −ln e / √(ln² e + π²).
-    pub damping: f64,
+    pub damping: R,
     /// Friction coefficient μ.
-    pub friction: f64,
+    pub friction: R,
 }
 
 impl HertzMindlin {
@@ -41,29 +43,44 @@ impl HertzMindlin {
     }
 
     /// Normal and tangential tangent stiffnesses S_n = 2 E* √(R* δ), S_t = 8 G* √(R* δ).
-    #[inline]
-    fn stiffness(p: &HertzPair, overlap: f64) -> (f64, f64) {
+    #[inline(always)]
+    fn stiffness<R: Real>(p: &HertzPair<R>, overlap: R) -> (R, R) {
         let contact_radius = (p.r_star * overlap).sqrt();
-        (2.0 * p.e_star * contact_radius, 8.0 * p.g_star * contact_radius)
+        (
+            R::splat(2.0) * p.e_star * contact_radius,
+            R::splat(8.0) * p.g_star * contact_radius,
+        )
     }
 }
 
 impl ContactLaw for HertzMindlin {
-    type Pair = HertzPair;
+    type Pair<R: Real> = HertzPair<R>;
 
     /// Normal: F_n = (4/3) E* √R* δ^(3/2) + 2√(5/6) β √(S_n m*) v_n, clamped at zero (no
     /// tension). Tangential: F_t = −S_t ξ − 2√(5/6) β √(S_t m*) v_t, the spring capped at
     /// μ F_n.
     #[inline(always)]
-    fn force(p: &HertzPair, g: &Geometry, spring: &mut Vec3, dt: f64) -> ContactForce {
+    fn force<R: Real>(p: &HertzPair<R>, g: &Geometry<R>, spring: &mut Vector3<R>, dt: R) -> ContactForce<R> {
         let (sn, st) = Self::stiffness(p, g.overlap);
-        let elastic = 2.0 / 3.0 * sn * g.overlap;
-        let normal = (elastic + p.damping * (sn * p.m_star).sqrt() * g.normal_speed).max(0.0);
+        let elastic = R::splat(2.0 / 3.0) * sn * g.overlap;
+        let normal = elastic + p.damping * (sn * p.m_star).sqrt() * g.normal_speed;
+        let normal = R::select(normal.lt(R::splat(0.0)), R::splat(0.0), normal);
         let ct = p.damping * (st * p.m_star).sqrt();
         let tangential = tangential_force(spring, g, st, ct, p.friction * normal, dt);
         ContactForce {
             force: tangential - g.normal * normal,
             tangential,
+        }
+    }
+
+    fn lanes(p: [&HertzPair; LANES]) -> HertzPair<F64x4> {
+        HertzPair {
+            e_star: F64x4::from_fn(|k| p[k].e_star),
+            g_star: F64x4::from_fn(|k| p[k].g_star),
+            r_star: F64x4::from_fn(|k| p[k].r_star),
+            m_star: F64x4::from_fn(|k| p[k].m_star),
+            damping: F64x4::from_fn(|k| p[k].damping),
+            friction: F64x4::from_fn(|k| p[k].friction),
         }
     }
 

@@ -17,30 +17,31 @@ pub mod voigt;
 pub use hertz_mindlin::{HertzMindlin, HertzPair};
 pub use voigt::{Voigt, VoigtPair, VoigtStiffness};
 
+use crate::lanes::{F64x4, Real, LANES};
 use crate::particles::{ClassConstants, Material, ParticleClass};
-use crate::Vec3;
+use nalgebra::Vector3;
 
-/// The kinematics of one contact, seen from particle i.
+/// The kinematics of one contact (or, with `R` = [`F64x4`], of four), seen from particle i.
 #[derive(Clone, Copy, Debug)]
-pub struct Geometry {
+pub struct Geometry<R: Real = f64> {
     /// Unit normal from the centre of i towards its partner (the other centre, or into the
     /// wall).
-    pub normal: Vec3,
+    pub normal: Vector3<R>,
     /// Overlap δ = r_i + r_j − |x_j − x_i| (or r_i − distance to the wall), in m; positive.
-    pub overlap: f64,
+    pub overlap: R,
     /// Normal approach speed (v_i − v_j)·n in m/s: positive while the two approach.
-    pub normal_speed: f64,
+    pub normal_speed: R,
     /// Tangential velocity of i's contact point relative to its partner's, in m/s.
-    pub tangential_velocity: Vec3,
+    pub tangential_velocity: Vector3<R>,
 }
 
 /// The force a contact exerts on particle i (its partner gets the opposite).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ContactForce {
+pub struct ContactForce<R: Real = f64> {
     /// Total contact force on i in N.
-    pub force: Vec3,
+    pub force: Vector3<R>,
     /// The tangential part of that force in N; the moment on i is r_i n × this (eq. 10).
-    pub tangential: Vec3,
+    pub tangential: Vector3<R>,
 }
 
 /// The linearised stiffness and damping of a contact's normal and tangential modes, used to
@@ -57,23 +58,29 @@ pub struct Linearised {
     pub ct: f64,
 }
 
-/// A contact force law: pair constants plus one pure force function.
+/// A contact force law: pair constants plus one pure force function, written once for one
+/// contact (`R` = `f64`) and for [`LANES`] contacts side by side (`R` = [`F64x4`]).
 pub trait ContactLaw {
-    /// The constants of one pair of classes (or of a class and the wall).
-    type Pair: Copy + Send + Sync + std::fmt::Debug;
+    /// The constants of one pair of classes (or of a class and the wall), or of one pair per
+    /// lane.
+    type Pair<R: Real>: Copy + Send + Sync + std::fmt::Debug;
 
     /// The force on i for geometry `g`. `spring` is the contact's tangential spring
     /// displacement in m (zero at first touch); the law rotates it into the current tangent
     /// plane, advances it by the tangential velocity over `dt` (s) and truncates it at the
-    /// Coulomb limit.
-    fn force(pair: &Self::Pair, g: &Geometry, spring: &mut Vec3, dt: f64) -> ContactForce;
+    /// Coulomb limit. It has no branch that [`Real::select`] does not express, so that
+    /// [`LANES`] contacts computed together give the bits each gives alone.
+    fn force<R: Real>(pair: &Self::Pair<R>, g: &Geometry<R>, spring: &mut Vector3<R>, dt: R) -> ContactForce<R>;
+
+    /// The constants of `pairs`, one per lane.
+    fn lanes(pairs: [&Self::Pair<f64>; LANES]) -> Self::Pair<F64x4>;
 
     /// The stiffness and damping of the normal and tangential modes at overlap `overlap` (m).
-    fn linearised(pair: &Self::Pair, overlap: f64) -> Linearised;
+    fn linearised(pair: &Self::Pair<f64>, overlap: f64) -> Linearised;
 
     /// The elastic energy in J stored in a contact with overlap `overlap` and tangential
     /// spring `spring`.
-    fn elastic_energy(pair: &Self::Pair, overlap: f64, spring: &Vec3) -> f64;
+    fn elastic_energy(pair: &Self::Pair<f64>, overlap: f64, spring: &crate::Vec3) -> f64;
 }
 
 /// One side of a contact, as the pair constants see it.
@@ -242,20 +249,15 @@ impl ContactModel {
 }
 
 /// Rotates a tangential spring into the tangent plane of normal `n`, keeping its length (the
-/// contact frame turns with the pair; model.md §3).
+/// contact frame turns with the pair; model.md §3). A spring normal to the plane (or zero)
+/// becomes zero.
 #[inline(always)]
-pub fn rotate_into_tangent_plane(spring: &mut Vec3, n: &Vec3) {
-    let length2 = spring.norm_squared();
-    if length2 == 0.0 {
-        return;
-    }
+pub fn rotate_into_tangent_plane<R: Real>(spring: &mut Vector3<R>, n: &Vector3<R>) {
+    let length2 = spring.dot(spring);
     let projected = *spring - n * spring.dot(n);
-    let p2 = projected.norm_squared();
-    *spring = if p2 > 0.0 {
-        projected * (length2 / p2).sqrt()
-    } else {
-        Vec3::zeros()
-    };
+    let p2 = projected.dot(&projected);
+    let zero = R::splat(0.0);
+    *spring = projected * R::select(p2.gt(zero), (length2 / p2).sqrt(), zero);
 }
 
 /// Advances the tangential spring and applies Coulomb's limit to it (eqs. 8–9): the spring is
@@ -263,14 +265,20 @@ pub fn rotate_into_tangent_plane(spring: &mut Vec3, n: &Vec3) {
 /// exceeds `limit` (N), truncated to it; a sliding contact carries the limit force alone,
 /// without the dashpot. Returns the tangential force on i in N.
 #[inline(always)]
-pub fn tangential_force(spring: &mut Vec3, g: &Geometry, kt: f64, ct: f64, limit: f64, dt: f64) -> Vec3 {
+pub fn tangential_force<R: Real>(
+    spring: &mut Vector3<R>,
+    g: &Geometry<R>,
+    kt: R,
+    ct: R,
+    limit: R,
+    dt: R,
+) -> Vector3<R> {
     rotate_into_tangent_plane(spring, &g.normal);
     *spring += g.tangential_velocity * dt;
-    let elastic2 = kt * kt * spring.norm_squared();
-    if elastic2 > limit * limit {
-        *spring *= limit / elastic2.sqrt();
-        -*spring * kt
-    } else {
-        -*spring * kt - g.tangential_velocity * ct
-    }
+    let elastic2 = kt * kt * spring.dot(spring);
+    let sliding = elastic2.gt(limit * limit);
+    // The cap's scale is below one exactly where the contact slides; written as a minimum,
+    // not a choice, so that four lanes compute it at once instead of branching.
+    *spring *= (limit / elastic2.sqrt()).min(R::splat(1.0));
+    -*spring * kt - g.tangential_velocity * R::select(sliding, R::splat(0.0), ct)
 }

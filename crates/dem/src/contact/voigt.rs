@@ -3,7 +3,9 @@
 //! eqs. 13–15 derived from Hertz's theory at a reference load.
 
 use super::{tangential_force, ContactForce, ContactLaw, Geometry, Linearised, Partner, Side};
+use crate::lanes::{F64x4, Real, LANES};
 use crate::Vec3;
+use nalgebra::Vector3;
 
 /// The Voigt law.
 pub struct Voigt;
@@ -37,19 +39,19 @@ pub enum VoigtStiffness {
     },
 }
 
-/// Constants of one Voigt pair.
+/// Constants of one Voigt pair (or of one pair per lane).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct VoigtPair {
+pub struct VoigtPair<R: Real = f64> {
     /// Normal spring constant k_n in N/m.
-    pub kn: f64,
+    pub kn: R,
     /// Tangential spring constant k_s in N/m.
-    pub kt: f64,
+    pub kt: R,
     /// Normal dashpot c_n in N·s/m.
-    pub cn: f64,
+    pub cn: R,
     /// Tangential dashpot c_s in N·s/m.
-    pub ct: f64,
+    pub ct: R,
     /// Friction coefficient μ.
-    pub friction: f64,
+    pub friction: R,
     /// Whether the total normal force is clamped at zero.
     pub clamp_tension: bool,
 }
@@ -90,23 +92,34 @@ impl Voigt {
 }
 
 impl ContactLaw for Voigt {
-    type Pair = VoigtPair;
+    type Pair<R: Real> = VoigtPair<R>;
 
     /// Normal: F_n = e_n + d_n with the spring e_n = k_n δ (eq. 4 summed from first touch)
     /// and the dashpot d_n = c_n v_n; no tension in the spring (eq. 7). Tangential: spring
     /// with history e_s = k_s ξ and dashpot d_s = c_s v_t (eqs. 5–6), capped at μ e_n
     /// (eqs. 8–9, the cap on the vector).
     #[inline(always)]
-    fn force(p: &VoigtPair, g: &Geometry, spring: &mut Vec3, dt: f64) -> ContactForce {
+    fn force<R: Real>(p: &VoigtPair<R>, g: &Geometry<R>, spring: &mut Vector3<R>, dt: R) -> ContactForce<R> {
         let spring_normal = p.kn * g.overlap;
         let mut normal = spring_normal + p.cn * g.normal_speed;
-        if p.clamp_tension && normal < 0.0 {
-            normal = 0.0;
+        if p.clamp_tension {
+            normal = R::select(normal.lt(R::splat(0.0)), R::splat(0.0), normal);
         }
         let tangential = tangential_force(spring, g, p.kt, p.ct, p.friction * spring_normal, dt);
         ContactForce {
             force: tangential - g.normal * normal,
             tangential,
+        }
+    }
+
+    fn lanes(p: [&VoigtPair; LANES]) -> VoigtPair<F64x4> {
+        VoigtPair {
+            kn: F64x4::from_fn(|k| p[k].kn),
+            kt: F64x4::from_fn(|k| p[k].kt),
+            cn: F64x4::from_fn(|k| p[k].cn),
+            ct: F64x4::from_fn(|k| p[k].ct),
+            friction: F64x4::from_fn(|k| p[k].friction),
+            clamp_tension: p.iter().any(|p| p.clamp_tension),
         }
     }
 

@@ -199,7 +199,7 @@ impl World {
     }
 
     /// Adds each grain's wall contacts, split into normal and tangential parts.
-    fn wall_parts<L: ContactLaw>(&self, table: &PairTable<L::Pair>, normal: &mut [Vec3], tangential: &mut [Vec3]) {
+    fn wall_parts<L: ContactLaw>(&self, table: &PairTable<L::Pair<f64>>, normal: &mut [Vec3], tangential: &mut [Vec3]) {
         let walls = &self.config.domain.walls;
         let n_walls = walls.len().max(1);
         for (p, body) in self.kinematics.iter().enumerate() {

@@ -1,0 +1,257 @@
+//! The pair stage of the force computation: every listed pair is tested for contact, and the
+//! touching ones are computed [`LANES`] at a time by the contact law in lanes.
+//!
+//! The blocks of first particles are fixed ([`PAIR_CHUNK`]), and within a block the pairs
+//! are taken in row order, whatever the thread count: a pair's lanes, and so every sum, are
+//! the same on one thread or many. A contact computed in a lane gives the bits it gives
+//! alone (see [`crate::lanes`]).
+
+use super::{Config, ForceBuffers, PairForce, View};
+use crate::contact::{ContactLaw, Geometry, PairTable};
+use crate::integrate::Kinematics;
+use crate::lanes::{self, F64x4, Real, LANES};
+use crate::neighbour::{minimum_image, NeighbourList};
+use crate::Vec3;
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+/// Particles per parallel task of the pair kernel.
+const PAIR_CHUNK: usize = 256;
+
+/// Computes the force of every listed pair, in parallel over blocks of first particles i:
+/// each pair's force is kept in a buffer indexed by pair (for its second particle j), and the
+/// forces of i's own pairs are summed in row order. Returns the largest overlap ratio.
+#[inline(never)]
+pub(super) fn pair_forces<L: ContactLaw>(
+    view: &View,
+    table: &PairTable<L::Pair<f64>>,
+    nl: &mut NeighbourList,
+    out: &mut ForceBuffers,
+) -> f64 {
+    let n = view.state.len();
+    let row = &nl.row;
+    let mut blocks = Vec::with_capacity(n / PAIR_CHUNK + 1);
+    let (mut springs, mut pairs, mut own) = (&mut nl.spring[..], &mut out.pair[..], &mut out.own[..]);
+    for start in (0..n).step_by(PAIR_CHUNK) {
+        let end = (start + PAIR_CHUNK).min(n);
+        let len = (row[end] - row[start]) as usize;
+        let (s, s_rest) = std::mem::take(&mut springs).split_at_mut(len);
+        let (p, p_rest) = std::mem::take(&mut pairs).split_at_mut(len);
+        let (o, o_rest) = std::mem::take(&mut own).split_at_mut(end - start);
+        (springs, pairs, own) = (s_rest, p_rest, o_rest);
+        blocks.push(Block {
+            start,
+            springs: s,
+            pairs: p,
+            own: o,
+        });
+    }
+    let partner = &nl.partner;
+    blocks
+        .into_par_iter()
+        .map_init(Touching::default, |touching, mut block| {
+            block.compute::<L>(view, table, (row, partner), touching)
+        })
+        .reduce(|| 0.0, f64::max)
+}
+
+/// One block of first particles and its slices of the pair buffers.
+struct Block<'a> {
+    start: usize,
+    springs: &'a mut [Vec3],
+    pairs: &'a mut [PairForce],
+    own: &'a mut [PairForce],
+}
+
+/// The touching pairs of a block in row order, as columns: their slot in the block's pair
+/// buffers, the offset of their first particle in the block, both particles, and the
+/// separation x_j − x_i (minimum image) with its square. Also the slots of the pairs that
+/// do not touch. Kept by each thread from block to block; only the first `len` entries (and
+/// the padding after them) are current.
+#[derive(Default)]
+struct Touching {
+    len: usize,
+    slot: Vec<u32>,
+    owner: Vec<u32>,
+    first: Vec<u32>,
+    second: Vec<u32>,
+    separation: [Vec<f64>; 3],
+    distance2: Vec<f64>,
+    apart: Vec<u32>,
+}
+
+impl Touching {
+    /// Makes room for `pairs` pairs and the padding of the last lane batch.
+    fn reserve(&mut self, pairs: usize) {
+        let need = pairs + LANES;
+        if self.slot.len() < need {
+            for column in [
+                &mut self.slot,
+                &mut self.owner,
+                &mut self.first,
+                &mut self.second,
+                &mut self.apart,
+            ] {
+                column.resize(need, 0);
+            }
+            for column in self.separation.iter_mut().chain([&mut self.distance2]) {
+                column.resize(need, 0.0);
+            }
+        }
+    }
+
+    /// Fills the entries after the last up to a whole lane batch with copies of the first.
+    fn pad(&mut self) {
+        for q in self.len..self.len.next_multiple_of(LANES) {
+            self.slot[q] = self.slot[0];
+            self.owner[q] = self.owner[0];
+            self.first[q] = self.first[0];
+            self.second[q] = self.second[0];
+            for column in &mut self.separation {
+                column[q] = column[0];
+            }
+            self.distance2[q] = self.distance2[0];
+        }
+    }
+}
+
+impl Block<'_> {
+    /// Tests every pair of the block and computes the touching ones; returns the largest
+    /// overlap ratio. Runs with AVX2 where the processor has it (the same bits either way).
+    fn compute<L: ContactLaw>(
+        &mut self,
+        view: &View,
+        table: &PairTable<L::Pair<f64>>,
+        nl: (&[u32], &[u32]),
+        touching: &mut Touching,
+    ) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2, checked just above.
+            return unsafe { self.compute_avx2::<L>(view, table, nl, touching) };
+        }
+        self.compute_portable::<L>(view, table, nl, touching)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn compute_avx2<L: ContactLaw>(
+        &mut self,
+        view: &View,
+        table: &PairTable<L::Pair<f64>>,
+        nl: (&[u32], &[u32]),
+        touching: &mut Touching,
+    ) -> f64 {
+        self.compute_portable::<L>(view, table, nl, touching)
+    }
+
+    #[inline(always)]
+    fn compute_portable<L: ContactLaw>(
+        &mut self,
+        view: &View,
+        table: &PairTable<L::Pair<f64>>,
+        (row, partner): (&[u32], &[u32]),
+        touching: &mut Touching,
+    ) -> f64 {
+        self.find_touching(view, row, partner, touching);
+        let mut worst = 0.0f64;
+        for batch in (0..touching.len).step_by(LANES) {
+            worst = worst.max(self.compute_lanes::<L>(touching, batch, view.kinematics, table, view.config));
+        }
+        worst
+    }
+
+    /// The first pass: tests every listed pair of the block for contact without a branch,
+    /// listing the touching ones in `touching`; clears every pair force, the springs of the
+    /// pairs apart, and the sums of the block's particles.
+    #[inline(always)]
+    fn find_touching(&mut self, view: &View, row: &[u32], partner: &[u32], t: &mut Touching) {
+        let kinematics = view.kinematics;
+        let period = view.config.domain.periodic_length;
+        let base = row[self.start] as usize;
+        t.reserve(self.pairs.len());
+        let (mut m, mut e) = (0, 0);
+        for offset in 0..self.own.len() {
+            let i = self.start + offset;
+            self.own[offset] = PairForce::default();
+            let a = &kinematics[i];
+            let listed = row[i] as usize..row[i + 1] as usize;
+            for (k, &j) in listed.clone().zip(&partner[listed]) {
+                let b = &kinematics[j as usize];
+                let d = minimum_image(b.position - a.position, period);
+                let reach = a.radius + b.radius;
+                let dist2 = d.norm_squared();
+                let slot = (k - base) as u32;
+                t.slot[m] = slot;
+                t.owner[m] = offset as u32;
+                t.first[m] = i as u32;
+                t.second[m] = j;
+                t.separation[0][m] = d.x;
+                t.separation[1][m] = d.y;
+                t.separation[2][m] = d.z;
+                t.distance2[m] = dist2;
+                t.apart[e] = slot;
+                // A non-finite separation counts as apart; the closing kick reports the grain.
+                let touches = dist2 < reach * reach;
+                m += touches as usize;
+                e += !touches as usize;
+                self.pairs[slot as usize] = PairForce::default();
+            }
+        }
+        for &slot in &t.apart[..e] {
+            self.springs[slot as usize] = Vec3::zeros();
+        }
+        t.len = m;
+        t.pad();
+    }
+
+    /// Computes the touching pairs `batch..batch + LANES` in lanes, stores their forces and
+    /// springs, and adds them to the first particles' sums (the padding after the last pair
+    /// is computed and dropped). Returns the largest overlap ratio (the padding repeats a
+    /// pair's overlap, so it cannot raise it).
+    #[inline(always)]
+    fn compute_lanes<L: ContactLaw>(
+        &mut self,
+        t: &Touching,
+        batch: usize,
+        kinematics: &[Kinematics],
+        table: &PairTable<L::Pair<f64>>,
+        config: &Config,
+    ) -> f64 {
+        let at = |column: &[f64]| F64x4::from_fn(|l| column[batch + l]);
+        let a: [&Kinematics; LANES] = std::array::from_fn(|l| &kinematics[t.first[batch + l] as usize]);
+        let b: [&Kinematics; LANES] = std::array::from_fn(|l| &kinematics[t.second[batch + l] as usize]);
+        let (ra, rb) = (F64x4::from_fn(|l| a[l].radius), F64x4::from_fn(|l| b[l].radius));
+        let dist = at(&t.distance2).sqrt();
+        let separation = Vector3::new(at(&t.separation[0]), at(&t.separation[1]), at(&t.separation[2]));
+        let n = separation * (F64x4::splat(1.0) / dist);
+        let overlap = ra + rb - dist;
+        let spin = lanes::gather(|l| a[l].spin) * ra + lanes::gather(|l| b[l].spin) * rb;
+        let rel = lanes::gather(|l| a[l].velocity) - lanes::gather(|l| b[l].velocity) + spin.cross(&n);
+        let vn = rel.dot(&n);
+        let g = Geometry {
+            normal: n,
+            overlap,
+            normal_speed: vn,
+            tangential_velocity: rel - n * vn,
+        };
+        let pair = L::lanes(std::array::from_fn(|l| table.particle(a[l].class, b[l].class)));
+        let mut spring = lanes::gather(|l| self.springs[t.slot[batch + l] as usize]);
+        let f = L::force(&pair, &g, &mut spring, F64x4::splat(config.dt));
+        let lever = n.cross(&f.tangential);
+        let ratio = overlap / (F64x4::splat(2.0) * ra.min(rb));
+        for l in 0..LANES.min(t.len - batch) {
+            let pf = PairForce {
+                force: lanes::lane(&f.force, l),
+                lever: lanes::lane(&lever, l),
+            };
+            let slot = t.slot[batch + l] as usize;
+            self.springs[slot] = lanes::lane(&spring, l);
+            self.pairs[slot] = pf;
+            let own = &mut self.own[t.owner[batch + l] as usize];
+            own.force += pf.force;
+            own.lever += pf.lever;
+        }
+        ratio.0.into_iter().fold(0.0, f64::max)
+    }
+}
