@@ -187,6 +187,15 @@ impl Real for F64x4 {
     }
 }
 
+/// The minimum image of separations `dx` (m) along a periodic axis of length `length` (m):
+/// the same shift as [`crate::neighbour::minimum_image`] in each lane.
+#[inline(always)]
+pub fn minimum_image(dx: F64x4, length: f64) -> F64x4 {
+    let half = F64x4::splat(0.5 * length);
+    let shifted = F64x4::select(dx.lt(-half), dx + F64x4::splat(length), dx);
+    F64x4::select(dx.gt(half), dx - F64x4::splat(length), shifted)
+}
+
 /// Lane `k` of a lane vector.
 #[inline(always)]
 pub fn lane(v: &Vector3<F64x4>, k: usize) -> crate::Vec3 {

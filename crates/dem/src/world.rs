@@ -302,6 +302,7 @@ impl World {
             near_walls: Vec::new(),
             buffers: ForceBuffers {
                 pair: Vec::new(),
+                touched: Vec::new(),
                 own: vec![PairForce::default(); n],
                 force: vec![Vec3::zeros(); n],
                 torque: vec![Vec3::zeros(); n],
@@ -367,7 +368,12 @@ impl World {
         if self.neighbours.is_stale(max_displacement2) {
             self.neighbours
                 .build(&self.state.position, &self.state.class, &self.radius, period);
-            self.buffers.pair.resize(self.neighbours.len(), PairForce::default());
+            let pairs = self.neighbours.len();
+            self.buffers.pair.resize(pairs, PairForce::default());
+            // The pair slots now belong to other pairs: the next force stage clears each slot
+            // whose pair does not touch.
+            self.buffers.touched.clear();
+            self.buffers.touched.resize(pairs, true);
             self.find_wall_candidates();
         }
     }
@@ -766,11 +772,13 @@ struct View<'a> {
     time: f64,
 }
 
-/// What the force kernels write: the per-pair buffer, the sums of each particle's own pairs,
+/// What the force kernels write: the per-pair buffer (zero for a pair apart) with whether
+/// each pair touched at the last force evaluation, the sums of each particle's own pairs,
 /// the per-particle totals, and the wall springs (one slot per particle and wall).
 #[derive(Default)]
 struct ForceBuffers {
     pair: Vec<PairForce>,
+    touched: Vec<bool>,
     own: Vec<PairForce>,
     force: Vec<Vec3>,
     torque: Vec<Vec3>,

@@ -32,17 +32,21 @@ pub(super) fn pair_forces<L: ContactLaw>(
     let row = &nl.row;
     let mut blocks = Vec::with_capacity(n / PAIR_CHUNK + 1);
     let (mut springs, mut pairs, mut own) = (&mut nl.spring[..], &mut out.pair[..], &mut out.own[..]);
+    let mut touched = &mut out.touched[..];
     for start in (0..n).step_by(PAIR_CHUNK) {
         let end = (start + PAIR_CHUNK).min(n);
         let len = (row[end] - row[start]) as usize;
         let (s, s_rest) = std::mem::take(&mut springs).split_at_mut(len);
         let (p, p_rest) = std::mem::take(&mut pairs).split_at_mut(len);
+        let (t, t_rest) = std::mem::take(&mut touched).split_at_mut(len);
+        touched = t_rest;
         let (o, o_rest) = std::mem::take(&mut own).split_at_mut(end - start);
         (springs, pairs, own) = (s_rest, p_rest, o_rest);
         blocks.push(Block {
             start,
             springs: s,
             pairs: p,
+            touched: t,
             own: o,
         });
     }
@@ -60,23 +64,19 @@ struct Block<'a> {
     start: usize,
     springs: &'a mut [Vec3],
     pairs: &'a mut [PairForce],
+    touched: &'a mut [bool],
     own: &'a mut [PairForce],
 }
 
-/// The touching pairs of a block in row order, as columns: their slot in the block's pair
-/// buffers, the offset of their first particle in the block, both particles, and the
-/// separation x_j − x_i (minimum image) with its square. Also the slots of the pairs that
-/// do not touch. Kept by each thread from block to block; only the first `len` entries (and
-/// the padding after them) are current.
+/// The touching pairs of a block in row order, as two columns: the pair's index in the
+/// neighbour list and the offset of its first particle in the block; also the slots of the
+/// pairs that do not touch. Kept by each thread from block to block; only the first `len`
+/// entries (and the padding after them) are current.
 #[derive(Default)]
 struct Touching {
     len: usize,
-    slot: Vec<u32>,
+    pair: Vec<u32>,
     owner: Vec<u32>,
-    first: Vec<u32>,
-    second: Vec<u32>,
-    separation: [Vec<f64>; 3],
-    distance2: Vec<f64>,
     apart: Vec<u32>,
 }
 
@@ -84,18 +84,9 @@ impl Touching {
     /// Makes room for `pairs` pairs and the padding of the last lane batch.
     fn reserve(&mut self, pairs: usize) {
         let need = pairs + LANES;
-        if self.slot.len() < need {
-            for column in [
-                &mut self.slot,
-                &mut self.owner,
-                &mut self.first,
-                &mut self.second,
-                &mut self.apart,
-            ] {
+        if self.pair.len() < need {
+            for column in [&mut self.pair, &mut self.owner, &mut self.apart] {
                 column.resize(need, 0);
-            }
-            for column in self.separation.iter_mut().chain([&mut self.distance2]) {
-                column.resize(need, 0.0);
             }
         }
     }
@@ -103,14 +94,8 @@ impl Touching {
     /// Fills the entries after the last up to a whole lane batch with copies of the first.
     fn pad(&mut self) {
         for q in self.len..self.len.next_multiple_of(LANES) {
-            self.slot[q] = self.slot[0];
+            self.pair[q] = self.pair[0];
             self.owner[q] = self.owner[0];
-            self.first[q] = self.first[0];
-            self.second[q] = self.second[0];
-            for column in &mut self.separation {
-                column[q] = column[0];
-            }
-            self.distance2[q] = self.distance2[0];
         }
     }
 }
@@ -155,21 +140,30 @@ impl Block<'_> {
     ) -> f64 {
         self.find_touching(view, row, partner, touching);
         let mut worst = 0.0f64;
+        let base = row[self.start] as usize;
         for batch in (0..touching.len).step_by(LANES) {
-            worst = worst.max(self.compute_lanes::<L>(touching, batch, view.kinematics, table, view.config));
+            worst = worst.max(self.compute_lanes::<L>(
+                touching,
+                batch,
+                (base, partner),
+                view.kinematics,
+                table,
+                view.config,
+            ));
         }
         worst
     }
 
     /// The first pass: tests every listed pair of the block for contact without a branch,
-    /// listing the touching ones in `touching`; clears every pair force, the springs of the
-    /// pairs apart, and the sums of the block's particles.
+    /// listing the touching ones in `touching`; clears the spring and the force of each
+    /// contact that ended, and the sums of the block's particles.
     #[inline(always)]
     fn find_touching(&mut self, view: &View, row: &[u32], partner: &[u32], t: &mut Touching) {
         let kinematics = view.kinematics;
         let period = view.config.domain.periodic_length;
         let base = row[self.start] as usize;
         t.reserve(self.pairs.len());
+        let (pair, owner, apart) = (&mut t.pair[..], &mut t.owner[..], &mut t.apart[..]);
         let (mut m, mut e) = (0, 0);
         for offset in 0..self.own.len() {
             let i = self.start + offset;
@@ -180,26 +174,21 @@ impl Block<'_> {
                 let b = &kinematics[j as usize];
                 let d = minimum_image(b.position - a.position, period);
                 let reach = a.radius + b.radius;
-                let dist2 = d.norm_squared();
-                let slot = (k - base) as u32;
-                t.slot[m] = slot;
-                t.owner[m] = offset as u32;
-                t.first[m] = i as u32;
-                t.second[m] = j;
-                t.separation[0][m] = d.x;
-                t.separation[1][m] = d.y;
-                t.separation[2][m] = d.z;
-                t.distance2[m] = dist2;
-                t.apart[e] = slot;
+                let slot = k - base;
+                pair[m] = k as u32;
+                owner[m] = offset as u32;
+                apart[e] = slot as u32;
                 // A non-finite separation counts as apart; the closing kick reports the grain.
-                let touches = dist2 < reach * reach;
+                let touches = d.dot(&d) < reach * reach;
                 m += touches as usize;
-                e += !touches as usize;
-                self.pairs[slot as usize] = PairForce::default();
+                // Only a contact that ended has a spring and a force to clear.
+                e += (!touches & self.touched[slot]) as usize;
+                self.touched[slot] = touches;
             }
         }
-        for &slot in &t.apart[..e] {
+        for &slot in &apart[..e] {
             self.springs[slot as usize] = Vec3::zeros();
+            self.pairs[slot as usize] = PairForce::default();
         }
         t.len = m;
         t.pad();
@@ -210,20 +199,26 @@ impl Block<'_> {
     /// is computed and dropped). Returns the largest overlap ratio (the padding repeats a
     /// pair's overlap, so it cannot raise it).
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn compute_lanes<L: ContactLaw>(
         &mut self,
         t: &Touching,
         batch: usize,
+        (base, partner): (usize, &[u32]),
         kinematics: &[Kinematics],
         table: &PairTable<L::Pair<f64>>,
         config: &Config,
     ) -> f64 {
-        let at = |column: &[f64]| F64x4::from_fn(|l| column[batch + l]);
-        let a: [&Kinematics; LANES] = std::array::from_fn(|l| &kinematics[t.first[batch + l] as usize]);
-        let b: [&Kinematics; LANES] = std::array::from_fn(|l| &kinematics[t.second[batch + l] as usize]);
+        let pair: [usize; LANES] = std::array::from_fn(|l| t.pair[batch + l] as usize);
+        let a: [&Kinematics; LANES] = std::array::from_fn(|l| &kinematics[self.start + t.owner[batch + l] as usize]);
+        let b: [&Kinematics; LANES] = std::array::from_fn(|l| &kinematics[partner[pair[l]] as usize]);
         let (ra, rb) = (F64x4::from_fn(|l| a[l].radius), F64x4::from_fn(|l| b[l].radius));
-        let dist = at(&t.distance2).sqrt();
-        let separation = Vector3::new(at(&t.separation[0]), at(&t.separation[1]), at(&t.separation[2]));
+        let d = lanes::gather(|l| b[l].position) - lanes::gather(|l| a[l].position);
+        let separation = match config.domain.periodic_length {
+            Some(length) => Vector3::new(lanes::minimum_image(d.x, length), d.y, d.z),
+            None => d,
+        };
+        let dist = separation.dot(&separation).sqrt();
         let n = separation * (F64x4::splat(1.0) / dist);
         let overlap = ra + rb - dist;
         let spin = lanes::gather(|l| a[l].spin) * ra + lanes::gather(|l| b[l].spin) * rb;
@@ -235,17 +230,18 @@ impl Block<'_> {
             normal_speed: vn,
             tangential_velocity: rel - n * vn,
         };
-        let pair = L::lanes(std::array::from_fn(|l| table.particle(a[l].class, b[l].class)));
-        let mut spring = lanes::gather(|l| self.springs[t.slot[batch + l] as usize]);
-        let f = L::force(&pair, &g, &mut spring, F64x4::splat(config.dt));
+        let constants = L::lanes(std::array::from_fn(|l| table.particle(a[l].class, b[l].class)));
+        let mut spring = lanes::gather(|l| self.springs[pair[l] - base]);
+        let f = L::force(&constants, &g, &mut spring, F64x4::splat(config.dt));
         let lever = n.cross(&f.tangential);
         let ratio = overlap / (F64x4::splat(2.0) * ra.min(rb));
-        for l in 0..LANES.min(t.len - batch) {
+        let used = LANES.min(t.len - batch);
+        for (l, &k) in pair.iter().enumerate().take(used) {
             let pf = PairForce {
                 force: lanes::lane(&f.force, l),
                 lever: lanes::lane(&lever, l),
             };
-            let slot = t.slot[batch + l] as usize;
+            let slot = k - base;
             self.springs[slot] = lanes::lane(&spring, l);
             self.pairs[slot] = pf;
             let own = &mut self.own[t.owner[batch + l] as usize];
