@@ -10,7 +10,7 @@ use super::{Config, ForceBuffers, PairForce, View};
 use crate::contact::{ContactLaw, Geometry, PairTable};
 use crate::integrate::Kinematics;
 use crate::lanes::{self, F64x4, Real, LANES};
-use crate::neighbour::{minimum_image, NeighbourList};
+use crate::neighbour::NeighbourList;
 use crate::Vec3;
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -50,11 +50,11 @@ pub(super) fn pair_forces<L: ContactLaw>(
             own: o,
         });
     }
-    let partner = &nl.partner;
+    let (first, partner) = (&nl.owner, &nl.partner);
     blocks
         .into_par_iter()
         .map_init(Touching::default, |touching, mut block| {
-            block.compute::<L>(view, table, (row, partner), touching)
+            block.compute::<L>(view, table, (row, first, partner), touching)
         })
         .reduce(|| 0.0, f64::max)
 }
@@ -107,7 +107,7 @@ impl Block<'_> {
         &mut self,
         view: &View,
         table: &PairTable<L::Pair<f64>>,
-        nl: (&[u32], &[u32]),
+        nl: (&[u32], &[u32], &[u32]),
         touching: &mut Touching,
     ) -> f64 {
         #[cfg(target_arch = "x86_64")]
@@ -124,7 +124,7 @@ impl Block<'_> {
         &mut self,
         view: &View,
         table: &PairTable<L::Pair<f64>>,
-        nl: (&[u32], &[u32]),
+        nl: (&[u32], &[u32], &[u32]),
         touching: &mut Touching,
     ) -> f64 {
         self.compute_portable::<L>(view, table, nl, touching)
@@ -135,10 +135,10 @@ impl Block<'_> {
         &mut self,
         view: &View,
         table: &PairTable<L::Pair<f64>>,
-        (row, partner): (&[u32], &[u32]),
+        (row, first, partner): (&[u32], &[u32], &[u32]),
         touching: &mut Touching,
     ) -> f64 {
-        self.find_touching(view, row, partner, touching);
+        self.find_touching(view, (row, first, partner), touching);
         let mut worst = 0.0f64;
         let base = row[self.start] as usize;
         for batch in (0..touching.len).step_by(LANES) {
@@ -158,33 +158,32 @@ impl Block<'_> {
     /// listing the touching ones in `touching`; clears the spring and the force of each
     /// contact that ended, and the sums of the block's particles.
     #[inline(always)]
-    fn find_touching(&mut self, view: &View, row: &[u32], partner: &[u32], t: &mut Touching) {
+    fn find_touching(&mut self, view: &View, (row, first, partner): (&[u32], &[u32], &[u32]), t: &mut Touching) {
         let kinematics = view.kinematics;
         let period = view.config.domain.periodic_length;
         let base = row[self.start] as usize;
         t.reserve(self.pairs.len());
         let (pair, owner, apart) = (&mut t.pair[..], &mut t.owner[..], &mut t.apart[..]);
         let (mut m, mut e) = (0, 0);
-        for offset in 0..self.own.len() {
-            let i = self.start + offset;
-            self.own[offset] = PairForce::default();
-            let a = &kinematics[i];
-            let listed = row[i] as usize..row[i + 1] as usize;
-            for (k, &j) in listed.clone().zip(&partner[listed]) {
-                let b = &kinematics[j as usize];
-                let d = minimum_image(b.position - a.position, period);
-                let reach = a.radius + b.radius;
-                let slot = k - base;
-                pair[m] = k as u32;
-                owner[m] = offset as u32;
-                apart[e] = slot as u32;
-                // A non-finite separation counts as apart; the closing kick reports the grain.
-                let touches = d.dot(&d) < reach * reach;
-                m += touches as usize;
-                // Only a contact that ended has a spring and a force to clear.
-                e += (!touches & self.touched[slot]) as usize;
-                self.touched[slot] = touches;
-            }
+        // The minimum image without a branch: x − L where x > L/2, x + L where x < −L/2.
+        let (length, half) = period.map_or((0.0, f64::INFINITY), |l| (l, 0.5 * l));
+        self.own.fill(PairForce::default());
+        let listed = base..row[self.start + self.own.len()] as usize;
+        for ((k, &i), &j) in listed.clone().zip(&first[listed.clone()]).zip(&partner[listed]) {
+            let (a, b) = (&kinematics[i as usize], &kinematics[j as usize]);
+            let mut d = b.position - a.position;
+            d.x = d.x - if d.x > half { length } else { 0.0 } + if d.x < -half { length } else { 0.0 };
+            let reach = a.radius + b.radius;
+            let slot = k - base;
+            pair[m] = k as u32;
+            owner[m] = i - self.start as u32;
+            apart[e] = slot as u32;
+            // A non-finite separation counts as apart; the closing kick reports the grain.
+            let touches = d.dot(&d) < reach * reach;
+            m += touches as usize;
+            // Only a contact that ended has a spring and a force to clear.
+            e += (!touches & self.touched[slot]) as usize;
+            self.touched[slot] = touches;
         }
         for &slot in &apart[..e] {
             self.springs[slot as usize] = Vec3::zeros();
