@@ -59,7 +59,8 @@ pub(super) fn pair_forces<L: ContactLaw>(
         .reduce(|| 0.0, f64::max)
 }
 
-/// One block of first particles and its slices of the pair buffers.
+/// One block of first particles and its slices of the pair buffers: the springs, the pair
+/// forces, whether each pair touched at the last evaluation, and the first particles' sums.
 struct Block<'a> {
     start: usize,
     springs: &'a mut [Vec3],
@@ -70,8 +71,8 @@ struct Block<'a> {
 
 /// The touching pairs of a block in row order, as two columns: the pair's index in the
 /// neighbour list and the offset of its first particle in the block; also the slots of the
-/// pairs that do not touch. Kept by each thread from block to block; only the first `len`
-/// entries (and the padding after them) are current.
+/// contacts that have just ended. Kept by each rayon job from block to block; only the first
+/// `len` entries (and the padding after them) are current.
 #[derive(Default)]
 struct Touching {
     len: usize,
