@@ -409,6 +409,13 @@ fn bench_prints_settled_and_shaken_lines() {
         assert!(ns.is_finite() && ns > 0.0, "{line}");
     }
     assert_eq!(text.lines().filter(|l| l.starts_with("BENCH ")).count(), 2, "{text}");
+    // The report names the instruction set the pair kernel ran with, so that figures can be
+    // compared on like machines.
+    assert!(
+        text.lines()
+            .any(|l| l.starts_with("pair kernel: ") && l.contains("contacts per batch")),
+        "{text}"
+    );
     // The terms benchmark reuses the bed and times eight variants, the first the reference.
     let terms = succeeded(&sheetflow(
         dir.path(),

@@ -16,6 +16,21 @@ use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssi
 /// The number of contacts computed side by side.
 pub const LANES: usize = 4;
 
+/// Whether this processor runs the pair kernel with AVX2 (x86-64 processors since about
+/// 2013); without it the kernel runs on the baseline instruction set, with the same bits.
+pub fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::arch::is_x86_feature_detected!("avx2");
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// The instruction set the pair kernel runs with here, in words (for benchmark reports).
+pub fn instruction_set() -> String {
+    let set = if has_avx2() { "AVX2" } else { "baseline" };
+    format!("{set}, {LANES} contacts per batch")
+}
+
 /// A scalar of the contact laws: `f64` or a lane vector of them.
 pub trait Real:
     Scalar

@@ -34,6 +34,8 @@ pub struct PhaseTiming {
     pub contacts_per_grain: f64,
     /// Listed neighbour pairs per grain at the end.
     pub pairs_per_grain: f64,
+    /// The instruction set of the pair kernel (see `dem::lanes::instruction_set`).
+    pub pair_kernel: String,
 }
 
 impl PhaseTiming {
@@ -107,6 +109,7 @@ fn time_phase(world: &mut World, phase: &str, steps: u64) -> Result<PhaseTiming>
         neighbour_builds: world.neighbours().builds - builds,
         contacts_per_grain: 2.0 * world.contact_count() as f64 / particles as f64,
         pairs_per_grain: world.neighbours().len() as f64 / particles as f64,
+        pair_kernel: dem::lanes::instruction_set(),
     })
 }
 

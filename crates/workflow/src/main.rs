@@ -531,6 +531,7 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                 return Ok(ExitCode::SUCCESS);
             }
             let timings = with_threads(threads, || bench::run(&case, &out, &progress))??;
+            println!("pair kernel: {}", dem::lanes::instruction_set());
             println!(
                 "{:<8} {:>7} {:>9} {:>7} {:>9} {:>12} {:>10} {:>8} {:>9} {:>9}",
                 "phase",

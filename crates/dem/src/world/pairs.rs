@@ -112,7 +112,7 @@ impl Block<'_> {
         touching: &mut Touching,
     ) -> f64 {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if lanes::has_avx2() {
             // SAFETY: the processor supports AVX2, checked just above.
             return unsafe { self.compute_avx2::<L>(view, table, nl, touching) };
         }
