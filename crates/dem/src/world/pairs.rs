@@ -119,6 +119,8 @@ impl Block<'_> {
         self.compute_portable::<L>(view, table, nl, touching)
     }
 
+    /// [`Block::compute`] compiled for AVX2: the same code, which the compiler turns into
+    /// 256-bit instructions (four lanes per instruction).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn compute_avx2<L: ContactLaw>(
@@ -131,6 +133,8 @@ impl Block<'_> {
         self.compute_portable::<L>(view, table, nl, touching)
     }
 
+    /// The two passes: the contact test of every listed pair, then the law in lanes over the
+    /// touching ones.
     #[inline(always)]
     fn compute_portable<L: ContactLaw>(
         &mut self,
