@@ -115,15 +115,6 @@ impl F64x4 {
     pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
         F64x4(std::array::from_fn(f))
     }
-
-    /// The largest lane whose `mask` flag is set, or `floor` if it is larger.
-    #[inline(always)]
-    pub fn max_where(self, mask: [bool; LANES], floor: f64) -> f64 {
-        self.0
-            .iter()
-            .zip(mask)
-            .fold(floor, |m, (&x, on)| if on { m.max(x) } else { m })
-    }
 }
 
 macro_rules! lane_op {
@@ -244,6 +235,5 @@ mod tests {
         assert_eq!(s.0, [2f64.sqrt(), 0.0, 1e-5, 3.0]);
         let pick = F64x4::select(a.gt(F64x4::splat(1.5)), a, b);
         assert_eq!(pick.0, [3.0, 2.0, 1e300, 0.25]);
-        assert_eq!(a.max_where([true, false, true, true], f64::NEG_INFINITY), 1.0);
     }
 }

@@ -1210,6 +1210,15 @@ impl Case {
         Ok(())
     }
 
+    /// The index of the class with the smallest diameter (0 for a case without classes).
+    pub fn smallest_class(&self) -> u16 {
+        self.classes
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.diameter.total_cmp(&b.1.diameter))
+            .map_or(0, |(i, _)| i as u16)
+    }
+
     /// The engine's particle classes.
     pub fn particle_classes(&self) -> Vec<ParticleClass> {
         let material = Material {

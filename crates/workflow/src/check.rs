@@ -284,12 +284,7 @@ pub fn run(case: &Case, run_dir: &Path, out: &Path, progress: &Progress) -> Resu
 /// The contact-law suggestion from the head-on impact of two grains of the smallest class at
 /// U_max under both laws, each at its own allowed step.
 fn impact_suggestion(case: &Case, config: &dem::Config, current: String) -> Result<Suggestion> {
-    let smallest = case
-        .classes
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1.diameter.total_cmp(&b.1.diameter))
-        .map_or(0, |(i, _)| i as u16);
+    let smallest = case.smallest_class();
     let speed = case.flow.as_ref().map_or(0.1, |f| f.u_max);
     let measure = |law: LawName| -> Result<dem::verification::ImpactMeasure> {
         let mut c = case.clone();

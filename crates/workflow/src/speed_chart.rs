@@ -374,12 +374,7 @@ fn time_step(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Re
         .map(|f| (interval / (f * limit)).ceil() as u64)
         .collect();
     steps.dedup();
-    let smallest = case
-        .classes
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1.diameter.total_cmp(&b.1.diameter))
-        .map_or(0, |(i, _)| i as u16);
+    let smallest = case.smallest_class();
     let classes = case.particle_classes();
     let name = &classes[smallest as usize].name;
     let pair_mode = probe
