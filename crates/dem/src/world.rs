@@ -13,7 +13,7 @@ use rayon::prelude::*;
 mod budget;
 mod pairs;
 pub use budget::{ClassBudget, ForceBudget, Term};
-use pairs::pair_forces;
+use pairs::{pair_forces, Touching};
 
 /// Particles per parallel task of the per-particle loops.
 const BLOCK: usize = 256;
@@ -303,6 +303,7 @@ impl World {
             buffers: ForceBuffers {
                 pair: Vec::new(),
                 touched: Vec::new(),
+                touching: Vec::new(),
                 own: vec![PairForce::default(); n],
                 force: vec![Vec3::zeros(); n],
                 torque: vec![Vec3::zeros(); n],
@@ -773,12 +774,14 @@ struct View<'a> {
 }
 
 /// What the force kernels write: the per-pair buffer (zero for a pair apart) with whether
-/// each pair touched at the last force evaluation, the sums of each particle's own pairs,
+/// each pair touched at the last force evaluation, the pair stage's lists of touching pairs
+/// (one per block), the sums of each particle's own pairs,
 /// the per-particle totals, and the wall springs (one slot per particle and wall).
 #[derive(Default)]
 struct ForceBuffers {
     pair: Vec<PairForce>,
     touched: Vec<bool>,
+    touching: Vec<Touching>,
     own: Vec<PairForce>,
     force: Vec<Vec3>,
     torque: Vec<Vec3>,

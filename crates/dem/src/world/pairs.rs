@@ -51,11 +51,11 @@ pub(super) fn pair_forces<L: ContactLaw>(
         });
     }
     let (first, partner) = (&nl.owner, &nl.partner);
+    out.touching.resize_with(blocks.len(), Touching::default);
     blocks
         .into_par_iter()
-        .map_init(Touching::default, |touching, mut block| {
-            block.compute::<L>(view, table, (row, first, partner), touching)
-        })
+        .zip(&mut out.touching)
+        .map(|(mut block, touching)| block.compute::<L>(view, table, (row, first, partner), touching))
         .reduce(|| 0.0, f64::max)
 }
 
@@ -71,10 +71,10 @@ struct Block<'a> {
 
 /// The touching pairs of a block in row order, as two columns: the pair's index in the
 /// neighbour list and the offset of its first particle in the block; also the slots of the
-/// contacts that have just ended. Kept by each rayon job from block to block; only the first
-/// `len` entries (and the padding after them) are current.
-#[derive(Default)]
-struct Touching {
+/// contacts that have just ended. One per block, kept from step to step so that the time loop
+/// allocates nothing; only the first `len` entries (and the padding after them) are current.
+#[derive(Debug, Default)]
+pub(super) struct Touching {
     len: usize,
     pair: Vec<u32>,
     owner: Vec<u32>,
