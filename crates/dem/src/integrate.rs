@@ -16,36 +16,82 @@ use crate::Vec3;
 use rayon::prelude::*;
 
 /// What the force stage reads of a grain, packed in one record so that a pair costs one
-/// lookup and few cache lines: the position, the velocities the forces see
-/// (v* = vₙ + λ Δt aₙ, ω* = ωₙ + λ Δt αₙ), the radius and the class. Rewritten by every
-/// drift from the flat state arrays.
+/// lookup and few cache lines: the position and radius, the velocities the forces see
+/// (v* = vₙ + λ Δt aₙ, ω* = ωₙ + λ Δt αₙ), and the class. Rewritten by every drift from the
+/// flat state arrays.
 ///
-/// The pair test reads only the first 32 bytes (position and radius); the record is aligned
-/// to 32 bytes so that they always lie in one cache line.
+/// The numbers are kept as rows of `f64` so that the pair kernel loads four grains' rows and
+/// transposes them into lanes. The record is aligned to 32 bytes so that the first row
+/// (position and radius, all the pair test reads) lies in one cache line.
 #[derive(Clone, Copy, Debug, Default)]
 #[repr(C, align(32))]
 pub struct Kinematics {
-    /// Position, m.
-    pub position: Vec3,
-    /// Radius, m.
-    pub radius: f64,
-    /// Velocity seen by the dashpots and the drag, m/s.
-    pub velocity: Vec3,
-    /// Angular velocity seen by the dashpots, rad/s.
-    pub spin: Vec3,
+    /// Position x, y, z in m, then the radius in m.
+    pub place: [f64; 4],
+    /// Velocity seen by the dashpots and the drag (m/s), then the angular velocity seen by
+    /// the dashpots (rad/s), each x, y, z.
+    pub motion: [f64; 6],
     /// Class index.
     pub class: u16,
+}
+
+// The pair kernel gathers the records' numbers by their place: x, y, z, r, then v and ω.
+const _: () = assert!(std::mem::offset_of!(Kinematics, place) == 0);
+const _: () = assert!(std::mem::offset_of!(Kinematics, motion) == 32);
+const _: () = assert!(std::mem::size_of::<Kinematics>() == 8 * Kinematics::NUMBERS);
+
+impl Kinematics {
+    /// The size of a record in `f64`: the stride of the pair kernel's gathers. Numbers 0–3
+    /// are `place`, 4–9 `motion`.
+    pub const NUMBERS: usize = 12;
+
+    /// A record from its parts.
+    #[inline(always)]
+    pub fn new(position: Vec3, radius: f64, velocity: Vec3, spin: Vec3, class: u16) -> Self {
+        Kinematics {
+            place: [position.x, position.y, position.z, radius],
+            motion: [velocity.x, velocity.y, velocity.z, spin.x, spin.y, spin.z],
+            class,
+        }
+    }
+
+    /// Position, m.
+    #[inline(always)]
+    pub fn position(&self) -> Vec3 {
+        Vec3::new(self.place[0], self.place[1], self.place[2])
+    }
+
+    /// Radius, m.
+    #[inline(always)]
+    pub fn radius(&self) -> f64 {
+        self.place[3]
+    }
+
+    /// Velocity seen by the dashpots and the drag, m/s.
+    #[inline(always)]
+    pub fn velocity(&self) -> Vec3 {
+        Vec3::new(self.motion[0], self.motion[1], self.motion[2])
+    }
+
+    /// Angular velocity seen by the dashpots, rad/s.
+    #[inline(always)]
+    pub fn spin(&self) -> Vec3 {
+        Vec3::new(self.motion[3], self.motion[4], self.motion[5])
+    }
 }
 
 /// Packs the state as it is (no prediction), for the first force evaluation.
 pub fn pack(state: &ParticleState, constants: &[ClassConstants]) -> Vec<Kinematics> {
     (0..state.len())
-        .map(|p| Kinematics {
-            position: state.position[p],
-            velocity: state.velocity[p],
-            spin: state.angular_velocity[p],
-            radius: constants[state.class[p] as usize].radius,
-            class: state.class[p],
+        .map(|p| {
+            let c = state.class[p];
+            Kinematics::new(
+                state.position[p],
+                constants[c as usize].radius,
+                state.velocity[p],
+                state.angular_velocity[p],
+                c,
+            )
         })
         .collect()
 }
@@ -117,13 +163,7 @@ pub fn kick_drift(
                 if !stale {
                     moved = moved.max(minimum_image(x[q] - reference[p], period).norm_squared());
                 }
-                kin[q] = Kinematics {
-                    position: x[q],
-                    velocity: v[q] + dv * extra,
-                    spin: w[q] + dw * extra,
-                    radius: k.radius,
-                    class: c,
-                };
+                kin[q] = Kinematics::new(x[q], k.radius, v[q] + dv * extra, w[q] + dw * extra, c);
             }
             moved
         })

@@ -1,11 +1,17 @@
-//! The numbers the contact laws compute with: one `f64`, or [`LANES`] of them at once.
+//! The numbers the contact laws compute with: one `f64`, or a vector of lanes of them.
 //!
 //! A contact law is written once, generic over [`Real`] (see [`crate::contact`]). The walls,
-//! the tests and the stability analysis call it with `f64`; the pair kernel calls it with
-//! [`F64x4`], four contacts side by side, which the compiler turns into SIMD instructions
-//! (two SSE2 or one AVX2 instruction per operation). Every lane operation is the same IEEE
+//! the tests and the stability analysis call it with `f64`; the pair kernel calls it with a
+//! [`Lanes`] type, several contacts side by side. Every lane operation is the same IEEE
 //! operation as its scalar one, with no fused multiply–add, so a contact computed in a lane
-//! gives the same bits as computed alone, on any x86-64 or other target.
+//! gives the same bits as computed alone, whichever lane type computes it.
+//!
+//! The lane types, chosen at run time by [`LaneSet::detect`]: with AVX-512, sixteen lanes in
+//! two 512-bit registers (`Zmm2`); with AVX2, eight in two 256-bit registers (`Ymm2`);
+//! elsewhere the portable [`F64x4`], an array of four that the compiler vectorises as it can. Two registers
+//! rather than one keep independent chains of dependent operations in flight: a contact's
+//! chain (square roots and divisions in a row) is longer than the processor can overlap with
+//! the next batch's.
 //!
 //! Branches of a law become selections ([`Real::select`]): both sides are computed and one
 //! is kept per lane.
@@ -13,22 +19,79 @@
 use nalgebra::{ClosedAddAssign, ClosedDivAssign, ClosedMulAssign, ClosedSubAssign, Scalar, Vector3};
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
-/// The number of contacts computed side by side.
-pub const LANES: usize = 4;
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+#[cfg(target_arch = "x86_64")]
+mod avx512;
+#[cfg(target_arch = "x86_64")]
+pub(crate) use avx2::Ymm2;
+#[cfg(target_arch = "x86_64")]
+pub(crate) use avx512::Zmm2;
 
-/// Whether this processor runs the pair kernel with AVX2 (x86-64 processors since about
-/// 2013); without it the kernel runs on the baseline instruction set, with the same bits.
-pub fn has_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    return std::arch::is_x86_feature_detected!("avx2");
-    #[cfg(not(target_arch = "x86_64"))]
-    false
+/// The most contacts a lane type computes side by side: the size of the arrays the lanes
+/// are loaded from and stored to (a type with fewer lanes uses the first [`Lanes::N`]).
+pub const MAX_LANES: usize = 16;
+
+/// The instruction set the pair kernel runs with on this processor.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LaneSet {
+    /// AVX-512F: sixteen lanes in two 512-bit registers (Intel server processors since 2017,
+    /// AMD since Zen 4).
+    Avx512,
+    /// AVX2: eight lanes in two 256-bit registers (x86-64 processors since about 2013).
+    Avx2,
+    /// The baseline instruction set of the target.
+    Portable,
 }
 
-/// The instruction set the pair kernel runs with here, in words (for benchmark reports).
-pub fn instruction_set() -> String {
-    let set = if has_avx2() { "AVX2" } else { "baseline" };
-    format!("{set}, {LANES} contacts per batch")
+impl LaneSet {
+    /// Every set, the fastest first.
+    pub const ALL: [LaneSet; 3] = [LaneSet::Avx512, LaneSet::Avx2, LaneSet::Portable];
+
+    /// The best set this processor has. The results are the same bits with any of them.
+    pub fn detect() -> Self {
+        LaneSet::ALL
+            .into_iter()
+            .find(|set| set.available())
+            .unwrap_or(LaneSet::Portable)
+    }
+
+    /// Whether this processor has the set.
+    pub fn available(self) -> bool {
+        match self {
+            #[cfg(target_arch = "x86_64")]
+            LaneSet::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(target_arch = "x86_64")]
+            LaneSet::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            LaneSet::Portable => true,
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The set's name as the command line spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            LaneSet::Avx512 => "avx512",
+            LaneSet::Avx2 => "avx2",
+            LaneSet::Portable => "portable",
+        }
+    }
+
+    /// The set in words, with the batch size (for benchmark reports).
+    pub fn describe(self) -> String {
+        let set = match self {
+            LaneSet::Avx512 => "AVX-512",
+            LaneSet::Avx2 => "AVX2",
+            LaneSet::Portable => "baseline",
+        };
+        let lanes = match self {
+            LaneSet::Avx512 => 16,
+            LaneSet::Avx2 => 8,
+            LaneSet::Portable => F64x4::N,
+        };
+        format!("{set}, {lanes} contacts per batch")
+    }
 }
 
 /// A scalar of the contact laws: `f64` or a lane vector of them.
@@ -53,7 +116,8 @@ pub trait Real:
     /// The correctly rounded square root of each lane.
     fn sqrt(self) -> Self;
 
-    /// The smaller of each lane of `self` and `other`, or the one that is not NaN.
+    /// `self` where it is below `other`, else `other` (so `other` where either is NaN): the
+    /// one comparison that scalar code and every lane instruction set compute alike.
     fn min(self, other: Self) -> Self;
 
     /// Whether each lane of `self` exceeds `other` (false where either is NaN).
@@ -64,6 +128,9 @@ pub trait Real:
 
     /// `yes` where `mask` is set, `no` elsewhere.
     fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
+
+    /// Whether `mask` is set in any lane.
+    fn any(mask: Self::Mask) -> bool;
 }
 
 impl Real for f64 {
@@ -81,7 +148,11 @@ impl Real for f64 {
 
     #[inline(always)]
     fn min(self, other: Self) -> Self {
-        f64::min(self, other)
+        if self < other {
+            self
+        } else {
+            other
+        }
     }
 
     #[inline(always)]
@@ -102,12 +173,100 @@ impl Real for f64 {
             no
         }
     }
+
+    #[inline(always)]
+    fn any(mask: bool) -> bool {
+        mask
+    }
 }
 
-/// Four `f64` lanes, aligned for one AVX2 register.
+/// A vector of [`Lanes::N`] contacts' numbers, with the loads and stores of the pair kernel:
+/// one row of numbers per contact in memory, one lane per contact in the vector. The arrays
+/// hold [`MAX_LANES`] numbers, of which the first `N` are the lanes'. The provided methods go
+/// lane by lane; a lane type with instructions of its own overrides them.
+pub trait Lanes: Real {
+    /// The number of lanes.
+    const N: usize;
+
+    /// The lanes `a[0]`, `a[1]`, … .
+    fn from_array(a: [f64; MAX_LANES]) -> Self;
+
+    /// The lanes as an array (zero after the first `N`).
+    fn to_array(self) -> [f64; MAX_LANES];
+
+    /// The lane vector whose lane `l` is `*base.add(offsets[l])`.
+    ///
+    /// # Safety
+    /// Every `base.add(offsets[l])` must point to an initialised `f64` of one allocation.
+    #[inline(always)]
+    unsafe fn gather(base: *const f64, offsets: &[u32; MAX_LANES]) -> Self {
+        let mut a = [0.0; MAX_LANES];
+        for (a, &o) in a.iter_mut().zip(offsets).take(Self::N) {
+            // SAFETY: the caller's contract.
+            *a = unsafe { *base.add(o as usize) };
+        }
+        Self::from_array(a)
+    }
+
+    /// `N` consecutive 3-vectors from `p` (lane `l` is `p[3l..3l + 3]`) as one vector of
+    /// lanes.
+    ///
+    /// # Safety
+    /// `p` must be valid for reading `3 N` numbers.
+    #[inline(always)]
+    unsafe fn load_vec3s(p: *const f64) -> Vector3<Self> {
+        let mut c = [[0.0; MAX_LANES]; 3];
+        for l in 0..Self::N {
+            for (k, c) in c.iter_mut().enumerate() {
+                // SAFETY: the caller's contract.
+                c[l] = unsafe { *p.add(3 * l + k) };
+            }
+        }
+        Vector3::new(Self::from_array(c[0]), Self::from_array(c[1]), Self::from_array(c[2]))
+    }
+
+    /// The inverse of [`Lanes::load_vec3s`].
+    ///
+    /// # Safety
+    /// `p` must be valid for writing `3 N` numbers.
+    #[inline(always)]
+    unsafe fn store_vec3s(v: &Vector3<Self>, p: *mut f64) {
+        let c = [v.x.to_array(), v.y.to_array(), v.z.to_array()];
+        for l in 0..Self::N {
+            for (k, c) in c.iter().enumerate() {
+                // SAFETY: the caller's contract.
+                unsafe { *p.add(3 * l + k) = c[l] };
+            }
+        }
+    }
+
+    /// Stores lane `l` of the four `columns` as the row of four numbers at
+    /// `p + l × stride`.
+    ///
+    /// # Safety
+    /// `p` must be valid for writing every row; `stride` is at least 4.
+    #[inline(always)]
+    unsafe fn store_rows(columns: &[Self; 4], p: *mut f64, stride: usize) {
+        let c = [
+            columns[0].to_array(),
+            columns[1].to_array(),
+            columns[2].to_array(),
+            columns[3].to_array(),
+        ];
+        for l in 0..Self::N {
+            for (k, c) in c.iter().enumerate() {
+                // SAFETY: the caller's contract.
+                unsafe { *p.add(stride * l + k) = c[l] };
+            }
+        }
+    }
+}
+
+/// Four `f64` lanes in an array, aligned for one AVX2 register: the portable lane type,
+/// which the compiler vectorises as the enclosing function's instruction set allows.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C, align(32))]
-pub struct F64x4(pub [f64; LANES]);
+pub struct F64x4(pub [f64; 4]);
 
 impl F64x4 {
     /// The lanes `f(0)`, `f(1)`, … .
@@ -151,7 +310,7 @@ impl Neg for F64x4 {
 impl num_traits::Zero for F64x4 {
     #[inline(always)]
     fn zero() -> Self {
-        F64x4([0.0; LANES])
+        F64x4([0.0; 4])
     }
 
     fn is_zero(&self) -> bool {
@@ -160,11 +319,11 @@ impl num_traits::Zero for F64x4 {
 }
 
 impl Real for F64x4 {
-    type Mask = [bool; LANES];
+    type Mask = [bool; 4];
 
     #[inline(always)]
     fn splat(x: f64) -> Self {
-        F64x4([x; LANES])
+        F64x4([x; 4])
     }
 
     #[inline(always)]
@@ -174,50 +333,79 @@ impl Real for F64x4 {
 
     #[inline(always)]
     fn min(self, other: Self) -> Self {
-        F64x4(std::array::from_fn(|k| self.0[k].min(other.0[k])))
+        F64x4(std::array::from_fn(|k| Real::min(self.0[k], other.0[k])))
     }
 
     #[inline(always)]
-    fn gt(self, other: Self) -> [bool; LANES] {
+    fn gt(self, other: Self) -> [bool; 4] {
         std::array::from_fn(|k| self.0[k] > other.0[k])
     }
 
     #[inline(always)]
-    fn lt(self, other: Self) -> [bool; LANES] {
+    fn lt(self, other: Self) -> [bool; 4] {
         std::array::from_fn(|k| self.0[k] < other.0[k])
     }
 
     #[inline(always)]
-    fn select(mask: [bool; LANES], yes: Self, no: Self) -> Self {
+    fn select(mask: [bool; 4], yes: Self, no: Self) -> Self {
         F64x4(std::array::from_fn(|k| if mask[k] { yes.0[k] } else { no.0[k] }))
+    }
+
+    #[inline(always)]
+    fn any(mask: [bool; 4]) -> bool {
+        mask.iter().any(|m| *m)
+    }
+}
+
+impl Lanes for F64x4 {
+    const N: usize = 4;
+
+    #[inline(always)]
+    fn from_array(a: [f64; MAX_LANES]) -> Self {
+        F64x4([a[0], a[1], a[2], a[3]])
+    }
+
+    #[inline(always)]
+    fn to_array(self) -> [f64; MAX_LANES] {
+        let mut a = [0.0; MAX_LANES];
+        a[..4].copy_from_slice(&self.0);
+        a
     }
 }
 
 /// The minimum image of separations `dx` (m) along a periodic axis of length `length` (m):
 /// the same shift as [`crate::neighbour::minimum_image`] in each lane.
 #[inline(always)]
-pub fn minimum_image(dx: F64x4, length: f64) -> F64x4 {
-    let half = F64x4::splat(0.5 * length);
-    let shifted = F64x4::select(dx.lt(-half), dx + F64x4::splat(length), dx);
-    F64x4::select(dx.gt(half), dx - F64x4::splat(length), shifted)
+pub fn minimum_image<R: Real>(dx: R, length: f64) -> R {
+    let half = R::splat(0.5 * length);
+    let shifted = R::select(dx.lt(-half), dx + R::splat(length), dx);
+    R::select(dx.gt(half), dx - R::splat(length), shifted)
+}
+
+/// The cross product a × b, component for component as nalgebra computes it (so the same
+/// bits for `f64` as `a.cross(&b)`), always inlined: the pair kernel's lane types must not
+/// meet a call.
+#[inline(always)]
+pub fn cross<R: Real>(a: &Vector3<R>, b: &Vector3<R>) -> Vector3<R> {
+    Vector3::new(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x)
 }
 
 /// Lane `k` of a lane vector.
 #[inline(always)]
-pub fn lane(v: &Vector3<F64x4>, k: usize) -> crate::Vec3 {
-    crate::Vec3::new(v.x.0[k], v.y.0[k], v.z.0[k])
+pub fn lane<R: Lanes>(v: &Vector3<R>, k: usize) -> crate::Vec3 {
+    crate::Vec3::new(v.x.to_array()[k], v.y.to_array()[k], v.z.to_array()[k])
 }
 
-/// The lane vector whose lane `k` is `f(k)`.
+/// The lane vector whose lane `k` is `f(k)`, for `k` below [`Lanes::N`].
 #[inline(always)]
-pub fn gather(mut f: impl FnMut(usize) -> crate::Vec3) -> Vector3<F64x4> {
-    let v: [crate::Vec3; LANES] = std::array::from_fn(&mut f);
-    Vector3::new(
-        F64x4::from_fn(|k| v[k].x),
-        F64x4::from_fn(|k| v[k].y),
-        F64x4::from_fn(|k| v[k].z),
-    )
+pub fn gather<R: Lanes>(mut f: impl FnMut(usize) -> crate::Vec3) -> Vector3<R> {
+    let v: [crate::Vec3; MAX_LANES] = std::array::from_fn(|k| if k < R::N { f(k) } else { crate::Vec3::zeros() });
+    // SAFETY: a `Vec3` is three `f64` in a row (nalgebra's array storage), and `v` holds
+    // `MAX_LANES` of them.
+    unsafe { R::load_vec3s(v.as_ptr().cast()) }
 }
+
+const _: () = assert!(std::mem::size_of::<crate::Vec3>() == 3 * std::mem::size_of::<f64>());
 
 #[cfg(test)]
 mod tests {
@@ -228,7 +416,7 @@ mod tests {
         let a = F64x4([1.0, 2.0, 1e-300, -3.5]);
         let b = F64x4([3.0, 7.0, 1e300, 0.25]);
         let q = (a * b + a) / b - a;
-        for k in 0..LANES {
+        for k in 0..4 {
             assert_eq!(q.0[k], (a.0[k] * b.0[k] + a.0[k]) / b.0[k] - a.0[k]);
         }
         let s = F64x4([2.0, 0.0, 1e-10, 9.0]).sqrt();

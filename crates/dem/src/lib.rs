@@ -28,6 +28,7 @@ pub type Vec3 = nalgebra::Vector3<f64>;
 
 pub use contact::{ContactLaw, ContactModel, HertzMindlin, Voigt, VoigtStiffness};
 pub use fluid::{DragLaw, FluidField, FluidProperties, QuiescentFluid};
+pub use lanes::LaneSet;
 pub use particles::{Material, ParticleClass, ParticleState};
 pub use stability::StabilityReport;
 pub use walls::Wall;

@@ -31,6 +31,9 @@ pub struct NeighbourList {
     pub owner: Vec<u32>,
     /// Second particle j > i of each listed pair.
     pub partner: Vec<u32>,
+    /// The classes of each listed pair as one number, c_i × (number of classes) + c_j: the
+    /// index of its constants in the pair table.
+    pub kind: Vec<u32>,
     /// Row offsets: the pairs owned by i are `row[i]..row[i + 1]`, partners ascending.
     pub row: Vec<u32>,
     /// Pair indices grouped by partner: those with partner j are
@@ -232,6 +235,13 @@ impl NeighbourList {
             .collect();
         let partners: Vec<usize> = partner.iter().map(|&j| j as usize).collect();
         let (by_partner_row, by_partner) = counting_sort(&partners, n);
+        let classes = radius.len() as u32;
+        self.kind = self
+            .owner
+            .iter()
+            .zip(&partner)
+            .map(|(&i, &j)| class[i as usize] as u32 * classes + class[j as usize] as u32)
+            .collect();
         self.partner = partner;
         self.row = row;
         self.by_partner = by_partner;

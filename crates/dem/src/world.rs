@@ -3,6 +3,7 @@
 use crate::contact::{ContactLaw, ContactModel, Contacts, Geometry, HertzMindlin, PairTable, Side, Voigt};
 use crate::fluid::{FluidField, FluidProperties};
 use crate::integrate;
+use crate::lanes::LaneSet;
 use crate::neighbour::{minimum_image, NeighbourList};
 use crate::particles::{ClassConstants, Material, ParticleClass, ParticleState};
 use crate::stability::StabilityReport;
@@ -13,7 +14,7 @@ use rayon::prelude::*;
 mod budget;
 mod pairs;
 pub use budget::{ClassBudget, ForceBudget, Term};
-use pairs::{pair_forces, Touching};
+use pairs::pair_forces;
 
 /// Particles per parallel task of the per-particle loops.
 const BLOCK: usize = 256;
@@ -147,11 +148,27 @@ pub enum StepError {
     },
 }
 
-/// The force of one listed pair on its first particle, and the lever n × F_t of its moment.
+/// The force F (N) of one listed pair on its first particle and the lever n × F_t (N) of its
+/// moment, as two rows of four for the pair kernel's lane stores: (F_x, F_y, F_z, 0) and
+/// (L_x, L_y, L_z, 0); one cache line per pair.
 #[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(64))]
 struct PairForce {
-    force: Vec3,
-    lever: Vec3,
+    rows: [[f64; 4]; 2],
+}
+
+impl PairForce {
+    /// The force on the first particle, N.
+    #[inline(always)]
+    fn force(&self) -> Vec3 {
+        Vec3::new(self.rows[0][0], self.rows[0][1], self.rows[0][2])
+    }
+
+    /// The lever n × F_t, N.
+    #[inline(always)]
+    fn lever(&self) -> Vec3 {
+        Vec3::new(self.rows[1][0], self.rows[1][1], self.rows[1][2])
+    }
 }
 
 /// Everything needed to continue a run exactly where it stopped: the particle state, the
@@ -189,6 +206,7 @@ pub struct World {
     near_walls: Vec<u8>,
     buffers: ForceBuffers,
     shaking: Option<Shaking>,
+    lanes: LaneSet,
     time: f64,
     steps: u64,
     max_overlap: f64,
@@ -302,14 +320,12 @@ impl World {
             near_walls: Vec::new(),
             buffers: ForceBuffers {
                 pair: Vec::new(),
-                touched: Vec::new(),
-                touching: Vec::new(),
-                own: vec![PairForce::default(); n],
                 force: vec![Vec3::zeros(); n],
                 torque: vec![Vec3::zeros(); n],
                 wall_spring: vec![Vec3::zeros(); n * config.domain.walls.len().max(1)],
             },
             shaking: None,
+            lanes: LaneSet::detect(),
             time: 0.0,
             steps: 0,
             max_overlap: 0.0,
@@ -370,11 +386,8 @@ impl World {
             self.neighbours
                 .build(&self.state.position, &self.state.class, &self.radius, period);
             let pairs = self.neighbours.len();
+            // The pair slots now belong to other pairs; the next force stage rewrites each.
             self.buffers.pair.resize(pairs, PairForce::default());
-            // The pair slots now belong to other pairs: the next force stage clears each slot
-            // whose pair does not touch.
-            self.buffers.touched.clear();
-            self.buffers.touched.resize(pairs, true);
             self.find_wall_candidates();
         }
     }
@@ -409,6 +422,7 @@ impl World {
             weight: &self.weight,
             config: &self.config,
             shaking: self.shaking.as_ref(),
+            lanes: self.lanes,
             time: self.time,
         };
         let (nl, out) = (&mut self.neighbours, &mut self.buffers);
@@ -507,7 +521,7 @@ impl World {
         out.par_iter_mut().enumerate().for_each(|(p, slot)| {
             let body = &self.kinematics[p];
             let k = &self.constants[self.state.class[p] as usize];
-            let rel = fluid.velocity(p, &body.position, time) - body.velocity;
+            let rel = fluid.velocity(p, &body.position(), time) - body.velocity();
             let beta = props.drag_coefficient(k, &rel);
             *slot = (beta, rel * beta);
         });
@@ -526,6 +540,31 @@ impl World {
             );
         }
         self.shaking = shaking;
+    }
+
+    /// Runs the pair kernel with the instruction set `set` from now on (the default is the
+    /// best this processor has, [`LaneSet::detect`]); the results are the same bits with any
+    /// set, so this is for benchmarks and tests. Refuses a set the processor lacks.
+    pub fn set_lanes(&mut self, set: LaneSet) -> Result<(), SetupError> {
+        if !set.available() {
+            return Err(SetupError::Invalid(format!(
+                "this processor cannot run the pair kernel with {}; choose one of: {}",
+                set.name(),
+                LaneSet::ALL
+                    .into_iter()
+                    .filter(|s| s.available())
+                    .map(LaneSet::name)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+        self.lanes = set;
+        Ok(())
+    }
+
+    /// The instruction set the pair kernel runs with.
+    pub fn lanes(&self) -> LaneSet {
+        self.lanes
     }
 
     /// The particle state.
@@ -580,7 +619,7 @@ impl World {
 
     /// Number of particle pairs in contact.
     pub fn contact_count(&self) -> usize {
-        self.buffers.pair.iter().filter(|p| p.force != Vec3::zeros()).count()
+        self.buffers.pair.iter().filter(|p| p.force() != Vec3::zeros()).count()
     }
 
     /// Kinetic energy of translation (with added mass) and rotation, J.
@@ -770,19 +809,15 @@ struct View<'a> {
     weight: &'a [Vec3],
     config: &'a Config,
     shaking: Option<&'a Shaking>,
+    lanes: LaneSet,
     time: f64,
 }
 
-/// What the force kernels write: the per-pair buffer (zero for a pair apart) with whether
-/// each pair touched at the last force evaluation, the pair stage's lists of touching pairs
-/// (one per block), the sums of each particle's own pairs,
-/// the per-particle totals, and the wall springs (one slot per particle and wall).
+/// What the force kernels write: the per-pair buffer (zero for a pair apart), the
+/// per-particle totals, and the wall springs (one slot per particle and wall).
 #[derive(Default)]
 struct ForceBuffers {
     pair: Vec<PairForce>,
-    touched: Vec<bool>,
-    touching: Vec<Touching>,
-    own: Vec<PairForce>,
     force: Vec<Vec3>,
     torque: Vec<Vec3>,
     wall_spring: Vec<Vec3>,
@@ -809,7 +844,7 @@ fn particle_forces<L: ContactLaw>(
         let phase = 2.0 * std::f64::consts::PI * (time - s.start_time) / s.period;
         (&s.members, Vec3::x() * (s.amplitude * phase.sin()))
     });
-    let (pairs, own) = (&out.pair, &out.own);
+    let pairs = &out.pair;
     let n_walls = walls.len().max(1);
     out.force
         .par_chunks_mut(BLOCK)
@@ -826,25 +861,32 @@ fn particle_forces<L: ContactLaw>(
                 let body = &kinematics[p];
                 let c = view.state.class[p];
                 let k = &view.constants[c as usize];
-                let mut f = view.weight[c as usize] + own[p].force;
-                let mut lever = own[p].lever;
+                // The pairs of which p is the first particle, in row order, then those of
+                // which it is the second.
+                let (mut own, mut own_lever) = (Vec3::zeros(), Vec3::zeros());
+                for pf in &pairs[nl.row[p] as usize..nl.row[p + 1] as usize] {
+                    own += pf.force();
+                    own_lever += pf.lever();
+                }
+                let mut f = view.weight[c as usize] + own;
+                let mut lever = own_lever;
                 for &e in &nl.by_partner[nl.by_partner_row[p] as usize..nl.by_partner_row[p + 1] as usize] {
                     let pf = &pairs[e as usize];
-                    f -= pf.force;
-                    lever += pf.lever;
+                    f -= pf.force();
+                    lever += pf.lever();
                 }
                 let near = view.near_walls[p];
                 for (q, (wall, spring)) in walls.iter().zip(springs.iter_mut()).enumerate() {
                     if near & (1 << q) == 0 {
                         continue;
                     }
-                    let gap = wall.distance(&body.position);
+                    let gap = wall.distance(&body.position());
                     if gap >= k.radius {
                         *spring = Vec3::zeros();
                         continue;
                     }
                     let n = -wall.normal;
-                    let rel = body.velocity + (body.spin * k.radius).cross(&n);
+                    let rel = body.velocity() + (body.spin() * k.radius).cross(&n);
                     let vn = rel.dot(&n);
                     let g = Geometry {
                         normal: n,
@@ -858,14 +900,14 @@ fn particle_forces<L: ContactLaw>(
                     worst = worst.max(g.overlap / (2.0 * k.radius));
                 }
                 if needs_fluid {
-                    let u = fluid.velocity(p, &body.position, time);
-                    f += props.drag_force(k, &u, &body.velocity);
+                    let u = fluid.velocity(p, &body.position(), time);
+                    f += props.drag_force(k, &u, &body.velocity());
                     if props.inertia_force {
-                        f += fluid.acceleration(p, &body.position, time) * k.fluid_inertia_factor;
+                        f += fluid.acceleration(p, &body.position(), time) * k.fluid_inertia_factor;
                     }
                 }
                 if damping > 0.0 {
-                    f -= body.velocity * (damping * k.mass);
+                    f -= body.velocity() * (damping * k.mass);
                 }
                 if let Some((members, a)) = &shake {
                     if members[p] {

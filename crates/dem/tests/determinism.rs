@@ -9,14 +9,15 @@
 //! water with drag, and a seeded random initial stir, run for a few hundred steps of settling.
 //! Each test first checks that the scene really exercised what it guards: grain–grain
 //! contacts with tangential springs, wall contacts, grains crossing the periodic boundary,
-//! and neighbour-list rebuilds that carry springs over.
+//! and neighbour-list rebuilds that carry springs over. Nor may the result depend on the
+//! instruction set of the pair kernel (AVX-512, AVX2 or the portable lanes).
 
 mod common;
 
 use dem::bed::{grid_bed, GridLayout};
 use dem::{
-    Config, ContactModel, Domain, FluidProperties, ParticleClass, ParticleState, QuiescentFluid, Snapshot, Vec3,
-    VoigtStiffness, World,
+    Config, ContactModel, Domain, FluidProperties, LaneSet, ParticleClass, ParticleState, QuiescentFluid, Snapshot,
+    Vec3, VoigtStiffness, World,
 };
 use rand::{Rng, SeedableRng};
 
@@ -284,4 +285,64 @@ fn neighbour_rebuilds_carry_springs_over_exactly() {
         None,
         "first differing particle"
     );
+}
+
+/// The pair kernel runs with the best instruction set the processor has (AVX-512, AVX2 or
+/// the portable lanes, of 16, 8 and 4 contacts per batch); each must give the same bits, for
+/// both contact laws. Compared on every set this processor has (the portable one always).
+#[test]
+fn lane_sets_give_bit_identical_trajectory() {
+    let laws = [
+        config().contact,
+        ContactModel::HertzMindlin {
+            restitution: 0.5,
+            friction: 0.4,
+        },
+    ];
+    for law in laws {
+        let mut cfg = config();
+        cfg.contact = law;
+        cfg.dt = World::new_unchecked(cfg.clone(), classes(), Default::default())
+            .expect("a valid set-up")
+            .stability()
+            .dt_allowed();
+        let outcomes: Vec<(LaneSet, Vec<[u64; 9]>, Vec<u64>)> = LaneSet::ALL
+            .into_iter()
+            .filter(|set| set.available())
+            .map(|set| {
+                let mut w = World::new(cfg.clone(), classes(), initial_state()).expect("a valid set-up");
+                w.set_lanes(set).expect("the set is available");
+                let seen = run(&mut w, STEPS);
+                assert!(seen.most_contacts >= 40, "the scene must have grain contacts: {seen:?}");
+                (set, bits(&w), snapshot_bits(&w.snapshot()))
+            })
+            .collect();
+        let (_, state, snapshot) = outcomes.last().expect("the portable set is always available");
+        for (set, other_state, other_snapshot) in &outcomes {
+            assert_eq!(
+                first_difference(state, other_state),
+                None,
+                "{law:?} with {set:?}: first differing particle"
+            );
+            assert!(
+                snapshot == other_snapshot,
+                "{law:?} with {set:?}: forces or springs differ"
+            );
+        }
+    }
+}
+
+/// A processor without a set is refused with an error that names the sets it has.
+#[test]
+fn an_unavailable_lane_set_is_refused() {
+    let mut w = world();
+    for set in LaneSet::ALL {
+        match w.set_lanes(set) {
+            Ok(()) => assert!(set.available()),
+            Err(e) => {
+                assert!(!set.available());
+                assert!(e.to_string().contains("portable"), "{e}");
+            }
+        }
+    }
 }

@@ -1,15 +1,18 @@
-//! The pair kernel computes four contacts at once (`F64x4` lanes); the walls, the budget and
-//! the stability analysis compute one (`f64`). Both run the same generic law, so a contact
-//! must give the same bits in a lane as alone: the tolerance is zero. Checked for both laws
+//! The pair kernel computes several contacts at once (here the portable `F64x4` lanes; the
+//! AVX2 and AVX-512 lanes are compared with these in `determinism.rs`); the walls, the budget
+//! and the stability analysis compute one (`f64`). Both run the same generic law, so a
+//! contact must give the same bits in a lane as alone: the tolerance is zero. Checked for both laws
 //! over seeded random contacts that cover first touch (zero spring), sticking and gross
 //! sliding, approach and separation, with four different pairs of constants in the lanes.
 
 use dem::contact::{ContactLaw, Geometry, HertzPair, VoigtPair};
-use dem::lanes::{self, F64x4, LANES};
+use dem::lanes::{self, F64x4, Lanes};
 use dem::{HertzMindlin, Vec3, Voigt};
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+
+const LANES: usize = F64x4::N;
 
 /// A random unit normal, overlap (m), approach speed (m/s), tangential velocity (m/s) and
 /// spring (m): a third of the springs are zero (first touch), the rest up to 1 mm, long
@@ -52,7 +55,7 @@ fn compare<L: ContactLaw>(pairs: [L::Pair<f64>; LANES], rng: &mut ChaCha8Rng) ->
     };
     let mut lanes_spring: Vector3<F64x4> = lanes::gather(|l| contacts[l].1);
     let together = L::force(
-        &L::lanes(std::array::from_fn(|l| &pairs[l])),
+        &L::lanes(&pairs),
         &lanes_geometry,
         &mut lanes_spring,
         F64x4([dt; LANES]),

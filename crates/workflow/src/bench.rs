@@ -34,7 +34,7 @@ pub struct PhaseTiming {
     pub contacts_per_grain: f64,
     /// Listed neighbour pairs per grain at the end.
     pub pairs_per_grain: f64,
-    /// The instruction set of the pair kernel (see `dem::lanes::instruction_set`).
+    /// The instruction set of the pair kernel (see `dem::LaneSet::describe`).
     pub pair_kernel: String,
 }
 
@@ -109,15 +109,19 @@ fn time_phase(world: &mut World, phase: &str, steps: u64) -> Result<PhaseTiming>
         neighbour_builds: world.neighbours().builds - builds,
         contacts_per_grain: 2.0 * world.contact_count() as f64 / particles as f64,
         pairs_per_grain: world.neighbours().len() as f64 / particles as f64,
-        pair_kernel: dem::lanes::instruction_set(),
+        pair_kernel: world.lanes().describe(),
     })
 }
 
-/// Runs the benchmark of `case` (its settled bed stored in `out`); call it inside the rayon
+/// Runs the benchmark of `case` (its settled bed stored in `out`) with the pair kernel's
+/// instruction set `lanes` (default: the best this processor has); call it inside the rayon
 /// pool whose size is to be measured.
-pub fn run(case: &Case, out: &Path, progress: &Progress) -> Result<Vec<PhaseTiming>> {
+pub fn run(case: &Case, out: &Path, lanes: Option<dem::LaneSet>, progress: &Progress) -> Result<Vec<PhaseTiming>> {
     let config = case.engine_config()?;
     let (mut world, _) = bed::prepare(case, &config, &out.join("bed.json"), progress)?;
+    if let Some(set) = lanes {
+        world.set_lanes(set)?;
+    }
     let shaking = case.shaking.as_ref();
     let cut = shaking.map(|s| shake_cut(&world, s.depth));
     let mut timings = vec![time_phase(&mut world, "settled", case.bench.settled_steps)?];

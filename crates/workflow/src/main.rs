@@ -91,7 +91,19 @@ enum Command {
         /// Schiller–Naumann, two-way accounting) against the scene with every term off.
         #[arg(long)]
         terms: bool,
+        /// The pair kernel's instruction set: avx512, avx2 or portable (default: the best
+        /// this processor has; the results are the same bits with any).
+        #[arg(long, value_parser = parse_lanes)]
+        lanes: Option<dem::LaneSet>,
     },
+}
+
+/// A lane set by its command-line name.
+fn parse_lanes(name: &str) -> Result<dem::LaneSet, String> {
+    dem::LaneSet::ALL
+        .into_iter()
+        .find(|set| set.name() == name)
+        .ok_or_else(|| format!("unknown instruction set {name:?}: choose avx512, avx2 or portable"))
 }
 
 #[derive(Subcommand)]
@@ -485,6 +497,7 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             steps,
             write_peers,
             terms,
+            lanes,
         } => {
             if column {
                 let case = Case::load(&case.unwrap_or_else(|| PathBuf::from("cases/column.toml")))?;
@@ -530,8 +543,10 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                 );
                 return Ok(ExitCode::SUCCESS);
             }
-            let timings = with_threads(threads, || bench::run(&case, &out, &progress))??;
-            println!("pair kernel: {}", dem::lanes::instruction_set());
+            let timings = with_threads(threads, || bench::run(&case, &out, lanes, &progress))??;
+            if let Some(t) = timings.first() {
+                println!("pair kernel: {}", t.pair_kernel);
+            }
             println!(
                 "{:<8} {:>7} {:>9} {:>7} {:>9} {:>12} {:>10} {:>8} {:>9} {:>9}",
                 "phase",

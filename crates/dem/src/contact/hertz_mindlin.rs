@@ -2,8 +2,8 @@
 //! Mindlin's no-slip tangential stiffness, and the restitution-based viscous damping of
 //! Tsuji et al. (1992) in the form used by EDEM and LIGGGHTS.
 
-use super::{tangential_force, ContactForce, ContactLaw, Geometry, Linearised, Partner, Side};
-use crate::lanes::{F64x4, Real, LANES};
+use super::{tangential_force, ContactForce, ContactLaw, Geometry, Linearised, Partner, Side, PAIR_NUMBERS};
+use crate::lanes::Real;
 use crate::Vec3;
 use nalgebra::Vector3;
 
@@ -73,14 +73,19 @@ impl ContactLaw for HertzMindlin {
         }
     }
 
-    fn lanes(p: [&HertzPair; LANES]) -> HertzPair<F64x4> {
+    fn numbers(p: &HertzPair) -> [f64; PAIR_NUMBERS] {
+        [p.e_star, p.g_star, p.r_star, p.m_star, p.damping, p.friction, 0.0, 0.0]
+    }
+
+    #[inline(always)]
+    fn from_numbers<R: Real>(n: &[R; PAIR_NUMBERS], _like: &HertzPair) -> HertzPair<R> {
         HertzPair {
-            e_star: F64x4::from_fn(|k| p[k].e_star),
-            g_star: F64x4::from_fn(|k| p[k].g_star),
-            r_star: F64x4::from_fn(|k| p[k].r_star),
-            m_star: F64x4::from_fn(|k| p[k].m_star),
-            damping: F64x4::from_fn(|k| p[k].damping),
-            friction: F64x4::from_fn(|k| p[k].friction),
+            e_star: n[0],
+            g_star: n[1],
+            r_star: n[2],
+            m_star: n[3],
+            damping: n[4],
+            friction: n[5],
         }
     }
 

@@ -17,11 +17,12 @@ pub mod voigt;
 pub use hertz_mindlin::{HertzMindlin, HertzPair};
 pub use voigt::{Voigt, VoigtPair, VoigtStiffness};
 
-use crate::lanes::{F64x4, Real, LANES};
+use crate::lanes::{Lanes, Real};
 use crate::particles::{ClassConstants, Material, ParticleClass};
 use nalgebra::Vector3;
 
-/// The kinematics of one contact (or, with `R` = [`F64x4`], of four), seen from particle i.
+/// The kinematics of one contact (or, with `R` a lane type such as
+/// [`crate::lanes::F64x4`], of four), seen from particle i.
 #[derive(Clone, Copy, Debug)]
 pub struct Geometry<R: Real = f64> {
     /// Unit normal from the centre of i towards its partner (the other centre, or into the
@@ -59,7 +60,7 @@ pub struct Linearised {
 }
 
 /// A contact force law: pair constants plus one pure force function, written once for one
-/// contact (`R` = `f64`) and for [`LANES`] contacts side by side (`R` = [`F64x4`]).
+/// contact (`R` = `f64`) and for several contacts side by side (`R` a [`Lanes`] type).
 pub trait ContactLaw {
     /// The constants of one pair of classes (or of a class and the wall), or of one pair per
     /// lane.
@@ -69,11 +70,27 @@ pub trait ContactLaw {
     /// displacement in m (zero at first touch); the law rotates it into the current tangent
     /// plane, advances it by the tangential velocity over `dt` (s) and truncates it at the
     /// Coulomb limit. It has no branch that [`Real::select`] does not express, so that
-    /// [`LANES`] contacts computed together give the bits each gives alone.
+    /// contacts computed together in lanes give the bits each gives alone.
     fn force<R: Real>(pair: &Self::Pair<R>, g: &Geometry<R>, spring: &mut Vector3<R>, dt: R) -> ContactForce<R>;
 
-    /// The constants of `pairs`, one per lane.
-    fn lanes(pairs: [&Self::Pair<f64>; LANES]) -> Self::Pair<F64x4>;
+    /// The constants of one pair as numbers, in the layout [`ContactLaw::from_numbers`]
+    /// reads; the pair kernel gathers them lane by lane from a table of these rows.
+    fn numbers(pair: &Self::Pair<f64>) -> [f64; PAIR_NUMBERS];
+
+    /// Pair constants from their numbers (one value, or one vector of lanes, per number),
+    /// with the law's switches taken from `like`: a switch is the same for every pair of a
+    /// case.
+    fn from_numbers<R: Real>(numbers: &[R; PAIR_NUMBERS], like: &Self::Pair<f64>) -> Self::Pair<R>;
+
+    /// The constants of `pairs`, one per lane (the first [`Lanes::N`]).
+    fn lanes<R: Lanes>(pairs: &[Self::Pair<f64>]) -> Self::Pair<R> {
+        let numbers = std::array::from_fn(|c| {
+            R::from_array(std::array::from_fn(|l| {
+                pairs.get(l).map_or(0.0, |p| Self::numbers(p)[c])
+            }))
+        });
+        Self::from_numbers(&numbers, &pairs[0])
+    }
 
     /// The stiffness and damping of the normal and tangential modes at overlap `overlap` (m).
     fn linearised(pair: &Self::Pair<f64>, overlap: f64) -> Linearised;
@@ -82,6 +99,9 @@ pub trait ContactLaw {
     /// spring `spring`.
     fn elastic_energy(pair: &Self::Pair<f64>, overlap: f64, spring: &crate::Vec3) -> f64;
 }
+
+/// The most numbers a law's pair constants may have (see [`ContactLaw::numbers`]).
+pub const PAIR_NUMBERS: usize = 8;
 
 /// One side of a contact, as the pair constants see it.
 #[derive(Clone, Copy, Debug)]
@@ -150,17 +170,25 @@ impl Partner {
     }
 }
 
-/// Pair constants for every pair of classes and for each class against the walls.
+/// Pair constants for every pair of classes and for each class against the walls, and the
+/// particle pairs' constants as rows of numbers for the pair kernel.
 #[derive(Clone, Debug)]
 pub struct PairTable<P> {
     classes: usize,
     particle: Vec<P>,
+    numbers: Vec<[f64; PAIR_NUMBERS]>,
     wall: Vec<P>,
 }
 
 impl<P: Copy> PairTable<P> {
-    /// Builds the table by calling `make` for every (class, partner) combination.
-    pub fn build(sides: &[Side], wall: Material, make: impl Fn(&Side, &Partner) -> P) -> Self {
+    /// Builds the table by calling `make` for every (class, partner) combination, and
+    /// `numbers` for the rows of each particle pair.
+    pub fn build(
+        sides: &[Side],
+        wall: Material,
+        make: impl Fn(&Side, &Partner) -> P,
+        numbers: impl Fn(&P) -> [f64; PAIR_NUMBERS],
+    ) -> Self {
         let mut particle = Vec::with_capacity(sides.len() * sides.len());
         for a in sides {
             for b in sides {
@@ -170,9 +198,20 @@ impl<P: Copy> PairTable<P> {
         let wall = sides.iter().map(|a| make(a, &Partner::Wall(wall))).collect();
         PairTable {
             classes: sides.len(),
+            numbers: particle.iter().map(numbers).collect(),
             particle,
             wall,
         }
+    }
+
+    /// The number of classes.
+    pub fn classes(&self) -> usize {
+        self.classes
+    }
+
+    /// The rows of numbers of the particle pairs, indexed by c_i × classes + c_j.
+    pub fn particle_numbers(&self) -> &[[f64; PAIR_NUMBERS]] {
+        &self.numbers
     }
 
     /// The constants of a particle pair of classes `a` and `b`.
@@ -229,14 +268,18 @@ impl ContactModel {
                 stiffness,
                 friction,
                 clamp_tension,
-            } => Contacts::Voigt(PairTable::build(sides, wall, |a, b| {
-                Voigt::pair(&stiffness, friction, clamp_tension, a, b)
-            })),
-            ContactModel::HertzMindlin { restitution, friction } => {
-                Contacts::HertzMindlin(PairTable::build(sides, wall, |a, b| {
-                    HertzMindlin::pair(restitution, friction, a, b)
-                }))
-            }
+            } => Contacts::Voigt(PairTable::build(
+                sides,
+                wall,
+                |a, b| Voigt::pair(&stiffness, friction, clamp_tension, a, b),
+                Voigt::numbers,
+            )),
+            ContactModel::HertzMindlin { restitution, friction } => Contacts::HertzMindlin(PairTable::build(
+                sides,
+                wall,
+                |a, b| HertzMindlin::pair(restitution, friction, a, b),
+                HertzMindlin::numbers,
+            )),
         }
     }
 
@@ -277,8 +320,13 @@ pub fn tangential_force<R: Real>(
     *spring += g.tangential_velocity * dt;
     let elastic2 = kt * kt * spring.dot(spring);
     let sliding = elastic2.gt(limit * limit);
-    // The cap's scale is below one exactly where the contact slides; written as a minimum,
-    // not a choice, so that four lanes compute it at once instead of branching.
-    *spring *= (limit / elastic2.sqrt()).min(R::splat(1.0));
-    -*spring * kt - g.tangential_velocity * R::select(sliding, R::splat(0.0), ct)
+    // The cap's scale is below one exactly where the contact slides and exactly one
+    // elsewhere (√(fl(x²)) = x), so it is computed only where some lane slides; written as a
+    // minimum, not a choice, so that the lanes compute it at once instead of branching.
+    if R::any(sliding) {
+        *spring *= (limit / elastic2.sqrt()).min(R::splat(1.0));
+    }
+    // −ξ k_t written as ξ (−k_t): the same bits (a product's sign is its factors' sign
+    // product), and no negation of a vector, which the lanes' compilers do not inline.
+    *spring * -kt - g.tangential_velocity * R::select(sliding, R::splat(0.0), ct)
 }

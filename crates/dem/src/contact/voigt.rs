@@ -2,8 +2,8 @@
 //! normal and tangential directions, no tension, a Coulomb slider, with the constants of
 //! eqs. 13–15 derived from Hertz's theory at a reference load.
 
-use super::{tangential_force, ContactForce, ContactLaw, Geometry, Linearised, Partner, Side};
-use crate::lanes::{F64x4, Real, LANES};
+use super::{tangential_force, ContactForce, ContactLaw, Geometry, Linearised, Partner, Side, PAIR_NUMBERS};
+use crate::lanes::Real;
 use crate::Vec3;
 use nalgebra::Vector3;
 
@@ -112,14 +112,19 @@ impl ContactLaw for Voigt {
         }
     }
 
-    fn lanes(p: [&VoigtPair; LANES]) -> VoigtPair<F64x4> {
+    fn numbers(p: &VoigtPair) -> [f64; PAIR_NUMBERS] {
+        [p.kn, p.kt, p.cn, p.ct, p.friction, 0.0, 0.0, 0.0]
+    }
+
+    #[inline(always)]
+    fn from_numbers<R: Real>(n: &[R; PAIR_NUMBERS], like: &VoigtPair) -> VoigtPair<R> {
         VoigtPair {
-            kn: F64x4::from_fn(|k| p[k].kn),
-            kt: F64x4::from_fn(|k| p[k].kt),
-            cn: F64x4::from_fn(|k| p[k].cn),
-            ct: F64x4::from_fn(|k| p[k].ct),
-            friction: F64x4::from_fn(|k| p[k].friction),
-            clamp_tension: p.iter().any(|p| p.clamp_tension),
+            kn: n[0],
+            kt: n[1],
+            cn: n[2],
+            ct: n[3],
+            friction: n[4],
+            clamp_tension: like.clamp_tension,
         }
     }
 

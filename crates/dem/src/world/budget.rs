@@ -150,12 +150,12 @@ impl World {
         let nl = &self.neighbours;
         let period = self.config.domain.periodic_length;
         for k in 0..nl.len() {
-            let f = self.buffers.pair[k].force;
+            let f = self.buffers.pair[k].force();
             if f == Vec3::zeros() {
                 continue;
             }
             let (i, j) = (nl.owner[k] as usize, nl.partner[k] as usize);
-            let d = minimum_image(self.kinematics[j].position - self.kinematics[i].position, period);
+            let d = minimum_image(self.kinematics[j].position() - self.kinematics[i].position(), period);
             let u = d / d.norm();
             let fn_ = u * f.dot(&u);
             normal[i] += fn_;
@@ -171,14 +171,14 @@ impl World {
             let body = &self.kinematics[p];
             let c = self.state.class[p] as usize;
             let k = &self.constants[c];
-            let u = fluid.velocity(p, &body.position, self.time);
-            let drag = props.drag_force(k, &u, &body.velocity);
+            let u = fluid.velocity(p, &body.position(), self.time);
+            let drag = props.drag_force(k, &u, &body.velocity());
             let fluctuation = mean.map_or(0.0, |m| {
-                let mean_drag = props.drag_force(k, &m.velocity(p, &body.position, self.time), &body.velocity);
+                let mean_drag = props.drag_force(k, &m.velocity(p, &body.position(), self.time), &body.velocity());
                 (drag - mean_drag).norm()
             });
             let added = (k.mass - k.grain_mass) * self.buffers.force[p].norm() * k.inv_mass;
-            let inertia = fluid.acceleration(p, &body.position, self.time).norm() * k.fluid_inertia_factor;
+            let inertia = fluid.acceleration(p, &body.position(), self.time).norm() * k.fluid_inertia_factor;
             let terms = [
                 self.weight[c].norm(),
                 (normal[p] + tangential[p]).norm(),
@@ -209,12 +209,12 @@ impl World {
                 if self.near_walls[p] & (1 << q) == 0 {
                     continue;
                 }
-                let gap = wall.distance(&body.position);
+                let gap = wall.distance(&body.position());
                 if gap >= r {
                     continue;
                 }
                 let nrm = -wall.normal;
-                let rel = body.velocity + (body.spin * r).cross(&nrm);
+                let rel = body.velocity() + (body.spin() * r).cross(&nrm);
                 let vn = rel.dot(&nrm);
                 let g = Geometry {
                     normal: nrm,

@@ -1,5 +1,11 @@
-//! The pair stage of the force computation: every listed pair is tested for contact, and the
-//! touching ones are computed [`LANES`] at a time by the contact law in lanes.
+//! The pair stage of the force computation: every listed pair is computed by the contact law
+//! in lanes, [`Lanes::N`] consecutive pairs at a time, and a pair found apart keeps a zero force
+//! and a zero spring.
+//!
+//! In a bed nearly every listed pair touches (98 % of them in the settled reference scene,
+//! 80 % while it is shaken), so testing the pairs first and computing only the touching ones
+//! would cost a pass over the list for little saving: the lanes compute every pair and keep
+//! the result of the touching ones.
 //!
 //! The blocks of first particles are fixed ([`PAIR_CHUNK`]), and within a block the pairs
 //! are taken in row order, whatever the thread count: a pair's lanes, and so every sum, are
@@ -7,9 +13,9 @@
 //! alone (see [`crate::lanes`]).
 
 use super::{Config, ForceBuffers, PairForce, View};
-use crate::contact::{ContactLaw, Geometry, PairTable};
+use crate::contact::{ContactLaw, Geometry, PairTable, PAIR_NUMBERS};
 use crate::integrate::Kinematics;
-use crate::lanes::{self, F64x4, Real, LANES};
+use crate::lanes::{self, F64x4, LaneSet, Lanes, Real, MAX_LANES};
 use crate::neighbour::NeighbourList;
 use crate::Vec3;
 use nalgebra::Vector3;
@@ -18,9 +24,9 @@ use rayon::prelude::*;
 /// Particles per parallel task of the pair kernel.
 const PAIR_CHUNK: usize = 256;
 
-/// Computes the force of every listed pair, in parallel over blocks of first particles i:
-/// each pair's force is kept in a buffer indexed by pair (for its second particle j), and the
-/// forces of i's own pairs are summed in row order. Returns the largest overlap ratio.
+/// Computes the force of every listed pair, in parallel over blocks of first particles, into
+/// a buffer indexed by pair, from which each particle's sum is taken in a fixed order.
+/// Returns the largest overlap ratio.
 #[inline(never)]
 pub(super) fn pair_forces<L: ContactLaw>(
     view: &View,
@@ -29,229 +35,243 @@ pub(super) fn pair_forces<L: ContactLaw>(
     out: &mut ForceBuffers,
 ) -> f64 {
     let n = view.state.len();
+    // The gathers' bounds: the list was built for these n particles and the table's classes
+    // (`NeighbourList::build` indexes the radii by class), so every index and kind is in
+    // range, and the offsets fit in 32 bits.
+    assert!(
+        view.kinematics.len() == n
+            && nl.reference.len() == n
+            && nl.kind.len() == nl.partner.len()
+            && table.particle_numbers().len() == table.classes() * table.classes()
+            && n < (i32::MAX as usize) / Kinematics::NUMBERS,
+        "the pair kernel's gathers need one record per particle, the list built for them, and 32-bit offsets"
+    );
     let row = &nl.row;
     let mut blocks = Vec::with_capacity(n / PAIR_CHUNK + 1);
-    let (mut springs, mut pairs, mut own) = (&mut nl.spring[..], &mut out.pair[..], &mut out.own[..]);
-    let mut touched = &mut out.touched[..];
+    let (mut springs, mut pairs) = (&mut nl.spring[..], &mut out.pair[..]);
     for start in (0..n).step_by(PAIR_CHUNK) {
         let end = (start + PAIR_CHUNK).min(n);
-        let len = (row[end] - row[start]) as usize;
-        let (s, s_rest) = std::mem::take(&mut springs).split_at_mut(len);
-        let (p, p_rest) = std::mem::take(&mut pairs).split_at_mut(len);
-        let (t, t_rest) = std::mem::take(&mut touched).split_at_mut(len);
-        touched = t_rest;
-        let (o, o_rest) = std::mem::take(&mut own).split_at_mut(end - start);
-        (springs, pairs, own) = (s_rest, p_rest, o_rest);
+        let listed = row[start] as usize..row[end] as usize;
+        let (s, s_rest) = std::mem::take(&mut springs).split_at_mut(listed.len());
+        let (p, p_rest) = std::mem::take(&mut pairs).split_at_mut(listed.len());
+        (springs, pairs) = (s_rest, p_rest);
         blocks.push(Block {
-            start,
+            first: &nl.owner[listed.clone()],
+            partner: &nl.partner[listed.clone()],
+            kind: &nl.kind[listed],
             springs: s,
             pairs: p,
-            touched: t,
-            own: o,
         });
     }
-    let (first, partner) = (&nl.owner, &nl.partner);
-    out.touching.resize_with(blocks.len(), Touching::default);
+    let set = view.lanes;
     blocks
         .into_par_iter()
-        .zip(&mut out.touching)
-        .map(|(mut block, touching)| block.compute::<L>(view, table, (row, first, partner), touching))
+        .map(|mut block| block.compute::<L>(view, table, set))
         .reduce(|| 0.0, f64::max)
 }
 
-/// One block of first particles and its slices of the pair buffers: the springs, the pair
-/// forces, whether each pair touched at the last evaluation, and the first particles' sums.
+/// One block of first particles and its slices of the neighbour list and the pair buffers:
+/// each pair's first and second particle, its classes, its spring and its force.
 struct Block<'a> {
-    start: usize,
+    first: &'a [u32],
+    partner: &'a [u32],
+    kind: &'a [u32],
     springs: &'a mut [Vec3],
     pairs: &'a mut [PairForce],
-    touched: &'a mut [bool],
-    own: &'a mut [PairForce],
 }
 
-/// The touching pairs of a block in row order, as two columns: the pair's index in the
-/// neighbour list and the offset of its first particle in the block; also the slots of the
-/// contacts that have just ended. One per block, kept from step to step so that the time loop
-/// allocates nothing; only the first `len` entries (and the padding after them) are current.
-#[derive(Debug, Default)]
-pub(super) struct Touching {
-    len: usize,
-    pair: Vec<u32>,
-    owner: Vec<u32>,
-    apart: Vec<u32>,
+/// What every batch of the pair kernel reads: the grains' kinematics, the pair constants
+/// (as rows of numbers, with a pair for the law's switches) and the set-up.
+struct Scene<'a, P> {
+    kinematics: &'a [Kinematics],
+    numbers: &'a [[f64; PAIR_NUMBERS]],
+    like: &'a P,
+    config: &'a Config,
 }
 
-impl Touching {
-    /// Makes room for `pairs` pairs and the padding of the last lane batch.
-    fn reserve(&mut self, pairs: usize) {
-        let need = pairs + LANES;
-        if self.pair.len() < need {
-            for column in [&mut self.pair, &mut self.owner, &mut self.apart] {
-                column.resize(need, 0);
-            }
-        }
-    }
-
-    /// Fills the entries after the last up to a whole lane batch with copies of the first.
-    fn pad(&mut self) {
-        for q in self.len..self.len.next_multiple_of(LANES) {
-            self.pair[q] = self.pair[0];
-            self.owner[q] = self.owner[0];
-        }
-    }
+/// [`Lanes::N`] consecutive listed pairs: their first and second particles, classes, springs
+/// and force slots (each slice that long).
+struct Batch<'a> {
+    first: &'a [u32],
+    partner: &'a [u32],
+    kind: &'a [u32],
+    springs: &'a mut [Vec3],
+    pairs: &'a mut [PairForce],
 }
 
 impl Block<'_> {
-    /// Tests every pair of the block and computes the touching ones; returns the largest
-    /// overlap ratio. Runs with AVX2 where the processor has it (the same bits either way).
-    fn compute<L: ContactLaw>(
-        &mut self,
-        view: &View,
-        table: &PairTable<L::Pair<f64>>,
-        nl: (&[u32], &[u32], &[u32]),
-        touching: &mut Touching,
-    ) -> f64 {
-        #[cfg(target_arch = "x86_64")]
-        if lanes::has_avx2() {
-            // SAFETY: the processor supports AVX2, checked just above.
-            return unsafe { self.compute_avx2::<L>(view, table, nl, touching) };
+    /// Computes every pair of the block with the lane set `set`; returns the largest
+    /// overlap ratio (the same bits with any set).
+    fn compute<L: ContactLaw>(&mut self, view: &View, table: &PairTable<L::Pair<f64>>, set: LaneSet) -> f64 {
+        match set {
+            // SAFETY: `LaneSet::detect` found AVX-512F on this processor.
+            #[cfg(target_arch = "x86_64")]
+            LaneSet::Avx512 => unsafe { self.compute_avx512::<L>(view, table) },
+            // SAFETY: `LaneSet::detect` found AVX2 on this processor.
+            #[cfg(target_arch = "x86_64")]
+            LaneSet::Avx2 => unsafe { self.compute_avx2::<L>(view, table) },
+            _ => self.compute_in::<L, F64x4>(view, table),
         }
-        self.compute_portable::<L>(view, table, nl, touching)
     }
 
-    /// [`Block::compute`] compiled for AVX2: the same code, which the compiler turns into
-    /// 256-bit instructions (four lanes per instruction).
+    /// [`Block::compute`] compiled for AVX-512F, with the lanes in two 512-bit registers
+    /// ([`lanes::Zmm2`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn compute_avx512<L: ContactLaw>(&mut self, view: &View, table: &PairTable<L::Pair<f64>>) -> f64 {
+        self.compute_in::<L, lanes::Zmm2>(view, table)
+    }
+
+    /// [`Block::compute`] compiled for AVX2, with the lanes in two 256-bit registers
+    /// ([`lanes::Ymm2`]).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn compute_avx2<L: ContactLaw>(
-        &mut self,
-        view: &View,
-        table: &PairTable<L::Pair<f64>>,
-        nl: (&[u32], &[u32], &[u32]),
-        touching: &mut Touching,
-    ) -> f64 {
-        self.compute_portable::<L>(view, table, nl, touching)
+    fn compute_avx2<L: ContactLaw>(&mut self, view: &View, table: &PairTable<L::Pair<f64>>) -> f64 {
+        self.compute_in::<L, lanes::Ymm2>(view, table)
     }
 
-    /// The two passes: the contact test of every listed pair, then the law in lanes over the
-    /// touching ones.
+    /// The block's pairs in batches of [`Lanes::N`], in row order; the last batch, if short,
+    /// in padded copies.
     #[inline(always)]
-    fn compute_portable<L: ContactLaw>(
-        &mut self,
-        view: &View,
-        table: &PairTable<L::Pair<f64>>,
-        (row, first, partner): (&[u32], &[u32], &[u32]),
-        touching: &mut Touching,
-    ) -> f64 {
-        self.find_touching(view, (row, first, partner), touching);
-        let mut worst = 0.0f64;
-        let base = row[self.start] as usize;
-        for batch in (0..touching.len).step_by(LANES) {
-            worst = worst.max(self.compute_lanes::<L>(
-                touching,
-                batch,
-                (base, partner),
-                view.kinematics,
-                table,
-                view.config,
-            ));
-        }
-        worst
-    }
-
-    /// The first pass: tests every listed pair of the block for contact without a branch,
-    /// listing the touching ones in `touching`; clears the spring and the force of each
-    /// contact that ended, and the sums of the block's particles.
-    #[inline(always)]
-    fn find_touching(&mut self, view: &View, (row, first, partner): (&[u32], &[u32], &[u32]), t: &mut Touching) {
-        let kinematics = view.kinematics;
-        let period = view.config.domain.periodic_length;
-        let base = row[self.start] as usize;
-        t.reserve(self.pairs.len());
-        let (pair, owner, apart) = (&mut t.pair[..], &mut t.owner[..], &mut t.apart[..]);
-        let (mut m, mut e) = (0, 0);
-        // The minimum image without a branch: x − L where x > L/2, x + L where x < −L/2.
-        let (length, half) = period.map_or((0.0, f64::INFINITY), |l| (l, 0.5 * l));
-        self.own.fill(PairForce::default());
-        let listed = base..row[self.start + self.own.len()] as usize;
-        for ((k, &i), &j) in listed.clone().zip(&first[listed.clone()]).zip(&partner[listed]) {
-            let (a, b) = (&kinematics[i as usize], &kinematics[j as usize]);
-            let mut d = b.position - a.position;
-            d.x = d.x - if d.x > half { length } else { 0.0 } + if d.x < -half { length } else { 0.0 };
-            let reach = a.radius + b.radius;
-            let slot = k - base;
-            pair[m] = k as u32;
-            owner[m] = i - self.start as u32;
-            apart[e] = slot as u32;
-            // A non-finite separation counts as apart; the closing kick reports the grain.
-            let touches = d.dot(&d) < reach * reach;
-            m += touches as usize;
-            // Only a contact that ended has a spring and a force to clear.
-            e += (!touches & self.touched[slot]) as usize;
-            self.touched[slot] = touches;
-        }
-        for &slot in &apart[..e] {
-            self.springs[slot as usize] = Vec3::zeros();
-            self.pairs[slot as usize] = PairForce::default();
-        }
-        t.len = m;
-        t.pad();
-    }
-
-    /// Computes the touching pairs `batch..batch + LANES` in lanes, stores their forces and
-    /// springs, and adds them to the first particles' sums (the padding after the last pair
-    /// is computed and dropped). Returns the largest overlap ratio (the padding repeats a
-    /// pair's overlap, so it cannot raise it).
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn compute_lanes<L: ContactLaw>(
-        &mut self,
-        t: &Touching,
-        batch: usize,
-        (base, partner): (usize, &[u32]),
-        kinematics: &[Kinematics],
-        table: &PairTable<L::Pair<f64>>,
-        config: &Config,
-    ) -> f64 {
-        let pair: [usize; LANES] = std::array::from_fn(|l| t.pair[batch + l] as usize);
-        let a: [&Kinematics; LANES] = std::array::from_fn(|l| &kinematics[self.start + t.owner[batch + l] as usize]);
-        let b: [&Kinematics; LANES] = std::array::from_fn(|l| &kinematics[partner[pair[l]] as usize]);
-        let (ra, rb) = (F64x4::from_fn(|l| a[l].radius), F64x4::from_fn(|l| b[l].radius));
-        let d = lanes::gather(|l| b[l].position) - lanes::gather(|l| a[l].position);
-        let separation = match config.domain.periodic_length {
-            Some(length) => Vector3::new(lanes::minimum_image(d.x, length), d.y, d.z),
-            None => d,
+    fn compute_in<L: ContactLaw, R: Lanes>(&mut self, view: &View, table: &PairTable<L::Pair<f64>>) -> f64 {
+        let scene = Scene {
+            kinematics: view.kinematics,
+            numbers: table.particle_numbers(),
+            like: table.particle(0, 0),
+            config: view.config,
         };
-        let dist = separation.dot(&separation).sqrt();
-        let n = separation * (F64x4::splat(1.0) / dist);
-        let overlap = ra + rb - dist;
-        let spin = lanes::gather(|l| a[l].spin) * ra + lanes::gather(|l| b[l].spin) * rb;
-        let rel = lanes::gather(|l| a[l].velocity) - lanes::gather(|l| b[l].velocity) + spin.cross(&n);
-        let vn = rel.dot(&n);
-        let g = Geometry {
-            normal: n,
-            overlap,
-            normal_speed: vn,
-            tangential_velocity: rel - n * vn,
-        };
-        let constants = L::lanes(std::array::from_fn(|l| table.particle(a[l].class, b[l].class)));
-        let mut spring = lanes::gather(|l| self.springs[pair[l] - base]);
-        let f = L::force(&constants, &g, &mut spring, F64x4::splat(config.dt));
-        let lever = n.cross(&f.tangential);
-        let ratio = overlap / (F64x4::splat(2.0) * ra.min(rb));
-        let used = LANES.min(t.len - batch);
-        for (l, &k) in pair.iter().enumerate().take(used) {
-            let pf = PairForce {
-                force: lanes::lane(&f.force, l),
-                lever: lanes::lane(&lever, l),
+        let n = self.first.len();
+        let full = n - n % R::N;
+        let mut worst = R::splat(0.0);
+        let batches = self.first[..full]
+            .chunks_exact(R::N)
+            .zip(self.partner.chunks_exact(R::N))
+            .zip(self.kind.chunks_exact(R::N))
+            .zip(self.springs.chunks_exact_mut(R::N))
+            .zip(self.pairs.chunks_exact_mut(R::N));
+        for ((((first, partner), kind), springs), pairs) in batches {
+            let batch = Batch {
+                first,
+                partner,
+                kind,
+                springs,
+                pairs,
             };
-            let slot = k - base;
-            self.springs[slot] = lanes::lane(&spring, l);
-            self.pairs[slot] = pf;
-            let own = &mut self.own[t.owner[batch + l] as usize];
-            own.force += pf.force;
-            own.lever += pf.lever;
+            worst = compute_batch::<L, R>(&scene, batch, worst);
         }
-        ratio.0.into_iter().fold(0.0, f64::max)
+        let used = n - full;
+        if used > 0 {
+            let copy = |l: usize| full + l.min(used - 1);
+            let mut springs: [Vec3; MAX_LANES] = std::array::from_fn(|l| self.springs[copy(l)]);
+            let mut pairs = [PairForce::default(); MAX_LANES];
+            let batch = Batch {
+                first: &std::array::from_fn::<_, MAX_LANES, _>(|l| self.first[copy(l)])[..R::N],
+                partner: &std::array::from_fn::<_, MAX_LANES, _>(|l| self.partner[copy(l)])[..R::N],
+                kind: &std::array::from_fn::<_, MAX_LANES, _>(|l| self.kind[copy(l)])[..R::N],
+                springs: &mut springs[..R::N],
+                pairs: &mut pairs[..R::N],
+            };
+            worst = compute_batch::<L, R>(&scene, batch, worst);
+            self.springs[full..].copy_from_slice(&springs[..used]);
+            self.pairs[full..].copy_from_slice(&pairs[..used]);
+        }
+        worst.to_array().into_iter().fold(0.0, f64::max)
     }
+}
+
+/// The numbers of a [`PairForce`] record: its two rows of four.
+const PAIR_FORCE_NUMBERS: usize = 8;
+const _: () = assert!(std::mem::size_of::<PairForce>() == 8 * PAIR_FORCE_NUMBERS);
+
+/// `v` where `mask` is set, zero elsewhere.
+#[inline(always)]
+fn keep<R: Real>(mask: R::Mask, v: Vector3<R>) -> Vector3<R> {
+    let zero = R::splat(0.0);
+    Vector3::new(
+        R::select(mask, v.x, zero),
+        R::select(mask, v.y, zero),
+        R::select(mask, v.z, zero),
+    )
+}
+
+/// Each index times `by`: the offsets of the gathers (zero after the batch's). A loop, not
+/// `array::map`, which the compiler does not always inline into the kernel.
+#[inline(always)]
+fn scaled(index: &[u32], by: usize) -> [u32; MAX_LANES] {
+    let mut out = [0; MAX_LANES];
+    for (o, i) in out.iter_mut().zip(index) {
+        *o = i * by as u32;
+    }
+    out
+}
+
+/// Computes a batch of pairs in lanes and stores each pair's force and spring (zero for a
+/// pair apart). Returns `worst`, the largest overlap ratio so far in each lane, raised by
+/// the batch's touching pairs.
+#[inline(always)]
+fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Batch, worst: R) -> R {
+    // The records' numbers and the pair constants, gathered: each record is
+    // `Kinematics::NUMBERS` numbers from the start of its slice, each row of constants
+    // `PAIR_NUMBERS`.
+    let base = scene.kinematics.as_ptr().cast::<f64>();
+    let (first, second) = (
+        scaled(batch.first, Kinematics::NUMBERS),
+        scaled(batch.partner, Kinematics::NUMBERS),
+    );
+    let constants = scene.numbers.as_ptr().cast::<f64>();
+    let rows = scaled(batch.kind, PAIR_NUMBERS);
+    // A macro, not a closure: the gathers must be inlined into the kernel compiled for the
+    // lane type's instruction set.
+    macro_rules! fields {
+        ($base:expr, $offsets:expr; $($k:expr),*) => {
+            // SAFETY: `pair_forces` checked that every particle index and kind is in range,
+            // so every offset plus a field's place lies inside its slice.
+            [$(unsafe { R::gather($base.add($k), $offsets) }),*]
+        };
+    }
+    let [xa, ya, za, ra] = fields!(base, &first; 0, 1, 2, 3);
+    let [xb, yb, zb, rb] = fields!(base, &second; 0, 1, 2, 3);
+    let [vxa, vya, vza, wxa, wya, wza] = fields!(base, &first; 4, 5, 6, 7, 8, 9);
+    let [vxb, vyb, vzb, wxb, wyb, wzb] = fields!(base, &second; 4, 5, 6, 7, 8, 9);
+    let constants = fields!(constants, &rows; 0, 1, 2, 3, 4, 5, 6, 7);
+    let constants = L::from_numbers(&constants, scene.like);
+    let d = Vector3::new(xb - xa, yb - ya, zb - za);
+    let separation = match scene.config.domain.periodic_length {
+        Some(length) => Vector3::new(lanes::minimum_image(d.x, length), d.y, d.z),
+        None => d,
+    };
+    let dist2 = separation.dot(&separation);
+    let reach = ra + rb;
+    // A non-finite separation counts as apart; the closing kick reports the grain.
+    let touching = dist2.lt(reach * reach);
+    let dist = dist2.sqrt();
+    let n = separation * (R::splat(1.0) / dist);
+    let overlap = reach - dist;
+    let spin = Vector3::new(wxa, wya, wza) * ra + Vector3::new(wxb, wyb, wzb) * rb;
+    let rel = Vector3::new(vxa, vya, vza) - Vector3::new(vxb, vyb, vzb) + lanes::cross(&spin, &n);
+    let vn = rel.dot(&n);
+    let g = Geometry {
+        normal: n,
+        overlap,
+        normal_speed: vn,
+        tangential_velocity: rel - n * vn,
+    };
+    assert!(batch.springs.len() == R::N && batch.pairs.len() == R::N);
+    // SAFETY: the batch's springs are `N` consecutive 3-vectors (asserted just above).
+    let mut spring = unsafe { R::load_vec3s(batch.springs.as_ptr().cast()) };
+    let f = L::force(&constants, &g, &mut spring, R::splat(scene.config.dt));
+    // A pair apart keeps a zero force and spring; adding its zero to a sum that started at
+    // +0 changes no bit of it.
+    let zero = R::splat(0.0);
+    let (force, lever) = (keep(touching, f.force), keep(touching, lanes::cross(&n, &f.tangential)));
+    let rows = batch.pairs.as_mut_ptr().cast::<f64>();
+    // SAFETY: the batch's springs are `N` consecutive 3-vectors, and its pair forces `N`
+    // consecutive records of two rows of four numbers (asserted above).
+    unsafe {
+        R::store_vec3s(&keep(touching, spring), batch.springs.as_mut_ptr().cast());
+        R::store_rows(&[force.x, force.y, force.z, zero], rows, PAIR_FORCE_NUMBERS);
+        R::store_rows(&[lever.x, lever.y, lever.z, zero], rows.add(4), PAIR_FORCE_NUMBERS);
+    }
+    let ratio = R::select(touching, overlap / (R::splat(2.0) * ra.min(rb)), zero);
+    R::select(ratio.gt(worst), ratio, worst)
 }
