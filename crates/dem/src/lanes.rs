@@ -240,6 +240,21 @@ pub trait Lanes: Real {
         }
     }
 
+    /// Stores lane `l` of the two `columns` as the two numbers at `p + l × stride`.
+    ///
+    /// # Safety
+    /// `p` must be valid for writing every pair; `stride` is at least 2.
+    #[inline(always)]
+    unsafe fn store_pairs(columns: &[Self; 2], p: *mut f64, stride: usize) {
+        let c = [columns[0].to_array(), columns[1].to_array()];
+        for l in 0..Self::N {
+            for (k, c) in c.iter().enumerate() {
+                // SAFETY: the caller's contract.
+                unsafe { *p.add(stride * l + k) = c[l] };
+            }
+        }
+    }
+
     /// Stores lane `l` of the four `columns` as the row of four numbers at
     /// `p + l × stride`.
     ///

@@ -149,25 +149,25 @@ pub enum StepError {
 }
 
 /// The force F (N) of one listed pair on its first particle and the lever n × F_t (N) of its
-/// moment, as two rows of four for the pair kernel's lane stores: (F_x, F_y, F_z, 0) and
-/// (L_x, L_y, L_z, 0); one cache line per pair.
+/// moment, as one row of numbers for the pair kernel's lane stores: (F_x, F_y, F_z, L_x,
+/// L_y, L_z).
 #[derive(Clone, Copy, Debug, Default)]
-#[repr(C, align(64))]
+#[repr(C, align(16))]
 struct PairForce {
-    rows: [[f64; 4]; 2],
+    numbers: [f64; 6],
 }
 
 impl PairForce {
     /// The force on the first particle, N.
     #[inline(always)]
     fn force(&self) -> Vec3 {
-        Vec3::new(self.rows[0][0], self.rows[0][1], self.rows[0][2])
+        Vec3::new(self.numbers[0], self.numbers[1], self.numbers[2])
     }
 
     /// The lever n × F_t, N.
     #[inline(always)]
     fn lever(&self) -> Vec3 {
-        Vec3::new(self.rows[1][0], self.rows[1][1], self.rows[1][2])
+        Vec3::new(self.numbers[3], self.numbers[4], self.numbers[5])
     }
 }
 
@@ -875,11 +875,12 @@ fn particle_forces<L: ContactLaw>(
                     f -= pf.force();
                     lever += pf.lever();
                 }
-                let near = view.near_walls[p];
-                for (q, (wall, spring)) in walls.iter().zip(springs.iter_mut()).enumerate() {
-                    if near & (1 << q) == 0 {
-                        continue;
-                    }
+                // The walls the grain may touch, in their order: most grains have none.
+                let mut near = view.near_walls[p];
+                while near != 0 {
+                    let q = near.trailing_zeros() as usize;
+                    near &= near - 1;
+                    let (wall, spring) = (&walls[q], &mut springs[q]);
                     let gap = wall.distance(&body.position());
                     if gap >= k.radius {
                         *spring = Vec3::zeros();

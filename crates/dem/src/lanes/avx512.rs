@@ -226,6 +226,23 @@ unsafe fn store_rows_8(c: [__m512d; 4], p: *mut f64, stride: usize) {
     }
 }
 
+/// Lane `l` of two columns of eight lanes stored as the two numbers at `p + l × stride`.
+///
+/// # Safety
+/// AVX-512F must be available, and `p` valid for writing every pair.
+#[inline(always)]
+unsafe fn store_pairs_8(c: [__m512d; 2], p: *mut f64, stride: usize) {
+    let (lo, hi) = (_mm512_unpacklo_pd(c[0], c[1]), _mm512_unpackhi_pd(c[0], c[1]));
+    split(lo, p, p.add(2 * stride), p.add(4 * stride), p.add(6 * stride));
+    split(
+        hi,
+        p.add(stride),
+        p.add(3 * stride),
+        p.add(5 * stride),
+        p.add(7 * stride),
+    );
+}
+
 impl Lanes for Zmm2 {
     const N: usize = 16;
 
@@ -272,6 +289,16 @@ impl Lanes for Zmm2 {
         unsafe {
             store_vec3s_8([v.x.0[0], v.y.0[0], v.z.0[0]], p);
             store_vec3s_8([v.x.0[1], v.y.0[1], v.z.0[1]], p.add(24));
+        }
+    }
+
+    #[inline(always)]
+    unsafe fn store_pairs(columns: &[Self; 2], p: *mut f64, stride: usize) {
+        let [a, b] = columns;
+        // SAFETY: AVX-512F is available wherever a `Zmm2` exists; the caller's contract.
+        unsafe {
+            store_pairs_8([a.0[0], b.0[0]], p, stride);
+            store_pairs_8([a.0[1], b.0[1]], p.add(8 * stride), stride);
         }
     }
 

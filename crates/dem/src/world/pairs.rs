@@ -179,8 +179,8 @@ impl Block<'_> {
     }
 }
 
-/// The numbers of a [`PairForce`] record: its two rows of four.
-const PAIR_FORCE_NUMBERS: usize = 8;
+/// The numbers of a [`PairForce`] record.
+const PAIR_FORCE_NUMBERS: usize = 6;
 const _: () = assert!(std::mem::size_of::<PairForce>() == 8 * PAIR_FORCE_NUMBERS);
 
 /// `v` where `mask` is set, zero elsewhere.
@@ -262,16 +262,15 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Ba
     let f = L::force(&constants, &g, &mut spring, R::splat(scene.config.dt));
     // A pair apart keeps a zero force and spring; adding its zero to a sum that started at
     // +0 changes no bit of it.
-    let zero = R::splat(0.0);
     let (force, lever) = (keep(touching, f.force), keep(touching, lanes::cross(&n, &f.tangential)));
     let rows = batch.pairs.as_mut_ptr().cast::<f64>();
     // SAFETY: the batch's springs are `N` consecutive 3-vectors, and its pair forces `N`
-    // consecutive records of two rows of four numbers (asserted above).
+    // consecutive records of six numbers (asserted above).
     unsafe {
         R::store_vec3s(&keep(touching, spring), batch.springs.as_mut_ptr().cast());
-        R::store_rows(&[force.x, force.y, force.z, zero], rows, PAIR_FORCE_NUMBERS);
-        R::store_rows(&[lever.x, lever.y, lever.z, zero], rows.add(4), PAIR_FORCE_NUMBERS);
+        R::store_rows(&[force.x, force.y, force.z, lever.x], rows, PAIR_FORCE_NUMBERS);
+        R::store_pairs(&[lever.y, lever.z], rows.add(4), PAIR_FORCE_NUMBERS);
     }
-    let ratio = R::select(touching, overlap / (R::splat(2.0) * ra.min(rb)), zero);
+    let ratio = R::select(touching, overlap / (R::splat(2.0) * ra.min(rb)), R::splat(0.0));
     R::select(ratio.gt(worst), ratio, worst)
 }
