@@ -16,23 +16,20 @@ use crate::Vec3;
 use rayon::prelude::*;
 
 /// What the force stage reads of a grain, packed in one record so that a pair costs one
-/// lookup and few cache lines: the position and radius, the velocities the forces see
-/// (v* = vₙ + λ Δt aₙ, ω* = ωₙ + λ Δt αₙ), and the class. Rewritten by every drift from the
-/// flat state arrays.
+/// lookup and few cache lines: the position and radius, and the velocities the forces see
+/// (v* = vₙ + λ Δt aₙ, ω* = ωₙ + λ Δt αₙ). Rewritten by every drift from the flat state
+/// arrays.
 ///
-/// The numbers are kept as rows of `f64` so that the pair kernel loads four grains' rows and
-/// transposes them into lanes. The record is aligned to 32 bytes so that the first row
-/// (position and radius, all the pair test reads) lies in one cache line.
+/// The numbers are kept as rows of `f64` so that the pair kernel gathers them by their place
+/// in the record (`NUMBERS` apart from one grain to the next).
 #[derive(Clone, Copy, Debug, Default)]
-#[repr(C, align(32))]
+#[repr(C)]
 pub struct Kinematics {
     /// Position x, y, z in m, then the radius in m.
     pub place: [f64; 4],
     /// Velocity seen by the dashpots and the drag (m/s), then the angular velocity seen by
     /// the dashpots (rad/s), each x, y, z.
     pub motion: [f64; 6],
-    /// Class index.
-    pub class: u16,
 }
 
 // The pair kernel gathers the records' numbers by their place: x, y, z, r, then v and ω.
@@ -43,15 +40,14 @@ const _: () = assert!(std::mem::size_of::<Kinematics>() == 8 * Kinematics::NUMBE
 impl Kinematics {
     /// The size of a record in `f64`: the stride of the pair kernel's gathers. Numbers 0–3
     /// are `place`, 4–9 `motion`.
-    pub const NUMBERS: usize = 12;
+    pub const NUMBERS: usize = 10;
 
     /// A record from its parts.
     #[inline(always)]
-    pub fn new(position: Vec3, radius: f64, velocity: Vec3, spin: Vec3, class: u16) -> Self {
+    pub fn new(position: Vec3, radius: f64, velocity: Vec3, spin: Vec3) -> Self {
         Kinematics {
             place: [position.x, position.y, position.z, radius],
             motion: [velocity.x, velocity.y, velocity.z, spin.x, spin.y, spin.z],
-            class,
         }
     }
 
@@ -84,13 +80,11 @@ impl Kinematics {
 pub fn pack(state: &ParticleState, constants: &[ClassConstants]) -> Vec<Kinematics> {
     (0..state.len())
         .map(|p| {
-            let c = state.class[p];
             Kinematics::new(
                 state.position[p],
-                constants[c as usize].radius,
+                constants[state.class[p] as usize].radius,
                 state.velocity[p],
                 state.angular_velocity[p],
-                c,
             )
         })
         .collect()
@@ -142,8 +136,8 @@ pub fn kick_drift(
             let mut moved = 0.0f64;
             for q in 0..x.len() {
                 let p = first + q;
-                let c = class[p];
-                let k = &constants[c as usize];
+
+                let k = &constants[class[p] as usize];
                 let dv = force[p] * (k.inv_mass * half);
                 let dw = torque[p] * (k.inv_inertia * half);
                 v[q] += dv;
@@ -163,7 +157,7 @@ pub fn kick_drift(
                 if !stale {
                     moved = moved.max(minimum_image(x[q] - reference[p], period).norm_squared());
                 }
-                kin[q] = Kinematics::new(x[q], k.radius, v[q] + dv * extra, w[q] + dw * extra, c);
+                kin[q] = Kinematics::new(x[q], k.radius, v[q] + dv * extra, w[q] + dw * extra);
             }
             moved
         })
