@@ -19,6 +19,119 @@
 use nalgebra::{ClosedAddAssign, ClosedDivAssign, ClosedMulAssign, ClosedSubAssign, Scalar, Vector3};
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
+/// Applies the one-register helper `$f` to both registers of its operands.
+#[cfg(target_arch = "x86_64")]
+macro_rules! both {
+    ($f:ident, $($operand:expr),+) => {
+        // SAFETY: the instruction set is available wherever the type exists.
+        unsafe { [$f($($operand[0]),+), $f($($operand[1]),+)] }
+    };
+}
+
+/// Implements the arithmetic, [`Real`] and `PartialEq` of a lane type that holds two
+/// registers (`$name([$register; 2])`), from the helper functions of the invoking module, each
+/// one instruction on one register: `add`, `sub`, `mul`, `div`, `sqrt`, `min`, `negate`,
+/// `splat` (of one register), `greater`, `less` (to `$mask`), `blend(mask, yes, no)` and
+/// `any(mask, mask)`. The helpers are `unsafe` (their instruction set must be available);
+/// the type is only made inside functions compiled for it, see the modules.
+#[cfg(target_arch = "x86_64")]
+macro_rules! two_register_lanes {
+    ($name:ident, $register:ty, $mask:ty) => {
+        macro_rules! operator {
+            ($op:ident, $method:ident, $assign:ident, $assign_method:ident, $f:ident) => {
+                impl std::ops::$op for $name {
+                    type Output = $name;
+                    #[inline(always)]
+                    fn $method(self, rhs: $name) -> $name {
+                        $name(both!($f, self.0, rhs.0))
+                    }
+                }
+                impl std::ops::$assign for $name {
+                    #[inline(always)]
+                    fn $assign_method(&mut self, rhs: $name) {
+                        *self = std::ops::$op::$method(*self, rhs);
+                    }
+                }
+            };
+        }
+
+        operator!(Add, add, AddAssign, add_assign, add);
+        operator!(Sub, sub, SubAssign, sub_assign, sub);
+        operator!(Mul, mul, MulAssign, mul_assign, mul);
+        operator!(Div, div, DivAssign, div_assign, div);
+
+        impl std::ops::Neg for $name {
+            type Output = $name;
+            /// Flips the sign bit of each lane, as scalar negation does.
+            #[inline(always)]
+            fn neg(self) -> $name {
+                $name(both!(negate, self.0))
+            }
+        }
+
+        impl PartialEq for $name {
+            fn eq(&self, other: &$name) -> bool {
+                $crate::lanes::Lanes::to_array(*self) == $crate::lanes::Lanes::to_array(*other)
+            }
+        }
+
+        impl num_traits::Zero for $name {
+            #[inline(always)]
+            fn zero() -> Self {
+                <$name as $crate::lanes::Real>::splat(0.0)
+            }
+
+            fn is_zero(&self) -> bool {
+                $crate::lanes::Lanes::to_array(*self).iter().all(|x| *x == 0.0)
+            }
+        }
+
+        impl $crate::lanes::Real for $name {
+            type Mask = [$mask; 2];
+
+            #[inline(always)]
+            fn splat(x: f64) -> Self {
+                // SAFETY: the instruction set is available wherever the type exists.
+                let v = unsafe { splat(x) };
+                $name([v, v])
+            }
+
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                $name(both!(sqrt, self.0))
+            }
+
+            /// `vminpd` returns its second operand where the first is not below it, NaN
+            /// included: the scalar [`Real::min`](crate::lanes::Real::min).
+            #[inline(always)]
+            fn min(self, other: Self) -> Self {
+                $name(both!(min, self.0, other.0))
+            }
+
+            #[inline(always)]
+            fn gt(self, other: Self) -> [$mask; 2] {
+                both!(greater, self.0, other.0)
+            }
+
+            #[inline(always)]
+            fn lt(self, other: Self) -> [$mask; 2] {
+                both!(less, self.0, other.0)
+            }
+
+            #[inline(always)]
+            fn select(mask: [$mask; 2], yes: Self, no: Self) -> Self {
+                $name(both!(blend, mask, yes.0, no.0))
+            }
+
+            #[inline(always)]
+            fn any(mask: [$mask; 2]) -> bool {
+                // SAFETY: the instruction set is available wherever the type exists.
+                unsafe { any(mask[0], mask[1]) }
+            }
+        }
+    };
+}
+
 #[cfg(target_arch = "x86_64")]
 mod avx2;
 #[cfg(target_arch = "x86_64")]

@@ -13,147 +13,78 @@
 //! allowed. Closures are avoided on purpose: a closure holding an intrinsic is not always
 //! inlined, and would then call it out of line.
 
-use super::{Lanes, Real, MAX_LANES};
+use super::{Lanes, MAX_LANES};
 use std::arch::x86_64::*;
-use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
 /// Eight `f64` lanes: lanes 0–3 in the first register, 4–7 in the second.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Ymm2([__m256d; 2]);
 
-/// Applies an AVX intrinsic to both registers of its operands.
-macro_rules! both {
-    ($intrinsic:path, $($operand:expr),+) => {{
-        // SAFETY: AVX2 is available wherever a `Ymm2` exists (see the module comment).
-        unsafe { [$intrinsic($($operand[0]),+), $intrinsic($($operand[1]),+)] }
-    }};
-}
+two_register_lanes!(Ymm2, __m256d, __m256d);
 
-macro_rules! ymm_op {
-    ($op:ident, $method:ident, $assign:ident, $assign_method:ident, $intrinsic:ident) => {
-        impl $op for Ymm2 {
-            type Output = Ymm2;
-            #[inline(always)]
-            fn $method(self, rhs: Ymm2) -> Ymm2 {
-                Ymm2(both!($intrinsic, self.0, rhs.0))
-            }
-        }
-        impl $assign for Ymm2 {
-            #[inline(always)]
-            fn $assign_method(&mut self, rhs: Ymm2) {
-                *self = self.$method(rhs);
-            }
-        }
-    };
-}
+// One instruction each, on one register; see `two_register_lanes`.
+// SAFETY (all): AVX must be available.
 
-ymm_op!(Add, add, AddAssign, add_assign, _mm256_add_pd);
-ymm_op!(Sub, sub, SubAssign, sub_assign, _mm256_sub_pd);
-ymm_op!(Mul, mul, MulAssign, mul_assign, _mm256_mul_pd);
-ymm_op!(Div, div, DivAssign, div_assign, _mm256_div_pd);
-
-/// Flips the sign bit of each lane, as scalar negation does.
-///
-/// # Safety
-/// AVX must be available.
 #[inline(always)]
-unsafe fn negate(v: __m256d) -> __m256d {
-    _mm256_xor_pd(v, _mm256_set1_pd(-0.0))
+unsafe fn add(a: __m256d, b: __m256d) -> __m256d {
+    _mm256_add_pd(a, b)
 }
 
-impl Neg for Ymm2 {
-    type Output = Ymm2;
-    #[inline(always)]
-    fn neg(self) -> Ymm2 {
-        Ymm2(both!(negate, self.0))
-    }
+#[inline(always)]
+unsafe fn sub(a: __m256d, b: __m256d) -> __m256d {
+    _mm256_sub_pd(a, b)
 }
 
-impl PartialEq for Ymm2 {
-    fn eq(&self, other: &Ymm2) -> bool {
-        self.to_array() == other.to_array()
-    }
+#[inline(always)]
+unsafe fn mul(a: __m256d, b: __m256d) -> __m256d {
+    _mm256_mul_pd(a, b)
 }
 
-impl num_traits::Zero for Ymm2 {
-    #[inline(always)]
-    fn zero() -> Self {
-        Ymm2::splat(0.0)
-    }
-
-    fn is_zero(&self) -> bool {
-        self.to_array().iter().all(|x| *x == 0.0)
-    }
+#[inline(always)]
+unsafe fn div(a: __m256d, b: __m256d) -> __m256d {
+    _mm256_div_pd(a, b)
 }
 
-/// `vminpd` returns its second operand where the first is not below it, NaN included: the
-/// scalar [`Real::min`].
-///
-/// # Safety
-/// AVX must be available.
+#[inline(always)]
+unsafe fn sqrt(a: __m256d) -> __m256d {
+    _mm256_sqrt_pd(a)
+}
+
 #[inline(always)]
 unsafe fn min(a: __m256d, b: __m256d) -> __m256d {
     _mm256_min_pd(a, b)
 }
 
-/// The comparison `a > b` (ordered, quiet: false where either is NaN).
-///
-/// # Safety
-/// AVX must be available.
+#[inline(always)]
+unsafe fn negate(a: __m256d) -> __m256d {
+    _mm256_xor_pd(a, _mm256_set1_pd(-0.0))
+}
+
+#[inline(always)]
+unsafe fn splat(x: f64) -> __m256d {
+    _mm256_set1_pd(x)
+}
+
+/// `a > b`, ordered and quiet: false where either is NaN.
 #[inline(always)]
 unsafe fn greater(a: __m256d, b: __m256d) -> __m256d {
     _mm256_cmp_pd::<_CMP_GT_OQ>(a, b)
 }
 
-/// The comparison `a < b` (ordered, quiet: false where either is NaN).
-///
-/// # Safety
-/// AVX must be available.
+/// `a < b`, ordered and quiet: false where either is NaN.
 #[inline(always)]
 unsafe fn less(a: __m256d, b: __m256d) -> __m256d {
     _mm256_cmp_pd::<_CMP_LT_OQ>(a, b)
 }
 
-impl Real for Ymm2 {
-    type Mask = [__m256d; 2];
+#[inline(always)]
+unsafe fn blend(mask: __m256d, yes: __m256d, no: __m256d) -> __m256d {
+    _mm256_blendv_pd(no, yes, mask)
+}
 
-    #[inline(always)]
-    fn splat(x: f64) -> Self {
-        // SAFETY: AVX2 is available wherever a `Ymm2` exists.
-        let v = unsafe { _mm256_set1_pd(x) };
-        Ymm2([v, v])
-    }
-
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        Ymm2(both!(_mm256_sqrt_pd, self.0))
-    }
-
-    #[inline(always)]
-    fn min(self, other: Self) -> Self {
-        Ymm2(both!(min, self.0, other.0))
-    }
-
-    #[inline(always)]
-    fn gt(self, other: Self) -> [__m256d; 2] {
-        both!(greater, self.0, other.0)
-    }
-
-    #[inline(always)]
-    fn lt(self, other: Self) -> [__m256d; 2] {
-        both!(less, self.0, other.0)
-    }
-
-    #[inline(always)]
-    fn select(mask: [__m256d; 2], yes: Self, no: Self) -> Self {
-        Ymm2(both!(_mm256_blendv_pd, no.0, yes.0, mask))
-    }
-
-    #[inline(always)]
-    fn any(mask: [__m256d; 2]) -> bool {
-        // SAFETY: AVX2 is available wherever a `Ymm2` exists.
-        unsafe { _mm256_movemask_pd(_mm256_or_pd(mask[0], mask[1])) != 0 }
-    }
+#[inline(always)]
+unsafe fn any(a: __m256d, b: __m256d) -> bool {
+    _mm256_movemask_pd(_mm256_or_pd(a, b)) != 0
 }
 
 impl Lanes for Ymm2 {

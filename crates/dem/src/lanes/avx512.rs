@@ -14,129 +14,79 @@
 //! are allowed. Closures are avoided on purpose: a closure holding an intrinsic is not always
 //! inlined, and would then call it out of line.
 
-use super::{Lanes, Real, MAX_LANES};
+use super::{Lanes, MAX_LANES};
 use nalgebra::Vector3;
 use std::arch::x86_64::*;
-use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
 /// Sixteen `f64` lanes: lanes 0–7 in the first register, 8–15 in the second.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Zmm2([__m512d; 2]);
 
-/// Applies an AVX-512 intrinsic to both registers of its operands.
-macro_rules! both {
-    ($intrinsic:path, $($operand:expr),+) => {{
-        // SAFETY: AVX-512F is available wherever a `Zmm2` exists (see the module comment).
-        unsafe { [$intrinsic($($operand[0]),+), $intrinsic($($operand[1]),+)] }
-    }};
-}
+two_register_lanes!(Zmm2, __m512d, __mmask8);
 
-macro_rules! zmm_op {
-    ($op:ident, $method:ident, $assign:ident, $assign_method:ident, $intrinsic:ident) => {
-        impl $op for Zmm2 {
-            type Output = Zmm2;
-            #[inline(always)]
-            fn $method(self, rhs: Zmm2) -> Zmm2 {
-                Zmm2(both!($intrinsic, self.0, rhs.0))
-            }
-        }
-        impl $assign for Zmm2 {
-            #[inline(always)]
-            fn $assign_method(&mut self, rhs: Zmm2) {
-                *self = self.$method(rhs);
-            }
-        }
-    };
-}
+// One instruction each, on one register; see `two_register_lanes`.
+// SAFETY (all): AVX-512F must be available.
 
-zmm_op!(Add, add, AddAssign, add_assign, _mm512_add_pd);
-zmm_op!(Sub, sub, SubAssign, sub_assign, _mm512_sub_pd);
-zmm_op!(Mul, mul, MulAssign, mul_assign, _mm512_mul_pd);
-zmm_op!(Div, div, DivAssign, div_assign, _mm512_div_pd);
-
-/// Flips the sign bit of each lane, as scalar negation does.
-///
-/// # Safety
-/// AVX-512F must be available.
 #[inline(always)]
-unsafe fn negate(v: __m512d) -> __m512d {
-    _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(v), _mm512_set1_epi64(i64::MIN)))
+unsafe fn add(a: __m512d, b: __m512d) -> __m512d {
+    _mm512_add_pd(a, b)
 }
 
-impl Neg for Zmm2 {
-    type Output = Zmm2;
-    #[inline(always)]
-    fn neg(self) -> Zmm2 {
-        Zmm2(both!(negate, self.0))
-    }
+#[inline(always)]
+unsafe fn sub(a: __m512d, b: __m512d) -> __m512d {
+    _mm512_sub_pd(a, b)
 }
 
-impl PartialEq for Zmm2 {
-    fn eq(&self, other: &Zmm2) -> bool {
-        self.to_array() == other.to_array()
-    }
+#[inline(always)]
+unsafe fn mul(a: __m512d, b: __m512d) -> __m512d {
+    _mm512_mul_pd(a, b)
 }
 
-impl num_traits::Zero for Zmm2 {
-    #[inline(always)]
-    fn zero() -> Self {
-        Zmm2::splat(0.0)
-    }
-
-    fn is_zero(&self) -> bool {
-        self.to_array().iter().all(|x| *x == 0.0)
-    }
+#[inline(always)]
+unsafe fn div(a: __m512d, b: __m512d) -> __m512d {
+    _mm512_div_pd(a, b)
 }
 
-/// `vminpd` returns its second operand where the first is not below it, NaN included: the
-/// scalar [`Real::min`].
-///
-/// # Safety
-/// AVX-512F must be available.
+#[inline(always)]
+unsafe fn sqrt(a: __m512d) -> __m512d {
+    _mm512_sqrt_pd(a)
+}
+
 #[inline(always)]
 unsafe fn min(a: __m512d, b: __m512d) -> __m512d {
     _mm512_min_pd(a, b)
 }
 
-impl Real for Zmm2 {
-    type Mask = [__mmask8; 2];
+#[inline(always)]
+unsafe fn negate(a: __m512d) -> __m512d {
+    _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(a), _mm512_set1_epi64(i64::MIN)))
+}
 
-    #[inline(always)]
-    fn splat(x: f64) -> Self {
-        // SAFETY: AVX-512F is available wherever a `Zmm2` exists.
-        let v = unsafe { _mm512_set1_pd(x) };
-        Zmm2([v, v])
-    }
+#[inline(always)]
+unsafe fn splat(x: f64) -> __m512d {
+    _mm512_set1_pd(x)
+}
 
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        Zmm2(both!(_mm512_sqrt_pd, self.0))
-    }
+/// `a > b`, ordered and quiet: false where either is NaN.
+#[inline(always)]
+unsafe fn greater(a: __m512d, b: __m512d) -> __mmask8 {
+    _mm512_cmp_pd_mask::<_CMP_GT_OQ>(a, b)
+}
 
-    #[inline(always)]
-    fn min(self, other: Self) -> Self {
-        Zmm2(both!(min, self.0, other.0))
-    }
+/// `a < b`, ordered and quiet: false where either is NaN.
+#[inline(always)]
+unsafe fn less(a: __m512d, b: __m512d) -> __mmask8 {
+    _mm512_cmp_pd_mask::<_CMP_LT_OQ>(a, b)
+}
 
-    #[inline(always)]
-    fn gt(self, other: Self) -> [__mmask8; 2] {
-        both!(_mm512_cmp_pd_mask::<_CMP_GT_OQ>, self.0, other.0)
-    }
+#[inline(always)]
+unsafe fn blend(mask: __mmask8, yes: __m512d, no: __m512d) -> __m512d {
+    _mm512_mask_blend_pd(mask, no, yes)
+}
 
-    #[inline(always)]
-    fn lt(self, other: Self) -> [__mmask8; 2] {
-        both!(_mm512_cmp_pd_mask::<_CMP_LT_OQ>, self.0, other.0)
-    }
-
-    #[inline(always)]
-    fn select(mask: [__mmask8; 2], yes: Self, no: Self) -> Self {
-        Zmm2(both!(_mm512_mask_blend_pd, mask, no.0, yes.0))
-    }
-
-    #[inline(always)]
-    fn any(mask: [__mmask8; 2]) -> bool {
-        mask[0] | mask[1] != 0
-    }
+#[inline(always)]
+unsafe fn any(a: __mmask8, b: __mmask8) -> bool {
+    a | b != 0
 }
 
 /// The 64-bit indices of a two-source permutation (`vpermt2pd`): 0–7 pick from the first
