@@ -104,10 +104,11 @@ impl Block<'_> {
     /// overlap ratio (the same bits with any set).
     fn compute<L: ContactLaw>(&mut self, view: &View, table: &PairTable<L::Pair<f64>>, set: LaneSet) -> f64 {
         match set {
-            // SAFETY: `LaneSet::detect` found AVX-512F on this processor.
+            // SAFETY: the world's set is one this processor has (`LaneSet::detect` and
+            // `World::set_lanes` check).
             #[cfg(target_arch = "x86_64")]
             LaneSet::Avx512 => unsafe { self.compute_avx512::<L>(view, table) },
-            // SAFETY: `LaneSet::detect` found AVX2 on this processor.
+            // SAFETY: as above.
             #[cfg(target_arch = "x86_64")]
             LaneSet::Avx2 => unsafe { self.compute_avx2::<L>(view, table) },
             _ => self.compute_in::<L, F64x4>(view, table),
@@ -224,8 +225,9 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Ba
     // lane type's instruction set.
     macro_rules! fields {
         ($base:expr, $offsets:expr; $($k:expr),*) => {
-            // SAFETY: `pair_forces` checked that every particle index and kind is in range,
-            // so every offset plus a field's place lies inside its slice.
+            // SAFETY: `pair_forces` checked that the list was built for these particles and
+            // classes, so every index and kind is in range and every offset plus a field's
+            // place lies inside its slice.
             [$(unsafe { R::gather($base.add($k), $offsets) }),*]
         };
     }
