@@ -57,12 +57,6 @@ impl Kinematics {
         Vec3::new(self.place[0], self.place[1], self.place[2])
     }
 
-    /// Radius, m.
-    #[inline(always)]
-    pub fn radius(&self) -> f64 {
-        self.place[3]
-    }
-
     /// Velocity seen by the dashpots and the drag, m/s.
     #[inline(always)]
     pub fn velocity(&self) -> Vec3 {
