@@ -21,8 +21,8 @@ use crate::lanes::{Lanes, Real};
 use crate::particles::{ClassConstants, Material, ParticleClass};
 use nalgebra::Vector3;
 
-/// The kinematics of one contact (or, with `R` a lane type such as
-/// [`crate::lanes::F64x4`], of four), seen from particle i.
+/// The kinematics of one contact (or, with `R` a [`Lanes`] type, of one contact per lane),
+/// seen from particle i.
 #[derive(Clone, Copy, Debug)]
 pub struct Geometry<R: Real = f64> {
     /// Unit normal from the centre of i towards its partner (the other centre, or into the
