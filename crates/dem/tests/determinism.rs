@@ -332,9 +332,11 @@ fn lane_sets_give_bit_identical_trajectory() {
     }
 }
 
-/// A processor without a set is refused with an error that names the sets it has.
+/// Every set the processor has is accepted, and any other is refused with an error that
+/// names the sets it has. The refusal can only be reached on a processor that lacks a set
+/// (on one with AVX-512 every set is accepted, and only the first half is checked).
 #[test]
-fn an_unavailable_lane_set_is_refused() {
+fn available_lane_sets_are_accepted_and_others_refused() {
     let mut w = world();
     for set in LaneSet::ALL {
         match w.set_lanes(set) {

@@ -70,8 +70,9 @@ pub(super) fn pair_forces<L: ContactLaw>(
         .reduce(|| 0.0, f64::max)
 }
 
-/// One block of first particles and its slices of the neighbour list and the pair buffers:
-/// each pair's first and second particle, its classes, its spring and its force.
+/// Consecutive listed pairs, as slices of the neighbour list and the pair buffers: each
+/// pair's first and second particle, its classes, its spring and its force. A block holds the
+/// pairs of [`PAIR_CHUNK`] first particles; a batch, the [`Lanes::N`] pairs computed at once.
 struct Block<'a> {
     first: &'a [u32],
     partner: &'a [u32],
@@ -87,16 +88,6 @@ struct Scene<'a, P> {
     numbers: &'a [[f64; PAIR_NUMBERS]],
     like: &'a P,
     config: &'a Config,
-}
-
-/// [`Lanes::N`] consecutive listed pairs: their first and second particles, classes, springs
-/// and force slots (each slice that long).
-struct Batch<'a> {
-    first: &'a [u32],
-    partner: &'a [u32],
-    kind: &'a [u32],
-    springs: &'a mut [Vec3],
-    pairs: &'a mut [PairForce],
 }
 
 impl Block<'_> {
@@ -151,7 +142,7 @@ impl Block<'_> {
             .zip(self.springs.chunks_exact_mut(R::N))
             .zip(self.pairs.chunks_exact_mut(R::N));
         for ((((first, partner), kind), springs), pairs) in batches {
-            let batch = Batch {
+            let batch = Block {
                 first,
                 partner,
                 kind,
@@ -165,7 +156,7 @@ impl Block<'_> {
             let copy = |l: usize| full + l.min(used - 1);
             let mut springs: [Vec3; MAX_LANES] = std::array::from_fn(|l| self.springs[copy(l)]);
             let mut pairs = [PairForce::default(); MAX_LANES];
-            let batch = Batch {
+            let batch = Block {
                 first: &std::array::from_fn::<_, MAX_LANES, _>(|l| self.first[copy(l)])[..R::N],
                 partner: &std::array::from_fn::<_, MAX_LANES, _>(|l| self.partner[copy(l)])[..R::N],
                 kind: &std::array::from_fn::<_, MAX_LANES, _>(|l| self.kind[copy(l)])[..R::N],
@@ -206,11 +197,11 @@ fn scaled(index: &[u32], by: usize) -> [u32; MAX_LANES] {
     out
 }
 
-/// Computes a batch of pairs in lanes and stores each pair's force and spring (zero for a
-/// pair apart). Returns `worst`, the largest overlap ratio so far in each lane, raised by
-/// the batch's touching pairs.
+/// Computes a batch (a [`Block`] of [`Lanes::N`] pairs) in lanes and stores each pair's
+/// force and spring (zero for a pair apart). Returns `worst`, the largest overlap ratio so
+/// far in each lane, raised by the batch's touching pairs.
 #[inline(always)]
-fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Batch, worst: R) -> R {
+fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Block, worst: R) -> R {
     // The records' numbers and the pair constants, gathered: each record is
     // `Kinematics::NUMBERS` numbers from the start of its slice, each row of constants
     // `PAIR_NUMBERS`.
