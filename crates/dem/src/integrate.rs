@@ -10,9 +10,10 @@
 //! suite), at the price of a smaller stable step under heavy damping. [`crate::stability`]
 //! derives the stable step for either.
 
-use crate::neighbour::minimum_image;
+use crate::lanes::{self, LaneSet, LaneTask, Lanes, MAX_LANES};
 use crate::particles::{ClassConstants, ParticleState};
 use crate::Vec3;
+use nalgebra::Vector3;
 use rayon::prelude::*;
 
 /// What the force stage reads of a grain, packed in one record so that a pair costs one
@@ -93,10 +94,22 @@ pub struct Scheme {
     pub lambda: f64,
     /// The periodic x length in m, if any.
     pub period: Option<f64>,
+    /// The instruction set of the loops over particles (the same bits with any).
+    pub lanes: LaneSet,
 }
 
 /// Particles per parallel task of the integration loops.
 const BLOCK: usize = 256;
+
+/// What a kick reads of the whole world: the forces and torques at the current time, and the
+/// classes and their constants.
+#[derive(Clone, Copy)]
+struct Loads<'a> {
+    force: &'a [Vec3],
+    torque: &'a [Vec3],
+    class: &'a [u16],
+    constants: &'a [ClassConstants],
+}
 
 /// A half kick followed by the drift; x is wrapped into [0, L) along a periodic x. Also
 /// packs the grains' [`Kinematics`] for the force evaluation, and returns the largest squared
@@ -111,13 +124,15 @@ pub fn kick_drift(
     kinematics: &mut Vec<Kinematics>,
     reference: &[Vec3],
 ) -> f64 {
-    let Scheme { dt, lambda, period } = scheme;
-    let half = 0.5 * dt;
-    let extra = 2.0 * lambda - 1.0;
     let n = state.len();
     kinematics.resize(n, Kinematics::default());
     let stale = reference.len() != n;
-    let class = &state.class;
+    let loads = Loads {
+        force,
+        torque,
+        class: &state.class,
+        constants,
+    };
     state
         .position
         .par_chunks_mut(BLOCK)
@@ -125,49 +140,40 @@ pub fn kick_drift(
         .zip(state.angular_velocity.par_chunks_mut(BLOCK))
         .zip(kinematics.par_chunks_mut(BLOCK))
         .enumerate()
-        .map(|(b, (((x, v), w), kin))| {
+        .map(|(b, (((x, v), w), kinematics))| {
             let first = b * BLOCK;
-            let mut moved = 0.0f64;
-            for q in 0..x.len() {
-                let p = first + q;
-
-                let k = &constants[class[p] as usize];
-                let dv = force[p] * (k.inv_mass * half);
-                let dw = torque[p] * (k.inv_inertia * half);
-                v[q] += dv;
-                w[q] += dw;
-                x[q] += v[q] * dt;
-                if let Some(l) = period {
-                    // A grain moves far less than L in a step: one shift wraps it.
-                    if x[q].x >= l {
-                        x[q].x -= l;
-                    } else if x[q].x < 0.0 {
-                        x[q].x += l;
-                        if x[q].x >= l {
-                            x[q].x = 0.0;
-                        }
-                    }
-                }
-                if !stale {
-                    moved = moved.max(minimum_image(x[q] - reference[p], period).norm_squared());
-                }
-                kin[q] = Kinematics::new(x[q], k.radius, v[q] + dv * extra, w[q] + dw * extra);
-            }
-            moved
+            let reference = (!stale).then(|| &reference[first..first + x.len()]);
+            scheme.lanes.run(Drift {
+                first,
+                x,
+                v,
+                w,
+                kinematics,
+                loads,
+                reference,
+                scheme,
+            })
         })
         .reduce(|| if stale { f64::INFINITY } else { 0.0 }, f64::max)
 }
 
-/// The closing half kick. Returns the first particle whose state is not finite, if any.
+/// The closing half kick. Returns the first particle whose position or velocities are not
+/// finite, if any.
 pub fn kick(
     state: &mut ParticleState,
     force: &[Vec3],
     torque: &[Vec3],
     constants: &[ClassConstants],
     dt: f64,
+    lanes: LaneSet,
 ) -> Option<usize> {
-    let half = 0.5 * dt;
     let (x, class) = (&state.position, &state.class);
+    let loads = Loads {
+        force,
+        torque,
+        class,
+        constants,
+    };
     state
         .velocity
         .par_chunks_mut(BLOCK)
@@ -175,18 +181,208 @@ pub fn kick(
         .enumerate()
         .map(|(b, (v, w))| {
             let first = b * BLOCK;
-            let mut bad = None;
-            for q in 0..v.len() {
-                let p = first + q;
-                let k = &constants[class[p] as usize];
-                v[q] += force[p] * (k.inv_mass * half);
-                w[q] += torque[p] * (k.inv_inertia * half);
-                // NaN and infinities survive a sum: one test per grain.
-                if bad.is_none() && !(x[p].sum() + v[q].sum() + w[q].sum()).is_finite() {
-                    bad = Some(p);
-                }
-            }
-            bad
+            lanes.run(Kick {
+                first,
+                x: &x[first..first + v.len()],
+                v,
+                w,
+                loads,
+                dt,
+            })
         })
         .reduce(|| None, |a, b| a.or(b))
+}
+
+/// The constants of the classes of particles `first..first + R::N`, gathered: the record's
+/// number at `place` for each.
+#[inline(always)]
+fn class_numbers<R: Lanes, const K: usize>(loads: &Loads, first: usize, places: [usize; K]) -> [R; K] {
+    let class = &loads.class[first..first + R::N];
+    let mut offsets = [0u32; MAX_LANES];
+    for (o, &c) in offsets.iter_mut().zip(class) {
+        *o = c as u32 * ClassConstants::NUMBERS as u32;
+    }
+    let base = loads.constants.as_ptr().cast::<f64>();
+    assert!(class.iter().all(|&c| (c as usize) < loads.constants.len()));
+    let mut out = [R::splat(0.0); K];
+    for (o, place) in out.iter_mut().zip(places) {
+        // SAFETY: every class is in range (asserted above) and `place` lies inside a record.
+        *o = unsafe { R::gather(base.add(place), &offsets) };
+    }
+    out
+}
+
+/// `N` consecutive 3-vectors of `v` from `at` as lanes.
+///
+/// # Panics
+/// If `v` has fewer than `at + N`.
+#[inline(always)]
+fn load<R: Lanes>(v: &[Vec3], at: usize) -> Vector3<R> {
+    let v = &v[at..at + R::N];
+    // SAFETY: `v` holds `N` 3-vectors, three `f64` each.
+    unsafe { R::load_vec3s(v.as_ptr().cast()) }
+}
+
+/// Stores lanes as `N` consecutive 3-vectors of `v` from `at`.
+///
+/// # Panics
+/// If `v` has fewer than `at + N`.
+#[inline(always)]
+fn store<R: Lanes>(value: &Vector3<R>, v: &mut [Vec3], at: usize) {
+    let v = &mut v[at..at + R::N];
+    // SAFETY: `v` holds `N` 3-vectors, three `f64` each.
+    unsafe { R::store_vec3s(value, v.as_mut_ptr().cast()) }
+}
+
+/// The kick and drift of one block of particles (its slices of the state from particle
+/// `first` on), in lanes.
+struct Drift<'a> {
+    first: usize,
+    x: &'a mut [Vec3],
+    v: &'a mut [Vec3],
+    w: &'a mut [Vec3],
+    kinematics: &'a mut [Kinematics],
+    loads: Loads<'a>,
+    /// The block's positions at the last neighbour build, unless the list is stale.
+    reference: Option<&'a [Vec3]>,
+    scheme: Scheme,
+}
+
+impl LaneTask for Drift<'_> {
+    type Output = f64;
+
+    #[inline(always)]
+    fn run<R: Lanes>(mut self) -> f64 {
+        let n = self.x.len();
+        let full = n - n % R::N;
+        let mut moved = R::splat(0.0);
+        for q in (0..full).step_by(R::N) {
+            moved = self.particles::<R>(q, moved);
+        }
+        let mut last = 0.0;
+        for q in full..n {
+            last = self.particles::<f64>(q, last);
+        }
+        moved.to_array()[..R::N].iter().fold(last, |m, &d| m.max(d))
+    }
+}
+
+impl Drift<'_> {
+    /// Particles `q..q + N` of the block; returns `moved` raised, lane by lane, by their
+    /// squared displacements since the last build.
+    #[inline(always)]
+    fn particles<R: Lanes>(&mut self, q: usize, moved: R) -> R {
+        let Scheme { dt, lambda, period, .. } = self.scheme;
+        let (half, extra) = (R::splat(0.5 * dt), R::splat(2.0 * lambda - 1.0));
+        let [inv_mass, inv_inertia, radius] = class_numbers::<R, 3>(
+            &self.loads,
+            self.first + q,
+            [
+                ClassConstants::INV_MASS,
+                ClassConstants::INV_INERTIA,
+                ClassConstants::RADIUS,
+            ],
+        );
+        let dv = load::<R>(self.loads.force, self.first + q) * (inv_mass * half);
+        let dw = load::<R>(self.loads.torque, self.first + q) * (inv_inertia * half);
+        let v = load::<R>(self.v, q) + dv;
+        let w = load::<R>(self.w, q) + dw;
+        let mut x = load::<R>(self.x, q) + v * R::splat(dt);
+        if let Some(l) = period {
+            // A grain moves far less than L in a step: one shift wraps it (and one that
+            // lands on L after the shift up is put at 0).
+            let (zero, l) = (R::splat(0.0), R::splat(l));
+            let up = x.x + l;
+            let wrapped = R::select(x.x.lt(zero), R::select(up.lt(l), up, zero), x.x);
+            x.x = R::select(x.x.lt(l), wrapped, x.x - l);
+        }
+        let moved = match self.reference {
+            Some(reference) => {
+                let mut d = x - load::<R>(reference, q);
+                if let Some(l) = period {
+                    d.x = lanes::minimum_image(d.x, l);
+                }
+                let d2 = d.dot(&d);
+                R::select(d2.gt(moved), d2, moved)
+            }
+            None => moved,
+        };
+        store(&v, self.v, q);
+        store(&w, self.w, q);
+        store(&x, self.x, q);
+        let (v, w) = (v + dv * extra, w + dw * extra);
+        let records = &mut self.kinematics[q..q + R::N];
+        let p = records.as_mut_ptr().cast::<f64>();
+        const STRIDE: usize = Kinematics::NUMBERS;
+        // SAFETY: `records` holds `N` records of `STRIDE` numbers: x, y, z, r, then v and ω.
+        unsafe {
+            R::store_rows(&[x.x, x.y, x.z, radius], p, STRIDE);
+            R::store_rows(&[v.x, v.y, v.z, w.x], p.add(4), STRIDE);
+            R::store_pairs(&[w.y, w.z], p.add(8), STRIDE);
+        }
+        moved
+    }
+}
+
+/// The closing half kick of one block of particles, in lanes.
+struct Kick<'a> {
+    first: usize,
+    x: &'a [Vec3],
+    v: &'a mut [Vec3],
+    w: &'a mut [Vec3],
+    loads: Loads<'a>,
+    dt: f64,
+}
+
+impl LaneTask for Kick<'_> {
+    type Output = Option<usize>;
+
+    #[inline(always)]
+    fn run<R: Lanes>(mut self) -> Option<usize> {
+        let n = self.v.len();
+        let full = n - n % R::N;
+        // 0 x is zero for a finite x and NaN otherwise, and a NaN survives the sum: one
+        // sum per block tells whether a grain must be looked for.
+        let mut bad = R::splat(0.0);
+        for q in (0..full).step_by(R::N) {
+            bad = self.particles::<R>(q, bad);
+        }
+        let mut last = 0.0;
+        for q in full..n {
+            last = self.particles::<f64>(q, last);
+        }
+        if last == 0.0 && bad.to_array().iter().all(|b| *b == 0.0) {
+            return None;
+        }
+        let finite = |v: &Vec3| v.iter().all(|c| c.is_finite());
+        (0..n)
+            .find(|&q| !(finite(&self.x[q]) && finite(&self.v[q]) && finite(&self.w[q])))
+            .map(|q| self.first + q)
+    }
+}
+
+impl Kick<'_> {
+    /// Particles `q..q + N` of the block; returns `bad` plus 0 x of each of their numbers.
+    #[inline(always)]
+    fn particles<R: Lanes>(&mut self, q: usize, bad: R) -> R {
+        let half = R::splat(0.5 * self.dt);
+        let [inv_mass, inv_inertia] = class_numbers::<R, 2>(
+            &self.loads,
+            self.first + q,
+            [ClassConstants::INV_MASS, ClassConstants::INV_INERTIA],
+        );
+        let v = load::<R>(self.v, q) + load::<R>(self.loads.force, self.first + q) * (inv_mass * half);
+        let w = load::<R>(self.w, q) + load::<R>(self.loads.torque, self.first + q) * (inv_inertia * half);
+        store(&v, self.v, q);
+        store(&w, self.w, q);
+        bad + not_finite(&load::<R>(self.x, q)) + not_finite(&v) + not_finite(&w)
+    }
+}
+
+/// Zero in each lane where the three components are finite, NaN elsewhere (a function, not
+/// a closure, so that it is inlined into the lanes' instruction set).
+#[inline(always)]
+fn not_finite<R: Lanes>(a: &Vector3<R>) -> R {
+    let zero = R::splat(0.0);
+    a.x * zero + a.y * zero + a.z * zero
 }

@@ -207,6 +207,64 @@ impl LaneSet {
     }
 }
 
+/// A computation written once for every lane type, and run with the type of a [`LaneSet`] by
+/// [`LaneSet::run`]. Its `run` must be `#[inline(always)]` and call nothing generic over the
+/// lane type that is not: it is compiled into a function built for the set's instructions,
+/// and a lane operation called out of line there costs a call per instruction.
+pub(crate) trait LaneTask {
+    /// What the computation returns.
+    type Output;
+
+    /// The computation with lane type `R`.
+    fn run<R: Lanes>(self) -> Self::Output;
+}
+
+impl LaneSet {
+    /// Runs `task` with this set's lane type, in a function compiled for the set's
+    /// instructions.
+    ///
+    /// # Panics
+    /// If the processor lacks the set (see [`LaneSet::available`]).
+    #[inline(always)]
+    pub(crate) fn run<T: LaneTask>(self, task: T) -> T::Output {
+        match self {
+            #[cfg(target_arch = "x86_64")]
+            LaneSet::Avx512 => {
+                assert!(self.available(), "this processor lacks AVX-512F");
+                // SAFETY: AVX-512F is available (checked just above).
+                unsafe { run_avx512(task) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            LaneSet::Avx2 => {
+                assert!(self.available(), "this processor lacks AVX2");
+                // SAFETY: AVX2 is available (checked just above).
+                unsafe { run_avx2(task) }
+            }
+            _ => task.run::<F64x4>(),
+        }
+    }
+}
+
+/// [`LaneTask::run`] compiled for AVX-512F, with sixteen lanes in two 512-bit registers.
+///
+/// # Safety
+/// AVX-512F must be available.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn run_avx512<T: LaneTask>(task: T) -> T::Output {
+    task.run::<Zmm2>()
+}
+
+/// [`LaneTask::run`] compiled for AVX2, with eight lanes in two 256-bit registers.
+///
+/// # Safety
+/// AVX2 must be available.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn run_avx2<T: LaneTask>(task: T) -> T::Output {
+    task.run::<Ymm2>()
+}
+
 /// A scalar of the contact laws: `f64` or a lane vector of them.
 pub trait Real:
     Scalar
@@ -387,6 +445,24 @@ pub trait Lanes: Real {
                 unsafe { *p.add(stride * l + k) = c[l] };
             }
         }
+    }
+}
+
+/// One lane: the loops over particles in lanes take the particles left over after the last
+/// full vector one at a time with the same code.
+impl Lanes for f64 {
+    const N: usize = 1;
+
+    #[inline(always)]
+    fn from_array(a: [f64; MAX_LANES]) -> Self {
+        a[0]
+    }
+
+    #[inline(always)]
+    fn to_array(self) -> [f64; MAX_LANES] {
+        let mut a = [0.0; MAX_LANES];
+        a[0] = self;
+        a
     }
 }
 

@@ -54,8 +54,11 @@ pub struct ParticleClass {
     pub rotates: bool,
 }
 
-/// Constants derived once from a class and the fluid, used in the time loop.
+/// Constants derived once from a class and the fluid, used in the time loop. The loops over
+/// particles in lanes gather them by their place in the record ([`ClassConstants::NUMBERS`]
+/// numbers per class).
 #[derive(Clone, Copy, Debug)]
+#[repr(C)]
 pub struct ClassConstants {
     /// Radius d/2 in m.
     pub radius: f64,
@@ -76,7 +79,22 @@ pub struct ClassConstants {
     pub fluid_inertia_factor: f64,
 }
 
+// The loops in lanes gather the constants by their place in the record.
+const _: () = assert!(std::mem::size_of::<ClassConstants>() == 8 * ClassConstants::NUMBERS);
+
 impl ClassConstants {
+    /// The size of a record in `f64`: the stride of the gathers by class.
+    pub const NUMBERS: usize = 8;
+
+    /// The place of `radius` in the record, in `f64`.
+    pub const RADIUS: usize = std::mem::offset_of!(ClassConstants, radius) / 8;
+
+    /// The place of `inv_mass` in the record, in `f64`.
+    pub const INV_MASS: usize = std::mem::offset_of!(ClassConstants, inv_mass) / 8;
+
+    /// The place of `inv_inertia` in the record, in `f64`.
+    pub const INV_INERTIA: usize = std::mem::offset_of!(ClassConstants, inv_inertia) / 8;
+
     /// Derives the constants of `class` in `fluid` under gravity of magnitude `g` (m/s²).
     pub fn new(class: &ParticleClass, fluid: &FluidProperties, g: f64) -> Self {
         let d = class.diameter;

@@ -366,6 +366,7 @@ impl World {
             dt: self.config.dt,
             lambda: self.config.velocity_prediction,
             period: self.config.domain.periodic_length,
+            lanes: self.lanes,
         };
         let moved = integrate::kick_drift(
             &mut self.state,
@@ -444,6 +445,7 @@ impl World {
             &self.buffers.torque,
             &self.constants,
             self.config.dt,
+            self.lanes,
         );
         self.steps += 1;
     }

@@ -15,7 +15,7 @@
 use super::{Config, ForceBuffers, PairForce, View};
 use crate::contact::{ContactLaw, Geometry, PairTable, PAIR_NUMBERS};
 use crate::integrate::Kinematics;
-use crate::lanes::{self, F64x4, LaneSet, Lanes, Real, MAX_LANES};
+use crate::lanes::{self, LaneSet, LaneTask, Lanes, Real, MAX_LANES};
 use crate::neighbour::NeighbourList;
 use crate::Vec3;
 use nalgebra::Vector3;
@@ -90,36 +90,31 @@ struct Scene<'a, P> {
     config: &'a Config,
 }
 
+/// The pairs of one block with the contact law `L`, as a task for any lane type.
+struct BlockTask<'a, 'b, L: ContactLaw> {
+    block: &'b mut Block<'a>,
+    view: &'b View<'b>,
+    table: &'b PairTable<L::Pair<f64>>,
+}
+
+impl<L: ContactLaw> LaneTask for BlockTask<'_, '_, L> {
+    type Output = f64;
+
+    #[inline(always)]
+    fn run<R: Lanes>(self) -> f64 {
+        self.block.compute_in::<L, R>(self.view, self.table)
+    }
+}
+
 impl Block<'_> {
     /// Computes every pair of the block with the lane set `set`; returns the largest
     /// overlap ratio (the same bits with any set).
     fn compute<L: ContactLaw>(&mut self, view: &View, table: &PairTable<L::Pair<f64>>, set: LaneSet) -> f64 {
-        match set {
-            // SAFETY: the world's set is one this processor has (`LaneSet::detect` and
-            // `World::set_lanes` check).
-            #[cfg(target_arch = "x86_64")]
-            LaneSet::Avx512 => unsafe { self.compute_avx512::<L>(view, table) },
-            // SAFETY: as above.
-            #[cfg(target_arch = "x86_64")]
-            LaneSet::Avx2 => unsafe { self.compute_avx2::<L>(view, table) },
-            _ => self.compute_in::<L, F64x4>(view, table),
-        }
-    }
-
-    /// [`Block::compute`] compiled for AVX-512F, with the lanes in two 512-bit registers
-    /// ([`lanes::Zmm2`]).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    fn compute_avx512<L: ContactLaw>(&mut self, view: &View, table: &PairTable<L::Pair<f64>>) -> f64 {
-        self.compute_in::<L, lanes::Zmm2>(view, table)
-    }
-
-    /// [`Block::compute`] compiled for AVX2, with the lanes in two 256-bit registers
-    /// ([`lanes::Ymm2`]).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn compute_avx2<L: ContactLaw>(&mut self, view: &View, table: &PairTable<L::Pair<f64>>) -> f64 {
-        self.compute_in::<L, lanes::Ymm2>(view, table)
+        set.run(BlockTask::<L> {
+            block: self,
+            view,
+            table,
+        })
     }
 
     /// The block's pairs in batches of [`Lanes::N`], in row order; the last batch, if short,
