@@ -348,3 +348,58 @@ fn available_lane_sets_are_accepted_and_others_refused() {
         }
     }
 }
+
+/// The largest overlap ratio δ / (2 min(r_i, r_j)) over the touching pairs and the wall
+/// contacts, computed here from the positions with the kernel's own operations (minimum
+/// image, δ = r_i + r_j − √(d·d), one division per contact).
+fn largest_overlap_ratio(world: &World) -> f64 {
+    let s = world.state();
+    let radius: Vec<f64> = world.class_constants().iter().map(|c| c.radius).collect();
+    let period = world.config().domain.periodic_length;
+    let nl = world.neighbours();
+    let mut worst = 0.0f64;
+    for k in 0..nl.len() {
+        let (i, j) = (nl.owner[k] as usize, nl.partner[k] as usize);
+        let (ri, rj) = (radius[s.class[i] as usize], radius[s.class[j] as usize]);
+        let d = dem::neighbour::minimum_image(s.position[j] - s.position[i], period);
+        let (dist2, reach) = (d.dot(&d), ri + rj);
+        if dist2 < reach * reach {
+            worst = worst.max((reach - dist2.sqrt()) / (2.0 * ri.min(rj)));
+        }
+    }
+    for (x, &c) in s.position.iter().zip(&s.class) {
+        let r = radius[c as usize];
+        for wall in &world.config().domain.walls {
+            let gap = wall.distance(x);
+            if gap < r {
+                worst = worst.max((r - gap) / (2.0 * r));
+            }
+        }
+    }
+    worst
+}
+
+/// The overlap the guard checks is the largest ratio of any contact, to the bit, whichever
+/// lane set computes it: the kernel keeps the largest overlap per smaller radius and divides
+/// once, which gives the same number because a correctly rounded division keeps the order of
+/// its dividends. Compared after every step of the settling scene.
+#[test]
+fn largest_overlap_is_bit_identical_to_the_largest_ratio_of_any_contact() {
+    for set in LaneSet::ALL.into_iter().filter(|set| set.available()) {
+        let mut w = world();
+        w.set_lanes(set).expect("the set is available");
+        let mut touching = 0;
+        for step in 0..STEPS / 3 {
+            w.step(&QuiescentFluid).expect("the scene runs without error");
+            let expected = largest_overlap_ratio(&w);
+            assert_eq!(
+                w.max_overlap().to_bits(),
+                expected.to_bits(),
+                "{set:?}, step {step}: {} against {expected}",
+                w.max_overlap()
+            );
+            touching += usize::from(expected > 0.0);
+        }
+        assert!(touching > 0, "the scene must have overlapping contacts");
+    }
+}
