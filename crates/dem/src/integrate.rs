@@ -10,7 +10,7 @@
 //! suite), at the price of a smaller stable step under heavy damping. [`crate::stability`]
 //! derives the stable step for either.
 
-use crate::lanes::{self, LaneSet, LaneTask, Lanes, MAX_LANES};
+use crate::lanes::{self, LaneLoop, LaneSet, LaneTask, Lanes, MAX_LANES};
 use crate::particles::{ClassConstants, ParticleState};
 use crate::Vec3;
 use nalgebra::Vector3;
@@ -254,24 +254,15 @@ impl LaneTask for Drift<'_> {
     #[inline(always)]
     fn run<R: Lanes>(mut self) -> f64 {
         let n = self.x.len();
-        let full = n - n % R::N;
-        let mut moved = R::splat(0.0);
-        for q in (0..full).step_by(R::N) {
-            moved = self.particles::<R>(q, moved);
-        }
-        let mut last = 0.0;
-        for q in full..n {
-            last = self.particles::<f64>(q, last);
-        }
-        moved.to_array()[..R::N].iter().fold(last, |m, &d| m.max(d))
+        lanes::in_lanes::<R, _>(&mut self, n).into_iter().fold(0.0, f64::max)
     }
 }
 
-impl Drift<'_> {
+impl LaneLoop for Drift<'_> {
     /// Particles `q..q + N` of the block; returns `moved` raised, lane by lane, by their
     /// squared displacements since the last build.
     #[inline(always)]
-    fn particles<R: Lanes>(&mut self, q: usize, moved: R) -> R {
+    fn items<R: Lanes>(&mut self, q: usize, moved: R) -> R {
         let Scheme { dt, lambda, period, .. } = self.scheme;
         let (half, extra) = (R::splat(0.5 * dt), R::splat(2.0 * lambda - 1.0));
         let [inv_mass, inv_inertia, radius] = class_numbers::<R, 3>(
@@ -340,18 +331,9 @@ impl LaneTask for Kick<'_> {
     #[inline(always)]
     fn run<R: Lanes>(mut self) -> Option<usize> {
         let n = self.v.len();
-        let full = n - n % R::N;
         // 0 x is zero for a finite x and NaN otherwise, and a NaN survives the sum: one
         // sum per block tells whether a grain must be looked for.
-        let mut bad = R::splat(0.0);
-        for q in (0..full).step_by(R::N) {
-            bad = self.particles::<R>(q, bad);
-        }
-        let mut last = 0.0;
-        for q in full..n {
-            last = self.particles::<f64>(q, last);
-        }
-        if last == 0.0 && bad.to_array().iter().all(|b| *b == 0.0) {
+        if lanes::in_lanes::<R, _>(&mut self, n).iter().all(|b| *b == 0.0) {
             return None;
         }
         let finite = |v: &Vec3| v.iter().all(|c| c.is_finite());
@@ -361,10 +343,10 @@ impl LaneTask for Kick<'_> {
     }
 }
 
-impl Kick<'_> {
+impl LaneLoop for Kick<'_> {
     /// Particles `q..q + N` of the block; returns `bad` plus 0 x of each of their numbers.
     #[inline(always)]
-    fn particles<R: Lanes>(&mut self, q: usize, bad: R) -> R {
+    fn items<R: Lanes>(&mut self, q: usize, bad: R) -> R {
         let half = R::splat(0.5 * self.dt);
         let [inv_mass, inv_inertia] = class_numbers::<R, 2>(
             &self.loads,

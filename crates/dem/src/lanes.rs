@@ -265,6 +265,33 @@ unsafe fn run_avx2<T: LaneTask>(task: T) -> T::Output {
     task.run::<Ymm2>()
 }
 
+/// The body of a loop over items in lanes (particles, contacts): items `k..k + N` at a
+/// time, carrying a lane vector from one step to the next. See [`in_lanes`].
+pub(crate) trait LaneLoop {
+    /// Items `k..k + R::N`; returns `carry` updated by them.
+    fn items<R: Lanes>(&mut self, k: usize, carry: R) -> R;
+}
+
+/// Runs `body` over items `0..n`: full vectors of `R::N` items, then the rest one at a time
+/// with the same code (`f64` lanes), each carry starting at zero. Returns the lanes of the
+/// vector's carry (zero after the first `N`) and, last, the single lane's.
+#[inline(always)]
+pub(crate) fn in_lanes<R: Lanes, B: LaneLoop>(body: &mut B, n: usize) -> [f64; MAX_LANES + 1] {
+    let full = n - n % R::N;
+    let mut carry = R::splat(0.0);
+    for k in (0..full).step_by(R::N) {
+        carry = body.items::<R>(k, carry);
+    }
+    let mut last = 0.0;
+    for k in full..n {
+        last = body.items::<f64>(k, last);
+    }
+    let mut out = [0.0; MAX_LANES + 1];
+    out[..MAX_LANES].copy_from_slice(&carry.to_array());
+    out[MAX_LANES] = last;
+    out
+}
+
 /// A scalar of the contact laws: `f64` or a lane vector of them.
 pub trait Real:
     Scalar
