@@ -22,23 +22,25 @@ use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssi
 /// Applies the one-register helper `$f` to both registers of its operands.
 #[cfg(target_arch = "x86_64")]
 macro_rules! both {
-    ($f:ident, $($operand:expr),+) => {
+    ($f:path, $($operand:expr),+) => {
         // SAFETY: the instruction set is available wherever the type exists.
         unsafe { [$f($($operand[0]),+), $f($($operand[1]),+)] }
     };
 }
 
 /// Implements the arithmetic, [`Real`] and `PartialEq` of a lane type that holds two
-/// registers (`$name([$register; 2])`), from the helper functions of the invoking module, each
-/// one instruction on one register: `add`, `sub`, `mul`, `div`, `sqrt`, `min`, `negate`,
-/// `splat` (of one register), `greater`, `less` (to `$mask`), `blend(mask, yes, no)` and
-/// `any(mask, mask)`. The helpers are `unsafe` (their instruction set must be available);
-/// the type is only made inside functions compiled for it, see the modules.
+/// registers (`$name([$register; 2])`), each operation one instruction on each register: the
+/// intrinsics named for `add`, `sub`, `mul`, `div`, `sqrt`, `min` and `splat`, and the helper
+/// functions of the invoking module `negate`, `greater`, `less` (to `$mask`),
+/// `blend(mask, yes, no)` and `any(mask, mask)`. Intrinsics and helpers are `unsafe` (their
+/// instruction set must be available); the type is only made inside functions compiled for
+/// it, see the modules.
 #[cfg(target_arch = "x86_64")]
 macro_rules! two_register_lanes {
-    ($name:ident, $register:ty, $mask:ty) => {
+    ($name:ident, $register:ty, $mask:ty; add: $add:path, sub: $sub:path, mul: $mul:path, div: $div:path,
+     sqrt: $sqrt:path, min: $min:path, splat: $splat:path) => {
         macro_rules! operator {
-            ($op:ident, $method:ident, $assign:ident, $assign_method:ident, $f:ident) => {
+            ($op:ident, $method:ident, $assign:ident, $assign_method:ident, $f:path) => {
                 impl std::ops::$op for $name {
                     type Output = $name;
                     #[inline(always)]
@@ -55,10 +57,10 @@ macro_rules! two_register_lanes {
             };
         }
 
-        operator!(Add, add, AddAssign, add_assign, add);
-        operator!(Sub, sub, SubAssign, sub_assign, sub);
-        operator!(Mul, mul, MulAssign, mul_assign, mul);
-        operator!(Div, div, DivAssign, div_assign, div);
+        operator!(Add, add, AddAssign, add_assign, $add);
+        operator!(Sub, sub, SubAssign, sub_assign, $sub);
+        operator!(Mul, mul, MulAssign, mul_assign, $mul);
+        operator!(Div, div, DivAssign, div_assign, $div);
 
         impl std::ops::Neg for $name {
             type Output = $name;
@@ -92,20 +94,20 @@ macro_rules! two_register_lanes {
             #[inline(always)]
             fn splat(x: f64) -> Self {
                 // SAFETY: the instruction set is available wherever the type exists.
-                let v = unsafe { splat(x) };
+                let v = unsafe { $splat(x) };
                 $name([v, v])
             }
 
             #[inline(always)]
             fn sqrt(self) -> Self {
-                $name(both!(sqrt, self.0))
+                $name(both!($sqrt, self.0))
             }
 
             /// `vminpd` returns its second operand where the first is not below it, NaN
             /// included: the scalar [`Real::min`](crate::lanes::Real::min).
             #[inline(always)]
             fn min(self, other: Self) -> Self {
-                $name(both!(min, self.0, other.0))
+                $name(both!($min, self.0, other.0))
             }
 
             #[inline(always)]

@@ -20,49 +20,19 @@ use std::arch::x86_64::*;
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Ymm2([__m256d; 2]);
 
-two_register_lanes!(Ymm2, __m256d, __m256d);
+two_register_lanes!(
+    Ymm2, __m256d, __m256d;
+    add: _mm256_add_pd, sub: _mm256_sub_pd, mul: _mm256_mul_pd, div: _mm256_div_pd,
+    sqrt: _mm256_sqrt_pd, min: _mm256_min_pd, splat: _mm256_set1_pd
+);
 
-// One instruction each, on one register; see `two_register_lanes`.
+// The helpers of `two_register_lanes` that are more than an intrinsic's name: one
+// instruction each, on one register.
 // SAFETY (all): AVX must be available.
-
-#[inline(always)]
-unsafe fn add(a: __m256d, b: __m256d) -> __m256d {
-    _mm256_add_pd(a, b)
-}
-
-#[inline(always)]
-unsafe fn sub(a: __m256d, b: __m256d) -> __m256d {
-    _mm256_sub_pd(a, b)
-}
-
-#[inline(always)]
-unsafe fn mul(a: __m256d, b: __m256d) -> __m256d {
-    _mm256_mul_pd(a, b)
-}
-
-#[inline(always)]
-unsafe fn div(a: __m256d, b: __m256d) -> __m256d {
-    _mm256_div_pd(a, b)
-}
-
-#[inline(always)]
-unsafe fn sqrt(a: __m256d) -> __m256d {
-    _mm256_sqrt_pd(a)
-}
-
-#[inline(always)]
-unsafe fn min(a: __m256d, b: __m256d) -> __m256d {
-    _mm256_min_pd(a, b)
-}
 
 #[inline(always)]
 unsafe fn negate(a: __m256d) -> __m256d {
     _mm256_xor_pd(a, _mm256_set1_pd(-0.0))
-}
-
-#[inline(always)]
-unsafe fn splat(x: f64) -> __m256d {
-    _mm256_set1_pd(x)
 }
 
 /// `a > b`, ordered and quiet: false where either is NaN.

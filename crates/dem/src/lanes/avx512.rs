@@ -22,49 +22,19 @@ use std::arch::x86_64::*;
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Zmm2([__m512d; 2]);
 
-two_register_lanes!(Zmm2, __m512d, __mmask8);
+two_register_lanes!(
+    Zmm2, __m512d, __mmask8;
+    add: _mm512_add_pd, sub: _mm512_sub_pd, mul: _mm512_mul_pd, div: _mm512_div_pd,
+    sqrt: _mm512_sqrt_pd, min: _mm512_min_pd, splat: _mm512_set1_pd
+);
 
-// One instruction each, on one register; see `two_register_lanes`.
+// The helpers of `two_register_lanes` that are more than an intrinsic's name: one
+// instruction each, on one register.
 // SAFETY (all): AVX-512F must be available.
-
-#[inline(always)]
-unsafe fn add(a: __m512d, b: __m512d) -> __m512d {
-    _mm512_add_pd(a, b)
-}
-
-#[inline(always)]
-unsafe fn sub(a: __m512d, b: __m512d) -> __m512d {
-    _mm512_sub_pd(a, b)
-}
-
-#[inline(always)]
-unsafe fn mul(a: __m512d, b: __m512d) -> __m512d {
-    _mm512_mul_pd(a, b)
-}
-
-#[inline(always)]
-unsafe fn div(a: __m512d, b: __m512d) -> __m512d {
-    _mm512_div_pd(a, b)
-}
-
-#[inline(always)]
-unsafe fn sqrt(a: __m512d) -> __m512d {
-    _mm512_sqrt_pd(a)
-}
-
-#[inline(always)]
-unsafe fn min(a: __m512d, b: __m512d) -> __m512d {
-    _mm512_min_pd(a, b)
-}
 
 #[inline(always)]
 unsafe fn negate(a: __m512d) -> __m512d {
     _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(a), _mm512_set1_epi64(i64::MIN)))
-}
-
-#[inline(always)]
-unsafe fn splat(x: f64) -> __m512d {
-    _mm512_set1_pd(x)
 }
 
 /// `a > b`, ordered and quiet: false where either is NaN.
