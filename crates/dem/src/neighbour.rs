@@ -24,6 +24,9 @@ pub fn minimum_image(mut d: Vec3, period: Option<f64>) -> Vec3 {
     d
 }
 
+/// Grains per parallel task of the cell search.
+const SEARCH_CHUNK: usize = 256;
+
 /// The Verlet list with its per-pair tangential springs.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
@@ -109,34 +112,27 @@ impl Grid {
         (c[0] * self.dims[1] + c[1]) * self.dims[2] + c[2]
     }
 
-    /// The cells within `reach` (m) of cell `c` along each axis (itself included), periodic
-    /// in x where set, as runs of consecutive cell indices (a run spans z): each run's grains
-    /// are one contiguous slice of the cell-sorted members.
-    fn around(&self, c: [usize; 3], reach: f64, out: &mut Vec<(usize, usize)>) {
+    /// The cells that hold a point within `reach` (m) of `p` along each axis, periodic in x
+    /// where set, as runs of consecutive cell indices (a run spans z): each run's grains are
+    /// one contiguous slice of the cell-sorted members.
+    fn around(&self, p: &Vec3, reach: f64, out: &mut Vec<(usize, usize)>) {
         out.clear();
-        let span = [0, 1, 2].map(|k| (reach / self.size[k]).ceil() as i64);
+        let bound = |k: usize, x: f64| ((x - self.origin[k]) / self.size[k]).floor() as i64;
+        let clamp = |k: usize, c: i64| c.clamp(0, self.dims[k] as i64 - 1) as usize;
         let nx = self.dims[0] as i64;
-        let (x_lo, x_hi) = if self.periodic_x && 2 * span[0] + 1 >= nx {
+        let (x_lo, x_hi) = (bound(0, p.x - reach), bound(0, p.x + reach));
+        let (x_lo, x_hi) = if !self.periodic_x {
+            (clamp(0, x_lo) as i64, clamp(0, x_hi) as i64)
+        } else if x_hi - x_lo + 1 >= nx {
             (0, nx - 1)
         } else {
-            (c[0] as i64 - span[0], c[0] as i64 + span[0])
+            (x_lo, x_hi)
         };
-        let z_lo = (c[2] as i64 - span[2]).max(0) as usize;
-        let z_hi = (c[2] as i64 + span[2]).min(self.dims[2] as i64 - 1) as usize;
+        let (y_lo, y_hi) = (clamp(1, bound(1, p.y - reach)), clamp(1, bound(1, p.y + reach)));
+        let (z_lo, z_hi) = (clamp(2, bound(2, p.z - reach)), clamp(2, bound(2, p.z + reach)));
         for x in x_lo..=x_hi {
-            let x = if self.periodic_x {
-                x.rem_euclid(nx)
-            } else if x < 0 || x >= nx {
-                continue;
-            } else {
-                x
-            };
-            for dy in -span[1]..=span[1] {
-                let y = c[1] as i64 + dy;
-                if y < 0 || y >= self.dims[1] as i64 {
-                    continue;
-                }
-                let (x, y) = (x as usize, y as usize);
+            let x = x.rem_euclid(nx) as usize;
+            for y in y_lo..=y_hi {
                 out.push((self.index([x, y, z_lo]), self.index([x, y, z_hi])));
             }
         }
@@ -171,9 +167,11 @@ impl NeighbourList {
     /// the tangential springs of pairs that stay listed.
     ///
     /// The cells are sized for the smallest pair (2 r_min + skin), and each pair is found by
-    /// the search of its larger grain (of equal grains, the one with the lower index), which
+    /// the search of its larger grain (of equal grains, the one earlier in cell order), which
     /// needs to look only as far as 2 r + skin: in a bed of mostly small grains with a few three
-    /// times larger, the small grains' searches stay within their neighbouring cells.
+    /// times larger, the small grains' searches stay within their neighbouring cells, and
+    /// read only the later half of them. The list does not depend on who found a pair: its
+    /// rows are sorted.
     pub fn build(&mut self, positions: &[Vec3], class: &[u16], radius: &[f64], period: Option<f64>) {
         let n = positions.len();
         let r_min = radius.iter().cloned().fold(f64::INFINITY, f64::min);
@@ -183,65 +181,121 @@ impl NeighbourList {
         let (cell_row, cell_members) = counting_sort(&cells, n_cells);
         let skin = self.skin;
 
-        let found: Vec<Vec<u32>> = (0..n)
-            .into_par_iter()
-            .with_min_len(256)
-            .map_init(Vec::new, |around, p| {
-                let xp = positions[p];
-                let rp = radius[class[p] as usize];
-                grid.around(grid.coords(&xp), 2.0 * rp + skin, around);
-                let mut qs = Vec::new();
-                for &(first, last) in around.iter() {
-                    for &q in &cell_members[cell_row[first] as usize..cell_row[last + 1] as usize] {
-                        let rq = radius[class[q as usize] as usize];
-                        if rq > rp || (rq == rp && q as usize <= p) {
+        // The grains in cell order with their radii: a search reads the members of a run of
+        // cells as one contiguous slice. The searches go in cell order too, so that
+        // neighbouring searches read the same cells.
+        let sorted: Vec<[f64; 4]> = cell_members
+            .iter()
+            .map(|&q| {
+                let x = positions[q as usize];
+                [x.x, x.y, x.z, radius[class[q as usize] as usize]]
+            })
+            .collect();
+        let found: Vec<Vec<(u32, u32)>> = cell_members
+            .par_chunks(SEARCH_CHUNK)
+            .enumerate()
+            .map(|(chunk, searchers)| {
+                // Each candidate is written at `kept`, which moves on only for a listed pair:
+                // the tests are unpredictable, so they choose an index, not a branch.
+                let (mut around, mut pairs, mut kept) = (Vec::new(), Vec::new(), 0);
+                for (k, &p) in (chunk * SEARCH_CHUNK..).zip(searchers) {
+                    let xp = positions[p as usize];
+                    let rp = radius[class[p as usize] as usize];
+                    // The smallest grains find only their equals, and only those later in cell
+                    // order: the earlier half of the runs is skipped.
+                    let from = if rp == r_min { k + 1 } else { 0 };
+                    grid.around(&xp, 2.0 * rp + skin, &mut around);
+                    for &(first, last) in around.iter() {
+                        let run = (cell_row[first] as usize).max(from)..cell_row[last + 1] as usize;
+                        if run.is_empty() {
                             continue;
                         }
-                        let cut = rp + rq + skin;
-                        if minimum_image(positions[q as usize] - xp, period).norm_squared() < cut * cut {
-                            qs.push(q);
+                        if pairs.len() < kept + run.len() {
+                            pairs.resize(2 * (kept + run.len()), (0, 0));
+                        }
+                        let start = run.start;
+                        for (l, (&q, &[x, y, z, rq])) in cell_members[run.clone()].iter().zip(&sorted[run]).enumerate()
+                        {
+                            let cut = rp + rq + skin;
+                            let near = minimum_image(Vec3::new(x, y, z) - xp, period).norm_squared() < cut * cut;
+                            let searched_here = (rq < rp) | ((rq == rp) & (start + l > k));
+                            pairs[kept] = (p.min(q), p.max(q));
+                            kept += (near & searched_here) as usize;
                         }
                     }
                 }
-                qs
+                pairs.truncate(kept);
+                pairs
             })
             .collect();
 
-        // Rows by first particle i = min(p, q), partners ascending.
+        // Rows by first particle i, partners ascending.
         let mut row = vec![0u32; n + 1];
-        for (p, qs) in found.iter().enumerate() {
-            for &q in qs {
-                row[p.min(q as usize) + 1] += 1;
-            }
+        for &(i, _) in found.iter().flatten() {
+            row[i as usize + 1] += 1;
         }
         for i in 0..n {
             row[i + 1] += row[i];
         }
         let mut fill = row.clone();
         let mut partner = vec![0u32; row[n] as usize];
-        for (p, qs) in found.iter().enumerate() {
-            for &q in qs {
-                let (i, j) = (p.min(q as usize), p.max(q as usize));
-                partner[fill[i] as usize] = j as u32;
-                fill[i] += 1;
+        for &(i, j) in found.iter().flatten() {
+            partner[fill[i as usize] as usize] = j;
+            fill[i as usize] += 1;
+        }
+        // Per block of rows, in parallel: the rows sorted, then each pair's first particle,
+        // classes and spring (carried over from the old list by a merge of the two sorted
+        // rows).
+        let pairs = partner.len();
+        let (mut owner, mut kind, mut spring) = (vec![0u32; pairs], vec![0u32; pairs], vec![Vec3::zeros(); pairs]);
+        let classes = radius.len() as u32;
+        let old_rows = if self.row.len() == n + 1 { n } else { 0 };
+        let mut blocks = Vec::with_capacity(n / SEARCH_CHUNK + 1);
+        let (mut p_rest, mut o_rest, mut k_rest, mut s_rest) =
+            (&mut partner[..], &mut owner[..], &mut kind[..], &mut spring[..]);
+        for first in (0..n).step_by(SEARCH_CHUNK) {
+            let last = (first + SEARCH_CHUNK).min(n);
+            let len = (row[last] - row[first]) as usize;
+            let (p, pr) = std::mem::take(&mut p_rest).split_at_mut(len);
+            let (o, or) = std::mem::take(&mut o_rest).split_at_mut(len);
+            let (k, kr) = std::mem::take(&mut k_rest).split_at_mut(len);
+            let (s, sr) = std::mem::take(&mut s_rest).split_at_mut(len);
+            (p_rest, o_rest, k_rest, s_rest) = (pr, or, kr, sr);
+            blocks.push((first..last, p, o, k, s));
+        }
+        blocks.into_par_iter().for_each(|(rows, partner, owner, kind, spring)| {
+            let base = row[rows.start] as usize;
+            for i in rows {
+                let listed = row[i] as usize - base..row[i + 1] as usize - base;
+                let partner = &mut partner[listed.clone()];
+                partner.sort_unstable();
+                let old = if i < old_rows {
+                    self.row[i] as usize..self.row[i + 1] as usize
+                } else {
+                    0..0
+                };
+                let (old_partner, old_spring) = (&self.partner[old.clone()], &self.spring[old]);
+                let mut m = 0;
+                for ((&j, (o, k)), s) in partner
+                    .iter()
+                    .zip(owner[listed.clone()].iter_mut().zip(&mut kind[listed.clone()]))
+                    .zip(&mut spring[listed])
+                {
+                    *o = i as u32;
+                    *k = class[i] as u32 * classes + class[j as usize] as u32;
+                    while m < old_partner.len() && old_partner[m] < j {
+                        m += 1;
+                    }
+                    if m < old_partner.len() && old_partner[m] == j {
+                        *s = old_spring[m];
+                    }
+                }
             }
-        }
-        for i in 0..n {
-            partner[row[i] as usize..row[i + 1] as usize].sort_unstable();
-        }
-        let spring = self.carry_springs(&row, &partner);
-        self.owner = (0..n)
-            .flat_map(|i| std::iter::repeat_n(i as u32, (row[i + 1] - row[i]) as usize))
-            .collect();
+        });
         let partners: Vec<usize> = partner.iter().map(|&j| j as usize).collect();
         let (by_partner_row, by_partner) = counting_sort(&partners, n);
-        let classes = radius.len() as u32;
-        self.kind = self
-            .owner
-            .iter()
-            .zip(&partner)
-            .map(|(&i, &j)| class[i as usize] as u32 * classes + class[j as usize] as u32)
-            .collect();
+        self.owner = owner;
+        self.kind = kind;
         self.partner = partner;
         self.row = row;
         self.by_partner = by_partner;
@@ -249,37 +303,6 @@ impl NeighbourList {
         self.spring = spring;
         self.reference = positions.to_vec();
         self.builds += 1;
-    }
-
-    /// The springs of the new list (rows `row`, partners `partner`), taken from the old list
-    /// where a pair was listed before (a merge of two sorted rows per particle).
-    fn carry_springs(&self, row: &[u32], partner: &[u32]) -> Vec<Vec3> {
-        let n = row.len() - 1;
-        let old_rows = if self.row.len() == n + 1 { n } else { 0 };
-        (0..n)
-            .into_par_iter()
-            .with_min_len(256)
-            .flat_map_iter(|i| {
-                let old = if i < old_rows {
-                    self.row[i] as usize..self.row[i + 1] as usize
-                } else {
-                    0..0
-                };
-                let old_partner = &self.partner[old.clone()];
-                let old_spring = &self.spring[old];
-                let mut k = 0;
-                partner[row[i] as usize..row[i + 1] as usize].iter().map(move |&j| {
-                    while k < old_partner.len() && old_partner[k] < j {
-                        k += 1;
-                    }
-                    if k < old_partner.len() && old_partner[k] == j {
-                        old_spring[k]
-                    } else {
-                        Vec3::zeros()
-                    }
-                })
-            })
-            .collect()
     }
 }
 
@@ -307,11 +330,12 @@ mod tests {
     use rand::{Rng, SeedableRng};
 
     /// Every pair within the cut-off is listed once and no other, against a brute-force
-    /// search, in a periodic box whose x length holds fewer than three cells.
+    /// search, in a periodic box whose x length holds fewer than three cells; with three sizes, so
+    /// that equal grains are found both by the half search of the smallest and by the full one.
     #[test]
     fn cell_search_finds_exactly_the_brute_force_pairs() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-        let radius = [0.5e-3, 1.5e-3];
+        let radius = [0.5e-3, 1.5e-3, 1.0e-3];
         for &(period, n) in &[(Some(0.012), 60usize), (Some(0.05), 400), (None, 300)] {
             let positions: Vec<Vec3> = (0..n)
                 .map(|_| {
@@ -322,7 +346,7 @@ mod tests {
                     )
                 })
                 .collect();
-            let class: Vec<u16> = (0..n).map(|_| rng.gen_range(0..2)).collect();
+            let class: Vec<u16> = (0..n).map(|_| rng.gen_range(0..3)).collect();
             let mut list = NeighbourList::new(0.4e-3);
             list.build(&positions, &class, &radius, period);
             let mut expected = Vec::new();
