@@ -99,6 +99,11 @@ pub struct Scheme {
 }
 
 /// Particles per parallel task of the integration loops.
+///
+/// Each block is a task of its own (`with_max_len(1)`), so that a thread that runs out of
+/// work takes the other's next block: rayon's default halves would leave one thread waiting
+/// for the other's rest, and the cost of a block varies (the grains at the walls, the pairs
+/// of a row). On two threads this gave about 4 % (`sheetflow bench --threads 2`).
 const BLOCK: usize = 256;
 
 /// What a kick reads of the whole world: the forces and torques at the current time, and the
@@ -140,6 +145,7 @@ pub fn kick_drift(
         .zip(state.angular_velocity.par_chunks_mut(BLOCK))
         .zip(kinematics.par_chunks_mut(BLOCK))
         .enumerate()
+        .with_max_len(1)
         .map(|(b, (((x, v), w), kinematics))| {
             let first = b * BLOCK;
             let reference = (!stale).then(|| &reference[first..first + x.len()]);
@@ -179,6 +185,7 @@ pub fn kick(
         .par_chunks_mut(BLOCK)
         .zip(state.angular_velocity.par_chunks_mut(BLOCK))
         .enumerate()
+        .with_max_len(1)
         .map(|(b, (v, w))| {
             let first = b * BLOCK;
             lanes.run(Kick {

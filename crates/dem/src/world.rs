@@ -17,6 +17,11 @@ pub use budget::{ClassBudget, ForceBudget, Term};
 use pairs::pair_forces;
 
 /// Particles per parallel task of the per-particle loops.
+///
+/// Each block is a task of its own (`with_max_len(1)`), so that a thread that runs out of
+/// work takes the other's next block: rayon's default halves would leave one thread waiting
+/// for the other's rest, and the cost of a block varies (the grains at the walls, the pairs
+/// of a row). On two threads this gave about 4 % (`sheetflow bench --threads 2`).
 const BLOCK: usize = 256;
 
 /// The computational domain: an optional periodic x and a set of flat walls.
@@ -853,6 +858,7 @@ fn particle_forces<L: ContactLaw>(
         .zip(out.torque.par_chunks_mut(BLOCK))
         .zip(out.wall_spring.par_chunks_mut(BLOCK * n_walls))
         .enumerate()
+        .with_max_len(1)
         .map(|(b, ((forces, torques), wall_springs))| {
             let mut worst = 0.0f64;
             for (q, (force, torque)) in forces.iter_mut().zip(torques.iter_mut()).enumerate() {

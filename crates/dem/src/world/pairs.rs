@@ -22,6 +22,11 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 
 /// Particles per parallel task of the pair kernel.
+///
+/// Each block is a task of its own (`with_max_len(1)`), so that a thread that runs out of
+/// work takes the other's next block: rayon's default halves would leave one thread waiting
+/// for the other's rest, and the cost of a block varies (the grains at the walls, the pairs
+/// of a row). On two threads this gave about 4 % (`sheetflow bench --threads 2`).
 const PAIR_CHUNK: usize = 256;
 
 /// Computes the force of every listed pair, in parallel over blocks of first particles, into
@@ -66,6 +71,7 @@ pub(super) fn pair_forces<L: ContactLaw>(
     let set = view.lanes;
     blocks
         .into_par_iter()
+        .with_max_len(1)
         .map(|mut block| block.compute::<L>(view, table, set))
         .reduce(|| 0.0, f64::max)
 }
