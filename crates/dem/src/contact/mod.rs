@@ -177,6 +177,7 @@ pub struct PairTable<P> {
     classes: usize,
     particle: Vec<P>,
     numbers: Vec<[f64; PAIR_NUMBERS]>,
+    uniform: [Option<f64>; PAIR_NUMBERS],
     wall: Vec<P>,
 }
 
@@ -196,9 +197,15 @@ impl<P: Copy> PairTable<P> {
             }
         }
         let wall = sides.iter().map(|a| make(a, &Partner::Wall(wall))).collect();
+        let numbers: Vec<[f64; PAIR_NUMBERS]> = particle.iter().map(numbers).collect();
+        let uniform = std::array::from_fn(|k| {
+            let first = numbers.first().map(|row| row[k]);
+            first.filter(|v| numbers.iter().all(|row| row[k].to_bits() == v.to_bits()))
+        });
         PairTable {
             classes: sides.len(),
-            numbers: particle.iter().map(numbers).collect(),
+            numbers,
+            uniform,
             particle,
             wall,
         }
@@ -212,6 +219,12 @@ impl<P: Copy> PairTable<P> {
     /// The rows of numbers of the particle pairs, indexed by c_i × classes + c_j.
     pub fn particle_numbers(&self) -> &[[f64; PAIR_NUMBERS]] {
         &self.numbers
+    }
+
+    /// For each number of the rows, its value where every particle pair has the same (the
+    /// pair kernel then needs no gather for it), or `None`.
+    pub fn uniform_numbers(&self) -> &[Option<f64>; PAIR_NUMBERS] {
+        &self.uniform
     }
 
     /// The constants of a particle pair of classes `a` and `b`.

@@ -233,4 +233,43 @@ mod tests {
         let eq13_wall = (2.0 / 9.0 * di * e * e * load).cbrt();
         assert!((wall.kn / eq13_wall - 1.0).abs() < 1e-12);
     }
+
+    /// The pair kernel skips the gather of a constant the table marks uniform, so the mark
+    /// must hold exactly the constants that every class pair shares: with LIGGGHTS-style
+    /// constants k_n, k_t and μ (the damping scales with the reduced mass), with the paper's
+    /// only μ (k_n depends on the sizes, eq. 13).
+    #[test]
+    fn uniform_numbers_are_the_constants_every_class_pair_shares() {
+        let material = Material {
+            youngs_modulus: 5.0e5,
+            poisson_ratio: 0.3,
+        };
+        let sides = [(5.15e-3, 1e-4), (15.6e-3, 3e-3)].map(|(d, mass)| Side {
+            radius: d / 2.0,
+            mass,
+            material,
+        });
+        let explicit = VoigtStiffness::Explicit {
+            kn: 200.0,
+            kt: 76.9,
+            gamma_n: 3700.0,
+            gamma_t: 1850.0,
+        };
+        let paper = VoigtStiffness::Hertz {
+            reference_load: 1.7e-3,
+            damping_ratio: 1.0,
+        };
+        for (stiffness, expected) in [
+            (explicit, [Some(200.0), Some(76.9), None, None, Some(0.4)]),
+            (paper, [None, None, None, None, Some(0.4)]),
+        ] {
+            let table = super::super::PairTable::build(
+                &sides,
+                material,
+                |a, b| Voigt::pair(&stiffness, 0.4, false, a, b),
+                Voigt::numbers,
+            );
+            assert_eq!(table.uniform_numbers()[..5], expected, "{stiffness:?}");
+        }
+    }
 }

@@ -92,6 +92,7 @@ struct Block<'a> {
 struct Scene<'a, P> {
     kinematics: &'a [Kinematics],
     numbers: &'a [[f64; PAIR_NUMBERS]],
+    uniform: &'a [Option<f64>; PAIR_NUMBERS],
     like: &'a P,
     config: &'a Config,
 }
@@ -130,6 +131,7 @@ impl Block<'_> {
         let scene = Scene {
             kinematics: view.kinematics,
             numbers: table.particle_numbers(),
+            uniform: table.uniform_numbers(),
             like: table.particle(0, 0),
             config: view.config,
         };
@@ -223,12 +225,10 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Bl
             [$(unsafe { R::gather($base.add($k), $offsets) }),*]
         };
     }
+    // Each field is gathered where it is first needed, so that fewer numbers are live at
+    // once: a lane vector is two registers, and the kernel has no registers to spare.
     let [xa, ya, za, ra] = fields!(base, &first; 0, 1, 2, 3);
     let [xb, yb, zb, rb] = fields!(base, &second; 0, 1, 2, 3);
-    let [vxa, vya, vza, wxa, wya, wza] = fields!(base, &first; 4, 5, 6, 7, 8, 9);
-    let [vxb, vyb, vzb, wxb, wyb, wzb] = fields!(base, &second; 4, 5, 6, 7, 8, 9);
-    let constants = fields!(constants, &rows; 0, 1, 2, 3, 4, 5, 6, 7);
-    let constants = L::from_numbers(&constants, scene.like);
     let d = Vector3::new(xb - xa, yb - ya, zb - za);
     let separation = match scene.config.domain.periodic_length {
         Some(length) => Vector3::new(lanes::minimum_image(d.x, length), d.y, d.z),
@@ -241,7 +241,11 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Bl
     let dist = dist2.sqrt();
     let n = separation * (R::splat(1.0) / dist);
     let overlap = reach - dist;
+    let [wxa, wya, wza] = fields!(base, &first; 7, 8, 9);
+    let [wxb, wyb, wzb] = fields!(base, &second; 7, 8, 9);
     let spin = Vector3::new(wxa, wya, wza) * ra + Vector3::new(wxb, wyb, wzb) * rb;
+    let [vxa, vya, vza] = fields!(base, &first; 4, 5, 6);
+    let [vxb, vyb, vzb] = fields!(base, &second; 4, 5, 6);
     let rel = Vector3::new(vxa, vya, vza) - Vector3::new(vxb, vyb, vzb) + lanes::cross(&spin, &n);
     let vn = rel.dot(&n);
     let g = Geometry {
@@ -250,6 +254,17 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Bl
         normal_speed: vn,
         tangential_velocity: rel - n * vn,
     };
+    // A constant that every pair shares is not gathered (in the benchmark scene k_n, k_t
+    // and μ).
+    macro_rules! constants {
+        ($($k:expr),*) => {
+            [$(match scene.uniform[$k] {
+                Some(value) => R::splat(value),
+                None => fields!(constants, &rows; $k)[0],
+            }),*]
+        };
+    }
+    let constants = L::from_numbers(&constants!(0, 1, 2, 3, 4, 5, 6, 7), scene.like);
     assert!(batch.springs.len() == R::N && batch.pairs.len() == R::N);
     // SAFETY: the batch's springs are `N` consecutive 3-vectors (asserted just above).
     let mut spring = unsafe { R::load_vec3s(batch.springs.as_ptr().cast()) };
