@@ -98,12 +98,9 @@ pub struct Scheme {
     pub lanes: LaneSet,
 }
 
-/// Particles per parallel task of the integration loops.
-///
-/// Each block is a task of its own (`with_max_len(1)`), so that a thread that runs out of
-/// work takes the other's next block: rayon's default halves would leave one thread waiting
-/// for the other's rest, and the cost of a block varies (the grains at the walls, the pairs
-/// of a row). On two threads this gave about 4 % (`sheetflow bench --threads 2`).
+/// Particles per parallel task of the integration loops, each block a task of its own as in
+/// the force stage (see `BLOCK` in `world.rs`). The work per grain is the same here, and
+/// blocks of 128 measured no faster.
 const BLOCK: usize = 256;
 
 /// What a kick reads of the whole world: the forces and torques at the current time, and the

@@ -24,7 +24,7 @@ pub fn minimum_image(mut d: Vec3, period: Option<f64>) -> Vec3 {
     d
 }
 
-/// Grains per parallel task of the cell search.
+/// Grains per parallel task of the cell search, and rows per task of the rows' completion.
 const SEARCH_CHUNK: usize = 256;
 
 /// The Verlet list with its per-pair tangential springs.

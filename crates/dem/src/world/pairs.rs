@@ -21,13 +21,8 @@ use crate::Vec3;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-/// Particles per parallel task of the pair kernel.
-///
-/// Each block is a task of its own (`with_max_len(1)`), so that a thread that runs out of
-/// work takes the other's next block: rayon's default halves would leave one thread waiting
-/// for the other's rest, and the cost of a block varies (the grains at the walls, the pairs
-/// of a row). On two threads this gave about 4 % (`sheetflow bench --threads 2`), and
-/// blocks of 128 grains rather than 256 (a shorter wait for the last) another 7 %.
+/// First particles per parallel task of the pair kernel, each block a task of its own, for the
+/// reasons and with the size of the per-particle loops (see `BLOCK` in `world.rs`).
 const PAIR_CHUNK: usize = 128;
 
 /// Computes the force of every listed pair, in parallel over blocks of first particles, into
