@@ -606,8 +606,8 @@ impl Lanes for F64x4 {
     }
 }
 
-/// The minimum image of separations `dx` (m) along a periodic axis of length `length` (m):
-/// the same shift as [`crate::neighbour::minimum_image`] in each lane.
+/// The minimum image of separations `dx` (m) along a periodic axis of length `length` (m),
+/// lane by lane; [`crate::neighbour::minimum_image`] applies it to one 3-vector.
 #[inline(always)]
 pub fn minimum_image<R: Real>(dx: R, length: f64) -> R {
     let half = R::splat(0.5 * length);

@@ -7,19 +7,17 @@
 //! by j, so that forces computed per pair can be summed per particle in a fixed order: the
 //! result does not depend on the number of threads.
 
+use crate::lanes;
 use crate::Vec3;
 use rayon::prelude::*;
 
 /// Minimum-image difference along a periodic x of length `period` (if any), for two points
-/// whose x lies in [0, L).
+/// whose x lies in [0, L): the pair kernel's [`lanes::minimum_image`] of the x component, so
+/// that the list, the checks and the kernel shift alike.
 #[inline(always)]
 pub fn minimum_image(mut d: Vec3, period: Option<f64>) -> Vec3 {
     if let Some(l) = period {
-        if d.x > 0.5 * l {
-            d.x -= l;
-        } else if d.x < -0.5 * l {
-            d.x += l;
-        }
+        d.x = lanes::minimum_image(d.x, l);
     }
     d
 }
