@@ -10,7 +10,9 @@
 //! Each test first checks that the scene really exercised what it guards: grain–grain
 //! contacts with tangential springs, wall contacts, grains crossing the periodic boundary,
 //! and neighbour-list rebuilds that carry springs over. Nor may the result depend on the
-//! instruction set of the pair kernel (AVX-512, AVX2 or the portable lanes).
+//! instruction set of the pair kernel (AVX-512, AVX2 or the portable lanes), and the largest
+//! overlap the engine reports for its guard must be, to the bit, the largest of the contacts
+//! recomputed here from the positions.
 
 mod common;
 
@@ -380,9 +382,9 @@ fn largest_overlap_ratio(world: &World) -> f64 {
 }
 
 /// The overlap the guard checks is the largest ratio of any contact, to the bit, whichever
-/// lane set computes it: the kernel keeps the largest overlap per smaller radius and divides
-/// once, which gives the same number because a correctly rounded division keeps the order of
-/// its dividends. Compared after every step of the settling scene.
+/// lane set computes it and however its lanes are batched: a ratio computed another way (as
+/// δ · (1 / 2r), say) or a contact left out shows. Compared after every step of the settling
+/// scene.
 #[test]
 fn largest_overlap_is_bit_identical_to_the_largest_ratio_of_any_contact() {
     for set in LaneSet::ALL.into_iter().filter(|set| set.available()) {
