@@ -1,6 +1,8 @@
 //! The world: particles, walls, contacts and the time step.
 
-use crate::contact::{ContactLaw, ContactModel, Contacts, Geometry, HertzMindlin, PairTable, Side, Voigt};
+use crate::contact::{
+    rotate_into_tangent_plane, ContactLaw, ContactModel, Contacts, Geometry, HertzMindlin, PairTable, Side, Voigt,
+};
 use crate::fluid::{FluidField, FluidProperties};
 use crate::integrate;
 use crate::lanes::LaneSet;
@@ -904,6 +906,7 @@ fn particle_forces<L: ContactLaw>(
                         normal_speed: vn,
                         tangential_velocity: rel - n * vn,
                     };
+                    rotate_into_tangent_plane(spring, &n);
                     let cf = L::force(table.wall(c), &g, spring, dt);
                     f += cf.force;
                     lever += n.cross(&cf.tangential);

@@ -67,9 +67,9 @@ pub trait ContactLaw {
     type Pair<R: Real>: Copy + Send + Sync + std::fmt::Debug;
 
     /// The force on i for geometry `g`. `spring` is the contact's tangential spring
-    /// displacement in m (zero at first touch); the law rotates it into the current tangent
-    /// plane, advances it by the tangential velocity over `dt` (s) and truncates it at the
-    /// Coulomb limit. It has no branch that [`Real::select`] does not express, so that
+    /// displacement in m (zero at first touch), which the caller has turned into the current
+    /// tangent plane ([`rotate_into_tangent_plane`]); the law advances it by the tangential
+    /// velocity over `dt` (s) and truncates it at the Coulomb limit. It has no branch that [`Real::select`] does not express, so that
     /// contacts computed together in lanes give the bits each gives alone.
     fn force<R: Real>(pair: &Self::Pair<R>, g: &Geometry<R>, spring: &mut Vector3<R>, dt: R) -> ContactForce<R>;
 
@@ -305,19 +305,53 @@ impl ContactModel {
 }
 
 /// Rotates a tangential spring into the tangent plane of normal `n`, keeping its length (the
-/// contact frame turns with the pair; model.md §3). A spring normal to the plane (or zero)
-/// becomes zero.
+/// contact frame turns with the pair; model.md §3): the spring is projected onto the plane
+/// and scaled back by √q, q = |ξ|²/|ξ_p|² ≥ 1. A zero spring stays zero, and a spring along
+/// the normal (within [`ALONG_NORMAL`]) becomes zero: its projection is rounding, which has
+/// no direction to scale back. The pair kernel does the same with the separation in place of
+/// `n`, sharing one division with the normal's (`world/pairs.rs`).
 #[inline(always)]
 pub fn rotate_into_tangent_plane<R: Real>(spring: &mut Vector3<R>, n: &Vector3<R>) {
     let length2 = spring.dot(spring);
     let projected = *spring - n * spring.dot(n);
     let p2 = projected.dot(&projected);
     let zero = R::splat(0.0);
-    *spring = projected * R::select(p2.gt(zero), (length2 / p2).sqrt(), zero);
+    // A spring that is not turned takes q = 1 and is zeroed.
+    let turned = p2.gt(R::splat(ALONG_NORMAL) * length2);
+    let q = R::select(turned, length2 / p2, R::splat(1.0));
+    *spring = projected * R::select(turned, sqrt_near_one(q), zero);
 }
 
-/// Advances the tangential spring and applies Coulomb's limit to it (eqs. 8–9): the spring is
-/// rotated into the tangent plane, extended by `vt · dt`, and, when its elastic force `kt |ξ|`
+/// √q for the rescaling of a turned spring, q ≥ 1 (up to rounding).
+///
+/// The normal turns little in a step, so q is within [`NEAR_ONE`] of one in nearly every
+/// contact, and there √q is q/√q with 1/√q from two Newton steps started at one: the error of
+/// 1/√q falls from (q − 1)/2 to below 0.2 (q − 1)⁴ < 1e-16, the rounding of the steps. Square
+/// roots and divisions share one unit of the processor, which the pair kernel keeps busy; the
+/// exact root is taken only where some lane turned further (a lane of NaN takes the steps and
+/// stays NaN).
+#[inline(always)]
+pub fn sqrt_near_one<R: Real>(q: R) -> R {
+    if R::any(q.gt(R::splat(1.0 + NEAR_ONE))) {
+        return q.sqrt();
+    }
+    let (half_q, three_halves) = (R::splat(0.5) * q, R::splat(1.5));
+    let y = three_halves - half_q;
+    let y = y * (three_halves - half_q * y * y);
+    q * y
+}
+
+/// The largest |ξ_p|²/|ξ|² of a spring taken to lie along the normal: its projection onto
+/// the tangent plane, 1e-12 of its length, is within the rounding of the projection (a few
+/// units of 1e-16 of the length) times 1e4.
+pub const ALONG_NORMAL: f64 = 1e-24;
+
+/// The largest q − 1 for which [`sqrt_near_one`] takes Newton steps: a turn of the normal by
+/// up to about 0.01 rad in one step.
+pub const NEAR_ONE: f64 = 1e-4;
+
+/// Advances the tangential spring and applies Coulomb's limit to it (eqs. 8–9): the spring,
+/// already in the tangent plane, is extended by `vt · dt`, and, when its elastic force `kt |ξ|`
 /// exceeds `limit` (N), truncated to it; a sliding contact carries the limit force alone,
 /// without the dashpot. Returns the tangential force on i in N.
 #[inline(always)]
@@ -329,7 +363,6 @@ pub fn tangential_force<R: Real>(
     limit: R,
     dt: R,
 ) -> Vector3<R> {
-    rotate_into_tangent_plane(spring, &g.normal);
     *spring += g.tangential_velocity * dt;
     let elastic2 = kt * kt * spring.dot(spring);
     let sliding = elastic2.gt(limit * limit);
@@ -342,4 +375,64 @@ pub fn tangential_force<R: Real>(
     // −ξ k_t written as ξ (−k_t): the same bits (a product's sign is its factors' sign
     // product), and no negation of a vector, which the lanes' compilers do not inline.
     *spring * -kt - g.tangential_velocity * R::select(sliding, R::splat(0.0), ct)
+}
+
+#[cfg(test)]
+mod tests {
+    //! The turn of a spring into the tangent plane keeps its length and leaves it in the plane,
+    //! and the Newton root it uses near one is the square root to two units in the last place
+    //! (the rounding of its five operations). Seeded random springs and normals; the normal
+    //! turns by up to 0.02 rad, so that both the Newton steps and the exact root are taken.
+
+    use super::*;
+    use crate::Vec3;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn unit(rng: &mut ChaCha8Rng) -> Vec3 {
+        Vec3::new(
+            rng.gen_range(-1.0..1.0),
+            rng.gen_range(-1.0..1.0),
+            rng.gen_range(-1.0..1.0),
+        )
+        .normalize()
+    }
+
+    #[test]
+    fn newton_root_near_one_is_the_square_root_to_two_ulps() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for _ in 0..100_000 {
+            let q = 1.0 + rng.gen_range(-4.0 * f64::EPSILON..2.0 * NEAR_ONE);
+            let exact = q.sqrt();
+            assert!(
+                (sqrt_near_one(q) - exact).abs() <= 2.0 * f64::EPSILON * exact,
+                "q = {q:e}: {} against {exact}",
+                sqrt_near_one(q)
+            );
+        }
+    }
+
+    #[test]
+    fn a_turned_spring_keeps_its_length_and_lies_in_the_plane() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for _ in 0..10_000 {
+            let old = unit(&mut rng);
+            let spring = old.cross(&unit(&mut rng)).normalize() * rng.gen_range(1e-9..1e-3);
+            let n = (old + unit(&mut rng) * rng.gen_range(0.0..0.02)).normalize();
+            let mut turned = spring;
+            rotate_into_tangent_plane(&mut turned, &n);
+            let length = spring.norm();
+            assert!((turned.norm() - length).abs() <= 4.0 * f64::EPSILON * length);
+            assert!(turned.dot(&n).abs() <= 4.0 * f64::EPSILON * length);
+        }
+        let n = unit(&mut rng);
+        for (spring, what) in [
+            (Vec3::zeros(), "a zero spring"),
+            (n * 1e-4, "a spring along the normal"),
+        ] {
+            let mut turned = spring;
+            rotate_into_tangent_plane(&mut turned, &n);
+            assert_eq!(turned, Vec3::zeros(), "{what} becomes zero");
+        }
+    }
 }

@@ -9,7 +9,7 @@
 //! C_M), and marked inactive, so that the budget also says what switching it on would add.
 
 use super::{Contacts, World};
-use crate::contact::{ContactLaw, Geometry, PairTable};
+use crate::contact::{rotate_into_tangent_plane, ContactLaw, Geometry, PairTable};
 use crate::fluid::FluidField;
 use crate::neighbour::minimum_image;
 use crate::{HertzMindlin, Vec3, Voigt};
@@ -223,6 +223,7 @@ impl World {
                     tangential_velocity: rel - nrm * vn,
                 };
                 let mut spring = self.buffers.wall_spring[p * n_walls + q];
+                rotate_into_tangent_plane(&mut spring, &nrm);
                 let f = L::force(table.wall(c), &g, &mut spring, 0.0);
                 normal[p] += f.force - f.tangential;
                 tangential[p] += f.tangential;

@@ -13,7 +13,7 @@
 //! alone (see [`crate::lanes`]).
 
 use super::{Config, ForceBuffers, PairForce, View};
-use crate::contact::{ContactLaw, Geometry, PairTable, PAIR_NUMBERS};
+use crate::contact::{sqrt_near_one, ContactLaw, Geometry, PairTable, ALONG_NORMAL, PAIR_NUMBERS};
 use crate::integrate::Kinematics;
 use crate::lanes::{self, LaneSet, LaneTask, Lanes, Real, MAX_LANES};
 use crate::neighbour::NeighbourList;
@@ -196,6 +196,34 @@ fn scaled(index: &[u32], by: usize) -> [u32; MAX_LANES] {
     out
 }
 
+/// The unit normal n = d/|d| of separation `d` (m, `dist2` = d · d) and the distance |d|
+/// (m), with `spring` turned into the tangent plane of n as
+/// [`rotate_into_tangent_plane`](crate::contact::rotate_into_tangent_plane) turns it, with
+/// one division where that function and the normal take two.
+///
+/// The spring is projected with d instead of n: P = ξ (d · d) − d (ξ · d) is (d · d) times
+/// the projection ξ_p, so |ξ|²/|ξ_p|² = |ξ|² (d · d)² / |P|². The two reciprocals, 1/(d · d)
+/// and 1/|P|², come from the one division 1/((d · d) |P|²), and 1/|d| = |d| / (d · d); the
+/// division waits for neither the square root nor the normal. (A zero spring, or one along d,
+/// is not turned: the division is 1/(d · d) alone and the spring becomes zero.) Divisions and
+/// square roots share one unit of the processor, the busiest in the kernel. In the reference
+/// bed (d · d) |P|² is about 1e-27 m⁸, far inside the range of `f64`.
+#[inline(always)]
+fn turn_spring<R: Real>(d: &Vector3<R>, dist2: R, spring: &mut Vector3<R>) -> (Vector3<R>, R) {
+    let dist = dist2.sqrt();
+    let length2 = spring.dot(spring);
+    let p = *spring * dist2 - d * spring.dot(d);
+    let p2 = p.dot(&p);
+    let length2_p = length2 * (dist2 * dist2);
+    let turned = p2.gt(R::splat(ALONG_NORMAL) * length2_p);
+    let both = R::splat(1.0) / R::select(turned, dist2 * p2, dist2);
+    let inv_dist2 = R::select(turned, p2 * both, both);
+    let q = R::select(turned, length2_p * (dist2 * both), R::splat(1.0));
+    let scale = R::select(turned, sqrt_near_one(q) * inv_dist2, R::splat(0.0));
+    *spring = p * scale;
+    (d * (dist * inv_dist2), dist)
+}
+
 /// Computes a batch (a [`Block`] of [`Lanes::N`] pairs) in lanes and stores each pair's
 /// force and spring (zero for a pair apart). Returns `worst`, the largest overlap ratio so
 /// far in each lane, raised by the batch's touching pairs.
@@ -234,8 +262,10 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Bl
     let reach = ra + rb;
     // A non-finite separation counts as apart; the closing kick reports the grain.
     let touching = dist2.lt(reach * reach);
-    let dist = dist2.sqrt();
-    let n = separation * (R::splat(1.0) / dist);
+    assert!(batch.springs.len() == R::N && batch.pairs.len() == R::N);
+    // SAFETY: the batch's springs are `N` consecutive 3-vectors (asserted just above).
+    let mut spring = unsafe { R::load_vec3s(batch.springs.as_ptr().cast()) };
+    let (n, dist) = turn_spring(&separation, dist2, &mut spring);
     let overlap = reach - dist;
     let [wxa, wya, wza] = fields!(base, &first; 7, 8, 9);
     let [wxb, wyb, wzb] = fields!(base, &second; 7, 8, 9);
@@ -261,9 +291,6 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Bl
         };
     }
     let constants = L::from_numbers(&constants!(0, 1, 2, 3, 4, 5, 6, 7), scene.like);
-    assert!(batch.springs.len() == R::N && batch.pairs.len() == R::N);
-    // SAFETY: the batch's springs are `N` consecutive 3-vectors (asserted just above).
-    let mut spring = unsafe { R::load_vec3s(batch.springs.as_ptr().cast()) };
     let f = L::force(&constants, &g, &mut spring, R::splat(scene.config.dt));
     // A pair apart keeps a zero force and spring; adding its zero to a sum that started at
     // +0 changes no bit of it.
@@ -278,4 +305,55 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Bl
     }
     let ratio = R::select(touching, overlap / (R::splat(2.0) * ra.min(rb)), R::splat(0.0));
     R::select(ratio.gt(worst), ratio, worst)
+}
+
+#[cfg(test)]
+mod tests {
+    //! The kernel's turn of the spring with the separation (one division) gives the normal, the
+    //! distance and the turned spring of the turn with the unit normal
+    //! ([`rotate_into_tangent_plane`](crate::contact::rotate_into_tangent_plane)) to eight units
+    //! in the last place of the spring's length: the two take different roundings through about
+    //! ten operations each. Seeded random separations of grain size and springs from 1 nm to
+    //! 1 mm, turned by up to 0.02 rad.
+
+    use super::*;
+    use crate::contact::rotate_into_tangent_plane;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn unit(rng: &mut ChaCha8Rng) -> Vec3 {
+        Vec3::new(
+            rng.gen_range(-1.0..1.0),
+            rng.gen_range(-1.0..1.0),
+            rng.gen_range(-1.0..1.0),
+        )
+        .normalize()
+    }
+
+    #[test]
+    fn the_turn_with_one_division_is_the_turn_with_the_unit_normal() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..10_000 {
+            let old = unit(&mut rng);
+            let spring = old.cross(&unit(&mut rng)).normalize() * rng.gen_range(1e-9..1e-3);
+            let d = (old + unit(&mut rng) * rng.gen_range(0.0..0.02)).normalize() * rng.gen_range(2e-3..2e-2);
+            let mut fused = spring;
+            let (n, dist) = turn_spring(&d, d.dot(&d), &mut fused);
+            let mut reference = spring;
+            rotate_into_tangent_plane(&mut reference, &(d / d.norm()));
+            assert_eq!(dist, d.dot(&d).sqrt());
+            assert!((n - d / d.norm()).norm() <= 4.0 * f64::EPSILON);
+            assert!((fused - reference).norm() <= 8.0 * f64::EPSILON * spring.norm());
+        }
+        let d = unit(&mut rng) * 7e-3;
+        for (spring, what) in [
+            (Vec3::zeros(), "a zero spring"),
+            (d * 0.1, "a spring along the separation"),
+        ] {
+            let mut fused = spring;
+            let (n, _) = turn_spring(&d, d.dot(&d), &mut fused);
+            assert_eq!(fused, Vec3::zeros(), "{what} becomes zero");
+            assert!((n - d / d.norm()).norm() <= 4.0 * f64::EPSILON, "{what}: the normal");
+        }
+    }
 }
