@@ -623,6 +623,27 @@ pub fn cross<R: Real>(a: &Vector3<R>, b: &Vector3<R>) -> Vector3<R> {
     Vector3::new(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x)
 }
 
+/// Asks the processor to bring the record at `record` into its first-level cache: a hint,
+/// with no effect on any result (and none at all on a target without the instruction), and
+/// no requirement on the address, which is not read. A record of up to 80 bytes aligned to
+/// 16 lies in at most two 64-byte cache lines, both asked for.
+#[inline(always)]
+pub(crate) fn prefetch<T>(record: *const T) {
+    const _: () = assert!(std::mem::size_of::<crate::integrate::Kinematics>() <= 80);
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let p = record.cast::<i8>();
+        // SAFETY: a prefetch reads nothing and cannot fault, whatever the address.
+        unsafe {
+            _mm_prefetch::<_MM_HINT_T0>(p);
+            _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64));
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = record;
+}
+
 /// Lane `k` of a lane vector.
 #[inline(always)]
 pub fn lane<R: Lanes>(v: &Vector3<R>, k: usize) -> crate::Vec3 {

@@ -25,6 +25,9 @@ use rayon::prelude::*;
 /// reasons and with the size of the per-particle loops (see `BLOCK` in `world.rs`).
 const PAIR_CHUNK: usize = 128;
 
+/// How many batches ahead the pair kernel asks for the second grains' kinematics records.
+const PREFETCH_AHEAD: usize = 2;
+
 /// Computes the force of every listed pair, in parallel over blocks of first particles, into
 /// a buffer indexed by pair, from which each particle's sum is taken in a fixed order.
 /// Returns the largest overlap ratio.
@@ -140,7 +143,16 @@ impl Block<'_> {
             .zip(self.kind.chunks_exact(R::N))
             .zip(self.springs.chunks_exact_mut(R::N))
             .zip(self.pairs.chunks_exact_mut(R::N));
-        for ((((first, partner), kind), springs), pairs) in batches {
+        let records = view.kinematics.as_ptr();
+        for (m, ((((first, partner), kind), springs), pairs)) in batches.enumerate() {
+            // The second grains of the batch after next, whose gathers would otherwise wait on
+            // the cache at the start of that batch: about 4 % (`sheetflow bench --threads 1`).
+            let ahead = (m + PREFETCH_AHEAD) * R::N;
+            if ahead + R::N <= n {
+                for &j in &self.partner[ahead..ahead + R::N] {
+                    lanes::prefetch(records.wrapping_add(j as usize));
+                }
+            }
             let batch = Block {
                 first,
                 partner,
