@@ -18,8 +18,8 @@ use rayon::prelude::*;
 
 /// What the force stage reads of a grain, packed in one record so that a pair costs one
 /// lookup and few cache lines: the position and radius, and the velocities the forces see
-/// (v* = vₙ + λ Δt aₙ, ω* = ωₙ + λ Δt αₙ). Rewritten by every drift from the flat state
-/// arrays.
+/// (v* = vₙ + λ Δt aₙ, and ω* = ωₙ + λ Δt αₙ as the rim speed ω* r, which is all a contact
+/// uses of it). Rewritten by every drift from the flat state arrays.
 ///
 /// The numbers are kept as rows of `f64` so that the pair kernel gathers them by their place
 /// in the record (`NUMBERS` apart from one grain to the next).
@@ -28,8 +28,8 @@ use rayon::prelude::*;
 pub struct Kinematics {
     /// Position x, y, z in m, then the radius in m.
     pub place: [f64; 4],
-    /// Velocity seen by the dashpots and the drag (m/s), then the angular velocity seen by
-    /// the dashpots (rad/s), each x, y, z.
+    /// Velocity seen by the dashpots and the drag (m/s), then the rim speed ω* r seen by the
+    /// dashpots (m/s), each x, y, z.
     pub motion: [f64; 6],
 }
 
@@ -43,12 +43,13 @@ impl Kinematics {
     /// are `place`, 4–9 `motion`.
     pub const NUMBERS: usize = 10;
 
-    /// A record from its parts.
+    /// A record from its parts: angular velocity `spin` in rad/s.
     #[inline(always)]
     pub fn new(position: Vec3, radius: f64, velocity: Vec3, spin: Vec3) -> Self {
+        let rim = spin * radius;
         Kinematics {
             place: [position.x, position.y, position.z, radius],
-            motion: [velocity.x, velocity.y, velocity.z, spin.x, spin.y, spin.z],
+            motion: [velocity.x, velocity.y, velocity.z, rim.x, rim.y, rim.z],
         }
     }
 
@@ -64,9 +65,10 @@ impl Kinematics {
         Vec3::new(self.motion[0], self.motion[1], self.motion[2])
     }
 
-    /// Angular velocity seen by the dashpots, rad/s.
+    /// The rim speed ω* r seen by the dashpots, m/s: ω* r × n is the velocity of the surface
+    /// point in direction n relative to the centre.
     #[inline(always)]
-    pub fn spin(&self) -> Vec3 {
+    pub fn rim_speed(&self) -> Vec3 {
         Vec3::new(self.motion[3], self.motion[4], self.motion[5])
     }
 }
@@ -312,8 +314,8 @@ impl LaneLoop for Drift<'_> {
         // SAFETY: `records` holds `N` records of `STRIDE` numbers: x, y, z, r, then v and ω.
         unsafe {
             R::store_rows(&[x.x, x.y, x.z, radius], p, STRIDE);
-            R::store_rows(&[v.x, v.y, v.z, w.x], p.add(4), STRIDE);
-            R::store_pairs(&[w.y, w.z], p.add(8), STRIDE);
+            R::store_rows(&[v.x, v.y, v.z, w.x * radius], p.add(4), STRIDE);
+            R::store_pairs(&[w.y * radius, w.z * radius], p.add(8), STRIDE);
         }
         moved
     }

@@ -898,7 +898,7 @@ fn particle_forces<L: ContactLaw>(
                         continue;
                     }
                     let n = -wall.normal;
-                    let rel = body.velocity() + (body.spin() * k.radius).cross(&n);
+                    let rel = body.velocity() + body.rim_speed().cross(&n);
                     let vn = rel.dot(&n);
                     let g = Geometry {
                         normal: n,

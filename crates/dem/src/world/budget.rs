@@ -214,7 +214,7 @@ impl World {
                     continue;
                 }
                 let nrm = -wall.normal;
-                let rel = body.velocity() + (body.spin() * r).cross(&nrm);
+                let rel = body.velocity() + body.rim_speed().cross(&nrm);
                 let vn = rel.dot(&nrm);
                 let g = Geometry {
                     normal: nrm,

@@ -281,7 +281,8 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Bl
     let overlap = reach - dist;
     let [wxa, wya, wza] = fields!(base, &first; 7, 8, 9);
     let [wxb, wyb, wzb] = fields!(base, &second; 7, 8, 9);
-    let spin = Vector3::new(wxa, wya, wza) * ra + Vector3::new(wxb, wyb, wzb) * rb;
+    // The rim speeds ω r of the two grains (see `Kinematics`).
+    let spin = Vector3::new(wxa, wya, wza) + Vector3::new(wxb, wyb, wzb);
     let [vxa, vya, vza] = fields!(base, &first; 4, 5, 6);
     let [vxb, vyb, vzb] = fields!(base, &second; 4, 5, 6);
     let rel = Vector3::new(vxa, vya, vza) - Vector3::new(vxb, vyb, vzb) + lanes::cross(&spin, &n);
