@@ -328,17 +328,21 @@ pub fn rotate_into_tangent_plane<R: Real>(spring: &mut Vector3<R>, n: &Vector3<R
 /// contact, and there √q is q/√q with 1/√q from two Newton steps started at one: the error of
 /// 1/√q falls from (q − 1)/2 to below 0.2 (q − 1)⁴ < 1e-16, the rounding of the steps. Square
 /// roots and divisions share one unit of the processor, which the pair kernel keeps busy; the
-/// exact root is taken only where some lane turned further (a lane of NaN takes the steps and
-/// stays NaN).
+/// exact root is computed only where some lane turned further, and kept in those lanes alone,
+/// so that a lane's result does not depend on the contacts beside it (a lane of NaN takes the
+/// steps and stays NaN).
 #[inline(always)]
 pub fn sqrt_near_one<R: Real>(q: R) -> R {
-    if R::any(q.gt(R::splat(1.0 + NEAR_ONE))) {
-        return q.sqrt();
-    }
     let (half_q, three_halves) = (R::splat(0.5) * q, R::splat(1.5));
     let y = three_halves - half_q;
     let y = y * (three_halves - half_q * y * y);
-    q * y
+    let steps = q * y;
+    let far = q.gt(R::splat(1.0 + NEAR_ONE));
+    if R::any(far) {
+        R::select(far, q.sqrt(), steps)
+    } else {
+        steps
+    }
 }
 
 /// The largest |ξ_p|²/|ξ|² of a spring taken to lie along the normal: its projection onto
@@ -385,6 +389,7 @@ mod tests {
     //! turns by up to 0.02 rad, so that both the Newton steps and the exact root are taken.
 
     use super::*;
+    use crate::lanes::F64x4;
     use crate::Vec3;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
@@ -409,6 +414,24 @@ mod tests {
                 "q = {q:e}: {} against {exact}",
                 sqrt_near_one(q)
             );
+        }
+    }
+
+    /// Each lane takes the Newton steps or the exact root by its own q alone, whatever the
+    /// other lanes hold: a batch of contacts with one that turned far must give the others the
+    /// bits they get alone (and so the same bits with 16, 8 or 4 lanes).
+    #[test]
+    fn a_lane_near_one_keeps_its_newton_root_beside_a_lane_that_turned_far() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        // Values whose Newton root differs from the correctly rounded one in the last bit.
+        let near: Vec<f64> = std::iter::repeat_with(|| 1.0 + rng.gen_range(0.0..NEAR_ONE))
+            .filter(|&q| sqrt_near_one(q) != q.sqrt())
+            .take(3)
+            .collect();
+        let lanes = F64x4([near[0], 1.5, near[1], near[2]]);
+        let root = sqrt_near_one(lanes);
+        for (l, &q) in lanes.0.iter().enumerate() {
+            assert_eq!(root.0[l].to_bits(), sqrt_near_one(q).to_bits(), "lane {l}, q = {q}");
         }
     }
 
