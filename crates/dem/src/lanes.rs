@@ -625,11 +625,12 @@ pub fn cross<R: Real>(a: &Vector3<R>, b: &Vector3<R>) -> Vector3<R> {
 
 /// Asks the processor to bring the record at `record` into its first-level cache: a hint,
 /// with no effect on any result (and none at all on a target without the instruction), and
-/// no requirement on the address, which is not read. A record of up to 80 bytes aligned to
-/// 16 lies in at most two 64-byte cache lines, both asked for.
+/// no requirement on the address, which is not read. A record of up to 80 bytes that starts
+/// at a multiple of 16 bytes (as the kinematics records do: 80 bytes each, in an allocation
+/// aligned to 16) lies in at most two 64-byte cache lines, both asked for.
 #[inline(always)]
 pub(crate) fn prefetch<T>(record: *const T) {
-    const _: () = assert!(std::mem::size_of::<crate::integrate::Kinematics>() <= 80);
+    const { assert!(std::mem::size_of::<T>() <= 80) };
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};

@@ -69,8 +69,9 @@ pub trait ContactLaw {
     /// The force on i for geometry `g`. `spring` is the contact's tangential spring
     /// displacement in m (zero at first touch), which the caller has turned into the current
     /// tangent plane ([`rotate_into_tangent_plane`]); the law advances it by the tangential
-    /// velocity over `dt` (s) and truncates it at the Coulomb limit. It has no branch that [`Real::select`] does not express, so that
-    /// contacts computed together in lanes give the bits each gives alone.
+    /// velocity over `dt` (s) and truncates it at the Coulomb limit. It has no branch that
+    /// [`Real::select`] does not express, so that contacts computed together in lanes give
+    /// the bits each gives alone.
     fn force<R: Real>(pair: &Self::Pair<R>, g: &Geometry<R>, spring: &mut Vector3<R>, dt: R) -> ContactForce<R>;
 
     /// The constants of one pair as numbers, in the layout [`ContactLaw::from_numbers`]
@@ -345,9 +346,9 @@ pub fn sqrt_near_one<R: Real>(q: R) -> R {
     }
 }
 
-/// The largest |ξ_p|²/|ξ|² of a spring taken to lie along the normal: its projection onto
-/// the tangent plane, 1e-12 of its length, is within the rounding of the projection (a few
-/// units of 1e-16 of the length) times 1e4.
+/// The largest |ξ_p|²/|ξ|² of a spring taken to lie along the normal: a projection onto the
+/// tangent plane shorter than 1e-12 of the spring's length is within 1e4 times the rounding
+/// of the projection (a few times 1e-16 of the length), and has no direction to keep.
 pub const ALONG_NORMAL: f64 = 1e-24;
 
 /// The largest q − 1 for which [`sqrt_near_one`] takes Newton steps: a turn of the normal by
@@ -382,7 +383,7 @@ pub fn tangential_force<R: Real>(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     //! The turn of a spring into the tangent plane keeps its length and leaves it in the plane,
     //! and the Newton root it uses near one is the square root to two units in the last place
     //! (the rounding of its five operations). Seeded random springs and normals; the normal
@@ -394,7 +395,17 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    fn unit(rng: &mut ChaCha8Rng) -> Vec3 {
+    /// A random spring of 1 nm to 1 mm in the tangent plane of a random normal, and the unit
+    /// normal of the next step, turned from it by up to 0.02 rad: for the tests of the turn
+    /// here and in the pair kernel.
+    pub(crate) fn turned_contact(rng: &mut ChaCha8Rng) -> (Vec3, Vec3) {
+        let old = unit(rng);
+        let spring = old.cross(&unit(rng)).normalize() * rng.gen_range(1e-9..1e-3);
+        (spring, (old + unit(rng) * rng.gen_range(0.0..0.02)).normalize())
+    }
+
+    /// A random unit vector.
+    pub(crate) fn unit(rng: &mut ChaCha8Rng) -> Vec3 {
         Vec3::new(
             rng.gen_range(-1.0..1.0),
             rng.gen_range(-1.0..1.0),
@@ -439,9 +450,7 @@ mod tests {
     fn a_turned_spring_keeps_its_length_and_lies_in_the_plane() {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         for _ in 0..10_000 {
-            let old = unit(&mut rng);
-            let spring = old.cross(&unit(&mut rng)).normalize() * rng.gen_range(1e-9..1e-3);
-            let n = (old + unit(&mut rng) * rng.gen_range(0.0..0.02)).normalize();
+            let (spring, n) = turned_contact(&mut rng);
             let mut turned = spring;
             rotate_into_tangent_plane(&mut turned, &n);
             let length = spring.norm();

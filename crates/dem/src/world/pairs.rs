@@ -146,7 +146,7 @@ impl Block<'_> {
         let records = view.kinematics.as_ptr();
         for (m, ((((first, partner), kind), springs), pairs)) in batches.enumerate() {
             // The second grains of the batch after next, whose gathers would otherwise wait on
-            // the cache at the start of that batch: about 4 % (`sheetflow bench --threads 1`).
+            // the cache at the start of that batch: 1–3 % (`sheetflow bench`).
             let ahead = (m + PREFETCH_AHEAD) * R::N;
             if ahead + R::N <= n {
                 for &j in &self.partner[ahead..ahead + R::N] {
@@ -331,25 +331,16 @@ mod tests {
 
     use super::*;
     use crate::contact::rotate_into_tangent_plane;
+    use crate::contact::tests::{turned_contact, unit};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
-
-    fn unit(rng: &mut ChaCha8Rng) -> Vec3 {
-        Vec3::new(
-            rng.gen_range(-1.0..1.0),
-            rng.gen_range(-1.0..1.0),
-            rng.gen_range(-1.0..1.0),
-        )
-        .normalize()
-    }
 
     #[test]
     fn the_turn_with_one_division_is_the_turn_with_the_unit_normal() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         for _ in 0..10_000 {
-            let old = unit(&mut rng);
-            let spring = old.cross(&unit(&mut rng)).normalize() * rng.gen_range(1e-9..1e-3);
-            let d = (old + unit(&mut rng) * rng.gen_range(0.0..0.02)).normalize() * rng.gen_range(2e-3..2e-2);
+            let (spring, normal) = turned_contact(&mut rng);
+            let d = normal * rng.gen_range(2e-3..2e-2);
             let mut fused = spring;
             let (n, dist) = turn_spring(&d, d.dot(&d), &mut fused);
             let mut reference = spring;
