@@ -311,7 +311,7 @@ impl LaneLoop for Drift<'_> {
         let records = &mut self.kinematics[q..q + R::N];
         let p = records.as_mut_ptr().cast::<f64>();
         const STRIDE: usize = Kinematics::NUMBERS;
-        // SAFETY: `records` holds `N` records of `STRIDE` numbers: x, y, z, r, then v and ω.
+        // SAFETY: `records` holds `N` records of `STRIDE` numbers: x, y, z, r, then v and ω r.
         unsafe {
             R::store_rows(&[x.x, x.y, x.z, radius], p, STRIDE);
             R::store_rows(&[v.x, v.y, v.z, w.x * radius], p.add(4), STRIDE);

@@ -1,7 +1,8 @@
 //! The world: particles, walls, contacts and the time step.
 
 use crate::contact::{
-    rotate_into_tangent_plane, ContactLaw, ContactModel, Contacts, Geometry, HertzMindlin, PairTable, Side, Voigt,
+    rotate_into_tangent_plane, ContactForce, ContactLaw, ContactModel, Contacts, Geometry, HertzMindlin, PairTable,
+    Side, Voigt,
 };
 use crate::fluid::{FluidField, FluidProperties};
 use crate::integrate;
@@ -810,6 +811,32 @@ fn validate(config: &Config, classes: &[ParticleClass], state: &ParticleState) -
     Ok(())
 }
 
+/// The contact of a grain (its record `body` and radius `radius`, m) with `wall` at `gap`
+/// (m) below the radius: the geometry along the wall's inward normal, the grain's wall spring
+/// turned into the wall's plane, and the law's force on the grain (`spring` advanced over
+/// `dt`, s). Shared by the force stage and the force budget, so that both see one contact.
+pub(super) fn wall_contact<L: ContactLaw>(
+    pair: &L::Pair<f64>,
+    body: &integrate::Kinematics,
+    radius: f64,
+    wall: &Wall,
+    gap: f64,
+    spring: &mut Vec3,
+    dt: f64,
+) -> ContactForce {
+    let n = -wall.normal;
+    let rel = body.velocity() + body.rim_speed().cross(&n);
+    let vn = rel.dot(&n);
+    let g = Geometry {
+        normal: n,
+        overlap: radius - gap,
+        normal_speed: vn,
+        tangential_velocity: rel - n * vn,
+    };
+    rotate_into_tangent_plane(spring, &n);
+    L::force(pair, &g, spring, dt)
+}
+
 /// What the force kernels read.
 struct View<'a> {
     state: &'a ParticleState,
@@ -897,20 +924,10 @@ fn particle_forces<L: ContactLaw>(
                         *spring = Vec3::zeros();
                         continue;
                     }
-                    let n = -wall.normal;
-                    let rel = body.velocity() + body.rim_speed().cross(&n);
-                    let vn = rel.dot(&n);
-                    let g = Geometry {
-                        normal: n,
-                        overlap: k.radius - gap,
-                        normal_speed: vn,
-                        tangential_velocity: rel - n * vn,
-                    };
-                    rotate_into_tangent_plane(spring, &n);
-                    let cf = L::force(table.wall(c), &g, spring, dt);
+                    let cf = wall_contact::<L>(table.wall(c), body, k.radius, wall, gap, spring, dt);
                     f += cf.force;
-                    lever += n.cross(&cf.tangential);
-                    worst = worst.max(g.overlap / (2.0 * k.radius));
+                    lever += (-wall.normal).cross(&cf.tangential);
+                    worst = worst.max((k.radius - gap) / (2.0 * k.radius));
                 }
                 if needs_fluid {
                     let u = fluid.velocity(p, &body.position(), time);

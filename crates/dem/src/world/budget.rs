@@ -8,8 +8,8 @@
 //! can (the fluid inertia force from the field's acceleration, the added-mass reaction from
 //! C_M), and marked inactive, so that the budget also says what switching it on would add.
 
-use super::{Contacts, World};
-use crate::contact::{rotate_into_tangent_plane, ContactLaw, Geometry, PairTable};
+use super::{wall_contact, Contacts, World};
+use crate::contact::{ContactLaw, PairTable};
 use crate::fluid::FluidField;
 use crate::neighbour::minimum_image;
 use crate::{HertzMindlin, Vec3, Voigt};
@@ -213,18 +213,8 @@ impl World {
                 if gap >= r {
                     continue;
                 }
-                let nrm = -wall.normal;
-                let rel = body.velocity() + body.rim_speed().cross(&nrm);
-                let vn = rel.dot(&nrm);
-                let g = Geometry {
-                    normal: nrm,
-                    overlap: r - gap,
-                    normal_speed: vn,
-                    tangential_velocity: rel - nrm * vn,
-                };
                 let mut spring = self.buffers.wall_spring[p * n_walls + q];
-                rotate_into_tangent_plane(&mut spring, &nrm);
-                let f = L::force(table.wall(c), &g, &mut spring, 0.0);
+                let f = wall_contact::<L>(table.wall(c), body, r, wall, gap, &mut spring, 0.0);
                 normal[p] += f.force - f.tangential;
                 tangential[p] += f.tangential;
             }
