@@ -408,6 +408,18 @@ pub trait Lanes: Real {
         Self::from_array(a)
     }
 
+    /// The `K` lane vectors whose lane `l` is `*base.add(offsets[l] + k)` for k = 0, 1, …:
+    /// `K` consecutive numbers of each lane's record, as [`Lanes::gather`] of each.
+    ///
+    /// # Safety
+    /// Every `base.add(offsets[l] + k)`, k < `K`, must point to an initialised `f64` of one
+    /// allocation.
+    #[inline(always)]
+    unsafe fn gather_row<const K: usize>(base: *const f64, offsets: &[u32; MAX_LANES]) -> [Self; K] {
+        // SAFETY: the caller's contract.
+        std::array::from_fn(|k| unsafe { Self::gather(base.add(k), offsets) })
+    }
+
     /// `N` consecutive 3-vectors from `p` (lane `l` is `p[3l..3l + 3]`) as one vector of
     /// lanes.
     ///
@@ -664,7 +676,52 @@ const _: () = assert!(std::mem::size_of::<crate::Vec3>() == 3 * std::mem::size_o
 
 #[cfg(test)]
 mod tests {
+    //! The lane types compute each lane as the scalar code does, and load each lane's numbers
+    //! from where the scalar code reads them: exact equality throughout.
     use super::*;
+
+    /// Rows of two, three and four numbers from records of ten, at offsets out of order and
+    /// repeated, with every lane set this processor has.
+    #[test]
+    fn rows_gather_the_numbers_that_single_gathers_gather() {
+        struct Rows<'a>(&'a [f64], [u32; MAX_LANES]);
+        impl LaneTask for Rows<'_> {
+            type Output = Vec<[f64; MAX_LANES]>;
+            fn run<R: Lanes>(self) -> Self::Output {
+                let (base, offsets) = (self.0.as_ptr(), &self.1);
+                // SAFETY: every offset is a record's start, and each row lies inside it.
+                let (two, three, four) = unsafe {
+                    (
+                        R::gather_row::<2>(base.add(8), offsets),
+                        R::gather_row::<3>(base.add(1), offsets),
+                        R::gather_row::<4>(base.add(4), offsets),
+                    )
+                };
+                let single = (0..10).map(|k| unsafe { R::gather(base.add(k), offsets) }.to_array());
+                let rows = two.iter().chain(&three).chain(&four).map(|r| r.to_array());
+                single.chain(rows).collect()
+            }
+        }
+        let records: Vec<f64> = (0..20 * 10).map(|k| k as f64 + 0.5).collect();
+        let offsets: [u32; MAX_LANES] = std::array::from_fn(|l| 10 * ((7 * l as u32 + 3) % 20));
+        for set in LaneSet::ALL.into_iter().filter(|s| s.available()) {
+            let got = set.run(Rows(&records, offsets));
+            let lanes = match set {
+                LaneSet::Avx512 => 16,
+                LaneSet::Avx2 => 8,
+                LaneSet::Portable => F64x4::N,
+            };
+            let expect = |k: usize| -> Vec<f64> { (0..lanes).map(|l| records[offsets[l] as usize + k]).collect() };
+            for (row, k) in (0..10).chain([8, 9, 1, 2, 3, 4, 5, 6, 7]).enumerate() {
+                assert_eq!(
+                    got[row][..lanes],
+                    expect(k)[..],
+                    "{}: number {k} (row {row})",
+                    set.name()
+                );
+            }
+        }
+    }
 
     #[test]
     fn lanes_round_like_scalars() {

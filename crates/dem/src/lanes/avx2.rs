@@ -13,7 +13,7 @@
 //! allowed. Closures are avoided on purpose: a closure holding an intrinsic is not always
 //! inlined, and would then call it out of line.
 
-use super::{Lanes, MAX_LANES};
+use super::{Lanes, Real, MAX_LANES};
 use std::arch::x86_64::*;
 
 /// Eight `f64` lanes: lanes 0–3 in the first register, 4–7 in the second.
@@ -89,4 +89,63 @@ impl Lanes for Ymm2 {
             ])
         }
     }
+
+    /// Rows of four or two numbers by loads and shuffles instead of gathers: on AMD's Zen 3
+    /// a gather of four costs more than its four loads one by one, and a row of two is one
+    /// 128-bit load per lane. Other row lengths take the gathers.
+    #[inline(always)]
+    unsafe fn gather_row<const K: usize>(base: *const f64, offsets: &[u32; MAX_LANES]) -> [Self; K] {
+        let at = |l: usize| base.wrapping_add(offsets[l] as usize);
+        let mut out = [Ymm2::splat(0.0); K];
+        match K {
+            // SAFETY (both): AVX2 is available wherever a `Ymm2` exists; each lane's row of
+            // `K` numbers is readable (the caller's contract).
+            4 => unsafe {
+                for (r, first) in [0, 4].into_iter().enumerate() {
+                    let [a, b, c, d] = columns4(at(first), at(first + 1), at(first + 2), at(first + 3));
+                    (out[0].0[r], out[1].0[r], out[2].0[r], out[3].0[r]) = (a, b, c, d);
+                }
+            },
+            2 => unsafe {
+                for (r, first) in [0, 4].into_iter().enumerate() {
+                    let [a, b] = columns2(at(first), at(first + 1), at(first + 2), at(first + 3));
+                    (out[0].0[r], out[1].0[r]) = (a, b);
+                }
+            },
+            // SAFETY: the caller's contract.
+            _ => return std::array::from_fn(|k| unsafe { Self::gather(base.add(k), offsets) }),
+        }
+        out
+    }
+}
+
+/// The two halves of a register: the 128 bits at `low`, then those at `high`.
+///
+/// # Safety
+/// AVX must be available, and each pointer readable for two `f64`.
+#[inline(always)]
+unsafe fn halves(low: *const f64, high: *const f64) -> __m256d {
+    _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(_mm_loadu_pd(low)), _mm_loadu_pd(high))
+}
+
+/// The rows of two numbers at `p0`…`p3` as two columns: lane l of column k is `p_l[k]`.
+///
+/// # Safety
+/// AVX must be available, and each pointer readable for two `f64`.
+#[inline(always)]
+unsafe fn columns2(p0: *const f64, p1: *const f64, p2: *const f64, p3: *const f64) -> [__m256d; 2] {
+    // [a0 b0 | a2 b2] and [a1 b1 | a3 b3]: interleaving their halves gives the columns.
+    let (even, odd) = (halves(p0, p2), halves(p1, p3));
+    [_mm256_unpacklo_pd(even, odd), _mm256_unpackhi_pd(even, odd)]
+}
+
+/// The rows of four numbers at `p0`…`p3` as four columns: lane l of column k is `p_l[k]`.
+///
+/// # Safety
+/// AVX must be available, and each pointer readable for four `f64`.
+#[inline(always)]
+unsafe fn columns4(p0: *const f64, p1: *const f64, p2: *const f64, p3: *const f64) -> [__m256d; 4] {
+    let [a, b] = columns2(p0, p1, p2, p3);
+    let [c, d] = columns2(p0.add(2), p1.add(2), p2.add(2), p3.add(2));
+    [a, b, c, d]
 }

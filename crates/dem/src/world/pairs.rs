@@ -263,8 +263,10 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Bl
     }
     // Each field is gathered where it is first needed, so that fewer numbers are live at
     // once: a lane vector is two registers, and the kernel has no registers to spare.
-    let [xa, ya, za, ra] = fields!(base, &first; 0, 1, 2, 3);
-    let [xb, yb, zb, rb] = fields!(base, &second; 0, 1, 2, 3);
+    // SAFETY (the rows): as for `fields`, and a record's rows of four from number 0 and
+    // from number 4, and of two from number 8, lie inside it.
+    let [xa, ya, za, ra] = unsafe { R::gather_row::<4>(base, &first) };
+    let [xb, yb, zb, rb] = unsafe { R::gather_row::<4>(base, &second) };
     let d = Vector3::new(xb - xa, yb - ya, zb - za);
     let separation = match scene.config.domain.periodic_length {
         Some(length) => Vector3::new(lanes::minimum_image(d.x, length), d.y, d.z),
@@ -279,12 +281,12 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Bl
     let mut spring = unsafe { R::load_vec3s(batch.springs.as_ptr().cast()) };
     let (n, dist) = turn_spring(&separation, dist2, &mut spring);
     let overlap = reach - dist;
-    let [wxa, wya, wza] = fields!(base, &first; 7, 8, 9);
-    let [wxb, wyb, wzb] = fields!(base, &second; 7, 8, 9);
+    let [wya, wza] = unsafe { R::gather_row::<2>(base.add(8), &first) };
+    let [wyb, wzb] = unsafe { R::gather_row::<2>(base.add(8), &second) };
+    let [vxa, vya, vza, wxa] = unsafe { R::gather_row::<4>(base.add(4), &first) };
+    let [vxb, vyb, vzb, wxb] = unsafe { R::gather_row::<4>(base.add(4), &second) };
     // The rim speeds ω r of the two grains (see `Kinematics`).
     let spin = Vector3::new(wxa, wya, wza) + Vector3::new(wxb, wyb, wzb);
-    let [vxa, vya, vza] = fields!(base, &first; 4, 5, 6);
-    let [vxb, vyb, vzb] = fields!(base, &second; 4, 5, 6);
     let rel = Vector3::new(vxa, vya, vza) - Vector3::new(vxb, vyb, vzb) + lanes::cross(&spin, &n);
     let vn = rel.dot(&n);
     let g = Geometry {
