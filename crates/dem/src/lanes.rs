@@ -723,6 +723,51 @@ mod tests {
         }
     }
 
+    /// 3-vectors loaded as lanes and stored back, and lanes stored as rows of four and two
+    /// in records of six, with every lane set this processor has: each number lands where
+    /// the lane-by-lane loops of the trait's provided methods put it, and nothing else is
+    /// written.
+    #[test]
+    fn loads_and_stores_put_each_number_in_its_place() {
+        struct Moves<'a>(&'a [f64]);
+        impl LaneTask for Moves<'_> {
+            type Output = (Vec<f64>, Vec<f64>, usize);
+            fn run<R: Lanes>(self) -> Self::Output {
+                let input = self.0;
+                let mut vec3s = vec![-1.0; 3 * MAX_LANES + 1];
+                let mut records = vec![-1.0; 6 * MAX_LANES + 1];
+                // SAFETY: `input` and `vec3s` hold 3 N numbers, `records` N records of six.
+                unsafe {
+                    let v = R::load_vec3s(input.as_ptr());
+                    R::store_vec3s(&v, vec3s.as_mut_ptr());
+                    R::store_rows(&[v.x, v.y, v.z, v.x * v.y], records.as_mut_ptr(), 6);
+                    R::store_pairs(&[v.z * v.z, v.y + v.z], records.as_mut_ptr().add(4), 6);
+                }
+                (vec3s, records, R::N)
+            }
+        }
+        let input: Vec<f64> = (0..3 * MAX_LANES).map(|k| (k as f64 + 1.0) * 1.25).collect();
+        for set in LaneSet::ALL.into_iter().filter(|s| s.available()) {
+            let (vec3s, records, n) = set.run(Moves(&input));
+            for l in 0..n {
+                let [x, y, z] = [0, 1, 2].map(|k| input[3 * l + k]);
+                assert_eq!(vec3s[3 * l..3 * l + 3], [x, y, z], "{}: vector {l}", set.name());
+                let row = [x, y, z, x * y, z * z, y + z];
+                assert_eq!(records[6 * l..6 * l + 6], row, "{}: record {l}", set.name());
+            }
+            assert!(
+                vec3s[3 * n..].iter().all(|&v| v == -1.0),
+                "{}: past the vectors",
+                set.name()
+            );
+            assert!(
+                records[6 * n..].iter().all(|&v| v == -1.0),
+                "{}: past the records",
+                set.name()
+            );
+        }
+    }
+
     #[test]
     fn lanes_round_like_scalars() {
         let a = F64x4([1.0, 2.0, 1e-300, -3.5]);

@@ -14,6 +14,7 @@
 //! inlined, and would then call it out of line.
 
 use super::{Lanes, Real, MAX_LANES};
+use nalgebra::Vector3;
 use std::arch::x86_64::*;
 
 /// Eight `f64` lanes: lanes 0–3 in the first register, 4–7 in the second.
@@ -117,6 +118,44 @@ impl Lanes for Ymm2 {
         }
         out
     }
+
+    #[inline(always)]
+    unsafe fn load_vec3s(p: *const f64) -> Vector3<Self> {
+        // SAFETY: AVX2 is available wherever a `Ymm2` exists; the caller's contract.
+        let (lo, hi) = unsafe { (load_vec3s_4(p), load_vec3s_4(p.add(12))) };
+        Vector3::new(Ymm2([lo[0], hi[0]]), Ymm2([lo[1], hi[1]]), Ymm2([lo[2], hi[2]]))
+    }
+
+    #[inline(always)]
+    unsafe fn store_vec3s(v: &Vector3<Self>, p: *mut f64) {
+        // SAFETY: AVX2 is available wherever a `Ymm2` exists; the caller's contract.
+        unsafe {
+            store_vec3s_4([v.x.0[0], v.y.0[0], v.z.0[0]], p);
+            store_vec3s_4([v.x.0[1], v.y.0[1], v.z.0[1]], p.add(12));
+        }
+    }
+
+    #[inline(always)]
+    unsafe fn store_pairs(columns: &[Self; 2], p: *mut f64, stride: usize) {
+        let [a, b] = columns;
+        // SAFETY: AVX2 is available wherever a `Ymm2` exists; the caller's contract.
+        unsafe {
+            store_pairs_4([a.0[0], b.0[0]], p, stride);
+            store_pairs_4([a.0[1], b.0[1]], p.add(4 * stride), stride);
+        }
+    }
+
+    #[inline(always)]
+    unsafe fn store_rows(columns: &[Self; 4], p: *mut f64, stride: usize) {
+        let [a, b, c, d] = columns;
+        // SAFETY: AVX2 is available wherever a `Ymm2` exists; the caller's contract.
+        unsafe {
+            store_pairs_4([a.0[0], b.0[0]], p, stride);
+            store_pairs_4([c.0[0], d.0[0]], p.add(2), stride);
+            store_pairs_4([a.0[1], b.0[1]], p.add(4 * stride), stride);
+            store_pairs_4([c.0[1], d.0[1]], p.add(4 * stride + 2), stride);
+        }
+    }
 }
 
 /// The two halves of a register: the 128 bits at `low`, then those at `high`.
@@ -148,4 +187,47 @@ unsafe fn columns4(p0: *const f64, p1: *const f64, p2: *const f64, p3: *const f6
     let [a, b] = columns2(p0, p1, p2, p3);
     let [c, d] = columns2(p0.add(2), p1.add(2), p2.add(2), p3.add(2));
     [a, b, c, d]
+}
+
+/// Four consecutive 3-vectors from `p` as x, y and z: eight 128-bit loads, two unpacks and
+/// a blend.
+///
+/// # Safety
+/// AVX must be available, and `p` valid for reading 12 `f64`.
+#[inline(always)]
+unsafe fn load_vec3s_4(p: *const f64) -> [__m256d; 3] {
+    // The rows are x0 y0 z0 | x1 y1 z1 | x2 y2 z2 | x3 y3 z3: [x y] of rows 0 and 2, of rows 1
+    // and 3, then [z0 x1 | z2 x3] and [y1 z1 | y3 z3], whose blend is the z column.
+    let [x, y] = columns2(p, p.add(3), p.add(6), p.add(9));
+    let z = _mm256_blend_pd::<0b1010>(halves(p.add(2), p.add(8)), halves(p.add(4), p.add(10)));
+    [x, y, z]
+}
+
+/// The inverse of [`load_vec3s_4`]: two unpacks, an extraction and eight stores.
+///
+/// # Safety
+/// AVX must be available, and `p` valid for writing 12 `f64`.
+#[inline(always)]
+unsafe fn store_vec3s_4([x, y, z]: [__m256d; 3], p: *mut f64) {
+    store_pairs_4([x, y], p, 3);
+    let (low, high) = (_mm256_castpd256_pd128(z), _mm256_extractf128_pd::<1>(z));
+    _mm_storel_pd(p.add(2), low);
+    _mm_storeh_pd(p.add(5), low);
+    _mm_storel_pd(p.add(8), high);
+    _mm_storeh_pd(p.add(11), high);
+}
+
+/// Lane `l` of two columns of four lanes stored as the two numbers at `p + l × stride`: two
+/// unpacks and four 128-bit stores.
+///
+/// # Safety
+/// AVX must be available, and `p` valid for writing every pair.
+#[inline(always)]
+unsafe fn store_pairs_4([a, b]: [__m256d; 2], p: *mut f64, stride: usize) {
+    // [a0 b0 | a2 b2] and [a1 b1 | a3 b3].
+    let (even, odd) = (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b));
+    _mm_storeu_pd(p, _mm256_castpd256_pd128(even));
+    _mm_storeu_pd(p.add(stride), _mm256_castpd256_pd128(odd));
+    _mm_storeu_pd(p.add(2 * stride), _mm256_extractf128_pd::<1>(even));
+    _mm_storeu_pd(p.add(3 * stride), _mm256_extractf128_pd::<1>(odd));
 }

@@ -185,6 +185,10 @@ impl Block<'_> {
 /// The numbers of a [`PairForce`] record.
 const PAIR_FORCE_NUMBERS: usize = 6;
 const _: () = assert!(std::mem::size_of::<PairForce>() == 8 * PAIR_FORCE_NUMBERS);
+const _: () = assert!(
+    PAIR_NUMBERS == 8,
+    "the kernel reads the pair constants as four rows of two"
+);
 
 /// `v` where `mask` is set, zero elsewhere.
 #[inline(always)]
@@ -296,16 +300,27 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Bl
         tangential_velocity: rel - n * vn,
     };
     // A constant that every pair shares is not gathered (in the benchmark scene k_n, k_t
-    // and μ).
-    macro_rules! constants {
-        ($($k:expr),*) => {
-            [$(match scene.uniform[$k] {
+    // and μ), and two neighbours that are both gathered are gathered as a row.
+    macro_rules! constant {
+        ($k:expr) => {
+            match scene.uniform[$k] {
                 Some(value) => R::splat(value),
                 None => fields!(constants, &rows; $k)[0],
+            }
+        };
+    }
+    macro_rules! constants {
+        ($($k:expr),*) => {
+            [$(match (scene.uniform[$k], scene.uniform[$k + 1]) {
+                // SAFETY: as for `fields`; a row of constants holds `PAIR_NUMBERS`, an even
+                // number, so the row of two from an even place lies inside it.
+                (None, None) => unsafe { R::gather_row::<2>(constants.add($k), &rows) },
+                _ => [constant!($k), constant!($k + 1)],
             }),*]
         };
     }
-    let constants = L::from_numbers(&constants!(0, 1, 2, 3, 4, 5, 6, 7), scene.like);
+    let [[kn, kt], [cn, ct], [friction, e5], [e6, e7]] = constants!(0, 2, 4, 6);
+    let constants = L::from_numbers(&[kn, kt, cn, ct, friction, e5, e6, e7], scene.like);
     let f = L::force(&constants, &g, &mut spring, R::splat(scene.config.dt));
     // A pair apart keeps a zero force and spring; adding its zero to a sum that started at
     // +0 changes no bit of it.
