@@ -139,6 +139,21 @@ impl ParticleState {
         self.position.is_empty()
     }
 
+    /// The same particles numbered anew: particle k of the result is particle `order[k]` of
+    /// this state.
+    ///
+    /// # Panics
+    /// If `order` is not a permutation of the particles.
+    pub fn renumbered(&self, order: &[usize]) -> ParticleState {
+        assert_permutation(order, self.len());
+        ParticleState {
+            position: order.iter().map(|&p| self.position[p]).collect(),
+            velocity: order.iter().map(|&p| self.velocity[p]).collect(),
+            angular_velocity: order.iter().map(|&p| self.angular_velocity[p]).collect(),
+            class: order.iter().map(|&p| self.class[p]).collect(),
+        }
+    }
+
     /// Appends a particle of class `class` at rest at `position`.
     pub fn push(&mut self, class: u16, position: Vec3) {
         self.push_moving(class, position, Vec3::zeros(), Vec3::zeros());
@@ -151,4 +166,13 @@ impl ParticleState {
         self.angular_velocity.push(spin);
         self.class.push(class);
     }
+}
+
+/// Panics unless `order` holds each of 0..n exactly once.
+pub(crate) fn assert_permutation(order: &[usize], n: usize) {
+    let mut seen = vec![false; n];
+    assert!(
+        order.len() == n && order.iter().all(|&p| p < n && !std::mem::replace(&mut seen[p], true)),
+        "a renumbering must list each of the {n} particles once"
+    );
 }

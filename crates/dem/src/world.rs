@@ -200,6 +200,51 @@ pub struct Snapshot {
     pub wall_springs: Vec<Vec3>,
 }
 
+impl Snapshot {
+    /// The same snapshot with the particles numbered anew: particle k of the result is
+    /// particle `order[k]` of this one (see [`ParticleState::renumbered`]). Each pair spring
+    /// moves to its pair's new numbers, negated where the pair's first and second particle
+    /// change places: the spring is the first particle's tangential displacement relative to
+    /// the second's. A world resumed from it has the same contacts and springs; only the order
+    /// of its sums, and so the last bits of its forces, differ.
+    ///
+    /// # Panics
+    /// If `order` is not a permutation of the particles.
+    pub fn renumbered(&self, order: &[usize]) -> Snapshot {
+        let n = self.state.len();
+        let state = self.state.renumbered(order);
+        let mut number = vec![0u32; n];
+        for (k, &p) in order.iter().enumerate() {
+            number[p] = k as u32;
+        }
+        let n_walls = self.wall_springs.len().checked_div(n).unwrap_or(0);
+        Snapshot {
+            state,
+            time: self.time,
+            steps: self.steps,
+            force: order.iter().map(|&p| self.force[p]).collect(),
+            torque: order.iter().map(|&p| self.torque[p]).collect(),
+            pair_springs: self
+                .pair_springs
+                .iter()
+                .map(|&(i, j, spring)| {
+                    let (a, b) = (number[i as usize], number[j as usize]);
+                    if a < b {
+                        (a, b, spring)
+                    } else {
+                        (b, a, -spring)
+                    }
+                })
+                .collect(),
+            wall_springs: order
+                .iter()
+                .flat_map(|&p| &self.wall_springs[p * n_walls..(p + 1) * n_walls])
+                .cloned()
+                .collect(),
+        }
+    }
+}
+
 /// The simulated world.
 pub struct World {
     config: Config,
@@ -616,6 +661,11 @@ impl World {
     /// The total force on each particle at the current time, N.
     pub fn forces(&self) -> &[Vec3] {
         &self.buffers.force
+    }
+
+    /// The total torque on each particle about its centre at the current time, N·m.
+    pub fn torques(&self) -> &[Vec3] {
+        &self.buffers.torque
     }
 
     /// The largest overlap ratio seen at the last force evaluation.

@@ -1,12 +1,13 @@
 //! Preparing the initial bed of a case: reuse the stored settled bed when it was made with
-//! the same parameters, otherwise generate it on the grid and settle it in still water, then
-//! store it atomically.
+//! the same parameters, otherwise generate it on the grid and settle it in still water, number
+//! its grains along a space-filling curve (see [`dem::bed::grain_order`]), then store it
+//! atomically.
 
 use crate::case::Case;
 use crate::checkpoint::{fingerprint, Checkpoint};
 use crate::progress::Progress;
 use anyhow::{Context, Result};
-use dem::bed::{grid_bed, settle, GridLayout, SettleCriteria};
+use dem::bed::{grain_order, grid_bed, settle, GridLayout, SettleCriteria};
 use dem::{Config, World};
 use serde::Serialize;
 use std::path::Path;
@@ -28,7 +29,8 @@ pub struct BedReport {
 
 /// The fingerprint of the case's bed: every key of the case except those that do not shape
 /// the settled bed (its name, the shaking, the benchmark lengths, the flow, the coupling and
-/// the cross-check), and the time step.
+/// the cross-check), and the time step. (Not the numbering of the grains: a bed stored before
+/// they were numbered along the curve is reused as it is.)
 pub fn bed_fingerprint(case: &Case, config: &Config) -> String {
     let mut shape = serde_json::to_value(case).expect("a case serialises");
     if let Some(map) = shape.as_object_mut() {
@@ -97,7 +99,9 @@ pub fn prepare(case: &Case, config: &Config, path: &Path, progress: &Progress) -
         "settled in {:.2} s simulated, {} steps",
         settled.time, settled.steps
     ));
+    // Numbered anew along the curve: settling moved the grains away from their grid order.
     let snapshot = world.snapshot();
+    let snapshot = snapshot.renumbered(&grain_order(&snapshot.state, &classes));
     let names = classes.iter().map(|c| c.name.clone()).collect();
     Checkpoint::new(case.name(), &print, names, &snapshot).save(path)?;
     let world = World::resume(config.clone(), classes, snapshot)?;
