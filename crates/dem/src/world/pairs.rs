@@ -265,8 +265,8 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Bl
             [$(unsafe { R::gather($base.add($k), $offsets) }),*]
         };
     }
-    // Each field is gathered where it is first needed, so that fewer numbers are live at
-    // once: a lane vector is two registers, and the kernel has no registers to spare.
+    // Each row of a record is gathered where it is first needed, so that fewer numbers are
+    // live at once: a lane vector is two registers, and the kernel has no registers to spare.
     // SAFETY (the rows): as for `fields`, and a record's rows of four from number 0 and
     // from number 4, and of two from number 8, lie inside it.
     let [xa, ya, za, ra] = unsafe { R::gather_row::<4>(base, &first) };
@@ -319,8 +319,9 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Bl
             }),*]
         };
     }
-    let [[kn, kt], [cn, ct], [friction, e5], [e6, e7]] = constants!(0, 2, 4, 6);
-    let constants = L::from_numbers(&[kn, kt, cn, ct, friction, e5, e6, e7], scene.like);
+    let rows_of_two = constants!(0, 2, 4, 6);
+    let numbers: [R; PAIR_NUMBERS] = std::array::from_fn(|k| rows_of_two[k / 2][k % 2]);
+    let constants = L::from_numbers(&numbers, scene.like);
     let f = L::force(&constants, &g, &mut spring, R::splat(scene.config.dt));
     // A pair apart keeps a zero force and spring; adding its zero to a sum that started at
     // +0 changes no bit of it.
