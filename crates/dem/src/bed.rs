@@ -32,6 +32,7 @@ pub struct GridLayout {
 /// that class from the shuffled sequence, on a k × k × k sub-grid, so that a bed of mostly
 /// small grains is not stretched into a tall column. Each grain stays inside its own
 /// (sub-)node, so no two grains overlap and none crosses a wall or the periodic boundary.
+/// The grains are numbered along the curve of [`grain_order`], not node by node.
 pub fn grid_bed(classes: &[ParticleClass], layout: &GridLayout) -> Result<ParticleState, String> {
     if layout.counts.len() != classes.len() {
         return Err(format!(
@@ -247,8 +248,6 @@ mod tests {
             .collect()
     }
 
-    /// The grid holds the requested counts, with no overlap between any two grains
-    /// (periodic in x) and every grain inside the walls.
     /// The curve takes the eight cells of each 2 × 2 × 2 block of cells before any cell of
     /// another block (and so on at every scale), and the points of one cell in their order.
     /// Points at the centres of a seeded shuffle of the cells of a 4 × 4 × 4 grid, then two
@@ -275,6 +274,8 @@ mod tests {
         }
     }
 
+    /// The grid holds the requested counts, with no overlap between any two grains
+    /// (periodic in x) and every grain inside the walls.
     #[test]
     fn grid_bed_has_the_counts_and_no_overlap() {
         let layout = GridLayout {

@@ -169,7 +169,7 @@ impl ParticleState {
 }
 
 /// Panics unless `order` holds each of 0..n exactly once.
-pub(crate) fn assert_permutation(order: &[usize], n: usize) {
+fn assert_permutation(order: &[usize], n: usize) {
     let mut seen = vec![false; n];
     assert!(
         order.len() == n && order.iter().all(|&p| p < n && !std::mem::replace(&mut seen[p], true)),

@@ -99,18 +99,15 @@ impl Lanes for Ymm2 {
         let at = |l: usize| base.wrapping_add(offsets[l] as usize);
         let mut out = [Ymm2::splat(0.0); K];
         match K {
-            // SAFETY (both): AVX2 is available wherever a `Ymm2` exists; each lane's row of
-            // `K` numbers is readable (the caller's contract).
-            4 => unsafe {
+            // SAFETY: AVX2 is available wherever a `Ymm2` exists; each lane's row of `K`
+            // numbers is readable (the caller's contract).
+            2 | 4 => unsafe {
                 for (r, first) in [0, 4].into_iter().enumerate() {
-                    let [a, b, c, d] = columns4(at(first), at(first + 1), at(first + 2), at(first + 3));
-                    (out[0].0[r], out[1].0[r], out[2].0[r], out[3].0[r]) = (a, b, c, d);
-                }
-            },
-            2 => unsafe {
-                for (r, first) in [0, 4].into_iter().enumerate() {
-                    let [a, b] = columns2(at(first), at(first + 1), at(first + 2), at(first + 3));
-                    (out[0].0[r], out[1].0[r]) = (a, b);
+                    for k in (0..K).step_by(2) {
+                        let row = |l: usize| at(first + l).wrapping_add(k);
+                        let [a, b] = columns2(row(0), row(1), row(2), row(3));
+                        (out[k].0[r], out[k + 1].0[r]) = (a, b);
+                    }
                 }
             },
             // SAFETY: the caller's contract.
@@ -176,17 +173,6 @@ unsafe fn columns2(p0: *const f64, p1: *const f64, p2: *const f64, p3: *const f6
     // [a0 b0 | a2 b2] and [a1 b1 | a3 b3]: interleaving their halves gives the columns.
     let (even, odd) = (halves(p0, p2), halves(p1, p3));
     [_mm256_unpacklo_pd(even, odd), _mm256_unpackhi_pd(even, odd)]
-}
-
-/// The rows of four numbers at `p0`…`p3` as four columns: lane l of column k is `p_l[k]`.
-///
-/// # Safety
-/// AVX must be available, and each pointer readable for four `f64`.
-#[inline(always)]
-unsafe fn columns4(p0: *const f64, p1: *const f64, p2: *const f64, p3: *const f64) -> [__m256d; 4] {
-    let [a, b] = columns2(p0, p1, p2, p3);
-    let [c, d] = columns2(p0.add(2), p1.add(2), p2.add(2), p3.add(2));
-    [a, b, c, d]
 }
 
 /// Four consecutive 3-vectors from `p` as x, y and z: eight 128-bit loads, two unpacks and
