@@ -606,7 +606,9 @@ fn a_cause_printed_twice_is_caught() {
 /// (the coupling error both quoted the engine's error and handed it on as its source). A
 /// flow 24 times the paper's, with a period of 0.2 s, drives the bed into an overlap beyond
 /// the guard within a few hundredths of a second; the message says where, once, and that the
-/// checkpoint is kept.
+/// checkpoint is kept. The run is replayed from its checkpoint with the contact's grains
+/// followed: the history file ends at the stop, with the pair's overlap there beyond the
+/// guard's 0.25 of the small diameter (5.15 mm) and under it one step earlier.
 #[test]
 fn overlap_stop_in_a_coupled_run_says_its_sentence_once() {
     let dir = tempfile::tempdir().unwrap();
@@ -622,6 +624,36 @@ fn overlap_stop_in_a_coupled_run_says_its_sentence_once() {
     assert_said_once(err);
     assert_eq!(err.matches("overlap by").count(), 1, "{err}");
     assert!(err.contains("the last checkpoint") && err.contains("is kept"), "{err}");
+    assert!(
+        err.contains("the contact lies at x = ") && err.contains("in contact since t = "),
+        "{err}"
+    );
+    let history = std::fs::read_to_string(dir.path().join("out/overlap-history.csv")).unwrap();
+    assert!(err.contains("overlap-history.csv"), "{err}");
+    let rows: Vec<Vec<f64>> = history
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let stop: f64 = err
+        .split("stopped at t = ")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let last = rows.last().unwrap();
+    assert!(
+        (last[0] - stop).abs() < 1e-9,
+        "the history ends at {}, the stop at {stop}",
+        last[0]
+    );
+    let limit = 0.25 * 5.15e-3;
+    assert!(last[18] > limit, "overlap at the stop {} m", last[18]);
+    let earlier = rows.iter().rev().find(|r| r[0] < last[0] - 1e-12).unwrap();
+    assert!(earlier[18] <= limit, "overlap a step before the stop {} m", earlier[18]);
 }
 
 /// A case without a [flow] section has nothing to cross-check.
@@ -661,9 +693,16 @@ fn killed_coupled_run_resumes_bit_identically() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
+    // The run checkpoints its start too; wait for one past it.
     let checkpoint = cut.join("checkpoint.json");
     let started = std::time::Instant::now();
-    while !checkpoint.exists() {
+    let past_start = || {
+        std::fs::read(&checkpoint)
+            .ok()
+            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+            .is_some_and(|c| c["exchange"].as_u64() > Some(0))
+    };
+    while !past_start() {
         assert!(started.elapsed().as_secs() < 120, "no checkpoint appeared");
         std::thread::sleep(std::time::Duration::from_millis(2));
     }

@@ -12,6 +12,7 @@
 
 use crate::exchange::{eddy_lifetime, ColumnField, ExchangeError, Profile, Sources, Stamp};
 use crate::openfoam::FoamError;
+use crate::trace::Trace;
 use column::{Column, ColumnState, Eddies, Fluctuation, Forcing};
 use dem::{ForceBudget, StepError, Vec3, World};
 use std::time::Instant;
@@ -182,6 +183,8 @@ pub struct Coupler<F: FluidSolver> {
     pub last_handed_momentum: f64,
     /// Wall time per stage so far.
     pub times: StageTimes,
+    /// The grains followed step by step, where a replay asked for them (none costs nothing).
+    pub trace: Option<Trace>,
 }
 
 impl<F: FluidSolver> Coupler<F> {
@@ -209,6 +212,7 @@ impl<F: FluidSolver> Coupler<F> {
             last_impulse: 0.0,
             last_handed_momentum: 0.0,
             times: StageTimes::default(),
+            trace: None,
         }
     }
 
@@ -276,7 +280,11 @@ impl<F: FluidSolver> Coupler<F> {
             for _ in 0..self.settings.steps_per_exchange {
                 self.renew_eddies();
                 let field = field(&self.profile, &self.settings, self.eddies.as_ref());
-                self.world.step(&field)?;
+                let stepped = self.world.step(&field);
+                if let Some(trace) = self.trace.as_mut() {
+                    trace.record(&self.world, &field);
+                }
+                stepped?;
                 if two_way {
                     let t = Instant::now();
                     self.world.drag(&field, &mut self.drag);
@@ -387,6 +395,7 @@ mod error_tests {
                 time: 0.0115,
                 step: 115,
                 what: "particles 4 and 8".into(),
+                contact: dem::Touching::Particles(4, 8),
                 fraction: 0.253,
                 limit: 0.25,
             }

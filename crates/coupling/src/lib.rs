@@ -8,3 +8,4 @@ pub mod crosscheck;
 pub mod exchange;
 pub mod hook;
 pub mod openfoam;
+pub mod trace;

@@ -32,4 +32,6 @@ pub use lanes::LaneSet;
 pub use particles::{Material, ParticleClass, ParticleState};
 pub use stability::StabilityReport;
 pub use walls::Wall;
-pub use world::{ClassBudget, Config, Domain, ForceBudget, SetupError, Shaking, Snapshot, StepError, Term, World};
+pub use world::{
+    ClassBudget, Config, Domain, ForceBudget, SetupError, Shaking, Snapshot, StepError, Term, Touching, World,
+};

@@ -150,10 +150,26 @@ pub enum StepError {
         step: u64,
         /// Which grains, in words.
         what: String,
+        /// Which grains, by index: what a caller needs to follow them.
+        contact: Touching,
         /// The overlap as a fraction of the smaller diameter.
         fraction: f64,
         /// The allowed fraction.
         limit: f64,
+    },
+}
+
+/// The contact an overlap stop names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Touching {
+    /// Two grains, by index.
+    Particles(usize, usize),
+    /// A grain and a wall, by their indices (the wall's in [`Domain::walls`]).
+    Wall {
+        /// The grain.
+        particle: usize,
+        /// The wall.
+        wall: usize,
     },
 }
 
@@ -514,10 +530,12 @@ impl World {
         }
         let limit = self.config.max_overlap_fraction;
         if self.max_overlap > limit || self.max_overlap.is_nan() {
+            let (what, contact) = self.worst_overlap();
             return Err(StepError::Overlap {
                 time: self.time,
                 step: self.steps,
-                what: self.worst_overlap(),
+                what,
+                contact,
                 fraction: self.max_overlap,
                 limit,
             });
@@ -525,11 +543,12 @@ impl World {
         Ok(())
     }
 
-    /// Names the pair or wall contact with the largest overlap (for error messages).
-    fn worst_overlap(&self) -> String {
+    /// Names the pair or wall contact with the largest overlap (for error messages), in
+    /// words and by index.
+    fn worst_overlap(&self) -> (String, Touching) {
         let period = self.config.domain.periodic_length;
         let (x, class) = (&self.state.position, &self.state.class);
-        let mut worst = (f64::NEG_INFINITY, String::new());
+        let mut worst = (f64::NEG_INFINITY, String::new(), Touching::Particles(0, 0));
         for k in 0..self.neighbours.len() {
             let (i, j) = (self.neighbours.owner[k] as usize, self.neighbours.partner[k] as usize);
             let (ri, rj) = (self.radius[class[i] as usize], self.radius[class[j] as usize]);
@@ -541,12 +560,13 @@ impl World {
                         "particles {i} ({}) and {j} ({})",
                         self.classes[class[i] as usize].name, self.classes[class[j] as usize].name
                     ),
+                    Touching::Particles(i, j),
                 );
             }
         }
         for (p, xp) in x.iter().enumerate() {
             let r = self.radius[class[p] as usize];
-            for wall in &self.config.domain.walls {
+            for (q, wall) in self.config.domain.walls.iter().enumerate() {
                 let ratio = (r - wall.distance(xp)) / (2.0 * r);
                 if ratio > worst.0 {
                     worst = (
@@ -555,11 +575,12 @@ impl World {
                             "particle {p} ({}) and wall {}",
                             self.classes[class[p] as usize].name, wall.name
                         ),
+                        Touching::Wall { particle: p, wall: q },
                     );
                 }
             }
         }
-        worst.1
+        (worst.1, worst.2)
     }
 
     /// The drag of eq. (1) on each particle at the last force evaluation, recomputed from the

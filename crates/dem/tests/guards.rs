@@ -11,7 +11,7 @@
 //! the run-time stops are provoked instead by grains hurled into a wall and into each other,
 //! by grains placed overlapping, and by a fluid field that turns non-finite mid-run.
 
-use dem::{FluidField, ParticleState, QuiescentFluid, SetupError, StepError, Vec3, World};
+use dem::{FluidField, ParticleState, QuiescentFluid, SetupError, StepError, Touching, Vec3, World};
 
 mod common;
 
@@ -207,10 +207,12 @@ fn grain_hurled_into_wall_stops_at_first_step_beyond_overlap_limit() {
             time,
             step,
             what,
+            contact,
             fraction,
             limit,
         } => {
             assert_eq!(step, w.steps());
+            assert_eq!(contact, Touching::Wall { particle: 2, wall: 0 });
             assert_eq!(time, w.time());
             assert_eq!(time, step as f64 * w.config().dt);
             assert_eq!(limit, 0.25);
@@ -252,10 +254,15 @@ fn head_on_collision_too_fast_for_the_contacts_names_both_grains() {
     let overlap = (SMALL / 2.0 + LARGE / 2.0 - (x[3] - x[2]).norm()) / SMALL;
     match err {
         StepError::Overlap {
-            step, what, fraction, ..
+            step,
+            what,
+            contact,
+            fraction,
+            ..
         } => {
             assert_eq!(step, w.steps());
             assert_eq!(what, "particles 2 (large) and 3 (small)");
+            assert_eq!(contact, Touching::Particles(2, 3));
             assert!(
                 (fraction / overlap - 1.0).abs() < 1e-12,
                 "reported {fraction}, recomputed {overlap}"
@@ -307,7 +314,8 @@ fn grain_placed_deep_in_wall_stops_at_first_step() {
         .step(&QuiescentFluid)
         .expect_err("the wall overlap must stop the first step");
     assert!(
-        matches!(&err, StepError::Overlap { step: 1, what, .. } if what == "particle 1 (small) and wall bed y=0"),
+        matches!(&err, StepError::Overlap { step: 1, what, contact: Touching::Wall { particle: 1, wall: 0 }, .. }
+            if what == "particle 1 (small) and wall bed y=0"),
         "{err:?}"
     );
 }

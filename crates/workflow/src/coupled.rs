@@ -13,15 +13,17 @@ use crate::bed;
 use crate::budget::{self, StoredBudget};
 use crate::case::{Case, CouplingMode, FlowSpec, FluidName, TransportName};
 use crate::checkpoint::{fingerprint, write_atomically, Checkpoint};
+use crate::overlap;
 use crate::progress::Progress;
 use crate::snapshots;
 use anyhow::{bail, Context, Result};
 use column::{ColumnState, Eddies, Fluctuation};
-use coupling::coupler::{BuiltinFluid, Coupler, FluidSolver, Mode, Settings, StageTimes};
+use coupling::coupler::{BuiltinFluid, Coupler, CouplingError, FluidSolver, Mode, Settings, StageTimes};
 use coupling::openfoam::case::{ColumnCase, InitialState};
 use coupling::openfoam::live::{FoamFluid, Launch, Transport};
 use coupling::openfoam::Installation;
-use dem::{ForceBudget, Vec3, World};
+use coupling::trace::Trace;
+use dem::{ForceBudget, StepError, Touching, Vec3, World};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -281,6 +283,11 @@ pub struct StageSeconds {
 
 /// Runs (or, with `resume`, continues) the coupled case in `out`. `case_text` is the case
 /// file as given, copied into the folder.
+///
+/// A run that stops on an overlap is replayed from its last checkpoint, bit for bit, with the
+/// contact's grains followed step by step: the error then says where the contact lies and how
+/// it came about, and `overlap-history.csv` holds the history ([`crate::overlap`]). A run
+/// with OpenFOAM, which cannot be resumed, says where only.
 pub fn run(
     case: &Case,
     case_text: &str,
@@ -289,6 +296,59 @@ pub fn run(
     resume: bool,
     progress: &Progress,
 ) -> Result<CoupledSummary> {
+    let start = if resume { Start::Resume } else { Start::Fresh };
+    let stopped = match run_from(case, case_text, flow, out, start, progress) {
+        Err(e) => e,
+        done => return done,
+    };
+    let Some((contact, watch)) = overlap_stop(&stopped) else {
+        return Err(stopped);
+    };
+    if case.coupling.fluid != FluidName::Builtin {
+        return Err(stopped);
+    }
+    progress.note(&format!(
+        "the run stopped on an overlap; replaying it from {} to record the contact's history",
+        out.join("checkpoint.json").display()
+    ));
+    match run_from(case, case_text, flow, out, Start::Replay(contact, watch), progress) {
+        Err(replayed) => Err(replayed),
+        Ok(_) => Err(stopped.context(
+            "its replay from the last checkpoint ran to the end: the run is not reproducible (please report it)",
+        )),
+    }
+}
+
+/// How a run begins.
+#[derive(Clone, Debug, PartialEq)]
+enum Start {
+    /// From the settled bed.
+    Fresh,
+    /// From the last checkpoint.
+    Resume,
+    /// From the last checkpoint, following the grains of a contact that stopped the run
+    /// (and those around it).
+    Replay(Touching, Vec<usize>),
+}
+
+/// The contact of an overlap stop, where that is why `e` stopped the run.
+fn overlap_stop(e: &anyhow::Error) -> Option<(Touching, Vec<usize>)> {
+    let watch = e.downcast_ref::<overlap::Stopped>()?.watch.clone();
+    match e.downcast_ref::<CouplingError>() {
+        Some(CouplingError::Dem(StepError::Overlap { contact, .. })) => Some((*contact, watch)),
+        _ => None,
+    }
+}
+
+fn run_from(
+    case: &Case,
+    case_text: &str,
+    flow: &FlowSpec,
+    out: &Path,
+    start_as: Start,
+    progress: &Progress,
+) -> Result<CoupledSummary> {
+    let resume = start_as != Start::Fresh;
     std::fs::create_dir_all(out.join("snapshots")).with_context(|| format!("cannot create {}", out.display()))?;
     let config = case.engine_config()?;
     let plan = schedule(case, flow, config.dt)?;
@@ -401,6 +461,10 @@ pub fn run(
         resume,
         cells,
         eddies,
+        watch: match start_as {
+            Start::Replay(contact, grains) => Some((contact, grains)),
+            _ => None,
+        },
     };
     match case.coupling.fluid {
         FluidName::Builtin => {
@@ -478,6 +542,8 @@ struct Begin {
     cells: usize,
     /// The stored eddies of a resumed run.
     eddies: Option<StoredEddies>,
+    /// The contact whose grains (and those around it) a replay follows.
+    watch: Option<(Touching, Vec<usize>)>,
 }
 
 /// What a fluid keeps in a checkpoint.
@@ -525,8 +591,10 @@ fn drive<F: FluidSolver + Checkpointed>(
         resume,
         cells,
         eddies,
+        watch,
     } = begin;
     let checkpoint_path = out.join("checkpoint.json");
+    coupler.trace = watch.map(|(_, grains)| Trace::new(grains));
     if let (Some(stored), Some(fluctuation)) = (eddies, coupler.settings().fluctuation.as_ref()) {
         let grains = coupler.world.state().position.len();
         let restored = Eddies::restore(fluctuation, stored.number, stored.ends)
@@ -546,11 +614,20 @@ fn drive<F: FluidSolver + Checkpointed>(
     };
     let mut output_seconds = stored_times[3];
     let names: Vec<String> = coupler.world.classes().iter().map(|c| c.name.clone()).collect();
-    if start == 0 {
+    if !resume {
         let t = Instant::now();
         write_outputs(out, &coupler, &plan, &names, &initial_heights, case, true)?;
         coupler.sample_budget(&mut force_budget);
         output_seconds += t.elapsed().as_secs_f64();
+        // A run that stops before its first checkpoint can still be replayed from here.
+        let stored = StoredRun {
+            print: &print,
+            bottom,
+            output_seconds,
+            initial_heights: &initial_heights,
+            budget: &force_budget,
+        };
+        save_checkpoint(&checkpoint_path, &coupler, case, out, &stored)?;
     }
     let total = plan.exchanges as f64 * plan.interval;
     let bar = progress.bar(&format!("coupled run, {} grains", coupler.world.state().len()), total);
@@ -559,12 +636,22 @@ fn drive<F: FluidSolver + Checkpointed>(
     while coupler.exchange() < plan.exchanges {
         if let Err(e) = coupler.exchange_step() {
             let _ = coupler.fluid.finish();
-            return Err(anyhow::Error::new(e).context(format!(
+            let mut context = format!(
                 "the coupled run stopped at t = {:.6} s (exchange {}); the last checkpoint, {}, is kept",
                 coupler.world.time(),
                 coupler.exchange(),
                 checkpoint_path.display()
-            )));
+            );
+            if let CouplingError::Dem(StepError::Overlap { contact, .. }) = &e {
+                context.push_str(&overlap_report(case, out, &coupler, *contact)?);
+                let watch = overlap::watched(&coupler.world, *contact);
+                let stopped = overlap::Stopped {
+                    message: context,
+                    watch,
+                };
+                return Err(anyhow::Error::new(e).context(stopped));
+            }
+            return Err(anyhow::Error::new(e).context(context));
         }
         let e = coupler.exchange();
         let t = Instant::now();
@@ -649,6 +736,45 @@ fn drive<F: FluidSolver + Checkpointed>(
 fn progress_is_terminal() -> bool {
     use std::io::IsTerminal;
     std::io::stderr().is_terminal()
+}
+
+/// Where an overlap stop's contact lies and, after a replay, how it came about (with its
+/// history written to `overlap-history.csv`), as a clause of the stop's message.
+fn overlap_report<F: FluidSolver>(case: &Case, out: &Path, coupler: &Coupler<F>, contact: Touching) -> Result<String> {
+    let world = &coupler.world;
+    let patch = case.coupling.surface_patch * case.mean_diameter();
+    let (length, width) = (case.domain.length, case.domain.width);
+    let surface = surface_elevation(&world.state().position, length, width, patch);
+    let d = case.reference_diameter();
+    let mut text = format!(
+        "; the contact lies {} (d = {:.2} mm, the reference diameter)",
+        overlap::place(world, contact, surface, width, d),
+        d * 1e3
+    );
+    if let Some(trace) = &coupler.trace {
+        let overlaps = overlap::overlaps(trace, world, contact);
+        let times: Vec<f64> = trace.rows.iter().map(|(t, _)| *t).collect();
+        let history = overlap::contact_history(&times, &overlaps);
+        let path = out.join("overlap-history.csv");
+        overlap::write_history(&path, trace, &overlaps)?;
+        let own = overlap::grains(contact).len();
+        let _ = write!(text, "; it was {}", overlap::describe(history.as_ref(), trace, own));
+        let since = history.map_or(f64::NEG_INFINITY, |h| h.since);
+        if let Some((p, delta, speed)) = overlap::presser(trace, world, contact, since) {
+            let class = &world.classes()[world.state().class[p] as usize].name;
+            let _ = write!(
+                text,
+                "; particle {p} ({class}) pressed on them hardest, overlapping by {:.2} mm, after moving at up to {speed:.3} m/s",
+                delta * 1e3
+            );
+        }
+        let _ = write!(
+            text,
+            " (every step since the checkpoint, for these and the grains touching them: {})",
+            path.display()
+        );
+    }
+    Ok(text)
 }
 
 /// Mean centre height per class, m.

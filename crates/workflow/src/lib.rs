@@ -13,6 +13,7 @@ pub mod coupled;
 pub mod export;
 pub mod flow;
 pub mod fluid_check;
+pub mod overlap;
 pub mod peers;
 pub mod post;
 pub mod progress;
