@@ -791,7 +791,7 @@ fn exchange_interval_off_the_dem_step_is_refused_with_the_fix() {
         "{err}"
     );
     assert!(
-        err.contains("Δt = 1e-4 s") && err.contains("2.5e-3 s (25 steps)") && err.contains("2.6e-3 s (26 steps)"),
+        err.contains("Δt = 6.25e-5 s") && err.contains("2.5e-3 s (40 steps)") && err.contains("2.5625e-3 s (41 steps)"),
         "{err}"
     );
 }
@@ -993,8 +993,11 @@ fn post_writes_the_figures_and_the_report() {
         "fig5_centroid_rise.png",
         "fig9_velocity.csv",
         "fig9_velocity_developing.png",
+        "fig14_velocity.csv",
+        "fig14_velocity_developing.png",
+        "fig14_cross_section.png",
         "fig10_12_number_density.csv",
-        "fig10_12_number_density.png",
+        "fig12_concentration.png",
         "fig13_transport.csv",
         "fig13_transport.png",
         "fig7_8_views_t0T.png",
@@ -1005,6 +1008,10 @@ fn post_writes_the_figures_and_the_report() {
     let report = std::fs::read_to_string(out.join("post/report.md")).unwrap();
     assert!(
         report.contains("Shields number of the flow") && report.contains("| the paper observes |"),
+        "{report}"
+    );
+    assert!(
+        report.contains("One run: a verdict below is the sign of one sample"),
         "{report}"
     );
     // Each observation row holds the paper's words, the run's numbers, a verdict and a chart
@@ -1028,6 +1035,111 @@ fn post_writes_the_figures_and_the_report() {
         report.contains("## Force budget") && report.contains("| fluid_inertia (off) |"),
         "{report}"
     );
+}
+
+/// The rows of report.md's observation table: the paper's words, the numbers, the verdict,
+/// the chart.
+fn report_rows(report: &str) -> Vec<Vec<String>> {
+    let table = &report[report.find("| the paper observes |").expect("an observation table")..];
+    table
+        .lines()
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .map(|l| l.trim_matches('|').split(" | ").map(|c| c.trim().to_string()).collect())
+        .collect()
+}
+
+/// An ensemble of three members of the quick case: three run folders whose cases differ
+/// only in their seeds, one record, and `post` on the folder judging each observation by the
+/// members' mean ± standard error. Asked again for four members, it keeps the three finished
+/// ones (their summaries untouched) and runs only the fourth.
+#[test]
+fn ensemble_runs_members_that_differ_in_their_seeds_and_resumes_member_by_member() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "quick.toml", &quick_case(""));
+    let out = dir.path().join("ens");
+    let ensemble = |n: &str| {
+        sheetflow(
+            dir.path(),
+            &[
+                "ensemble",
+                case.to_str().unwrap(),
+                "--members",
+                n,
+                "--out",
+                out.to_str().unwrap(),
+            ],
+        )
+    };
+    let printed = succeeded(&ensemble("3"));
+    assert!(printed.contains("3 finished, 0 failed"), "{printed}");
+    let record: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("ensemble.json")).unwrap()).unwrap();
+    let members = record["members"].as_array().unwrap();
+    assert_eq!(members.len(), 3);
+    for (k, m) in members.iter().enumerate() {
+        assert_eq!(m["state"], "done", "{m}");
+        assert_eq!(m["bed_seed"].as_u64(), Some(1 + k as u64), "{m}");
+        let folder = out.join(m["folder"].as_str().unwrap());
+        assert!(folder.join("summary.json").is_file() && folder.join("snapshots").is_dir());
+    }
+    let beds: Vec<Vec<u8>> = (1..=3)
+        .map(|k| std::fs::read(out.join(format!("members/{k:02}/bed.json"))).unwrap())
+        .collect();
+    assert!(
+        beds[0] != beds[1] && beds[1] != beds[2],
+        "the members' beds must differ"
+    );
+    let posted = succeeded(&sheetflow(dir.path(), &["post", out.to_str().unwrap()]));
+    assert!(posted.contains("the paper observes"), "{posted}");
+    let report = std::fs::read_to_string(out.join("post/report.md")).unwrap();
+    assert!(report.contains("An ensemble of 3 members"), "{report}");
+    let rows = report_rows(&report);
+    assert!(rows.iter().any(|r| r[1].contains(" ± ")), "no mean ± SE in {rows:?}");
+    for row in &rows {
+        assert!(["yes", "**no**"].contains(&row[2].as_str()), "verdict {:?}", row[2]);
+    }
+    let kept = std::fs::read(out.join("members/01/summary.json")).unwrap();
+    let printed = succeeded(&ensemble("4"));
+    assert!(printed.contains("4 finished"), "{printed}");
+    assert_eq!(std::fs::read(out.join("members/01/summary.json")).unwrap(), kept);
+    assert!(stderr(&ensemble("4")).contains("4 members (4 finished before)"));
+}
+
+/// Members that stop are reported with their error, and the ensemble says the others are
+/// kept: the violent flow of the overlap test stops every member on an overlap, so the
+/// command fails naming it, the record holds each member's error, and `post` refuses a
+/// folder with no finished member, saying how to finish them.
+#[test]
+fn ensemble_reports_a_member_that_stops_with_its_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = quick_case("")
+        .replace("u_max = 0.85", "u_max = 20.0")
+        .replace("period = 5.0", "period = 0.2")
+        .replace("periods = 0.1", "periods = 0.5");
+    let case = write_case(dir.path(), "violent.toml", &text);
+    let out = dir.path().join("ens");
+    let o = sheetflow(
+        dir.path(),
+        &[
+            "ensemble",
+            case.to_str().unwrap(),
+            "--members",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("member 01 failed") && err.contains("overlap by"), "{err}");
+    assert!(err.contains("the other members are kept"), "{err}");
+    let record: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("ensemble.json")).unwrap()).unwrap();
+    for m in record["members"].as_array().unwrap() {
+        assert_eq!(m["state"], "failed", "{m}");
+        assert!(m["error"].as_str().unwrap().contains("the contact lies"), "{m}");
+    }
+    let refused = refused(&sheetflow(dir.path(), &["post", out.to_str().unwrap()]));
+    assert!(refused.contains("no member of the ensemble"), "{refused}");
 }
 
 /// An output interval that is not a whole number of exchanges is refused, naming the nearest

@@ -185,6 +185,8 @@ pub struct Coupler<F: FluidSolver> {
     pub times: StageTimes,
     /// The grains followed step by step, where a replay asked for them (none costs nothing).
     pub trace: Option<Trace>,
+    /// The largest overlap over the smaller diameter of its pair at any step so far.
+    pub peak_overlap: f64,
 }
 
 impl<F: FluidSolver> Coupler<F> {
@@ -213,6 +215,7 @@ impl<F: FluidSolver> Coupler<F> {
             last_handed_momentum: 0.0,
             times: StageTimes::default(),
             trace: None,
+            peak_overlap: 0.0,
         }
     }
 
@@ -281,6 +284,7 @@ impl<F: FluidSolver> Coupler<F> {
                 self.renew_eddies();
                 let field = field(&self.profile, &self.settings, self.eddies.as_ref());
                 let stepped = self.world.step(&field);
+                self.peak_overlap = self.peak_overlap.max(self.world.max_overlap());
                 if let Some(trace) = self.trace.as_mut() {
                     trace.record(&self.world, &field);
                 }

@@ -26,7 +26,7 @@ pub mod world;
 /// A vector in metres, metres per second, newtons… (SI throughout).
 pub type Vec3 = nalgebra::Vector3<f64>;
 
-pub use contact::{ContactLaw, ContactModel, HertzMindlin, Voigt, VoigtStiffness};
+pub use contact::{ContactLaw, ContactModel, HertzMindlin, OwnLoad, Voigt, VoigtStiffness};
 pub use fluid::{DragLaw, FluidField, FluidProperties, QuiescentFluid};
 pub use lanes::LaneSet;
 pub use particles::{Material, ParticleClass, ParticleState};

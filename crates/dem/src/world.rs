@@ -1,8 +1,8 @@
 //! The world: particles, walls, contacts and the time step.
 
 use crate::contact::{
-    rotate_into_tangent_plane, ContactForce, ContactLaw, ContactModel, Contacts, Geometry, HertzMindlin, PairTable,
-    Side, Voigt,
+    rotate_into_tangent_plane, ContactForce, ContactLaw, ContactModel, Contacts, Geometry, HertzMindlin, OwnLoad,
+    PairTable, Side, Voigt,
 };
 use crate::fluid::{FluidField, FluidProperties};
 use crate::integrate;
@@ -370,6 +370,7 @@ impl World {
         let contacts = config.contact.pair_table(&sides, config.wall_material);
         let stability = match &contacts {
             Contacts::Voigt(t) => analyse::<Voigt>(t, &classes, &constants, &config),
+            Contacts::OwnLoad(t) => analyse::<OwnLoad>(t, &classes, &constants, &config),
             Contacts::HertzMindlin(t) => analyse::<HertzMindlin>(t, &classes, &constants, &config),
         };
         if check_step {
@@ -500,6 +501,9 @@ impl World {
         self.max_overlap = match &self.contacts {
             Contacts::Voigt(t) => {
                 pair_forces::<Voigt>(&view, t, nl, out).max(particle_forces::<Voigt>(&view, t, fluid, nl, out))
+            }
+            Contacts::OwnLoad(t) => {
+                pair_forces::<OwnLoad>(&view, t, nl, out).max(particle_forces::<OwnLoad>(&view, t, fluid, nl, out))
             }
             Contacts::HertzMindlin(t) => {
                 pair_forces::<HertzMindlin>(&view, t, nl, out)
@@ -724,6 +728,7 @@ impl World {
     pub fn elastic_energy(&self) -> f64 {
         match &self.contacts {
             Contacts::Voigt(t) => self.elastic_energy_of::<Voigt>(t),
+            Contacts::OwnLoad(t) => self.elastic_energy_of::<OwnLoad>(t),
             Contacts::HertzMindlin(t) => self.elastic_energy_of::<HertzMindlin>(t),
         }
     }

@@ -408,6 +408,9 @@ pub enum LawName {
 pub enum StiffnessName {
     /// Eqs. 13–15 from E, ν, the reference load and the damping ratio.
     Paper,
+    /// Eqs. 13–15 at each contact's own load (eq. 12): Hertz's secant stiffness, critically
+    /// damped at its load (docs/physics.md §4).
+    OwnLoad,
     /// Given k_n, k_t, γ_n, γ_t (LIGGGHTS' hooke/stiffness convention).
     Explicit,
 }
@@ -420,7 +423,8 @@ pub struct ContactSpec {
     pub law: LawName,
     /// Coulomb friction μ, grain–grain and grain–wall (default 0.4, a choice, docs/physics.md).
     pub friction: f64,
-    /// Voigt: "paper" (default) or "explicit".
+    /// Voigt: "paper" (default: eq. 13 at the reference load), "own-load" (eq. 13 at each
+    /// contact's own load) or "explicit".
     pub stiffness: StiffnessName,
     /// Voigt paper: damping ratio ζ of eq. (15) (default 1, critical).
     pub damping_ratio: f64,
@@ -900,6 +904,13 @@ impl Case {
             true,
             "coefficient of restitution",
         )?;
+        if c.reference_load.is_some() && (c.law != LawName::Voigt || c.stiffness != StiffnessName::Paper) {
+            return Err(CaseError::Inconsistent(
+                "contact.reference_load is only used with law = \"voigt\" and stiffness = \"paper\" (the own-load \
+                 stiffness takes each contact's load): remove it"
+                    .into(),
+            ));
+        }
         if let Some(p) = c.reference_load {
             check(
                 "contact.reference_load",
@@ -1297,41 +1308,48 @@ impl Case {
         })
     }
 
+    /// Whether the contact law is linear (the Voigt law at a reference load or with given
+    /// constants), so that its head-on impact has a closed form.
+    pub fn linear_contact(&self) -> bool {
+        self.contact.law == LawName::Voigt && self.contact.stiffness != StiffnessName::OwnLoad
+    }
+
     fn contact_model(&self) -> Result<ContactModel, CaseError> {
         let c = &self.contact;
-        Ok(match c.law {
-            LawName::HertzMindlin => ContactModel::HertzMindlin {
+        let voigt = |stiffness| ContactModel::Voigt {
+            stiffness,
+            friction: c.friction,
+            clamp_tension: c.clamp_tension,
+        };
+        Ok(match (c.law, c.stiffness) {
+            (LawName::HertzMindlin, _) => ContactModel::HertzMindlin {
                 restitution: c.restitution,
                 friction: c.friction,
             },
-            LawName::Voigt => {
-                let stiffness = match c.stiffness {
-                    StiffnessName::Paper => {
-                        let reference_load = self.reference_load();
-                        if reference_load.is_nan() || reference_load <= 0.0 {
-                            return Err(CaseError::Inconsistent(format!(
-                                "the reference load P_n = {reference_load} N (submerged weight of a d_m grain) is not positive: \
-                                 grains lighter than the fluid need contact.reference_load set"
-                            )));
-                        }
-                        VoigtStiffness::Hertz {
-                            reference_load,
-                            damping_ratio: c.damping_ratio,
-                        }
-                    }
-                    StiffnessName::Explicit => VoigtStiffness::Explicit {
-                        kn: c.kn.unwrap_or_default(),
-                        kt: c.kt.unwrap_or_default(),
-                        gamma_n: c.gamma_n.unwrap_or_default(),
-                        gamma_t: c.gamma_t.unwrap_or_default(),
-                    },
-                };
-                ContactModel::Voigt {
-                    stiffness,
-                    friction: c.friction,
-                    clamp_tension: c.clamp_tension,
+            (LawName::Voigt, StiffnessName::Paper) => {
+                let reference_load = self.reference_load();
+                if reference_load.is_nan() || reference_load <= 0.0 {
+                    return Err(CaseError::Inconsistent(format!(
+                        "the reference load P_n = {reference_load} N (submerged weight of a d_m grain) is not positive: \
+                         grains lighter than the fluid need contact.reference_load set"
+                    )));
                 }
+                voigt(VoigtStiffness::Hertz {
+                    reference_load,
+                    damping_ratio: c.damping_ratio,
+                })
             }
+            (LawName::Voigt, StiffnessName::OwnLoad) => ContactModel::OwnLoad {
+                damping_ratio: c.damping_ratio,
+                friction: c.friction,
+                clamp_tension: c.clamp_tension,
+            },
+            (LawName::Voigt, StiffnessName::Explicit) => voigt(VoigtStiffness::Explicit {
+                kn: c.kn.unwrap_or_default(),
+                kt: c.kt.unwrap_or_default(),
+                gamma_n: c.gamma_n.unwrap_or_default(),
+                gamma_t: c.gamma_t.unwrap_or_default(),
+            }),
         })
     }
 

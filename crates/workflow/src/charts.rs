@@ -18,6 +18,8 @@ pub enum Style {
     Points,
     /// A line with markers.
     LinePoints,
+    /// A thin, light line (the edges of a band: mean ± standard error); never in the legend.
+    Thin,
 }
 
 /// One series of a panel.
@@ -245,10 +247,20 @@ where
                 chart.draw_series(points.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
                 chart.draw_series(LineSeries::new(points, colour.stroke_width(1)))?
             }
+            Style::Thin => chart.draw_series(LineSeries::new(points, colour.mix(0.45).stroke_width(1)))?,
         };
-        legend
-            .label(s.name.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
+        if s.name.is_empty() || s.style == Style::Thin {
+            continue;
+        }
+        // The legend's glyph is the series' own: a line, a marker, or both.
+        let style = s.style;
+        legend.label(s.name.as_str()).legend(move |(x, y)| {
+            let line = if style == Style::Points { 0.0 } else { 1.0 };
+            let radius = if style == Style::Line { 0 } else { 3 };
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(0, 0), (18, 0)], colour.mix(line).stroke_width(2))
+                + Circle::new((9, 0), radius, colour.filled())
+        });
     }
     if panel.series.iter().any(|s| !s.name.is_empty()) {
         chart

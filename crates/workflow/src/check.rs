@@ -20,7 +20,7 @@
 //! - **Time step**: the case's step against the largest the engine allows.
 
 use crate::bed;
-use crate::case::{Case, CouplingMode, FluidName, LawName};
+use crate::case::{Case, CouplingMode, FluidName, LawName, StiffnessName};
 use crate::checkpoint::write_atomically;
 use crate::progress::Progress;
 use anyhow::{Context, Result};
@@ -302,11 +302,16 @@ fn impact_suggestion(case: &Case, config: &dem::Config, current: String) -> Resu
         current,
         suggested: "run `sheetflow chart speed-accuracy --sweep contact` to decide".into(),
         because: format!(
-            "two {} grains meeting at U_max = {speed} m/s overlap at most {:.3} d (linear) against {:.3} d \
+            "two {} grains meeting at U_max = {speed} m/s overlap at most {:.3} d (Voigt, {}) against {:.3} d \
              (Hertz–Mindlin), restitution {:.3} against {:.3}; whether the bed feels that difference is measured by \
              the contact-law sweep",
             case.classes[smallest as usize].name,
             linear.peak_overlap / d,
+            match case.contact.stiffness {
+                StiffnessName::Paper => "stiffness at the reference load",
+                StiffnessName::OwnLoad => "stiffness at the contact's own load",
+                StiffnessName::Explicit => "given constants",
+            },
             hertz.peak_overlap / d,
             e(&linear),
             e(&hertz)

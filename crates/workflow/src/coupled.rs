@@ -218,6 +218,9 @@ struct RunCheckpoint {
     /// The grains' eddies of the fluctuation (none where it is off).
     #[serde(default)]
     eddies: Option<StoredEddies>,
+    /// The largest overlap so far, over the smaller diameter of its pair.
+    #[serde(default)]
+    peak_overlap: f64,
 }
 
 /// The grains' eddies as stored: each grain's eddy number and the time its eddy ends, s
@@ -266,6 +269,8 @@ pub struct CoupledSummary {
     pub force_budget: Vec<budget::ClassRow>,
     /// The largest overlap at the end, over the smaller diameter of its pair.
     pub max_overlap_fraction: f64,
+    /// The largest overlap at any step of the run, over the smaller diameter of its pair.
+    pub peak_overlap_fraction: f64,
 }
 
 /// Wall time per stage, s.
@@ -366,6 +371,7 @@ fn run_from(
     let checkpoint_path = out.join("checkpoint.json");
     let mut column = crate::flow::build_column(case, flow);
     let mut eddies = None;
+    let mut peak_overlap = 0.0;
     let (world, bottom, start, stored_times, initial_heights, force_budget) = if resume {
         let bytes = std::fs::read(&checkpoint_path).with_context(|| {
             format!(
@@ -411,6 +417,7 @@ fn run_from(
             .restore()
             .map_err(|e| anyhow::anyhow!("{}: {e}", checkpoint_path.display()))?;
         eddies = c.eddies;
+        peak_overlap = c.peak_overlap;
         (world, c.bottom, c.exchange, c.times, c.initial_heights, force_budget)
     } else {
         // The copy keeps the case's name, which came from its file name.
@@ -461,6 +468,7 @@ fn run_from(
         resume,
         cells,
         eddies,
+        peak_overlap,
         watch: match start_as {
             Start::Replay(contact, grains) => Some((contact, grains)),
             _ => None,
@@ -542,6 +550,8 @@ struct Begin {
     cells: usize,
     /// The stored eddies of a resumed run.
     eddies: Option<StoredEddies>,
+    /// The largest overlap of a resumed run so far.
+    peak_overlap: f64,
     /// The contact whose grains (and those around it) a replay follows.
     watch: Option<(Touching, Vec<usize>)>,
 }
@@ -591,8 +601,10 @@ fn drive<F: FluidSolver + Checkpointed>(
         resume,
         cells,
         eddies,
+        peak_overlap,
         watch,
     } = begin;
+    coupler.peak_overlap = peak_overlap;
     let checkpoint_path = out.join("checkpoint.json");
     coupler.trace = watch.map(|(_, grains)| Trace::new(grains));
     if let (Some(stored), Some(fluctuation)) = (eddies, coupler.settings().fluctuation.as_ref()) {
@@ -717,6 +729,7 @@ fn drive<F: FluidSolver + Checkpointed>(
         last_momentum_exchange: (case.coupling.mode == CouplingMode::TwoWay)
             .then_some((coupler.last_impulse, coupler.last_handed_momentum)),
         max_overlap_fraction: coupler.world.max_overlap(),
+        peak_overlap_fraction: coupler.peak_overlap,
         force_budget: budget::table(
             &force_budget,
             &names,
@@ -929,6 +942,7 @@ fn save_checkpoint<F: FluidSolver + Checkpointed>(
             number: e.numbers().to_vec(),
             ends: e.ends().to_vec(),
         }),
+        peak_overlap: coupler.peak_overlap,
     };
     write_atomically(path, &serde_json::to_vec(&c)?)
 }

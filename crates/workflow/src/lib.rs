@@ -10,6 +10,7 @@ pub mod charts;
 pub mod check;
 pub mod checkpoint;
 pub mod coupled;
+pub mod ensemble;
 pub mod export;
 pub mod flow;
 pub mod fluid_check;

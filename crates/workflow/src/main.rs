@@ -36,6 +36,25 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Run a coupled case N times with different seeds (bed and fluctuation), as many at once
+    /// as the cores allow, into one folder; run it again to resume member by member.
+    Ensemble {
+        /// The coupled case file (TOML).
+        case: PathBuf,
+        /// How many members.
+        #[arg(long)]
+        members: usize,
+        /// Output folder (default: output/<case name>-ensemble).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Threads of each member (default 1: members side by side beat one member on more
+        /// threads; docs/performance.md).
+        #[arg(long, default_value_t = 1)]
+        threads_per_member: usize,
+        /// Members run at once (default: the cores over the threads per member).
+        #[arg(long)]
+        jobs: Option<usize>,
+    },
     /// Verify a part of the model against analytic and published results.
     Validate {
         #[command(subcommand)]
@@ -456,6 +475,63 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             }
             println!("chart and data written to {}", out.display());
             Ok(ExitCode::SUCCESS)
+        }
+        Command::Ensemble {
+            case,
+            members,
+            out,
+            threads_per_member,
+            jobs,
+        } => {
+            let loaded = Case::load(&case)?;
+            let out = out.unwrap_or_else(|| PathBuf::from("output").join(format!("{}-ensemble", loaded.name())));
+            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+            let threads = threads_per_member.max(1);
+            let plan = sheetflow::ensemble::Plan {
+                members,
+                jobs: jobs.unwrap_or((cores / threads).max(1)),
+                threads,
+            };
+            let record = sheetflow::ensemble::run(&case, &out, &plan, &progress)?;
+            let failed: Vec<_> = record
+                .members
+                .iter()
+                .filter(|m| m.state == sheetflow::ensemble::State::Failed)
+                .collect();
+            println!(
+                "ensemble of {} members of {} in {}: {} finished, {} failed, {:.1} s",
+                record.members.len(),
+                record.case,
+                out.display(),
+                record.members.len() - failed.len(),
+                failed.len(),
+                record.wall_seconds
+            );
+            for m in &record.members {
+                let wall = m
+                    .wall_seconds
+                    .map(|w| format!("{w:.1} s"))
+                    .unwrap_or_else(|| "kept".into());
+                println!(
+                    "  member {:02}: bed seed {}, fluctuation seed {}, {:?}, {wall}",
+                    m.number, m.bed_seed, m.coupling_seed, m.state
+                );
+            }
+            if failed.is_empty() {
+                return Ok(ExitCode::SUCCESS);
+            }
+            for m in failed {
+                eprintln!(
+                    "member {:02} failed: {}",
+                    m.number,
+                    m.error.as_deref().unwrap_or("(no error line)")
+                );
+            }
+            eprintln!(
+                "the other members are kept: `sheetflow post {}` uses the finished ones, and the same ensemble                  command tries the failed ones again from their last checkpoints",
+                out.display()
+            );
+            Ok(ExitCode::FAILURE)
         }
         Command::Post { run } => {
             let started = std::time::Instant::now();

@@ -1,18 +1,28 @@
-//! `sheetflow post RUN_DIR`: the quantities of the paper (docs/physics.md §7) from a coupled run's
-//! folder, each as a CSV and a PNG chart under `RUN_DIR/post/`, and `report.md`, which holds
-//! each of the paper's observations against what the run shows.
+//! `sheetflow post DIR`: the quantities of the paper (docs/physics.md §7) from a coupled run's
+//! folder, or from an ensemble's (`sheetflow ensemble`), each as a CSV and a PNG chart under
+//! `DIR/post/`, and `report.md`, which holds each of the paper's observations against what
+//! the run shows.
+//!
+//! An ensemble's figures draw the members' mean as a line and the mean ± one standard error
+//! as thin lines; its CSVs give every member's numbers. Each observation is a set of stated
+//! inequalities computed per member; it holds when each holds by more than two standard
+//! errors of the members' mean (with one run, by its sign alone, which cannot tell sorting
+//! from noise: the report says so).
 //!
 //! Stages: the developing stage is t/T in (0, 1], the fully developed stage t/T in (1, 2]
-//! (and later periods); phase averages say how many periods went into them. Heights are in
-//! units of d_m above the flume floor. Choices where the paper is silent, named here:
+//! (and later periods). Heights are y/d from the initial bed surface, d = d₁ the reference
+//! diameter, as the paper plots them; the initial surface is the mean centre height of the
+//! highest grain of each `coupling.surface_patch` × d_m square at t = 0, the rule that places
+//! the fluid column. Choices where the paper is silent, named here:
 //! - the wall layer is the d₃-wide layer next to either side wall (both walls pooled);
 //! - the central region is 0.0425 < z < 0.0575 m for the paper's W = 0.1 m, i.e. W/2 ±
-//!   0.0075 m for any width;
-//! - the Shields number of a class is ½ f_w U_max² / ((s − 1) g d_k) with Tanaka & Thu's
-//!   f_w for k_s = d_m (docs/physics.md §1), the paper's own check;
+//!   0.0075 m for any width, and Fig. 14's cross-section is the plane z = W/2;
+//! - the top layers of a snapshot are the grains whose centres lie above its own bed surface
+//!   (the same rule) less d;
+//! - the Shields number of a class is τ_b/((σ − ρ) g d_k) with the run's own peak bed shear
+//!   (series.csv), or Tanaka & Thu's f_w for k_s = d_m where the run has none (docs/physics.md
+//!   §1);
 //! - settling velocities w_s = √(4 (s − 1) g d / (3 C_D)) with the case's C_D;
-//! - the top layer (for the excursion check and the top view) is the grains within d₃ of the
-//!   highest centre at the start of each half period;
 //! - Fig. 6: a class starts to move in an accelerating quarter period when the mean speed of
 //!   its top-layer grains (series.csv) first exceeds 0.1 √((s − 1) g d_k); its critical bed
 //!   shear is the column's |τ_b| then, averaged over the quarter periods where it started;
@@ -21,19 +31,23 @@
 use crate::case::Case;
 use crate::charts::{self, Panel, Series, Style};
 use crate::checkpoint::write_atomically;
+use crate::coupled::surface_elevation;
+use crate::ensemble;
 use crate::snapshots::{self, Snapshot};
 use anyhow::{bail, Context, Result};
 use coupling::exchange::slice_volume;
+use dem::Vec3;
+use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// One of the paper's observations against the run.
+/// One of the paper's observations against the run or the ensemble.
 #[derive(Clone, Debug)]
 pub struct Observation {
     /// What the paper observes.
     pub paper: String,
-    /// What this run shows, with its numbers.
+    /// What the run shows, with its numbers (mean ± standard error over an ensemble).
     pub shown: String,
     /// Whether the run matches the paper's statement.
     pub matches: bool,
@@ -50,9 +64,13 @@ pub struct Posted {
     pub files: Vec<String>,
     /// The report's table of observations.
     pub observations: Vec<Observation>,
+    /// The runs the figures are made of.
+    pub members: usize,
 }
 
 struct Run {
+    /// The member's folder name ("members/01"), or "run".
+    label: String,
     case: Case,
     period: f64,
     u_max: f64,
@@ -62,12 +80,16 @@ struct Run {
     names: Vec<String>,
     diameters: Vec<f64>,
     dm: f64,
+    /// The reference diameter d = d₁ that heights are counted in, m.
+    d: f64,
+    /// The initial bed surface, m above the floor.
+    surface: f64,
     /// The force budget of the run's summary.json, where the run finished with one.
     budget: Option<Vec<serde_json::Value>>,
 }
 
 impl Run {
-    fn load(dir: &Path) -> Result<Self> {
+    fn load(dir: &Path, label: String) -> Result<Self> {
         let case =
             Case::load(&dir.join("case.toml")).with_context(|| format!("{} is not a run folder", dir.display()))?;
         let flow = case
@@ -103,11 +125,20 @@ impl Run {
             .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
             .and_then(|s| s["force_budget"].as_array().cloned())
             .filter(|b| !b.is_empty());
+        let surface = surface_elevation(
+            &positions(first),
+            case.domain.length,
+            case.domain.width,
+            case.coupling.surface_patch * case.mean_diameter(),
+        );
         Ok(Run {
+            label,
             budget,
             names: first.header.classes.clone(),
             diameters: first.header.diameters.clone(),
             dm: case.mean_diameter(),
+            d: case.reference_diameter(),
+            surface,
             period: flow.period,
             u_max: flow.u_max,
             case,
@@ -131,123 +162,292 @@ impl Run {
         usize::from(t / self.period > 1.0 + 1e-9)
     }
 
+    /// The last stage the run reached.
+    fn last_stage(&self) -> usize {
+        self.stage(self.snapshots.last().map_or(0.0, |s| s.header.time))
+    }
+
+    /// The periods the run reached.
+    fn reached(&self) -> f64 {
+        self.snapshots.last().map_or(0.0, |s| s.header.time) / self.period
+    }
+
     fn width(&self) -> f64 {
         self.case.domain.width
     }
 
+    fn d3(&self) -> f64 {
+        self.diameters.iter().copied().fold(0.0, f64::max)
+    }
+
     fn wall_layer(&self, z: f64) -> bool {
-        let d3 = self.diameters.iter().copied().fold(0.0, f64::max);
-        z < d3 || z > self.width() - d3
+        z < self.d3() || z > self.width() - self.d3()
     }
 
     fn central(&self, z: f64) -> bool {
         (z - 0.5 * self.width()).abs() < 0.0075
     }
+
+    /// The bed surface of a snapshot, m: the rule of the initial surface.
+    fn surface_of(&self, s: &Snapshot) -> f64 {
+        surface_elevation(
+            &positions(s),
+            self.case.domain.length,
+            self.case.domain.width,
+            self.case.coupling.surface_patch * self.case.mean_diameter(),
+        )
+    }
+
+    /// A height as y/d from the initial bed surface.
+    fn y_over_d(&self, y: f64) -> f64 {
+        (y - self.surface) / self.d
+    }
+
+    /// The snapshots after t = 0 of `stage`.
+    fn in_stage(&self, stage: usize) -> Vec<&Snapshot> {
+        self.snapshots
+            .iter()
+            .filter(|s| s.header.time > 0.0 && self.stage(s.header.time) == stage)
+            .collect()
+    }
 }
 
-const STAGES: [&str; 2] = ["developing (t/T 0–1)", "fully developed (t/T 1–2)"];
+/// The grain centres of a snapshot.
+fn positions(s: &Snapshot) -> Vec<Vec3> {
+    let x = s.field("position").expect("snapshots hold positions");
+    (0..s.header.particles)
+        .map(|i| Vec3::new(x[0][i], x[1][i], x[2][i]))
+        .collect()
+}
 
-/// Post-processes the run in `dir`.
+/// Per class, per member, (key, value) points: what [`across`] takes for each class.
+type ClassMembers = Vec<Vec<Vec<(f64, f64)>>>;
+
+/// A run's onset of motion: per class that moved, (class, d_k/d_m, τ*_ck/τ*_cm).
+type OnsetRatios = Vec<(usize, f64, f64)>;
+
+const STAGES: [&str; 2] = ["developing (t/T 0–1)", "fully developed (t/T 1–2)"];
+const STAGE_FILES: [&str; 2] = ["developing", "developed"];
+
+/// The runs in `dir`: the finished members of an ensemble folder, or the run folder itself.
+fn members(dir: &Path) -> Result<(Vec<Run>, Option<ensemble::Record>)> {
+    if !dir.join("ensemble.json").exists() {
+        return Ok((vec![Run::load(dir, "run".into())?], None));
+    }
+    let record = ensemble::Record::load(dir)?;
+    let finished = record.finished(dir);
+    if finished.is_empty() {
+        bail!(
+            "no member of the ensemble in {} has finished: run `sheetflow ensemble` on its case again to finish them",
+            dir.display()
+        );
+    }
+    let runs = record
+        .members
+        .iter()
+        .filter(|m| m.state == ensemble::State::Done)
+        .map(|m| Run::load(&dir.join(&m.folder), m.folder.clone()))
+        .collect::<Result<Vec<_>>>()?;
+    Ok((runs, Some(record)))
+}
+
+/// Post-processes the run, or the ensemble, in `dir`.
 pub fn run(dir: &Path) -> Result<Posted> {
-    let r = Run::load(dir)?;
+    let (runs, record) = members(dir)?;
     let out = dir.join("post");
     std::fs::create_dir_all(&out)?;
     let mut files = Vec::new();
-    let mut observations = Vec::new();
-    let rises = centroid_rise(&r, &out, &mut files)?;
-    velocity_profiles(&r, &out, &mut files)?;
-    let layers = number_density(&r, &out, &mut files)?;
-    let transport = transport_rates(&r, &out, &mut files)?;
-    let onset = onset_of_motion(&r, &out, &mut files)?;
-    let excursion = excursion(&r);
-    views(&r, &out, &mut files)?;
-    observe(&r, &rises, &layers, &transport, excursion, &mut observations);
-    if let Some(o) = onset.clone() {
-        observations.push(o);
-    }
-    let report = report(&r, &observations, &files, excursion, onset.is_some());
+    let rises = centroid_rise(&runs, &out, &mut files)?;
+    let fastest = velocity_profiles(&runs, &out, &mut files)?;
+    let layers = number_density(&runs, &out, &mut files)?;
+    let transport = transport_rates(&runs, &out, &mut files)?;
+    let onset = onset_of_motion(&runs, &out, &mut files)?;
+    let excursions: Vec<Option<f64>> = runs.iter().map(excursion).collect();
+    views(&runs[0], &out, &mut files)?;
+    cross_sections(&runs[0], &out, &mut files)?;
+    let evidence = Evidence {
+        rises: &rises,
+        fastest: &fastest,
+        layers: &layers,
+        transport: &transport,
+        onset: onset.as_deref(),
+        excursions: &excursions,
+    };
+    let observations = observe(&runs, &evidence);
+    let report = report(&runs, record.as_ref(), &observations, &files);
     write_atomically(&out.join("report.md"), report.as_bytes())?;
     files.push("report.md".into());
     Ok(Posted {
         dir: out,
         files,
         observations,
+        members: runs.len(),
     })
 }
 
-/// Fig. 5: each class's centroid rise against t/T, whole width (series.csv) and wall layer
-/// (snapshots). Returns, per class, the whole-width rise at t/T = 1 and at the end (in d_m).
-fn centroid_rise(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Vec<(f64, f64)>> {
-    let t_col = r.column("time_s").context("series.csv has no time column")?;
-    let mut csv = String::from("t_over_T,class,rise_whole_width_dm,rise_wall_layer_dm\n");
-    let mut whole_panels = Vec::new();
+/// The mean of `values` and its standard error s/√n (NaN for fewer than two values);
+/// non-finite values are left out.
+pub fn mean_se(values: &[f64]) -> (f64, f64) {
+    let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    let n = v.len() as f64;
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let mean = v.iter().sum::<f64>() / n;
+    if v.len() < 2 {
+        return (mean, f64::NAN);
+    }
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, (var / n).sqrt())
+}
+
+/// Per key, the mean and standard error over the members that have it of each member's value
+/// there: `members[m]` is member m's (key, value) pairs, keys equal to 1e-9.
+pub fn across(members: &[Vec<(f64, f64)>]) -> Vec<(f64, f64, f64)> {
+    let mut at: BTreeMap<i64, (f64, Vec<f64>)> = BTreeMap::new();
+    for m in members {
+        for &(k, v) in m {
+            at.entry((k * 1e9).round() as i64).or_insert((k, Vec::new())).1.push(v);
+        }
+    }
+    at.into_values()
+        .map(|(k, v)| {
+            let (mean, se) = mean_se(&v);
+            (k, mean, se)
+        })
+        .collect()
+}
+
+/// The chart series of one class over the members: the mean as a line in the class's colour,
+/// named, and, with more than one member, the mean ± one standard error as thin unnamed
+/// lines. `profile` puts the key on the y axis (a profile against height).
+fn band(name: &str, colour: usize, stats: &[(f64, f64, f64)], profile: bool, style: Style) -> Vec<Series> {
+    let point = |k: f64, v: f64| if profile { (v, k) } else { (k, v) };
+    let mut out = vec![Series::new(
+        name,
+        stats.iter().map(|&(k, m, _)| point(k, m)).collect(),
+        style,
+        colour,
+    )];
+    if stats.iter().any(|s| s.2.is_finite()) {
+        for sign in [-1.0, 1.0] {
+            out.push(Series::new(
+                "",
+                stats
+                    .iter()
+                    .filter(|s| s.2.is_finite())
+                    .map(|&(k, m, se)| point(k, m + sign * se))
+                    .collect(),
+                Style::Thin,
+                colour,
+            ));
+        }
+    }
+    out
+}
+
+/// "mean ± SE unit" (or the value alone for one member), the mean to the standard error's
+/// second significant digit (four significant digits where the spread is nil).
+fn pm(values: &[f64], unit: &str) -> String {
+    let (m, se) = mean_se(values);
+    let digits = |v: f64, significant: i32| (significant - 1 - v.abs().log10().floor() as i32).clamp(0, 8) as usize;
+    if se.is_finite() && se > 0.0 {
+        let p = digits(se, 2);
+        format!("{m:+.p$} ± {se:.p$}{unit}")
+    } else {
+        let p = if m.is_finite() && m != 0.0 { digits(m, 4) } else { 3 };
+        let spread = if se == 0.0 { " ± 0" } else { "" };
+        format!("{m:+.p$}{spread}{unit}")
+    }
+}
+
+/// The members' line of a chart title.
+fn of_members(runs: &[Run]) -> String {
+    match runs.len() {
+        1 => String::new(),
+        n => format!(", mean ± SE of {n} members"),
+    }
+}
+
+/// Fig. 5: each class's centroid rise against t/T (in d), whole width (series.csv) and wall
+/// layer (snapshots). Returns, per member and class, the whole-width rise at t/T = 1 and at
+/// the end, in d.
+fn centroid_rise(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Vec<Vec<(f64, f64)>>> {
+    let first = &runs[0];
+    let mut csv = String::from("member,t_over_T,class,rise_whole_width_d,rise_wall_layer_d\n");
     let mut result = Vec::new();
-    let initial_wall: Vec<f64> = wall_heights(r, &r.snapshots[0]);
-    let mut wall_series: Vec<Vec<(f64, f64)>> = vec![Vec::new(); r.names.len()];
-    for s in &r.snapshots {
-        let h = wall_heights(r, s);
-        for c in 0..r.names.len() {
-            wall_series[c].push((s.header.time / r.period, (h[c] - initial_wall[c]) / r.dm));
+    let mut whole: Vec<Vec<Vec<(f64, f64)>>> = vec![Vec::new(); first.names.len()];
+    let mut wall: Vec<Vec<Vec<(f64, f64)>>> = vec![Vec::new(); first.names.len()];
+    for r in runs {
+        let t_col = r.column("time_s").context("series.csv has no time column")?;
+        let initial_wall = wall_heights(r, &r.snapshots[0]);
+        let mut wall_series: Vec<Vec<(f64, f64)>> = vec![Vec::new(); r.names.len()];
+        for s in &r.snapshots {
+            let h = wall_heights(r, s);
+            for c in 0..r.names.len() {
+                wall_series[c].push((s.header.time / r.period, (h[c] - initial_wall[c]) / r.d));
+            }
         }
-    }
-    for (c, name) in r.names.iter().enumerate() {
-        let col = r
-            .column(&format!("rise_{name}_m"))
-            .context("series.csv has no rise column")?;
-        let pts: Vec<(f64, f64)> = r
-            .series
-            .iter()
-            .map(|row| (row[t_col] / r.period, row[col] / r.dm))
-            .collect();
-        let at = |tt: f64| {
-            pts.iter()
-                .min_by(|a, b| (a.0 - tt).abs().total_cmp(&(b.0 - tt).abs()))
-                .map_or(0.0, |p| p.1)
-        };
-        result.push((at(1.0), pts.last().map_or(0.0, |p| p.1)));
-        for p in &pts {
-            let wall = wall_series[c]
+        let mut per_class = Vec::new();
+        for (c, name) in r.names.iter().enumerate() {
+            let col = r
+                .column(&format!("rise_{name}_m"))
+                .context("series.csv has no rise column")?;
+            let pts: Vec<(f64, f64)> = r
+                .series
                 .iter()
-                .find(|w| (w.0 - p.0).abs() < 1e-9)
-                .map(|w| format!("{:.6e}", w.1))
-                .unwrap_or_default();
-            let _ = writeln!(csv, "{:.6},{name},{:.6e},{wall}", p.0, p.1);
+                .map(|row| (row[t_col] / r.period, row[col] / r.d))
+                .collect();
+            let at = |tt: f64| {
+                pts.iter()
+                    .min_by(|a, b| (a.0 - tt).abs().total_cmp(&(b.0 - tt).abs()))
+                    .map_or(0.0, |p| p.1)
+            };
+            per_class.push((at(1.0), pts.last().map_or(0.0, |p| p.1)));
+            for p in &pts {
+                let w = wall_series[c]
+                    .iter()
+                    .find(|w| (w.0 - p.0).abs() < 1e-9)
+                    .map(|w| format!("{:.6e}", w.1))
+                    .unwrap_or_default();
+                let _ = writeln!(csv, "{},{:.6},{name},{:.6e},{w}", r.label, p.0, p.1);
+            }
+            whole[c].push(pts);
+            wall[c].push(wall_series[c].clone());
         }
-        whole_panels.push(Series::new(name.clone(), pts, Style::Line, c));
+        result.push(per_class);
     }
-    let wall_panel: Vec<Series> = r
-        .names
-        .iter()
-        .enumerate()
-        .map(|(c, n)| Series::new(n.clone(), wall_series[c].clone(), Style::LinePoints, c))
-        .collect();
+    let panel = |title: &str, data: &[Vec<Vec<(f64, f64)>>], style: Style| Panel {
+        title: format!("{title}{}", of_members(runs)),
+        x_label: "t/T".into(),
+        y_label: "centroid rise / d".into(),
+        series: first
+            .names
+            .iter()
+            .enumerate()
+            .flat_map(|(c, n)| band(n, c, &across(&data[c]), false, style))
+            .collect(),
+        ..Panel::default()
+    };
     write_atomically(&out.join("fig5_centroid_rise.csv"), csv.as_bytes())?;
     charts::draw(
         &out.join("fig5_centroid_rise.png"),
         &[
-            Panel {
-                title: "centroid rise, whole width".into(),
-                x_label: "t/T".into(),
-                y_label: "rise / d_m".into(),
-                series: whole_panels,
-                ..Panel::default()
-            },
-            Panel {
-                title: "centroid rise, wall layer (d₃ next to a side wall)".into(),
-                x_label: "t/T".into(),
-                y_label: "rise / d_m".into(),
-                series: wall_panel,
-                ..Panel::default()
-            },
+            panel("Fig. 5: centroid rise, whole width", &whole, Style::Line),
+            panel(
+                "centroid rise, wall layer (d₃ next to a side wall)",
+                &wall,
+                Style::LinePoints,
+            ),
         ],
         2,
-        (600, 450),
+        (640, 480),
     )?;
     files.extend(["fig5_centroid_rise.csv".into(), "fig5_centroid_rise.png".into()]);
     Ok(result)
 }
 
-/// Mean centre height per class of the grains in the wall layer of a snapshot.
+/// Mean centre height per class of the grains in the wall layer of a snapshot, m.
 fn wall_heights(r: &Run, s: &Snapshot) -> Vec<f64> {
     let x = s.field("position").expect("snapshots hold positions");
     let mut sum = vec![0.0; r.names.len()];
@@ -261,79 +461,427 @@ fn wall_heights(r: &Run, s: &Snapshot) -> Vec<f64> {
     sum.iter().zip(&count).map(|(s, &n)| s / n.max(1) as f64).collect()
 }
 
-/// Height bins of half a d_m from the floor over the bed's range: (bin width, count).
-fn bins(r: &Run) -> (f64, usize) {
+/// The height bins of the profiles: half a d wide, counted from the initial surface (bin 0
+/// spans 0 ≤ y/d < 0.5). The bin of y/d, and a bin's centre in y/d.
+fn bin_of(y_over_d: f64) -> i64 {
+    (y_over_d / 0.5).floor() as i64
+}
+
+fn bin_centre(b: i64) -> f64 {
+    (b as f64 + 0.5) * 0.5
+}
+
+/// Figs. 9, 14's measure: the mean streamwise velocity per class and height bin ([`bin_of`])
+/// of the grains `(class, y/d, u)`: per class, (bin centre in y/d, mean u, samples).
+fn velocity_profile(
+    grains: impl IntoIterator<Item = (usize, f64, f64)>,
+    classes: usize,
+) -> Vec<Vec<(f64, f64, usize)>> {
+    let mut sums: Vec<BTreeMap<i64, (f64, usize)>> = vec![BTreeMap::new(); classes];
+    for (c, y, u) in grains {
+        let e = sums[c].entry(bin_of(y)).or_insert((0.0, 0));
+        e.0 += u;
+        e.1 += 1;
+    }
+    sums.iter()
+        .map(|m| m.iter().map(|(&b, &(s, n))| (bin_centre(b), s / n as f64, n)).collect())
+        .collect()
+}
+
+/// Fig. 9's observation: how much faster the small class (class 0) moves than the faster of
+/// the others at the same heights, m/s: the mean over the height bins where every class has
+/// grains of u_small − max(u_others). None without such a bin.
+fn small_lead(profile: &[Vec<(f64, f64, usize)>]) -> Option<f64> {
+    let at = |c: usize, y: f64| profile[c].iter().find(|p| (p.0 - y).abs() < 1e-9).map(|p| p.1);
+    let leads: Vec<f64> = profile
+        .first()?
+        .iter()
+        .filter_map(|&(y, u_small, _)| {
+            let others: Option<Vec<f64>> = (1..profile.len()).map(|c| at(c, y)).collect();
+            let fastest = others?.into_iter().fold(f64::NEG_INFINITY, f64::max);
+            Some(u_small - fastest)
+        })
+        .collect();
+    (!leads.is_empty()).then(|| leads.iter().sum::<f64>() / leads.len() as f64)
+}
+
+/// Figs. 9 (wall layer) and 14 (central region): the phase-averaged streamwise velocity of
+/// each class against y/d at φ = 45°, 90°, 135°, per stage. Returns, per member, the small
+/// class's lead at the same heights in the wall layer at φ = 2π/8 in the developing stage
+/// ([`small_lead`]).
+fn velocity_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Vec<Option<f64>>> {
+    let first = &runs[0];
+    let classes = first.names.len();
+    let mut leads = vec![None; runs.len()];
+    for (figure, region) in [(9, "wall layer"), (14, "central region")] {
+        let mut csv = String::from("member,stage,phase_deg,class,y_over_d,mean_u_m_s,samples\n");
+        for (stage, stage_file) in STAGE_FILES.iter().enumerate() {
+            let mut panels = Vec::new();
+            for phase in [45.0, 90.0, 135.0] {
+                let mut per_class: Vec<Vec<Vec<(f64, f64)>>> = vec![Vec::new(); classes];
+                let mut chosen_count = 0;
+                for (m, r) in runs.iter().enumerate() {
+                    let chosen: Vec<&Snapshot> = r
+                        .in_stage(stage)
+                        .into_iter()
+                        .filter(|s| (r.phase(s.header.time) - phase).abs() < 1.0)
+                        .collect();
+                    chosen_count += chosen.len();
+                    let grains = chosen.iter().flat_map(|s| {
+                        let x = s.field("position").expect("positions");
+                        let v = s.field("velocity").expect("velocities");
+                        (0..s.header.particles).filter_map(move |i| {
+                            let keep = if figure == 9 {
+                                r.wall_layer(x[2][i])
+                            } else {
+                                r.central(x[2][i])
+                            };
+                            keep.then(|| (s.class[i] as usize, r.y_over_d(x[1][i]), v[0][i]))
+                        })
+                    });
+                    let profile = velocity_profile(grains, classes);
+                    if figure == 9 && stage == 0 && phase == 45.0 {
+                        leads[m] = small_lead(&profile);
+                    }
+                    for (c, pts) in profile.iter().enumerate() {
+                        for &(y, u, n) in pts {
+                            let _ = writeln!(csv, "{},{stage},{phase},{},{y:.3},{u:.6e},{n}", r.label, first.names[c]);
+                        }
+                        per_class[c].push(pts.iter().map(|&(y, u, _)| (y, u)).collect());
+                    }
+                }
+                panels.push(Panel {
+                    title: format!(
+                        "Fig. {figure}: {region}, φ = {phase:.0}°, {} snapshot(s){}",
+                        chosen_count,
+                        of_members(runs)
+                    ),
+                    x_label: "mean streamwise velocity u (m/s)".into(),
+                    y_label: "y / d from the initial surface".into(),
+                    series: first
+                        .names
+                        .iter()
+                        .enumerate()
+                        .flat_map(|(c, n)| band(n, c, &across(&per_class[c]), true, Style::LinePoints))
+                        .collect(),
+                    ..Panel::default()
+                });
+            }
+            let name = format!("fig{figure}_velocity_{stage_file}.png");
+            charts::draw(&out.join(&name), &panels, 3, (520, 440))?;
+            files.push(name);
+        }
+        let name = format!("fig{figure}_velocity.csv");
+        write_atomically(&out.join(&name), csv.as_bytes())?;
+        files.push(name);
+    }
+    Ok(leads)
+}
+
+/// The layers of Figs. 10–12: half a d thick from the initial surface down to the floor and
+/// up to the top of the highest grain of the run: (the floor of the lowest layer, m; its
+/// index in [`bin_of`]'s numbering; the number of layers).
+fn layers(r: &Run) -> (f64, i64, usize) {
+    let w = 0.5 * r.d;
+    let lowest = -((r.surface / w).ceil() as i64);
     let top = r
         .snapshots
         .iter()
         .flat_map(|s| s.field("position").expect("positions")[1].iter().copied())
-        .fold(0.0, f64::max);
-    let width = 0.5 * r.dm;
-    (width, ((top / width).ceil() as usize).max(1) + 1)
+        .fold(0.0, f64::max)
+        + 0.5 * r.d3();
+    let highest = ((top - r.surface) / w).ceil() as i64;
+    (
+        r.surface + lowest as f64 * w,
+        lowest,
+        (highest - lowest).max(1) as usize,
+    )
 }
 
-/// Figs. 9, 14: phase-averaged streamwise velocity of each class against y/d_m at 45°, 90°,
-/// 135°, in the wall layer and the central region, per stage.
-fn velocity_profiles(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<()> {
-    let (width, n) = bins(r);
-    let mut csv = String::from("stage,phase_deg,region,class,y_over_dm,mean_u_m_s,samples,periods\n");
-    for (stage, stage_file) in ["developing", "developed"].iter().enumerate() {
-        let mut panels = Vec::new();
-        for phase in [45.0, 90.0, 135.0] {
-            for (region, inside) in [("wall layer", 0usize), ("central region", 1)] {
-                let mut series = Vec::new();
-                let chosen: Vec<&Snapshot> = r
-                    .snapshots
+/// The top layers' composition: each class's share of the volume of the grains `(class,
+/// centre height, radius)` whose centres lie above `floor` (m). Zeros where none does.
+fn top_shares(grains: impl IntoIterator<Item = (usize, f64, f64)>, floor: f64, classes: usize) -> Vec<f64> {
+    let mut volume = vec![0.0; classes];
+    for (c, y, r) in grains {
+        if y > floor {
+            volume[c] += r.powi(3);
+        }
+    }
+    let total: f64 = volume.iter().sum();
+    volume
+        .iter()
+        .map(|v| if total > 0.0 { v / total } else { 0.0 })
+        .collect()
+}
+
+/// A member's evidence of layering in its last stage against t = 0, per class: the change of
+/// its share of the top layers ([`top_shares`]) and the rise of its mean centre height, in d.
+#[derive(Clone, Debug)]
+struct Layering {
+    share_change: Vec<f64>,
+    rise: Vec<f64>,
+}
+
+/// The grains of a snapshot as (class, centre height, radius).
+fn grains_of<'a>(r: &'a Run, s: &'a Snapshot) -> impl Iterator<Item = (usize, f64, f64)> + 'a {
+    let x = s.field("position").expect("positions");
+    s.class
+        .iter()
+        .enumerate()
+        .map(move |(i, &c)| (c as usize, x[1][i], 0.5 * r.diameters[c as usize]))
+}
+
+/// Figs. 10–12: per class, the volume concentration in 3-D layers of half a d (Fig. 12, each
+/// grain with the volume of its part inside each layer) per stage, and the projected-area
+/// fraction of the wall slice as seen through the z = 0 wall (Figs. 10, 11) per stage at
+/// φ = 45°, 90°, 135°. Returns each member's [`Layering`].
+fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Vec<Layering>> {
+    let first = &runs[0];
+    let classes = first.names.len();
+    let mut csv = String::from("member,stage,phase_deg,class,y_over_d,concentration_3d,projected_area_fraction\n");
+    let mut conc: [ClassMembers; 2] = [vec![Vec::new(); classes], vec![Vec::new(); classes]];
+    let mut area: BTreeMap<(usize, i64), ClassMembers> = BTreeMap::new();
+    let mut evidence = Vec::new();
+    for r in runs {
+        let (base, lowest, n) = layers(r);
+        let w = 0.5 * r.d;
+        let key = |j: usize| bin_centre(lowest + j as i64);
+        let (l, width) = (r.case.domain.length, r.width());
+        let d3 = r.d3();
+        let pixel = 0.1 * r.diameters.iter().copied().fold(f64::INFINITY, f64::min);
+        for (stage, conc) in conc.iter_mut().enumerate().take(r.last_stage() + 1) {
+            let chosen = r.in_stage(stage);
+            for (c, name) in r.names.iter().enumerate() {
+                let centres = chosen.iter().flat_map(|s| {
+                    grains_of(r, s)
+                        .filter(|g| g.0 == c)
+                        .map(|g| g.1 - base)
+                        .collect::<Vec<_>>()
+                });
+                let values = layer_concentration(centres, 0.5 * r.diameters[c], w, n, l * width, chosen.len());
+                for (j, v) in values.iter().enumerate() {
+                    let _ = writeln!(csv, "{},{stage},all,{name},{:.3},{v:.6e},", r.label, key(j));
+                }
+                conc[c].push(values.iter().enumerate().map(|(j, &v)| (key(j), v)).collect());
+            }
+            for phase in [45.0, 90.0, 135.0] {
+                let at: Vec<&&Snapshot> = chosen
                     .iter()
-                    .filter(|s| s.header.time > 0.0 && r.stage(s.header.time) == stage)
                     .filter(|s| (r.phase(s.header.time) - phase).abs() < 1.0)
                     .collect();
-                for (c, name) in r.names.iter().enumerate() {
-                    let (mut sum, mut count) = (vec![0.0; n], vec![0usize; n]);
-                    for s in &chosen {
-                        let x = s.field("position").expect("positions");
-                        let v = s.field("velocity").expect("velocities");
-                        for i in 0..s.header.particles {
-                            let z = x[2][i];
-                            let keep = if inside == 0 { r.wall_layer(z) } else { r.central(z) };
-                            if s.class[i] as usize == c && keep {
-                                let b = ((x[1][i] / width) as usize).min(n - 1);
-                                sum[b] += v[0][i];
-                                count[b] += 1;
-                            }
+                if at.is_empty() {
+                    continue;
+                }
+                let mut sum = vec![vec![0.0; n]; classes];
+                for s in &at {
+                    let x = s.field("position").expect("positions");
+                    let slice: Vec<SliceGrain> = (0..s.header.particles)
+                        .filter(|&i| x[2][i] < d3)
+                        .map(|i| SliceGrain {
+                            x: x[0][i],
+                            y: x[1][i] - base,
+                            z: x[2][i],
+                            radius: 0.5 * r.diameters[s.class[i] as usize],
+                            class: s.class[i] as usize,
+                        })
+                        .collect();
+                    for (acc, f) in sum
+                        .iter_mut()
+                        .zip(projected_area_fractions(&slice, l, w, n, classes, pixel))
+                    {
+                        for (a, b) in acc.iter_mut().zip(f) {
+                            *a += b / at.len() as f64;
                         }
                     }
-                    let pts: Vec<(f64, f64)> = (0..n)
-                        .filter(|&b| count[b] > 0)
-                        .map(|b| (sum[b] / count[b] as f64, (b as f64 + 0.5) * width / r.dm))
-                        .collect();
-                    for (b, p) in (0..n).filter(|&b| count[b] > 0).zip(&pts) {
-                        let _ = writeln!(
-                            csv,
-                            "{stage},{phase},{region},{name},{:.4},{:.6e},{},{}",
-                            p.1,
-                            p.0,
-                            count[b],
-                            chosen.len()
-                        );
-                    }
-                    series.push(Series::new(name.clone(), pts, Style::LinePoints, c));
                 }
-                panels.push(Panel {
-                    title: format!("{region}, φ = {phase:.0}° ({} periods)", chosen.len()),
-                    x_label: "mean u (m/s)".into(),
-                    y_label: "y / d_m".into(),
-                    series,
-                    ..Panel::default()
-                });
+                let slot = area
+                    .entry((stage, phase as i64))
+                    .or_insert_with(|| vec![Vec::new(); classes]);
+                for (c, values) in sum.iter().enumerate() {
+                    for (j, v) in values.iter().enumerate() {
+                        let _ = writeln!(csv, "{},{stage},{phase},{},{:.3},,{v:.6e}", r.label, r.names[c], key(j));
+                    }
+                    slot[c].push(values.iter().enumerate().map(|(j, &v)| (key(j), v)).collect());
+                }
             }
         }
-        let name = format!("fig9_velocity_{stage_file}.png");
-        charts::draw(&out.join(&name), &panels, 2, (520, 420))?;
+        let start = top_shares(
+            grains_of(r, &r.snapshots[0]),
+            r.surface_of(&r.snapshots[0]) - r.d,
+            classes,
+        );
+        let last = r.in_stage(r.last_stage());
+        let mut shares = vec![0.0; classes];
+        let mut heights = vec![0.0; classes];
+        let initial = mean_heights(r, &r.snapshots[0]);
+        for s in &last {
+            for (a, b) in shares
+                .iter_mut()
+                .zip(top_shares(grains_of(r, s), r.surface_of(s) - r.d, classes))
+            {
+                *a += b / last.len() as f64;
+            }
+            for (a, b) in heights.iter_mut().zip(mean_heights(r, s)) {
+                *a += b / last.len() as f64;
+            }
+        }
+        evidence.push(Layering {
+            share_change: shares.iter().zip(&start).map(|(a, b)| a - b).collect(),
+            rise: heights.iter().zip(&initial).map(|(h, h0)| (h - h0) / r.d).collect(),
+        });
+    }
+    write_atomically(&out.join("fig10_12_number_density.csv"), csv.as_bytes())?;
+    files.push("fig10_12_number_density.csv".into());
+    let class_bands = |data: &[Vec<Vec<(f64, f64)>>]| -> Vec<Series> {
+        first
+            .names
+            .iter()
+            .enumerate()
+            .flat_map(|(c, n)| band(n, c, &across(&data[c]), true, Style::Line))
+            .collect()
+    };
+    let stages = first
+        .last_stage()
+        .max(runs.iter().map(Run::last_stage).max().unwrap_or(0));
+    let fig12: Vec<Panel> = (0..=stages)
+        .map(|stage| Panel {
+            title: format!("Fig. 12: 3-D layers, {} stage{}", STAGES[stage], of_members(runs)),
+            x_label: "volume concentration of the class".into(),
+            y_label: "y / d from the initial surface".into(),
+            series: class_bands(&conc[stage]),
+            ..Panel::default()
+        })
+        .collect();
+    charts::draw(&out.join("fig12_concentration.png"), &fig12, 2, (600, 560))?;
+    files.push("fig12_concentration.png".into());
+    for stage in 0..=stages {
+        let panels: Vec<Panel> = area
+            .iter()
+            .filter(|((s, _), _)| *s == stage)
+            .map(|((_, phase), data)| Panel {
+                title: format!(
+                    "Figs. 10, 11: wall slice through z = 0, φ = {phase}°, {}{}",
+                    STAGES[stage],
+                    of_members(runs)
+                ),
+                x_label: "projected area fraction of the class".into(),
+                y_label: "y / d from the initial surface".into(),
+                series: class_bands(data),
+                ..Panel::default()
+            })
+            .collect();
+        if panels.is_empty() {
+            continue;
+        }
+        let name = format!("fig10_11_projection_{}.png", STAGE_FILES[stage]);
+        charts::draw(&out.join(&name), &panels, 3, (520, 520))?;
         files.push(name);
     }
-    write_atomically(&out.join("fig9_velocity.csv"), csv.as_bytes())?;
-    files.push("fig9_velocity.csv".into());
+    Ok(evidence)
+}
+
+/// Mean centre height per class of a snapshot, m.
+fn mean_heights(r: &Run, s: &Snapshot) -> Vec<f64> {
+    let (mut sum, mut count) = (vec![0.0; r.names.len()], vec![0usize; r.names.len()]);
+    for (c, y, _) in grains_of(r, s) {
+        sum[c] += y;
+        count[c] += 1;
+    }
+    sum.iter().zip(&count).map(|(s, &n)| s / n.max(1) as f64).collect()
+}
+
+/// The grains a plane z = `plane` cuts, seen in it: (x, y, the radius of the cut disc, class)
+/// of each grain `(x, y, z, radius, class)` whose sphere the plane crosses.
+fn cross_section(grains: &[SliceGrain], plane: f64) -> Vec<(f64, f64, f64, usize)> {
+    grains
+        .iter()
+        .filter_map(|g| {
+            let h = g.radius * g.radius - (g.z - plane).powi(2);
+            (h > 0.0).then(|| (g.x, g.y, h.sqrt(), g.class))
+        })
+        .collect()
+}
+
+/// Fig. 14's cross-sections: the grains the plane z = W/2 cuts (the middle of the central
+/// region), at t/T = 0, 1 and 2 where the run reached them, in one picture, with a class
+/// legend and a 5 cm scale bar.
+fn cross_sections(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<()> {
+    use plotters::prelude::*;
+    charts::font()?;
+    let (l, plane) = (r.case.domain.length, 0.5 * r.width());
+    let chosen: Vec<&Snapshot> = [0.0, 1.0, 2.0]
+        .iter()
+        .filter_map(|k| r.snapshots.iter().find(|s| (s.header.time - k * r.period).abs() < 1e-6))
+        .collect();
+    let top = r
+        .snapshots
+        .iter()
+        .flat_map(|s| s.field("position").expect("positions")[1].iter().copied())
+        .fold(0.0, f64::max)
+        + r.d3();
+    let scale = 2400.0 / l;
+    let (band_h, strip) = (44u32, (top * scale) as u32 + 20);
+    let text = ("sans-serif", 26).into_font().color(&BLACK);
+    let path = out.join("fig14_cross_section.png");
+    let partial = path.with_extension("partial.png");
+    {
+        let root =
+            BitMapBackend::new(&partial, (2400, (band_h + strip) * chosen.len().max(1) as u32)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let mut rest = root;
+        for s in &chosen {
+            let (head, below) = rest.split_vertically(band_h);
+            let (picture, after) = below.split_vertically(strip);
+            rest = after;
+            head.draw(&Text::new(
+                format!(
+                    "Fig. 14: cross-section at z = {plane:.4} m (the middle of the central region), t/T = {}, {}",
+                    s.header.time / r.period,
+                    r.label
+                ),
+                (10, 8),
+                text.clone(),
+            ))?;
+            let mut at = 1500;
+            for (c, label) in r.names.iter().enumerate() {
+                head.draw(&Circle::new((at, 22), 10, charts::PALETTE[c % 3].filled()))?;
+                head.draw(&Text::new(label.as_str(), (at + 18, 8), text.clone()))?;
+                at += 200;
+            }
+            let bar = (0.05 * scale) as i32;
+            head.draw(&PathElement::new(
+                vec![(2380 - bar, 22), (2380, 22)],
+                BLACK.stroke_width(4),
+            ))?;
+            head.draw(&Text::new("5 cm", (2380 - bar - 80, 8), text.clone()))?;
+            let x = s.field("position").context("positions")?;
+            let grains: Vec<SliceGrain> = (0..s.header.particles)
+                .map(|i| SliceGrain {
+                    x: x[0][i],
+                    y: x[1][i],
+                    z: x[2][i],
+                    radius: 0.5 * r.diameters[s.class[i] as usize],
+                    class: s.class[i] as usize,
+                })
+                .collect();
+            let surface = strip as i32 - 10 - (r.surface * scale) as i32;
+            picture.draw(&PathElement::new(
+                vec![(0, surface), (2400, surface)],
+                BLACK.mix(0.4).stroke_width(1),
+            ))?;
+            for (gx, gy, radius, c) in cross_section(&grains, plane) {
+                let p = ((gx * scale) as i32, strip as i32 - 10 - (gy * scale) as i32);
+                picture.draw(&Circle::new(
+                    p,
+                    (radius * scale).max(1.0) as i32,
+                    charts::PALETTE[c % 3].filled(),
+                ))?;
+            }
+        }
+        rest.present()?;
+    }
+    std::fs::rename(&partial, &path)?;
+    files.push("fig14_cross_section.png".into());
     Ok(())
 }
 
@@ -438,118 +986,6 @@ fn projected_area_fractions(
         .collect()
 }
 
-/// Figs. 10–12: per class, the volume concentration in 3-D layers and the projected-area
-/// fraction in the wall slice, averaged over the snapshots of the last stage the run reached.
-/// Returns the mean height of each class in that stage (m).
-fn number_density(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Vec<f64>> {
-    let (width, n) = bins(r);
-    let d3 = r.diameters.iter().copied().fold(0.0, f64::max);
-    // Layers up to the top of the highest grain, not only its centre.
-    let n = n + (0.5 * d3 / width).ceil() as usize;
-    let last_stage = r.stage(r.snapshots.last().expect("snapshots").header.time);
-    let chosen: Vec<&Snapshot> = r
-        .snapshots
-        .iter()
-        .filter(|s| s.header.time > 0.0 && r.stage(s.header.time) == last_stage)
-        .collect();
-    let (l, w) = (r.case.domain.length, r.width());
-    let mut csv = String::from("class,y_over_dm,concentration_3d,projected_area_fraction_wall_slice\n");
-    let mut series = Vec::new();
-    let mut heights = vec![0.0; r.names.len()];
-    // Figs. 10, 11: the wall slice (centres within d₃ of z = 0) as seen through the wall,
-    // in pixels of a tenth of the smallest diameter, averaged over the snapshots.
-    let pixel = 0.1 * r.diameters.iter().copied().fold(f64::INFINITY, f64::min);
-    let mut projected = vec![vec![0.0; n]; r.names.len()];
-    for s in &chosen {
-        let x = s.field("position").expect("positions");
-        let slice: Vec<SliceGrain> = (0..s.header.particles)
-            .filter(|&i| x[2][i] < d3)
-            .map(|i| SliceGrain {
-                x: x[0][i],
-                y: x[1][i],
-                z: x[2][i],
-                radius: 0.5 * r.diameters[s.class[i] as usize],
-                class: s.class[i] as usize,
-            })
-            .collect();
-        let fractions = projected_area_fractions(&slice, l, width, n, r.names.len(), pixel);
-        for (sum, f) in projected.iter_mut().zip(&fractions) {
-            for (a, b) in sum.iter_mut().zip(f) {
-                *a += b / chosen.len() as f64;
-            }
-        }
-    }
-    for (c, name) in r.names.iter().enumerate() {
-        let radius = 0.5 * r.diameters[c];
-        let (mut hsum, mut hn) = (0.0, 0usize);
-        let mut centres = Vec::new();
-        for s in &chosen {
-            let x = s.field("position").expect("positions");
-            for (i, &class) in s.class.iter().enumerate() {
-                if class as usize == c {
-                    hsum += x[1][i];
-                    hn += 1;
-                    centres.push(x[1][i]);
-                }
-            }
-        }
-        heights[c] = hsum / hn.max(1) as f64;
-        let conc = layer_concentration(centres, radius, width, n, l * w, chosen.len());
-        let area = &projected[c];
-        for b in 0..n {
-            let _ = writeln!(
-                csv,
-                "{name},{:.4},{:.6e},{:.6e}",
-                (b as f64 + 0.5) * width / r.dm,
-                conc[b],
-                area[b]
-            );
-        }
-        let y = |b: usize| (b as f64 + 0.5) * width / r.dm;
-        series.push(Series::new(
-            format!("{name}, 3-D layers"),
-            (0..n).map(|b| (conc[b], y(b))).collect(),
-            Style::Line,
-            c,
-        ));
-        series.push(Series::new(
-            format!("{name}, wall slice projection"),
-            (0..n).map(|b| (area[b], y(b))).collect(),
-            Style::Points,
-            c,
-        ));
-    }
-    write_atomically(&out.join("fig10_12_number_density.csv"), csv.as_bytes())?;
-    charts::draw(
-        &out.join("fig10_12_number_density.png"),
-        &[Panel {
-            title: format!(
-                "{} stage, {} snapshots: 3-D layers (lines) and the wall slice's projection (points)",
-                ["developing", "fully developed"][last_stage],
-                chosen.len()
-            ),
-            x_label: "concentration / projected area fraction".into(),
-            y_label: "y / d_m".into(),
-            series,
-            ..Panel::default()
-        }],
-        1,
-        (900, 650),
-    )?;
-    files.extend([
-        "fig10_12_number_density.csv".into(),
-        "fig10_12_number_density.png".into(),
-    ]);
-    Ok(heights)
-}
-
-/// One class's transport in a stage.
-#[derive(Clone, Copy, Debug, Default)]
-struct Transport {
-    /// Half-period mean |q|, m²/s, per stage.
-    q: [f64; 2],
-}
-
 /// Fig. 13's measure: the half-period mean transport rate, m²/s, from the rates `q` (m²/s)
 /// at the series' times `times` (s) of a flow of period `period` (s). Each half period's
 /// rows give the half's signed mean (a row at a half's end belongs to the half it ends);
@@ -572,53 +1008,125 @@ fn half_period_mean_rate(times: &[f64], q: &[f64], period: f64) -> Option<(f64, 
     (!means.is_empty()).then(|| (means.iter().sum::<f64>() / means.len() as f64, means.len()))
 }
 
-/// Fig. 13: half-period mean transport rate of each class against its Shields number.
-fn transport_rates(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Vec<Transport>> {
-    let t_col = r.column("time_s").context("series.csv has no time column")?;
+/// The run's own peak bed shear, Pa: the largest |τ_b| of each half period of `period` (s)
+/// among the series' rows (times `times`, s; shear `tau`, Pa), averaged over the half
+/// periods, with their number. Only half periods the rows cover from start to end count
+/// (the first row within a twentieth of a half period of its start, the last of its end), so
+/// that a run's cut-off half does not lower the mean. None without such a half period.
+fn peak_bed_shear(times: &[f64], tau: &[f64], period: f64) -> Option<(f64, usize)> {
+    let half = 0.5 * period;
+    let mut halves: Vec<(i64, f64, f64, f64)> = Vec::new();
+    for (&t, &v) in times.iter().zip(tau) {
+        let k = ((t / half) * (1.0 - 1e-12)).floor() as i64;
+        match halves.last_mut() {
+            Some(h) if h.0 == k => {
+                h.1 = h.1.max(v.abs());
+                h.3 = t;
+            }
+            _ => halves.push((k, v.abs(), t, t)),
+        }
+    }
+    let whole: Vec<f64> = halves
+        .iter()
+        .filter(|&&(k, _, first, last)| {
+            first - k as f64 * half <= 0.05 * half && (k + 1) as f64 * half - last <= 0.05 * half
+        })
+        .map(|h| h.1)
+        .collect();
+    (!whole.is_empty()).then(|| (whole.iter().sum::<f64>() / whole.len() as f64, whole.len()))
+}
+
+/// One class's transport in a stage.
+#[derive(Clone, Copy, Debug, Default)]
+struct Transport {
+    /// Half-period mean |q|, m²/s, per stage (NaN where the stage was not reached).
+    q: [f64; 2],
+}
+
+/// The run's Shields number of class `c`: from its own peak bed shear where series.csv has
+/// it, else from Tanaka & Thu's f_w; with which it is.
+fn class_shields(r: &Run, c: usize) -> (f64, &'static str) {
     let s = r.case.grains.density / r.case.fluid.density;
     let g = r.case.domain.gravity;
-    let a_m = r.u_max * r.period / (2.0 * PI);
-    let fw = (-7.53 + 8.07 * (a_m / (r.dm / 30.0)).powf(-0.1)).exp();
-    let cd = r.case.fluid.drag_coefficient;
-    let mut csv = String::from("class,stage,half_periods,q_m2_s,phi_ws,phi_sqrt,shields\n");
-    let mut result = Vec::new();
-    let mut points = Vec::new();
-    for (c, name) in r.names.iter().enumerate() {
-        let col = r
-            .column(&format!("transport_{name}_m2_s"))
-            .context("series.csv has no transport column")?;
-        let d = r.diameters[c];
-        let shields = 0.5 * fw * r.u_max * r.u_max / ((s - 1.0) * g * d);
-        let ws = (4.0 * (s - 1.0) * g * d / (3.0 * cd)).sqrt();
-        let mut t = Transport::default();
-        for stage in 0..2 {
-            let (times, rates): (Vec<f64>, Vec<f64>) = r
-                .series
-                .iter()
-                .filter(|row| row[t_col] > 0.0 && r.stage(row[t_col]) == stage)
-                .map(|row| (row[t_col], row[col]))
-                .unzip();
-            let Some((q, halves)) = half_period_mean_rate(&times, &rates, r.period) else {
-                continue;
-            };
-            t.q[stage] = q;
-            let phi = t.q[stage] / (ws * d);
-            let phi_sqrt = t.q[stage] / ((s - 1.0) * g * d.powi(3)).sqrt();
-            let _ = writeln!(
-                csv,
-                "{name},{stage},{halves},{:.6e},{phi:.6e},{phi_sqrt:.6e},{shields:.4}",
-                t.q[stage]
-            );
-            points.push((stage, c, (shields, phi.max(1e-9))));
+    let d = r.diameters[c];
+    match own_peak_shear(r) {
+        Some((tau, _)) => (
+            tau / ((s - 1.0) * g * r.case.fluid.density * d),
+            "the run's own peak bed shear",
+        ),
+        None => {
+            let fw = tanaka_thu(r);
+            (0.5 * fw * r.u_max * r.u_max / ((s - 1.0) * g * d), "Tanaka & Thu's f_w")
         }
-        result.push(t);
+    }
+}
+
+/// Tanaka & Thu's (1994) rough-bed friction factor for k_s = d_m (docs/physics.md §1).
+fn tanaka_thu(r: &Run) -> f64 {
+    let a_m = r.u_max * r.period / (2.0 * PI);
+    (-7.53 + 8.07 * (a_m / (r.dm / 30.0)).powf(-0.1)).exp()
+}
+
+/// The run's peak bed shear from series.csv ([`peak_bed_shear`]).
+fn own_peak_shear(r: &Run) -> Option<(f64, usize)> {
+    let (t, b) = (r.column("time_s")?, r.column("bed_shear_Pa")?);
+    let (times, tau): (Vec<f64>, Vec<f64>) = r.series.iter().map(|row| (row[t], row[b])).unzip();
+    if tau.iter().all(|v| v.is_nan()) {
+        return None;
+    }
+    peak_bed_shear(&times, &tau, r.period)
+}
+
+/// Fig. 13: half-period mean transport rate of each class against its Shields number, each
+/// member's points, with Madsen & Grant's Φ = 12.5 Ψ³. Returns each member's rates.
+fn transport_rates(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Vec<Vec<Transport>>> {
+    let mut csv = String::from("member,class,stage,half_periods,q_m2_s,phi_ws,phi_sqrt,shields,shields_from\n");
+    let mut result = Vec::new();
+    let mut points: Vec<(usize, (f64, f64))> = Vec::new();
+    for r in runs {
+        let t_col = r.column("time_s").context("series.csv has no time column")?;
+        let s = r.case.grains.density / r.case.fluid.density;
+        let g = r.case.domain.gravity;
+        let cd = r.case.fluid.drag_coefficient;
+        let mut per_class = Vec::new();
+        for (c, name) in r.names.iter().enumerate() {
+            let col = r
+                .column(&format!("transport_{name}_m2_s"))
+                .context("series.csv has no transport column")?;
+            let d = r.diameters[c];
+            let (shields, from) = class_shields(r, c);
+            let ws = (4.0 * (s - 1.0) * g * d / (3.0 * cd)).sqrt();
+            let mut t = Transport { q: [f64::NAN; 2] };
+            for stage in 0..2 {
+                let (times, rates): (Vec<f64>, Vec<f64>) = r
+                    .series
+                    .iter()
+                    .filter(|row| row[t_col] > 0.0 && r.stage(row[t_col]) == stage)
+                    .map(|row| (row[t_col], row[col]))
+                    .unzip();
+                let Some((q, halves)) = half_period_mean_rate(&times, &rates, r.period) else {
+                    continue;
+                };
+                t.q[stage] = q;
+                let phi = q / (ws * d);
+                let phi_sqrt = q / ((s - 1.0) * g * d.powi(3)).sqrt();
+                let _ = writeln!(
+                    csv,
+                    "{},{name},{stage},{halves},{q:.6e},{phi:.6e},{phi_sqrt:.6e},{shields:.4},{from}",
+                    r.label
+                );
+                points.push((stage, (shields, phi.max(1e-9))));
+            }
+            per_class.push(t);
+        }
+        result.push(per_class);
     }
     write_atomically(&out.join("fig13_transport.csv"), csv.as_bytes())?;
     let mut series: Vec<Series> = (0..2)
         .map(|stage| {
             Series::new(
                 STAGES[stage],
-                points.iter().filter(|p| p.0 == stage).map(|p| p.2).collect(),
+                points.iter().filter(|p| p.0 == stage).map(|p| p.1).collect(),
                 Style::Points,
                 stage,
             )
@@ -626,7 +1134,7 @@ fn transport_rates(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Vec<T
         .collect();
     let (lo, hi) = points
         .iter()
-        .fold((f64::INFINITY, 0.0f64), |(l, h), p| (l.min(p.2 .0), h.max(p.2 .0)));
+        .fold((f64::INFINITY, 0.0f64), |(l, h), p| (l.min(p.1 .0), h.max(p.1 .0)));
     if lo.is_finite() {
         series.push(Series::new(
             "Madsen & Grant Φ = 12.5 Ψ³",
@@ -643,9 +1151,12 @@ fn transport_rates(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Vec<T
     charts::draw(
         &out.join("fig13_transport.png"),
         &[Panel {
-            title: "half-period mean transport rate per class".into(),
-            x_label: "Shields number Ψ of the class".into(),
-            y_label: "Φ = q / (w_s d)".into(),
+            title: format!(
+                "Fig. 13: half-period mean transport rate per class and stage ({} run(s), one point each)",
+                runs.len()
+            ),
+            x_label: "Shields number Ψ_k of the class".into(),
+            y_label: "Φ = q / (w_s d_k)".into(),
             series,
             log_x: true,
             log_y: true,
@@ -657,81 +1168,92 @@ fn transport_rates(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Vec<T
     Ok(result)
 }
 
-/// Fig. 6: the critical bed shear for the onset of motion of each class against d_k/d_m, as
-/// τ*_ck/τ*_cm (Shields numbers relative to d_m's, interpolated in log d), with Egiazaroff's
-/// (1965) τ*_ck/τ*_cm = [log 19 / log(19 d_k/d_m)]². None where the run lacks the bed shear.
-fn onset_of_motion(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Option<Observation>> {
-    let (Some(t_col), Some(tau_col)) = (r.column("time_s"), r.column("bed_shear_Pa")) else {
-        return Ok(None);
-    };
+/// Egiazaroff's (1965) hiding function τ*_ck/τ*_cm = [log 19 / log(19 d_k/d_m)]².
+fn egiazaroff(x: f64) -> f64 {
+    (19f64.log10() / (19.0 * x).log10()).powi(2)
+}
+
+/// Fig. 6's measure for one run: per class, (d_k/d_m, τ*_ck/τ*_cm), where the class started
+/// to move. None where the run lacks the bed shear or fewer than two classes moved.
+fn onset_ratios(r: &Run) -> Option<OnsetRatios> {
+    let (t_col, tau_col) = (r.column("time_s")?, r.column("bed_shear_Pa")?);
     if r.series.iter().all(|row| row[tau_col].is_nan()) {
-        return Ok(None);
+        return None;
     }
     let s = r.case.grains.density / r.case.fluid.density;
     let g = r.case.domain.gravity;
     let mut critical = Vec::new();
-    let mut csv = String::from(
-        "class,d_over_dm,quarter_periods,critical_shear_Pa,shields_ratio_run,shields_ratio_egiazaroff
-",
-    );
     for (c, name) in r.names.iter().enumerate() {
-        let Some(col) = r.column(&format!("top_speed_{name}_m_s")) else {
-            return Ok(None);
-        };
+        let col = r.column(&format!("top_speed_{name}_m_s"))?;
         let threshold = 0.1 * ((s - 1.0) * g * r.diameters[c]).sqrt();
         let end = r.series.last().map_or(0.0, |row| row[t_col]);
         let quarters = (end / (0.5 * r.period)).floor() as usize;
-        let mut found = Vec::new();
-        for h in 0..quarters {
-            let (t0, t1) = (h as f64 * 0.5 * r.period, (h as f64 + 0.5) * 0.5 * r.period);
-            if let Some(row) = r
-                .series
-                .iter()
-                .filter(|row| row[t_col] > t0 && row[t_col] <= t1)
-                .find(|row| row[col] > threshold)
-            {
-                found.push(row[tau_col].abs());
-            }
-        }
-        if found.is_empty() {
-            critical.push((c, f64::NAN, 0));
-        } else {
-            critical.push((c, found.iter().sum::<f64>() / found.len() as f64, found.len()));
+        let found: Vec<f64> = (0..quarters)
+            .filter_map(|h| {
+                let (t0, t1) = (h as f64 * 0.5 * r.period, (h as f64 + 0.5) * 0.5 * r.period);
+                r.series
+                    .iter()
+                    .filter(|row| row[t_col] > t0 && row[t_col] <= t1)
+                    .find(|row| row[col] > threshold)
+                    .map(|row| row[tau_col].abs())
+            })
+            .collect();
+        if !found.is_empty() {
+            critical.push((c, found.iter().sum::<f64>() / found.len() as f64));
         }
     }
-    // Shields numbers of the classes, and d_m's by log-linear interpolation.
-    let shields: Vec<(f64, f64)> = critical
+    let shields: Vec<(usize, f64, f64)> = critical
         .iter()
-        .filter(|(_, tau, _)| tau.is_finite())
-        .map(|&(c, tau, _)| {
+        .map(|&(c, tau)| {
             (
+                c,
                 (r.diameters[c] / r.dm).ln(),
                 tau / ((s - 1.0) * g * r.case.fluid.density * r.diameters[c]),
             )
         })
         .collect();
     if shields.len() < 2 {
+        return None;
+    }
+    let i = shields.partition_point(|p| p.1 < 0.0).clamp(1, shields.len() - 1);
+    let (a, b) = (shields[i - 1], shields[i]);
+    let at_dm = a.2 + (b.2 - a.2) * (0.0 - a.1) / (b.1 - a.1);
+    Some(
+        shields
+            .iter()
+            .map(|&(c, _, v)| (c, r.diameters[c] / r.dm, v / at_dm))
+            .collect(),
+    )
+}
+
+/// Fig. 6: the critical bed shear for the onset of motion of each class against d_k/d_m, as
+/// τ*_ck/τ*_cm, every member's points, with Egiazaroff's curve. Returns each member's
+/// largest factor off the curve; none where no member has the bed shear.
+fn onset_of_motion(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Option<Vec<f64>>> {
+    let all: Vec<(usize, OnsetRatios)> = runs
+        .iter()
+        .enumerate()
+        .filter_map(|(m, r)| onset_ratios(r).map(|o| (m, o)))
+        .collect();
+    if all.is_empty() {
         return Ok(None);
     }
-    let at_dm = {
-        let i = shields.partition_point(|p| p.0 < 0.0).clamp(1, shields.len() - 1);
-        let (a, b) = (shields[i - 1], shields[i]);
-        a.1 + (b.1 - a.1) * (0.0 - a.0) / (b.0 - a.0)
-    };
-    let egiazaroff = |x: f64| (19f64.log10() / (19.0 * x).log10()).powi(2);
-    let mut run_points = Vec::new();
-    for &(c, tau, n) in &critical {
-        let x = r.diameters[c] / r.dm;
-        let ratio = tau / ((s - 1.0) * g * r.case.fluid.density * r.diameters[c]) / at_dm;
-        let _ = writeln!(
-            csv,
-            "{},{x:.4},{n},{tau:.6e},{ratio:.6e},{:.6e}",
-            r.names[c],
-            egiazaroff(x)
-        );
-        if ratio.is_finite() {
-            run_points.push((x, ratio));
+    let mut csv = String::from("member,class,d_over_dm,shields_ratio_run,shields_ratio_egiazaroff\n");
+    let mut points = Vec::new();
+    let mut worst = Vec::new();
+    for (m, ratios) in &all {
+        let r = &runs[*m];
+        for &(c, x, y) in ratios {
+            let _ = writeln!(csv, "{},{},{x:.4},{y:.6e},{:.6e}", r.label, r.names[c], egiazaroff(x));
+            points.push((x, y));
         }
+        worst.push(
+            ratios
+                .iter()
+                .map(|&(_, x, y)| (y / egiazaroff(x)).ln().abs())
+                .fold(0.0, f64::max)
+                .exp(),
+        );
     }
     write_atomically(&out.join("fig6_onset.csv"), csv.as_bytes())?;
     let curve: Vec<(f64, f64)> = (0..=40)
@@ -741,11 +1263,14 @@ fn onset_of_motion(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Optio
     charts::draw(
         &out.join("fig6_onset.png"),
         &[Panel {
-            title: "critical bed shear for the onset of motion".into(),
+            title: format!(
+                "Fig. 6: critical bed shear for the onset of motion ({} run(s))",
+                all.len()
+            ),
             x_label: "d_k / d_m".into(),
             y_label: "τ*_ck / τ*_cm".into(),
             series: vec![
-                Series::new("this run", run_points.clone(), Style::Points, 1),
+                Series::new("each run's classes", points, Style::Points, 1),
                 Series::new("Egiazaroff (1965)", curve, Style::Line, 3),
             ],
             log_x: true,
@@ -755,29 +1280,7 @@ fn onset_of_motion(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Optio
         (700, 520),
     )?;
     files.extend(["fig6_onset.csv".into(), "fig6_onset.png".into()]);
-    let worst = run_points
-        .iter()
-        .map(|&(x, y)| (y / egiazaroff(x)).ln().abs())
-        .fold(0.0, f64::max)
-        .exp();
-    Ok(Some(Observation {
-        paper: "The critical Shields number of each class follows Egiazaroff's hiding curve (Fig. 6)".into(),
-        shown: format!(
-            "τ*_ck/τ*_cm {} against Egiazaroff's {}: within a factor {worst:.2}",
-            run_points
-                .iter()
-                .map(|p| format!("{:.2}", p.1))
-                .collect::<Vec<_>>()
-                .join(", "),
-            run_points
-                .iter()
-                .map(|p| format!("{:.2}", egiazaroff(p.0)))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-        matches: worst < 1.5,
-        chart: "fig6_onset.png",
-    }))
+    Ok(Some(worst))
 }
 
 /// The paper's consistency check: the largest streamwise excursion of a top-layer grain in a
@@ -785,7 +1288,7 @@ fn onset_of_motion(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<Optio
 /// consecutive snapshots taken as the shortest periodic image).
 fn excursion(r: &Run) -> Option<f64> {
     let l = r.case.domain.length;
-    let d3 = r.diameters.iter().copied().fold(0.0, f64::max);
+    let d3 = r.d3();
     let mut worst = None;
     let halves = (r.snapshots.last()?.header.time / (0.5 * r.period)).round() as usize;
     for h in 0..halves {
@@ -821,13 +1324,13 @@ fn excursion(r: &Run) -> Option<f64> {
 /// Figs. 7, 8: side view (grains within d₃ of the z = 0 wall, in x–y, as seen through that
 /// wall: the grains nearest it drawn last) and top view (the top layer, in x–z, as seen from
 /// above: the highest drawn last) at the start and at the end of each stage the run reached;
-/// each picture says which view is which and at what t/T, with a class legend and a 5 cm
-/// scale bar.
+/// each picture says which view is which, of which run, and at what t/T, with a class legend
+/// and a 5 cm scale bar.
 fn views(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<()> {
     use plotters::prelude::*;
     charts::font()?;
     let (l, w) = (r.case.domain.length, r.width());
-    let d3 = r.diameters.iter().copied().fold(0.0, f64::max);
+    let d3 = r.d3();
     let colour = |c: usize| charts::PALETTE[c % 3];
     let times: Vec<f64> = [0.0, 0.5, 1.0, 1.5, 2.0].iter().map(|k| k * r.period).collect();
     let text = ("sans-serif", 26).into_font().color(&BLACK);
@@ -851,16 +1354,19 @@ fn views(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<()> {
             let (mid, topv) = rest.split_vertically(band);
             let phase = t / r.period;
             head.draw(&Text::new(
-                format!("side view through the z = 0 wall (grains within d₃ of it), t/T = {phase}"),
+                format!(
+                    "Fig. 7: side view through the z = 0 wall (grains within d₃ of it), t/T = {phase}, {}",
+                    r.label
+                ),
                 (10, 8),
                 text.clone(),
             ))?;
             mid.draw(&Text::new(
-                format!("top view from above (the grains within d₃ of the highest), t/T = {phase}"),
+                format!("Fig. 8: top view from above (the grains within d₃ of the highest), t/T = {phase}"),
                 (10, 8),
                 text.clone(),
             ))?;
-            let mut at = 1250;
+            let mut at = 1350;
             for (c, label) in r.names.iter().enumerate() {
                 head.draw(&Circle::new((at, 22), 10, colour(c).filled()))?;
                 head.draw(&Text::new(
@@ -868,7 +1374,7 @@ fn views(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<()> {
                     (at + 18, 8),
                     text.clone(),
                 ))?;
-                at += 280;
+                at += 260;
             }
             let bar = (0.05 * scale) as i32;
             let end = pw as i32 - 20;
@@ -907,200 +1413,287 @@ fn views(r: &Run, out: &Path, files: &mut Vec<String>) -> Result<()> {
     Ok(())
 }
 
-fn observe(
-    r: &Run,
-    rises: &[(f64, f64)],
-    heights: &[f64],
-    transport: &[Transport],
-    excursion: Option<f64>,
-    out: &mut Vec<Observation>,
-) {
-    let (small, large) = (0, r.names.len() - 1);
-    let reached = r.snapshots.last().map_or(0.0, |s| s.header.time) / r.period;
-    out.push(Observation {
-        paper: "By t/T ≈ 1 the small grains' centroid has fallen and the large grains' risen".into(),
-        shown: format!(
-            "rise at t/T = 1: {} {:+.3} d_m, {} {:+.3} d_m",
-            r.names[small], rises[small].0, r.names[large], rises[large].0
+/// How a stated inequality is judged over the members.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Rule {
+    /// The members' mean is positive by more than two standard errors (with one member, the
+    /// value is positive).
+    Mean,
+    /// Every member's value is positive (a bound, like the excursion check).
+    Every,
+}
+
+/// One stated inequality of an observation: `values` (one per member) must be positive.
+#[derive(Clone, Debug)]
+struct Test {
+    values: Vec<f64>,
+    rule: Rule,
+}
+
+impl Test {
+    fn mean(values: Vec<f64>) -> Self {
+        Test {
+            values,
+            rule: Rule::Mean,
+        }
+    }
+
+    /// Whether the inequality holds by its rule.
+    fn holds(&self) -> bool {
+        let finite: Vec<f64> = self.values.iter().copied().filter(|v| v.is_finite()).collect();
+        if finite.is_empty() {
+            return false;
+        }
+        match self.rule {
+            Rule::Every => finite.iter().all(|&v| v > 0.0),
+            Rule::Mean => {
+                let (m, se) = mean_se(&finite);
+                if se.is_finite() {
+                    m > 2.0 * se
+                } else {
+                    m > 0.0
+                }
+            }
+        }
+    }
+}
+
+/// What the observations are judged on, per member.
+struct Evidence<'a> {
+    rises: &'a [Vec<(f64, f64)>],
+    fastest: &'a [Option<f64>],
+    layers: &'a [Layering],
+    transport: &'a [Vec<Transport>],
+    onset: Option<&'a [f64]>,
+    excursions: &'a [Option<f64>],
+}
+
+/// An observation from its tests: it matches when every test holds.
+fn judged(paper: &str, shown: String, tests: &[Test], chart: &'static str) -> Observation {
+    Observation {
+        paper: paper.into(),
+        shown,
+        matches: tests.iter().all(Test::holds),
+        chart,
+    }
+}
+
+fn observe(runs: &[Run], e: &Evidence) -> Vec<Observation> {
+    let first = &runs[0];
+    let names = &first.names;
+    let (small, large) = (0, names.len() - 1);
+    let every = |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..runs.len()).map(f).collect() };
+    let mut out = Vec::new();
+    let rise1 = |c: usize| every(&|m| e.rises[m][c].0);
+    out.push(judged(
+        "By t/T ≈ 1 the small grains' centroid has fallen and the large grains' risen",
+        format!(
+            "rise at t/T = 1: {}",
+            names
+                .iter()
+                .enumerate()
+                .map(|(c, n)| format!("{n} {}", pm(&rise1(c), " d")))
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
-        matches: rises[small].0 < 0.0 && rises[large].0 > 0.0,
-        chart: "fig5_centroid_rise.png",
-    });
-    if reached > 1.5 {
-        let first = |c: usize| rises[c].0.abs();
-        let second = |c: usize| (rises[c].1 - rises[c].0).abs();
-        out.push(Observation {
-            paper: "The grading develops within the first period, then levels off".into(),
-            shown: format!(
-                "change of the rise in period 1 / period 2: {} {:.3} / {:.3} d_m, {} {:.3} / {:.3} d_m",
-                r.names[small],
-                first(small),
-                second(small),
-                r.names[large],
-                first(large),
-                second(large)
+        &[
+            Test::mean(rise1(small).iter().map(|v| -v).collect()),
+            Test::mean(rise1(large)),
+        ],
+        "fig5_centroid_rise.png",
+    ));
+    let developed = runs.iter().all(|r| r.reached() > 1.5);
+    if developed {
+        let first_period = |c: usize| every(&|m| e.rises[m][c].0.abs());
+        let second_period = |c: usize| every(&|m| (e.rises[m][c].1 - e.rises[m][c].0).abs());
+        let diff = |c: usize| -> Vec<f64> {
+            first_period(c)
+                .iter()
+                .zip(second_period(c))
+                .map(|(a, b)| a - b)
+                .collect()
+        };
+        out.push(judged(
+            "The grading develops within the first period, then levels off",
+            format!(
+                "|change of the rise| in period 1 less period 2: {} {}, {} {}",
+                names[small],
+                pm(&diff(small), " d"),
+                names[large],
+                pm(&diff(large), " d")
             ),
-            matches: second(small) < first(small) && second(large) < first(large),
-            chart: "fig5_centroid_rise.png",
-        });
+            &[Test::mean(diff(small)), Test::mean(diff(large))],
+            "fig5_centroid_rise.png",
+        ));
     }
-    let order: Vec<String> = {
-        let mut idx: Vec<usize> = (0..r.names.len()).collect();
-        idx.sort_by(|a, b| heights[*b].total_cmp(&heights[*a]));
-        idx.iter()
-            .map(|&c| format!("{} {:.2} d_m", r.names[c], heights[c] / r.dm))
-            .collect()
-    };
-    out.push(Observation {
-        paper: "In the fully developed stage the layers are, from the top, large, middle, small".into(),
-        shown: format!("mean centre height from the top: {}", order.join(", ")),
-        matches: heights.windows(2).all(|h| h[1] > h[0]),
-        chart: "fig10_12_number_density.png",
-    });
-    if reached > 1.5 {
-        out.push(Observation {
-            paper: "The small class's transport rate falls from the developing to the fully developed stage, the large class's rises"
-                .into(),
-            shown: format!(
-                "half-period mean q, stage 1 → 2: {} {:.3e} → {:.3e} m²/s, {} {:.3e} → {:.3e} m²/s",
-                r.names[small],
-                transport[small].q[0],
-                transport[small].q[1],
-                r.names[large],
-                transport[large].q[0],
-                transport[large].q[1]
+    let share = |c: usize| every(&|m| e.layers[m].share_change[c]);
+    let centroid = |c: usize| every(&|m| e.layers[m].rise[c]);
+    let gap = |a: usize, b: usize| -> Vec<f64> { centroid(a).iter().zip(centroid(b)).map(|(x, y)| x - y).collect() };
+    let middle = names.len() / 2;
+    let stage = STAGES[first.last_stage()];
+    out.push(judged(
+        "In the fully developed stage the layers are, from the top, large, middle, small",
+        format!(
+            "in the {stage} stage against t = 0: share of the top layers {}; centroid rise {}",
+            names
+                .iter()
+                .enumerate()
+                .map(|(c, n)| format!("{n} {}", pm(&share(c), "")))
+                .collect::<Vec<_>>()
+                .join(", "),
+            names
+                .iter()
+                .enumerate()
+                .map(|(c, n)| format!("{n} {}", pm(&centroid(c), " d")))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        &[
+            Test::mean(share(large)),
+            Test::mean(share(small).iter().map(|v| -v).collect()),
+            Test::mean(gap(large, middle)),
+            Test::mean(gap(middle, small)),
+        ],
+        "fig12_concentration.png",
+    ));
+    if developed {
+        let q = |c: usize, stage: usize| every(&|m| e.transport[m][c].q[stage]);
+        let fall: Vec<f64> = q(small, 0).iter().zip(q(small, 1)).map(|(a, b)| a - b).collect();
+        let rise: Vec<f64> = q(large, 1).iter().zip(q(large, 0)).map(|(a, b)| a - b).collect();
+        out.push(judged(
+            "The small class's transport rate falls from the developing to the fully developed stage, the large class's rises",
+            format!(
+                "half-period mean q, stage 1 less stage 2: {} {} m²/s; stage 2 less stage 1: {} {} m²/s",
+                names[small],
+                pm(&fall.iter().map(|v| v * 1e6).collect::<Vec<_>>(), " × 10⁻⁶"),
+                names[large],
+                pm(&rise.iter().map(|v| v * 1e6).collect::<Vec<_>>(), " × 10⁻⁶")
             ),
-            matches: transport[small].q[1] < transport[small].q[0] && transport[large].q[1] > transport[large].q[0],
-            chart: "fig13_transport.png",
-        });
+            &[Test::mean(fall), Test::mean(rise)],
+            "fig13_transport.png",
+        ));
     }
-    let accelerating = top_layer_velocity(r, |phase| phase > 0.5 && phase < 89.5);
-    if accelerating.iter().all(|v| v.is_finite()) {
-        let fastest = (0..r.names.len()).all(|c| c == small || accelerating[small] > accelerating[c]);
-        out.push(Observation {
-            paper: "The small grains move fastest in the accelerating phase".into(),
-            shown: format!(
-                "mean streamwise velocity of the top layer at 0° < φ < 90°: {}",
-                r.names
-                    .iter()
-                    .zip(&accelerating)
-                    .map(|(n, v)| format!("{n} {v:.3} m/s"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
+    let lead: Vec<f64> = e.fastest.iter().map(|v| v.unwrap_or(f64::NAN)).collect();
+    out.push(judged(
+        "The small grains move fastest in the accelerating phase",
+        format!(
+            "wall layer, developing stage, φ = 2π/8: u_small less the faster other class at the same heights {} m/s \
+             ({} of {} run(s) with heights all classes share)",
+            pm(&lead, ""),
+            lead.iter().filter(|v| v.is_finite()).count(),
+            runs.len()
+        ),
+        &[Test::mean(lead.clone())],
+        "fig9_velocity_developing.png",
+    ));
+    if let Some(worst) = e.onset {
+        out.push(judged(
+            "The critical Shields number of each class follows Egiazaroff's hiding curve (Fig. 6)",
+            format!(
+                "largest factor off Egiazaroff's curve over the classes {}",
+                pm(worst, "")
             ),
-            matches: fastest,
-            chart: "fig9_velocity_developed.png",
-        });
+            &[Test::mean(worst.iter().map(|w| 1.5 - w).collect())],
+            "fig6_onset.png",
+        ));
     }
-    if let Some(e) = excursion {
-        let spacing = r
+    let found: Vec<f64> = e.excursions.iter().filter_map(|v| *v).collect();
+    if !found.is_empty() {
+        let spacing = first
             .snapshots
             .windows(2)
             .map(|p| p[1].header.time - p[0].header.time)
             .fold(0.0, f64::max);
-        let aliased = r.u_max * spacing > 0.5 * r.case.domain.length;
-        out.push(Observation {
-            paper: "The largest excursion of a top-layer grain in a half period stays within the domain length L"
-                .into(),
-            shown: if aliased {
-                format!(
-                    "largest excursion {e:.2} L, unreliable: snapshots {spacing:.3} s apart let a grain at U_max move \
-                     more than L/2 between them (coupling.output_interval ≤ {:.3} s resolves it)",
-                    0.5 * r.case.domain.length / r.u_max
-                )
-            } else {
-                format!("largest excursion {e:.2} L")
-            },
-            matches: e < 1.0,
-            chart: "fig7_8_views_t1T.png",
-        });
-    }
-}
-
-/// The mean streamwise velocity per class of the top-layer grains (within d₃ of the highest
-/// centre), over the snapshots after t = 0 whose phase passes `keep`.
-fn top_layer_velocity(r: &Run, keep: impl Fn(f64) -> bool) -> Vec<f64> {
-    let d3 = r.diameters.iter().copied().fold(0.0, f64::max);
-    let (mut sum, mut count) = (vec![0.0; r.names.len()], vec![0usize; r.names.len()]);
-    for s in r
-        .snapshots
-        .iter()
-        .filter(|s| s.header.time > 0.0 && keep(r.phase(s.header.time)))
-    {
-        let (x, v) = (
-            s.field("position").expect("positions"),
-            s.field("velocity").expect("velocities"),
-        );
-        let top = x[1].iter().copied().fold(0.0, f64::max);
-        for (i, &c) in s.class.iter().enumerate() {
-            if x[1][i] > top - d3 {
-                sum[c as usize] += v[0][i];
-                count[c as usize] += 1;
-            }
-        }
-    }
-    sum.iter()
-        .zip(&count)
-        .map(|(s, &n)| if n > 0 { s / n as f64 } else { f64::NAN })
-        .collect()
-}
-
-/// The run's own peak bed shear, Pa: the largest |τ_b| of each half period of `period` (s)
-/// among the series' rows (times `times`, s; shear `tau`, Pa), averaged over the half
-/// periods, with their number. Only half periods the rows cover from start to end count
-/// (the first row within a twentieth of a half period of its start, the last of its end), so
-/// that a run's cut-off half does not lower the mean. None without such a half period.
-fn peak_bed_shear(times: &[f64], tau: &[f64], period: f64) -> Option<(f64, usize)> {
-    let half = 0.5 * period;
-    let mut halves: Vec<(i64, f64, f64, f64)> = Vec::new();
-    for (&t, &v) in times.iter().zip(tau) {
-        let k = ((t / half) * (1.0 - 1e-12)).floor() as i64;
-        match halves.last_mut() {
-            Some(h) if h.0 == k => {
-                h.1 = h.1.max(v.abs());
-                h.3 = t;
-            }
-            _ => halves.push((k, v.abs(), t, t)),
-        }
-    }
-    let whole: Vec<f64> = halves
-        .iter()
-        .filter(|&&(k, _, first, last)| {
-            first - k as f64 * half <= 0.05 * half && (k + 1) as f64 * half - last <= 0.05 * half
-        })
-        .map(|h| h.1)
-        .collect();
-    (!whole.is_empty()).then(|| (whole.iter().sum::<f64>() / whole.len() as f64, whole.len()))
-}
-
-fn report(r: &Run, observations: &[Observation], files: &[String], excursion: Option<f64>, onset: bool) -> String {
-    let s = r.case.grains.density / r.case.fluid.density;
-    let a_m = r.u_max * r.period / (2.0 * PI);
-    let fw = (-7.53 + 8.07 * (a_m / (r.dm / 30.0)).powf(-0.1)).exp();
-    let shields = 0.5 * fw * r.u_max * r.u_max / ((s - 1.0) * r.case.domain.gravity * r.dm);
-    let reached = r.snapshots.last().map_or(0.0, |s| s.header.time) / r.period;
-    let grains = r.snapshots[0].header.particles;
-    let own = r.column("time_s").zip(r.column("bed_shear_Pa")).and_then(|(t, b)| {
-        let (times, tau): (Vec<f64>, Vec<f64>) = r.series.iter().map(|row| (row[t], row[b])).unzip();
-        peak_bed_shear(&times, &tau, r.period)
-    });
-    let own_shields = match own {
-        Some((tau, halves)) => {
-            let rho = r.case.fluid.density;
+        let aliased = first.u_max * spacing > 0.5 * first.case.domain.length;
+        let largest = found.iter().copied().fold(0.0, f64::max);
+        let shown = if aliased {
             format!(
-                " From the run's own bed shear (the built-in column's, series.csv): peak |τ_b| {tau:.3} Pa over \
-                 {halves} half periods, so f_w = 2 τ_b/(ρ U_max²) = {:.4} and Ψ = {:.3}.",
-                2.0 * tau / (rho * r.u_max * r.u_max),
-                tau / ((s - 1.0) * rho * r.case.domain.gravity * r.dm)
+                "largest excursion {largest:.2} L, unreliable: snapshots {spacing:.3} s apart let a grain at U_max move \
+                 more than L/2 between them (coupling.output_interval ≤ {:.3} s resolves it)",
+                0.5 * first.case.domain.length / first.u_max
             )
+        } else {
+            format!(
+                "largest excursion {largest:.2} L over {} run(s) (L = {} m)",
+                found.len(),
+                first.case.domain.length
+            )
+        };
+        out.push(judged(
+            "The largest excursion of a top-layer grain in a half period stays within the domain length L",
+            shown,
+            &[Test {
+                values: found.iter().map(|v| 1.0 - v).collect(),
+                rule: Rule::Every,
+            }],
+            "fig7_8_views_t1T.png",
+        ));
+    }
+    out
+}
+
+fn report(runs: &[Run], record: Option<&ensemble::Record>, observations: &[Observation], files: &[String]) -> String {
+    let r = &runs[0];
+    let s = r.case.grains.density / r.case.fluid.density;
+    let fw = tanaka_thu(r);
+    let shields = 0.5 * fw * r.u_max * r.u_max / ((s - 1.0) * r.case.domain.gravity * r.dm);
+    let grains = r.snapshots[0].header.particles;
+    let rho = r.case.fluid.density;
+    let own: Vec<(f64, usize)> = runs.iter().filter_map(own_peak_shear).collect();
+    let own_shields = if own.is_empty() {
+        String::new()
+    } else {
+        let tau: Vec<f64> = own.iter().map(|o| o.0).collect();
+        let f: Vec<f64> = tau.iter().map(|t| 2.0 * t / (rho * r.u_max * r.u_max)).collect();
+        let psi: Vec<f64> = tau
+            .iter()
+            .map(|t| t / ((s - 1.0) * rho * r.case.domain.gravity * r.dm))
+            .collect();
+        format!(
+            " From the runs' own bed shear (the built-in column's, series.csv; {} run(s), {} half periods each): peak \
+             |τ_b| {} Pa, so f_w = 2 τ_b/(ρ U_max²) = {} and Ψ = {}.",
+            own.len(),
+            own[0].1,
+            pm(&tau, ""),
+            pm(&f, ""),
+            pm(&psi, "")
+        )
+    };
+    let who = match record {
+        Some(rec) => {
+            let failed: Vec<&ensemble::Member> = rec
+                .members
+                .iter()
+                .filter(|m| m.state == ensemble::State::Failed)
+                .collect();
+            let mut text = format!(
+                "An ensemble of {} members that differ only in their seeds (bed and fluctuation); {} finished and \
+                 make every figure and number below.",
+                rec.members.len(),
+                runs.len()
+            );
+            for m in failed {
+                let _ = write!(
+                    text,
+                    " Member {:02} (bed seed {}, fluctuation seed {}) stopped: {}.",
+                    m.number,
+                    m.bed_seed,
+                    m.coupling_seed,
+                    m.error.as_deref().unwrap_or("no error line in its log")
+                );
+            }
+            text
         }
-        None => String::new(),
+        None => "One run: a verdict below is the sign of one sample of a chaotic bed, which cannot tell sorting from \
+                 noise; `sheetflow ensemble CASE --members N` gives the spread to judge against."
+            .to_string(),
     };
     let mut md = format!(
-        "# Reproduction report: {}\n\n{grains} grains ({}), flume L = {} m × W = {} m, T = {} s, U_max = {} m/s, \
-         {reached:.2} periods run, {} snapshots.\n\nShields number of the flow (Tanaka & Thu's f_w = {fw:.4} for \
-         k_s = d_m = {} m): Ψ = {shields:.3}, against the paper's 0.27.{}\n\n",
-        r.case.name(),
+        "# Reproduction report: {}\n\n{who}\n\n{grains} grains ({}), flume L = {} m × W = {} m, T = {} s, U_max = {} m/s, \
+         {:.2} periods run, {} snapshots a run; heights are y/d from the initial bed surface, d = d₁ = {} mm.\n\n\
+         Shields number of the flow (Tanaka & Thu's f_w = {fw:.4} for k_s = d_m = {} m): Ψ = {shields:.3}, against \
+         the paper's 0.27.{own_shields}\n\n",
+        record.map_or(r.case.name(), |rec| rec.case.as_str()),
         r.names
             .iter()
             .zip(&r.diameters)
@@ -1111,11 +1704,17 @@ fn report(r: &Run, observations: &[Observation], files: &[String], excursion: Op
         r.width(),
         r.period,
         r.u_max,
+        r.reached(),
         r.snapshots.len(),
+        r.d * 1000.0,
         r.dm,
-        own_shields
     );
-    md.push_str("| the paper observes | this run shows | matches | chart |\n| --- | --- | --- | --- |\n");
+    md.push_str(
+        "Each observation is a set of inequalities computed per run. With several runs it matches when each holds by more \
+         than two standard errors of the runs' mean (the numbers are mean ± standard error); the excursion check is a \
+         bound and must hold in every run.\n\n",
+    );
+    md.push_str("| the paper observes | the runs show | matches | chart |\n| --- | --- | --- | --- |\n");
     for o in observations {
         let _ = writeln!(
             md,
@@ -1126,26 +1725,25 @@ fn report(r: &Run, observations: &[Observation], files: &[String], excursion: Op
             c = o.chart
         );
     }
-    if reached < 1.5 {
+    if runs.iter().any(|r| r.reached() < 1.5) {
         md.push_str(
-            "\nThe run did not reach the fully developed stage (t/T > 1): the observations about it are made on the last \
-             stage reached, and the stage comparisons are left out.\n",
+            "\nNot every run reached the fully developed stage (t/T > 1): the layering is judged on the last stage \
+             reached, and the stage comparisons are left out.\n",
         );
     }
-    if excursion.is_none() {
-        md.push_str("\nNo half period had two snapshots: the excursion check needs outputs within half periods.\n");
-    }
-    if !onset {
+    if runs.iter().all(|r| onset_ratios(r).is_none()) {
         md.push_str(
             "\nFig. 6 needs the bed shear of the built-in column and the top-layer speeds in series.csv (runs of \
-             this version with coupling.fluid = \"builtin\"); this run has no onset of motion to show.\n",
+             this version with coupling.fluid = \"builtin\"); these runs have no onset of motion to show.\n",
         );
     }
     if let Some(classes) = &r.budget {
-        md.push_str(
-            "\n## Force budget\n\nMean magnitude of each force term per grain over the run's series samples, over the \
-             class's buoyant weight (the torque over weight × radius); terms the case has off are estimated and marked \
-             (off).\n\n| term |",
+        let _ = write!(
+            md,
+            "\n## Force budget ({})\n\nMean magnitude of each force term per grain over the run's series samples, over \
+             the class's buoyant weight (the torque over weight × radius); terms the case has off are estimated and \
+             marked (off).\n\n| term |",
+            r.label
         );
         for c in classes {
             let _ = write!(md, " {} |", c["class"].as_str().unwrap_or("?"));
@@ -1292,5 +1890,91 @@ mod tests {
         for (a, b) in one.iter().zip(&two) {
             assert!((a - b).abs() <= 1e-12 * a.abs(), "{one:?} {two:?}");
         }
+    }
+
+    /// The members' statistics on numbers whose mean and standard error are known exactly:
+    /// 1, 2, 3, 4 have mean 2.5 and standard error √(5/3)/2.
+    #[test]
+    fn mean_and_standard_error_of_the_members() {
+        let (m, se) = mean_se(&[1.0, 2.0, 3.0, 4.0]);
+        assert!((m - 2.5).abs() < 1e-15 && (se - (5.0f64 / 3.0).sqrt() / 2.0).abs() < 1e-15);
+        let (one, none) = mean_se(&[7.0, f64::NAN]);
+        assert_eq!(one, 7.0);
+        assert!(none.is_nan());
+        let a = across(&[vec![(0.25, 1.0), (0.75, 2.0)], vec![(0.25, 3.0)]]);
+        assert_eq!(a.len(), 2);
+        assert_eq!((a[0].0, a[0].1), (0.25, 2.0));
+        assert!((a[0].2 - 1.0).abs() < 1e-15);
+        assert_eq!((a[1].0, a[1].1), (0.75, 2.0));
+        assert!(a[1].2.is_nan());
+    }
+
+    /// The verdict rule can fail: members that scatter about zero do not show the stated
+    /// sign, members that agree do, one member is judged by its sign, and a bound must hold
+    /// in every member.
+    #[test]
+    fn an_observation_holds_only_beyond_two_standard_errors() {
+        assert!(!Test::mean(vec![0.1, -0.1, 0.05, -0.04]).holds());
+        assert!(Test::mean(vec![1.0, 1.1, 0.9, 1.0]).holds());
+        assert!(
+            !Test::mean(vec![0.3, 0.01, 0.02, 0.01]).holds(),
+            "mean 0.085, 2 SE 0.143"
+        );
+        assert!(Test::mean(vec![0.2]).holds() && !Test::mean(vec![-0.2]).holds());
+        assert!(!Test::mean(vec![f64::NAN]).holds());
+        let bound = |values| Test {
+            values,
+            rule: Rule::Every,
+        };
+        assert!(bound(vec![0.1, 0.2]).holds() && !bound(vec![0.5, -0.01]).holds());
+    }
+
+    /// The top layers' composition counts the volume of the grains above the floor only:
+    /// two small grains (r = 1) and one large (r = 2) above it give the large 8/10.
+    #[test]
+    fn the_top_layers_share_is_by_volume_above_the_floor() {
+        let g = [(0, 5.0, 1.0), (0, 6.0, 1.0), (1, 5.5, 2.0), (1, 1.0, 2.0)];
+        let s = top_shares(g, 2.0, 2);
+        assert!((s[0] - 0.2).abs() < 1e-15 && (s[1] - 0.8).abs() < 1e-15, "{s:?}");
+        assert_eq!(top_shares([(0, 1.0, 1.0)], 2.0, 2), vec![0.0, 0.0]);
+    }
+
+    /// Profiles are binned by half a d from the initial surface, and the small class's lead
+    /// is taken at the heights every class has: a small class 0.1 m/s faster than the
+    /// faster of two others where all three are, and alone above them, leads by 0.1 m/s.
+    #[test]
+    fn the_small_class_is_compared_at_the_same_heights() {
+        assert_eq!((bin_of(0.0), bin_of(0.49), bin_of(-0.01)), (0, 0, -1));
+        assert_eq!((bin_centre(0), bin_centre(-1)), (0.25, -0.25));
+        let grains = [
+            (0, 0.1, 0.5),
+            (0, 0.2, 0.7),
+            (1, 0.3, 0.4),
+            (2, 0.4, 0.5),
+            (0, -0.3, 0.2),
+            (1, -0.2, 0.05),
+            (2, -0.4, 0.1),
+            (0, 3.0, 2.0),
+        ];
+        let p = velocity_profile(grains, 3);
+        assert_eq!(p[0], vec![(-0.25, 0.2, 1), (0.25, 0.6, 2), (3.25, 2.0, 1)]);
+        let lead = small_lead(&p).unwrap();
+        assert!((lead - 0.1).abs() < 1e-12, "{lead}");
+        assert_eq!(small_lead(&velocity_profile([(0, 0.1, 1.0), (1, 2.0, 1.0)], 2)), None);
+    }
+
+    /// A plane through a sphere's centre cuts its full radius; one 3/5 of the radius off it
+    /// cuts 4/5 of it; one beyond it cuts nothing.
+    #[test]
+    fn a_cross_section_cuts_discs_of_the_right_radius() {
+        let g = [
+            grain(0.01, 0.02, 0.05, 0.005, 0),
+            grain(0.03, 0.02, 0.053, 0.005, 1),
+            grain(0.05, 0.02, 0.056, 0.005, 2),
+        ];
+        let cut = cross_section(&g, 0.05);
+        assert_eq!(cut.len(), 2);
+        assert!((cut[0].2 - 0.005).abs() < 1e-15);
+        assert!((cut[1].2 - 0.004).abs() < 1e-12 && cut[1].3 == 1, "{cut:?}");
     }
 }

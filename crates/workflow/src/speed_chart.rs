@@ -8,13 +8,15 @@
 //! - `dt`: the DEM time step as a fraction of the engine's stable step (at a fixed exchange
 //!   interval); besides the bed error, the head-on impact of two small grains against the
 //!   linear spring–dashpot closed forms (peak overlap, and restitution and contact time where
-//!   the damping lets them part).
+//!   the damping lets them part), or for a nonlinear law against its own impact at the
+//!   sweep's smallest step.
 //! - `stiffness`: the grains' and walls' Young's modulus E (the paper's tuning constant)
 //!   scaled from ¼ to 4 times the case's, each at its own largest allowed step; reference the
 //!   stiffest. Softer springs allow larger steps but let grains overlap more (reported).
 //! - `exchange`: the exchange interval, 1 … 100 DEM steps; reference 1 step.
-//! - `contact`: the case's linear Voigt law against Hertz–Mindlin, each at its allowed step
-//!   and a quarter of it; reference Hertz–Mindlin at the quarter step.
+//! - `contact`: the paper's Voigt law at the reference load and at each contact's own load
+//!   against Hertz–Mindlin, each at its allowed step and a quarter of it; reference
+//!   Hertz–Mindlin at the quarter step.
 //! - `fluid`: the fluid grid and time step, built-in column and OpenFOAM, against the finest
 //!   OpenFOAM run (`validate fluid --sweep`; needs OpenFOAM).
 //!
@@ -25,7 +27,7 @@
 //! cheapest setting within the tolerance or the noise floor, whichever is larger.
 
 use crate::bed::{self, bed_fingerprint};
-use crate::case::{Case, FlowSpec, LawName};
+use crate::case::{Case, FlowSpec, LawName, StiffnessName};
 use crate::charts::{self, Panel, Series, Style};
 use crate::checkpoint::{write_atomically, Checkpoint};
 use crate::coupled::{self, CoupledSummary};
@@ -45,7 +47,7 @@ pub enum SweepName {
     Stiffness,
     /// The exchange interval between the fluid and the DEM.
     Exchange,
-    /// Linear Voigt against Hertz–Mindlin contact.
+    /// The Voigt law at the reference load and at the own load against Hertz–Mindlin.
     Contact,
     /// The fluid grid and time step (built-in and OpenFOAM).
     Fluid,
@@ -385,8 +387,18 @@ fn time_step(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Re
         .context("no normal mode of the smallest class")?
         .clone();
     let speed = 0.1;
-    let exact = linear_impact(pair_mode.omega, pair_mode.zeta, speed);
-    let linear = case.contact.law == LawName::Voigt;
+    let impact_at = |dt: f64| {
+        let mut impact_config = config.clone();
+        impact_config.dt = dt;
+        head_on_impact(&impact_config, &classes, smallest, speed)
+    };
+    // A linear law's impact has a closed form; a nonlinear one is measured against its own
+    // impact at the sweep's smallest step.
+    let exact = if case.linear_contact() {
+        linear_impact(pair_mode.omega, pair_mode.zeta, speed)
+    } else {
+        impact_at(interval / steps[0] as f64)
+    };
     let settings = steps
         .iter()
         .map(|&m| {
@@ -394,18 +406,14 @@ fn time_step(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Re
             let dt = interval / m as f64;
             c.time.dt = Some(dt);
             let mut detail = vec![("dt_s".to_string(), dt)];
-            if linear {
-                let mut impact_config = config.clone();
-                impact_config.dt = dt;
-                let got = head_on_impact(&impact_config, &classes, smallest, speed);
-                let mut impact = (got.peak_overlap / exact.peak_overlap - 1.0).abs();
-                if let (Some(e), Some(tc), Some(ge), Some(gt)) =
-                    (exact.restitution, exact.contact_time, got.restitution, got.contact_time)
-                {
-                    impact = impact.max((ge - e).abs() / e.max(1e-3)).max((gt / tc - 1.0).abs());
-                }
-                detail.push(("impact_error".into(), impact));
+            let got = impact_at(dt);
+            let mut impact = (got.peak_overlap / exact.peak_overlap - 1.0).abs();
+            if let (Some(e), Some(tc), Some(ge), Some(gt)) =
+                (exact.restitution, exact.contact_time, got.restitution, got.contact_time)
+            {
+                impact = impact.max((ge - e).abs() / e.max(1e-3)).max((gt / tc - 1.0).abs());
             }
+            detail.push(("impact_error".into(), impact));
             Setting {
                 case: c,
                 label: format!("Δt = {:.3} stable ({dt:.2e} s)", dt / limit),
@@ -494,32 +502,39 @@ fn exchange_interval(case: &Case, out: &Path, tolerance: f64, progress: &Progres
     ))
 }
 
-/// The case's linear Voigt law against Hertz–Mindlin on the same bed.
+/// The paper's Voigt law with its stiffness at a fixed reference load and at each contact's
+/// own load, against Hertz–Mindlin, on the same bed, each at its allowed step and at a
+/// quarter of it.
 fn contact_law(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Result<Sweep> {
     let interval = case_interval(case)?;
     let runner = Runner::new(case, case, out, progress)?;
-    let settings = [
-        (LawName::HertzMindlin, 0.25, "Hertz–Mindlin, ¼ of its allowed Δt"),
-        (LawName::HertzMindlin, 1.0, "Hertz–Mindlin, its allowed Δt"),
-        (LawName::Voigt, 0.25, "Voigt, ¼ of its allowed Δt"),
-        (LawName::Voigt, 1.0, "Voigt, its allowed Δt"),
-    ]
-    .iter()
-    .enumerate()
-    .map(|(i, &(law, fraction, label))| {
-        let mut c = case.clone();
-        c.contact.law = law;
-        let c = at_allowed_step(c, interval, fraction)?;
-        let dt = c.time.dt.unwrap_or_default();
-        Ok(Setting {
-            case: c,
-            label: format!("{label} ({dt:.2e} s)"),
-            value: dt,
-            detail: vec![("dt_s".into(), dt)],
-            folder: format!("contact-{i}"),
+    let laws = [
+        (LawName::HertzMindlin, StiffnessName::Paper, "Hertz–Mindlin"),
+        (LawName::Voigt, StiffnessName::OwnLoad, "Voigt at the own load"),
+        (LawName::Voigt, StiffnessName::Paper, "Voigt at the reference load"),
+    ];
+    let settings = laws
+        .iter()
+        .flat_map(|&law| [(law, 0.25, "¼ of its allowed Δt"), (law, 1.0, "its allowed Δt")])
+        .enumerate()
+        .map(|(i, ((law, stiffness, name), fraction, step))| {
+            let mut c = case.clone();
+            c.contact.law = law;
+            c.contact.stiffness = stiffness;
+            if (law, stiffness) != (LawName::Voigt, StiffnessName::Paper) {
+                c.contact.reference_load = None;
+            }
+            let c = at_allowed_step(c, interval, fraction)?;
+            let dt = c.time.dt.unwrap_or_default();
+            Ok(Setting {
+                case: c,
+                label: format!("{name}, {step} ({dt:.2e} s)"),
+                value: dt,
+                detail: vec![("dt_s".into(), dt)],
+                folder: format!("contact-{i}"),
+            })
         })
-    })
-    .collect::<Result<Vec<_>>>()?;
+        .collect::<Result<Vec<_>>>()?;
     let (rows, floor) = runner.sweep(settings, out)?;
     Ok(Sweep::new(
         "contact_law",

@@ -8,13 +8,16 @@
 //!    pair constants and the tangential spring to the force.
 //!
 //! Each law lives in its own file: [`voigt`] (the paper's eqs. 4–10 with constants from
-//! eqs. 13–15) and [`hertz_mindlin`]. [`ContactModel`] is the one place where a case's choice
+//! eqs. 13–15 at a fixed reference load), [`own_load`] (the same at each contact's own load,
+//! eq. 12) and [`hertz_mindlin`]. [`ContactModel`] is the one place where a case's choice
 //! of law maps to a law.
 
 pub mod hertz_mindlin;
+pub mod own_load;
 pub mod voigt;
 
 pub use hertz_mindlin::{HertzMindlin, HertzPair};
+pub use own_load::{OwnLoad, OwnLoadPair};
 pub use voigt::{Voigt, VoigtPair, VoigtStiffness};
 
 use crate::lanes::{Lanes, Real};
@@ -255,6 +258,16 @@ pub enum ContactModel {
         /// forbids a tensile spring, letting the dashpot pull (docs/physics.md §3).
         clamp_tension: bool,
     },
+    /// The paper's Voigt model with eq. 13's stiffness at each contact's own load (eq. 12):
+    /// Hertz's spring, critically damped at its load ([`own_load`]).
+    OwnLoad {
+        /// Damping ratio ζ of the normal mode (1 in eq. 15).
+        damping_ratio: f64,
+        /// Coulomb friction coefficient μ.
+        friction: f64,
+        /// Clamp the total normal force at zero, as in [`ContactModel::Voigt`].
+        clamp_tension: bool,
+    },
     /// Nonlinear Hertz normal force with Mindlin's no-slip tangential stiffness and the
     /// restitution-based damping of Tsuji et al. (1992) as used by EDEM and LIGGGHTS.
     HertzMindlin {
@@ -270,6 +283,8 @@ pub enum ContactModel {
 pub enum Contacts {
     /// Voigt pair constants.
     Voigt(PairTable<VoigtPair>),
+    /// Own-load Voigt pair constants.
+    OwnLoad(PairTable<OwnLoadPair>),
     /// Hertz–Mindlin pair constants.
     HertzMindlin(PairTable<HertzPair>),
 }
@@ -288,6 +303,16 @@ impl ContactModel {
                 |a, b| Voigt::pair(&stiffness, friction, clamp_tension, a, b),
                 Voigt::numbers,
             )),
+            ContactModel::OwnLoad {
+                damping_ratio,
+                friction,
+                clamp_tension,
+            } => Contacts::OwnLoad(PairTable::build(
+                sides,
+                wall,
+                |a, b| OwnLoad::pair(damping_ratio, friction, clamp_tension, a, b),
+                OwnLoad::numbers,
+            )),
             ContactModel::HertzMindlin { restitution, friction } => Contacts::HertzMindlin(PairTable::build(
                 sides,
                 wall,
@@ -300,7 +325,9 @@ impl ContactModel {
     /// The friction coefficient.
     pub fn friction(&self) -> f64 {
         match *self {
-            ContactModel::Voigt { friction, .. } | ContactModel::HertzMindlin { friction, .. } => friction,
+            ContactModel::Voigt { friction, .. }
+            | ContactModel::OwnLoad { friction, .. }
+            | ContactModel::HertzMindlin { friction, .. } => friction,
         }
     }
 }

@@ -12,7 +12,7 @@ use super::{wall_contact, Contacts, World};
 use crate::contact::{ContactLaw, PairTable};
 use crate::fluid::FluidField;
 use crate::neighbour::minimum_image;
-use crate::{HertzMindlin, Vec3, Voigt};
+use crate::{HertzMindlin, OwnLoad, Vec3, Voigt};
 
 /// One term of the budget.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -165,6 +165,7 @@ impl World {
         }
         match &self.contacts {
             Contacts::Voigt(t) => self.wall_parts::<Voigt>(t, &mut normal, &mut tangential),
+            Contacts::OwnLoad(t) => self.wall_parts::<OwnLoad>(t, &mut normal, &mut tangential),
             Contacts::HertzMindlin(t) => self.wall_parts::<HertzMindlin>(t, &mut normal, &mut tangential),
         }
         for p in 0..n {
