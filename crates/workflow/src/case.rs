@@ -101,6 +101,49 @@ pub struct Case {
     /// How a bed and a flow are coupled (a case with both [[classes]] and [flow]).
     #[serde(default)]
     pub coupling: CouplingSpec,
+    /// The choices of `sheetflow post` where the paper is silent.
+    #[serde(default)]
+    pub post: PostSpec,
+}
+
+/// `[post]`: how `sheetflow post` measures the paper's quantities where the paper does not
+/// say (docs/physics.md §7). None of them changes a run: a run folder's case.toml may be
+/// edited here and `post` run again.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct PostSpec {
+    /// The width of the wall layer next to each side wall, in d₃ (default 1: the paper's
+    /// "d₃-wide layer" of Fig. 5).
+    pub wall_layer: f64,
+    /// Half the width of the central region about z = W/2, m (default 0.0075: the paper's
+    /// 0.0425 < z < 0.0575 m).
+    pub central_half_width: f64,
+    /// The thickness of the height bins and layers of Figs. 9–12, in d (default 0.5).
+    pub bin: f64,
+    /// How far below a snapshot's bed surface its top layers reach, in d (default 1).
+    pub top_layers: f64,
+    /// The phase window of the phase averages, degrees either side (default 1).
+    pub phase_window: f64,
+    /// The top-layer speed at which a class starts to move (Fig. 6), in √((s − 1) g d_k)
+    /// (default 0.1).
+    pub onset_speed: f64,
+    /// How far off Egiazaroff's curve the critical Shields numbers may lie, as a factor
+    /// (default 1.5).
+    pub hiding_factor: f64,
+}
+
+impl Default for PostSpec {
+    fn default() -> Self {
+        PostSpec {
+            wall_layer: 1.0,
+            central_half_width: 0.0075,
+            bin: 0.5,
+            top_layers: 1.0,
+            phase_window: 1.0,
+            onset_speed: 0.1,
+            hiding_factor: 1.5,
+        }
+    }
 }
 
 /// One-way or two-way coupling.
@@ -1184,6 +1227,44 @@ impl Case {
                 "flow.cells and flow.first_cell both fix the grid: give one of them".into(),
             ));
         }
+        let p = &self.post;
+        for (key, value, hi, meaning) in [
+            ("post.wall_layer", p.wall_layer, None, "wall layer width in d₃"),
+            (
+                "post.central_half_width",
+                p.central_half_width,
+                None,
+                "half width of the central region, m",
+            ),
+            ("post.bin", p.bin, None, "height bin in d"),
+            ("post.top_layers", p.top_layers, None, "depth of the top layers in d"),
+            (
+                "post.phase_window",
+                p.phase_window,
+                Some(45.0),
+                "phase window, degrees either side",
+            ),
+            (
+                "post.onset_speed",
+                p.onset_speed,
+                None,
+                "onset speed in √((s − 1) g d_k)",
+            ),
+            (
+                "post.hiding_factor",
+                p.hiding_factor,
+                None,
+                "factor off Egiazaroff's curve",
+            ),
+        ] {
+            check(key, value, Some(0.0), hi, true, meaning)?;
+        }
+        if p.hiding_factor <= 1.0 {
+            return Err(CaseError::Inconsistent(format!(
+                "post.hiding_factor = {} must be above 1 (a factor either side of Egiazaroff's curve)",
+                p.hiding_factor
+            )));
+        }
         let x = &self.crosscheck;
         for (key, value, meaning) in [
             (
@@ -1488,6 +1569,25 @@ mod tests {
             err.contains("contact.friction") && err.contains("-0.1") && err.contains("≤ 2"),
             "{err}"
         );
+    }
+
+    /// The post-processing choices are checked like every key, and the own-load stiffness
+    /// refuses a reference load it would not use.
+    #[test]
+    fn post_choices_and_the_own_load_stiffness_are_checked() {
+        let quick = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../cases/quick.toml")).unwrap();
+        assert_eq!(Case::parse(&quick).unwrap().post, PostSpec::default());
+        let err = Case::parse(&format!("{quick}\n[post]\nwall_layer = -1.0\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("post.wall_layer") && err.contains("-1"), "{err}");
+        let err = Case::parse(&format!("{quick}\n[post]\nhiding_factor = 0.9\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("post.hiding_factor = 0.9 must be above 1"), "{err}");
+        let with_load = quick.replacen("friction = 0.4", "friction = 0.4\nreference_load = 2e-3", 1);
+        let err = Case::parse(&with_load).unwrap_err().to_string();
+        assert!(err.contains("contact.reference_load is only used with"), "{err}");
     }
 
     #[test]

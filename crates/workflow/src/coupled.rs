@@ -364,8 +364,10 @@ fn run_from(
         Launch::probe(&std::fs::canonicalize(&dir)?, &hook_path()?)?;
     }
     let print = {
+        // Neither the name nor the post-processing choices change the run.
         let mut unnamed = case.clone();
         unnamed.name = None;
+        unnamed.post = Default::default();
         fingerprint(&unnamed)
     };
     let checkpoint_path = out.join("checkpoint.json");

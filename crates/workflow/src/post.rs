@@ -13,20 +13,25 @@
 //! (and later periods). Heights are y/d from the initial bed surface, d = d₁ the reference
 //! diameter, as the paper plots them; the initial surface is the mean centre height of the
 //! highest grain of each `coupling.surface_patch` × d_m square at t = 0, the rule that places
-//! the fluid column. Choices where the paper is silent, named here:
-//! - the wall layer is the d₃-wide layer next to either side wall (both walls pooled);
-//! - the central region is 0.0425 < z < 0.0575 m for the paper's W = 0.1 m, i.e. W/2 ±
-//!   0.0075 m for any width, and Fig. 14's cross-section is the plane z = W/2;
+//! the fluid column. Choices where the paper is silent, each a key of the case's `[post]`
+//! section (`case::PostSpec`; defaults in brackets):
+//! - the wall layer is the layer `post.wall_layer` d₃ wide [1] next to either side wall (both
+//!   walls pooled), and the wall slice of Figs. 10, 11 the grains within it of z = 0;
+//! - the central region is W/2 ± `post.central_half_width` [0.0075 m: the paper's 0.0425 <
+//!   z < 0.0575 m], and Fig. 14's cross-section is the plane z = W/2;
+//! - height bins and layers are `post.bin` d thick [0.5], phase averages take the snapshots
+//!   within `post.phase_window` degrees of the phase [1];
 //! - the top layers of a snapshot are the grains whose centres lie above its own bed surface
-//!   (the same rule) less d;
+//!   (the same rule) less `post.top_layers` d [1];
 //! - the Shields number of a class is τ_b/((σ − ρ) g d_k) with the run's own peak bed shear
 //!   (series.csv), or Tanaka & Thu's f_w for k_s = d_m where the run has none (docs/physics.md
 //!   §1);
 //! - settling velocities w_s = √(4 (s − 1) g d / (3 C_D)) with the case's C_D;
 //! - Fig. 6: a class starts to move in an accelerating quarter period when the mean speed of
-//!   its top-layer grains (series.csv) first exceeds 0.1 √((s − 1) g d_k); its critical bed
-//!   shear is the column's |τ_b| then, averaged over the quarter periods where it started;
-//!   the run is said to follow Egiazaroff's curve when every class is within a factor 1.5.
+//!   its top-layer grains (series.csv) first exceeds `post.onset_speed` [0.1] × √((s − 1) g
+//!   d_k); its critical bed shear is the column's |τ_b| then, averaged over the quarter
+//!   periods where it started; the run follows Egiazaroff's curve when every class is within
+//!   a factor `post.hiding_factor` [1.5] of it.
 
 use crate::case::Case;
 use crate::charts::{self, Panel, Series, Style};
@@ -180,12 +185,27 @@ impl Run {
         self.diameters.iter().copied().fold(0.0, f64::max)
     }
 
+    /// The width of the wall layer, m.
+    fn wall_width(&self) -> f64 {
+        self.case.post.wall_layer * self.d3()
+    }
+
     fn wall_layer(&self, z: f64) -> bool {
-        z < self.d3() || z > self.width() - self.d3()
+        z < self.wall_width() || z > self.width() - self.wall_width()
     }
 
     fn central(&self, z: f64) -> bool {
-        (z - 0.5 * self.width()).abs() < 0.0075
+        (z - 0.5 * self.width()).abs() < self.case.post.central_half_width
+    }
+
+    /// Whether a time's phase is within the phase window of `phase` (degrees).
+    fn at_phase(&self, t: f64, phase: f64) -> bool {
+        (self.phase(t) - phase).abs() < self.case.post.phase_window
+    }
+
+    /// The bins' and layers' thickness, in d.
+    fn bin(&self) -> f64 {
+        self.case.post.bin
     }
 
     /// The bed surface of a snapshot, m: the rule of the initial surface.
@@ -461,30 +481,36 @@ fn wall_heights(r: &Run, s: &Snapshot) -> Vec<f64> {
     sum.iter().zip(&count).map(|(s, &n)| s / n.max(1) as f64).collect()
 }
 
-/// The height bins of the profiles: half a d wide, counted from the initial surface (bin 0
-/// spans 0 ≤ y/d < 0.5). The bin of y/d, and a bin's centre in y/d.
-fn bin_of(y_over_d: f64) -> i64 {
-    (y_over_d / 0.5).floor() as i64
+/// The height bins of the profiles: `bin` d thick, counted from the initial surface (bin 0
+/// spans 0 ≤ y/d < bin). The bin of y/d, and a bin's centre in y/d.
+fn bin_of(y_over_d: f64, bin: f64) -> i64 {
+    (y_over_d / bin).floor() as i64
 }
 
-fn bin_centre(b: i64) -> f64 {
-    (b as f64 + 0.5) * 0.5
+fn bin_centre(b: i64, bin: f64) -> f64 {
+    (b as f64 + 0.5) * bin
 }
 
-/// Figs. 9, 14's measure: the mean streamwise velocity per class and height bin ([`bin_of`])
-/// of the grains `(class, y/d, u)`: per class, (bin centre in y/d, mean u, samples).
+/// Figs. 9, 14's measure: the mean streamwise velocity per class and height bin ([`bin_of`],
+/// `bin` d thick) of the grains `(class, y/d, u)`: per class, (bin centre in y/d, mean u,
+/// samples).
 fn velocity_profile(
     grains: impl IntoIterator<Item = (usize, f64, f64)>,
     classes: usize,
+    bin: f64,
 ) -> Vec<Vec<(f64, f64, usize)>> {
     let mut sums: Vec<BTreeMap<i64, (f64, usize)>> = vec![BTreeMap::new(); classes];
     for (c, y, u) in grains {
-        let e = sums[c].entry(bin_of(y)).or_insert((0.0, 0));
+        let e = sums[c].entry(bin_of(y, bin)).or_insert((0.0, 0));
         e.0 += u;
         e.1 += 1;
     }
     sums.iter()
-        .map(|m| m.iter().map(|(&b, &(s, n))| (bin_centre(b), s / n as f64, n)).collect())
+        .map(|m| {
+            m.iter()
+                .map(|(&b, &(s, n))| (bin_centre(b, bin), s / n as f64, n))
+                .collect()
+        })
         .collect()
 }
 
@@ -524,7 +550,7 @@ fn velocity_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Resul
                     let chosen: Vec<&Snapshot> = r
                         .in_stage(stage)
                         .into_iter()
-                        .filter(|s| (r.phase(s.header.time) - phase).abs() < 1.0)
+                        .filter(|s| r.at_phase(s.header.time, phase))
                         .collect();
                     chosen_count += chosen.len();
                     let grains = chosen.iter().flat_map(|s| {
@@ -539,7 +565,7 @@ fn velocity_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Resul
                             keep.then(|| (s.class[i] as usize, r.y_over_d(x[1][i]), v[0][i]))
                         })
                     });
-                    let profile = velocity_profile(grains, classes);
+                    let profile = velocity_profile(grains, classes, r.bin());
                     if figure == 9 && stage == 0 && phase == 45.0 {
                         leads[m] = small_lead(&profile);
                     }
@@ -578,11 +604,11 @@ fn velocity_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Resul
     Ok(leads)
 }
 
-/// The layers of Figs. 10–12: half a d thick from the initial surface down to the floor and
+/// The layers of Figs. 10–12: `post.bin` d thick from the initial surface down to the floor and
 /// up to the top of the highest grain of the run: (the floor of the lowest layer, m; its
 /// index in [`bin_of`]'s numbering; the number of layers).
 fn layers(r: &Run) -> (f64, i64, usize) {
-    let w = 0.5 * r.d;
+    let w = r.bin() * r.d;
     let lowest = -((r.surface / w).ceil() as i64);
     let top = r
         .snapshots
@@ -644,10 +670,10 @@ fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<V
     let mut evidence = Vec::new();
     for r in runs {
         let (base, lowest, n) = layers(r);
-        let w = 0.5 * r.d;
-        let key = |j: usize| bin_centre(lowest + j as i64);
+        let w = r.bin() * r.d;
+        let key = |j: usize| bin_centre(lowest + j as i64, r.bin());
         let (l, width) = (r.case.domain.length, r.width());
-        let d3 = r.d3();
+        let wall = r.wall_width();
         let pixel = 0.1 * r.diameters.iter().copied().fold(f64::INFINITY, f64::min);
         for (stage, conc) in conc.iter_mut().enumerate().take(r.last_stage() + 1) {
             let chosen = r.in_stage(stage);
@@ -665,10 +691,7 @@ fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<V
                 conc[c].push(values.iter().enumerate().map(|(j, &v)| (key(j), v)).collect());
             }
             for phase in [45.0, 90.0, 135.0] {
-                let at: Vec<&&Snapshot> = chosen
-                    .iter()
-                    .filter(|s| (r.phase(s.header.time) - phase).abs() < 1.0)
-                    .collect();
+                let at: Vec<&&Snapshot> = chosen.iter().filter(|s| r.at_phase(s.header.time, phase)).collect();
                 if at.is_empty() {
                     continue;
                 }
@@ -676,7 +699,7 @@ fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<V
                 for s in &at {
                     let x = s.field("position").expect("positions");
                     let slice: Vec<SliceGrain> = (0..s.header.particles)
-                        .filter(|&i| x[2][i] < d3)
+                        .filter(|&i| x[2][i] < wall)
                         .map(|i| SliceGrain {
                             x: x[0][i],
                             y: x[1][i] - base,
@@ -707,7 +730,7 @@ fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<V
         }
         let start = top_shares(
             grains_of(r, &r.snapshots[0]),
-            r.surface_of(&r.snapshots[0]) - r.d,
+            r.surface_of(&r.snapshots[0]) - r.case.post.top_layers * r.d,
             classes,
         );
         let last = r.in_stage(r.last_stage());
@@ -715,10 +738,11 @@ fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<V
         let mut heights = vec![0.0; classes];
         let initial = mean_heights(r, &r.snapshots[0]);
         for s in &last {
-            for (a, b) in shares
-                .iter_mut()
-                .zip(top_shares(grains_of(r, s), r.surface_of(s) - r.d, classes))
-            {
+            for (a, b) in shares.iter_mut().zip(top_shares(
+                grains_of(r, s),
+                r.surface_of(s) - r.case.post.top_layers * r.d,
+                classes,
+            )) {
                 *a += b / last.len() as f64;
             }
             for (a, b) in heights.iter_mut().zip(mean_heights(r, s)) {
@@ -1173,8 +1197,42 @@ fn egiazaroff(x: f64) -> f64 {
     (19f64.log10() / (19.0 * x).log10()).powi(2)
 }
 
+/// Fig. 6's onset of one class: in each accelerating quarter (the first half of each half
+/// period of `period` s) among the series' rows (times `times` s, ascending), the bed shear
+/// |τ_b| (`tau`, Pa) at the first row whose top-layer speed (`speed`, m/s) exceeds
+/// `threshold`; their mean, or none where the class never started.
+fn onset_shear(times: &[f64], speed: &[f64], tau: &[f64], threshold: f64, period: f64) -> Option<f64> {
+    let end = times.last().copied().unwrap_or(0.0);
+    let quarters = (end / (0.5 * period)).floor() as usize;
+    let found: Vec<f64> = (0..quarters)
+        .filter_map(|h| {
+            let (t0, t1) = (h as f64 * 0.5 * period, (h as f64 + 0.5) * 0.5 * period);
+            (0..times.len())
+                .filter(|&k| times[k] > t0 && times[k] <= t1)
+                .find(|&k| speed[k] > threshold)
+                .map(|k| tau[k].abs())
+        })
+        .collect();
+    (!found.is_empty()).then(|| found.iter().sum::<f64>() / found.len() as f64)
+}
+
+/// Fig. 6's ratios: the critical Shields numbers `shields` of the classes that moved, as
+/// (class, ln(d_k/d_m), τ*_ck) in ascending size, over d_m's, interpolated linearly in
+/// ln d between the two classes around d_m (extrapolated from the nearest two): (class,
+/// d_k/d_m, τ*_ck/τ*_cm). None for fewer than two classes.
+fn hiding_ratios(shields: &[(usize, f64, f64)]) -> Option<OnsetRatios> {
+    if shields.len() < 2 {
+        return None;
+    }
+    let i = shields.partition_point(|p| p.1 < 0.0).clamp(1, shields.len() - 1);
+    let (a, b) = (shields[i - 1], shields[i]);
+    let at_dm = a.2 + (b.2 - a.2) * (0.0 - a.1) / (b.1 - a.1);
+    Some(shields.iter().map(|&(c, x, v)| (c, x.exp(), v / at_dm)).collect())
+}
+
 /// Fig. 6's measure for one run: per class, (d_k/d_m, τ*_ck/τ*_cm), where the class started
-/// to move. None where the run lacks the bed shear or fewer than two classes moved.
+/// to move ([`onset_shear`], [`hiding_ratios`]). None where the run lacks the bed shear or
+/// fewer than two classes moved.
 fn onset_ratios(r: &Run) -> Option<OnsetRatios> {
     let (t_col, tau_col) = (r.column("time_s")?, r.column("bed_shear_Pa")?);
     if r.series.iter().all(|row| row[tau_col].is_nan()) {
@@ -1182,48 +1240,22 @@ fn onset_ratios(r: &Run) -> Option<OnsetRatios> {
     }
     let s = r.case.grains.density / r.case.fluid.density;
     let g = r.case.domain.gravity;
-    let mut critical = Vec::new();
+    let times: Vec<f64> = r.series.iter().map(|row| row[t_col]).collect();
+    let tau: Vec<f64> = r.series.iter().map(|row| row[tau_col]).collect();
+    let mut shields = Vec::new();
     for (c, name) in r.names.iter().enumerate() {
         let col = r.column(&format!("top_speed_{name}_m_s"))?;
-        let threshold = 0.1 * ((s - 1.0) * g * r.diameters[c]).sqrt();
-        let end = r.series.last().map_or(0.0, |row| row[t_col]);
-        let quarters = (end / (0.5 * r.period)).floor() as usize;
-        let found: Vec<f64> = (0..quarters)
-            .filter_map(|h| {
-                let (t0, t1) = (h as f64 * 0.5 * r.period, (h as f64 + 0.5) * 0.5 * r.period);
-                r.series
-                    .iter()
-                    .filter(|row| row[t_col] > t0 && row[t_col] <= t1)
-                    .find(|row| row[col] > threshold)
-                    .map(|row| row[tau_col].abs())
-            })
-            .collect();
-        if !found.is_empty() {
-            critical.push((c, found.iter().sum::<f64>() / found.len() as f64));
-        }
-    }
-    let shields: Vec<(usize, f64, f64)> = critical
-        .iter()
-        .map(|&(c, tau)| {
-            (
+        let speed: Vec<f64> = r.series.iter().map(|row| row[col]).collect();
+        let threshold = r.case.post.onset_speed * ((s - 1.0) * g * r.diameters[c]).sqrt();
+        if let Some(critical) = onset_shear(&times, &speed, &tau, threshold, r.period) {
+            shields.push((
                 c,
                 (r.diameters[c] / r.dm).ln(),
-                tau / ((s - 1.0) * g * r.case.fluid.density * r.diameters[c]),
-            )
-        })
-        .collect();
-    if shields.len() < 2 {
-        return None;
+                critical / ((s - 1.0) * g * r.case.fluid.density * r.diameters[c]),
+            ));
+        }
     }
-    let i = shields.partition_point(|p| p.1 < 0.0).clamp(1, shields.len() - 1);
-    let (a, b) = (shields[i - 1], shields[i]);
-    let at_dm = a.2 + (b.2 - a.2) * (0.0 - a.1) / (b.1 - a.1);
-    Some(
-        shields
-            .iter()
-            .map(|&(c, _, v)| (c, r.diameters[c] / r.dm, v / at_dm))
-            .collect(),
-    )
+    hiding_ratios(&shields)
 }
 
 /// Fig. 6: the critical bed shear for the onset of motion of each class against d_k/d_m, as
@@ -1283,38 +1315,47 @@ fn onset_of_motion(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<
     Ok(Some(worst))
 }
 
-/// The paper's consistency check: the largest streamwise excursion of a top-layer grain in a
-/// half period, over the domain length, from the snapshots (displacements between
-/// consecutive snapshots taken as the shortest periodic image).
+/// The paper's consistency check for a run: [`largest_excursion`] over its snapshots.
 fn excursion(r: &Run) -> Option<f64> {
-    let l = r.case.domain.length;
-    let d3 = r.d3();
+    let frames: Vec<(f64, &[f64], &[f64])> = r
+        .snapshots
+        .iter()
+        .map(|s| {
+            let x = s.field("position").expect("positions");
+            (s.header.time, x[0].as_slice(), x[1].as_slice())
+        })
+        .collect();
+    largest_excursion(&frames, r.case.domain.length, r.period, r.d3())
+}
+
+/// The paper's consistency check: the largest streamwise excursion of a top-layer grain (its
+/// centre within `layer` m of the highest at the half period's start) in a half period of
+/// `period` s, over the domain length `length` (m). `frames` are (time s, x m, y m) of every
+/// grain at each snapshot, in time order; the displacement between consecutive snapshots is
+/// the shortest periodic image. None without a half period of two snapshots.
+fn largest_excursion(frames: &[(f64, &[f64], &[f64])], length: f64, period: f64, layer: f64) -> Option<f64> {
     let mut worst = None;
-    let halves = (r.snapshots.last()?.header.time / (0.5 * r.period)).round() as usize;
+    let halves = (frames.last()?.0 / (0.5 * period)).round() as usize;
     for h in 0..halves {
-        let (t0, t1) = (h as f64 * 0.5 * r.period, (h + 1) as f64 * 0.5 * r.period);
-        let span: Vec<&Snapshot> = r
-            .snapshots
-            .iter()
-            .filter(|s| s.header.time >= t0 - 1e-9 && s.header.time <= t1 + 1e-9)
-            .collect();
+        let (t0, t1) = (h as f64 * 0.5 * period, (h + 1) as f64 * 0.5 * period);
+        let span: Vec<&(f64, &[f64], &[f64])> =
+            frames.iter().filter(|f| f.0 >= t0 - 1e-9 && f.0 <= t1 + 1e-9).collect();
         if span.len() < 2 {
             continue;
         }
-        let x0 = span[0].field("position")?;
-        let top = x0[1].iter().copied().fold(0.0, f64::max);
-        let mut moved = vec![0.0f64; span[0].header.particles];
+        let (x0, y0) = (span[0].1, span[0].2);
+        let top = y0.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let mut moved = vec![0.0f64; x0.len()];
         for pair in span.windows(2) {
-            let (a, b) = (pair[0].field("position")?, pair[1].field("position")?);
             for (i, m) in moved.iter_mut().enumerate() {
-                let mut dx = b[0][i] - a[0][i];
-                dx -= l * (dx / l).round();
+                let mut dx = pair[1].1[i] - pair[0].1[i];
+                dx -= length * (dx / length).round();
                 *m += dx;
             }
         }
         for (i, m) in moved.iter().enumerate() {
-            if x0[1][i] > top - d3 {
-                worst = Some(worst.unwrap_or(0.0f64).max(m.abs() / l));
+            if y0[i] > top - layer {
+                worst = Some(worst.unwrap_or(0.0f64).max(m.abs() / length));
             }
         }
     }
@@ -1593,7 +1634,9 @@ fn observe(runs: &[Run], e: &Evidence) -> Vec<Observation> {
                 "largest factor off Egiazaroff's curve over the classes {}",
                 pm(worst, "")
             ),
-            &[Test::mean(worst.iter().map(|w| 1.5 - w).collect())],
+            &[Test::mean(
+                worst.iter().map(|w| first.case.post.hiding_factor - w).collect(),
+            )],
             "fig6_onset.png",
         ));
     }
@@ -1944,8 +1987,8 @@ mod tests {
     /// faster of two others where all three are, and alone above them, leads by 0.1 m/s.
     #[test]
     fn the_small_class_is_compared_at_the_same_heights() {
-        assert_eq!((bin_of(0.0), bin_of(0.49), bin_of(-0.01)), (0, 0, -1));
-        assert_eq!((bin_centre(0), bin_centre(-1)), (0.25, -0.25));
+        assert_eq!((bin_of(0.0, 0.5), bin_of(0.49, 0.5), bin_of(-0.01, 0.5)), (0, 0, -1));
+        assert_eq!((bin_centre(0, 0.5), bin_centre(-1, 0.5)), (0.25, -0.25));
         let grains = [
             (0, 0.1, 0.5),
             (0, 0.2, 0.7),
@@ -1956,11 +1999,14 @@ mod tests {
             (2, -0.4, 0.1),
             (0, 3.0, 2.0),
         ];
-        let p = velocity_profile(grains, 3);
+        let p = velocity_profile(grains, 3, 0.5);
         assert_eq!(p[0], vec![(-0.25, 0.2, 1), (0.25, 0.6, 2), (3.25, 2.0, 1)]);
         let lead = small_lead(&p).unwrap();
         assert!((lead - 0.1).abs() < 1e-12, "{lead}");
-        assert_eq!(small_lead(&velocity_profile([(0, 0.1, 1.0), (1, 2.0, 1.0)], 2)), None);
+        assert_eq!(
+            small_lead(&velocity_profile([(0, 0.1, 1.0), (1, 2.0, 1.0)], 2, 0.5)),
+            None
+        );
     }
 
     /// A plane through a sphere's centre cuts its full radius; one 3/5 of the radius off it
@@ -1976,5 +2022,79 @@ mod tests {
         assert_eq!(cut.len(), 2);
         assert!((cut[0].2 - 0.005).abs() < 1e-15);
         assert!((cut[1].2 - 0.004).abs() < 1e-12 && cut[1].3 == 1, "{cut:?}");
+    }
+
+    /// The excursion check on grains moved by hand: over a half period of 2 s in four steps, a
+    /// top-layer grain moving 0.3 m a step across the periodic end of a 1 m domain travels
+    /// 1.2 L; a buried grain moving more does not count; a grain that goes and comes back
+    /// travels nothing.
+    #[test]
+    fn the_excursion_is_the_top_layer_displacement_over_a_half_period() {
+        let (length, period) = (1.0, 4.0);
+        let xs: Vec<Vec<f64>> = (0..5)
+            .map(|k| {
+                let k = k as f64;
+                vec![
+                    (0.5 + 0.3 * k).rem_euclid(length),
+                    (0.1 + 0.4 * k).rem_euclid(length),
+                    0.2 + 0.1 * (k % 2.0),
+                ]
+            })
+            .collect();
+        let ys = vec![0.05, 0.01, 0.05];
+        let frames: Vec<(f64, &[f64], &[f64])> = xs
+            .iter()
+            .enumerate()
+            .map(|(k, x)| (0.5 * k as f64, x.as_slice(), ys.as_slice()))
+            .collect();
+        let e = largest_excursion(&frames, length, period, 0.02).unwrap();
+        assert!((e - 1.2).abs() < 1e-12, "{e}");
+        assert_eq!(largest_excursion(&frames[..1], length, period, 0.02), None);
+    }
+
+    /// The onset of motion with T = 4 s: the accelerating quarters are (0, 1] and (2, 3] s.
+    /// The class first exceeds the threshold at t = 0.75 s (3 Pa) and at t = 2.5 s (−5 Pa),
+    /// so its critical shear is 4 Pa; its fast rows in the decelerating quarter (1, 2] do not
+    /// count, and a class that never exceeds it has none.
+    #[test]
+    fn the_onset_is_the_shear_where_the_class_first_moves_in_each_accelerating_quarter() {
+        let period = 4.0;
+        let times: Vec<f64> = (1..=16).map(|k| 0.25 * k as f64).collect();
+        let tau: Vec<f64> = times
+            .iter()
+            .map(|&t| match t {
+                0.75 => 3.0,
+                2.5 => -5.0,
+                _ => 100.0,
+            })
+            .collect();
+        let speed: Vec<f64> = times
+            .iter()
+            .map(|&t| {
+                if (0.75..=2.0).contains(&t) || t >= 2.5 {
+                    0.5
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        assert_eq!(onset_shear(&times, &speed, &tau, 0.1, period), Some(4.0));
+        assert_eq!(onset_shear(&times, &[0.05; 16], &tau, 0.1, period), None);
+    }
+
+    /// The hiding ratios of Shields numbers 0.06, 0.04, 0.03 at d/d_m = 0.5, 1, 1.5 are
+    /// 1.5, 1, 0.75 (d_m itself a class, so no interpolation error).
+    #[test]
+    fn hiding_ratios_are_over_the_interpolated_shields_number_of_d_m() {
+        let shields = [(0, 0.5f64.ln(), 0.06), (1, 0.0, 0.04), (2, 1.5f64.ln(), 0.03)];
+        let r = hiding_ratios(&shields).unwrap();
+        for (got, want) in r.iter().zip([(0usize, 0.5, 1.5), (1, 1.0, 1.0), (2, 1.5, 0.75)]) {
+            assert_eq!(got.0, want.0);
+            assert!(
+                (got.1 - want.1).abs() < 1e-12 && (got.2 - want.2).abs() < 1e-12,
+                "{got:?}"
+            );
+        }
+        assert_eq!(hiding_ratios(&shields[..1]), None);
     }
 }
