@@ -291,11 +291,16 @@ fn neighbour_rebuilds_carry_springs_over_exactly() {
 
 /// The pair kernel runs with the best instruction set the processor has (AVX-512, AVX2 or
 /// the portable lanes, of 16, 8 and 4 contacts per batch); each must give the same bits, for
-/// both contact laws. Compared on every set this processor has (the portable one always).
+/// every contact law. Compared on every set this processor has (the portable one always).
 #[test]
 fn lane_sets_give_bit_identical_trajectory() {
     let laws = [
         config().contact,
+        ContactModel::OwnLoad {
+            damping_ratio: 1.0,
+            friction: 0.4,
+            clamp_tension: false,
+        },
         ContactModel::HertzMindlin {
             restitution: 0.5,
             friction: 0.4,

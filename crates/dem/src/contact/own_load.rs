@@ -112,7 +112,9 @@ impl ContactLaw for OwnLoad {
 #[cfg(test)]
 mod tests {
     //! The own-load law against eqs. 12–13 solved by hand and against Hertz's force, to
-    //! round-off (1e-12 relative: a few products and roots of numbers of order one in SI).
+    //! round-off (1e-12 relative: a few products and roots), and its tangent stiffness against
+    //! a central difference of its force (1e-6: the difference's truncation at a step of
+    //! 1e-6 of the overlap).
 
     use super::*;
     use crate::contact::voigt::{Voigt, VoigtStiffness};
@@ -153,7 +155,7 @@ mod tests {
         let (a, b) = sides();
         let p = OwnLoad::pair(1.0, 0.4, false, &a, &Partner::Particle(b));
         let delta = 4e-4;
-        let load = -OwnLoad::force(&p, &geometry(delta, 0.0, Vec3::zeros()), &mut Vec3::zeros(), 1e-4)
+        let load = OwnLoad::force(&p, &geometry(delta, 0.0, Vec3::zeros()), &mut Vec3::zeros(), 1e-4)
             .force
             .y;
         let fixed = Voigt::pair(
@@ -168,7 +170,7 @@ mod tests {
         );
         assert!((load / (fixed.kn * delta) - 1.0).abs() < 1e-12, "P_n = k_n δ, eq. 12");
         let moving = OwnLoad::force(&p, &geometry(delta, 0.2, Vec3::zeros()), &mut Vec3::zeros(), 1e-4);
-        let dashpot = -moving.force.y - load;
+        let dashpot = moving.force.y - load;
         assert!((dashpot / (fixed.cn * 0.2) - 1.0).abs() < 1e-12, "{dashpot}");
         let mut spring = Vec3::new(1e-5, 0.0, 0.0);
         let sticking = OwnLoad::force(&p, &geometry(delta, 0.0, Vec3::zeros()), &mut spring, 1e-4);
@@ -184,7 +186,7 @@ mod tests {
         let e_star = 5.0e5 / (2.0 * (1.0 - 0.09));
         let r_star = a.radius * b.radius / (a.radius + b.radius);
         let hertz = 4.0 / 3.0 * e_star * r_star.sqrt() * delta.powf(1.5);
-        assert!((-f.force.y / hertz - 1.0).abs() < 1e-12);
+        assert!((f.force.y / hertz - 1.0).abs() < 1e-12);
         let energy = OwnLoad::elastic_energy(&p, delta, &Vec3::zeros());
         assert!(
             (energy / (0.4 * hertz * delta) - 1.0).abs() < 1e-12,
@@ -198,7 +200,7 @@ mod tests {
         let p = OwnLoad::pair(1.0, 0.4, false, &a, &Partner::Particle(b));
         let (d1, d2) = (1e-3, 1e-3 * (1.0 + 1e-6));
         let force = |d: f64| {
-            -OwnLoad::force(&p, &geometry(d, 0.0, Vec3::zeros()), &mut Vec3::zeros(), 1e-4)
+            OwnLoad::force(&p, &geometry(d, 0.0, Vec3::zeros()), &mut Vec3::zeros(), 1e-4)
                 .force
                 .y
         };
