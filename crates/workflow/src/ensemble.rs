@@ -186,6 +186,12 @@ pub fn run(case_path: &Path, dir: &Path, plan: &Plan, progress: &Progress) -> Re
         Ok(_) => {}
         Err(_) => write_atomically(&stored, text.as_bytes())?,
     }
+    // A member finished before keeps its recorded wall time.
+    let previous = dir
+        .join("ensemble.json")
+        .exists()
+        .then(|| Record::load(dir))
+        .transpose()?;
     let mut members = Vec::new();
     for number in 1..=plan.members {
         let folder = format!("members/{number:02}");
@@ -198,18 +204,17 @@ pub fn run(case_path: &Path, dir: &Path, plan: &Plan, progress: &Progress) -> Re
             Ok(_) => {}
             Err(_) => write_atomically(&file, member_text.as_bytes())?,
         }
-        let run_dir = dir.join(&folder);
+        let done = dir.join(&folder).join("summary.json").exists();
+        let before = previous
+            .as_ref()
+            .and_then(|r| r.members.iter().find(|m| m.number == number && m.state == State::Done));
         members.push(Member {
             number,
             folder,
             bed_seed: case.bed.seed + number as u64 - 1,
             coupling_seed: case.coupling.seed + number as u64 - 1,
-            state: if run_dir.join("summary.json").exists() {
-                State::Done
-            } else {
-                State::Waiting
-            },
-            wall_seconds: None,
+            state: if done { State::Done } else { State::Waiting },
+            wall_seconds: before.filter(|_| done).and_then(|m| m.wall_seconds),
             error: None,
         });
     }

@@ -511,7 +511,7 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                 let wall = m
                     .wall_seconds
                     .map(|w| format!("{w:.1} s"))
-                    .unwrap_or_else(|| "kept".into());
+                    .unwrap_or_else(|| "finished before".into());
                 println!(
                     "  member {:02}: bed seed {}, fluctuation seed {}, {:?}, {wall}",
                     m.number, m.bed_seed, m.coupling_seed, m.state

@@ -1557,7 +1557,7 @@ fn observe(runs: &[Run], e: &Evidence) -> Vec<Observation> {
         out.push(judged(
             "The grading develops within the first period, then levels off",
             format!(
-                "|change of the rise| in period 1 less period 2: {} {}, {} {}",
+                "size of the rise in period 1 less that of its change in period 2: {} {}, {} {}",
                 names[small],
                 pm(&diff(small), " d"),
                 names[large],
@@ -1762,8 +1762,8 @@ fn report(runs: &[Run], record: Option<&ensemble::Record>, observations: &[Obser
         let _ = writeln!(
             md,
             "| {} | {} | {} | [{c}]({c}) |",
-            o.paper,
-            o.shown,
+            o.paper.replace('|', "\\|"),
+            o.shown.replace('|', "\\|"),
             if o.matches { "yes" } else { "**no**" },
             c = o.chart
         );
