@@ -62,6 +62,7 @@ pub fn all() -> Vec<Check> {
     [
         voigt_normal_impacts(),
         hertz_chung_ooi(),
+        own_load_is_hertz(),
         oblique_impacts(),
         rolling_without_slip(),
         block_on_incline(),
@@ -375,6 +376,74 @@ pub fn hertz_chung_ooi() -> Vec<Check> {
     checks.push(Check::new(t, "F_max (N), closed form", force, r.peak_force, 2e-3));
     checks.push(Check::new(t, "t_c (s), closed form", tc, r.duration, 2e-3));
     checks.push(Check::new(t, "δ_max (m), closed form", delta, r.peak_overlap, 2e-3));
+    checks
+}
+
+/// The paper's Voigt law at each contact's own load (eq. 12) is Hertz's spring: undamped
+/// (ζ = 0), two of the paper's small grains (d₁ = 5.15 mm, E = 5.0e5 Pa) meeting at U_max =
+/// 0.85 m/s follow Hertz's closed forms, and one on the bed wall at 0.85 m/s too; the step
+/// t_c/4000 gives errors near 1e-4, checked at 0.2 % as for Chung & Ooi's tests.
+pub fn own_load_is_hertz() -> Vec<Check> {
+    let mut checks = Vec::new();
+    let contact = ContactModel::OwnLoad {
+        damping_ratio: 0.0,
+        friction: 0.0,
+        clamp_tension: false,
+    };
+    let paper = paper_material();
+    let (d, density, v): (f64, f64, f64) = (5.15e-3, 1318.0, 0.85);
+    let m = density * A3 * d.powi(3);
+    let classes = vec![class("small", d, density, paper)];
+    let (delta, force, tc) = hertz_closed_form(1.0 / (2.0 * paper.compliance()), d / 4.0, m / 2.0, v);
+    let dt = tc / 4000.0;
+    let mut s = ParticleState::default();
+    s.push_moving(0, Vec3::zeros(), Vec3::new(v / 2.0, 0.0, 0.0), Vec3::zeros());
+    s.push_moving(
+        0,
+        Vec3::new(d + 60.0 * dt, 0.0, 0.0),
+        Vec3::new(-v / 2.0, 0.0, 0.0),
+        Vec3::zeros(),
+    );
+    let r = impact(
+        World::new(config(dt, contact, open(vec![]), paper), classes.clone(), s).unwrap(),
+        Vec3::x(),
+        pair_overlap,
+    );
+    let t = "Voigt at the own load, undamped: two small grains at U_max";
+    checks.push(Check::new(t, "F_max (N), Hertz closed form", force, r.peak_force, 2e-3));
+    checks.push(Check::new(t, "t_c (s), Hertz closed form", tc, r.duration, 2e-3));
+    checks.push(Check::new(
+        t,
+        "δ_max (m), Hertz closed form",
+        delta,
+        r.peak_overlap,
+        2e-3,
+    ));
+    checks.push(Check::new(t, "restitution (elastic)", 1.0, r.restitution, 2e-3));
+    let (delta, force, tc) = hertz_closed_form(1.0 / (2.0 * paper.compliance()), d / 2.0, m, v);
+    let dt = tc / 4000.0;
+    let mut s = ParticleState::default();
+    s.push_moving(
+        0,
+        Vec3::new(0.0, d / 2.0 + 4.0 * v * dt, 0.0),
+        Vec3::new(0.0, -v, 0.0),
+        Vec3::zeros(),
+    );
+    let r = impact(
+        World::new(config(dt, contact, open(vec![Wall::bed()]), paper), classes, s).unwrap(),
+        -Vec3::y(),
+        bed_overlap,
+    );
+    let t = "Voigt at the own load, undamped: a small grain on the bed wall at U_max";
+    checks.push(Check::new(t, "F_max (N), Hertz closed form", force, r.peak_force, 2e-3));
+    checks.push(Check::new(t, "t_c (s), Hertz closed form", tc, r.duration, 2e-3));
+    checks.push(Check::new(
+        t,
+        "δ_max (m), Hertz closed form",
+        delta,
+        r.peak_overlap,
+        2e-3,
+    ));
     checks
 }
 
