@@ -23,6 +23,13 @@ pub trait FluidField: Sync {
     fn acceleration(&self, _particle: usize, _position: &Vec3, _time: f64) -> Vec3 {
         Vec3::zeros()
     }
+
+    /// The local fluid fraction α at `position` (1 in clear fluid): what a hindered drag law
+    /// ([`DragLaw::DiFelice`], [`DragLaw::RichardsonZaki`]) corrects the drag by. A field
+    /// that does not know the grains' volume returns 1.
+    fn fluid_fraction(&self, _particle: usize, _position: &Vec3, _time: f64) -> f64 {
+        1.0
+    }
 }
 
 /// Still water (or no fluid at all): zero velocity and acceleration everywhere.
@@ -48,11 +55,27 @@ pub enum DragLaw {
     /// Schiller & Naumann (1935): C_D = 24/Re (1 + 0.15 Re^0.687) for Re < 1000 and 0.44
     /// above, with the particle Reynolds number Re = |u − v| d / ν.
     SchillerNaumann,
+    /// Di Felice (1994), as CFDEMcoupling writes it: Dallavalle's C_D = (0.63 + 4.8/√Re_p)²
+    /// with Re_p = α |u − v| d / ν, times the hindrance α^(2 − χ), χ = 3.7 − 0.65
+    /// exp(−(1.5 − log₁₀ Re_p)²/2), α the local fluid fraction and u the interstitial
+    /// velocity (docs/physics.md §8).
+    DiFelice,
+    /// The constant C_D law with Richardson & Zaki's (1954) hindrance α^(3 − 2n): the factor
+    /// that makes a uniform suspension of quadratic-drag grains settle at w_t αⁿ
+    /// (docs/physics.md §8).
+    RichardsonZaki {
+        /// The drag coefficient C_D of a lone grain.
+        cd: f64,
+        /// Richardson & Zaki's exponent n (2.39 for the paper's grains, Re_t > 500).
+        n: f64,
+    },
 }
 
 impl DragLaw {
-    /// The drag coefficient at particle Reynolds number `re`.
-    pub fn coefficient(&self, re: f64) -> f64 {
+    /// The drag coefficient times the hindrance, C_D f(α), at the particle Reynolds number
+    /// `re` = |u − v| d / ν of the slip and the local fluid fraction `alpha`: the drag force
+    /// is ½ ρ A₂ d² C_D f(α) |u − v| (u − v). The laws without hindrance take f = 1.
+    pub fn coefficient(&self, re: f64, alpha: f64) -> f64 {
         match *self {
             DragLaw::Off => 0.0,
             DragLaw::Constant { cd } => cd,
@@ -63,7 +86,19 @@ impl DragLaw {
                     24.0 / re.max(1e-12) * (1.0 + 0.15 * re.powf(0.687))
                 }
             }
+            DragLaw::DiFelice => {
+                let re_p = (alpha * re).max(1e-12);
+                let cd = (0.63 + 4.8 / re_p.sqrt()).powi(2);
+                let chi = 3.7 - 0.65 * (-0.5 * (1.5 - re_p.log10()).powi(2)).exp();
+                cd * alpha.powf(2.0 - chi)
+            }
+            DragLaw::RichardsonZaki { cd, n } => cd * alpha.powf(3.0 - 2.0 * n),
         }
+    }
+
+    /// Whether the law corrects the drag by the local fluid fraction.
+    pub fn is_hindered(&self) -> bool {
+        matches!(self, DragLaw::DiFelice | DragLaw::RichardsonZaki { .. })
     }
 }
 
@@ -111,21 +146,66 @@ impl FluidProperties {
         self.drag != DragLaw::Off || self.inertia_force
     }
 
-    /// The drag force in N on a particle of class constants `c` and diameter `d` moving at
-    /// `v` in fluid moving at `u`: ½ ρ A₂ d² C_D |u − v| (u − v) (eq. 1).
+    /// The drag force in N on a particle of class constants `c` moving at `v` in fluid moving
+    /// at `u` of fluid fraction `alpha`: ½ ρ A₂ d² C_D f(α) |u − v| (u − v) (eq. 1, with the
+    /// law's hindrance f, 1 for the paper's).
     #[inline]
-    pub fn drag_force(&self, c: &ClassConstants, u: &Vec3, v: &Vec3) -> Vec3 {
+    pub fn drag_force(&self, c: &ClassConstants, u: &Vec3, v: &Vec3, alpha: f64) -> Vec3 {
         let rel = u - v;
-        rel * self.drag_coefficient(c, &rel)
+        rel * self.drag_coefficient(c, &rel, alpha)
     }
 
-    /// The drag coefficient β = ½ ρ A₂ d² C_D |u − v| in kg/s at relative velocity `rel` =
-    /// u − v, so that the drag force is β (u − v): what a two-way coupling hands the fluid
-    /// as the implicit part of its momentum sink.
+    /// The drag coefficient β = ½ ρ A₂ d² C_D f(α) |u − v| in kg/s at relative velocity
+    /// `rel` = u − v and fluid fraction `alpha`, so that the drag force is β (u − v): what a
+    /// two-way coupling hands the fluid as the implicit part of its momentum sink.
     #[inline]
-    pub fn drag_coefficient(&self, c: &ClassConstants, rel: &Vec3) -> f64 {
+    pub fn drag_coefficient(&self, c: &ClassConstants, rel: &Vec3, alpha: f64) -> f64 {
         let speed = rel.norm();
         let re = speed * 2.0 * c.radius / self.kinematic_viscosity;
-        c.drag_factor * self.drag.coefficient(re) * speed
+        c.drag_factor * self.drag.coefficient(re, alpha) * speed
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The hindered drag laws against their formulas evaluated by hand (1e-12 relative: a few
+    //! powers and a logarithm).
+
+    use super::*;
+
+    fn close(a: f64, b: f64) -> bool {
+        (a / b - 1.0).abs() < 1e-12
+    }
+
+    /// Di Felice at Re_p = α Re = 100: C_D = (0.63 + 0.48)² = 1.2321 and χ = 3.7 − 0.65 e^(−1/8),
+    /// so at α = 0.5 (Re = 200) the coefficient is 1.2321 × 0.5^(2 − χ); at α = 1 it is
+    /// Dallavalle's C_D alone, whatever χ.
+    #[test]
+    fn di_felice_is_dallavalle_times_the_voidage_power() {
+        let chi = 3.7 - 0.65 * (-0.125f64).exp();
+        assert!(close(
+            DragLaw::DiFelice.coefficient(200.0, 0.5),
+            1.2321 * 0.5f64.powf(2.0 - chi)
+        ));
+        assert!(close(DragLaw::DiFelice.coefficient(100.0, 1.0), 1.2321));
+        assert!(close(
+            DragLaw::DiFelice.coefficient(1e4, 1.0),
+            (0.63 + 0.048f64).powi(2)
+        ));
+    }
+
+    /// Richardson–Zaki's factor α^(3 − 2n) on the constant law: with n = 2.39 and α = 0.6 the
+    /// coefficient is 0.4 × 0.6^(−1.78); clear fluid keeps 0.4. The laws without hindrance
+    /// ignore α.
+    #[test]
+    fn richardson_zaki_scales_the_constant_law() {
+        let law = DragLaw::RichardsonZaki { cd: 0.4, n: 2.39 };
+        assert!(close(law.coefficient(1e3, 0.6), 0.4 * 0.6f64.powf(-1.78)));
+        assert!(close(law.coefficient(1e3, 1.0), 0.4));
+        assert!(law.is_hindered() && DragLaw::DiFelice.is_hindered());
+        for plain in [DragLaw::Constant { cd: 0.4 }, DragLaw::SchillerNaumann] {
+            assert_eq!(plain.coefficient(50.0, 0.4), plain.coefficient(50.0, 1.0));
+            assert!(!plain.is_hindered());
+        }
     }
 }

@@ -646,7 +646,8 @@ pub fn free_fall() -> Vec<Check> {
 /// Settling of one grain in still water under eq. (1): (σ + C_M ρ) V dv/dt = (σ − ρ) V g −
 /// ½ ρ A₂ d² C_D v². With constant C_D = 0.4 the terminal speed is
 /// w = √(4 (σ/ρ − 1) g d / (3 C_D)) and v(t) = w tanh(t/τ), τ = m'/(b w); with Schiller–
-/// Naumann the terminal speed solves the same balance with C_D(Re). The drag sees the
+/// Naumann, and Di Felice in clear fluid (CFDEMcoupling's settlingTestMPI), the terminal
+/// speed solves the same balance with C_D(Re). The drag sees the
 /// half-step velocity, an O(Δt/τ) = 1e-3 effect: 0.1 % at terminal speed, 0.5 % in the
 /// transient.
 pub fn settling_velocity() -> Vec<Check> {
@@ -654,7 +655,11 @@ pub fn settling_velocity() -> Vec<Check> {
     let (d, sigma) = (5.15e-3, 1318.0);
     let classes = vec![class("small", d, sigma, m)];
     let mut checks = Vec::new();
-    for drag in [DragLaw::Constant { cd: 0.4 }, DragLaw::SchillerNaumann] {
+    for drag in [
+        DragLaw::Constant { cd: 0.4 },
+        DragLaw::SchillerNaumann,
+        DragLaw::DiFelice,
+    ] {
         let mut cfg = config(1e-4, paper_voigt(), open(vec![]), m);
         cfg.gravity = Vec3::new(0.0, -9.81, 0.0);
         cfg.fluid = FluidProperties {
@@ -669,7 +674,7 @@ pub fn settling_velocity() -> Vec<Check> {
         let (mut lo, mut hi) = (1e-6, 10.0);
         for _ in 0..200 {
             let w = 0.5 * (lo + hi);
-            if b * drag.coefficient(w * d / 1e-6) * w * w > weight {
+            if b * drag.coefficient(w * d / 1e-6, 1.0) * w * w > weight {
                 hi = w
             } else {
                 lo = w
@@ -682,6 +687,7 @@ pub fn settling_velocity() -> Vec<Check> {
         let mut world = World::new(cfg, classes.clone(), s).unwrap();
         let name = match drag {
             DragLaw::SchillerNaumann => "settling in still water, Schiller–Naumann",
+            DragLaw::DiFelice => "settling in still water, Di Felice (clear fluid: Dallavalle's C_D)",
             _ => "settling in still water, C_D = 0.4",
         };
         if let DragLaw::Constant { .. } = drag {

@@ -603,7 +603,7 @@ impl World {
             let body = &self.kinematics[p];
             let k = &self.constants[self.state.class[p] as usize];
             let rel = fluid.velocity(p, &body.position(), time) - body.velocity();
-            let beta = props.drag_coefficient(k, &rel);
+            let beta = props.drag_coefficient(k, &rel, fluid.fluid_fraction(p, &body.position(), time));
             *slot = (beta, rel * beta);
         });
     }
@@ -952,6 +952,7 @@ fn particle_forces<L: ContactLaw>(
     let walls = &config.domain.walls;
     let (dt, time, props) = (config.dt, view.time, config.fluid);
     let needs_fluid = props.needs_field();
+    let hindered = props.drag.is_hindered();
     let damping = config.background_damping;
     let shake = view.shaking.map(|s| {
         let phase = 2.0 * std::f64::consts::PI * (time - s.start_time) / s.period;
@@ -1007,7 +1008,12 @@ fn particle_forces<L: ContactLaw>(
                 }
                 if needs_fluid {
                     let u = fluid.velocity(p, &body.position(), time);
-                    f += props.drag_force(k, &u, &body.velocity());
+                    let alpha = if hindered {
+                        fluid.fluid_fraction(p, &body.position(), time)
+                    } else {
+                        1.0
+                    };
+                    f += props.drag_force(k, &u, &body.velocity(), alpha);
                     if props.inertia_force {
                         f += fluid.acceleration(p, &body.position(), time) * k.fluid_inertia_factor;
                     }

@@ -400,6 +400,11 @@ pub enum DragName {
     Constant,
     /// Schiller–Naumann C_D(Re).
     SchillerNaumann,
+    /// Di Felice's hindered drag with the local fluid fraction (docs/physics.md §8).
+    DiFelice,
+    /// The constant C_D with Richardson & Zaki's hindrance α^(3 − 2n), n =
+    /// `fluid.hindrance_exponent` (docs/physics.md §8).
+    RichardsonZaki,
     /// No drag.
     Off,
 }
@@ -418,6 +423,9 @@ pub struct FluidSpec {
     pub drag: DragName,
     /// C_D of the constant law (default 0.4, a choice, docs/physics.md).
     pub drag_coefficient: f64,
+    /// Richardson & Zaki's exponent n of `drag = "richardson-zaki"` (default 2.39, their value
+    /// for terminal Reynolds numbers above 500: the paper's grains settle at 1,000–4,000).
+    pub hindrance_exponent: f64,
     /// Fluid inertia force ρ (1 + C_M) A₃ d³ ∂u/∂t (default false: not in eq. 1).
     pub inertia_force: bool,
 }
@@ -430,6 +438,7 @@ impl Default for FluidSpec {
             added_mass_coefficient: 0.5,
             drag: DragName::Constant,
             drag_coefficient: 0.4,
+            hindrance_exponent: 2.39,
             inertia_force: false,
         }
     }
@@ -922,6 +931,14 @@ impl Case {
             false,
             "constant drag coefficient C_D",
         )?;
+        check(
+            "fluid.hindrance_exponent",
+            f.hindrance_exponent,
+            Some(1.5),
+            Some(5.0),
+            false,
+            "Richardson & Zaki's exponent n (2.39–4.65 in their correlation)",
+        )?;
         let c = &self.contact;
         check(
             "contact.friction",
@@ -1097,6 +1114,17 @@ impl Case {
 
     fn validate_coupling(&self) -> Result<(), CaseError> {
         let c = &self.coupling;
+        if c.mode == CouplingMode::TwoWay && matches!(self.fluid.drag, DragName::DiFelice | DragName::RichardsonZaki) {
+            return Err(CaseError::Inconsistent(format!(
+                "fluid.drag = {:?} needs the local fluid fraction at each grain, which the two-way column does not give \
+                 the grains yet (it starts at the bed surface, docs/physics.md §8): use it one-way, where the fluid \
+                 fraction is 1, or choose \"constant\" or \"schiller-naumann\"",
+                match self.fluid.drag {
+                    DragName::DiFelice => "di-felice",
+                    _ => "richardson-zaki",
+                }
+            )));
+        }
         check(
             "coupling.periods",
             c.periods,
@@ -1448,6 +1476,11 @@ impl Case {
                 match f.drag {
                     DragName::Constant => DragLaw::Constant { cd: f.drag_coefficient },
                     DragName::SchillerNaumann => DragLaw::SchillerNaumann,
+                    DragName::DiFelice => DragLaw::DiFelice,
+                    DragName::RichardsonZaki => DragLaw::RichardsonZaki {
+                        cd: f.drag_coefficient,
+                        n: f.hindrance_exponent,
+                    },
                     DragName::Off => DragLaw::Off,
                 }
             },
@@ -1588,6 +1621,27 @@ mod tests {
         let with_load = quick.replacen("friction = 0.4", "friction = 0.4\nreference_load = 2e-3", 1);
         let err = Case::parse(&with_load).unwrap_err().to_string();
         assert!(err.contains("contact.reference_load is only used with"), "{err}");
+    }
+
+    /// A hindered drag law needs the fluid fraction at the grain: one-way (clear fluid) it
+    /// runs, two-way it is refused until the column reaches through the bed, saying so.
+    #[test]
+    fn a_hindered_drag_law_is_refused_in_two_way_runs() {
+        let quick = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../cases/quick.toml")).unwrap();
+        let di_felice = quick.replace("drag = \"constant\"", "drag = \"di-felice\"");
+        assert_eq!(Case::parse(&di_felice).unwrap().fluid.drag, DragName::DiFelice);
+        let two_way = di_felice.replace("mode = \"one-way\"", "mode = \"two-way\"");
+        let err = Case::parse(&two_way).unwrap_err().to_string();
+        assert!(
+            err.contains("fluid.drag = \"di-felice\" needs the local fluid fraction"),
+            "{err}"
+        );
+        let low = quick.replace(
+            "drag_coefficient = 0.4",
+            "drag_coefficient = 0.4\nhindrance_exponent = 1.0",
+        );
+        let err = Case::parse(&low).unwrap_err().to_string();
+        assert!(err.contains("fluid.hindrance_exponent"), "{err}");
     }
 
     #[test]

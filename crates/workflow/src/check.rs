@@ -71,7 +71,7 @@ pub fn run(case: &Case, run_dir: &Path, out: &Path, progress: &Progress) -> Resu
     let state = world.state();
     for (x, &c) in state.position.iter().zip(&state.class) {
         let k = &world.class_constants()[c as usize];
-        let b = config.fluid.drag_coefficient(k, &Vec3::new(flow.u_max, 0.0, 0.0));
+        let b = config.fluid.drag_coefficient(k, &Vec3::new(flow.u_max, 0.0, 0.0), 1.0);
         let volume = dem::particles::A3 * (2.0 * k.radius).powi(3);
         for i in 0..grid.len() {
             let inside = slice_volume(x.y - bottom, k.radius, grid.faces[i], grid.faces[i + 1]);

@@ -173,9 +173,11 @@ impl World {
             let c = self.state.class[p] as usize;
             let k = &self.constants[c];
             let u = fluid.velocity(p, &body.position(), self.time);
-            let drag = props.drag_force(k, &u, &body.velocity());
+            let alpha = fluid.fluid_fraction(p, &body.position(), self.time);
+            let drag = props.drag_force(k, &u, &body.velocity(), alpha);
             let fluctuation = mean.map_or(0.0, |m| {
-                let mean_drag = props.drag_force(k, &m.velocity(p, &body.position(), self.time), &body.velocity());
+                let mean_drag =
+                    props.drag_force(k, &m.velocity(p, &body.position(), self.time), &body.velocity(), alpha);
                 (drag - mean_drag).norm()
             });
             let added = (k.mass - k.grain_mass) * self.buffers.force[p].norm() * k.inv_mass;
