@@ -998,6 +998,8 @@ fn post_writes_the_figures_and_the_report() {
         "fig14_cross_section.png",
         "fig10_12_number_density.csv",
         "fig12_concentration.png",
+        "fluid_fraction.csv",
+        "fluid_fraction.png",
         "fig13_transport.csv",
         "fig13_transport.png",
         "fig7_8_views_t0T.png",

@@ -240,8 +240,11 @@ fn positions(s: &Snapshot) -> Vec<Vec3> {
         .collect()
 }
 
-/// Per class, per member, (key, value) points: what [`across`] takes for each class.
-type ClassMembers = Vec<Vec<Vec<(f64, f64)>>>;
+/// Per member, (key, value) points: what [`across`] takes.
+type Members = Vec<Vec<(f64, f64)>>;
+
+/// Per class, each member's points.
+type ClassMembers = Vec<Members>;
 
 /// A run's onset of motion: per class that moved, (class, d_k/d_m, τ*_ck/τ*_cm).
 type OnsetRatios = Vec<(usize, f64, f64)>;
@@ -280,6 +283,7 @@ pub fn run(dir: &Path) -> Result<Posted> {
     let rises = centroid_rise(&runs, &out, &mut files)?;
     let fastest = velocity_profiles(&runs, &out, &mut files)?;
     let layers = number_density(&runs, &out, &mut files)?;
+    fluid_fraction_profiles(&runs, &out, &mut files)?;
     let transport = transport_rates(&runs, &out, &mut files)?;
     let onset = onset_of_motion(&runs, &out, &mut files)?;
     let excursions: Vec<Option<f64>> = runs.iter().map(excursion).collect();
@@ -802,6 +806,96 @@ fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<V
         files.push(name);
     }
     Ok(evidence)
+}
+
+/// The fluid fraction of layers `width` m thick whose lowest starts at `base` m (at or below
+/// the floor y = 0), from the grains' volume concentration `solid` in each (its volume over
+/// the whole layer's, [`layer_concentration`]): 1 − solid over the share of the layer above
+/// the floor, so that a layer the floor cuts is not counted as fluid below it.
+fn fluid_fractions(solid: &[f64], base: f64, width: f64) -> Vec<f64> {
+    solid
+        .iter()
+        .enumerate()
+        .map(|(j, c)| {
+            let (lo, hi) = (base + j as f64 * width, base + (j + 1) as f64 * width);
+            let inside = ((hi - lo.max(0.0)) / width).clamp(0.0, 1.0);
+            if inside > 0.0 {
+                1.0 - c / inside
+            } else {
+                f64::NAN
+            }
+        })
+        .collect()
+}
+
+/// The bed's fluid fraction against y/d, from the grains' volume in the layers of Fig. 12
+/// ([`fluid_fractions`]), of the settled bed at t = 0 and per stage: what a two-way column
+/// through the bed would see (0.4 or so inside a packed bed, 1 above it).
+fn fluid_fraction_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<()> {
+    let mut csv = String::from("member,when,y_over_d,fluid_fraction\n");
+    // Per moment (t = 0, then each stage): its label and each member's profile.
+    let mut sets: Vec<(String, Members)> = Vec::new();
+    for r in runs {
+        let (base, lowest, n) = layers(r);
+        let w = r.bin() * r.d;
+        let plan = r.case.domain.length * r.width();
+        let mut when: Vec<(String, Vec<&Snapshot>)> = vec![("t = 0 (the settled bed)".into(), vec![&r.snapshots[0]])];
+        for (stage, name) in STAGES.iter().enumerate().take(r.last_stage() + 1) {
+            when.push((format!("{name} stage"), r.in_stage(stage)));
+        }
+        for (k, (label, chosen)) in when.into_iter().enumerate() {
+            let mut solid = vec![0.0; n];
+            for c in 0..r.names.len() {
+                let centres = chosen.iter().flat_map(|s| {
+                    grains_of(r, s)
+                        .filter(|g| g.0 == c)
+                        .map(|g| g.1 - base)
+                        .collect::<Vec<_>>()
+                });
+                let part = layer_concentration(centres, 0.5 * r.diameters[c], w, n, plan, chosen.len());
+                for (a, b) in solid.iter_mut().zip(part) {
+                    *a += b;
+                }
+            }
+            let alpha = fluid_fractions(&solid, base, w);
+            let points: Vec<(f64, f64)> = alpha
+                .iter()
+                .enumerate()
+                .filter(|(_, a)| a.is_finite())
+                .map(|(j, &a)| (bin_centre(lowest + j as i64, r.bin()), a))
+                .collect();
+            for (y, a) in &points {
+                let _ = writeln!(csv, "{},{label},{y:.3},{a:.6e}", r.label);
+            }
+            if sets.len() <= k {
+                sets.push((label, Vec::new()));
+            }
+            sets[k].1.push(points);
+        }
+    }
+    write_atomically(&out.join("fluid_fraction.csv"), csv.as_bytes())?;
+    let series: Vec<Series> = sets
+        .iter()
+        .enumerate()
+        .flat_map(|(k, (label, data))| band(label, k + 3, &across(data), true, Style::Line))
+        .collect();
+    charts::draw(
+        &out.join("fluid_fraction.png"),
+        &[Panel {
+            title: format!(
+                "fluid fraction of the bed, from the grains' volume in layers{}",
+                of_members(runs)
+            ),
+            x_label: "fluid fraction α".into(),
+            y_label: "y / d from the initial surface".into(),
+            series,
+            ..Panel::default()
+        }],
+        1,
+        (700, 600),
+    )?;
+    files.extend(["fluid_fraction.csv".into(), "fluid_fraction.png".into()]);
+    Ok(())
 }
 
 /// Mean centre height per class of a snapshot, m.
@@ -2096,5 +2190,17 @@ mod tests {
             );
         }
         assert_eq!(hiding_ratios(&shields[..1]), None);
+    }
+
+    /// The fluid fraction of layers 2 mm thick from 1 mm below the floor: a solid
+    /// concentration 0.3 of the first layer, half of which lies above the floor, leaves 0.4
+    /// of fluid there; 0.6 of a whole layer leaves 0.4; a layer without grains is all fluid.
+    #[test]
+    fn the_fluid_fraction_counts_only_the_layer_above_the_floor() {
+        let a = fluid_fractions(&[0.3, 0.6, 0.0], -1e-3, 2e-3);
+        assert!(
+            (a[0] - 0.4).abs() < 1e-12 && (a[1] - 0.4).abs() < 1e-12 && a[2] == 1.0,
+            "{a:?}"
+        );
     }
 }
