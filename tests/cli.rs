@@ -612,10 +612,7 @@ fn a_cause_printed_twice_is_caught() {
 #[test]
 fn overlap_stop_in_a_coupled_run_says_its_sentence_once() {
     let dir = tempfile::tempdir().unwrap();
-    let text = quick_case("")
-        .replace("u_max = 0.85", "u_max = 20.0")
-        .replace("period = 5.0", "period = 0.2")
-        .replace("periods = 0.1", "periods = 0.5");
+    let text = violent_case();
     let case = write_case(dir.path(), "violent.toml", &text);
     let o = run_case(dir.path(), &case, &dir.path().join("out"), "1");
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
@@ -663,6 +660,15 @@ fn validate_fluid_needs_a_flow_section() {
     let case = write_case(dir.path(), "bed.toml", WET_CASE);
     let err = refused(&sheetflow(dir.path(), &["validate", "fluid", case.to_str().unwrap()]));
     assert!(err.contains("no [flow] section"), "{err}");
+}
+
+/// The quick case under a flow 24 times the paper's with a period of 0.2 s, for half a
+/// period: the bed overlaps beyond the guard within a few hundredths of a second.
+fn violent_case() -> String {
+    quick_case("")
+        .replace("u_max = 0.85", "u_max = 20.0")
+        .replace("period = 5.0", "period = 0.2")
+        .replace("periods = 0.1", "periods = 0.5")
 }
 
 /// cases/quick.toml for a tenth of a period, checkpointing every 0.05 s.
@@ -1114,10 +1120,7 @@ fn ensemble_runs_members_that_differ_in_their_seeds_and_resumes_member_by_member
 #[test]
 fn ensemble_reports_a_member_that_stops_with_its_error() {
     let dir = tempfile::tempdir().unwrap();
-    let text = quick_case("")
-        .replace("u_max = 0.85", "u_max = 20.0")
-        .replace("period = 5.0", "period = 0.2")
-        .replace("periods = 0.1", "periods = 0.5");
+    let text = violent_case();
     let case = write_case(dir.path(), "violent.toml", &text);
     let out = dir.path().join("ens");
     let o = sheetflow(

@@ -410,15 +410,7 @@ pub fn own_load_is_hertz() -> Vec<Check> {
         pair_overlap,
     );
     let t = "Voigt at the own load, undamped: two small grains at U_max";
-    checks.push(Check::new(t, "F_max (N), Hertz closed form", force, r.peak_force, 2e-3));
-    checks.push(Check::new(t, "t_c (s), Hertz closed form", tc, r.duration, 2e-3));
-    checks.push(Check::new(
-        t,
-        "δ_max (m), Hertz closed form",
-        delta,
-        r.peak_overlap,
-        2e-3,
-    ));
+    checks.extend(against_hertz(t, (delta, force, tc), &r));
     checks.push(Check::new(t, "restitution (elastic)", 1.0, r.restitution, 2e-3));
     let (delta, force, tc) = hertz_closed_form(1.0 / (2.0 * paper.compliance()), d / 2.0, m, v);
     let dt = tc / 4000.0;
@@ -435,16 +427,18 @@ pub fn own_load_is_hertz() -> Vec<Check> {
         bed_overlap,
     );
     let t = "Voigt at the own load, undamped: a small grain on the bed wall at U_max";
-    checks.push(Check::new(t, "F_max (N), Hertz closed form", force, r.peak_force, 2e-3));
-    checks.push(Check::new(t, "t_c (s), Hertz closed form", tc, r.duration, 2e-3));
-    checks.push(Check::new(
-        t,
-        "δ_max (m), Hertz closed form",
-        delta,
-        r.peak_overlap,
-        2e-3,
-    ));
+    checks.extend(against_hertz(t, (delta, force, tc), &r));
     checks
+}
+
+/// An impact's peak force, contact time and peak overlap against Hertz's closed forms
+/// `(δ_max, F_max, t_c)` ([`hertz_closed_form`]), at 0.2 %.
+fn against_hertz(test: &str, (delta, force, tc): (f64, f64, f64), r: &Impact) -> [Check; 3] {
+    [
+        Check::new(test, "F_max (N), Hertz closed form", force, r.peak_force, 2e-3),
+        Check::new(test, "t_c (s), Hertz closed form", tc, r.duration, 2e-3),
+        Check::new(test, "δ_max (m), Hertz closed form", delta, r.peak_overlap, 2e-3),
+    ]
 }
 
 /// Oblique impacts on a flat wall in the gross-sliding regime (Chung & Ooi test 4 set-up:

@@ -628,20 +628,23 @@ fn drive<F: FluidSolver + Checkpointed>(
     };
     let mut output_seconds = stored_times[3];
     let names: Vec<String> = coupler.world.classes().iter().map(|c| c.name.clone()).collect();
+    let checkpoint = |coupler: &Coupler<F>, output_seconds: f64, budget: &ForceBudget| {
+        let stored = StoredRun {
+            print: &print,
+            bottom,
+            output_seconds,
+            initial_heights: &initial_heights,
+            budget,
+        };
+        save_checkpoint(&checkpoint_path, coupler, case, out, &stored)
+    };
     if !resume {
         let t = Instant::now();
         write_outputs(out, &coupler, &plan, &names, &initial_heights, case, true)?;
         coupler.sample_budget(&mut force_budget);
         output_seconds += t.elapsed().as_secs_f64();
         // A run that stops before its first checkpoint can still be replayed from here.
-        let stored = StoredRun {
-            print: &print,
-            bottom,
-            output_seconds,
-            initial_heights: &initial_heights,
-            budget: &force_budget,
-        };
-        save_checkpoint(&checkpoint_path, &coupler, case, out, &stored)?;
+        checkpoint(&coupler, output_seconds, &force_budget)?;
     }
     let total = plan.exchanges as f64 * plan.interval;
     let bar = progress.bar(&format!("coupled run, {} grains", coupler.world.state().len()), total);
@@ -675,18 +678,9 @@ fn drive<F: FluidSolver + Checkpointed>(
         if e.is_multiple_of(plan.series_every) {
             coupler.sample_budget(&mut force_budget);
         }
+        output_seconds += t.elapsed().as_secs_f64();
         if e.is_multiple_of(plan.checkpoint_every) || e == plan.exchanges {
-            output_seconds += t.elapsed().as_secs_f64();
-            let stored = StoredRun {
-                print: &print,
-                bottom,
-                output_seconds,
-                initial_heights: &initial_heights,
-                budget: &force_budget,
-            };
-            save_checkpoint(&checkpoint_path, &coupler, case, out, &stored)?;
-        } else {
-            output_seconds += t.elapsed().as_secs_f64();
+            checkpoint(&coupler, output_seconds, &force_budget)?;
         }
         let steps = coupler.world.steps() - first_step;
         let rate = steps as f64 / started.elapsed().as_secs_f64().max(1e-9);
