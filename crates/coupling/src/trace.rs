@@ -30,6 +30,8 @@ pub struct Trace {
     pub particles: Vec<usize>,
     /// Per step: the simulated time (s) and each watched grain, in the order of `particles`.
     pub rows: Vec<(f64, Vec<GrainSample>)>,
+    /// Per grain of the world, its place in `particles` plus one (0: not watched).
+    lookup: Vec<u32>,
 }
 
 impl Trace {
@@ -38,40 +40,58 @@ impl Trace {
         Trace {
             particles,
             rows: Vec::new(),
+            lookup: Vec::new(),
         }
     }
 
-    /// Records the watched grains after a step of `world` in `fluid`.
+    /// Records the watched grains after a step of `world` in `fluid`. The contacts are
+    /// counted in one pass over the neighbour list, whatever the number of watched grains.
     pub fn record(&mut self, world: &World, fluid: &impl FluidField) {
         let state = world.state();
         let radius = |p: usize| world.class_constants()[state.class[p] as usize].radius;
         let period = world.config().domain.periodic_length;
         let walls = &world.config().domain.walls;
         let list = world.neighbours();
-        let samples = self
+        if self.lookup.len() != state.len() {
+            self.lookup = vec![0; state.len()];
+            for (s, &p) in self.particles.iter().enumerate() {
+                self.lookup[p] = s as u32 + 1;
+            }
+        }
+        let lookup = &self.lookup;
+        let slot = |p: usize| lookup[p].checked_sub(1).map(|s| s as usize);
+        let mut contacts: Vec<usize> = self
             .particles
             .iter()
             .map(|&p| {
-                let touching_grains = (0..list.len())
-                    .filter(|&k| {
-                        let (i, j) = (list.owner[k] as usize, list.partner[k] as usize);
-                        (i == p || j == p)
-                            && minimum_image(state.position[j] - state.position[i], period).norm()
-                                < radius(i) + radius(j)
-                    })
-                    .count();
-                let touching_walls = walls
+                walls
                     .iter()
                     .filter(|w| w.distance(&state.position[p]) < radius(p))
-                    .count();
-                GrainSample {
-                    position: state.position[p],
-                    velocity: state.velocity[p],
-                    spin: state.angular_velocity[p],
-                    force: world.forces()[p],
-                    fluid: fluid.velocity(p, &state.position[p], world.time()),
-                    contacts: touching_grains + touching_walls,
+                    .count()
+            })
+            .collect();
+        for k in 0..list.len() {
+            let (i, j) = (list.owner[k] as usize, list.partner[k] as usize);
+            let (si, sj) = (slot(i), slot(j));
+            if (si.is_some() || sj.is_some())
+                && minimum_image(state.position[j] - state.position[i], period).norm() < radius(i) + radius(j)
+            {
+                for s in [si, sj].into_iter().flatten() {
+                    contacts[s] += 1;
                 }
+            }
+        }
+        let samples = self
+            .particles
+            .iter()
+            .zip(contacts)
+            .map(|(&p, contacts)| GrainSample {
+                position: state.position[p],
+                velocity: state.velocity[p],
+                spin: state.angular_velocity[p],
+                force: world.forces()[p],
+                fluid: fluid.velocity(p, &state.position[p], world.time()),
+                contacts,
             })
             .collect();
         self.rows.push((world.time(), samples));
