@@ -17,7 +17,7 @@ use crate::checkpoint::write_atomically;
 use crate::progress::Progress;
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -103,13 +103,9 @@ impl Record {
         Ok(record)
     }
 
-    /// The run folders of the members that ran to their end.
-    pub fn finished(&self, dir: &Path) -> Vec<PathBuf> {
-        self.members
-            .iter()
-            .filter(|m| m.state == State::Done)
-            .map(|m| dir.join(&m.folder))
-            .collect()
+    /// The members that ran to their end.
+    pub fn finished(&self) -> impl Iterator<Item = &Member> {
+        self.members.iter().filter(|m| m.state == State::Done)
     }
 }
 

@@ -258,19 +258,16 @@ fn members(dir: &Path) -> Result<(Vec<Run>, Option<ensemble::Record>)> {
         return Ok((vec![Run::load(dir, "run".into())?], None));
     }
     let record = ensemble::Record::load(dir)?;
-    let finished = record.finished(dir);
-    if finished.is_empty() {
+    let runs = record
+        .finished()
+        .map(|m| Run::load(&dir.join(&m.folder), m.folder.clone()))
+        .collect::<Result<Vec<_>>>()?;
+    if runs.is_empty() {
         bail!(
             "no member of the ensemble in {} has finished: run `sheetflow ensemble` on its case again to finish them",
             dir.display()
         );
     }
-    let runs = record
-        .members
-        .iter()
-        .filter(|m| m.state == ensemble::State::Done)
-        .map(|m| Run::load(&dir.join(&m.folder), m.folder.clone()))
-        .collect::<Result<Vec<_>>>()?;
     Ok((runs, Some(record)))
 }
 
@@ -754,7 +751,7 @@ fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<V
             }
         }
         evidence.push(Layering {
-            share_change: shares.iter().zip(&start).map(|(a, b)| a - b).collect(),
+            share_change: minus(&shares, &start),
             rise: heights.iter().zip(&initial).map(|(h, h0)| (h - h0) / r.d).collect(),
         });
     }
@@ -1603,6 +1600,21 @@ struct Evidence<'a> {
     excursions: &'a [Option<f64>],
 }
 
+/// Member by member, `a − b`.
+fn minus(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x - y).collect()
+}
+
+/// "name mean ± SE unit" for each class, `values(c)` being class c's numbers over the members.
+fn per_class(names: &[String], values: impl Fn(usize) -> Vec<f64>, unit: &str) -> String {
+    names
+        .iter()
+        .enumerate()
+        .map(|(c, n)| format!("{n} {}", pm(&values(c), unit)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// An observation from its tests: it matches when every test holds.
 fn judged(paper: &str, shown: String, tests: &[Test], chart: &'static str) -> Observation {
     Observation {
@@ -1622,15 +1634,7 @@ fn observe(runs: &[Run], e: &Evidence) -> Vec<Observation> {
     let rise1 = |c: usize| every(&|m| e.rises[m][c].0);
     out.push(judged(
         "By t/T ≈ 1 the small grains' centroid has fallen and the large grains' risen",
-        format!(
-            "rise at t/T = 1: {}",
-            names
-                .iter()
-                .enumerate()
-                .map(|(c, n)| format!("{n} {}", pm(&rise1(c), " d")))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
+        format!("rise at t/T = 1: {}", per_class(names, rise1, " d")),
         &[
             Test::mean(rise1(small).iter().map(|v| -v).collect()),
             Test::mean(rise1(large)),
@@ -1641,13 +1645,7 @@ fn observe(runs: &[Run], e: &Evidence) -> Vec<Observation> {
     if developed {
         let first_period = |c: usize| every(&|m| e.rises[m][c].0.abs());
         let second_period = |c: usize| every(&|m| (e.rises[m][c].1 - e.rises[m][c].0).abs());
-        let diff = |c: usize| -> Vec<f64> {
-            first_period(c)
-                .iter()
-                .zip(second_period(c))
-                .map(|(a, b)| a - b)
-                .collect()
-        };
+        let diff = |c: usize| minus(&first_period(c), &second_period(c));
         out.push(judged(
             "The grading develops within the first period, then levels off",
             format!(
@@ -1663,25 +1661,15 @@ fn observe(runs: &[Run], e: &Evidence) -> Vec<Observation> {
     }
     let share = |c: usize| every(&|m| e.layers[m].share_change[c]);
     let centroid = |c: usize| every(&|m| e.layers[m].rise[c]);
-    let gap = |a: usize, b: usize| -> Vec<f64> { centroid(a).iter().zip(centroid(b)).map(|(x, y)| x - y).collect() };
+    let gap = |a: usize, b: usize| minus(&centroid(a), &centroid(b));
     let middle = names.len() / 2;
     let stage = STAGES[first.last_stage()];
     out.push(judged(
         "In the fully developed stage the layers are, from the top, large, middle, small",
         format!(
             "in the {stage} stage against t = 0: share of the top layers {}; centroid rise {}",
-            names
-                .iter()
-                .enumerate()
-                .map(|(c, n)| format!("{n} {}", pm(&share(c), "")))
-                .collect::<Vec<_>>()
-                .join(", "),
-            names
-                .iter()
-                .enumerate()
-                .map(|(c, n)| format!("{n} {}", pm(&centroid(c), " d")))
-                .collect::<Vec<_>>()
-                .join(", ")
+            per_class(names, share, ""),
+            per_class(names, centroid, " d")
         ),
         &[
             Test::mean(share(large)),
@@ -1693,8 +1681,8 @@ fn observe(runs: &[Run], e: &Evidence) -> Vec<Observation> {
     ));
     if developed {
         let q = |c: usize, stage: usize| every(&|m| e.transport[m][c].q[stage]);
-        let fall: Vec<f64> = q(small, 0).iter().zip(q(small, 1)).map(|(a, b)| a - b).collect();
-        let rise: Vec<f64> = q(large, 1).iter().zip(q(large, 0)).map(|(a, b)| a - b).collect();
+        let fall = minus(&q(small, 0), &q(small, 1));
+        let rise = minus(&q(large, 1), &q(large, 0));
         out.push(judged(
             "The small class's transport rate falls from the developing to the fully developed stage, the large class's rises",
             format!(
