@@ -152,6 +152,36 @@ impl Wall {
     }
 }
 
+/// How the k–ε closure treats the fluid inside a bed, where a two-way column reaches through
+/// the grains to the bed wall (docs/physics.md §5). Both keep the fluid fraction α in the
+/// k and ε equations as in the momentum equation, α ∂k/∂t = ∂/∂y (α (ν + ν_t/σ_k) ∂k/∂y)
+/// + α (P − ε) and likewise for ε; they differ in what limits the eddies in the pores.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BedMixing {
+    /// Nothing else: the eddies the model computes mix the pores as they mix clear fluid.
+    Free,
+    /// The eddy viscosity damped as the pores close, ν_t D(α) with
+    /// D = clamp((α − α_p)/(1 − α_p), 0, 1): no turbulent mixing in a bed packed to α_p,
+    /// full mixing in clear fluid. The pores are smaller than the eddies of the flow above;
+    /// this is the damping of the mixing by the solid fraction that Yade's HydroForceEngine
+    /// (Maurin et al. 2015, after Li & Sawamoto 1995) applies to its mixing length, here
+    /// applied to ν_t.
+    Damped {
+        /// The fluid fraction α_p of the packed bed, where the mixing stops.
+        packed: f64,
+    },
+}
+
+impl BedMixing {
+    /// The factor D(α) on the eddy viscosity at fluid fraction `alpha`.
+    pub fn damping(&self, alpha: f64) -> f64 {
+        match *self {
+            BedMixing::Free => 1.0,
+            BedMixing::Damped { packed } => ((alpha - packed) / (1.0 - packed)).clamp(0.0, 1.0),
+        }
+    }
+}
+
 /// How the column is driven.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Drive {
@@ -212,6 +242,7 @@ pub struct Column {
     source_explicit: Vec<f64>,
     source_implicit: Vec<f64>,
     fluid_fraction: Vec<f64>,
+    bed_mixing: BedMixing,
     u: Vec<f64>,
     k: Vec<f64>,
     eps: Vec<f64>,
@@ -280,6 +311,7 @@ impl Column {
             source_explicit: vec![0.0; n],
             source_implicit: vec![0.0; n],
             fluid_fraction: vec![1.0; n],
+            bed_mixing: BedMixing::Free,
             grid,
             viscosity,
             constants,
@@ -321,8 +353,11 @@ impl Column {
     }
 
     /// Sets the fluid volume fraction α of each cell (1 without grains). The momentum
-    /// equation becomes α ∂u/∂t = α (−(1/ρ) ∂p/∂x) + ∂/∂y (α (ν + ν_t) ∂u/∂y) + S, with the
-    /// coupling's source S per unit total volume; the k–ε equations are left as they are.
+    /// equation becomes the volume-averaged one of form A (Zhou et al. 2010: the fluid
+    /// carries its share α of the pressure gradient), α ∂u/∂t = α (−(1/ρ) ∂p/∂x)
+    /// + ∂/∂y (α (ν + ν_t) ∂u/∂y) + S, with u the fluid's own (interstitial) velocity and the
+    /// coupling's source S per unit total volume; the k–ε equations carry α in the same
+    /// places ([`BedMixing`]).
     ///
     /// # Panics
     /// Unless there is one fraction per cell, each in (0, 1].
@@ -334,7 +369,18 @@ impl Column {
         self.fluid_fraction.copy_from_slice(fraction);
     }
 
-    /// The eddy viscosity ν_t = C_μ k²/ε of each cell, m²/s (zero for a laminar column).
+    /// Sets how the k–ε closure treats the fluid inside a bed (default [`BedMixing::Free`]).
+    pub fn set_bed_mixing(&mut self, mixing: BedMixing) {
+        self.bed_mixing = mixing;
+    }
+
+    /// The fluid fraction of each cell.
+    pub fn fluid_fraction(&self) -> &[f64] {
+        &self.fluid_fraction
+    }
+
+    /// The eddy viscosity ν_t = C_μ k²/ε of each cell, m²/s (zero for a laminar column),
+    /// damped inside a bed where [`BedMixing::Damped`] says so.
     pub fn eddy_viscosity(&self) -> Vec<f64> {
         let mut nu_t = vec![0.0; self.grid.len()];
         self.fill_eddy_viscosity(&mut nu_t);
@@ -347,6 +393,11 @@ impl Column {
             Closure::KEpsilon(_) => {
                 for ((nu, k), e) in nu_t.iter_mut().zip(&self.k).zip(&self.eps) {
                     *nu = self.constants.c_mu * k * k / e;
+                }
+                if self.bed_mixing != BedMixing::Free {
+                    for (nu, &a) in nu_t.iter_mut().zip(&self.fluid_fraction) {
+                        *nu *= self.bed_mixing.damping(a);
+                    }
                 }
             }
         }
@@ -647,9 +698,12 @@ impl Column {
             };
         }
         let nu_t = std::mem::take(&mut w.nu_t);
+        // The fluid fraction at a face, linear between the cells (exactly 1 without grains).
+        let alpha = &self.fluid_fraction;
+        let face_alpha = |j: usize| alpha[j + 1] + g.face_weight(j) * (alpha[j] - alpha[j + 1]);
         let face_d = |j: usize, sigma: f64| {
             let wt = g.face_weight(j);
-            self.viscosity + (wt * nu_t[j] + (1.0 - wt) * nu_t[j + 1]) / sigma
+            (self.viscosity + (wt * nu_t[j] + (1.0 - wt) * nu_t[j + 1]) / sigma) * face_alpha(j)
         };
         // ε, the first cell fixed by the wall function from the current k
         for i in 0..n {
@@ -666,7 +720,7 @@ impl Column {
             } else {
                 0.0
             };
-            let s = dt / g.width(i);
+            let s = dt / (alpha[i] * g.width(i));
             let ratio = self.eps[i] / self.k[i];
             w.a[i] = -s * below;
             w.c[i] = -s * above;
@@ -687,7 +741,7 @@ impl Column {
             } else {
                 0.0
             };
-            let s = dt / g.width(i);
+            let s = dt / (alpha[i] * g.width(i));
             let sink = w.next[i] / self.k[i];
             w.a[i] = -s * below;
             w.c[i] = -s * above;

@@ -65,6 +65,24 @@ impl Grid {
         Grid::from_faces(faces)
     }
 
+    /// A grid through a bed: uniform cells of `cell` (m) from the bed wall at 0 up to the
+    /// first face at or above `bed_top` (m), then cells growing by `ratio` ≥ 1 from that size up
+    /// to `height` (m), as [`Grid::from_first_cell`] grows them. Each grain then straddles a
+    /// few cells of the bed, so that the fluid fraction of the cells follows the bed's layers.
+    pub fn through_bed(bed_top: f64, cell: f64, height: f64, ratio: f64) -> Self {
+        assert!(
+            cell > 0.0 && bed_top >= 0.0 && height > bed_top + cell && ratio >= 1.0,
+            "a grid through a bed needs a cell size and a height above the bed"
+        );
+        let layers = ((bed_top / cell).ceil() as usize).max(1);
+        let mut faces: Vec<f64> = (0..=layers).map(|i| i as f64 * cell).collect();
+        let bed = faces[layers];
+        let above = Grid::from_first_cell(height - bed, (cell * ratio).min(height - bed), ratio);
+        faces.extend(above.faces[1..].iter().map(|f| bed + f));
+        *faces.last_mut().expect("faces") = height;
+        Grid::from_faces(faces)
+    }
+
     /// The number of cells.
     pub fn len(&self) -> usize {
         self.centres.len()
@@ -114,5 +132,17 @@ mod tests {
         assert!((g.faces[g.len()] - 0.1).abs() < 1e-15);
         let last = g.width(g.len() - 1);
         assert!(last >= 0.5 * g.width(g.len() - 2), "sliver at the top: {last}");
+    }
+
+    #[test]
+    fn grid_through_a_bed_is_uniform_in_the_bed_and_grows_above() {
+        let g = Grid::through_bed(0.0301, 0.0025, 0.13, 1.1);
+        let layers = 13; // 13 × 2.5 mm = 32.5 mm ≥ 30.1 mm
+        for i in 0..layers {
+            assert!((g.width(i) - 0.0025).abs() < 1e-15, "cell {i}: {}", g.width(i));
+        }
+        assert!((g.width(layers) / 0.0025 - 1.1).abs() < 1e-9);
+        assert!(g.faces.windows(2).all(|f| f[1] > f[0]));
+        assert!((g.faces[g.len()] - 0.13).abs() < 1e-15);
     }
 }

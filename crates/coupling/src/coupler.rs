@@ -10,11 +10,12 @@
 //! The fluid is a [`FluidSolver`]: the built-in column in process ([`BuiltinFluid`]), or
 //! OpenFOAM in a separate process.
 
-use crate::exchange::{eddy_lifetime, ColumnField, ExchangeError, Profile, Sources, Stamp};
+use crate::exchange::{eddy_lifetime, BedView, ColumnField, ExchangeError, Profile, Sources, Stamp};
 use crate::openfoam::FoamError;
 use crate::trace::Trace;
 use column::{Column, ColumnState, Eddies, Fluctuation, Forcing};
-use dem::{ForceBudget, StepError, Vec3, World};
+use dem::{FluidField, ForceBudget, StepError, Vec3, World};
+use std::f64::consts::PI;
 use std::time::Instant;
 
 /// Whether the grains act back on the fluid.
@@ -22,8 +23,8 @@ use std::time::Instant;
 pub enum Mode {
     /// The paper: the fluid moves the grains, not back.
     OneWay,
-    /// The grains' drag is a momentum sink of the fluid, and their volume reduces its
-    /// fluid fraction.
+    /// The grains' drag (and added mass) is a momentum sink of the fluid, and their volume
+    /// sets its fluid fraction, cell by cell through the bed.
     TwoWay,
 }
 
@@ -176,7 +177,15 @@ pub struct Coupler<F: FluidSolver> {
     exchange: u64,
     sources: Sources,
     drag: Vec<(f64, Vec3)>,
-    /// The drag impulse on the grains over the last interval, N·s (x).
+    /// The grains' velocities before the current DEM step (two-way with the fluid inertia
+    /// force on: their change is the acceleration of the added-mass force).
+    before: Vec<Vec3>,
+    /// The fluid fraction per cell of the last exchange (two-way), or empty (clear fluid).
+    fluid_fraction: Vec<f64>,
+    /// Each grain's radius, m (two-way: the grains see the column over their volume).
+    radii: Vec<f64>,
+    /// The impulse of the fluid's interaction forces (drag, and added mass when the fluid
+    /// inertia force is on) on the grains over the last interval, N·s (x).
     pub last_impulse: f64,
     /// The momentum the last source handed the fluid at the cell velocities the grains saw,
     /// Σ ρ V Δt (S_e − S_i u_seen), N·s (x): minus [`Coupler::last_impulse`] to round-off.
@@ -202,6 +211,17 @@ impl<F: FluidSolver> Coupler<F> {
             .fluctuation
             .as_ref()
             .map(|_| Eddies::new(world.state().position.len()));
+        let mut sources = Sources::new(cells);
+        let (fluid_fraction, radii) = if settings.mode == Mode::TwoWay {
+            sources.set_solid_volume(&profile.faces, grains(&world, settings.bottom));
+            let radii = grains(&world, settings.bottom).map(|(_, r)| r).collect();
+            (
+                sources.fluid_fraction(&settings.cell_volume, settings.fluid_fraction_floor),
+                radii,
+            )
+        } else {
+            (Vec::new(), Vec::new())
+        };
         Coupler {
             world,
             fluid,
@@ -209,8 +229,11 @@ impl<F: FluidSolver> Coupler<F> {
             profile,
             eddies,
             exchange,
-            sources: Sources::new(cells),
+            sources,
             drag: Vec::new(),
+            before: Vec::new(),
+            fluid_fraction,
+            radii,
             last_impulse: 0.0,
             last_handed_momentum: 0.0,
             times: StageTimes::default(),
@@ -263,11 +286,26 @@ impl<F: FluidSolver> Coupler<F> {
         &self.sources
     }
 
+    /// The fluid fraction per cell the grains and the fluid use (two-way), or empty.
+    pub fn fluid_fraction(&self) -> &[f64] {
+        &self.fluid_fraction
+    }
+
     /// Adds a sample of the grains' force budget, in the field of the last DEM step.
     pub fn sample_budget(&self, budget: &mut ForceBudget) {
-        let mean = field(&self.profile, &self.settings, None);
+        let mean = field(
+            &self.profile,
+            &self.settings,
+            None,
+            bed(&self.settings, &self.fluid_fraction, &self.radii),
+        );
         let with_fluctuation = self.eddies.is_some().then_some(&mean);
-        let field = field(&self.profile, &self.settings, self.eddies.as_ref());
+        let field = field(
+            &self.profile,
+            &self.settings,
+            self.eddies.as_ref(),
+            bed(&self.settings, &self.fluid_fraction, &self.radii),
+        );
         self.world.sample_budget(&field, with_fluctuation, budget);
     }
 
@@ -276,33 +314,43 @@ impl<F: FluidSolver> Coupler<F> {
         let started = Instant::now();
         let dt = self.world.config().dt;
         let two_way = self.settings.mode == Mode::TwoWay;
-        let bottom = self.settings.bottom;
+        let added_mass = two_way && self.world.config().fluid.inertia_force;
         self.sources.clear();
         let mut exchange_seconds = 0.0;
-        {
-            for _ in 0..self.settings.steps_per_exchange {
-                self.renew_eddies();
-                let field = field(&self.profile, &self.settings, self.eddies.as_ref());
-                let stepped = self.world.step(&field);
-                self.peak_overlap = self.peak_overlap.max(self.world.max_overlap());
-                if let Some(trace) = self.trace.as_mut() {
-                    trace.record(&self.world, &field);
+        for _ in 0..self.settings.steps_per_exchange {
+            self.renew_eddies();
+            if added_mass {
+                self.before.clone_from(&self.world.state().velocity);
+            }
+            let field = field(
+                &self.profile,
+                &self.settings,
+                self.eddies.as_ref(),
+                bed(&self.settings, &self.fluid_fraction, &self.radii),
+            );
+            let stepped = self.world.step(&field);
+            self.peak_overlap = self.peak_overlap.max(self.world.max_overlap());
+            if let Some(trace) = self.trace.as_mut() {
+                trace.record(&self.world, &field);
+            }
+            stepped?;
+            if two_way {
+                let t = Instant::now();
+                self.world.drag(&field, &mut self.drag);
+                if added_mass {
+                    add_added_mass(&self.world, &field, &self.before, &mut self.drag);
                 }
-                stepped?;
-                if two_way {
-                    let t = Instant::now();
-                    self.world.drag(&field, &mut self.drag);
-                    let state = self.world.state();
-                    let radius = self.world.class_constants();
-                    let grains = state
-                        .position
-                        .iter()
-                        .zip(&state.class)
-                        .zip(&self.drag)
-                        .map(|((x, &c), d)| (x.y - bottom, radius[c as usize].radius, *d));
-                    self.sources.add_step(&self.profile.faces, grains, dt);
-                    exchange_seconds += t.elapsed().as_secs_f64();
-                }
+                let radius = self.world.class_constants();
+                let state = self.world.state();
+                let bottom = self.settings.bottom;
+                let grains = state
+                    .position
+                    .iter()
+                    .zip(&state.class)
+                    .zip(&self.drag)
+                    .map(|((x, &c), d)| (x.y - bottom, radius[c as usize].radius, *d));
+                self.sources.add_step(&self.profile.faces, grains, dt);
+                exchange_seconds += t.elapsed().as_secs_f64();
             }
         }
         self.times.dem += started.elapsed().as_secs_f64() - exchange_seconds;
@@ -312,56 +360,107 @@ impl<F: FluidSolver> Coupler<F> {
             time: self.world.time(),
         };
         self.sources.stamp = stamp;
-        let inputs = if two_way {
-            let state = self.world.state();
-            let constants = self.world.class_constants();
-            self.sources.set_solid_volume(
-                &self.profile.faces,
-                state
-                    .position
-                    .iter()
-                    .zip(&state.class)
-                    .map(|(x, &c)| (x.y - bottom, constants[c as usize].radius)),
-            );
-            self.last_impulse = self.sources.impulse.iter().sum();
-            let (explicit, implicit) =
-                self.sources
-                    .column_source(&self.settings.cell_volume, self.settings.density, &self.profile.u);
-            let (rho, t) = (self.settings.density, self.sources.interval);
-            self.last_handed_momentum = (0..explicit.len())
-                .map(|i| rho * self.settings.cell_volume[i] * t * (explicit[i] - implicit[i] * self.profile.u[i]))
-                .sum();
-            Some(FluidSources {
-                explicit,
-                implicit,
-                fluid_fraction: self
-                    .sources
-                    .fluid_fraction(&self.settings.cell_volume, self.settings.fluid_fraction_floor),
-            })
-        } else {
-            None
-        };
+        let inputs = two_way.then(|| self.two_way_inputs());
         self.times.exchange += exchange_seconds + t.elapsed().as_secs_f64();
         let t = Instant::now();
-        let profile = self.fluid.advance(stamp, inputs.as_ref())?;
+        let mut profile = self.fluid.advance(stamp, inputs.as_ref())?;
         self.times.fluid += t.elapsed().as_secs_f64();
         let interval = dt * self.settings.steps_per_exchange as f64;
         stamp.expect(&profile.stamp, "fluid profile", interval)?;
+        if two_way {
+            profile.bed_shear = Some(self.bed_shear(&profile));
+        }
         self.profile = profile;
         self.exchange += 1;
         Ok(())
     }
+
+    /// The sources and fluid fraction of the interval just stepped, for the fluid; keeps the
+    /// new fluid fraction for the grains of the next interval.
+    fn two_way_inputs(&mut self) -> FluidSources {
+        let bottom = self.settings.bottom;
+        self.sources
+            .set_solid_volume(&self.profile.faces, grains(&self.world, bottom));
+        self.last_impulse = self.sources.impulse.iter().sum();
+        let (explicit, implicit) =
+            self.sources
+                .column_source(&self.settings.cell_volume, self.settings.density, &self.profile.u);
+        let (rho, t) = (self.settings.density, self.sources.interval);
+        self.last_handed_momentum = (0..explicit.len())
+            .map(|i| rho * self.settings.cell_volume[i] * t * (explicit[i] - implicit[i] * self.profile.u[i]))
+            .sum();
+        self.fluid_fraction = self
+            .sources
+            .fluid_fraction(&self.settings.cell_volume, self.settings.fluid_fraction_floor);
+        FluidSources {
+            explicit,
+            implicit,
+            fluid_fraction: self.fluid_fraction.clone(),
+        }
+    }
+
+    /// The bed shear over density of a two-way run, m²/s²: the momentum the grains took from
+    /// the fluid over the last interval per unit plan area and time, plus the shear of the
+    /// bed wall under them (what a one-way column's wall function stands for).
+    fn bed_shear(&self, profile: &Profile) -> f64 {
+        let area = self.settings.cell_volume[0] / (profile.faces[1] - profile.faces[0]);
+        let taken = self.last_impulse / (self.settings.density * area * self.sources.interval.max(1e-300));
+        taken + profile.bed_shear.unwrap_or(0.0)
+    }
+}
+
+/// Adds to each grain's interaction force of the last step the added-mass force
+/// C_M ρ V (du/dt − dv/dt), with du/dt at the step's end (where the engine evaluated the
+/// fluid inertia force) and dv/dt the grain's velocity change over the step: the part of the
+/// fluid inertia force that is an exchange with the fluid. Its pressure-gradient part
+/// ρ V du/dt is the grains' share (1 − α) of the forcing, which the volume-averaged
+/// column (form A) does not give the fluid (docs/physics.md §5).
+fn add_added_mass(world: &World, field: &ColumnField, before: &[Vec3], drag: &mut [(f64, Vec3)]) {
+    let (fluid, dt) = (world.config().fluid, world.config().dt);
+    let constants = world.class_constants();
+    let state = world.state();
+    let time = world.time();
+    for (p, drag) in drag.iter_mut().enumerate() {
+        let r = constants[state.class[p] as usize].radius;
+        let factor = fluid.added_mass_coefficient * fluid.density * 4.0 / 3.0 * PI * r * r * r;
+        let du = field.acceleration(p, &state.position[p], time).x;
+        let dv = (state.velocity[p].x - before[p].x) / dt;
+        drag.1.x += factor * (du - dv);
+    }
+}
+
+/// What two-way grains see of the column through the bed (the cells' fluid fraction
+/// `fluid_fraction`, the grains' `radii`); none one-way.
+fn bed<'a>(settings: &Settings, fluid_fraction: &'a [f64], radii: &'a [f64]) -> Option<BedView<'a>> {
+    (settings.mode == Mode::TwoWay).then_some(BedView { fluid_fraction, radii })
+}
+
+/// Each grain's centre height above the column's `bottom` (m) and radius (m).
+fn grains(world: &World, bottom: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
+    let state = world.state();
+    let constants = world.class_constants();
+    state
+        .position
+        .iter()
+        .zip(&state.class)
+        .map(move |(x, &c)| (x.y - bottom, constants[c as usize].radius))
 }
 
 /// The field the grains feel until the next exchange: `profile` placed at the settings'
 /// bottom, with the turbulent fluctuation of `eddies` (none gives the mean field of the
 /// force budget).
-fn field<'a>(profile: &'a Profile, settings: &'a Settings, eddies: Option<&'a Eddies>) -> ColumnField<'a> {
+fn field<'a>(
+    profile: &'a Profile,
+    settings: &'a Settings,
+    eddies: Option<&'a Eddies>,
+    bed: Option<BedView<'a>>,
+) -> ColumnField<'a> {
     ColumnField {
         profile,
         bottom: settings.bottom,
         fluctuation: eddies,
         forcing: settings.forcing,
+        bed,
     }
 }
 

@@ -145,11 +145,49 @@ pub struct ColumnField<'a> {
     /// The column's forcing, whose dU∞/dt is the fluid acceleration; none for a column
     /// without one (the fluid inertia force is then zero).
     pub forcing: Option<Forcing>,
+    /// Two-way runs: the column seen over each grain's own volume, with the cells' fluid
+    /// fraction; none: the paper's rule at the grain's centre, in clear fluid.
+    pub bed: Option<BedView<'a>>,
+}
+
+/// What a two-way run's grains see of the column through the bed: each cell's velocity, k
+/// and fluid fraction averaged over the grain's volume, with the weights (the grain's volume
+/// in each cell) by which its drag is handed back to the cells ([`shares`]). Sampling and
+/// handing back with the same weights makes the exchange symmetric, so that it damps
+/// every velocity pattern the grains can feel and excites none they cannot (a velocity
+/// interpolated between cell centres but handed back by volume drove a cell-to-cell
+/// oscillation inside the bed). The column's u is the fluid's own (interstitial) velocity of
+/// the volume-averaged equation of form A, so the grains see it as it is, not divided by α
+/// (docs/physics.md §5).
+#[derive(Clone, Copy, Debug)]
+pub struct BedView<'a> {
+    /// The fluid fraction of each cell, from the grains' volume at the last exchange
+    /// ([`Sources::fluid_fraction`]).
+    pub fluid_fraction: &'a [f64],
+    /// Each grain's radius, m.
+    pub radii: &'a [f64],
+}
+
+impl BedView<'_> {
+    /// `values` (one per cell between `faces`) averaged over the volume of grain `particle`
+    /// centred `y` (m) above the column's bottom.
+    pub fn average(&self, faces: &[f64], values: &[f64], particle: usize, y: f64) -> f64 {
+        let mut sum = 0.0;
+        shares(faces, y, self.radii[particle], |i, w| sum += w * values[i]);
+        sum
+    }
 }
 
 impl FluidField for ColumnField<'_> {
     fn velocity(&self, particle: usize, position: &Vec3, _time: f64) -> Vec3 {
-        let (u, k) = self.profile.at(position.y - self.bottom);
+        let y = position.y - self.bottom;
+        let (u, k) = match &self.bed {
+            None => self.profile.at(y),
+            Some(bed) => (
+                bed.average(&self.profile.faces, &self.profile.u, particle, y),
+                bed.average(&self.profile.faces, &self.profile.k, particle, y),
+            ),
+        };
         match self.fluctuation {
             Some(eddies) if k > 0.0 => {
                 let sigma = (2.0 * k / 3.0).sqrt();
@@ -163,6 +201,19 @@ impl FluidField for ColumnField<'_> {
     fn acceleration(&self, _particle: usize, _position: &Vec3, time: f64) -> Vec3 {
         Vec3::new(self.forcing.map_or(0.0, |f| f.acceleration(time)), 0.0, 0.0)
     }
+
+    /// The cells' fluid fraction over the grain's volume (1 in clear fluid).
+    fn fluid_fraction(&self, particle: usize, position: &Vec3, _time: f64) -> f64 {
+        match &self.bed {
+            None => 1.0,
+            Some(bed) => bed.average(
+                &self.profile.faces,
+                bed.fluid_fraction,
+                particle,
+                position.y - self.bottom,
+            ),
+        }
+    }
 }
 
 /// The volume (m³) of the part of a sphere of radius `r` centred at height `yc` that lies
@@ -175,9 +226,10 @@ pub fn slice_volume(yc: f64, r: f64, a: f64, b: f64) -> f64 {
 }
 
 /// The share of a grain of radius `r` at height `yc` (above the column's bottom) in each
-/// cell between `faces`: its volume in the cell over its whole volume. What lies below the
-/// bottom goes to the first cell and what lies above the top to the last, so the shares
-/// sum to one and no momentum is lost. Calls `share(cell, fraction)` for each non-zero share.
+/// cell between `faces`: its volume in the cell over its whole volume. What lies above the
+/// top goes to the last cell, and what lies below the bottom to the first, so the shares
+/// sum to one and no momentum is lost; a two-way column reaches down to the bed wall, so
+/// that below its bottom lies only the overlap of a grain with that wall. Calls `share(cell, fraction)` for each non-zero share.
 pub fn shares(faces: &[f64], yc: f64, r: f64, mut share: impl FnMut(usize, f64)) {
     let n = faces.len() - 1;
     let volume = 4.0 / 3.0 * PI * r * r * r;
@@ -200,7 +252,9 @@ pub fn shares(faces: &[f64], yc: f64, r: f64, mut share: impl FnMut(usize, f64))
 pub struct Sources {
     /// When (the end of the interval).
     pub stamp: Stamp,
-    /// Σ_steps Σ_grains w F_drag Δt per cell: the drag impulse on the grains, N·s (x).
+    /// Σ_steps Σ_grains w F Δt per cell: the impulse of the fluid's interaction forces on
+    /// the grains (drag, and the added-mass force when the fluid inertia force is on), N·s
+    /// (x).
     pub impulse: Vec<f64>,
     /// Σ_steps Σ_grains w β Δt per cell, kg.
     pub beta_time: Vec<f64>,
@@ -230,8 +284,8 @@ impl Sources {
         self.interval = 0.0;
     }
 
-    /// Adds one DEM step of length `dt`: each grain's drag (β, F) with its height above the
-    /// column's bottom and radius.
+    /// Adds one DEM step of length `dt`: each grain's drag coefficient β and interaction
+    /// force F with its height above the column's bottom and radius.
     pub fn add_step(&mut self, faces: &[f64], grains: impl Iterator<Item = (f64, f64, (f64, Vec3))>, dt: f64) {
         for (y, r, (beta, force)) in grains {
             shares(faces, y, r, |i, w| {
@@ -310,6 +364,7 @@ mod tests {
             bottom: 0.02,
             fluctuation: None,
             forcing: Some(Forcing::Oscillatory { u_max, period }),
+            bed: None,
         };
         let omega = 2.0 * PI / period;
         for (t, y) in [(0.0, 0.0), (0.7, 0.025), (1.3, 0.1)] {

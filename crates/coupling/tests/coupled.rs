@@ -6,10 +6,12 @@
 //! paper's Voigt law, water with C_D = 0.4, and the built-in k–ε column placed with its bottom
 //! inside the bed and a sheared profile, so that grains straddle several cells and feel
 //! different fluid velocities. Over each exchange interval of 10 DEM steps:
-//! - the drag impulse on the grains (summed here independently, grain by grain, from a twin
-//!   world stepped in the same field) equals the coupler's per-cell impulse summed over the
-//!   cells, and minus the momentum its source hands the fluid at the velocities the grains
-//!   saw, to round-off (relative 1e-12: a few hundred terms of similar size);
+//! - with the column through the bed (fluid fraction about 0.75 in its lowest cells, those of a loose lattice, Di Felice
+//!   drag, the fluid inertia force on), the impulse of the drag and added-mass forces on the
+//!   grains (summed here independently, grain by grain, from a twin world stepped in the same
+//!   field) equals the coupler's per-cell impulse summed over the cells, and minus the
+//!   momentum its source hands the fluid at the velocities the grains saw, to round-off
+//!   (relative 1e-12: a few hundred terms of similar size);
 //! - the grains' drag slows the fluid near the bed: after 20 exchanges the first cell of the
 //!   two-way column (fluid fraction held at 1, so that the drag acts alone) is slower than the
 //!   one-way one (the grains are slower than the flow).
@@ -22,11 +24,11 @@ mod common;
 use common::openfoam;
 use common::{paper_config, private_tempdir, PAPER_MATERIAL};
 
-use column::{Closure, Column, Drive, Forcing, Grid, Wall};
+use column::{BedMixing, Closure, Column, Drive, Forcing, Grid, Wall};
 use coupling::coupler::{BuiltinFluid, Coupler, Mode, Settings};
-use coupling::exchange::ColumnField;
+use coupling::exchange::{BedView, ColumnField};
 use dem::bed::{grid_bed, GridLayout};
-use dem::{Domain, ParticleClass, Vec3, World};
+use dem::{Domain, FluidField, ParticleClass, Vec3, World};
 
 const LENGTH: f64 = 0.06;
 const WIDTH: f64 = 0.04;
@@ -98,24 +100,86 @@ fn coupler(mode: Mode, floor: f64) -> Coupler<BuiltinFluid> {
     Coupler::new(world, BuiltinFluid::new(column, 1, interval), settings, 0)
 }
 
+/// The scene of the conservation test: the column through the bed from the bed wall (y = 0)
+/// in cells of d₁ with a Di Felice drag (hindered by the cells' fluid fraction) and the
+/// fluid inertia force on, under the oscillatory forcing, so that the added-mass force
+/// acts too.
+fn bed_coupler() -> Coupler<BuiltinFluid> {
+    let mut world = world();
+    let mut config = world.config().clone();
+    config.fluid.drag = dem::DragLaw::DiFelice;
+    config.fluid.inertia_force = true;
+    world = World::resume(config, classes(), world.snapshot()).unwrap();
+    let interval = 10.0 * world.config().dt;
+    let top = world.state().position.iter().map(|p| p.y).fold(0.0, f64::max);
+    let forcing = Forcing::Oscillatory {
+        u_max: 0.85,
+        period: 5.0,
+    };
+    let mut column = Column::new(
+        Grid::through_bed(top, 5.15e-3, top + 0.08, 1.1),
+        1e-6,
+        Closure::KEpsilon(Wall::Smooth),
+        Drive::Pressure(forcing),
+    );
+    column.set_bed_mixing(BedMixing::Damped { packed: 0.4 });
+    let surface = top - 0.01;
+    column.set_state(0.0, |y| 0.85 * ((y - surface) / 0.02).clamp(0.0, 1.0));
+    let area = LENGTH * WIDTH;
+    let settings = Settings {
+        mode: Mode::TwoWay,
+        steps_per_exchange: 10,
+        bottom: 0.0,
+        fluctuation: None,
+        eddy_lifetime: 0.3,
+        density: 1000.0,
+        cell_volume: (0..column.grid().len())
+            .map(|i| column.grid().width(i) * area)
+            .collect(),
+        fluid_fraction_floor: 0.05,
+        forcing: Some(forcing),
+    };
+    Coupler::new(world, BuiltinFluid::new(column, 1, interval), settings, 0)
+}
+
 #[test]
-fn momentum_handed_to_the_fluid_is_minus_the_drag_impulse() {
-    let mut c = coupler(Mode::TwoWay, 0.2);
-    let mut twin = world();
+fn momentum_handed_to_the_fluid_is_minus_the_grains_drag_and_added_mass_in_a_bed() {
+    let mut c = bed_coupler();
+    let mut twin = World::resume(c.world.config().clone(), classes(), c.world.snapshot()).unwrap();
+    let radii: Vec<f64> = twin
+        .state()
+        .class
+        .iter()
+        .map(|&k| twin.class_constants()[k as usize].radius)
+        .collect();
+    let inside = c.fluid_fraction()[..4].iter().fold(1.0f64, |a, &b| a.min(b));
+    assert!(inside < 0.8, "the bed's cells hold fluid fraction {inside}: not a bed");
+    let (rho, cm) = (1000.0, twin.config().fluid.added_mass_coefficient);
     let mut drag = Vec::new();
     for _ in 0..5 {
-        let profile = c.profile().clone();
+        let (profile, alpha) = (c.profile().clone(), c.fluid_fraction().to_vec());
         let field = ColumnField {
             profile: &profile,
-            bottom: BOTTOM,
+            bottom: 0.0,
             fluctuation: None,
-            forcing: None,
+            forcing: c.settings().forcing,
+            bed: Some(BedView {
+                fluid_fraction: &alpha,
+                radii: &radii,
+            }),
         };
         let mut impulse = 0.0;
         for _ in 0..10 {
+            let before = twin.state().velocity.clone();
             twin.step(&field).unwrap();
             twin.drag(&field, &mut drag);
-            impulse += drag.iter().map(|(_, f)| f.x).sum::<f64>() * twin.config().dt;
+            let dt = twin.config().dt;
+            let du = field.acceleration(0, &Vec3::zeros(), twin.time()).x;
+            for (p, (_, f)) in drag.iter().enumerate() {
+                let volume = 4.0 / 3.0 * std::f64::consts::PI * radii[p].powi(3);
+                let dv = (twin.state().velocity[p].x - before[p].x) / dt;
+                impulse += (f.x + cm * rho * volume * (du - dv)) * dt;
+            }
         }
         c.exchange_step().unwrap();
         let scale = impulse.abs();

@@ -331,6 +331,7 @@ pub fn terms(case: &Case, out: &Path, steps: u64, rounds: usize, progress: &Prog
                     });
                 }
                 let field = ColumnField {
+                    bed: None,
                     profile: &profile,
                     bottom,
                     fluctuation: fluctuating.then_some(&eddies),

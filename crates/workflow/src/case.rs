@@ -221,6 +221,31 @@ pub struct CouplingSpec {
     pub bottom_offset: f64,
     /// The smallest fluid fraction a two-way run hands the fluid (default 0.2).
     pub fluid_fraction_floor: f64,
+    /// The thickness of the two-way column's cells inside the bed, in the reference diameter
+    /// d (default 1): the column reaches through the bed to the bed wall in cells this thick.
+    /// The grains see the column over their own volume and hand their drag back the same
+    /// way, so a cell much thinner than a grain holds velocity patterns no grain feels: at
+    /// d/2 the velocity swung from cell to cell inside the bed, at d it follows the bed
+    /// (docs/physics.md §5).
+    pub bed_cell: f64,
+    /// How the two-way column's k–ε treats the fluid inside the bed: "damped" (default: the
+    /// eddy viscosity damped to zero as the fluid fraction falls to
+    /// `coupling.packed_fluid_fraction`) or "free" (k–ε with the fluid fraction in its terms
+    /// only); docs/physics.md §5.
+    pub bed_mixing: BedMixingName,
+    /// The fluid fraction of the packed bed, where "damped" mixing stops (default 0.4, the
+    /// settled beds' interior, docs/physics.md §5).
+    pub packed_fluid_fraction: f64,
+}
+
+/// How the two-way column's k–ε treats the fluid inside the bed.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum BedMixingName {
+    /// The eddy viscosity damped as the pores close.
+    Damped,
+    /// k–ε with the fluid fraction in its terms, nothing else.
+    Free,
 }
 
 impl Default for CouplingSpec {
@@ -242,6 +267,9 @@ impl Default for CouplingSpec {
             surface_patch: 1.0,
             bottom_offset: 0.25,
             fluid_fraction_floor: 0.2,
+            bed_cell: 1.0,
+            bed_mixing: BedMixingName::Damped,
+            packed_fluid_fraction: 0.4,
         }
     }
 }
@@ -1114,17 +1142,6 @@ impl Case {
 
     fn validate_coupling(&self) -> Result<(), CaseError> {
         let c = &self.coupling;
-        if c.mode == CouplingMode::TwoWay && matches!(self.fluid.drag, DragName::DiFelice | DragName::RichardsonZaki) {
-            return Err(CaseError::Inconsistent(format!(
-                "fluid.drag = {:?} needs the local fluid fraction at each grain, which the two-way column does not give \
-                 the grains yet (it starts at the bed surface, docs/physics.md §8): use it one-way, where the fluid \
-                 fraction is 1, or choose \"constant\" or \"schiller-naumann\"",
-                match self.fluid.drag {
-                    DragName::DiFelice => "di-felice",
-                    _ => "richardson-zaki",
-                }
-            )));
-        }
         check(
             "coupling.periods",
             c.periods,
@@ -1179,6 +1196,22 @@ impl Case {
             Some(1.0),
             true,
             "smallest fluid fraction",
+        )?;
+        check(
+            "coupling.bed_cell",
+            c.bed_cell,
+            Some(0.05),
+            Some(5.0),
+            false,
+            "cell thickness in the bed, in the reference diameter d",
+        )?;
+        check(
+            "coupling.packed_fluid_fraction",
+            c.packed_fluid_fraction,
+            Some(0.0),
+            Some(1.0),
+            true,
+            "fluid fraction of the packed bed",
         )?;
         Ok(())
     }
@@ -1623,19 +1656,16 @@ mod tests {
         assert!(err.contains("contact.reference_load is only used with"), "{err}");
     }
 
-    /// A hindered drag law needs the fluid fraction at the grain: one-way (clear fluid) it
-    /// runs, two-way it is refused until the column reaches through the bed, saying so.
+    /// A hindered drag law reads the fluid fraction at the grain: one-way (clear fluid) and
+    /// two-way (the column's cells through the bed) both take it; a hindrance exponent out
+    /// of range is refused by name.
     #[test]
-    fn a_hindered_drag_law_is_refused_in_two_way_runs() {
+    fn a_hindered_drag_law_runs_one_way_and_two_way() {
         let quick = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../cases/quick.toml")).unwrap();
         let di_felice = quick.replace("drag = \"constant\"", "drag = \"di-felice\"");
         assert_eq!(Case::parse(&di_felice).unwrap().fluid.drag, DragName::DiFelice);
         let two_way = di_felice.replace("mode = \"one-way\"", "mode = \"two-way\"");
-        let err = Case::parse(&two_way).unwrap_err().to_string();
-        assert!(
-            err.contains("fluid.drag = \"di-felice\" needs the local fluid fraction"),
-            "{err}"
-        );
+        assert_eq!(Case::parse(&two_way).unwrap().coupling.mode, CouplingMode::TwoWay);
         let low = quick.replace(
             "drag_coefficient = 0.4",
             "drag_coefficient = 0.4\nhindrance_exponent = 1.0",

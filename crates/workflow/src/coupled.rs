@@ -134,9 +134,29 @@ fn short(x: f64) -> String {
 /// the bed surface: the mean centre height of the highest grain of each `surface_patch` d_m
 /// square of the bed's plan (docs/physics.md §5).
 pub fn column_bottom(case: &Case, world: &World, first_centre: f64) -> f64 {
+    bed_surface(case, world) - case.coupling.bottom_offset * case.reference_diameter() - first_centre
+}
+
+/// The bed surface of `world` in the DEM's y, m: the mean centre height of the highest grain
+/// of each `coupling.surface_patch` d_m square of the bed's plan ([`surface_elevation`]).
+pub fn bed_surface(case: &Case, world: &World) -> f64 {
     let patch = case.coupling.surface_patch * case.mean_diameter();
-    let surface = surface_elevation(&world.state().position, case.domain.length, case.domain.width, patch);
-    surface - case.coupling.bottom_offset * case.reference_diameter() - first_centre
+    surface_elevation(&world.state().position, case.domain.length, case.domain.width, patch)
+}
+
+/// The column of a run on `world`'s bed, and its bottom in the DEM's y (m). One-way, the
+/// case's column over the bed, its first centre `coupling.bottom_offset` d below the surface
+/// grains ([`column_bottom`]); two-way, the column through the bed from the bed wall at
+/// y = 0 ([`crate::flow::build_bed_column`]), built on the bed surface `surface` (m).
+fn column_on(case: &Case, flow: &FlowSpec, world: &World, surface: f64) -> (column::Column, f64) {
+    match case.coupling.mode {
+        CouplingMode::OneWay => {
+            let column = crate::flow::build_column(case, flow);
+            let bottom = column_bottom(case, world, column.grid().centres[0]);
+            (column, bottom)
+        }
+        CouplingMode::TwoWay => (crate::flow::build_bed_column(case, flow, surface), 0.0),
+    }
 }
 
 /// The mean centre height (m) of the surface grains of a bed of plan `length` × `width` (m,
@@ -194,6 +214,10 @@ impl From<StoredColumn> for ColumnState {
     }
 }
 
+/// The two-way column's fluid fraction per cell at each output (time, phase, cell, height
+/// above the column's bottom, α).
+pub const FLUID_FRACTION_CSV: &str = "column-fluid-fraction.csv";
+
 const FORMAT: &str = "sheetflow-coupled-checkpoint";
 const VERSION: u32 = 1;
 
@@ -210,6 +234,9 @@ struct RunCheckpoint {
     column: Option<StoredColumn>,
     series_bytes: u64,
     fluid_bytes: u64,
+    /// The length of the two-way column's fluid fraction file.
+    #[serde(default)]
+    fraction_bytes: u64,
     times: [f64; 4],
     initial_heights: Vec<f64>,
     /// The force budget's sums so far.
@@ -221,6 +248,9 @@ struct RunCheckpoint {
     /// The largest overlap so far, over the smaller diameter of its pair.
     #[serde(default)]
     peak_overlap: f64,
+    /// The settled bed's surface in the DEM's y, m, that placed the column.
+    #[serde(default)]
+    surface: f64,
 }
 
 /// The grains' eddies as stored: each grain's eddy number and the time its eddy ends, s
@@ -371,10 +401,9 @@ fn run_from(
         fingerprint(&unnamed)
     };
     let checkpoint_path = out.join("checkpoint.json");
-    let mut column = crate::flow::build_column(case, flow);
     let mut eddies = None;
     let mut peak_overlap = 0.0;
-    let (world, bottom, start, stored_times, initial_heights, force_budget) = if resume {
+    let (world, column, surface, start, stored_times, initial_heights, force_budget) = if resume {
         let bytes = std::fs::read(&checkpoint_path).with_context(|| {
             format!(
                 "cannot resume: no checkpoint {} (was the run started?)",
@@ -408,19 +437,37 @@ fn run_from(
                 checkpoint_path.display()
             );
         };
+        let world = World::resume(config.clone(), case.particle_classes(), c.dem.snapshot())?;
+        let (mut column, bottom) = column_on(case, flow, &world, c.surface);
+        if case.coupling.mode == CouplingMode::TwoWay && bottom != c.bottom {
+            bail!(
+                "{} places the column elsewhere than this case does",
+                checkpoint_path.display()
+            );
+        }
         column
             .restore(stored.into())
             .map_err(|e| anyhow::anyhow!("{}: {e}", checkpoint_path.display()))?;
         truncate(&out.join("series.csv"), c.series_bytes)?;
         truncate(&out.join("fluid.csv"), c.fluid_bytes)?;
-        let world = World::resume(config.clone(), case.particle_classes(), c.dem.snapshot())?;
+        if case.coupling.mode == CouplingMode::TwoWay {
+            truncate(&out.join(FLUID_FRACTION_CSV), c.fraction_bytes)?;
+        }
         let force_budget = c
             .budget
             .restore()
             .map_err(|e| anyhow::anyhow!("{}: {e}", checkpoint_path.display()))?;
         eddies = c.eddies;
         peak_overlap = c.peak_overlap;
-        (world, c.bottom, c.exchange, c.times, c.initial_heights, force_budget)
+        (
+            world,
+            (column, c.bottom),
+            c.surface,
+            c.exchange,
+            c.times,
+            c.initial_heights,
+            force_budget,
+        )
     } else {
         // The copy keeps the case's name, which came from its file name.
         let named = if toml::from_str::<toml::Table>(case_text).is_ok_and(|t| t.contains_key("name")) {
@@ -435,13 +482,15 @@ fn run_from(
         snapshot.time = 0.0;
         snapshot.steps = 0;
         let world = World::resume(config.clone(), case.particle_classes(), snapshot)?;
-        let bottom = column_bottom(case, &world, column.grid().centres[0]);
-        for f in ["series.csv", "fluid.csv"] {
+        let surface = bed_surface(case, &world);
+        let column = column_on(case, flow, &world, surface);
+        for f in ["series.csv", "fluid.csv", FLUID_FRACTION_CSV] {
             let _ = std::fs::remove_file(out.join(f));
         }
         let heights = class_heights(&world);
-        (world, bottom, 0, [0.0; 4], heights, ForceBudget::default())
+        (world, column, surface, 0, [0.0; 4], heights, ForceBudget::default())
     };
+    let (column, bottom) = column;
     let area = case.domain.length * case.domain.width;
     let settings = Settings {
         mode: match case.coupling.mode {
@@ -466,6 +515,7 @@ fn run_from(
         initial_heights,
         force_budget,
         bottom,
+        surface,
         print,
         resume,
         cells,
@@ -547,6 +597,8 @@ struct Begin {
     initial_heights: Vec<f64>,
     force_budget: ForceBudget,
     bottom: f64,
+    /// The settled bed's surface that placed the column, m.
+    surface: f64,
     print: String,
     resume: bool,
     cells: usize,
@@ -599,6 +651,7 @@ fn drive<F: FluidSolver + Checkpointed>(
         initial_heights,
         mut force_budget,
         bottom,
+        surface,
         print,
         resume,
         cells,
@@ -632,6 +685,7 @@ fn drive<F: FluidSolver + Checkpointed>(
         let stored = StoredRun {
             print: &print,
             bottom,
+            surface,
             output_seconds,
             initial_heights: &initial_heights,
             budget,
@@ -896,6 +950,18 @@ fn write_outputs<F: FluidSolver>(
             "time_s,phase_deg,cell,y_above_bottom_m,u_m_s,k_m2_s2\n",
             &rows,
         )?;
+        let alpha = coupler.fluid_fraction();
+        if !alpha.is_empty() {
+            let mut rows = String::new();
+            for (i, y) in p.centres.iter().enumerate() {
+                let _ = writeln!(rows, "{time:.9},{phase:.3},{i},{y:.6e},{:.9e}", alpha[i]);
+            }
+            append(
+                &out.join(FLUID_FRACTION_CSV),
+                "time_s,phase_deg,cell,y_above_bottom_m,fluid_fraction\n",
+                &rows,
+            )?;
+        }
     }
     Ok(())
 }
@@ -904,6 +970,7 @@ fn write_outputs<F: FluidSolver>(
 struct StoredRun<'a> {
     print: &'a str,
     bottom: f64,
+    surface: f64,
     output_seconds: f64,
     initial_heights: &'a [f64],
     budget: &'a ForceBudget,
@@ -931,6 +998,7 @@ fn save_checkpoint<F: FluidSolver + Checkpointed>(
         column: coupler.fluid.stored(),
         series_bytes: size("series.csv"),
         fluid_bytes: size("fluid.csv"),
+        fraction_bytes: size(FLUID_FRACTION_CSV),
         times: [t.dem, t.fluid, t.exchange, output_seconds],
         initial_heights: run.initial_heights.to_vec(),
         budget: run.budget.into(),
@@ -939,6 +1007,7 @@ fn save_checkpoint<F: FluidSolver + Checkpointed>(
             ends: e.ends().to_vec(),
         }),
         peak_overlap: coupler.peak_overlap,
+        surface: run.surface,
     };
     write_atomically(path, &serde_json::to_vec(&c)?)
 }

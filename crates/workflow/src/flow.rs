@@ -2,11 +2,11 @@
 //! built-in fluid column, writes its profiles and its per-period bed-shear summary, and
 //! compares the last period with the closed form or formula that fits the case.
 
-use crate::case::{Case, ClosureName, FlowSpec, WallName};
+use crate::case::{BedMixingName, Case, ClosureName, FlowSpec, WallName};
 use crate::checkpoint::write_atomically;
 use crate::progress::Progress;
 use anyhow::Result;
-use column::{Closure, Column, Drive, Forcing, Grid, Wall};
+use column::{BedMixing, Closure, Column, Drive, Forcing, Grid, Wall};
 use serde::Serialize;
 use std::f64::consts::PI;
 use std::fmt::Write;
@@ -90,6 +90,38 @@ pub fn build_column(case: &Case, flow: &FlowSpec) -> Column {
         period: flow.period,
     };
     Column::new(grid, case.fluid.kinematic_viscosity, closure, Drive::Pressure(forcing))
+}
+
+/// The two-way column through the bed (docs/physics.md §5): from the bed wall at y = 0 to
+/// `flow.height` above the bed surface `surface` (m, the surface grains' mean centre), in
+/// uniform cells `coupling.bed_cell` d thick up to one d_m above the surface, then growing by
+/// `flow.grading`. The bed wall is the flume's smooth floor: with k–ε, a smooth wall function
+/// there; the bed's roughness is the grains' drag. Inside the bed, the mixing of
+/// `coupling.bed_mixing`.
+pub fn build_bed_column(case: &Case, flow: &FlowSpec, surface: f64) -> Column {
+    let c = &case.coupling;
+    let grid = Grid::through_bed(
+        surface + case.mean_diameter(),
+        c.bed_cell * case.reference_diameter(),
+        surface + flow.height,
+        flow.grading,
+    );
+    let closure = match flow.closure {
+        ClosureName::Laminar => Closure::Laminar,
+        ClosureName::KEpsilon => Closure::KEpsilon(Wall::Smooth),
+    };
+    let forcing = Forcing::Oscillatory {
+        u_max: flow.u_max,
+        period: flow.period,
+    };
+    let mut column = Column::new(grid, case.fluid.kinematic_viscosity, closure, Drive::Pressure(forcing));
+    column.set_bed_mixing(match c.bed_mixing {
+        BedMixingName::Damped => BedMixing::Damped {
+            packed: c.packed_fluid_fraction,
+        },
+        BedMixingName::Free => BedMixing::Free,
+    });
+    column
 }
 
 /// The friction factor the last period is held against: Stokes' closed form
