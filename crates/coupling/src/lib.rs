@@ -9,3 +9,4 @@ pub mod exchange;
 pub mod hook;
 pub mod openfoam;
 pub mod trace;
+pub mod verification;

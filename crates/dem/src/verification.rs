@@ -30,7 +30,8 @@ pub struct Check {
 }
 
 impl Check {
-    fn new(test: impl Into<String>, quantity: impl Into<String>, expected: f64, got: f64, tolerance: f64) -> Self {
+    /// A check of `got` against `expected` within the relative `tolerance` of |expected|.
+    pub fn new(test: impl Into<String>, quantity: impl Into<String>, expected: f64, got: f64, tolerance: f64) -> Self {
         Check {
             test: test.into(),
             quantity: quantity.into(),
@@ -41,7 +42,8 @@ impl Check {
         }
     }
 
-    fn with_scale(mut self, scale: f64) -> Self {
+    /// The same check with its error measured against `scale` instead of |expected|.
+    pub fn with_scale(mut self, scale: f64) -> Self {
         self.scale = scale;
         self
     }

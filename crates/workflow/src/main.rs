@@ -179,6 +179,16 @@ enum Validate {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The two-way column through a bed on the standard CFD–DEM cases: Ergun's packed bed
+    /// and a grain settling through the column.
+    Coupling {
+        /// Threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Folder for the report (report.json, report.md; default: output/validate-coupling).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// The built-in fluid column against OpenFOAM on the case's [flow] (same cells, closure,
     /// forcing and start): profiles, k and bed shear of the last period. Exits non-zero when a
     /// difference exceeds the case's [crosscheck] tolerances.
@@ -344,12 +354,19 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Validate {
-            what: Validate::Dem { threads, out },
+            what: what @ (Validate::Dem { .. } | Validate::Coupling { .. }),
         } => {
+            let (threads, out, suite, default): (_, _, fn() -> Vec<dem::verification::Check>, _) = match what {
+                Validate::Dem { threads, out } => (threads, out, dem::verification::all, "output/validate-dem"),
+                Validate::Coupling { threads, out } => {
+                    (threads, out, coupling::verification::all, "output/validate-coupling")
+                }
+                Validate::Fluid { .. } => unreachable!("matched above"),
+            };
             let started = std::time::Instant::now();
-            let checks = with_threads(threads, dem::verification::all)?;
+            let checks = with_threads(threads, suite)?;
             let table = validate::table(&checks);
-            let out = out.unwrap_or_else(|| PathBuf::from("output/validate-dem"));
+            let out = out.unwrap_or_else(|| PathBuf::from(default));
             validate::write_report(&out, &checks, &table, started.elapsed().as_secs_f64())?;
             eprintln!("report written to {}", out.join("report.json").display());
             print!("{table}");

@@ -1,0 +1,272 @@
+//! The coupling's verification suite (`sheetflow validate coupling`): the two-way column
+//! through a bed against the standard CFD–DEM cases with known answers. Each function returns
+//! one [`Check`] per compared quantity; the tests and the command run the same functions.
+//!
+//! - [`ergun`]: steady flow through a settled bed of the paper's small grains held in place
+//!   (CFDEMcoupling's ErgunTestMPI): the pressure gradient against the superficial velocity
+//!   over particle Reynolds numbers from about 1 to 400, against Ergun's equation.
+//! - [`settling_in_column`]: one grain settling through the two-way column
+//!   (CFDEMcoupling's settlingTestMPI): its terminal speed against the drag law's closed form.
+
+use crate::coupler::{BuiltinFluid, Coupler, Mode, Settings};
+use crate::exchange::{shares, BedView, ColumnField, Profile, Sources, Stamp};
+use column::{Closure, Column, Drive, Forcing, Grid};
+use dem::bed::{grid_bed, settle, GridLayout, SettleCriteria};
+use dem::verification::Check;
+use dem::{ContactModel, Domain, DragLaw, FluidField, FluidProperties, Material, ParticleClass, Vec3, World};
+use std::f64::consts::PI;
+
+/// Every check of the suite.
+pub fn all() -> Vec<Check> {
+    [ergun(), settling_in_column()].concat()
+}
+
+const D: f64 = 5.15e-3;
+const SIGMA: f64 = 1318.0;
+const RHO: f64 = 1000.0;
+const NU: f64 = 1.0e-6;
+
+fn small_grains() -> Vec<ParticleClass> {
+    vec![ParticleClass {
+        name: "small".into(),
+        diameter: D,
+        density: SIGMA,
+        material: Material {
+            youngs_modulus: 5.0e5,
+            poisson_ratio: 0.3,
+        },
+        rotates: true,
+    }]
+}
+
+/// The engine's settings of the coupled cases (own-load Hertz contact, Di Felice drag), at
+/// the stable time step.
+fn config(domain: Domain) -> dem::Config {
+    let mut config = dem::Config {
+        dt: 1e-12,
+        gravity: Vec3::new(0.0, -9.81, 0.0),
+        domain,
+        fluid: FluidProperties {
+            drag: DragLaw::DiFelice,
+            ..FluidProperties::water()
+        },
+        contact: ContactModel::OwnLoad {
+            damping_ratio: 1.0,
+            friction: 0.4,
+            clamp_tension: false,
+        },
+        wall_material: Material {
+            youngs_modulus: 5.0e5,
+            poisson_ratio: 0.3,
+        },
+        skin: 1e-3,
+        safety_factor: 0.5,
+        max_overlap_fraction: 0.25,
+        velocity_prediction: 0.5,
+        background_damping: 0.0,
+    };
+    config.dt = World::new(config.clone(), small_grains(), Default::default())
+        .expect("the grains' constants")
+        .stability()
+        .dt_allowed();
+    config
+}
+
+/// Ergun's (1952) pressure gradient −dp/dx (Pa/m) through a packed bed of fluid fraction
+/// `alpha` of spheres of diameter `d` (m) at superficial velocity `us` (m/s):
+/// 150 μ (1 − α)² U/(α³ d²) + 1.75 ρ (1 − α) U²/(α³ d).
+pub fn ergun_gradient(alpha: f64, d: f64, us: f64) -> f64 {
+    let solid = 1.0 - alpha;
+    150.0 * RHO * NU * solid * solid * us / (alpha.powi(3) * d * d) + 1.75 * RHO * solid * us * us / (alpha.powi(3) * d)
+}
+
+/// Steady flow through a packed bed held in place, as CFDEMcoupling's ErgunTestMPI runs it:
+/// a bed of 1,200 grains of d₁ settled in still water, held still, and the column through it
+/// from the bed wall to 70 % of the bed's depth (so that every cell lies in the bed), in
+/// cells of d₁, laminar, driven by a steady kinematic pressure gradient G. At steady state
+/// each cell's share α G of the gradient balances the Di Felice drag of the grains in it
+/// (form A, docs/physics.md §5); Ergun's −dp/dx at the cells' superficial velocity α u is
+/// compared with ρ G, pooled over the cells at least 2 d₁ above the bed wall (the wall
+/// loosens the packing below).
+///
+/// Tolerance 0.2: Di Felice's fit and Ergun's correlation are two fits to packed-bed data,
+/// and they differ by up to 16 % at α = 0.39–0.45 over these Reynolds numbers (evaluated
+/// from both formulas by hand: the fit's α^−(χ+1) falls faster with α than Ergun's α^−3);
+/// the settled bed's interior lies in that range.
+pub fn ergun() -> Vec<Check> {
+    let (length, width) = (0.06, 0.04);
+    let classes = small_grains();
+    let config = config(Domain::flume(length, width));
+    let layout = GridLayout {
+        counts: vec![1200],
+        length,
+        width,
+        gap: 0.1 * D,
+        jitter: 0.3,
+        seed: 11,
+    };
+    let mut world = World::new(
+        config.clone(),
+        classes.clone(),
+        grid_bed(&classes, &layout).expect("the bed fits"),
+    )
+    .expect("a valid scene");
+    let criteria = SettleCriteria {
+        rms_speed: 1e-3,
+        max_time: 10.0,
+        check_interval: 0.05,
+    };
+    settle(&mut world, &criteria, |_, _| {}).expect("the bed settles");
+    // Held in place: the grains keep the settled positions and have no velocity.
+    let positions = world.state().position.clone();
+    let (fluid, grain) = (config.fluid, world.class_constants()[0]);
+    let top = positions.iter().map(|p| p.y).fold(0.0, f64::max);
+    let height = 0.7 * top;
+    let faces: Vec<f64> = {
+        let n = (height / D).floor() as usize;
+        (0..=n).map(|i| i as f64 * D).collect()
+    };
+    let grid = Grid::from_faces(faces);
+    let cell_volume: Vec<f64> = (0..grid.len()).map(|i| grid.width(i) * length * width).collect();
+    let radii = vec![0.5 * D; positions.len()];
+    let mut sources = Sources::new(grid.len());
+    sources.set_solid_volume(&grid.faces, positions.iter().map(|p| (p.y, 0.5 * D)));
+    let alpha = sources.fluid_fraction(&cell_volume, 0.05);
+    let mut checks = Vec::new();
+    for gradient in [0.005, 0.05, 0.5, 5.0, 30.0] {
+        let mut column = Column::new(
+            grid.clone(),
+            NU,
+            Closure::Laminar,
+            Drive::Pressure(Forcing::Steady { gradient }),
+        );
+        column.set_fluid_fraction(&alpha);
+        for _ in 0..400 {
+            let (u, _, _) = column.fields();
+            let profile = Profile {
+                stamp: Stamp { exchange: 0, time: 0.0 },
+                centres: grid.centres.clone(),
+                faces: grid.faces.clone(),
+                u: u.to_vec(),
+                k: vec![0.0; grid.len()],
+                epsilon: vec![0.0; grid.len()],
+                bed_shear: None,
+            };
+            let field = ColumnField {
+                profile: &profile,
+                bottom: 0.0,
+                fluctuation: None,
+                forcing: None,
+                bed: Some(BedView {
+                    fluid_fraction: &alpha,
+                    radii: &radii,
+                }),
+            };
+            let drag = positions.iter().enumerate().map(|(p, x)| {
+                let u = field.velocity(p, x, 0.0);
+                let beta = fluid.drag_coefficient(&grain, &u, field.fluid_fraction(p, x, 0.0));
+                (x.y, 0.5 * D, (beta, u * beta))
+            });
+            sources.clear();
+            let grains = drag;
+            sources.add_step(&grid.faces, grains, 1.0);
+            let (explicit, implicit) = sources.column_source(&cell_volume, RHO, &profile.u);
+            column.set_sources(&explicit, &implicit);
+            column.step(0.05);
+        }
+        let u = column.velocity();
+        let cells: Vec<usize> = (0..grid.len()).filter(|&i| grid.faces[i] >= 2.0 * D).collect();
+        let ergun = cells
+            .iter()
+            .map(|&i| ergun_gradient(alpha[i], D, alpha[i] * u[i]))
+            .sum::<f64>()
+            / cells.len() as f64;
+        let us = cells.iter().map(|&i| alpha[i] * u[i]).sum::<f64>() / cells.len() as f64;
+        let a = cells.iter().map(|&i| alpha[i]).sum::<f64>() / cells.len() as f64;
+        checks.push(Check::new(
+            format!(
+                "Ergun: packed bed of d₁ held in place, α = {a:.3}, Re_p = {:.3}",
+                us * D / NU
+            ),
+            "−dp/dx at the superficial velocity (Pa/m)",
+            ergun,
+            RHO * gradient,
+            0.2,
+        ));
+    }
+    checks
+}
+
+/// One grain of d₁ released at rest high in a two-way column through the bed (wide plan, so
+/// that its own volume leaves the fluid fraction at least 0.9997: a hindrance below
+/// 1e-3) reaches Di Felice's terminal speed in clear fluid, the root of
+/// (σ − ρ) V g = ½ ρ A₂ d² C_D(Re) w² (the closed form of settlingTestMPI), within 2e-3: the
+/// drag sees the half-step velocity (1e-3, as in `validate dem`) and the fluid fraction the
+/// grain's own volume leaves.
+pub fn settling_in_column() -> Vec<Check> {
+    let (length, width) = (0.2, 0.2);
+    let config = config(Domain::flume(length, width));
+    let dt = config.dt;
+    let mut state = dem::ParticleState::default();
+    state.push(0, Vec3::new(0.1, 0.25, 0.1));
+    let world = World::new(config, small_grains(), state).expect("one grain");
+    let grid = Grid::through_bed(0.01, D, 0.3, 1.0);
+    let column = Column::new(
+        grid.clone(),
+        NU,
+        Closure::Laminar,
+        Drive::Pressure(Forcing::Steady { gradient: 0.0 }),
+    );
+    let settings = Settings {
+        mode: Mode::TwoWay,
+        steps_per_exchange: 10,
+        bottom: 0.0,
+        fluctuation: None,
+        eddy_lifetime: 0.3,
+        density: RHO,
+        cell_volume: (0..grid.len()).map(|i| grid.width(i) * length * width).collect(),
+        fluid_fraction_floor: 0.2,
+        forcing: None,
+    };
+    let mut coupler = Coupler::new(world, BuiltinFluid::new(column, 1, 10.0 * dt), settings, 0);
+    let volume = PI / 6.0 * D.powi(3);
+    let weight = (SIGMA - RHO) * volume * 9.81;
+    let b = 0.5 * RHO * PI / 4.0 * D * D;
+    let (mut lo, mut hi) = (1e-6, 10.0);
+    for _ in 0..200 {
+        let w = 0.5 * (lo + hi);
+        if b * DragLaw::DiFelice.coefficient(w * D / NU, 1.0) * w * w > weight {
+            hi = w
+        } else {
+            lo = w
+        }
+    }
+    let w = 0.5 * (lo + hi);
+    while coupler.world.time() < 1.0 {
+        coupler.exchange_step().expect("a lone grain settles");
+    }
+    let mut lowest = 1.0f64;
+    shares(&grid.faces, coupler.world.state().position[0].y, 0.5 * D, |i, _| {
+        lowest = lowest.min(coupler.fluid_fraction()[i]);
+    });
+    vec![Check::new(
+        format!("settling in the two-way column, Di Felice (α ≥ {lowest:.4} at the grain)"),
+        "terminal speed (m/s)",
+        w,
+        -coupler.world.state().velocity[0].y,
+        2e-3,
+    )]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Ergun's equation by hand at one point: α = 0.4, d = 5 mm, U = 0.01 m/s gives
+    /// 150·1e-3·0.36·0.01/(0.064·2.5e-5) + 1.75·1000·0.6·1e-4/(0.064·5e-3) = 337.5 + 328.125.
+    #[test]
+    fn ergun_gradient_matches_its_formula() {
+        let got = ergun_gradient(0.4, 5e-3, 0.01);
+        assert!((got - 665.625).abs() < 1e-9, "{got}");
+    }
+}

@@ -1,0 +1,43 @@
+//! Runs the coupling's verification suite (`coupling::verification`, also
+//! `sheetflow validate coupling`): the two-way column through a packed bed against Ergun's
+//! equation (tolerance 0.2: two fits to packed-bed data that differ by up to 16 % at the bed's
+//! fluid fraction) and a grain settling through the two-way column against the drag law's
+//! closed form (2e-3: the half-step velocity and the grain's own volume), each stated where
+//! the check is built. Regression guard for a column whose grains saw the wrong fluid
+//! fraction or velocity inside the bed.
+
+use coupling::verification;
+use dem::verification::Check;
+
+fn assert_all(checks: Vec<Check>) {
+    assert!(!checks.is_empty());
+    let failed: Vec<String> = checks
+        .iter()
+        .filter(|c| !c.passed())
+        .map(|c| {
+            format!(
+                "{} / {}: expected {:.6e}, got {:.6e}, error {:.2e} > {:.1e}",
+                c.test,
+                c.quantity,
+                c.expected,
+                c.got,
+                c.relative_error(),
+                c.tolerance
+            )
+        })
+        .collect();
+    assert!(failed.is_empty(), "failed checks:\n{}", failed.join("\n"));
+}
+
+/// Five gradients spanning particle Reynolds numbers of about 1 to 560.
+#[test]
+fn flow_through_a_packed_bed_follows_ergun() {
+    let checks = verification::ergun();
+    assert_eq!(checks.len(), 5);
+    assert_all(checks);
+}
+
+#[test]
+fn a_grain_settling_through_the_two_way_column_reaches_the_closed_form_speed() {
+    assert_all(verification::settling_in_column());
+}
