@@ -5,7 +5,8 @@
 # dependency (a fluid solver, a peer code) is installed by the project's own script. Then one
 # build profile, release, for everything: the build of all targets, the tests (unit tests, the
 # engine's verification and guard tests, tests/cli.rs against the release binary), and
-# `sheetflow validate dem`, whose table ends with "N passed, 0 failed"; then the fluid
+# `sheetflow validate dem` and `sheetflow validate coupling`, whose tables end with
+# "N passed, 0 failed"; then the fluid
 # column's cross-check against OpenFOAM on the paper's flow (oscillatory, laminar, steady),
 # each of which exits non-zero beyond its tolerances. The installers put OpenFOAM in place,
 # and VTK's Python, so the tests that need them are required to run (SHEETFLOW_REQUIRE_OPENFOAM,
@@ -36,6 +37,9 @@ cargo test --release --workspace
 
 echo "== sheetflow validate dem"
 "$sheetflow" validate dem
+
+echo "== sheetflow validate coupling"
+"$sheetflow" validate coupling
 
 for mode in "" --laminar --steady; do
     echo "== sheetflow validate fluid cases/column.toml $mode"

@@ -176,6 +176,16 @@ impl BedView<'_> {
         shares(faces, y, self.radii[particle], |i, w| sum += w * values[i]);
         sum
     }
+
+    /// Two fields averaged as [`BedView::average`] averages one, in one pass over the cells.
+    pub fn average_two(&self, faces: &[f64], (a, b): (&[f64], &[f64]), particle: usize, y: f64) -> (f64, f64) {
+        let mut sum = (0.0, 0.0);
+        shares(faces, y, self.radii[particle], |i, w| {
+            sum.0 += w * a[i];
+            sum.1 += w * b[i];
+        });
+        sum
+    }
 }
 
 impl FluidField for ColumnField<'_> {
@@ -183,10 +193,7 @@ impl FluidField for ColumnField<'_> {
         let y = position.y - self.bottom;
         let (u, k) = match &self.bed {
             None => self.profile.at(y),
-            Some(bed) => (
-                bed.average(&self.profile.faces, &self.profile.u, particle, y),
-                bed.average(&self.profile.faces, &self.profile.k, particle, y),
-            ),
+            Some(bed) => bed.average_two(&self.profile.faces, (&self.profile.u, &self.profile.k), particle, y),
         };
         match self.fluctuation {
             Some(eddies) if k > 0.0 => {

@@ -301,6 +301,25 @@ pub struct CoupledSummary {
     pub max_overlap_fraction: f64,
     /// The largest overlap at any step of the run, over the smaller diameter of its pair.
     pub peak_overlap_fraction: f64,
+    /// The terms of the two-way column that the fluid solver leaves out (OpenFOAM's stock
+    /// pimpleFoam takes the grains' drag only); empty where it has them all.
+    pub fluid_terms_missing: Vec<String>,
+}
+
+/// The terms of the volume-averaged two-way column (docs/physics.md §5) that a two-way run's
+/// fluid solver leaves out: none for the built-in column; the fluid fraction and the bed's
+/// damped mixing for OpenFOAM, whose stock incompressible pimpleFoam solves the clear-fluid
+/// equations with the grains' drag as its only source (v1912's DPMFoam and MPPICFoam carry
+/// α, but compute it from the parcels they track and move themselves, with their own drag;
+/// a porosity source is a drag, not a fluid fraction; docs/physics.md §5).
+pub fn fluid_terms_missing(case: &Case) -> Vec<String> {
+    if case.coupling.mode != CouplingMode::TwoWay || case.coupling.fluid != FluidName::Openfoam {
+        return Vec::new();
+    }
+    vec![
+        "the fluid fraction in the inertia, stress and pressure-gradient terms of the momentum equation".into(),
+        "the fluid fraction in the k–ε equations and the bed's damped mixing (coupling.bed_mixing)".into(),
+    ]
 }
 
 /// Wall time per stage, s.
@@ -780,6 +799,7 @@ fn drive<F: FluidSolver + Checkpointed>(
             .then_some((coupler.last_impulse, coupler.last_handed_momentum)),
         max_overlap_fraction: coupler.world.max_overlap(),
         peak_overlap_fraction: coupler.peak_overlap,
+        fluid_terms_missing: fluid_terms_missing(case),
         force_budget: budget::table(
             &force_budget,
             &names,

@@ -92,10 +92,10 @@ fn particles_piece(s: &snapshots::Snapshot) -> Result<UnstructuredGridPiece> {
 }
 
 /// One cell of a written profile: y above the column's bottom (m), u (m/s), k (m²/s²).
-type ProfileRow = (f64, f64, f64);
+pub type ProfileRow = (f64, f64, f64);
 
 /// The profiles of fluid.csv, by time as written (to 9 decimals).
-fn fluid_profiles(path: &Path) -> Result<BTreeMap<String, Vec<ProfileRow>>> {
+pub fn fluid_profiles(path: &Path) -> Result<BTreeMap<String, Vec<ProfileRow>>> {
     let mut out: BTreeMap<String, Vec<ProfileRow>> = BTreeMap::new();
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     for (n, line) in text.lines().enumerate().skip(1) {

@@ -266,6 +266,13 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                 for (name, h, rise) in &s.classes {
                     println!("  {name:<8} mean centre {h:.4} m, risen {rise:+.2e} m");
                 }
+                if !s.fluid_terms_missing.is_empty() {
+                    println!(
+                        "the {} column leaves out: {}",
+                        s.fluid,
+                        s.fluid_terms_missing.join("; ")
+                    );
+                }
                 print!("{}", sheetflow::budget::text(&s.force_budget));
                 return Ok(ExitCode::SUCCESS);
             }

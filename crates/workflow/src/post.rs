@@ -91,6 +91,12 @@ struct Run {
     surface: f64,
     /// The force budget of the run's summary.json, where the run finished with one.
     budget: Option<Vec<serde_json::Value>>,
+    /// The fluid's profiles of fluid.csv: time (s) and, per cell, its elevation above the
+    /// floor (m) and u (m/s); empty where the run has none.
+    fluid: Vec<(f64, Vec<(f64, f64)>)>,
+    /// A two-way run's column cells at the first output: elevation above the floor (m) and
+    /// fluid fraction; empty one-way.
+    column_alpha: Vec<(f64, f64)>,
 }
 
 impl Run {
@@ -125,11 +131,33 @@ impl Run {
                     .collect()
             })
             .collect::<Result<Vec<Vec<f64>>>>()?;
-        let budget = std::fs::read(dir.join("summary.json"))
+        let summary = std::fs::read(dir.join("summary.json"))
             .ok()
-            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok());
+        let budget = summary
+            .as_ref()
             .and_then(|s| s["force_budget"].as_array().cloned())
             .filter(|b| !b.is_empty());
+        let bottom = summary.as_ref().and_then(|s| s["column_bottom"].as_f64());
+        let fluid = match bottom {
+            Some(bottom) if dir.join("fluid.csv").exists() => crate::export::fluid_profiles(&dir.join("fluid.csv"))?
+                .into_iter()
+                .filter_map(|(t, rows)| Some((t.parse::<f64>().ok()?, rows)))
+                .map(|(t, rows)| (t, rows.iter().map(|&(y, u, _)| (bottom + y, u)).collect()))
+                .collect(),
+            _ => Vec::new(),
+        };
+        let column_alpha = match (
+            bottom,
+            std::fs::read_to_string(dir.join(crate::coupled::FLUID_FRACTION_CSV)),
+        ) {
+            (Some(bottom), Ok(text)) => first_profile(&text)
+                .with_context(|| format!("{}", dir.join(crate::coupled::FLUID_FRACTION_CSV).display()))?
+                .into_iter()
+                .map(|(y, a)| (bottom + y, a))
+                .collect(),
+            _ => Vec::new(),
+        };
         let surface = surface_elevation(
             &positions(first),
             case.domain.length,
@@ -139,6 +167,8 @@ impl Run {
         Ok(Run {
             label,
             budget,
+            fluid,
+            column_alpha,
             names: first.header.classes.clone(),
             diameters: first.header.diameters.clone(),
             dm: case.mean_diameter(),
@@ -805,6 +835,46 @@ fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<V
     Ok(evidence)
 }
 
+/// The first output of a profile file written as time, phase, cell, height, value (the
+/// two-way column's fluid fraction): its (height, value) rows.
+fn first_profile(text: &str) -> Result<Vec<(f64, f64)>> {
+    let mut rows = Vec::new();
+    let mut first: Option<&str> = None;
+    for (n, line) in text.lines().enumerate().skip(1) {
+        let cols: Vec<&str> = line.split(',').collect();
+        if cols.len() != 5 {
+            bail!("line {}: expected time, phase, cell, height, value", n + 1);
+        }
+        if *first.get_or_insert(cols[0]) != cols[0] {
+            break;
+        }
+        let num = |i: usize| {
+            cols[i]
+                .parse::<f64>()
+                .with_context(|| format!("line {}: {:?}", n + 1, cols[i]))
+        };
+        rows.push((num(3)?, num(4)?));
+    }
+    Ok(rows)
+}
+
+/// The fluid's speed |u| (m/s) at elevation `y` (m) over the outputs at the crests of the
+/// free stream (|sin 2πt/T| > 0.99 for period `period`, s), averaged over them: `profiles`
+/// holds each output's time (s) and cells (elevation m, u m/s), linear between cell centres.
+/// None without a crest output or where `y` lies outside the cells.
+fn crest_speed(profiles: &[(f64, Vec<(f64, f64)>)], y: f64, period: f64) -> Option<f64> {
+    let speeds: Vec<f64> = profiles
+        .iter()
+        .filter(|(t, _)| (2.0 * PI * t / period).sin().abs() > 0.99)
+        .filter_map(|(_, cells)| {
+            let j = cells.windows(2).position(|w| w[0].0 <= y && y <= w[1].0)?;
+            let ((y0, u0), (y1, u1)) = (cells[j], cells[j + 1]);
+            Some((u0 + (y - y0) / (y1 - y0) * (u1 - u0)).abs())
+        })
+        .collect();
+    (!speeds.is_empty()).then(|| speeds.iter().sum::<f64>() / speeds.len() as f64)
+}
+
 /// The fluid fraction of layers `width` m thick whose lowest starts at `base` m (at or below
 /// the floor y = 0), from the grains' volume concentration `solid` in each (its volume over
 /// the whole layer's, [`layer_concentration`]): 1 − solid over the share of the layer above
@@ -870,12 +940,36 @@ fn fluid_fraction_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) ->
             sets[k].1.push(points);
         }
     }
+    // The two-way column's own cells at the first output, where the runs have them.
+    let cells: Members = runs
+        .iter()
+        .filter(|r| !r.column_alpha.is_empty())
+        .map(|r| {
+            r.column_alpha
+                .iter()
+                .map(|&(y, a)| ((y - r.surface) / r.d, a))
+                .collect()
+        })
+        .collect();
+    for (r, points) in runs.iter().filter(|r| !r.column_alpha.is_empty()).zip(&cells) {
+        for (y, a) in points {
+            let _ = writeln!(csv, "{},two-way column's cells at t = 0,{y:.3},{a:.6e}", r.label);
+        }
+    }
     write_atomically(&out.join("fluid_fraction.csv"), csv.as_bytes())?;
-    let series: Vec<Series> = sets
+    let mut series: Vec<Series> = sets
         .iter()
         .enumerate()
         .flat_map(|(k, (label, data))| band(label, k + 3, &across(data), true, Style::Line))
         .collect();
+    if let Some(first) = cells.first() {
+        series.push(Series::new(
+            "the two-way column's cells at t = 0",
+            first.iter().map(|&(y, a)| (a, y)).collect(),
+            Style::Points,
+            0,
+        ));
+    }
     charts::draw(
         &out.join("fluid_fraction.png"),
         &[Panel {
@@ -1784,6 +1878,21 @@ fn report(runs: &[Run], record: Option<&ensemble::Record>, observations: &[Obser
             pm(&psi, "")
         )
     };
+    let crest: Vec<f64> = runs
+        .iter()
+        .filter_map(|r| crest_speed(&r.fluid, r.surface + r.dm, r.period))
+        .collect();
+    let near_bed = if crest.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " The fluid's speed d_m above the initial surface at the crests of the free stream (|sin ωt| > 0.99, \
+             fluid.csv): {} m/s over {} run(s), against U_max = {} m/s.",
+            pm(&crest, ""),
+            crest.len(),
+            r.u_max
+        )
+    };
     let who = match record {
         Some(rec) => {
             let failed: Vec<&ensemble::Member> = rec
@@ -1817,7 +1926,7 @@ fn report(runs: &[Run], record: Option<&ensemble::Record>, observations: &[Obser
         "# Reproduction report: {}\n\n{who}\n\n{grains} grains ({}), flume L = {} m × W = {} m, T = {} s, U_max = {} m/s, \
          {:.2} periods run, {} snapshots a run; heights are y/d from the initial bed surface, d = d₁ = {} mm.\n\n\
          Shields number of the flow (Tanaka & Thu's f_w = {fw:.4} for k_s = d_m = {} m): Ψ = {shields:.3}, against \
-         the paper's 0.27.{own_shields}\n\n",
+         the paper's 0.27.{own_shields}{near_bed}\n\n",
         record.map_or(r.case.name(), |rec| rec.case.as_str()),
         r.names
             .iter()
@@ -2183,6 +2292,32 @@ mod tests {
     /// The fluid fraction of layers 2 mm thick from 1 mm below the floor: a solid
     /// concentration 0.3 of the first layer, half of which lies above the floor, leaves 0.4
     /// of fluid there; 0.6 of a whole layer leaves 0.4; a layer without grains is all fluid.
+    /// The crest speed interpolates between cells and keeps only the outputs at the crests:
+    /// at t = T/4 and 3T/4 the profile u = ±(10 y) read at y = 0.015 m gives 0.15 m/s, the
+    /// output at t = T/8 (|sin| = 0.71) is left out.
+    #[test]
+    fn crest_speed_reads_the_crests_only_between_cells() {
+        let cells = |sign: f64| vec![(0.01, sign * 0.1), (0.02, sign * 0.2)];
+        let profiles = vec![
+            (0.625, vec![(0.01, 9.0), (0.02, 9.0)]),
+            (1.25, cells(1.0)),
+            (3.75, cells(-1.0)),
+        ];
+        let got = crest_speed(&profiles, 0.015, 5.0).unwrap();
+        assert!((got - 0.15).abs() < 1e-12, "{got}");
+        assert_eq!(crest_speed(&profiles, 0.05, 5.0), None);
+    }
+
+    /// The first output's rows of a profile file, and a malformed line named.
+    #[test]
+    fn first_profile_reads_the_first_output_only() {
+        let text = "time_s,phase_deg,cell,y_above_bottom_m,fluid_fraction\n0.0,0.0,0,1e-3,0.4\n0.0,0.0,1,3e-3,0.9\n\
+                    0.1,7.2,0,1e-3,0.5\n";
+        assert_eq!(first_profile(text).unwrap(), vec![(1e-3, 0.4), (3e-3, 0.9)]);
+        let err = first_profile("h\n0.0,0.0,0,1e-3\n").unwrap_err().to_string();
+        assert!(err.contains("line 2"), "{err}");
+    }
+
     #[test]
     fn the_fluid_fraction_counts_only_the_layer_above_the_floor() {
         let a = fluid_fractions(&[0.3, 0.6, 0.0], -1e-3, 2e-3);
