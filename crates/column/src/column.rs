@@ -459,6 +459,33 @@ impl Column {
         self.wall_coefficient() * self.u[0]
     }
 
+    /// The shear stress over density (m²/s², signed with the flow) that the fluid above the
+    /// face nearest `y` (m above the column's bottom) exerts on the fluid and grains below it:
+    /// α (ν + ν_t) ∂u/∂y at that face, α and ν_t (damped as [`BedMixing`] says) linear
+    /// between the cells; the wall shear at the bottom face. Two-way, the bed shear on a
+    /// plane inside the column.
+    pub fn shear_stress(&self, y: f64) -> f64 {
+        let g = &self.grid;
+        let n = g.len();
+        let f = g.faces.partition_point(|&face| face < y);
+        let f = if f > 0 && (f > n || y - g.faces[f - 1] < g.faces[f] - y) {
+            f - 1
+        } else {
+            f
+        };
+        if f == 0 {
+            return self.wall_shear();
+        }
+        if f >= n {
+            return 0.0;
+        }
+        let nu_t = self.eddy_viscosity();
+        let w = g.face_weight(f - 1);
+        let lerp = |v: &[f64]| w * v[f - 1] + (1.0 - w) * v[f];
+        let alpha = lerp(&self.fluid_fraction);
+        alpha * (self.viscosity + lerp(&nu_t)) * (self.u[f] - self.u[f - 1]) / (g.centres[f] - g.centres[f - 1])
+    }
+
     /// The friction velocity √|τ_b/ρ|, m/s.
     pub fn friction_velocity(&self) -> f64 {
         self.wall_shear().abs().sqrt()
@@ -759,6 +786,26 @@ impl Column {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The stress on a plane inside a laminar column with u = 2 y and α = 0.5: α ν ∂u/∂y =
+    /// 0.5 × 1e-6 × 2 at every interior face; the wall shear at the bottom face; zero at
+    /// the symmetric top.
+    #[test]
+    fn shear_stress_on_a_plane_is_the_viscous_flux_through_the_nearest_face() {
+        let mut c = Column::new(
+            Grid::stretched(1.0, 10, 1.0),
+            1e-6,
+            Closure::Laminar,
+            Drive::MeanVelocity(0.0),
+        );
+        c.set_state(0.0, |y| 2.0 * y);
+        c.set_fluid_fraction(&[0.5; 10]);
+        for y in [0.12, 0.29, 0.51, 0.88] {
+            assert!((c.shear_stress(y) - 1e-6).abs() < 1e-18, "{y}: {}", c.shear_stress(y));
+        }
+        assert_eq!(c.shear_stress(0.01), c.wall_shear());
+        assert_eq!(c.shear_stress(0.99), 0.0);
+    }
 
     /// The profile seen by a grain: zero below the first centre, linear between centres,
     /// constant above the top one.

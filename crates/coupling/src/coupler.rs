@@ -75,6 +75,9 @@ pub struct BuiltinFluid {
     pub substeps: u64,
     /// The exchange interval, s.
     interval: f64,
+    /// Where the profile's bed shear is taken, m above the column's bottom: the wall (none),
+    /// or a plane inside a column through the bed ([`Column::shear_stress`]).
+    shear_height: Option<f64>,
 }
 
 impl BuiltinFluid {
@@ -84,7 +87,15 @@ impl BuiltinFluid {
             column,
             substeps,
             interval,
+            shear_height: None,
         }
+    }
+
+    /// The same fluid reporting as its bed shear the stress on the plane `height` m above
+    /// the column's bottom (two-way: the plane of the one-way column's wall), not the wall's.
+    pub fn with_shear_at(mut self, height: f64) -> Self {
+        self.shear_height = Some(height);
+        self
     }
 
     /// The evolving state, for a checkpoint.
@@ -105,7 +116,10 @@ impl FluidSolver for BuiltinFluid {
             u: u.to_vec(),
             k: or_zeros(k),
             epsilon: or_zeros(epsilon),
-            bed_shear: Some(self.column.wall_shear()),
+            bed_shear: Some(match self.shear_height {
+                Some(h) => self.column.shear_stress(h),
+                None => self.column.wall_shear(),
+            }),
         }
     }
 
@@ -363,13 +377,10 @@ impl<F: FluidSolver> Coupler<F> {
         let inputs = two_way.then(|| self.two_way_inputs());
         self.times.exchange += exchange_seconds + t.elapsed().as_secs_f64();
         let t = Instant::now();
-        let mut profile = self.fluid.advance(stamp, inputs.as_ref())?;
+        let profile = self.fluid.advance(stamp, inputs.as_ref())?;
         self.times.fluid += t.elapsed().as_secs_f64();
         let interval = dt * self.settings.steps_per_exchange as f64;
         stamp.expect(&profile.stamp, "fluid profile", interval)?;
-        if two_way {
-            profile.bed_shear = Some(self.bed_shear(&profile));
-        }
         self.profile = profile;
         self.exchange += 1;
         Ok(())
@@ -398,15 +409,6 @@ impl<F: FluidSolver> Coupler<F> {
             fluid_fraction: self.fluid_fraction.clone(),
         }
     }
-
-    /// The bed shear over density of a two-way run, m²/s²: the momentum the grains took from
-    /// the fluid over the last interval per unit plan area and time, plus the shear of the
-    /// bed wall under them (what a one-way column's wall function stands for).
-    fn bed_shear(&self, profile: &Profile) -> f64 {
-        let area = self.settings.cell_volume[0] / (profile.faces[1] - profile.faces[0]);
-        let taken = self.last_impulse / (self.settings.density * area * self.sources.interval.max(1e-300));
-        taken + profile.bed_shear.unwrap_or(0.0)
-    }
 }
 
 /// Adds to each grain's interaction force of the last step the added-mass force
@@ -414,7 +416,7 @@ impl<F: FluidSolver> Coupler<F> {
 /// fluid inertia force) and dv/dt the grain's velocity change over the step: the part of the
 /// fluid inertia force that is an exchange with the fluid. Its pressure-gradient part
 /// ρ V du/dt is the grains' share (1 − α) of the forcing, which the volume-averaged
-/// column (form A) does not give the fluid (docs/physics.md §5).
+/// column (form A) does not give the fluid (docs/physics.md §8).
 fn add_added_mass(world: &World, field: &ColumnField, before: &[Vec3], drag: &mut [(f64, Vec3)]) {
     let (fluid, dt) = (world.config().fluid, world.config().dt);
     let constants = world.class_constants();

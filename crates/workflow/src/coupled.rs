@@ -134,7 +134,20 @@ fn short(x: f64) -> String {
 /// the bed surface: the mean centre height of the highest grain of each `surface_patch` d_m
 /// square of the bed's plan (docs/physics.md §5).
 pub fn column_bottom(case: &Case, world: &World, first_centre: f64) -> f64 {
-    bed_surface(case, world) - case.coupling.bottom_offset * case.reference_diameter() - first_centre
+    bottom_below(case, bed_surface(case, world), first_centre)
+}
+
+/// The one-way column's bottom below the bed surface `surface` (m) for a first cell centre
+/// `first_centre` m above it ([`column_bottom`]).
+fn bottom_below(case: &Case, surface: f64, first_centre: f64) -> f64 {
+    surface - case.coupling.bottom_offset * case.reference_diameter() - first_centre
+}
+
+/// The plane a two-way run's bed shear is taken on, m in the DEM's y: where the one-way
+/// column of the same case on the same bed has its wall, so that both report the stress on
+/// one plane (docs/physics.md §8).
+fn shear_plane(case: &Case, flow: &FlowSpec, surface: f64) -> f64 {
+    bottom_below(case, surface, crate::flow::build_column(case, flow).grid().centres[0])
 }
 
 /// The bed surface of `world` in the DEM's y, m: the mean centre height of the highest grain
@@ -547,7 +560,10 @@ fn run_from(
     };
     match case.coupling.fluid {
         FluidName::Builtin => {
-            let fluid = BuiltinFluid::new(column, case.coupling.fluid_steps, plan.interval);
+            let mut fluid = BuiltinFluid::new(column, case.coupling.fluid_steps, plan.interval);
+            if case.coupling.mode == CouplingMode::TwoWay {
+                fluid = fluid.with_shear_at(shear_plane(case, flow, surface) - bottom);
+            }
             drive(
                 case,
                 out,
