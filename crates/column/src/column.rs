@@ -154,8 +154,9 @@ impl Wall {
 
 /// How the k–ε closure treats the fluid inside a bed, where a two-way column reaches through
 /// the grains to the bed wall (docs/physics.md §5). Both keep the fluid fraction α in the
-/// k and ε equations as in the momentum equation, α ∂k/∂t = ∂/∂y (α (ν + ν_t/σ_k) ∂k/∂y)
-/// + α (P − ε) and likewise for ε; they differ in what limits the eddies in the pores.
+/// k and ε equations as in the momentum equation,
+/// α ∂k/∂t = ∂/∂y (α (ν + ν_t/σ_k) ∂k/∂y) + α (P − ε), and likewise for ε; they differ in
+/// what limits the eddies in the pores.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum BedMixing {
     /// Nothing else: the eddies the model computes mix the pores as they mix clear fluid.
@@ -354,8 +355,9 @@ impl Column {
 
     /// Sets the fluid volume fraction α of each cell (1 without grains). The momentum
     /// equation becomes the volume-averaged one of form A (Zhou et al. 2010: the fluid
-    /// carries its share α of the pressure gradient), α ∂u/∂t = α (−(1/ρ) ∂p/∂x)
-    /// + ∂/∂y (α (ν + ν_t) ∂u/∂y) + S, with u the fluid's own (interstitial) velocity and the
+    /// carries its share α of the pressure gradient),
+    /// α ∂u/∂t = α (−(1/ρ) ∂p/∂x) + ∂/∂y (α (ν + ν_t) ∂u/∂y) + S, with u the fluid's own
+    /// (interstitial) velocity and the
     /// coupling's source S per unit total volume; the k–ε equations carry α in the same
     /// places ([`BedMixing`]).
     ///
