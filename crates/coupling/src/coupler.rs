@@ -10,7 +10,7 @@
 //! The fluid is a [`FluidSolver`]: the built-in column in process ([`BuiltinFluid`]), or
 //! OpenFOAM in a separate process.
 
-use crate::exchange::{eddy_lifetime, BedView, ColumnField, ExchangeError, Profile, Sources, Stamp};
+use crate::exchange::{eddy_lifetime, BedView, ColumnField, ExchangeError, Profile, ReturnFlow, Sources, Stamp};
 use crate::openfoam::FoamError;
 use crate::trace::Trace;
 use column::{Column, ColumnState, Eddies, Fluctuation, Forcing};
@@ -165,6 +165,9 @@ pub struct Settings {
     pub fluid_fraction_floor: f64,
     /// The column's forcing: its dU∞/dt is the fluid acceleration of the inertia force.
     pub forcing: Option<Forcing>,
+    /// Two-way: the fluid's vertical return flow and its pressure gradient on the grains
+    /// ([`ReturnFlow`]).
+    pub return_flow: bool,
 }
 
 /// Wall time per stage, s.
@@ -198,6 +201,8 @@ pub struct Coupler<F: FluidSolver> {
     fluid_fraction: Vec<f64>,
     /// Each grain's radius, m (two-way: the grains see the column over their volume).
     radii: Vec<f64>,
+    /// The return flow of this interval (two-way with it on), from the state at its start.
+    return_flow: ReturnFlow,
     /// The impulse of the fluid's interaction forces (drag, and added mass when the fluid
     /// inertia force is on) on the grains over the last interval, N·s (x).
     pub last_impulse: f64,
@@ -248,6 +253,7 @@ impl<F: FluidSolver> Coupler<F> {
             before: Vec::new(),
             fluid_fraction,
             radii,
+            return_flow: ReturnFlow::default(),
             last_impulse: 0.0,
             last_handed_momentum: 0.0,
             times: StageTimes::default(),
@@ -311,14 +317,14 @@ impl<F: FluidSolver> Coupler<F> {
             &self.profile,
             &self.settings,
             None,
-            bed(&self.settings, &self.fluid_fraction, &self.radii),
+            bed(&self.settings, &self.fluid_fraction, &self.radii, &self.return_flow),
         );
         let with_fluctuation = self.eddies.is_some().then_some(&mean);
         let field = field(
             &self.profile,
             &self.settings,
             self.eddies.as_ref(),
-            bed(&self.settings, &self.fluid_fraction, &self.radii),
+            bed(&self.settings, &self.fluid_fraction, &self.radii, &self.return_flow),
         );
         self.world.sample_budget(&field, with_fluctuation, budget);
     }
@@ -331,6 +337,11 @@ impl<F: FluidSolver> Coupler<F> {
         let added_mass = two_way && self.world.config().fluid.inertia_force;
         self.sources.clear();
         let mut exchange_seconds = 0.0;
+        if two_way && self.settings.return_flow {
+            let t = Instant::now();
+            self.update_return_flow();
+            exchange_seconds += t.elapsed().as_secs_f64();
+        }
         for _ in 0..self.settings.steps_per_exchange {
             self.renew_eddies();
             if added_mass {
@@ -340,7 +351,7 @@ impl<F: FluidSolver> Coupler<F> {
                 &self.profile,
                 &self.settings,
                 self.eddies.as_ref(),
-                bed(&self.settings, &self.fluid_fraction, &self.radii),
+                bed(&self.settings, &self.fluid_fraction, &self.radii, &self.return_flow),
             );
             let stepped = self.world.step(&field);
             self.peak_overlap = self.peak_overlap.max(self.world.max_overlap());
@@ -384,6 +395,40 @@ impl<F: FluidSolver> Coupler<F> {
         self.profile = profile;
         self.exchange += 1;
         Ok(())
+    }
+
+    /// The return flow of the coming interval from the grains as they are: their vertical
+    /// velocities and their vertical drag in the field without it (so that a resumed run,
+    /// which starts from the same state, finds the same).
+    fn update_return_flow(&mut self) {
+        self.return_flow = ReturnFlow::default();
+        let faces = &self.profile.faces;
+        let state = self.world.state();
+        let velocity: Vec<f64> = state.velocity.iter().map(|v| v.y).collect();
+        let still = ReturnFlow::of_grains(
+            faces,
+            &self.settings.cell_volume,
+            &self.fluid_fraction,
+            grains(&self.world, self.settings.bottom)
+                .zip(&velocity)
+                .map(|((y, r), &w)| (y, r, w, 0.0)),
+        );
+        let moving = BedView {
+            fluid_fraction: &self.fluid_fraction,
+            radii: &self.radii,
+            return_flow: (&still.velocity, &[]),
+        };
+        let field = field(&self.profile, &self.settings, self.eddies.as_ref(), Some(moving));
+        self.world.drag(&field, &mut self.drag);
+        let drag: Vec<f64> = self.drag.iter().map(|d| d.1.y).collect();
+        self.return_flow = ReturnFlow::of_grains(
+            faces,
+            &self.settings.cell_volume,
+            &self.fluid_fraction,
+            grains(&self.world, self.settings.bottom)
+                .zip(velocity.iter().zip(&drag))
+                .map(|((y, r), (&w, &f))| (y, r, w, f)),
+        );
     }
 
     /// The sources and fluid fraction of the interval just stepped, for the fluid; keeps the
@@ -433,8 +478,17 @@ fn add_added_mass(world: &World, field: &ColumnField, before: &[Vec3], drag: &mu
 
 /// What two-way grains see of the column through the bed (the cells' fluid fraction
 /// `fluid_fraction`, the grains' `radii`); none one-way.
-fn bed<'a>(settings: &Settings, fluid_fraction: &'a [f64], radii: &'a [f64]) -> Option<BedView<'a>> {
-    (settings.mode == Mode::TwoWay).then_some(BedView { fluid_fraction, radii })
+fn bed<'a>(
+    settings: &Settings,
+    fluid_fraction: &'a [f64],
+    radii: &'a [f64],
+    return_flow: &'a ReturnFlow,
+) -> Option<BedView<'a>> {
+    (settings.mode == Mode::TwoWay).then_some(BedView {
+        fluid_fraction,
+        radii,
+        return_flow: (&return_flow.velocity, &return_flow.gradient),
+    })
 }
 
 /// Each grain's centre height above the column's `bottom` (m) and radius (m).

@@ -166,6 +166,51 @@ pub struct BedView<'a> {
     pub fluid_fraction: &'a [f64],
     /// Each grain's radius, m.
     pub radii: &'a [f64],
+    /// The fluid's vertical velocity per cell, m/s, and the vertical pressure gradient
+    /// −∂p′/∂y per cell that carries the grains' vertical drag, N/m³ ([`ReturnFlow`]); both
+    /// empty where the return flow is off.
+    pub return_flow: (&'a [f64], &'a [f64]),
+}
+
+/// The fluid's vertical motion in a two-way column whose bottom is closed (docs/physics.md
+/// §8): through every horizontal plane the fluid and the grains carry no net volume, so the
+/// fluid of a cell moves at w = −(solid volume flux)/(α V), and its vertical momentum
+/// (inertia neglected) balances the grains' vertical drag by a pressure gradient,
+/// −∂p′/∂y = f_y/α with f_y the drag on the grains per unit volume. A grain then feels
+/// −V ∂p′/∂y: in a uniform suspension its drag over α, which with Di Felice's law settles it
+/// at Richardson & Zaki's speed (form A).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ReturnFlow {
+    /// The fluid's vertical velocity per cell, m/s.
+    pub velocity: Vec<f64>,
+    /// −∂p′/∂y per cell, N/m³.
+    pub gradient: Vec<f64>,
+}
+
+impl ReturnFlow {
+    /// The return flow of the grains `(height above the column's bottom m, radius m,
+    /// vertical velocity m/s, vertical drag N)` in cells between `faces` of volume
+    /// `cell_volume` (m³) and fluid fraction `alpha`.
+    pub fn of_grains(
+        faces: &[f64],
+        cell_volume: &[f64],
+        alpha: &[f64],
+        grains: impl Iterator<Item = (f64, f64, f64, f64)>,
+    ) -> Self {
+        let n = cell_volume.len();
+        let (mut flux, mut drag) = (vec![0.0; n], vec![0.0; n]);
+        for (y, r, w, f) in grains {
+            let volume = 4.0 / 3.0 * PI * r * r * r;
+            shares(faces, y, r, |i, share| {
+                flux[i] += share * volume * w;
+                drag[i] += share * f;
+            });
+        }
+        ReturnFlow {
+            velocity: (0..n).map(|i| -flux[i] / (alpha[i] * cell_volume[i])).collect(),
+            gradient: (0..n).map(|i| drag[i] / (cell_volume[i] * alpha[i])).collect(),
+        }
+    }
 }
 
 impl BedView<'_> {
@@ -195,18 +240,43 @@ impl FluidField for ColumnField<'_> {
             None => self.profile.at(y),
             Some(bed) => bed.average_two(&self.profile.faces, (&self.profile.u, &self.profile.k), particle, y),
         };
+        let w = match &self.bed {
+            Some(bed) if !bed.return_flow.0.is_empty() => {
+                bed.average(&self.profile.faces, bed.return_flow.0, particle, y)
+            }
+            _ => 0.0,
+        };
         match self.fluctuation {
             Some(eddies) if k > 0.0 => {
                 let sigma = (2.0 * k / 3.0).sqrt();
                 let z = eddies.normals(particle);
-                Vec3::new(u + sigma * z[0], sigma * z[1], sigma * z[2])
+                Vec3::new(u + sigma * z[0], w + sigma * z[1], sigma * z[2])
             }
-            _ => Vec3::new(u, 0.0, 0.0),
+            _ => Vec3::new(u, w, 0.0),
         }
     }
 
     fn acceleration(&self, _particle: usize, _position: &Vec3, time: f64) -> Vec3 {
         Vec3::new(self.forcing.map_or(0.0, |f| f.acceleration(time)), 0.0, 0.0)
+    }
+
+    fn has_pressure_force(&self) -> bool {
+        self.bed.is_some_and(|b| !b.return_flow.1.is_empty())
+    }
+
+    /// The return flow's vertical pressure gradient over the grain's volume, times its volume.
+    fn pressure_force(&self, particle: usize, position: &Vec3, _time: f64) -> Vec3 {
+        let Some(bed) = &self.bed else {
+            return Vec3::zeros();
+        };
+        let r = bed.radii[particle];
+        let g = bed.average(
+            &self.profile.faces,
+            bed.return_flow.1,
+            particle,
+            position.y - self.bottom,
+        );
+        Vec3::new(0.0, 4.0 / 3.0 * PI * r * r * r * g, 0.0)
     }
 
     /// The cells' fluid fraction over the grain's volume (1 in clear fluid).

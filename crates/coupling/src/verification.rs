@@ -7,6 +7,8 @@
 //!   over particle Reynolds numbers from about 1 to 400, against Ergun's equation.
 //! - [`settling_in_column`]: one grain settling through the two-way column
 //!   (CFDEMcoupling's settlingTestMPI): its terminal speed against the drag law's closed form.
+//! - [`hindered_settling`]: a uniform suspension settling through the two-way column with its
+//!   return flow, at fluid fractions 0.6–0.9, against Richardson & Zaki's w_t αⁿ.
 
 use crate::coupler::{BuiltinFluid, Coupler, Mode, Settings};
 use crate::exchange::{shares, BedView, ColumnField, Profile, Sources, Stamp};
@@ -18,7 +20,7 @@ use std::f64::consts::PI;
 
 /// Every check of the suite.
 pub fn all() -> Vec<Check> {
-    [ergun(), settling_in_column()].concat()
+    [ergun(), settling_in_column(), hindered_settling()].concat()
 }
 
 const D: f64 = 5.15e-3;
@@ -160,6 +162,7 @@ pub fn ergun() -> Vec<Check> {
                 bed: Some(BedView {
                     fluid_fraction: &alpha,
                     radii: &radii,
+                    return_flow: (&[], &[]),
                 }),
             };
             let drag = positions.iter().enumerate().map(|(p, x)| {
@@ -226,22 +229,11 @@ pub fn settling_in_column() -> Vec<Check> {
         density: RHO,
         cell_volume: (0..grid.len()).map(|i| grid.width(i) * length * width).collect(),
         fluid_fraction_floor: 0.2,
+        return_flow: false,
         forcing: None,
     };
     let mut coupler = Coupler::new(world, BuiltinFluid::new(column, 1, 10.0 * dt), settings, 0);
-    let volume = PI / 6.0 * D.powi(3);
-    let weight = (SIGMA - RHO) * volume * 9.81;
-    let b = 0.5 * RHO * PI / 4.0 * D * D;
-    let (mut lo, mut hi) = (1e-6, 10.0);
-    for _ in 0..200 {
-        let w = 0.5 * (lo + hi);
-        if b * DragLaw::DiFelice.coefficient(w * D / NU, 1.0) * w * w > weight {
-            hi = w
-        } else {
-            lo = w
-        }
-    }
-    let w = 0.5 * (lo + hi);
+    let w = terminal_speed();
     while coupler.world.time() < 1.0 {
         coupler.exchange_step().expect("a lone grain settles");
     }
@@ -256,6 +248,93 @@ pub fn settling_in_column() -> Vec<Check> {
         -coupler.world.state().velocity[0].y,
         2e-3,
     )]
+}
+
+/// The terminal speed of a lone grain of d₁ in clear fluid under Di Felice's law, m/s: the
+/// root of (σ − ρ) V g = ½ ρ A₂ d² C_D(Re) w², by bisection.
+fn terminal_speed() -> f64 {
+    let volume = PI / 6.0 * D.powi(3);
+    let weight = (SIGMA - RHO) * volume * 9.81;
+    let b = 0.5 * RHO * PI / 4.0 * D * D;
+    let (mut lo, mut hi) = (1e-6, 10.0);
+    for _ in 0..200 {
+        let w = 0.5 * (lo + hi);
+        if b * DragLaw::DiFelice.coefficient(w * D / NU, 1.0) * w * w > weight {
+            hi = w
+        } else {
+            lo = w
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// A uniform suspension of grains of d₁ settling through the two-way column at fluid
+/// fraction α = 0.6, 0.7, 0.8, 0.9: 30 layers of 6 × 6 grains on a square lattice of
+/// spacing s, 1 − α = (π/6)(d/s)³, in a flume of 6 s × 6 s with its bed wall 0.1 m below,
+/// and the column in cells of s (so that every cell holds one layer's volume and α is the
+/// same in each while the layers move). With the return flow and its pressure gradient
+/// (docs/physics.md §8), after 0.4 s the middle 15 layers settle at Richardson & Zaki's
+/// w_t αⁿ, w_t the lone grain's terminal speed (Re_t ≈ 960) and n = 2.39 (their exponent above
+/// Re_t = 500). Tolerance 0.05: Di Felice's fit in form A gives 1–3 % below that (evaluated
+/// from both formulas by hand), and the lattice's fronts, which see clear fluid on one side,
+/// stay outside the middle layers over the time.
+pub fn hindered_settling() -> Vec<Check> {
+    let w_t = terminal_speed();
+    let mut checks = Vec::new();
+    for alpha in [0.6, 0.7, 0.8, 0.9] {
+        let s = D * (PI / 6.0 / (1.0 - alpha)).cbrt();
+        let (side, layers) = (6usize, 30usize);
+        let plan = side as f64 * s;
+        let config = config(Domain::flume(plan, plan));
+        let dt = config.dt;
+        let base = (0.1 / s).round() * s;
+        let mut state = dem::ParticleState::default();
+        for j in 0..layers {
+            for i in 0..side {
+                for k in 0..side {
+                    let at = |m: usize| (m as f64 + 0.5) * s;
+                    state.push(0, Vec3::new(at(i), base + at(j), at(k)));
+                }
+            }
+        }
+        let world = World::new(config, small_grains(), state).expect("a suspension");
+        let cells = ((base / s).round() as usize) + layers + 10;
+        let grid = Grid::from_faces((0..=cells).map(|i| i as f64 * s).collect());
+        let column = Column::new(
+            grid.clone(),
+            NU,
+            Closure::Laminar,
+            Drive::Pressure(Forcing::Steady { gradient: 0.0 }),
+        );
+        let settings = Settings {
+            mode: Mode::TwoWay,
+            steps_per_exchange: 10,
+            bottom: 0.0,
+            fluctuation: None,
+            eddy_lifetime: 0.3,
+            density: RHO,
+            cell_volume: (0..grid.len()).map(|i| grid.width(i) * plan * plan).collect(),
+            fluid_fraction_floor: 0.05,
+            return_flow: true,
+            forcing: None,
+        };
+        let mut coupler = Coupler::new(world, BuiltinFluid::new(column, 1, 10.0 * dt), settings, 0);
+        while coupler.world.time() < 0.4 {
+            coupler.exchange_step().expect("the suspension settles");
+        }
+        let per_layer = side * side;
+        let middle = (layers / 4) * per_layer..(layers / 4 + layers / 2) * per_layer;
+        let count = middle.len() as f64;
+        let speed = -coupler.world.state().velocity[middle].iter().map(|v| v.y).sum::<f64>() / count;
+        checks.push(Check::new(
+            format!("hindered settling, Di Felice with the return flow, α = {alpha}"),
+            "settling speed (m/s)",
+            w_t * alpha.powf(2.39),
+            speed,
+            0.05,
+        ));
+    }
+    checks
 }
 
 #[cfg(test)]

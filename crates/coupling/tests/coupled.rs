@@ -95,6 +95,7 @@ fn coupler(mode: Mode, floor: f64) -> Coupler<BuiltinFluid> {
             .map(|i| column.grid().width(i) * area)
             .collect(),
         fluid_fraction_floor: floor,
+        return_flow: false,
         forcing: None,
     };
     Coupler::new(world, BuiltinFluid::new(column, 1, interval), settings, 0)
@@ -137,6 +138,7 @@ fn bed_coupler() -> Coupler<BuiltinFluid> {
             .map(|i| column.grid().width(i) * area)
             .collect(),
         fluid_fraction_floor: 0.05,
+        return_flow: false,
         forcing: Some(forcing),
     };
     Coupler::new(world, BuiltinFluid::new(column, 1, interval), settings, 0)
@@ -166,6 +168,7 @@ fn momentum_handed_to_the_fluid_is_minus_the_grains_drag_and_added_mass_in_a_bed
             bed: Some(BedView {
                 fluid_fraction: &alpha,
                 radii: &radii,
+                return_flow: (&[], &[]),
             }),
         };
         let mut impulse = 0.0;
@@ -250,6 +253,7 @@ fn foam_coupler(
             .map(|i| builtin.grid().width(i) * area)
             .collect(),
         fluid_fraction_floor: 1.0,
+        return_flow: false,
         forcing: None,
     };
     Coupler::new(world, fluid, settings, 0)
@@ -428,6 +432,7 @@ fn socket_failure(solver: &str, timeout: std::time::Duration) -> String {
         density: 1000.0,
         cell_volume: vec![1e-6; builtin.grid().len()],
         fluid_fraction_floor: 1.0,
+        return_flow: false,
         forcing: None,
     };
     let mut c = Coupler::new(world, fluid, settings, 0);

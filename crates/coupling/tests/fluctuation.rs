@@ -100,6 +100,7 @@ fn coupler(world: World, dt: f64, exchange: u64) -> Coupler<Frozen> {
         density: 1000.0,
         cell_volume: vec![1.0; cells],
         fluid_fraction_floor: 1.0,
+        return_flow: false,
         forcing: None,
     };
     Coupler::new(world, Frozen(profile), settings, exchange)

@@ -2,8 +2,10 @@
 //! `sheetflow validate coupling`): the two-way column through a packed bed against Ergun's
 //! equation (tolerance 0.2: two fits to packed-bed data that differ by up to 16 % at the bed's
 //! fluid fraction) and a grain settling through the two-way column against the drag law's
-//! closed form (2e-3: the half-step velocity and the grain's own volume), each stated where
-//! the check is built. Regression guard for a column whose grains saw the wrong fluid
+//! closed form (2e-3: the half-step velocity and the grain's own volume), and a uniform
+//! suspension settling with the column's return flow against Richardson & Zaki (0.05: Di
+//! Felice's fit in form A lies 1–3 % below their w_t α^2.39), each stated where the check is
+//! built. Regression guard for a column whose grains saw the wrong fluid
 //! fraction or velocity inside the bed.
 
 use coupling::verification;
@@ -40,4 +42,12 @@ fn flow_through_a_packed_bed_follows_ergun() {
 #[test]
 fn a_grain_settling_through_the_two_way_column_reaches_the_closed_form_speed() {
     assert_all(verification::settling_in_column());
+}
+
+/// Four fluid fractions, 0.6 to 0.9.
+#[test]
+fn a_uniform_suspension_settles_at_the_richardson_zaki_speed() {
+    let checks = verification::hindered_settling();
+    assert_eq!(checks.len(), 4);
+    assert_all(checks);
 }

@@ -30,6 +30,20 @@ pub trait FluidField: Sync {
     fn fluid_fraction(&self, _particle: usize, _position: &Vec3, _time: f64) -> f64 {
         1.0
     }
+
+    /// Whether the field exerts a pressure force beyond buoyancy ([`FluidField::pressure_force`]);
+    /// asked once per step, so that a field without one costs nothing.
+    fn has_pressure_force(&self) -> bool {
+        false
+    }
+
+    /// The force in N of the fluid's pressure beyond the hydrostatic (whose part is the
+    /// buoyancy of eq. 1) on the particle at `position`: −V ∇p′, e.g. the vertical pressure
+    /// gradient that carries the drag of a settling suspension in a two-way column. Only
+    /// asked for when [`FluidField::has_pressure_force`] says so.
+    fn pressure_force(&self, _particle: usize, _position: &Vec3, _time: f64) -> Vec3 {
+        Vec3::zeros()
+    }
 }
 
 /// Still water (or no fluid at all): zero velocity and acceleration everywhere.

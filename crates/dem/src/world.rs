@@ -953,6 +953,7 @@ fn particle_forces<L: ContactLaw>(
     let (dt, time, props) = (config.dt, view.time, config.fluid);
     let needs_fluid = props.needs_field();
     let hindered = props.drag.is_hindered();
+    let pressure = needs_fluid && fluid.has_pressure_force();
     let damping = config.background_damping;
     let shake = view.shaking.map(|s| {
         let phase = 2.0 * std::f64::consts::PI * (time - s.start_time) / s.period;
@@ -1016,6 +1017,9 @@ fn particle_forces<L: ContactLaw>(
                     f += props.drag_force(k, &u, &body.velocity(), alpha);
                     if props.inertia_force {
                         f += fluid.acceleration(p, &body.position(), time) * k.fluid_inertia_factor;
+                    }
+                    if pressure {
+                        f += fluid.pressure_force(p, &body.position(), time);
                     }
                 }
                 if damping > 0.0 {

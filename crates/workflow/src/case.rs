@@ -231,11 +231,15 @@ pub struct CouplingSpec {
     /// How the two-way column's k–ε treats the fluid inside the bed: "damped" (default: the
     /// eddy viscosity damped to zero as the fluid fraction falls to
     /// `coupling.packed_fluid_fraction`) or "free" (k–ε with the fluid fraction in its terms
-    /// only); docs/physics.md §5.
+    /// only); docs/physics.md §8.
     pub bed_mixing: BedMixingName,
     /// The fluid fraction of the packed bed, where "damped" mixing stops (default 0.4, the
-    /// settled beds' interior, docs/physics.md §5).
+    /// settled beds' interior, docs/physics.md §8).
     pub packed_fluid_fraction: f64,
+    /// Two-way: the fluid's vertical return flow (no net volume through any horizontal plane
+    /// of the closed column) and the pressure gradient that carries the grains' vertical drag
+    /// (default true: what makes a suspension settle hindered, docs/physics.md §8).
+    pub return_flow: bool,
 }
 
 /// How the two-way column's k–ε treats the fluid inside the bed.
@@ -270,6 +274,7 @@ impl Default for CouplingSpec {
             bed_cell: 1.0,
             bed_mixing: BedMixingName::Damped,
             packed_fluid_fraction: 0.4,
+            return_flow: true,
         }
     }
 }

@@ -539,6 +539,7 @@ fn run_from(
             .collect(),
         fluid_fraction_floor: case.coupling.fluid_fraction_floor,
         forcing: column.forcing().copied(),
+        return_flow: case.coupling.return_flow,
     };
     let cells = column.grid().len();
     let begin = Begin {
