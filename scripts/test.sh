@@ -7,7 +7,8 @@
 # engine's verification and guard tests, tests/cli.rs against the release binary), and
 # `sheetflow validate dem` and `sheetflow validate coupling`, whose tables end with
 # "N passed, 0 failed"; then the fluid
-# column's cross-check against OpenFOAM on the paper's flow (oscillatory, laminar, steady),
+# column's cross-check against OpenFOAM on the paper's flow (oscillatory, laminar, steady,
+# and over a bed held in place: the two-way terms OpenFOAM has),
 # each of which exits non-zero beyond its tolerances. The installers put OpenFOAM in place,
 # and VTK's Python, so the tests that need them are required to run (SHEETFLOW_REQUIRE_OPENFOAM,
 # SHEETFLOW_REQUIRE_VTK), not skipped.
@@ -41,7 +42,7 @@ echo "== sheetflow validate dem"
 echo "== sheetflow validate coupling"
 "$sheetflow" validate coupling
 
-for mode in "" --laminar --steady; do
+for mode in "" --laminar --steady --two-way; do
     echo "== sheetflow validate fluid cases/column.toml $mode"
     "$sheetflow" validate fluid cases/column.toml $mode
 done

@@ -3,7 +3,7 @@
 //! compared over the last period: velocity and k profiles at evenly spaced phases, and the
 //! bed shear of every step (friction factor, phase lead).
 
-use crate::openfoam::case::{ColumnCase, ColumnResult, InitialState};
+use crate::openfoam::case::{cell_zones, implicit_sink, ColumnCase, ColumnResult, Extras, InitialState};
 use crate::openfoam::{FoamError, Installation};
 use column::{Closure, Column, Forcing};
 use std::f64::consts::PI;
@@ -21,6 +21,20 @@ pub struct Setup {
     pub steps_per_period: usize,
     /// Phases compared in the last period (8: every 45°); must divide the steps.
     pub phases: usize,
+    /// A fixed implicit momentum sink −S u per cell, S in 1/s, in both models (the two-way
+    /// terms OpenFOAM has: a bed's linearised drag, fluid fraction 1); empty for none.
+    pub sinks: Vec<f64>,
+}
+
+impl Setup {
+    /// The built-in column as it starts, with the sinks in place.
+    pub fn builtin(&self) -> Column {
+        let mut column = self.column.clone();
+        if !self.sinks.is_empty() {
+            column.set_sources(&vec![0.0; self.sinks.len()], &self.sinks);
+        }
+        column
+    }
 }
 
 /// The velocity and k of both models at one phase of the last period.
@@ -191,7 +205,29 @@ pub fn run(setup: &Setup, foam: &Installation, dir: &Path, timeout: Duration) ->
         "whole steps per phase and at least one period"
     );
     let case = foam_case(setup);
-    case.write(dir)?;
+    let sources: String = setup
+        .sinks
+        .iter()
+        .enumerate()
+        .filter(|(_, &s)| s > 0.0)
+        .map(|(i, &s)| implicit_sink(i, s))
+        .collect();
+    case.write_with(
+        dir,
+        &Extras {
+            sources,
+            ..Extras::default()
+        },
+    )?;
+    let zones = dir.join("system/topoSetDict");
+    if setup.sinks.is_empty() {
+        let _ = std::fs::remove_file(&zones);
+    } else {
+        std::fs::write(&zones, cell_zones(&case.grid)).map_err(|error| FoamError::Io {
+            path: zones.clone(),
+            error,
+        })?;
+    }
     let result = case.run(foam, dir, timeout)?;
     Ok(compare(setup, &case, &result))
 }
@@ -203,7 +239,7 @@ pub fn compare(setup: &Setup, case: &ColumnCase, result: &ColumnResult) -> Compa
     };
     let turbulent = matches!(case.closure, Closure::KEpsilon(_));
     let started = Instant::now();
-    let mut column = setup.column.clone();
+    let mut column = setup.builtin();
     let (n, last) = (setup.steps_per_period, setup.periods - 1);
     let every = n / setup.phases;
     let mut builtin_shear = Vec::with_capacity(n);

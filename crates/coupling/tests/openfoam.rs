@@ -54,6 +54,7 @@ fn paper_column_agrees_with_pimple_foam() {
         periods: 3,
         steps_per_period: 400,
         phases: 8,
+        sinks: Vec::new(),
     };
     let c = crosscheck::run(&setup, &foam, dir.path(), TIMEOUT).unwrap();
     eprintln!(
@@ -98,6 +99,7 @@ fn laminar_columns_follow_stokes() {
         periods: 2,
         steps_per_period: 800,
         phases: 8,
+        sinks: Vec::new(),
     };
     let dir = tempfile::tempdir().unwrap();
     let c = crosscheck::run(&setup, &foam, dir.path(), TIMEOUT).unwrap();
@@ -193,6 +195,7 @@ fn small_case() -> ColumnCase {
         periods: 1,
         steps_per_period: 8,
         phases: 8,
+        sinks: Vec::new(),
     })
 }
 

@@ -37,6 +37,10 @@ pub enum Mode {
     Steady,
     /// Both models over grids and time steps.
     Sweep,
+    /// The case's flow over a bed held in place, as a fixed drag sink in the cells of the
+    /// bed: the two-way terms OpenFOAM has (drag, fluid fraction 1), built-in against
+    /// pimpleFoam with its porosity sources.
+    TwoWay,
 }
 
 /// One figure held against its tolerance.
@@ -164,7 +168,9 @@ pub fn run(
     let foam = Installation::locate()?;
     let timeout = Duration::from_secs_f64(case.crosscheck.timeout);
     let report = match mode {
-        Mode::Oscillatory | Mode::Laminar => oscillatory(case, flow, mode, out, case_dir, &foam, timeout, progress)?,
+        Mode::Oscillatory | Mode::Laminar | Mode::TwoWay => {
+            oscillatory(case, flow, mode, out, case_dir, &foam, timeout, progress)?
+        }
         Mode::Steady => steady(case, flow, out, &foam, timeout, progress)?,
         Mode::Sweep => sweep(case, flow, out, &foam, timeout, progress)?,
     };
@@ -172,6 +178,26 @@ pub fn run(
     write_atomically(&out.join("report.md"), report.markdown().as_bytes())?;
     Ok(report)
 }
+
+/// The two-way cross-check's bed held in place: in the cells whose centre lies within
+/// [`HELD_BED_DEPTH`] d_m of the column's bottom, the linear (Darcy) term of Ergun's drag of a
+/// bed of d_m spheres at `coupling.packed_fluid_fraction` α_p, S = 150 ν (1 − α_p)²/(α_p³ d_m²)
+/// (1/s), a sink −S u of the fluid's momentum; none above. Both models take the same sink.
+fn held_bed_sinks(case: &Case, grid: &column::Grid) -> Vec<f64> {
+    let (d, a, nu) = (
+        case.mean_diameter(),
+        case.coupling.packed_fluid_fraction,
+        case.fluid.kinematic_viscosity,
+    );
+    let sink = 150.0 * nu * (1.0 - a).powi(2) / (a.powi(3) * d * d);
+    grid.centres
+        .iter()
+        .map(|&y| if y < HELD_BED_DEPTH * d { sink } else { 0.0 })
+        .collect()
+}
+
+/// The depth of the two-way cross-check's held bed, in d_m.
+const HELD_BED_DEPTH: f64 = 3.0;
 
 /// Stokes' second problem: u = U_max [sin ωt − e^(−y/δ) sin(ωt − y/δ)], δ = √(2ν/ω).
 fn stokes(u_max: f64, period: f64, nu: f64) -> impl Fn(f64, f64) -> f64 {
@@ -278,11 +304,17 @@ fn oscillatory(
         crate::flow::build_column(case, flow)
     };
     let laminar = matches!(column.closure(), Closure::Laminar);
+    let sinks = if mode == Mode::TwoWay {
+        held_bed_sinks(case, column.grid())
+    } else {
+        Vec::new()
+    };
     let setup = Setup {
         column,
         periods: flow.periods,
         steps_per_period: flow.steps_per_period,
         phases: x.phases,
+        sinks,
     };
     let cells = setup.column.grid().len();
     progress.note(&format!(
@@ -466,7 +498,7 @@ fn time_step_change(setup: &Setup, c: &Comparison) -> f64 {
     let Some(&Forcing::Oscillatory { period, .. }) = setup.column.forcing() else {
         return 0.0;
     };
-    let mut column = setup.column.clone();
+    let mut column = setup.builtin();
     let n = 2 * setup.steps_per_period;
     let (every, last) = (n / setup.phases, (setup.periods - 1) * n);
     let dt = period / n as f64;
@@ -801,6 +833,7 @@ fn sweep(
             periods: flow.periods,
             steps_per_period: steps,
             phases,
+            sinks: Vec::new(),
         };
         let c = crosscheck::run(&setup, foam, &out.join(format!("openfoam-{cells}-{steps}")), timeout)?;
         progress.note(&format!(
@@ -976,6 +1009,7 @@ pub fn default_out(case: &Case, mode: Mode) -> PathBuf {
         Mode::Laminar => "-laminar",
         Mode::Steady => "-steady",
         Mode::Sweep => "-sweep",
+        Mode::TwoWay => "-two-way",
     };
     PathBuf::from("output").join(format!("validate-fluid-{}{suffix}", case.name()))
 }

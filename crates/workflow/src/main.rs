@@ -205,6 +205,10 @@ enum Validate {
         /// against wall time.
         #[arg(long)]
         sweep: bool,
+        /// The flow over a bed held in place (a fixed drag sink in its cells, fluid fraction
+        /// 1): the two-way terms OpenFOAM has, built-in against pimpleFoam.
+        #[arg(long, conflicts_with_all = ["laminar", "steady", "sweep"])]
+        two_way: bool,
         /// Folder for the report (default: output/validate-fluid-<case>[-mode]).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -390,6 +394,7 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                     laminar,
                     steady,
                     sweep,
+                    two_way,
                     out,
                 },
         } => {
@@ -401,10 +406,11 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                     path.display()
                 );
             };
-            let mode = match (laminar, steady, sweep) {
-                (true, _, _) => Mode::Laminar,
-                (_, true, _) => Mode::Steady,
-                (_, _, true) => Mode::Sweep,
+            let mode = match (laminar, steady, sweep, two_way) {
+                (true, ..) => Mode::Laminar,
+                (_, true, ..) => Mode::Steady,
+                (_, _, true, _) => Mode::Sweep,
+                (.., true) => Mode::TwoWay,
                 _ => Mode::Oscillatory,
             };
             let out = out.unwrap_or_else(|| fluid_check::default_out(&case, mode));

@@ -395,6 +395,9 @@ impl ColumnCase {
         let started = std::time::Instant::now();
         foam.run("blockMesh", &[], dir, timeout)?;
         let centres = mesh_centres(foam, dir, &self.grid, timeout)?;
+        if dir.join("system/topoSetDict").exists() {
+            foam.run("topoSet", &[], dir, timeout)?;
+        }
         let Elapsed {
             seconds: solver_seconds,
         } = foam.run("pimpleFoam", &[], dir, timeout)?;
@@ -652,4 +655,40 @@ mod tests {
         let e = fill("column/0/U", "/* c */\nx\n@y@", &[]).unwrap_err().to_string();
         assert!(e.contains("openfoam/column/0/U, line 3") && e.contains("@y@"), "{e}");
     }
+}
+
+/// A topoSetDict that puts each cell of `grid` in its own cellZone `cell<i>` (boxes between
+/// the faces, shrunk by a hundredth of the cell so that no face is ambiguous), for per-cell
+/// sources.
+pub fn cell_zones(grid: &Grid) -> String {
+    let mut actions = String::new();
+    for i in 0..grid.len() {
+        let pad = 0.01 * grid.width(i);
+        let (lo, hi) = (grid.faces[i] + pad, grid.faces[i + 1] - pad);
+        let _ = write!(
+            actions,
+            "    {{ name cell{i}; type cellSet; action new; source boxToCell; box (-1 {} -1) (1 {} 1); }}\n    \
+             {{ name cell{i}; type cellZoneSet; action new; source setToCellZone; set cell{i}; }}\n",
+            num(lo),
+            num(hi)
+        );
+    }
+    format!(
+        "FoamFile\n{{\n    version 2.0;\n    format ascii;\n    class dictionary;\n    object topoSetDict;\n}}\n\n\
+         actions\n(\n{actions});\n"
+    )
+}
+
+/// The fvOptions entry of an implicit momentum sink −S u in cell `i` (its cellZone of
+/// [`cell_zones`]), S in 1/s: `explicitPorositySource` with a fixedCoeff α = S, which
+/// pimpleFoam solves implicitly.
+pub fn implicit_sink(i: usize, sink: f64) -> String {
+    let a = num(sink);
+    format!(
+        "implicitDrag{i}\n{{\n    type explicitPorositySource;\n    selectionMode cellZone;\n    cellZone cell{i};\n    \
+         explicitPorositySourceCoeffs\n    {{\n        selectionMode cellZone;\n        cellZone cell{i};\n        \
+         type fixedCoeff;\n        active yes;\n        fixedCoeffCoeffs\n        {{\n            alpha ({a} {a} {a});\n            \
+         beta (0 0 0);\n            rhoRef 1;\n            coordinateSystem\n            {{\n                \
+         origin (0 0 0);\n                e1 (1 0 0);\n                e2 (0 1 0);\n            }}\n        }}\n    }}\n}}\n"
+    )
 }

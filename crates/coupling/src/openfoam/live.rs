@@ -19,7 +19,7 @@
 //! Either way a solver that exits, hangs past the timeout or writes something unreadable
 //! stops the run with a [`FoamError`] that says so.
 
-use super::case::{num, time_folders, ColumnCase, Extras, WIDTH};
+use super::case::{cell_zones, implicit_sink, num, time_folders, ColumnCase, Extras, WIDTH};
 use super::fields::{parse_probes, read_field};
 use super::{excerpt, FoamError, Installation};
 use crate::coupler::{CouplingError, FluidSolver, FluidSources};
@@ -400,15 +400,7 @@ impl FoamFluid {
                 num(explicit)
             );
             if s.implicit[i] > 0.0 && !socket {
-                let a = num(s.implicit[i]);
-                let _ = write!(
-                    text,
-                    "implicitDrag{i}\n{{\n    type explicitPorositySource;\n    selectionMode cellZone;\n    cellZone cell{i};\n    \
-                     explicitPorositySourceCoeffs\n    {{\n        selectionMode cellZone;\n        cellZone cell{i};\n        \
-                     type fixedCoeff;\n        active yes;\n        fixedCoeffCoeffs\n        {{\n            alpha ({a} {a} {a});\n            \
-                     beta (0 0 0);\n            rhoRef 1;\n            coordinateSystem\n            {{\n                \
-                     origin (0 0 0);\n                e1 (1 0 0);\n                e2 (0 1 0);\n            }}\n        }}\n    }}\n}}\n"
-                );
+                text.push_str(&implicit_sink(i, s.implicit[i]));
             }
         }
         Ok(text)
@@ -417,23 +409,7 @@ impl FoamFluid {
     /// A topoSetDict that puts each cell in its own cellZone `cell<i>` (boxes between the
     /// faces, shrunk by a hundredth of the cell so that no face is ambiguous).
     fn topo_set(&self) -> String {
-        let g = &self.case.grid;
-        let mut actions = String::new();
-        for i in 0..g.len() {
-            let pad = 0.01 * g.width(i);
-            let (lo, hi) = (g.faces[i] + pad, g.faces[i + 1] - pad);
-            let _ = write!(
-                actions,
-                "    {{ name cell{i}; type cellSet; action new; source boxToCell; box (-1 {} -1) (1 {} 1); }}\n    \
-                 {{ name cell{i}; type cellZoneSet; action new; source setToCellZone; set cell{i}; }}\n",
-                num(lo),
-                num(hi)
-            );
-        }
-        format!(
-            "FoamFile\n{{\n    version 2.0;\n    format ascii;\n    class dictionary;\n    object topoSetDict;\n}}\n\n\
-             actions\n(\n{actions});\n"
-        )
+        cell_zones(&self.case.grid)
     }
 
     /// Reads the latest written time (file mode).
