@@ -644,19 +644,6 @@ fn read_times(dir: &Path, cells: usize, turbulent: bool, program: &str) -> Resul
         .collect()
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_template_mark_is_filled_or_refused() {
-        let filled = fill("t", "/* @x@ in the header */ a @x@ b", &[("x", "1".into())]).unwrap();
-        assert_eq!(filled, "/* 1 in the header */ a 1 b");
-        let e = fill("column/0/U", "/* c */\nx\n@y@", &[]).unwrap_err().to_string();
-        assert!(e.contains("openfoam/column/0/U, line 3") && e.contains("@y@"), "{e}");
-    }
-}
-
 /// A topoSetDict that puts each cell of `grid` in its own cellZone `cell<i>` (boxes between
 /// the faces, shrunk by a hundredth of the cell so that no face is ambiguous), for per-cell
 /// sources.
@@ -691,4 +678,17 @@ pub fn implicit_sink(i: usize, sink: f64) -> String {
          beta (0 0 0);\n            rhoRef 1;\n            coordinateSystem\n            {{\n                \
          origin (0 0 0);\n                e1 (1 0 0);\n                e2 (0 1 0);\n            }}\n        }}\n    }}\n}}\n"
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_template_mark_is_filled_or_refused() {
+        let filled = fill("t", "/* @x@ in the header */ a @x@ b", &[("x", "1".into())]).unwrap();
+        assert_eq!(filled, "/* 1 in the header */ a 1 b");
+        let e = fill("column/0/U", "/* c */\nx\n@y@", &[]).unwrap_err().to_string();
+        assert!(e.contains("openfoam/column/0/U, line 3") && e.contains("@y@"), "{e}");
+    }
 }
