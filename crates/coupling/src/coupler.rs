@@ -10,7 +10,9 @@
 //! The fluid is a [`FluidSolver`]: the built-in column in process ([`BuiltinFluid`]), or
 //! OpenFOAM in a separate process.
 
-use crate::exchange::{eddy_lifetime, BedView, ColumnField, ExchangeError, Profile, ReturnFlow, Sources, Stamp};
+use crate::exchange::{
+    eddy_lifetime, BedView, ColumnField, ExchangeError, Kernel, Profile, ReturnFlow, Sources, Stamp,
+};
 use crate::openfoam::FoamError;
 use crate::trace::Trace;
 use column::{Column, ColumnState, Eddies, Fluctuation, Forcing};
@@ -168,6 +170,8 @@ pub struct Settings {
     /// Two-way: the fluid's vertical return flow and its pressure gradient on the grains
     /// ([`ReturnFlow`]).
     pub return_flow: bool,
+    /// Two-way: the weights by which grains and cells exchange.
+    pub kernel: Kernel,
 }
 
 /// Wall time per stage, s.
@@ -374,7 +378,8 @@ impl<F: FluidSolver> Coupler<F> {
                     .zip(&state.class)
                     .zip(&self.drag)
                     .map(|((x, &c), d)| (x.y - bottom, radius[c as usize].radius, *d));
-                self.sources.add_step(&self.profile.faces, grains, dt);
+                self.sources
+                    .add_step(&self.profile.faces, self.settings.kernel, grains, dt);
                 exchange_seconds += t.elapsed().as_secs_f64();
             }
         }
@@ -409,6 +414,7 @@ impl<F: FluidSolver> Coupler<F> {
             faces,
             &self.settings.cell_volume,
             &self.fluid_fraction,
+            self.settings.kernel,
             grains(&self.world, self.settings.bottom)
                 .zip(&velocity)
                 .map(|((y, r), &w)| (y, r, w, 0.0)),
@@ -417,6 +423,7 @@ impl<F: FluidSolver> Coupler<F> {
             fluid_fraction: &self.fluid_fraction,
             radii: &self.radii,
             return_flow: (&still.velocity, &[]),
+            kernel: self.settings.kernel,
         };
         let field = field(&self.profile, &self.settings, self.eddies.as_ref(), Some(moving));
         self.world.drag(&field, &mut self.drag);
@@ -425,6 +432,7 @@ impl<F: FluidSolver> Coupler<F> {
             faces,
             &self.settings.cell_volume,
             &self.fluid_fraction,
+            self.settings.kernel,
             grains(&self.world, self.settings.bottom)
                 .zip(velocity.iter().zip(&drag))
                 .map(|((y, r), (&w, &f))| (y, r, w, f)),
@@ -488,6 +496,7 @@ fn bed<'a>(
         fluid_fraction,
         radii,
         return_flow: (&return_flow.velocity, &return_flow.gradient),
+        kernel: settings.kernel,
     })
 }
 

@@ -150,6 +150,36 @@ pub struct ColumnField<'a> {
     pub bed: Option<BedView<'a>>,
 }
 
+/// How a two-way run's grains and the cells of the column through the bed exchange: by
+/// which weights a grain sees the cells' velocity, k and fluid fraction, and hands its drag
+/// back to them. The fluid fraction itself always comes from the grains' volume in each cell
+/// (slices, [`shares`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kernel {
+    /// The cell that holds the grain's centre, both ways (the particle centroid method,
+    /// CFDEMcoupling's "centre"): each cell's fluid balances the grains centred in it, an
+    /// exchange that damps every velocity pattern of the cells.
+    Centre,
+    /// The grain's volume in each cell, both ways (CFDEMcoupling's "divided" for the
+    /// force): symmetric, but a velocity pattern no grain's volume average sees (a cell-to-
+    /// cell swing under grains larger than a cell) is left undamped and undetermined.
+    Volume,
+}
+
+impl Kernel {
+    /// Calls `weight(cell, w)` for each cell between `faces` that a grain of radius `r`
+    /// centred `y` (m above the column's bottom) exchanges with, the weights summing to one.
+    pub fn weights(&self, faces: &[f64], y: f64, r: f64, mut weight: impl FnMut(usize, f64)) {
+        match self {
+            Kernel::Volume => shares(faces, y, r, weight),
+            Kernel::Centre => {
+                let n = faces.len() - 1;
+                weight(faces.partition_point(|&f| f <= y).saturating_sub(1).min(n - 1), 1.0);
+            }
+        }
+    }
+}
+
 /// What a two-way run's grains see of the column through the bed: each cell's velocity, k
 /// and fluid fraction averaged over the grain's volume, with the weights (the grain's volume
 /// in each cell) by which its drag is handed back to the cells ([`shares`]). Sampling and
@@ -170,6 +200,8 @@ pub struct BedView<'a> {
     /// −∂p′/∂y per cell that carries the grains' vertical drag, N/m³ ([`ReturnFlow`]); both
     /// empty where the return flow is off.
     pub return_flow: (&'a [f64], &'a [f64]),
+    /// The weights of the exchange.
+    pub kernel: Kernel,
 }
 
 /// The fluid's vertical motion in a two-way column whose bottom is closed (docs/physics.md
@@ -195,16 +227,15 @@ impl ReturnFlow {
         faces: &[f64],
         cell_volume: &[f64],
         alpha: &[f64],
+        kernel: Kernel,
         grains: impl Iterator<Item = (f64, f64, f64, f64)>,
     ) -> Self {
         let n = cell_volume.len();
         let (mut flux, mut drag) = (vec![0.0; n], vec![0.0; n]);
         for (y, r, w, f) in grains {
             let volume = 4.0 / 3.0 * PI * r * r * r;
-            shares(faces, y, r, |i, share| {
-                flux[i] += share * volume * w;
-                drag[i] += share * f;
-            });
+            shares(faces, y, r, |i, share| flux[i] += share * volume * w);
+            kernel.weights(faces, y, r, |i, share| drag[i] += share * f);
         }
         ReturnFlow {
             velocity: (0..n).map(|i| -flux[i] / (alpha[i] * cell_volume[i])).collect(),
@@ -218,14 +249,15 @@ impl BedView<'_> {
     /// centred `y` (m) above the column's bottom.
     pub fn average(&self, faces: &[f64], values: &[f64], particle: usize, y: f64) -> f64 {
         let mut sum = 0.0;
-        shares(faces, y, self.radii[particle], |i, w| sum += w * values[i]);
+        self.kernel
+            .weights(faces, y, self.radii[particle], |i, w| sum += w * values[i]);
         sum
     }
 
     /// Two fields averaged as [`BedView::average`] averages one, in one pass over the cells.
     pub fn average_two(&self, faces: &[f64], (a, b): (&[f64], &[f64]), particle: usize, y: f64) -> (f64, f64) {
         let mut sum = (0.0, 0.0);
-        shares(faces, y, self.radii[particle], |i, w| {
+        self.kernel.weights(faces, y, self.radii[particle], |i, w| {
             sum.0 += w * a[i];
             sum.1 += w * b[i];
         });
@@ -362,10 +394,17 @@ impl Sources {
     }
 
     /// Adds one DEM step of length `dt`: each grain's drag coefficient β and interaction
-    /// force F with its height above the column's bottom and radius.
-    pub fn add_step(&mut self, faces: &[f64], grains: impl Iterator<Item = (f64, f64, (f64, Vec3))>, dt: f64) {
+    /// force F with its height above the column's bottom and radius, handed to the cells by
+    /// `kernel`'s weights.
+    pub fn add_step(
+        &mut self,
+        faces: &[f64],
+        kernel: Kernel,
+        grains: impl Iterator<Item = (f64, f64, (f64, Vec3))>,
+        dt: f64,
+    ) {
         for (y, r, (beta, force)) in grains {
-            shares(faces, y, r, |i, w| {
+            kernel.weights(faces, y, r, |i, w| {
                 self.impulse[i] += w * force.x * dt;
                 self.beta_time[i] += w * beta * dt;
             });

@@ -11,7 +11,7 @@
 //!   return flow, at fluid fractions 0.6–0.9, against Richardson & Zaki's w_t αⁿ.
 
 use crate::coupler::{BuiltinFluid, Coupler, Mode, Settings};
-use crate::exchange::{shares, BedView, ColumnField, Profile, Sources, Stamp};
+use crate::exchange::{shares, BedView, ColumnField, Kernel, Profile, Sources, Stamp};
 use column::{Closure, Column, Drive, Forcing, Grid};
 use dem::bed::{grid_bed, settle, GridLayout, SettleCriteria};
 use dem::verification::Check;
@@ -22,6 +22,9 @@ use std::f64::consts::PI;
 pub fn all() -> Vec<Check> {
     [ergun(), settling_in_column(), hindered_settling()].concat()
 }
+
+/// The exchange of the coupled cases (`coupling.kernel`'s default).
+const KERNEL: Kernel = Kernel::Centre;
 
 const D: f64 = 5.15e-3;
 const SIGMA: f64 = 1318.0;
@@ -163,6 +166,7 @@ pub fn ergun() -> Vec<Check> {
                     fluid_fraction: &alpha,
                     radii: &radii,
                     return_flow: (&[], &[]),
+                    kernel: KERNEL,
                 }),
             };
             let drag = positions.iter().enumerate().map(|(p, x)| {
@@ -172,7 +176,7 @@ pub fn ergun() -> Vec<Check> {
             });
             sources.clear();
             let grains = drag;
-            sources.add_step(&grid.faces, grains, 1.0);
+            sources.add_step(&grid.faces, KERNEL, grains, 1.0);
             let (explicit, implicit) = sources.column_source(&cell_volume, RHO, &profile.u);
             column.set_sources(&explicit, &implicit);
             column.step(0.05);
@@ -230,6 +234,7 @@ pub fn settling_in_column() -> Vec<Check> {
         cell_volume: (0..grid.len()).map(|i| grid.width(i) * length * width).collect(),
         fluid_fraction_floor: 0.2,
         return_flow: false,
+        kernel: KERNEL,
         forcing: None,
     };
     let mut coupler = Coupler::new(world, BuiltinFluid::new(column, 1, 10.0 * dt), settings, 0);
@@ -316,6 +321,7 @@ pub fn hindered_settling() -> Vec<Check> {
             cell_volume: (0..grid.len()).map(|i| grid.width(i) * plan * plan).collect(),
             fluid_fraction_floor: 0.05,
             return_flow: true,
+            kernel: KERNEL,
             forcing: None,
         };
         let mut coupler = Coupler::new(world, BuiltinFluid::new(column, 1, 10.0 * dt), settings, 0);

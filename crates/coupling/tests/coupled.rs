@@ -96,6 +96,7 @@ fn coupler(mode: Mode, floor: f64) -> Coupler<BuiltinFluid> {
             .collect(),
         fluid_fraction_floor: floor,
         return_flow: false,
+        kernel: coupling::exchange::Kernel::Volume,
         forcing: None,
     };
     Coupler::new(world, BuiltinFluid::new(column, 1, interval), settings, 0)
@@ -139,6 +140,7 @@ fn bed_coupler() -> Coupler<BuiltinFluid> {
             .collect(),
         fluid_fraction_floor: 0.05,
         return_flow: false,
+        kernel: coupling::exchange::Kernel::Centre,
         forcing: Some(forcing),
     };
     Coupler::new(world, BuiltinFluid::new(column, 1, interval), settings, 0)
@@ -169,6 +171,7 @@ fn momentum_handed_to_the_fluid_is_minus_the_grains_drag_and_added_mass_in_a_bed
                 fluid_fraction: &alpha,
                 radii: &radii,
                 return_flow: (&[], &[]),
+                kernel: coupling::exchange::Kernel::Centre,
             }),
         };
         let mut impulse = 0.0;
@@ -254,6 +257,7 @@ fn foam_coupler(
             .collect(),
         fluid_fraction_floor: 1.0,
         return_flow: false,
+        kernel: coupling::exchange::Kernel::Volume,
         forcing: None,
     };
     Coupler::new(world, fluid, settings, 0)
@@ -433,6 +437,7 @@ fn socket_failure(solver: &str, timeout: std::time::Duration) -> String {
         cell_volume: vec![1e-6; builtin.grid().len()],
         fluid_fraction_floor: 1.0,
         return_flow: false,
+        kernel: coupling::exchange::Kernel::Volume,
         forcing: None,
     };
     let mut c = Coupler::new(world, fluid, settings, 0);

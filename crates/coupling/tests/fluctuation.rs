@@ -101,6 +101,7 @@ fn coupler(world: World, dt: f64, exchange: u64) -> Coupler<Frozen> {
         cell_volume: vec![1.0; cells],
         fluid_fraction_floor: 1.0,
         return_flow: false,
+        kernel: coupling::exchange::Kernel::Volume,
         forcing: None,
     };
     Coupler::new(world, Frozen(profile), settings, exchange)

@@ -351,7 +351,7 @@ pub fn terms(case: &Case, out: &Path, steps: u64, rounds: usize, progress: &Prog
                         .zip(&s.class)
                         .zip(&drag)
                         .map(|((x, &c), d)| (x.y - bottom, k[c as usize].radius, *d));
-                    sources.add_step(&faces, grains, config.dt);
+                    sources.add_step(&faces, coupling::exchange::Kernel::Volume, grains, config.dt);
                 }
             }
             *b = b.min(started.elapsed().as_secs_f64() * 1e9 / (steps as f64 * n as f64));

@@ -240,6 +240,20 @@ pub struct CouplingSpec {
     /// of the closed column) and the pressure gradient that carries the grains' vertical drag
     /// (default true: what makes a suspension settle hindered, docs/physics.md §8).
     pub return_flow: bool,
+    /// Two-way: how grains and cells exchange: "centre" (default: each grain with the cell of
+    /// its centre, both ways) or "volume" (with each cell by its volume in it, both ways);
+    /// the fluid fraction comes from the volume either way (docs/physics.md §8).
+    pub kernel: KernelName,
+}
+
+/// How a two-way run's grains and cells exchange.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum KernelName {
+    /// The cell of the grain's centre.
+    Centre,
+    /// The grain's volume in each cell.
+    Volume,
 }
 
 /// How the two-way column's k–ε treats the fluid inside the bed.
@@ -275,6 +289,7 @@ impl Default for CouplingSpec {
             bed_mixing: BedMixingName::Damped,
             packed_fluid_fraction: 0.4,
             return_flow: true,
+            kernel: KernelName::Centre,
         }
     }
 }

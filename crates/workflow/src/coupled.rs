@@ -19,6 +19,7 @@ use crate::snapshots;
 use anyhow::{bail, Context, Result};
 use column::{ColumnState, Eddies, Fluctuation};
 use coupling::coupler::{BuiltinFluid, Coupler, CouplingError, FluidSolver, Mode, Settings, StageTimes};
+use coupling::exchange::Kernel;
 use coupling::openfoam::case::{ColumnCase, InitialState};
 use coupling::openfoam::live::{FoamFluid, Launch, Transport};
 use coupling::openfoam::Installation;
@@ -540,6 +541,10 @@ fn run_from(
         fluid_fraction_floor: case.coupling.fluid_fraction_floor,
         forcing: column.forcing().copied(),
         return_flow: case.coupling.return_flow,
+        kernel: match case.coupling.kernel {
+            crate::case::KernelName::Centre => Kernel::Centre,
+            crate::case::KernelName::Volume => Kernel::Volume,
+        },
     };
     let cells = column.grid().len();
     let begin = Begin {
