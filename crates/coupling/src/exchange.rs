@@ -1,11 +1,13 @@
 //! What the DEM and the fluid exchange (docs/physics.md §5, issue "coupled runs"):
 //!
 //! - fluid → DEM: the locally averaged velocity profile u(y) and k(y) of the column at the
-//!   exchange ([`Profile`]), seen by the grains through [`ColumnField`] (linear between cell
-//!   centres, zero below the first centre, plus the paper's Monte Carlo fluctuation);
-//! - DEM → fluid (two-way only): the drag of the grains per fluid cell as a semi-implicit
-//!   source and the solid volume fraction per cell ([`Sources`]), each grain's share split
-//!   among the cells by the volume of the sphere in each.
+//!   exchange ([`Profile`]), seen by the grains through [`ColumnField`] (one-way: linear
+//!   between cell centres, zero below the first centre; two-way: by the [`Kernel`] from the
+//!   cells of the column through the bed, with their fluid fraction and the [`ReturnFlow`];
+//!   plus the paper's Monte Carlo fluctuation);
+//! - DEM → fluid (two-way only): the drag (and added mass) of the grains per fluid cell as a
+//!   semi-implicit source, handed to the cells by the [`Kernel`], and the solid volume per
+//!   cell ([`Sources`]) by the volume of each sphere in each cell.
 //!
 //! Both directions carry the time and the exchange number ([`Stamp`]); a receiver rejects
 //! a stale or out-of-order message with [`ExchangeError::OutOfOrder`].

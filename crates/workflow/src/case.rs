@@ -222,11 +222,8 @@ pub struct CouplingSpec {
     /// The smallest fluid fraction a two-way run hands the fluid (default 0.2).
     pub fluid_fraction_floor: f64,
     /// The thickness of the two-way column's cells inside the bed, in the reference diameter
-    /// d (default 1): the column reaches through the bed to the bed wall in cells this thick.
-    /// The grains see the column over their own volume and hand their drag back the same
-    /// way, so a cell much thinner than a grain holds velocity patterns no grain feels: at
-    /// d/2 the velocity swung from cell to cell inside the bed, at d it follows the bed
-    /// (docs/physics.md §5).
+    /// d (default 1): the column reaches through the bed to the bed wall in cells this thick,
+    /// each holding the volume of a layer of grains (docs/physics.md §8).
     pub bed_cell: f64,
     /// How the two-way column's k–ε treats the fluid inside the bed: "damped" (default: the
     /// eddy viscosity damped to zero as the fluid fraction falls to
