@@ -506,6 +506,47 @@ mod tests {
         assert!((slice_volume(0.0, r, 0.0, 1.0) - whole / 2.0).abs() < 1e-18);
     }
 
+    /// What a two-way grain sees: with the centre kernel the cell of its centre, with the
+    /// volume kernel the cells by its volume in each (a grain centred on a face sees the mean
+    /// of the two cells); the column's u as it is (form A's interstitial velocity, not u/α).
+    #[test]
+    fn a_two_way_grain_sees_the_cells_by_the_kernel() {
+        let profile = Profile {
+            stamp: Stamp { exchange: 0, time: 0.0 },
+            centres: vec![0.005, 0.015, 0.025],
+            faces: vec![0.0, 0.01, 0.02, 0.03],
+            u: vec![0.1, 0.3, 0.5],
+            k: vec![0.0; 3],
+            epsilon: vec![0.0; 3],
+            bed_shear: None,
+        };
+        let alpha = [0.4, 0.5, 0.9];
+        let radii = [0.004];
+        let field = |kernel| ColumnField {
+            profile: &profile,
+            bottom: 0.0,
+            fluctuation: None,
+            forcing: None,
+            bed: Some(BedView {
+                fluid_fraction: &alpha,
+                radii: &radii,
+                return_flow: (&[], &[]),
+                kernel,
+            }),
+        };
+        let on_face = Vec3::new(0.0, 0.02, 0.0);
+        let inside = Vec3::new(0.0, 0.013, 0.0);
+        let centre = field(Kernel::Centre);
+        assert_eq!(centre.velocity(0, &inside, 0.0).x, 0.3);
+        assert_eq!(centre.fluid_fraction(0, &inside, 0.0), 0.5);
+        let volume = field(Kernel::Volume);
+        assert!((volume.velocity(0, &on_face, 0.0).x - 0.4).abs() < 1e-12);
+        assert!((volume.fluid_fraction(0, &on_face, 0.0) - 0.7).abs() < 1e-12);
+        let mut sum = 0.0;
+        Kernel::Volume.weights(&profile.faces, 0.013, 0.004, |_, w| sum += w);
+        assert!((sum - 1.0).abs() < 1e-12);
+    }
+
     #[test]
     fn out_of_order_message_is_rejected() {
         let expected = Stamp {
