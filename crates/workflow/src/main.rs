@@ -215,6 +215,29 @@ enum Validate {
     },
 }
 
+/// `sheetflow validate NAME`: runs the verification suite `suite` on `threads`, prints its
+/// table and writes its report into `out` (default `output/validate-NAME`); fails when a
+/// check does.
+fn validate_suite(
+    name: &str,
+    suite: fn() -> Vec<dem::verification::Check>,
+    threads: Option<usize>,
+    out: Option<PathBuf>,
+) -> anyhow::Result<ExitCode> {
+    let started = std::time::Instant::now();
+    let checks = with_threads(threads, suite)?;
+    let table = validate::table(&checks);
+    let out = out.unwrap_or_else(|| PathBuf::from(format!("output/validate-{name}")));
+    validate::write_report(&out, name, &checks, &table, started.elapsed().as_secs_f64())?;
+    eprintln!("report written to {}", out.join("report.json").display());
+    print!("{table}");
+    Ok(if checks.iter().all(|c| c.passed()) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
 fn main() -> ExitCode {
     match execute(Cli::parse()) {
         Ok(code) => code,
@@ -365,28 +388,11 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Validate {
-            what: what @ (Validate::Dem { .. } | Validate::Coupling { .. }),
-        } => {
-            let (threads, out, suite, default): (_, _, fn() -> Vec<dem::verification::Check>, _) = match what {
-                Validate::Dem { threads, out } => (threads, out, dem::verification::all, "output/validate-dem"),
-                Validate::Coupling { threads, out } => {
-                    (threads, out, coupling::verification::all, "output/validate-coupling")
-                }
-                Validate::Fluid { .. } => unreachable!("matched above"),
-            };
-            let started = std::time::Instant::now();
-            let checks = with_threads(threads, suite)?;
-            let table = validate::table(&checks);
-            let out = out.unwrap_or_else(|| PathBuf::from(default));
-            validate::write_report(&out, &checks, &table, started.elapsed().as_secs_f64())?;
-            eprintln!("report written to {}", out.join("report.json").display());
-            print!("{table}");
-            Ok(if checks.iter().all(|c| c.passed()) {
-                ExitCode::SUCCESS
-            } else {
-                ExitCode::FAILURE
-            })
-        }
+            what: Validate::Dem { threads, out },
+        } => validate_suite("dem", dem::verification::all, threads, out),
+        Command::Validate {
+            what: Validate::Coupling { threads, out },
+        } => validate_suite("coupling", coupling::verification::all, threads, out),
         Command::Validate {
             what:
                 Validate::Fluid {

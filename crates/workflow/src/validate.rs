@@ -28,8 +28,9 @@ struct Report<'a> {
     checks: Vec<Row<'a>>,
 }
 
-/// Writes `report.json` and `report.md` into `dir`, atomically.
-pub fn write_report(dir: &Path, checks: &[Check], table: &str, wall_seconds: f64) -> Result<()> {
+/// Writes `report.json` and `report.md` of the suite `suite` ("dem", "coupling") into
+/// `dir`, atomically.
+pub fn write_report(dir: &Path, suite: &str, checks: &[Check], table: &str, wall_seconds: f64) -> Result<()> {
     let failed = checks.iter().filter(|c| !c.passed()).count();
     let report = Report {
         passed: checks.len() - failed,
@@ -49,7 +50,7 @@ pub fn write_report(dir: &Path, checks: &[Check], table: &str, wall_seconds: f64
             .collect(),
     };
     write_atomically(&dir.join("report.json"), &serde_json::to_vec_pretty(&report)?)?;
-    let markdown = format!("# sheetflow validate dem\n\n```\n{table}```\n");
+    let markdown = format!("# sheetflow validate {suite}\n\n```\n{table}```\n");
     write_atomically(&dir.join("report.md"), markdown.as_bytes())
 }
 
