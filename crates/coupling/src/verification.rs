@@ -213,31 +213,11 @@ pub fn ergun() -> Vec<Check> {
 pub fn settling_in_column() -> Vec<Check> {
     let (length, width) = (0.2, 0.2);
     let config = config(Domain::flume(length, width));
-    let dt = config.dt;
     let mut state = dem::ParticleState::default();
     state.push(0, Vec3::new(0.1, 0.25, 0.1));
     let world = World::new(config, small_grains(), state).expect("one grain");
     let grid = Grid::through_bed(0.01, D, 0.3, 1.0);
-    let column = Column::new(
-        grid.clone(),
-        NU,
-        Closure::Laminar,
-        Drive::Pressure(Forcing::Steady { gradient: 0.0 }),
-    );
-    let settings = Settings {
-        mode: Mode::TwoWay,
-        steps_per_exchange: 10,
-        bottom: 0.0,
-        fluctuation: None,
-        eddy_lifetime: 0.3,
-        density: RHO,
-        cell_volume: (0..grid.len()).map(|i| grid.width(i) * length * width).collect(),
-        fluid_fraction_floor: 0.2,
-        return_flow: false,
-        kernel: KERNEL,
-        forcing: None,
-    };
-    let mut coupler = Coupler::new(world, BuiltinFluid::new(column, 1, 10.0 * dt), settings, 0);
+    let mut coupler = still_column(world, &grid, length * width, false);
     let w = terminal_speed();
     while coupler.world.time() < 1.0 {
         coupler.exchange_step().expect("a lone grain settles");
@@ -253,6 +233,33 @@ pub fn settling_in_column() -> Vec<Check> {
         -coupler.world.state().velocity[0].y,
         2e-3,
     )]
+}
+
+/// `world` coupled two-way to a laminar column of still water on `grid` (its bottom at the
+/// bed wall) over a plan of `area` m², exchanging every 10 DEM steps, with or without the
+/// return flow.
+fn still_column(world: World, grid: &Grid, area: f64, return_flow: bool) -> Coupler<BuiltinFluid> {
+    let interval = 10.0 * world.config().dt;
+    let column = Column::new(
+        grid.clone(),
+        NU,
+        Closure::Laminar,
+        Drive::Pressure(Forcing::Steady { gradient: 0.0 }),
+    );
+    let settings = Settings {
+        mode: Mode::TwoWay,
+        steps_per_exchange: 10,
+        bottom: 0.0,
+        fluctuation: None,
+        eddy_lifetime: 0.3,
+        density: RHO,
+        cell_volume: (0..grid.len()).map(|i| grid.width(i) * area).collect(),
+        fluid_fraction_floor: 0.05,
+        return_flow,
+        kernel: KERNEL,
+        forcing: None,
+    };
+    Coupler::new(world, BuiltinFluid::new(column, 1, interval), settings, 0)
 }
 
 /// The terminal speed of a lone grain of d₁ in clear fluid under Di Felice's law, m/s: the
@@ -291,7 +298,6 @@ pub fn hindered_settling() -> Vec<Check> {
         let (side, layers) = (6usize, 30usize);
         let plan = side as f64 * s;
         let config = config(Domain::flume(plan, plan));
-        let dt = config.dt;
         let base = (0.1 / s).round() * s;
         let mut state = dem::ParticleState::default();
         for j in 0..layers {
@@ -305,26 +311,7 @@ pub fn hindered_settling() -> Vec<Check> {
         let world = World::new(config, small_grains(), state).expect("a suspension");
         let cells = ((base / s).round() as usize) + layers + 10;
         let grid = Grid::from_faces((0..=cells).map(|i| i as f64 * s).collect());
-        let column = Column::new(
-            grid.clone(),
-            NU,
-            Closure::Laminar,
-            Drive::Pressure(Forcing::Steady { gradient: 0.0 }),
-        );
-        let settings = Settings {
-            mode: Mode::TwoWay,
-            steps_per_exchange: 10,
-            bottom: 0.0,
-            fluctuation: None,
-            eddy_lifetime: 0.3,
-            density: RHO,
-            cell_volume: (0..grid.len()).map(|i| grid.width(i) * plan * plan).collect(),
-            fluid_fraction_floor: 0.05,
-            return_flow: true,
-            kernel: KERNEL,
-            forcing: None,
-        };
-        let mut coupler = Coupler::new(world, BuiltinFluid::new(column, 1, 10.0 * dt), settings, 0);
+        let mut coupler = still_column(world, &grid, plan * plan, true);
         while coupler.world.time() < 0.4 {
             coupler.exchange_step().expect("the suspension settles");
         }

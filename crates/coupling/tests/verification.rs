@@ -9,25 +9,11 @@
 //! fraction or velocity inside the bed.
 
 use coupling::verification;
-use dem::verification::Check;
+use dem::verification::{failures, Check};
 
 fn assert_all(checks: Vec<Check>) {
     assert!(!checks.is_empty());
-    let failed: Vec<String> = checks
-        .iter()
-        .filter(|c| !c.passed())
-        .map(|c| {
-            format!(
-                "{} / {}: expected {:.6e}, got {:.6e}, error {:.2e} > {:.1e}",
-                c.test,
-                c.quantity,
-                c.expected,
-                c.got,
-                c.relative_error(),
-                c.tolerance
-            )
-        })
-        .collect();
+    let failed = failures(&checks);
     assert!(failed.is_empty(), "failed checks:\n{}", failed.join("\n"));
 }
 

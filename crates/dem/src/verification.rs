@@ -59,6 +59,26 @@ impl Check {
     }
 }
 
+/// One line per failed check: scene, quantity, expected, got, error and tolerance (what a
+/// test prints when a suite fails).
+pub fn failures(checks: &[Check]) -> Vec<String> {
+    checks
+        .iter()
+        .filter(|c| !c.passed())
+        .map(|c| {
+            format!(
+                "{} / {}: expected {:.6e}, got {:.6e}, error {:.2e} > {:.1e}",
+                c.test,
+                c.quantity,
+                c.expected,
+                c.got,
+                c.relative_error(),
+                c.tolerance
+            )
+        })
+        .collect()
+}
+
 /// Every check of the suite.
 pub fn all() -> Vec<Check> {
     [

@@ -2,25 +2,11 @@
 //! engine against a closed form or a published result with the tolerance stated where the
 //! check is built (see the doc comment of each scene), and each must pass.
 
-use dem::verification::{self, Check};
+use dem::verification::{self, failures, Check};
 
 fn assert_all(checks: Vec<Check>) {
     assert!(!checks.is_empty());
-    let failed: Vec<String> = checks
-        .iter()
-        .filter(|c| !c.passed())
-        .map(|c| {
-            format!(
-                "{} / {}: expected {:.6e}, got {:.6e}, error {:.2e} > {:.1e}",
-                c.test,
-                c.quantity,
-                c.expected,
-                c.got,
-                c.relative_error(),
-                c.tolerance
-            )
-        })
-        .collect();
+    let failed = failures(&checks);
     assert!(failed.is_empty(), "failed checks:\n{}", failed.join("\n"));
 }
 
