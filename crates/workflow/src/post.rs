@@ -835,6 +835,17 @@ fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<V
     Ok(evidence)
 }
 
+/// The height (y/d) up to which the fluid fraction chart draws its (α, y/d) `points`:
+/// `margin` d above the highest point where α < 0.99, the top of the bed and of the grains
+/// above it in any profile.
+fn chart_top(points: impl Iterator<Item = (f64, f64)>, margin: f64) -> f64 {
+    points
+        .filter(|&(a, _)| a < 0.99)
+        .map(|(_, y)| y)
+        .fold(f64::NEG_INFINITY, f64::max)
+        + margin
+}
+
 /// The first output of a profile file written as time, phase, cell, height, value (the
 /// two-way column's fluid fraction): its (height, value) rows.
 fn first_profile(text: &str) -> Result<Vec<(f64, f64)>> {
@@ -969,6 +980,12 @@ fn fluid_fraction_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) ->
             Style::Points,
             0,
         ));
+    }
+    // Clear fluid above the bed is drawn up to a few d only: a grain thrown far up would
+    // otherwise stretch the height axis over empty layers (the CSV keeps them all).
+    let top = chart_top(series.iter().flat_map(|s| s.points.iter().copied()), 5.0);
+    for s in &mut series {
+        s.points.retain(|&(_, y)| y <= top);
     }
     charts::draw(
         &out.join("fluid_fraction.png"),
@@ -2306,6 +2323,14 @@ mod tests {
         let got = crest_speed(&profiles, 0.015, 5.0).unwrap();
         assert!((got - 0.15).abs() < 1e-12, "{got}");
         assert_eq!(crest_speed(&profiles, 0.05, 5.0), None);
+    }
+
+    /// The chart's top lies the margin above the highest layer that holds grains, whatever
+    /// lies above it in clear fluid.
+    #[test]
+    fn the_fluid_fraction_chart_stops_a_few_d_above_the_grains() {
+        let points = [(0.4, -3.0), (0.7, 0.5), (0.995, 2.0), (1.0, 150.0)];
+        assert_eq!(chart_top(points.into_iter(), 5.0), 5.5);
     }
 
     /// The first output's rows of a profile file, and a malformed line named.
