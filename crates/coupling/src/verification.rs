@@ -292,42 +292,48 @@ fn terminal_speed() -> f64 {
 /// stay outside the middle layers over the time.
 pub fn hindered_settling() -> Vec<Check> {
     let w_t = terminal_speed();
-    let mut checks = Vec::new();
-    for alpha in [0.6, 0.7, 0.8, 0.9] {
-        let s = D * (PI / 6.0 / (1.0 - alpha)).cbrt();
-        let (side, layers) = (6usize, 30usize);
-        let plan = side as f64 * s;
-        let config = config(Domain::flume(plan, plan));
-        let base = (0.1 / s).round() * s;
-        let mut state = dem::ParticleState::default();
-        for j in 0..layers {
-            for i in 0..side {
-                for k in 0..side {
-                    let at = |m: usize| (m as f64 + 0.5) * s;
-                    state.push(0, Vec3::new(at(i), base + at(j), at(k)));
-                }
+    [0.6, 0.7, 0.8, 0.9]
+        .into_iter()
+        .map(|alpha: f64| {
+            Check::new(
+                format!("hindered settling, Di Felice with the return flow, α = {alpha}"),
+                "settling speed (m/s)",
+                w_t * alpha.powf(2.39),
+                suspension_speed(alpha, true),
+                0.05,
+            )
+        })
+        .collect()
+}
+
+/// The mean settling speed (m/s) of the middle 15 layers of [`hindered_settling`]'s
+/// suspension at fluid fraction `alpha` after 0.4 s, with or without the return flow.
+pub fn suspension_speed(alpha: f64, return_flow: bool) -> f64 {
+    let s = D * (PI / 6.0 / (1.0 - alpha)).cbrt();
+    let (side, layers) = (6usize, 30usize);
+    let plan = side as f64 * s;
+    let config = config(Domain::flume(plan, plan));
+    let base = (0.1 / s).round() * s;
+    let mut state = dem::ParticleState::default();
+    for j in 0..layers {
+        for i in 0..side {
+            for k in 0..side {
+                let at = |m: usize| (m as f64 + 0.5) * s;
+                state.push(0, Vec3::new(at(i), base + at(j), at(k)));
             }
         }
-        let world = World::new(config, small_grains(), state).expect("a suspension");
-        let cells = ((base / s).round() as usize) + layers + 10;
-        let grid = Grid::from_faces((0..=cells).map(|i| i as f64 * s).collect());
-        let mut coupler = still_column(world, &grid, plan * plan, true);
-        while coupler.world.time() < 0.4 {
-            coupler.exchange_step().expect("the suspension settles");
-        }
-        let per_layer = side * side;
-        let middle = (layers / 4) * per_layer..(layers / 4 + layers / 2) * per_layer;
-        let count = middle.len() as f64;
-        let speed = -coupler.world.state().velocity[middle].iter().map(|v| v.y).sum::<f64>() / count;
-        checks.push(Check::new(
-            format!("hindered settling, Di Felice with the return flow, α = {alpha}"),
-            "settling speed (m/s)",
-            w_t * alpha.powf(2.39),
-            speed,
-            0.05,
-        ));
     }
-    checks
+    let world = World::new(config, small_grains(), state).expect("a suspension");
+    let cells = ((base / s).round() as usize) + layers + 10;
+    let grid = Grid::from_faces((0..=cells).map(|i| i as f64 * s).collect());
+    let mut coupler = still_column(world, &grid, plan * plan, return_flow);
+    while coupler.world.time() < 0.4 {
+        coupler.exchange_step().expect("the suspension settles");
+    }
+    let per_layer = side * side;
+    let middle = (layers / 4) * per_layer..(layers / 4 + layers / 2) * per_layer;
+    let count = middle.len() as f64;
+    -coupler.world.state().velocity[middle].iter().map(|v| v.y).sum::<f64>() / count
 }
 
 #[cfg(test)]
