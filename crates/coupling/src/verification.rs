@@ -10,8 +10,8 @@
 //! - [`hindered_settling`]: a uniform suspension settling through the two-way column with its
 //!   return flow, at fluid fractions 0.6–0.9, against Richardson & Zaki's w_t αⁿ.
 
-use crate::coupler::{BuiltinFluid, Coupler, Mode, Settings};
-use crate::exchange::{shares, BedView, ColumnField, Kernel, Profile, Sources, Stamp};
+use crate::coupler::{BuiltinFluid, Coupler, FluidSolver, FluidSources, Mode, Settings};
+use crate::exchange::{shares, BedView, ColumnField, Kernel, Sources, Stamp};
 use column::{Closure, Column, Drive, Forcing, Grid};
 use dem::bed::{grid_bed, settle, GridLayout, SettleCriteria};
 use dem::verification::Check;
@@ -124,7 +124,7 @@ pub fn ergun() -> Vec<Check> {
     settle(&mut world, &criteria, |_, _| {}).expect("the bed settles");
     // Held in place: the grains keep the settled positions and have no velocity.
     let positions = world.state().position.clone();
-    let (fluid, grain) = (config.fluid, world.class_constants()[0]);
+    let (fluid_properties, grain) = (config.fluid, world.class_constants()[0]);
     let top = positions.iter().map(|p| p.y).fold(0.0, f64::max);
     let height = 0.7 * top;
     let faces: Vec<f64> = {
@@ -139,24 +139,17 @@ pub fn ergun() -> Vec<Check> {
     let alpha = sources.fluid_fraction(&cell_volume, 0.05);
     let mut checks = Vec::new();
     for gradient in [0.005, 0.05, 0.5, 5.0, 30.0] {
-        let mut column = Column::new(
+        let column = Column::new(
             grid.clone(),
             NU,
             Closure::Laminar,
             Drive::Pressure(Forcing::Steady { gradient }),
         );
-        column.set_fluid_fraction(&alpha);
+        // The coupler's fluid, advanced in steps of 0.05 s with the held grains' drag.
+        let mut fluid = BuiltinFluid::new(column, 1, 0.05);
+        let stamp = Stamp { exchange: 0, time: 0.0 };
+        let mut profile = fluid.profile(stamp);
         for _ in 0..400 {
-            let (u, _, _) = column.fields();
-            let profile = Profile {
-                stamp: Stamp { exchange: 0, time: 0.0 },
-                centres: grid.centres.clone(),
-                faces: grid.faces.clone(),
-                u: u.to_vec(),
-                k: vec![0.0; grid.len()],
-                epsilon: vec![0.0; grid.len()],
-                bed_shear: None,
-            };
             let field = ColumnField {
                 profile: &profile,
                 bottom: 0.0,
@@ -169,19 +162,22 @@ pub fn ergun() -> Vec<Check> {
                     kernel: KERNEL,
                 }),
             };
-            let drag = positions.iter().enumerate().map(|(p, x)| {
+            let grains = positions.iter().enumerate().map(|(p, x)| {
                 let u = field.velocity(p, x, 0.0);
-                let beta = fluid.drag_coefficient(&grain, &u, field.fluid_fraction(p, x, 0.0));
+                let beta = fluid_properties.drag_coefficient(&grain, &u, field.fluid_fraction(p, x, 0.0));
                 (x.y, 0.5 * D, (beta, u * beta))
             });
             sources.clear();
-            let grains = drag;
             sources.add_step(&grid.faces, KERNEL, grains, 1.0);
             let (explicit, implicit) = sources.column_source(&cell_volume, RHO, &profile.u);
-            column.set_sources(&explicit, &implicit);
-            column.step(0.05);
+            let inputs = FluidSources {
+                explicit,
+                implicit,
+                fluid_fraction: alpha.clone(),
+            };
+            profile = fluid.advance(stamp, Some(&inputs)).expect("a steady flow stays finite");
         }
-        let u = column.velocity();
+        let u = &profile.u;
         let cells: Vec<usize> = (0..grid.len()).filter(|&i| grid.faces[i] >= 2.0 * D).collect();
         let ergun = cells
             .iter()
