@@ -183,6 +183,48 @@ impl BedMixing {
     }
 }
 
+/// How the grains' drag acts on the turbulence of a two-way column. Grains that do not
+/// follow the eddies drag the fluid's fluctuations down, as they drag its mean motion: the
+/// two-phase k–ε of sheet-flow models (Hsu et al. 2004; Cheng et al. 2017, SedFoam 2.0,
+/// eqs. 10–11) carries a sink 2 K (1 − t_mf) k in the k equation and C₃ε times the same
+/// rate on ε. Here the rate, per unit mixture volume, is r = 2 (1 − t_mf) S_i with S_i the
+/// coupling's implicit drag source (Σβ/(ρV), 1/s), so that
+/// α ∂k/∂t = … − r k and α ∂ε/∂t = … − C₃ε r ε, consistent with the drag's α S_i u sink on the
+/// momentum of form A. t_mf = exp(−B St) is how far the grains follow the eddies, with
+/// St = t_p/t_l the ratio of the grains' response time t_p = φ (σ + C_M ρ)/(ρ S_i) (φ the
+/// solid fraction) to the eddies' time t_l = k/(6ε).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DragTurbulence {
+    /// The drag acts on the mean flow only (the clear-fluid k–ε).
+    Ignored,
+    /// The sink above, with SedFoam's constants B = 0.25 and C₃ε = 1.2.
+    Damped {
+        /// (σ + C_M ρ)/ρ: the grains' density with their added mass over the fluid's.
+        inertia_ratio: f64,
+    },
+}
+
+impl DragTurbulence {
+    /// Cheng et al.'s (2017) B in t_mf = exp(−B St).
+    pub const B: f64 = 0.25;
+    /// Cheng et al.'s (2017) C₃ε on the ε sink.
+    pub const C3: f64 = 1.2;
+
+    /// The sink rate r (1/s, per unit mixture volume) of a cell of fluid fraction `alpha`
+    /// with k, ε and the drag's implicit source `s_i` (1/s).
+    pub fn rate(&self, alpha: f64, k: f64, eps: f64, s_i: f64) -> f64 {
+        match *self {
+            DragTurbulence::Ignored => 0.0,
+            _ if s_i <= 0.0 || k <= 0.0 || eps <= 0.0 => 0.0,
+            DragTurbulence::Damped { inertia_ratio } => {
+                let response = (1.0 - alpha) * inertia_ratio / s_i;
+                let eddy = k / (6.0 * eps);
+                2.0 * (1.0 - (-Self::B * response / eddy).exp()) * s_i
+            }
+        }
+    }
+}
+
 /// How the column is driven.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Drive {
@@ -244,6 +286,7 @@ pub struct Column {
     source_implicit: Vec<f64>,
     fluid_fraction: Vec<f64>,
     bed_mixing: BedMixing,
+    drag_turbulence: DragTurbulence,
     u: Vec<f64>,
     k: Vec<f64>,
     eps: Vec<f64>,
@@ -263,6 +306,7 @@ struct Work {
     rhs: Vec<f64>,
     next: Vec<f64>,
     production: Vec<f64>,
+    drag_sink: Vec<f64>,
     nu_t: Vec<f64>,
 }
 
@@ -276,6 +320,7 @@ impl Work {
             rhs: vec![0.0; n],
             next: vec![0.0; n],
             production: vec![0.0; n],
+            drag_sink: vec![0.0; n],
             nu_t: vec![0.0; n],
         }
     }
@@ -313,6 +358,7 @@ impl Column {
             source_implicit: vec![0.0; n],
             fluid_fraction: vec![1.0; n],
             bed_mixing: BedMixing::Free,
+            drag_turbulence: DragTurbulence::Ignored,
             grid,
             viscosity,
             constants,
@@ -374,6 +420,11 @@ impl Column {
     /// Sets how the k–ε closure treats the fluid inside a bed (default [`BedMixing::Free`]).
     pub fn set_bed_mixing(&mut self, mixing: BedMixing) {
         self.bed_mixing = mixing;
+    }
+
+    /// Sets how the grains' drag acts on k and ε (default [`DragTurbulence::Ignored`]).
+    pub fn set_drag_turbulence(&mut self, drag_turbulence: DragTurbulence) {
+        self.drag_turbulence = drag_turbulence;
     }
 
     /// The fluid fraction of each cell.
@@ -734,6 +785,11 @@ impl Column {
             let wt = g.face_weight(j);
             (self.viscosity + (wt * nu_t[j] + (1.0 - wt) * nu_t[j + 1]) / sigma) * face_alpha(j)
         };
+        // the grains' drag on the turbulence, per unit fluid volume, from the current k and ε
+        let drag = self.drag_turbulence;
+        for (i, sink) in w.drag_sink.iter_mut().enumerate() {
+            *sink = drag.rate(alpha[i], self.k[i], self.eps[i], self.source_implicit[i]) / alpha[i];
+        }
         // ε, the first cell fixed by the wall function from the current k
         for i in 0..n {
             if i == 0 {
@@ -753,7 +809,7 @@ impl Column {
             let ratio = self.eps[i] / self.k[i];
             w.a[i] = -s * below;
             w.c[i] = -s * above;
-            w.b[i] = 1.0 + s * (below + above) + dt * cst.c2 * ratio;
+            w.b[i] = 1.0 + s * (below + above) + dt * (cst.c2 * ratio + DragTurbulence::C3 * w.drag_sink[i]);
             w.rhs[i] = self.eps[i] + dt * cst.c1 * ratio * w.production[i];
         }
         w.solve();
@@ -774,7 +830,7 @@ impl Column {
             let sink = w.next[i] / self.k[i];
             w.a[i] = -s * below;
             w.c[i] = -s * above;
-            w.b[i] = 1.0 + s * (below + above) + dt * sink;
+            w.b[i] = 1.0 + s * (below + above) + dt * (sink + w.drag_sink[i]);
             w.rhs[i] = self.k[i] + dt * w.production[i];
         }
         w.solve();
@@ -807,6 +863,60 @@ mod tests {
         }
         assert_eq!(c.shear_stress(0.01), c.wall_shear());
         assert_eq!(c.shear_stress(0.99), 0.0);
+    }
+
+    /// The drag's sink on the turbulence in its limits: nothing without drag or when
+    /// ignored; 2 S_i when the grains cannot follow the eddies (St → ∞); 2 S_i B St when they
+    /// nearly do (St → 0); exactly 2 (1 − e^(−B St)) S_i between.
+    #[test]
+    fn drag_damps_the_turbulence_by_how_far_the_grains_lag_the_eddies() {
+        let damped = DragTurbulence::Damped { inertia_ratio: 1.8 };
+        assert_eq!(DragTurbulence::Ignored.rate(0.6, 0.01, 0.01, 5.0), 0.0);
+        assert_eq!(damped.rate(0.6, 0.01, 0.01, 0.0), 0.0);
+        // t_p = 0.4 × 1.8 / 5 = 0.144 s, t_l = 0.01/(6 × 0.01) = 1/6 s: St = 0.864
+        let st: f64 = 0.144 * 6.0;
+        let exact = 2.0 * (1.0 - (-DragTurbulence::B * st).exp()) * 5.0;
+        assert!((damped.rate(0.6, 0.01, 0.01, 5.0) - exact).abs() < 1e-12 * exact);
+        assert!((damped.rate(0.6, 1e-6, 10.0, 5.0) / 10.0 - 1.0).abs() < 1e-12);
+        let small = damped.rate(0.999_999, 0.01, 0.01, 5.0);
+        let linear = 2.0 * DragTurbulence::B * (1e-6 * 1.8 / 5.0) * 6.0 * 5.0;
+        assert!((small / linear - 1.0).abs() < 1e-6, "{small} against {linear}");
+    }
+
+    /// One implicit step of uniform, shear-free turbulence in a bed of α = 0.6 with a drag
+    /// source S_i = 2/s, far from the wall: ε′ = ε/(1 + Δt (C₂ ε/k + C₃ r/α)) and
+    /// k′ = k/(1 + Δt (ε′/k + r/α)), to round-off (the wall cell's influence decays by
+    /// ~1e-3 a cell and is below 1e-40 twenty cells up).
+    #[test]
+    fn drag_sinks_k_and_epsilon_of_a_shear_free_column() {
+        let n = 40;
+        let (k, eps, alpha, s_i, dt) = (1e-2, 1e-2, 0.6, 2.0, 1e-3);
+        let damped = DragTurbulence::Damped { inertia_ratio: 1.8 };
+        let mut c = Column::new(
+            Grid::stretched(1.0, n, 1.0),
+            1e-6,
+            Closure::KEpsilon(Wall::Smooth),
+            Drive::MeanVelocity(0.0),
+        );
+        c.restore(ColumnState {
+            time: 0.0,
+            u: vec![0.0; n],
+            k: vec![k; n],
+            epsilon: vec![eps; n],
+            wall_viscosity: 0.0,
+            gradient: 0.0,
+        })
+        .unwrap();
+        c.set_fluid_fraction(&vec![alpha; n]);
+        c.set_sources(&vec![0.0; n], &vec![s_i; n]);
+        c.set_drag_turbulence(damped);
+        c.step(dt);
+        let r = damped.rate(alpha, k, eps, s_i) / alpha;
+        let eps_new = eps / (1.0 + dt * (Constants::default().c2 * eps / k + DragTurbulence::C3 * r));
+        let k_new = k / (1.0 + dt * (eps_new / k + r));
+        let (_, ks, es) = c.fields();
+        assert!((es[20] / eps_new - 1.0).abs() < 1e-12, "{} against {eps_new}", es[20]);
+        assert!((ks[20] / k_new - 1.0).abs() < 1e-12, "{} against {k_new}", ks[20]);
     }
 
     /// The profile seen by a grain: zero below the first centre, linear between centres,

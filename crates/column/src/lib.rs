@@ -12,6 +12,8 @@ pub mod fluctuation;
 pub mod grid;
 pub mod tridiagonal;
 
-pub use column::{BedMixing, Closure, Column, ColumnState, Constants, Drive, Forcing, PeriodStats, Wall};
+pub use column::{
+    BedMixing, Closure, Column, ColumnState, Constants, DragTurbulence, Drive, Forcing, PeriodStats, Wall,
+};
 pub use fluctuation::{Eddies, Fluctuation};
 pub use grid::Grid;

@@ -86,7 +86,8 @@ pub struct Profile {
 
 impl Profile {
     /// u and k at height `y` above the column's bottom: zero below the first centre (the
-    /// paper's rule for grains in the bed), linear between centres, constant above the top.
+    /// paper's rule for grains in the bed), linear between centres, constant from the top
+    /// centre to the top, and above the top those of the mirror height ([`mirrored`]).
     pub fn at(&self, y: f64) -> (f64, f64) {
         match self.weights(y) {
             None => (0.0, 0.0),
@@ -102,9 +103,10 @@ impl Profile {
         }
     }
 
-    /// The two cells whose centres bracket `y` and the weight of the upper one; none below
-    /// the first centre.
+    /// The two cells whose centres bracket `y` (mirrored above the top) and the weight of
+    /// the upper one; none below the first centre.
     fn weights(&self, y: f64) -> Option<(usize, usize, f64)> {
+        let (y, _) = mirrored(&self.faces, y);
         let c = &self.centres;
         let n = c.len();
         if y < c[0] {
@@ -115,6 +117,21 @@ impl Profile {
             let i = c.partition_point(|&yc| yc <= y) - 1;
             Some((i, i + 1, (y - c[i]) / (c[i + 1] - c[i])))
         }
+    }
+}
+
+/// A point `y` m above the column's bottom as the column holds it, and the sign of vertical
+/// velocities and forces there. The column's top is the symmetry plane of the flow, the
+/// centre of the tunnel (docs/physics.md §5): the fluid above it is the mirror image of the
+/// fluid below, so a point above the top lies at its mirror height 2H − y, where vertical
+/// quantities change sign. Without this rule a grain thrown above the top kept the top's k,
+/// and with it the fluctuation that had thrown it, however high it went.
+pub fn mirrored(faces: &[f64], y: f64) -> (f64, f64) {
+    let top = faces[faces.len() - 1];
+    if y > top {
+        (2.0 * top - y, -1.0)
+    } else {
+        (y, 1.0)
     }
 }
 
@@ -170,11 +187,13 @@ pub enum Kernel {
 
 impl Kernel {
     /// Calls `weight(cell, w)` for each cell between `faces` that a grain of radius `r`
-    /// centred `y` (m above the column's bottom) exchanges with, the weights summing to one.
+    /// centred `y` (m above the column's bottom, mirrored above the top) exchanges with, the
+    /// weights summing to one.
     pub fn weights(&self, faces: &[f64], y: f64, r: f64, mut weight: impl FnMut(usize, f64)) {
         match self {
             Kernel::Volume => shares(faces, y, r, weight),
             Kernel::Centre => {
+                let (y, _) = mirrored(faces, y);
                 let n = faces.len() - 1;
                 weight(faces.partition_point(|&f| f <= y).saturating_sub(1).min(n - 1), 1.0);
             }
@@ -235,6 +254,8 @@ impl ReturnFlow {
         let n = cell_volume.len();
         let (mut flux, mut drag) = (vec![0.0; n], vec![0.0; n]);
         for (y, r, w, f) in grains {
+            let (_, sign) = mirrored(faces, y);
+            let (w, f) = (sign * w, sign * f);
             let volume = 4.0 / 3.0 * PI * r * r * r;
             shares(faces, y, r, |i, share| flux[i] += share * volume * w);
             kernel.weights(faces, y, r, |i, share| drag[i] += share * f);
@@ -276,7 +297,7 @@ impl FluidField for ColumnField<'_> {
         };
         let w = match &self.bed {
             Some(bed) if !bed.return_flow.0.is_empty() => {
-                bed.average(&self.profile.faces, bed.return_flow.0, particle, y)
+                mirrored(&self.profile.faces, y).1 * bed.average(&self.profile.faces, bed.return_flow.0, particle, y)
             }
             _ => 0.0,
         };
@@ -304,12 +325,8 @@ impl FluidField for ColumnField<'_> {
             return Vec3::zeros();
         };
         let r = bed.radii[particle];
-        let g = bed.average(
-            &self.profile.faces,
-            bed.return_flow.1,
-            particle,
-            position.y - self.bottom,
-        );
+        let y = position.y - self.bottom;
+        let g = mirrored(&self.profile.faces, y).1 * bed.average(&self.profile.faces, bed.return_flow.1, particle, y);
         Vec3::new(0.0, 4.0 / 3.0 * PI * r * r * r * g, 0.0)
     }
 
@@ -337,11 +354,13 @@ pub fn slice_volume(yc: f64, r: f64, a: f64, b: f64) -> f64 {
 }
 
 /// The share of a grain of radius `r` at height `yc` (above the column's bottom) in each
-/// cell between `faces`: its volume in the cell over its whole volume. What lies above the
+/// cell between `faces`: its volume in the cell over its whole volume. A grain centred
+/// above the top counts at its mirror height ([`mirrored`]). What lies above the
 /// top goes to the last cell, and what lies below the bottom to the first, so the shares
 /// sum to one and no momentum is lost; a two-way column reaches down to the bed wall, so
 /// that below its bottom lies only the overlap of a grain with that wall. Calls `share(cell, fraction)` for each non-zero share.
 pub fn shares(faces: &[f64], yc: f64, r: f64, mut share: impl FnMut(usize, f64)) {
+    let (yc, _) = mirrored(faces, yc);
     let n = faces.len() - 1;
     let volume = 4.0 / 3.0 * PI * r * r * r;
     let first = faces.partition_point(|&f| f <= yc - r).saturating_sub(1).min(n - 1);
@@ -591,10 +610,67 @@ mod tests {
         assert_eq!(p.at(0.005), (0.0, 0.0));
         let (u, k) = p.at(0.02);
         assert!((u - 2.0).abs() < 1e-12 && (k - 0.2).abs() < 1e-12);
-        assert_eq!(p.at(0.1), (3.0, 0.3));
+        assert_eq!(p.at(0.035), (3.0, 0.3));
         let (k, epsilon) = p.turbulence_at(0.025);
         assert!((k - 0.25).abs() < 1e-12 && (epsilon - 0.2).abs() < 1e-12);
         assert_eq!(eddy_lifetime(&p, 0.005, 0.3), None);
-        assert!((eddy_lifetime(&p, 0.1, 0.3).unwrap() - 0.9).abs() < 1e-12);
+        assert!((eddy_lifetime(&p, 0.04, 0.3).unwrap() - 0.9).abs() < 1e-12);
+    }
+
+    /// Regression: grains thrown above the two-way column's top kept the top cell's k, and
+    /// with it the fluctuation that had thrown them, and climbed to 0.9 m over a 0.15 m
+    /// column. Above the top (the tunnel's centre plane) a grain sees the mirror image of
+    /// the column, where vertical velocities and forces change sign, and beyond the mirror
+    /// of the first centre no turbulence at all.
+    #[test]
+    fn a_grain_thrown_above_the_top_no_longer_keeps_the_top_turbulence() {
+        let p = Profile {
+            stamp: Stamp { exchange: 0, time: 0.0 },
+            centres: vec![0.01, 0.03],
+            faces: vec![0.0, 0.02, 0.04],
+            u: vec![1.0, 3.0],
+            k: vec![0.1, 0.3],
+            epsilon: vec![0.5, 0.1],
+            bed_shear: None,
+        };
+        assert_eq!(mirrored(&p.faces, 0.03), (0.03, 1.0));
+        assert_eq!(mirrored(&p.faces, 0.05), (0.03, -1.0));
+        let (u, k) = p.at(0.06);
+        assert!((u - 2.0).abs() < 1e-12 && (k - 0.2).abs() < 1e-12);
+        assert_eq!(p.at(0.075), (0.0, 0.0));
+        assert_eq!(eddy_lifetime(&p, 0.9, 0.3), None);
+        let (alpha, radii) = ([0.5, 0.8], [0.002]);
+        let (w, gradient) = ([0.0, 0.01], [0.0, 20.0]);
+        let field = ColumnField {
+            profile: &p,
+            bottom: 0.0,
+            fluctuation: None,
+            forcing: None,
+            bed: Some(BedView {
+                fluid_fraction: &alpha,
+                radii: &radii,
+                return_flow: (&w, &gradient),
+                kernel: Kernel::Centre,
+            }),
+        };
+        let (below, above) = (Vec3::new(0.0, 0.035, 0.0), Vec3::new(0.0, 0.045, 0.0));
+        assert_eq!(field.velocity(0, &above, 0.0), Vec3::new(3.0, -0.01, 0.0));
+        assert_eq!(field.velocity(0, &below, 0.0), Vec3::new(3.0, 0.01, 0.0));
+        assert_eq!(
+            field.pressure_force(0, &above, 0.0),
+            -field.pressure_force(0, &below, 0.0)
+        );
+        assert_eq!(field.fluid_fraction(0, &above, 0.0), 0.8);
+        let flow = ReturnFlow::of_grains(
+            &p.faces,
+            &[1e-3, 1e-3],
+            &alpha,
+            Kernel::Centre,
+            [(0.045, 0.002, 0.5, 1e-3), (0.035, 0.002, -0.5, -1e-3)].into_iter(),
+        );
+        let volume = 4.0 / 3.0 * PI * 0.002f64.powi(3);
+        assert!((flow.velocity[1] - 2.0 * 0.5 * volume / (0.8 * 1e-3)).abs() < 1e-15);
+        assert!((flow.gradient[1] + 2.0 * 1e-3 / (0.8 * 1e-3)).abs() < 1e-12);
+        assert_eq!(flow.velocity[0], 0.0);
     }
 }

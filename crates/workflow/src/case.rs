@@ -230,6 +230,10 @@ pub struct CouplingSpec {
     /// `coupling.packed_fluid_fraction`) or "free" (k–ε with the fluid fraction in its terms
     /// only); docs/physics.md §8.
     pub bed_mixing: BedMixingName,
+    /// How the two-way grains' drag acts on k and ε: "damped" (default: the two-phase k–ε
+    /// sink of grains that do not follow the eddies, Cheng et al. 2017) or "ignored" (on the
+    /// mean flow only); docs/physics.md §8.
+    pub drag_turbulence: DragTurbulenceName,
     /// The fluid fraction of the packed bed, where "damped" mixing stops (default 0.4, the
     /// settled beds' interior, docs/physics.md §8).
     pub packed_fluid_fraction: f64,
@@ -251,6 +255,16 @@ pub enum KernelName {
     Centre,
     /// The grain's volume in each cell.
     Volume,
+}
+
+/// How the two-way grains' drag acts on the column's turbulence.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum DragTurbulenceName {
+    /// The two-phase k–ε sink.
+    Damped,
+    /// The mean flow only.
+    Ignored,
 }
 
 /// How the two-way column's k–ε treats the fluid inside the bed.
@@ -284,6 +298,7 @@ impl Default for CouplingSpec {
             fluid_fraction_floor: 0.2,
             bed_cell: 1.0,
             bed_mixing: BedMixingName::Damped,
+            drag_turbulence: DragTurbulenceName::Damped,
             packed_fluid_fraction: 0.4,
             return_flow: true,
             kernel: KernelName::Centre,
