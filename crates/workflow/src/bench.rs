@@ -218,6 +218,19 @@ enum Field {
     Column { fluctuating: bool },
 }
 
+/// The term timings as CSV (terms, ns per particle-step, ratio to every term off), the
+/// file `sheetflow bench --terms` writes.
+pub fn terms_csv(rows: &[TermTiming]) -> String {
+    let mut csv = String::from("terms,ns_per_particle_step,ratio\n");
+    for r in rows {
+        csv.push_str(&format!(
+            "\"{}\",{:.3},{:.4}\n",
+            r.terms, r.ns_per_particle_step, r.ratio
+        ));
+    }
+    csv
+}
+
 /// Times the model's optional terms on the benchmark scene: the settled bed stepped with
 /// every fluid term off, then with each term switched on in turn (drag in still water and in
 /// a column profile, the turbulent fluctuation, the fluid inertia force, Schiller–Naumann
@@ -367,4 +380,30 @@ pub fn terms(case: &Case, out: &Path, steps: u64, rounds: usize, progress: &Prog
             ratio: ns / best[0],
         })
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The terms' CSV holds one quoted row per timing, in the given order and precision.
+    #[test]
+    fn terms_csv_has_a_row_per_timing() {
+        let rows = [
+            TermTiming {
+                terms: "none".into(),
+                ns_per_particle_step: 101.23456,
+                ratio: 1.0,
+            },
+            TermTiming {
+                terms: "drag, fluctuation".into(),
+                ns_per_particle_step: 120.5,
+                ratio: 1.190_33,
+            },
+        ];
+        assert_eq!(
+            terms_csv(&rows),
+            "terms,ns_per_particle_step,ratio\n\"none\",101.235,1.0000\n\"drag, fluctuation\",120.500,1.1903\n"
+        );
+    }
 }

@@ -1,0 +1,151 @@
+//! `sheetflow bench`: the engine timed on the reference scene, the optional terms against
+//! every term off, the fluid column alone, or the peers' inputs for the same scene.
+
+use anyhow::Result;
+use sheetflow::case::Case;
+use sheetflow::progress::Progress;
+use sheetflow::{bench, run, with_threads};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// The arguments of `sheetflow bench`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The benchmark case (default: cases/bench.toml, or cases/column.toml with --column).
+    #[arg(long)]
+    case: Option<PathBuf>,
+    /// Time the fluid column of the case's [flow] instead: cost per period on its grid
+    /// and how it grows with the number of cells.
+    #[arg(long)]
+    column: bool,
+    /// Threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Output folder for the settled bed (default: output/<case name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Override the steps of each phase.
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Write the LAMMPS and LIGGGHTS inputs of the scene into this folder and exit.
+    #[arg(long)]
+    write_peers: Option<PathBuf>,
+    /// Time the optional model terms instead (drag, fluctuation, fluid inertia,
+    /// Schiller–Naumann, two-way accounting) against the scene with every term off.
+    #[arg(long)]
+    terms: bool,
+    /// The pair kernel's instruction set: avx512, avx2 or portable (default: the best
+    /// this processor has; the results are the same bits with any).
+    #[arg(long, value_parser = parse_lanes)]
+    lanes: Option<dem::LaneSet>,
+}
+
+/// A lane set by its command-line name.
+fn parse_lanes(name: &str) -> Result<dem::LaneSet, String> {
+    dem::LaneSet::ALL
+        .into_iter()
+        .find(|set| set.name() == name)
+        .ok_or_else(|| format!("unknown instruction set {name:?}: choose avx512, avx2 or portable"))
+}
+
+/// Runs the benchmark the flags pick and prints its table.
+pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
+    if args.column {
+        return column(args.case.unwrap_or_else(|| PathBuf::from("cases/column.toml")));
+    }
+    let mut case = Case::load(&args.case.unwrap_or_else(|| PathBuf::from("cases/bench.toml")))?;
+    if let Some(n) = args.steps {
+        case.bench.settled_steps = n;
+        case.bench.shaken_steps = n;
+    }
+    let out = args.out.unwrap_or_else(|| run::default_out(&case));
+    if let Some(dir) = args.write_peers {
+        with_threads(args.threads, || bench::write_peers(&case, &out, &dir, progress))??;
+        println!("peer inputs written to {}", dir.display());
+        return Ok(ExitCode::SUCCESS);
+    }
+    if args.terms {
+        return terms(&case, &out, args.steps.unwrap_or(1000), args.threads, progress);
+    }
+    engine(&case, &out, args.threads, args.lanes, progress)
+}
+
+/// The column's cost per period on its grid and as the cells grow.
+fn column(path: PathBuf) -> Result<ExitCode> {
+    let case = Case::load(&path)?;
+    let Some(flow) = &case.flow else {
+        anyhow::bail!("--column needs a case with a [flow] section (e.g. cases/column.toml)");
+    };
+    let rows = bench::column(&case, flow);
+    println!("{:>6} {:>14} {:>18}", "cells", "ms per period", "ns per cell-step");
+    for r in &rows {
+        println!("{:>6} {:>14.3} {:>18.1}", r.cells, r.ms_per_period, r.ns_per_cell_step);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Each optional term's cost against every term off, written to terms.csv.
+fn terms(case: &Case, out: &Path, steps: u64, threads: Option<usize>, progress: &Progress) -> Result<ExitCode> {
+    let rows = with_threads(threads, || bench::terms(case, out, steps, 3, progress))??;
+    println!("{:<44} {:>12} {:>14}", "terms", "ns/(p·step)", "÷ terms off");
+    for r in &rows {
+        println!("{:<44} {:>12.1} {:>14.3}", r.terms, r.ns_per_particle_step, r.ratio);
+    }
+    let path = out.join("terms.csv");
+    sheetflow::checkpoint::write_atomically(&path, bench::terms_csv(&rows).as_bytes())?;
+    println!(
+        "fastest of 3 rounds of {steps} steps each, on {} threads; written to {}",
+        with_threads(threads, rayon::current_num_threads)?,
+        path.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The engine's phases on the reference scene, written to bench.json.
+fn engine(
+    case: &Case,
+    out: &Path,
+    threads: Option<usize>,
+    lanes: Option<dem::LaneSet>,
+    progress: &Progress,
+) -> Result<ExitCode> {
+    let timings = with_threads(threads, || bench::run(case, out, lanes, progress))??;
+    if let Some(t) = timings.first() {
+        println!("pair kernel: {}", t.pair_kernel);
+    }
+    println!(
+        "{:<8} {:>7} {:>9} {:>7} {:>9} {:>12} {:>10} {:>8} {:>9} {:>9}",
+        "phase",
+        "threads",
+        "particles",
+        "steps",
+        "seconds",
+        "ns/(p·step)",
+        "steps/s",
+        "builds",
+        "pairs/p",
+        "contacts/p"
+    );
+    for t in &timings {
+        println!(
+            "{:<8} {:>7} {:>9} {:>7} {:>9.3} {:>12.2} {:>10.1} {:>8} {:>9.2} {:>9.2}",
+            t.phase,
+            t.threads,
+            t.particles,
+            t.steps,
+            t.seconds,
+            t.ns_per_particle_step,
+            t.steps_per_second,
+            t.neighbour_builds,
+            t.pairs_per_grain,
+            t.contacts_per_grain
+        );
+    }
+    for t in &timings {
+        println!("{}", t.line());
+    }
+    let report = out.join("bench.json");
+    sheetflow::checkpoint::write_atomically(&report, &serde_json::to_vec_pretty(&timings)?)?;
+    println!("timings written to {}", report.display());
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,124 @@
+//! `sheetflow validate`: the verification suites (the engine's, the coupling's) and the
+//! built-in column against OpenFOAM, each failing when a check does.
+
+use anyhow::Result;
+use clap::Subcommand;
+use sheetflow::case::Case;
+use sheetflow::fluid_check::{self, Mode};
+use sheetflow::progress::Progress;
+use sheetflow::{validate, with_threads};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// What `sheetflow validate` verifies.
+#[derive(Subcommand)]
+pub enum Validate {
+    /// The DEM engine's verification suite.
+    Dem {
+        /// Threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Folder for the report (report.json, report.md; default: output/validate-dem).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// The two-way column through a bed on the standard CFD–DEM cases: Ergun's packed bed
+    /// and a grain settling through the column.
+    Coupling {
+        /// Threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Folder for the report (report.json, report.md; default: output/validate-coupling).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// The built-in fluid column against OpenFOAM on the case's [flow] (same cells, closure,
+    /// forcing and start): profiles, k and bed shear of the last period. Exits non-zero when a
+    /// difference exceeds the case's [crosscheck] tolerances.
+    Fluid(FluidArgs),
+}
+
+/// The arguments of `sheetflow validate fluid`.
+#[derive(clap::Args)]
+pub struct FluidArgs {
+    /// The case file with a [flow] section (e.g. cases/column.toml).
+    case: PathBuf,
+    /// The same flow without turbulence model; both models also against Stokes' solution.
+    #[arg(long, conflicts_with_all = ["steady", "sweep"])]
+    laminar: bool,
+    /// The steady half channel at crosscheck.bulk_velocity, against boundaryFoam.
+    #[arg(long, conflicts_with = "sweep")]
+    steady: bool,
+    /// Both models over grids and time steps: error against the finest OpenFOAM run
+    /// against wall time.
+    #[arg(long)]
+    sweep: bool,
+    /// The flow over a bed held in place (a fixed drag sink in its cells, fluid fraction
+    /// 1): the two-way terms OpenFOAM has, built-in against pimpleFoam.
+    #[arg(long, conflicts_with_all = ["laminar", "steady", "sweep"])]
+    two_way: bool,
+    /// Folder for the report (default: output/validate-fluid-<case>[-mode]).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// Runs what `what` names.
+pub fn execute(what: Validate, progress: &Progress) -> Result<ExitCode> {
+    match what {
+        Validate::Dem { threads, out } => suite("dem", dem::verification::all, threads, out),
+        Validate::Coupling { threads, out } => suite("coupling", coupling::verification::all, threads, out),
+        Validate::Fluid(args) => fluid(args, progress),
+    }
+}
+
+/// `sheetflow validate NAME`: runs the verification suite `checks` on `threads`, prints its
+/// table and writes its report into `out` (default `output/validate-NAME`); fails when a
+/// check does.
+fn suite(
+    name: &str,
+    checks: fn() -> Vec<dem::verification::Check>,
+    threads: Option<usize>,
+    out: Option<PathBuf>,
+) -> Result<ExitCode> {
+    let started = std::time::Instant::now();
+    let checks = with_threads(threads, checks)?;
+    let table = validate::table(&checks);
+    let out = out.unwrap_or_else(|| PathBuf::from(format!("output/validate-{name}")));
+    validate::write_report(&out, name, &checks, &table, started.elapsed().as_secs_f64())?;
+    eprintln!("report written to {}", out.join("report.json").display());
+    print!("{table}");
+    Ok(passed(checks.iter().all(|c| c.passed())))
+}
+
+/// The built-in column against OpenFOAM in the mode the flags pick.
+fn fluid(args: FluidArgs, progress: &Progress) -> Result<ExitCode> {
+    let case = Case::load(&args.case)?;
+    let Some(flow) = &case.flow else {
+        anyhow::bail!(
+            "{} has no [flow] section: validate fluid needs the column to compare (see cases/column.toml)",
+            args.case.display()
+        );
+    };
+    let mode = match (args.laminar, args.steady, args.sweep, args.two_way) {
+        (true, ..) => Mode::Laminar,
+        (_, true, ..) => Mode::Steady,
+        (_, _, true, _) => Mode::Sweep,
+        (.., true) => Mode::TwoWay,
+        _ => Mode::Oscillatory,
+    };
+    let out = args.out.unwrap_or_else(|| fluid_check::default_out(&case, mode));
+    let case_dir = args.case.parent().map(PathBuf::from).unwrap_or_default();
+    let report = fluid_check::run(&case, flow, mode, &out, &case_dir, progress)?;
+    print!("{}", report.table());
+    println!("report written to {}", out.join("report.md").display());
+    Ok(passed(report.passed()))
+}
+
+/// The exit code of a verification: success when it passed.
+fn passed(ok: bool) -> ExitCode {
+    if ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
+}
