@@ -6,6 +6,7 @@
 pub mod coupler;
 pub mod crosscheck;
 pub mod exchange;
+pub mod files;
 pub mod hook;
 pub mod openfoam;
 pub mod trace;

@@ -232,12 +232,12 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> FoamError + '_ {
     }
 }
 
-/// Writes `text` to `path` through a temporary file and a rename, so that a running solver
-/// never reads half a file.
+/// Writes `text` to `path` through the project's atomic writer.
 fn write_atomically(path: &Path, text: &str) -> Result<(), FoamError> {
-    let tmp = path.with_extension("sheetflow-tmp");
-    std::fs::write(&tmp, text).map_err(io(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(io(path))
+    crate::files::write_atomically(path, text.as_bytes()).map_err(|e| FoamError::Io {
+        path: e.path,
+        error: e.error,
+    })
 }
 
 impl FoamFluid {

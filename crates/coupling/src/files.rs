@@ -1,0 +1,59 @@
+//! The one atomic file writer of the project: the workflow's results and checkpoints and the
+//! OpenFOAM exchange files are all written through it, so that a reader (a resumed run, a
+//! solver polling its sources) sees the old file or the new one, never a part.
+
+use std::io::Write;
+use std::path::Path;
+
+/// Writes `bytes` to `path` atomically: into a temporary file beside it (creating the folder
+/// if needed), flushed to disk, then renamed over `path`. On an error `path` is untouched
+/// and the error names the file it concerns.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), AtomicWriteError> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let fail = |what: &'static str, at: &Path| {
+        let at = at.to_path_buf();
+        move |error| AtomicWriteError { what, path: at, error }
+    };
+    std::fs::create_dir_all(dir).map_err(fail("cannot create folder", dir))?;
+    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(fail("cannot write in", dir))?;
+    tmp.write_all(bytes).map_err(fail("cannot write", path))?;
+    tmp.as_file().sync_all().map_err(fail("cannot write", path))?;
+    tmp.persist(path).map_err(|e| fail("cannot write", path)(e.error))?;
+    Ok(())
+}
+
+/// An atomic write that failed: what could not be done, where, and the system's reason.
+#[derive(Debug, thiserror::Error)]
+#[error("{what} {}: {error}", path.display())]
+pub struct AtomicWriteError {
+    /// What could not be done ("cannot write", "cannot create folder", ...).
+    pub what: &'static str,
+    /// The file or folder.
+    pub path: std::path::PathBuf,
+    /// The system's reason.
+    #[source]
+    pub error: std::io::Error,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A write replaces the file whole and leaves no temporary file beside it; a folder that
+    /// is a file is refused with its name.
+    #[test]
+    fn a_write_replaces_the_file_whole_and_leaves_nothing_beside_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a/b/result.json");
+        write_atomically(&path, b"first").unwrap();
+        write_atomically(&path, b"second").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"second");
+        assert_eq!(std::fs::read_dir(path.parent().unwrap()).unwrap().count(), 1);
+        let blocked = dir.path().join("a/b/result.json/inside");
+        let e = write_atomically(&blocked, b"x").unwrap_err().to_string();
+        assert!(e.contains("result.json"), "{e}");
+    }
+}
