@@ -23,7 +23,7 @@
 //! matrices are M-matrices and the right-hand sides positive). OpenFOAM's case uses backward
 //! differences; the cross-check reports what that difference amounts to.
 
-use crate::grid::Grid;
+use crate::grid::{lerp, Grid};
 use crate::tridiagonal;
 use std::f64::consts::PI;
 
@@ -553,21 +553,11 @@ impl Column {
     /// the column's bottom), linear between cell centres and constant above the top centre;
     /// both zero below the first cell centre, the paper's rule for grains inside the bed.
     pub fn at(&self, y: f64) -> (f64, f64) {
-        let c = &self.grid.centres;
-        let k_of = |i: usize| self.k.get(i).copied().unwrap_or(0.0);
-        if y < c[0] {
-            return (0.0, 0.0);
+        match crate::grid::bracket(&self.grid.centres, y) {
+            None => (0.0, 0.0),
+            Some(b) if self.k.is_empty() => (lerp(&self.u, b), 0.0),
+            Some(b) => (lerp(&self.u, b), lerp(&self.k, b)),
         }
-        let n = c.len();
-        if y >= c[n - 1] {
-            return (self.u[n - 1], k_of(n - 1));
-        }
-        let i = c.partition_point(|&yc| yc <= y) - 1;
-        let w = (y - c[i]) / (c[i + 1] - c[i]);
-        (
-            self.u[i] + w * (self.u[i + 1] - self.u[i]),
-            k_of(i) + w * (k_of(i + 1) - k_of(i)),
-        )
     }
 
     /// Velocity, k and ε of each cell (k and ε empty for a laminar column).

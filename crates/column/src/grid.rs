@@ -110,8 +110,43 @@ impl Grid {
     }
 }
 
+/// The two cells whose centres (ascending, m) bracket height `y` and the weight of the upper
+/// one, for linear interpolation between cell centres (`v[i] + w (v[j] − v[i])`, [`lerp`]):
+/// none below the first centre, the top cell alone (weight 0) from the top centre up. The one
+/// rule by which the column, the profile a grain sees and the cross-check read cell values at
+/// a height.
+pub fn bracket(centres: &[f64], y: f64) -> Option<(usize, usize, f64)> {
+    let n = centres.len();
+    if y < centres[0] {
+        None
+    } else if y >= centres[n - 1] {
+        Some((n - 1, n - 1, 0.0))
+    } else {
+        let i = centres.partition_point(|&c| c <= y) - 1;
+        Some((i, i + 1, (y - centres[i]) / (centres[i + 1] - centres[i])))
+    }
+}
+
+/// `v[i] + w (v[j] − v[i])`: the value [`bracket`]'s cells and weight give.
+pub fn lerp(v: &[f64], (i, j, w): (usize, usize, f64)) -> f64 {
+    v[i] + w * (v[j] - v[i])
+}
+
 #[cfg(test)]
 mod tests {
+    /// Interpolation between centres: none below the first, linear between, the top value
+    /// from the top centre up, exact at the centres.
+    #[test]
+    fn bracket_interpolates_between_centres_and_holds_the_top() {
+        let (c, v) = ([0.01, 0.03, 0.07], [1.0, 3.0, 5.0]);
+        assert_eq!(bracket(&c, 0.005), None);
+        assert_eq!(lerp(&v, bracket(&c, 0.01).unwrap()), 1.0);
+        assert!((lerp(&v, bracket(&c, 0.02).unwrap()) - 2.0).abs() < 1e-15);
+        assert!((lerp(&v, bracket(&c, 0.06).unwrap()) - 4.5).abs() < 1e-15);
+        assert_eq!(lerp(&v, bracket(&c, 0.07).unwrap()), 5.0);
+        assert_eq!(bracket(&c, 0.2), Some((2, 2, 0.0)));
+    }
+
     use super::*;
 
     #[test]

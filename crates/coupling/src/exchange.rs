@@ -12,6 +12,7 @@
 //! Both directions carry the time and the exchange number ([`Stamp`]); a receiver rejects
 //! a stale or out-of-order message with [`ExchangeError::OutOfOrder`].
 
+use column::grid::{bracket, lerp};
 use column::{Eddies, Forcing};
 use dem::{FluidField, Vec3};
 use std::f64::consts::PI;
@@ -91,7 +92,7 @@ impl Profile {
     pub fn at(&self, y: f64) -> (f64, f64) {
         match self.weights(y) {
             None => (0.0, 0.0),
-            Some((i, j, w)) => (lerp(&self.u, i, j, w), lerp(&self.k, i, j, w)),
+            Some(b) => (lerp(&self.u, b), lerp(&self.k, b)),
         }
     }
 
@@ -99,24 +100,14 @@ impl Profile {
     pub fn turbulence_at(&self, y: f64) -> (f64, f64) {
         match self.weights(y) {
             None => (0.0, 0.0),
-            Some((i, j, w)) => (lerp(&self.k, i, j, w), lerp(&self.epsilon, i, j, w)),
+            Some(b) => (lerp(&self.k, b), lerp(&self.epsilon, b)),
         }
     }
 
     /// The two cells whose centres bracket `y` (mirrored above the top) and the weight of
-    /// the upper one; none below the first centre.
+    /// the upper one ([`column::grid::bracket`]); none below the first centre.
     fn weights(&self, y: f64) -> Option<(usize, usize, f64)> {
-        let (y, _) = mirrored(&self.faces, y);
-        let c = &self.centres;
-        let n = c.len();
-        if y < c[0] {
-            None
-        } else if y >= c[n - 1] {
-            Some((n - 1, n - 1, 0.0))
-        } else {
-            let i = c.partition_point(|&yc| yc <= y) - 1;
-            Some((i, i + 1, (y - c[i]) / (c[i + 1] - c[i])))
-        }
+        bracket(&self.centres, mirrored(&self.faces, y).0)
     }
 }
 
@@ -133,11 +124,6 @@ pub fn mirrored(faces: &[f64], y: f64) -> (f64, f64) {
     } else {
         (y, 1.0)
     }
-}
-
-/// `v[i] + w (v[j] − v[i])`.
-fn lerp(v: &[f64], i: usize, j: usize, w: f64) -> f64 {
-    v[i] + w * (v[j] - v[i])
 }
 
 /// The eddy lifetime of the Monte Carlo fluctuation at height `y` above the column's bottom,

@@ -273,17 +273,10 @@ impl Measurements {
     }
 }
 
-/// Linear interpolation of cell values to height y, clamped to the end cells.
+/// Linear interpolation of cell values to height y ([`column::grid::bracket`]), clamped to
+/// the end cells.
 fn interpolate(centres: &[f64], values: &[f64], y: f64) -> f64 {
-    let i = centres.partition_point(|&c| c <= y);
-    if i == 0 {
-        return values[0];
-    }
-    if i == centres.len() {
-        return values[i - 1];
-    }
-    let w = (y - centres[i - 1]) / (centres[i] - centres[i - 1]);
-    values[i - 1] + w * (values[i] - values[i - 1])
+    column::grid::bracket(centres, y).map_or(values[0], |b| column::grid::lerp(values, b))
 }
 
 #[allow(clippy::too_many_arguments)]
