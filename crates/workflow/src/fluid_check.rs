@@ -879,22 +879,13 @@ fn sweep(
         }
     }
     let mut csv = String::from("model,cells,steps_per_period,seconds,velocity_error,friction_factor_error,pareto\n");
-    let pareto = |r: &SweepRow| {
-        !rows
-            .iter()
-            .any(|o| o.seconds < r.seconds && o.velocity_error < r.velocity_error)
-    };
-    for r in &rows {
+    let cost_error: Vec<(f64, f64)> = rows.iter().map(|r| (r.seconds, r.velocity_error)).collect();
+    let on_front = crate::pareto::front(&cost_error);
+    for (r, &pareto) in rows.iter().zip(&on_front) {
         let _ = writeln!(
             csv,
             "{},{},{},{:.6e},{:.6e},{:.6e},{}",
-            r.model,
-            r.cells,
-            r.steps_per_period,
-            r.seconds,
-            r.velocity_error,
-            r.friction_factor_error,
-            pareto(r)
+            r.model, r.cells, r.steps_per_period, r.seconds, r.velocity_error, r.friction_factor_error, pareto
         );
     }
     write_atomically(&out.join("sweep.csv"), csv.as_bytes())?;
@@ -905,7 +896,12 @@ fn sweep(
             .collect::<Vec<_>>()
     };
     let front: Vec<(f64, f64)> = {
-        let mut f: Vec<&SweepRow> = rows.iter().filter(|r| pareto(r)).collect();
+        let mut f: Vec<&SweepRow> = rows
+            .iter()
+            .zip(&on_front)
+            .filter(|(_, &on)| on)
+            .map(|(r, _)| r)
+            .collect();
         f.sort_by(|a, b| a.seconds.total_cmp(&b.seconds));
         f.iter().map(|r| (r.seconds, r.velocity_error.max(1e-7))).collect()
     };
@@ -947,11 +943,7 @@ fn sweep(
     charts::draw(&out.join("sweep.png"), &panels, 2, (650, 500))?;
     let tolerance = case.crosscheck.velocity_tolerance;
     let mut figures: Vec<(String, f64)> = Vec::new();
-    if let Some(best) = rows
-        .iter()
-        .filter(|r| r.velocity_error <= tolerance)
-        .min_by(|a, b| a.seconds.total_cmp(&b.seconds))
-    {
+    if let Some(best) = crate::pareto::cheapest_within(&cost_error, tolerance).map(|i| &rows[i]) {
         figures.push((
             format!(
                 "cheapest within {:.0} % of U_max: {} with {} cells, {} steps per period, s",

@@ -15,6 +15,7 @@ pub mod export;
 pub mod flow;
 pub mod fluid_check;
 pub mod overlap;
+pub mod pareto;
 pub mod peers;
 pub mod post;
 pub mod progress;

@@ -31,6 +31,7 @@ use crate::case::{Case, FlowSpec, LawName, StiffnessName};
 use crate::charts::{self, Panel, Series, Style};
 use crate::checkpoint::{write_atomically, Checkpoint};
 use crate::coupled::{self, CoupledSummary};
+use crate::pareto;
 use crate::progress::Progress;
 use anyhow::{bail, Context, Result};
 use dem::verification::{head_on_impact, linear_impact};
@@ -594,18 +595,12 @@ fn fluid_grid(case: &Case, out: &Path, progress: &Progress) -> Result<Sweep> {
 
 /// Marks the Pareto front and the recommendation, and writes the CSV and the chart.
 fn finish(mut sweep: Sweep, out: &Path, file: &str) -> Result<Sweep> {
-    let snapshot = sweep.rows.clone();
-    for r in &mut sweep.rows {
-        r.pareto = !snapshot.iter().any(|o| o.seconds < r.seconds && o.error < r.error);
+    let points: Vec<(f64, f64)> = sweep.rows.iter().map(|r| (r.seconds, r.error)).collect();
+    for (r, on) in sweep.rows.iter_mut().zip(pareto::front(&points)) {
+        r.pareto = on;
     }
     sweep.threshold = sweep.tolerance.max(sweep.floor.unwrap_or(0.0));
-    sweep.recommended = sweep
-        .rows
-        .iter()
-        .enumerate()
-        .filter(|(_, r)| r.error <= sweep.threshold)
-        .min_by(|a, b| a.1.seconds.total_cmp(&b.1.seconds))
-        .map(|(i, _)| i);
+    sweep.recommended = pareto::cheapest_within(&points, sweep.threshold);
     let mut header = String::from("setting,value,seconds,error,reference,pareto");
     for (name, _) in sweep.rows.first().map_or(&[][..], |r| &r.detail[..]) {
         let _ = write!(header, ",{name}");
