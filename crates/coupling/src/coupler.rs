@@ -10,10 +10,9 @@
 //! The fluid is a [`FluidSolver`]: the built-in column in process ([`BuiltinFluid`]), or
 //! OpenFOAM in a separate process.
 
-use crate::exchange::{
-    eddy_lifetime, BedView, ColumnField, ExchangeError, Kernel, Profile, ReturnFlow, Sources, Stamp,
-};
+use crate::exchange::{eddy_lifetime, BedView, ColumnField, Kernel, Profile, ReturnFlow, Sources};
 use crate::openfoam::FoamError;
+use crate::protocol::{ExchangeError, Stamp};
 use crate::trace::Trace;
 use column::{Column, ColumnState, Eddies, Fluctuation, Forcing};
 use dem::{FluidField, ForceBudget, StepError, Vec3, World};

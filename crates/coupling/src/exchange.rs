@@ -9,61 +9,14 @@
 //!   semi-implicit source, handed to the cells by the [`Kernel`], and the solid volume per
 //!   cell ([`Sources`]) by the volume of each sphere in each cell.
 //!
-//! Both directions carry the time and the exchange number ([`Stamp`]); a receiver rejects
-//! a stale or out-of-order message with [`ExchangeError::OutOfOrder`].
+//! Both directions carry the time and the exchange number ([`Stamp`], in
+//! [`crate::protocol`]); a receiver rejects a stale or out-of-order message.
 
+use crate::protocol::Stamp;
 use column::grid::{bracket, lerp};
 use column::{Eddies, Forcing};
 use dem::{FluidField, Vec3};
 use std::f64::consts::PI;
-
-/// The time and the exchange number a message belongs to.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Stamp {
-    /// The exchange number, from 0 at the start of the run.
-    pub exchange: u64,
-    /// The simulated time of the exchange, s.
-    pub time: f64,
-}
-
-/// A message that does not follow the one before it.
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum ExchangeError {
-    /// Wrong exchange number or time.
-    #[error(
-        "{what} message out of order: expected exchange {expected} at t = {expected_time} s, got exchange {got} at \
-         t = {got_time} s (a stale file or a partner that skipped or repeated a step)"
-    )]
-    OutOfOrder {
-        /// Which direction.
-        what: &'static str,
-        /// The exchange number expected.
-        expected: u64,
-        /// Its time, s.
-        expected_time: f64,
-        /// The exchange number received.
-        got: u64,
-        /// Its time, s.
-        got_time: f64,
-    },
-}
-
-impl Stamp {
-    /// Checks that `got` is this stamp (within 1e-6 of the exchange interval in time: a stale
-    /// message is off by a whole interval, while the two clocks accumulate round-off).
-    pub fn expect(&self, got: &Stamp, what: &'static str, interval: f64) -> Result<(), ExchangeError> {
-        if got.exchange != self.exchange || (got.time - self.time).abs() > 1e-6 * interval.max(1e-300) {
-            return Err(ExchangeError::OutOfOrder {
-                what,
-                expected: self.exchange,
-                expected_time: self.time,
-                got: got.exchange,
-                got_time: got.time,
-            });
-        }
-        Ok(())
-    }
-}
 
 /// The fluid's side of an exchange: the column's profile at cell centres.
 #[derive(Clone, Debug, PartialEq)]
@@ -550,36 +503,6 @@ mod tests {
         let mut sum = 0.0;
         Kernel::Volume.weights(&profile.faces, 0.013, 0.004, |_, w| sum += w);
         assert!((sum - 1.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn out_of_order_message_is_rejected() {
-        let expected = Stamp {
-            exchange: 4,
-            time: 0.01,
-        };
-        assert!(expected
-            .expect(
-                &Stamp {
-                    exchange: 4,
-                    time: 0.01
-                },
-                "profile",
-                2.5e-3
-            )
-            .is_ok());
-        let e = expected
-            .expect(
-                &Stamp {
-                    exchange: 3,
-                    time: 0.0075,
-                },
-                "profile",
-                2.5e-3,
-            )
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("expected exchange 4") && e.contains("got exchange 3"), "{e}");
     }
 
     #[test]

@@ -7,6 +7,7 @@
 //! unattended: it sends SIGTERM to the solver (its grandparent, the hook being run through
 //! `sh -c`) and exits 1.
 
+use crate::protocol::{line, GO, READY};
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::net::UnixStream;
 
@@ -21,14 +22,14 @@ pub fn main() {
         Err(e) => stop(&format!("cannot reach the orchestrator's socket {socket}: {e}")),
     };
     let outcome = (|| -> std::io::Result<String> {
-        stream.write_all(b"ready\n")?;
+        stream.write_all(&line(READY))?;
         let mut reply = String::new();
         BufReader::new(stream).read_line(&mut reply)?;
         Ok(reply)
     })();
     match outcome {
-        Ok(reply) if reply.trim() == "go" => {}
-        Ok(reply) => stop(&format!("the orchestrator at {socket} said {reply:?} instead of go")),
+        Ok(reply) if reply.trim() == GO => {}
+        Ok(reply) => stop(&format!("the orchestrator at {socket} said {reply:?} instead of {GO}")),
         Err(e) => stop(&format!("the orchestrator at {socket} is gone: {e}")),
     }
 }

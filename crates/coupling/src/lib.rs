@@ -9,5 +9,6 @@ pub mod exchange;
 pub mod files;
 pub mod hook;
 pub mod openfoam;
+pub mod protocol;
 pub mod trace;
 pub mod verification;

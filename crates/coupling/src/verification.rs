@@ -11,7 +11,8 @@
 //!   return flow, at fluid fractions 0.6–0.9, against Richardson & Zaki's w_t αⁿ.
 
 use crate::coupler::{BuiltinFluid, Coupler, FluidSolver, FluidSources, Mode, Settings};
-use crate::exchange::{shares, BedView, ColumnField, Kernel, Sources, Stamp};
+use crate::exchange::{shares, BedView, ColumnField, Kernel, Sources};
+use crate::protocol::Stamp;
 use column::{Closure, Column, Drive, Forcing, Grid};
 use dem::bed::{grid_bed, settle, GridLayout, SettleCriteria};
 use dem::verification::Check;

@@ -22,7 +22,8 @@ mod common;
 use common::{paper_config, PAPER_MATERIAL};
 
 use coupling::coupler::{Coupler, CouplingError, FluidSolver, FluidSources, Mode, Settings};
-use coupling::exchange::{Profile, Stamp};
+use coupling::exchange::Profile;
+use coupling::protocol::Stamp;
 use dem::{Config, Domain, ParticleClass, ParticleState, Vec3, World};
 
 const SIDE: f64 = 0.48;

@@ -239,7 +239,8 @@ pub fn terms_csv(rows: &[TermTiming]) -> String {
 /// same settled state; the variants are run in turn, `rounds` times, and the fastest round of
 /// each is kept (the machines are shared and noisy).
 pub fn terms(case: &Case, out: &Path, steps: u64, rounds: usize, progress: &Progress) -> Result<Vec<TermTiming>> {
-    use coupling::exchange::{eddy_lifetime, ColumnField, Profile, Sources, Stamp};
+    use coupling::exchange::{eddy_lifetime, ColumnField, Profile, Sources};
+    use coupling::protocol::Stamp;
     use dem::{DragLaw, FluidProperties};
     let config = case.engine_config()?;
     let (world, _) = bed::prepare(case, &config, &out.join("bed.json"), progress)?;

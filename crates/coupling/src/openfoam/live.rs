@@ -23,7 +23,8 @@ use super::case::{cell_zones, implicit_sink, num, time_folders, ColumnCase, Extr
 use super::fields::{parse_probes, read_field};
 use super::{excerpt, FoamError, Installation};
 use crate::coupler::{CouplingError, FluidSolver, FluidSources};
-use crate::exchange::{Profile, Stamp};
+use crate::exchange::Profile;
+use crate::protocol::{line, Stamp, GO, READY};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -511,7 +512,7 @@ impl FoamFluid {
         } = &mut self.live
         {
             if let Some(mut stream) = held.take() {
-                let _ = runtime.block_on(stream.write_all(b"go\n"));
+                let _ = runtime.block_on(stream.write_all(&line(GO)));
             }
             if let Some(mut c) = child.take() {
                 let started = std::time::Instant::now();
@@ -583,7 +584,7 @@ impl FoamFluid {
         let child = child.as_mut().expect("the solver was started");
         let waited = runtime.block_on(async {
             if let Some(mut stream) = previous {
-                stream.write_all(b"go\n").await?;
+                stream.write_all(&line(GO)).await?;
             }
             let deadline = tokio::time::Instant::now() + timeout;
             loop {
@@ -591,14 +592,14 @@ impl FoamFluid {
                     Ok(accepted) => {
                         let (stream, _) = accepted?;
                         let mut reader = BufReader::new(stream);
-                        let mut line = String::new();
-                        tokio::time::timeout(timeout, reader.read_line(&mut line))
+                        let mut said = String::new();
+                        tokio::time::timeout(timeout, reader.read_line(&mut said))
                             .await
                             .map_err(|_| std::io::Error::new(std::io::ErrorKind::TimedOut, "hook said nothing"))??;
-                        if line.trim() != "ready" {
+                        if said.trim() != READY {
                             return Err(std::io::Error::new(
                                 std::io::ErrorKind::InvalidData,
-                                format!("the hook said {line:?} instead of ready"),
+                                format!("the hook said {said:?} instead of {READY}"),
                             ));
                         }
                         return Ok(Some(reader.into_inner()));
