@@ -7,6 +7,7 @@
 //! second problem) and the standard k–ε model with smooth or rough wall functions (verified
 //! against Dean's channel correlation and Tanaka & Thu's wave friction factor).
 
+pub mod analytic;
 pub mod column;
 pub mod fluctuation;
 pub mod grid;

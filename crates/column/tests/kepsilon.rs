@@ -34,7 +34,7 @@ fn channel() -> Column {
 fn steady_channel_friction_velocity_matches_dean_within_five_percent() {
     let c = channel();
     let re_m = 2.0 * 0.05 * 0.5 / NU;
-    let dean = 0.5 * (0.073 * re_m.powf(-0.25) / 2.0).sqrt();
+    let dean = column::analytic::dean_friction_velocity(0.5, re_m);
     let u_tau = c.friction_velocity();
     eprintln!(
         "channel: u_tau {u_tau:.5} m/s, Dean {dean:.5} m/s, error {:+.1} %",
@@ -85,8 +85,7 @@ fn paper_flow_reaches_periodic_state_with_tanaka_thu_friction_and_paper_shields(
         (last.peak_shear / before.peak_shear - 1.0).abs() < 0.01,
         "not periodic: {stats:?}"
     );
-    let a_m = u_max * period / (2.0 * std::f64::consts::PI);
-    let tanaka_thu = (-7.53 + 8.07 * (a_m / (ks / 30.0)).powf(-0.1)).exp();
+    let tanaka_thu = column::analytic::tanaka_thu(u_max, period, ks);
     let f_w = last.friction_factor;
     assert!(
         (f_w / tanaka_thu - 1.0).abs() < 0.15,

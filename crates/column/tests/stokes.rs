@@ -15,9 +15,7 @@ const PERIOD: f64 = 5.0;
 const HEIGHT: f64 = 0.10;
 
 fn exact(y: f64, t: f64) -> f64 {
-    let omega = 2.0 * PI / PERIOD;
-    let delta = (2.0 * NU / omega).sqrt();
-    U_MAX * ((omega * t).sin() - (-y / delta).exp() * (omega * t - y / delta).sin())
+    column::analytic::stokes_second_problem(U_MAX, PERIOD, NU)(y, t)
 }
 
 /// The largest |u − u_exact| / U_max over two periods, checked every step.

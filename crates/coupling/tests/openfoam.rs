@@ -25,7 +25,6 @@ use column::{Closure, Column, Drive, Forcing, Grid, Wall};
 use coupling::crosscheck::{self, Setup};
 use coupling::openfoam::case::{ChannelCase, ColumnCase};
 use coupling::openfoam::{FoamError, Installation};
-use std::f64::consts::PI;
 use std::path::Path;
 use std::time::Duration;
 
@@ -83,9 +82,7 @@ fn paper_column_agrees_with_pimple_foam() {
 fn laminar_columns_follow_stokes() {
     let Some(foam) = openfoam() else { return };
     let (u_max, period, nu) = (0.85, 5.0, 1e-6);
-    let omega = 2.0 * PI / period;
-    let delta = (2.0 * nu / omega).sqrt();
-    let exact = |y: f64, t: f64| u_max * ((omega * t).sin() - (-y / delta).exp() * (omega * t - y / delta).sin());
+    let exact = column::analytic::stokes_second_problem(u_max, period, nu);
     let forcing = Forcing::Oscillatory { u_max, period };
     let mut column = Column::new(
         Grid::stretched(0.02, 60, 100f64.powf(1.0 / 59.0)),

@@ -8,7 +8,6 @@ use crate::progress::Progress;
 use anyhow::Result;
 use column::{BedMixing, Closure, Column, DragTurbulence, Drive, Forcing, Grid, Wall};
 use serde::Serialize;
-use std::f64::consts::PI;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -135,21 +134,14 @@ pub fn build_bed_column(case: &Case, flow: &FlowSpec, surface: f64) -> Column {
 fn reference(case: &Case, flow: &FlowSpec) -> Option<(String, f64)> {
     let nu = case.fluid.kinematic_viscosity;
     match (flow.closure, flow.wall) {
-        (ClosureName::Laminar, _) => {
-            let delta = (2.0 * nu * flow.period / (2.0 * PI)).sqrt();
-            Some((
-                "Stokes' second problem".into(),
-                2.0 * 2f64.sqrt() * nu / (delta * flow.u_max),
-            ))
-        }
-        (ClosureName::KEpsilon, WallName::Rough) => {
-            let a_m = flow.u_max * flow.period / (2.0 * PI);
-            let z0 = roughness(case, flow) / 30.0;
-            Some((
-                "Tanaka & Thu (1994)".into(),
-                (-7.53 + 8.07 * (a_m / z0).powf(-0.1)).exp(),
-            ))
-        }
+        (ClosureName::Laminar, _) => Some((
+            "Stokes' second problem".into(),
+            column::analytic::stokes_friction_factor(flow.u_max, flow.period, nu),
+        )),
+        (ClosureName::KEpsilon, WallName::Rough) => Some((
+            "Tanaka & Thu (1994)".into(),
+            column::analytic::tanaka_thu(flow.u_max, flow.period, roughness(case, flow)),
+        )),
         (ClosureName::KEpsilon, WallName::Smooth) => None,
     }
 }

@@ -16,6 +16,7 @@ use crate::charts::{self, Panel, Series, Style};
 use crate::checkpoint::write_atomically;
 use crate::progress::Progress;
 use anyhow::{Context, Result};
+use column::analytic::stokes_second_problem;
 use column::{Closure, Column, Drive, Forcing, Grid, Wall};
 use coupling::crosscheck::{self, Comparison, Setup};
 use coupling::openfoam::case::ChannelCase;
@@ -199,13 +200,6 @@ fn held_bed_sinks(case: &Case, grid: &column::Grid) -> Vec<f64> {
 /// The depth of the two-way cross-check's held bed, in d_m.
 const HELD_BED_DEPTH: f64 = 3.0;
 
-/// Stokes' second problem: u = U_max [sin ωt − e^(−y/δ) sin(ωt − y/δ)], δ = √(2ν/ω).
-fn stokes(u_max: f64, period: f64, nu: f64) -> impl Fn(f64, f64) -> f64 {
-    let omega = 2.0 * PI / period;
-    let delta = (2.0 * nu / omega).sqrt();
-    move |y, t| u_max * ((omega * t).sin() - (-y / delta).exp() * (omega * t - y / delta).sin())
-}
-
 /// The laminar column of `--laminar`: the case's grid where the case is laminar, else 100
 /// cells graded 200:1 towards the bed (the Stokes layer needs cells far below a wall
 /// function's first cell), started from Stokes' profile at t = 0.
@@ -222,7 +216,7 @@ fn laminar_column(case: &Case, flow: &FlowSpec) -> Column {
     };
     let nu = case.fluid.kinematic_viscosity;
     let mut c = Column::new(grid, nu, Closure::Laminar, Drive::Pressure(forcing));
-    let exact = stokes(flow.u_max, flow.period, nu);
+    let exact = stokes_second_problem(flow.u_max, flow.period, nu);
     c.set_state(0.0, |y| exact(y, 0.0));
     c
 }
@@ -360,7 +354,7 @@ fn oscillatory(
     let halved = time_step_change(&setup, c);
     figures.push(("built-in: max change of u at half the time step, /U_max".into(), halved));
     let nu = case.fluid.kinematic_viscosity;
-    let exact = stokes(flow.u_max, flow.period, nu);
+    let exact = stokes_second_problem(flow.u_max, flow.period, nu);
     let exact = &exact;
     if laminar {
         let last = (flow.periods - 1) as f64 * flow.period;
@@ -818,7 +812,7 @@ fn sweep(
             Drive::Pressure(*base.forcing().expect("oscillatory")),
         );
         if matches!(base.closure(), Closure::Laminar) {
-            let exact = stokes(flow.u_max, flow.period, base.viscosity());
+            let exact = stokes_second_problem(flow.u_max, flow.period, base.viscosity());
             column.set_state(0.0, |y| exact(y, 0.0));
         }
         let setup = Setup {

@@ -1290,8 +1290,7 @@ fn class_shields(r: &Run, c: usize) -> (f64, &'static str) {
 
 /// Tanaka & Thu's (1994) rough-bed friction factor for k_s = d_m (docs/physics.md §1).
 fn tanaka_thu(r: &Run) -> f64 {
-    let a_m = r.u_max * r.period / (2.0 * PI);
-    (-7.53 + 8.07 * (a_m / (r.dm / 30.0)).powf(-0.1)).exp()
+    column::analytic::tanaka_thu(r.u_max, r.period, r.dm)
 }
 
 /// The run's peak bed shear from series.csv ([`peak_bed_shear`]).
