@@ -22,119 +22,66 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-/// cases/paper.toml's grains, water, Voigt law and guards, with 295 grains of its three
-/// classes and some damping while settling.
-const WET_CASE: &str = r#"
-[domain]
-length = 0.06
-width = 0.04
-gravity = 9.81
+/// A case file of the repository (`cases/NAME`) with `overrides` applied: each a dotted key
+/// (`bed.seed`, `classes.0.count` for the first class) and its value, set as the program
+/// would read it. The tests thus run the shipped cases' physics, not copies of it.
+fn case_from(name: &str, overrides: &[(&str, toml::Value)]) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases").join(name);
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut case: toml::Value = toml::from_str(&text).expect("a shipped case parses");
+    for (key, value) in overrides {
+        let parts: Vec<&str> = key.split('.').collect();
+        let mut at = &mut case;
+        for part in &parts[..parts.len() - 1] {
+            at = match part.parse::<usize>() {
+                Ok(index) => &mut at.as_array_mut().expect("an array of tables")[index],
+                Err(_) => at
+                    .as_table_mut()
+                    .expect("a table")
+                    .entry(part.to_string())
+                    .or_insert_with(|| toml::Value::Table(Default::default())),
+            };
+        }
+        at.as_table_mut()
+            .expect("a table")
+            .insert(parts[parts.len() - 1].to_string(), value.clone());
+    }
+    toml::to_string(&case).expect("the case serialises")
+}
 
-[[classes]]
-name = "small"
-diameter = 5.15e-3
-count = 250
-
-[[classes]]
-name = "middle"
-diameter = 9.88e-3
-count = 35
-
-[[classes]]
-name = "large"
-diameter = 15.60e-3
-count = 10
-
-[grains]
-density = 1318.0
-youngs_modulus = 5.0e5
-poisson_ratio = 0.3
-mean_diameter = 10.20e-3
-
-[fluid]
-density = 1000.0
-drag = "constant"
-drag_coefficient = 0.4
-
-[contact]
-law = "voigt"
-stiffness = "paper"
-damping_ratio = 1.0
-friction = 0.4
-
-[stability]
-safety_factor = 0.3
-max_overlap_fraction = 0.25
-
-[bed]
-seed = 1
-settle_rms_speed = 1.0e-3
-settle_max_time = 10.0
-settle_damping = 2.0
-"#;
+/// cases/paper.toml (its grains, water, Voigt law and guards, its safety factor 0.3
+/// included) in a 0.06 m × 0.04 m flume with 295 grains of its three classes, settling for at
+/// most 10 s with a background damping of 2/s, and `extra` overrides.
+fn wet_case(extra: &[(&str, toml::Value)]) -> String {
+    let mut overrides: Vec<(&str, toml::Value)> = vec![
+        ("domain.length", 0.06.into()),
+        ("domain.width", 0.04.into()),
+        ("classes.0.count", 250.into()),
+        ("classes.1.count", 35.into()),
+        ("classes.2.count", 10.into()),
+        ("bed.settle_max_time", 10.0.into()),
+        ("bed.settle_damping", 2.0.into()),
+    ];
+    overrides.extend(extra.iter().cloned());
+    case_from("paper.toml", &overrides)
+}
 
 /// cases/bench.toml's dry scene (explicit Voigt constants, Δt = 1e-4 s, shaking) with 140
-/// grains.
-const BENCH_CASE: &str = r#"
-[domain]
-length = 0.06
-width = 0.04
-gravity = 2.3669044006069803
-
-[[classes]]
-name = "small"
-diameter = 5.15e-3
-count = 120
-
-[[classes]]
-name = "middle"
-diameter = 9.88e-3
-count = 16
-
-[[classes]]
-name = "large"
-diameter = 15.60e-3
-count = 4
-
-[grains]
-density = 1318.0
-
-[fluid]
-density = 0.0
-
-[contact]
-law = "voigt"
-stiffness = "explicit"
-kn = 200.0
-kt = 76.9
-gamma_n = 3700.0
-gamma_t = 1850.0
-friction = 0.4
-
-[time]
-dt = 1.0e-4
-
-[stability]
-safety_factor = 0.5
-
-[neighbour]
-skin = 2.0e-3
-
-[bed]
-seed = 1
-settle_damping = 5.0
-settle_rms_speed = 5.0e-3
-settle_max_time = 10.0
-
-[shaking]
-amplitude = 2.943
-period = 0.5
-depth = 0.02
-
-[bench]
-settled_steps = 20000
-shaken_steps = 20000
-"#;
+/// grains in a 0.06 m × 0.04 m flume, settling to 5e-3 m/s for at most 10 s.
+fn bench_case() -> String {
+    case_from(
+        "bench.toml",
+        &[
+            ("domain.length", 0.06.into()),
+            ("domain.width", 0.04.into()),
+            ("classes.0.count", 120.into()),
+            ("classes.1.count", 16.into()),
+            ("classes.2.count", 4.into()),
+            ("bed.settle_rms_speed", 5.0e-3.into()),
+            ("bed.settle_max_time", 10.0.into()),
+        ],
+    )
+}
 
 const WET_GRAINS: u64 = 250 + 35 + 10;
 const BENCH_GRAINS: u64 = 120 + 16 + 4;
@@ -231,7 +178,7 @@ fn run_case(dir: &Path, case: &Path, out: &Path, threads: &str) -> Output {
 #[test]
 fn run_settles_bed_then_reuses_it_unchanged() {
     let dir = tempfile::tempdir().unwrap();
-    let case = write_case(dir.path(), "small.toml", WET_CASE);
+    let case = write_case(dir.path(), "small.toml", &wet_case(&[]));
     let out = dir.path().join("out");
 
     let first = succeeded(&run_case(dir.path(), &case, &out, "1"));
@@ -266,10 +213,10 @@ fn run_settles_bed_then_reuses_it_unchanged() {
 fn changed_bed_parameters_settle_a_new_bed() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let case = write_case(dir.path(), "small.toml", WET_CASE);
+    let case = write_case(dir.path(), "small.toml", &wet_case(&[]));
     succeeded(&run_case(dir.path(), &case, &out, "1"));
     let bed = std::fs::read(out.join("bed.json")).unwrap();
-    let reseeded = write_case(dir.path(), "small.toml", &WET_CASE.replace("seed = 1", "seed = 2"));
+    let reseeded = write_case(dir.path(), "small.toml", &wet_case(&[("bed.seed", 2.into())]));
     let o = run_case(dir.path(), &reseeded, &out, "1");
     succeeded(&o);
     assert!(stderr(&o).contains("made with other parameters"), "{}", stderr(&o));
@@ -283,7 +230,7 @@ fn changed_bed_parameters_settle_a_new_bed() {
 #[test]
 fn bed_file_is_byte_identical_for_one_and_two_threads() {
     let dir = tempfile::tempdir().unwrap();
-    let case = write_case(dir.path(), "small.toml", WET_CASE);
+    let case = write_case(dir.path(), "small.toml", &wet_case(&[]));
     let (one, two) = (dir.path().join("one"), dir.path().join("two"));
     succeeded(&run_case(dir.path(), &case, &one, "1"));
     succeeded(&run_case(dir.path(), &case, &two, "2"));
@@ -301,7 +248,7 @@ fn unknown_key_is_refused_naming_it() {
     let case = write_case(
         dir.path(),
         "typo.toml",
-        &WET_CASE.replace("friction = 0.4", "friciton = 0.4"),
+        &wet_case(&[]).replace("friction = 0.4", "friciton = 0.4"),
     );
     let err = refused(&run_case(dir.path(), &case, &dir.path().join("out"), "1"));
     assert!(err.contains("friciton") && err.contains("typo.toml"), "{err}");
@@ -314,7 +261,7 @@ fn out_of_range_value_is_refused_naming_key_value_and_range() {
     let case = write_case(
         dir.path(),
         "range.toml",
-        &WET_CASE.replace("friction = 0.4", "friction = -1"),
+        &wet_case(&[("contact.friction", (-1).into())]),
     );
     let err = refused(&run_case(dir.path(), &case, &dir.path().join("out"), "1"));
     assert!(err.contains("contact.friction = -1"), "key and value: {err}");
@@ -324,7 +271,11 @@ fn out_of_range_value_is_refused_naming_key_value_and_range() {
 #[test]
 fn malformed_toml_is_refused_naming_the_file() {
     let dir = tempfile::tempdir().unwrap();
-    let case = write_case(dir.path(), "broken.toml", &WET_CASE.replace("[contact]", "[contact"));
+    let case = write_case(
+        dir.path(),
+        "broken.toml",
+        &wet_case(&[]).replace("[contact]", "[contact"),
+    );
     let err = refused(&run_case(dir.path(), &case, &dir.path().join("out"), "1"));
     assert!(err.contains(case.to_str().unwrap()), "the file: {err}");
     assert!(err.contains("line"), "the parser's position: {err}");
@@ -341,13 +292,13 @@ fn missing_case_file_is_refused_naming_it() {
 fn unstable_time_step_is_refused_with_allowed_step() {
     let dir = tempfile::tempdir().unwrap();
     // The step the engine allows for this case, through the same library the program uses.
-    let parsed = sheetflow::case::Case::parse(WET_CASE).expect("the wet case parses");
+    let parsed = sheetflow::case::Case::parse(&wet_case(&[])).expect("the wet case parses");
     let config = parsed.engine_config().expect("the wet case has a stable default step");
     let allowed = dem::World::new(config, parsed.particle_classes(), Default::default())
         .expect("a probe world")
         .stability()
         .dt_allowed();
-    let case = write_case(dir.path(), "fast.toml", &format!("{WET_CASE}\n[time]\ndt = 5.0e-3\n"));
+    let case = write_case(dir.path(), "fast.toml", &wet_case(&[("time.dt", 5.0e-3.into())]));
     let err = refused(&run_case(dir.path(), &case, &dir.path().join("out"), "1"));
     assert!(err.contains("too large"), "{err}");
     assert!(err.contains("5.000e-3"), "the requested step: {err}");
@@ -360,7 +311,7 @@ fn unstable_time_step_is_refused_with_allowed_step() {
 #[test]
 fn corrupted_bed_file_is_named_and_kept() {
     let dir = tempfile::tempdir().unwrap();
-    let case = write_case(dir.path(), "small.toml", WET_CASE);
+    let case = write_case(dir.path(), "small.toml", &wet_case(&[]));
     let out = dir.path().join("out");
     std::fs::create_dir_all(&out).unwrap();
     let junk = br#"{"format": "sheetflow-snapshot", "version": 1, "case": "sm"#;
@@ -399,7 +350,7 @@ fn validate_dem_passes_every_check() {
 #[test]
 fn bench_prints_settled_and_shaken_lines() {
     let dir = tempfile::tempdir().unwrap();
-    let case = write_case(dir.path(), "bench-small.toml", BENCH_CASE);
+    let case = write_case(dir.path(), "bench-small.toml", &bench_case());
     let out = dir.path().join("out");
     let text = succeeded(&sheetflow(
         dir.path(),
@@ -657,7 +608,7 @@ fn overlap_stop_in_a_coupled_run_says_its_sentence_once() {
 #[test]
 fn validate_fluid_needs_a_flow_section() {
     let dir = tempfile::tempdir().unwrap();
-    let case = write_case(dir.path(), "bed.toml", WET_CASE);
+    let case = write_case(dir.path(), "bed.toml", &wet_case(&[]));
     let err = refused(&sheetflow(dir.path(), &["validate", "fluid", case.to_str().unwrap()]));
     assert!(err.contains("no [flow] section"), "{err}");
 }
@@ -665,19 +616,23 @@ fn validate_fluid_needs_a_flow_section() {
 /// The quick case under a flow 24 times the paper's with a period of 0.2 s, for half a
 /// period: the bed overlaps beyond the guard within a few hundredths of a second.
 fn violent_case() -> String {
-    quick_case("")
-        .replace("u_max = 0.85", "u_max = 20.0")
-        .replace("period = 5.0", "period = 0.2")
-        .replace("periods = 0.1", "periods = 0.5")
+    quick_case(&[
+        ("flow.u_max", 20.0.into()),
+        ("flow.period", 0.2.into()),
+        ("coupling.periods", 0.5.into()),
+    ])
 }
 
-/// cases/quick.toml for a tenth of a period, checkpointing every 0.05 s.
-fn quick_case(extra: &str) -> String {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../cases/quick.toml")).unwrap();
-    text.replace("periods = 0.25", "periods = 0.1").replace(
-        "output_interval = 0.125     # s: ten snapshots",
-        "output_interval = 0.05\ncheckpoint_interval = 0.05",
-    ) + extra
+/// cases/quick.toml for a tenth of a period, output and checkpoints every 0.05 s, with
+/// `extra` overrides.
+fn quick_case(extra: &[(&str, toml::Value)]) -> String {
+    let mut overrides: Vec<(&str, toml::Value)> = vec![
+        ("coupling.periods", 0.1.into()),
+        ("coupling.output_interval", 0.05.into()),
+        ("coupling.checkpoint_interval", 0.05.into()),
+    ];
+    overrides.extend(extra.iter().cloned());
+    case_from("quick.toml", &overrides)
 }
 
 /// A coupled run killed mid-way and resumed from its last checkpoint ends with the same
@@ -686,7 +641,7 @@ fn quick_case(extra: &str) -> String {
 #[test]
 fn killed_coupled_run_resumes_bit_identically() {
     let dir = tempfile::tempdir().unwrap();
-    let case = write_case(dir.path(), "quick.toml", &quick_case(""));
+    let case = write_case(dir.path(), "quick.toml", &quick_case(&[]));
     let whole = dir.path().join("whole");
     succeeded(&sheetflow(
         dir.path(),
@@ -738,7 +693,7 @@ fn killed_coupled_run_resumes_bit_identically() {
 #[test]
 fn coupled_run_writes_snapshots_series_and_stage_times() {
     let dir = tempfile::tempdir().unwrap();
-    let case = write_case(dir.path(), "quick.toml", &quick_case(""));
+    let case = write_case(dir.path(), "quick.toml", &quick_case(&[]));
     let out = dir.path().join("out");
     succeeded(&sheetflow(
         dir.path(),
@@ -789,7 +744,7 @@ fn exchange_interval_off_the_dem_step_is_refused_with_the_fix() {
     let case = write_case(
         dir.path(),
         "quick.toml",
-        &quick_case("").replace("[coupling]\n", "[coupling]\nexchange_interval = 2.55e-3\n"),
+        &quick_case(&[("coupling.exchange_interval", 2.55e-3.into())]),
     );
     let err = refused(&sheetflow(dir.path(), &["run", case.to_str().unwrap()]));
     assert!(
@@ -816,10 +771,11 @@ fn quick_case_runs_with_openfoam_in_both_transports() {
     std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(0o700)).unwrap();
     let mut heights = Vec::new();
     for transport in ["file", "socket"] {
-        let text = quick_case("").replace("periods = 0.1", "periods = 0.004").replace(
-            "fluid = \"builtin\"",
-            &format!("fluid = \"openfoam\"\ntransport = \"{transport}\""),
-        );
+        let text = quick_case(&[
+            ("coupling.periods", 0.004.into()),
+            ("coupling.fluid", "openfoam".into()),
+            ("coupling.transport", transport.into()),
+        ]);
         let case = write_case(dir.path(), &format!("{transport}.toml"), &text);
         let out = dir.path().join(transport);
         let printed = succeeded(&sheetflow(
@@ -863,9 +819,11 @@ fn socket_transport_without_user_namespaces_runs_as_nobody_or_says_why() {
         .arg("-u")
         .output()
         .is_ok_and(|o| o.stdout.starts_with(b"0\n"));
-    let text = quick_case("")
-        .replace("periods = 0.1", "periods = 0.004")
-        .replace("fluid = \"builtin\"", "fluid = \"openfoam\"\ntransport = \"socket\"");
+    let text = quick_case(&[
+        ("coupling.periods", 0.004.into()),
+        ("coupling.fluid", "openfoam".into()),
+        ("coupling.transport", "socket".into()),
+    ]);
     for open in [false, true] {
         let dir = tempfile::tempdir().unwrap();
         let mode = if open { 0o755 } else { 0o700 };
@@ -919,7 +877,7 @@ fn exported_vtk_series_reads_back_in_python_vtk() {
     let case = write_case(
         dir.path(),
         "quick.toml",
-        &quick_case("").replace("periods = 0.1", "periods = 0.02"),
+        &quick_case(&[("coupling.periods", 0.02.into())]),
     );
     let out = dir.path().join("run");
     succeeded(&sheetflow(
@@ -986,7 +944,7 @@ print("read", len(files), "files")
 #[test]
 fn post_writes_the_figures_and_the_report() {
     let dir = tempfile::tempdir().unwrap();
-    let case = write_case(dir.path(), "quick.toml", &quick_case(""));
+    let case = write_case(dir.path(), "quick.toml", &quick_case(&[]));
     let out = dir.path().join("run");
     succeeded(&sheetflow(
         dir.path(),
@@ -1064,7 +1022,7 @@ fn report_rows(report: &str) -> Vec<Vec<String>> {
 #[test]
 fn ensemble_runs_members_that_differ_in_their_seeds_and_resumes_member_by_member() {
     let dir = tempfile::tempdir().unwrap();
-    let case = write_case(dir.path(), "quick.toml", &quick_case(""));
+    let case = write_case(dir.path(), "quick.toml", &quick_case(&[]));
     let out = dir.path().join("ens");
     let ensemble = |n: &str| {
         sheetflow(
@@ -1155,7 +1113,7 @@ fn output_interval_off_the_exchanges_is_refused_with_the_fix() {
     let case = write_case(
         dir.path(),
         "quick.toml",
-        &quick_case("").replace("output_interval = 0.05", "output_interval = 0.15625"),
+        &quick_case(&[("coupling.output_interval", 0.15625.into())]),
     );
     let err = refused(&sheetflow(dir.path(), &["run", case.to_str().unwrap()]));
     assert!(
@@ -1172,9 +1130,12 @@ fn output_interval_off_the_exchanges_is_refused_with_the_fix() {
 #[test]
 fn speed_accuracy_sweeps_write_charts_and_recommend_the_cheapest_adequate_setting() {
     let dir = tempfile::tempdir().unwrap();
-    let text = quick_case("").replace("periods = 0.1", "periods = 0.02").replace(
-        "output_interval = 0.05\ncheckpoint_interval = 0.05",
-        "output_interval = 0.1",
+    let text = case_from(
+        "quick.toml",
+        &[
+            ("coupling.periods", 0.02.into()),
+            ("coupling.output_interval", 0.1.into()),
+        ],
     );
     let case = write_case(dir.path(), "quick.toml", &text);
     let out = dir.path().join("sa");
@@ -1243,7 +1204,7 @@ fn speed_accuracy_sweeps_write_charts_and_recommend_the_cheapest_adequate_settin
 #[test]
 fn check_suggests_the_model_with_its_numbers() {
     let dir = tempfile::tempdir().unwrap();
-    let case = write_case(dir.path(), "quick.toml", &quick_case(""));
+    let case = write_case(dir.path(), "quick.toml", &quick_case(&[]));
     let out = dir.path().join("run");
     succeeded(&sheetflow(
         dir.path(),
