@@ -869,14 +869,15 @@ fn first_profile(text: &str) -> Result<Vec<(f64, f64)>> {
     Ok(rows)
 }
 
-/// The fluid's speed |u| (m/s) at elevation `y` (m) over the outputs from time `from` (s) at
-/// the crests of the free stream (|sin 2πt/T| > 0.99 for period `period`, s), averaged over
-/// them: `profiles` holds each output's time (s) and cells (elevation m, u m/s), linear
-/// between cell centres. None without a crest output or where `y` lies outside the cells.
-fn crest_speed(profiles: &[(f64, Vec<(f64, f64)>)], y: f64, period: f64, from: f64) -> Option<f64> {
+/// The fluid's speed |u| (m/s) at elevation `y` (m) over the outputs within the time window
+/// `(from, to)` (s) at the crests of the free stream (|sin 2πt/T| > 0.99 for period
+/// `period`, s), averaged over them: `profiles` holds each output's time (s) and cells
+/// (elevation m, u m/s), linear between cell centres. None without a crest output or where
+/// `y` lies outside the cells.
+fn crest_speed(profiles: &[(f64, Vec<(f64, f64)>)], y: f64, period: f64, (from, to): (f64, f64)) -> Option<f64> {
     let speeds: Vec<f64> = profiles
         .iter()
-        .filter(|(t, _)| *t >= from && (2.0 * PI * t / period).sin().abs() > 0.99)
+        .filter(|(t, _)| *t >= from && *t <= to && (2.0 * PI * t / period).sin().abs() > 0.99)
         .filter_map(|(_, cells)| {
             let j = cells.windows(2).position(|w| w[0].0 <= y && y <= w[1].0)?;
             let ((y0, u0), (y1, u1)) = (cells[j], cells[j + 1]);
@@ -1238,12 +1239,13 @@ fn half_period_mean_rate(times: &[f64], q: &[f64], period: f64) -> Option<(f64, 
 /// among the series' rows (times `times`, s; shear `tau`, Pa), averaged over the half
 /// periods, with their number. Only half periods the rows cover from start to end count
 /// (the first row within a twentieth of a half period of its start, the last of its end), so
-/// that a run's cut-off half does not lower the mean. Only rows from time `from` (s) count,
-/// so that a half period starting before it is not whole. None without such a half period.
-fn peak_bed_shear(times: &[f64], tau: &[f64], period: f64, from: f64) -> Option<(f64, usize)> {
+/// that a run's cut-off half does not lower the mean. Only rows within the time window
+/// `(from, to)` (s) count, so that a half period reaching outside it is not whole. None
+/// without such a half period.
+fn peak_bed_shear(times: &[f64], tau: &[f64], period: f64, (from, to): (f64, f64)) -> Option<(f64, usize)> {
     let half = 0.5 * period;
     let mut halves: Vec<(i64, f64, f64, f64)> = Vec::new();
-    for (&t, &v) in times.iter().zip(tau).filter(|(&t, _)| t >= from) {
+    for (&t, &v) in times.iter().zip(tau).filter(|(&t, _)| t >= from && t <= to) {
         let k = ((t / half) * (1.0 - 1e-12)).floor() as i64;
         match halves.last_mut() {
             Some(h) if h.0 == k => {
@@ -1276,7 +1278,7 @@ fn class_shields(r: &Run, c: usize) -> (f64, &'static str) {
     let s = r.case.grains.density / r.case.fluid.density;
     let g = r.case.domain.gravity;
     let d = r.diameters[c];
-    match own_peak_shear(r, 0.0) {
+    match own_peak_shear(r, (0.0, f64::INFINITY)) {
         Some((tau, _)) => (
             tau / ((s - 1.0) * g * r.case.fluid.density * d),
             "the run's own peak bed shear",
@@ -1294,30 +1296,79 @@ fn tanaka_thu(r: &Run) -> f64 {
 }
 
 /// The run's peak bed shear from series.csv ([`peak_bed_shear`]).
-fn own_peak_shear(r: &Run, from: f64) -> Option<(f64, usize)> {
+fn own_peak_shear(r: &Run, window: (f64, f64)) -> Option<(f64, usize)> {
     let (t, b) = (r.column("time_s")?, r.column("bed_shear_Pa")?);
     let (times, tau): (Vec<f64>, Vec<f64>) = r.series.iter().map(|row| (row[t], row[b])).unzip();
     if tau.iter().all(|v| v.is_nan()) {
         return None;
     }
-    peak_bed_shear(&times, &tau, r.period, from)
+    peak_bed_shear(&times, &tau, r.period, window)
 }
 
-/// Where the report's flow figures start, s: the fully developed stage (t/T ≥ 1, docs/
-/// physics.md §7) when every run holds a whole half period of it, else the run's start. A
-/// two-way column starts from still, nearly laminar fluid and reaches its developed
-/// turbulence only in the first period's second half.
-fn flow_figures_from(runs: &[Run]) -> f64 {
+/// The stages the report's flow figures are given for, with their time windows (s): the
+/// developing stage (t/T 0–1, docs/physics.md §7), and the fully developed stage (t/T ≥ 1)
+/// when every run holds a whole half period of it. A two-way column starts from still,
+/// nearly laminar fluid and develops its turbulence over the first period, so the two
+/// stages differ.
+fn flow_stages(runs: &[Run]) -> Vec<(&'static str, (f64, f64))> {
     let period = runs[0].period;
     let developed = runs.iter().all(|r| {
         let last = r.column("time_s").zip(r.series.last()).map(|(t, row)| row[t]);
         last.is_some_and(|t| t >= 1.5 * period * (1.0 - 1e-9))
     });
+    let mut stages = vec![("the developing stage, t/T 0–1", (0.0, period * (1.0 + 1e-9)))];
     if developed {
-        period
-    } else {
-        0.0
+        stages.push((
+            "the fully developed stage, t/T ≥ 1",
+            (period * (1.0 - 1e-9), f64::INFINITY),
+        ));
     }
+    stages
+}
+
+/// The report's sentences on the runs' own flow, stage by stage: the peak bed shear (with
+/// its f_w and Ψ) and the fluid's speed d_m above the initial surface at the crests.
+fn flow_figures(runs: &[Run]) -> String {
+    let r = &runs[0];
+    let s = r.case.grains.density / r.case.fluid.density;
+    let rho = r.case.fluid.density;
+    let mut text = String::new();
+    for (stage, window) in flow_stages(runs) {
+        let own: Vec<(f64, usize)> = runs.iter().filter_map(|r| own_peak_shear(r, window)).collect();
+        if !own.is_empty() {
+            let tau: Vec<f64> = own.iter().map(|o| o.0).collect();
+            let f: Vec<f64> = tau.iter().map(|t| 2.0 * t / (rho * r.u_max * r.u_max)).collect();
+            let psi: Vec<f64> = tau
+                .iter()
+                .map(|t| t / ((s - 1.0) * rho * r.case.domain.gravity * r.dm))
+                .collect();
+            let _ = write!(
+                text,
+                " From the runs' own bed shear (the built-in column's, series.csv; {} run(s), {} half periods each, in \
+                 {stage}): peak |τ_b| {} Pa, so f_w = 2 τ_b/(ρ U_max²) = {} and Ψ = {}.",
+                own.len(),
+                own[0].1,
+                pm(&tau, ""),
+                pm(&f, ""),
+                pm(&psi, "")
+            );
+        }
+        let crest: Vec<f64> = runs
+            .iter()
+            .filter_map(|r| crest_speed(&r.fluid, r.surface + r.dm, r.period, window))
+            .collect();
+        if !crest.is_empty() {
+            let _ = write!(
+                text,
+                " The fluid's speed d_m above the initial surface at the crests of the free stream (|sin ωt| > 0.99, \
+                 fluid.csv, in {stage}): {} m/s over {} run(s), against U_max = {} m/s.",
+                pm(&crest, ""),
+                crest.len(),
+                r.u_max
+            );
+        }
+    }
+    text
 }
 
 /// Fig. 13: half-period mean transport rate of each class against its Shields number, each
@@ -1891,48 +1942,7 @@ fn report(runs: &[Run], record: Option<&ensemble::Record>, observations: &[Obser
     let fw = tanaka_thu(r);
     let shields = 0.5 * fw * r.u_max * r.u_max / ((s - 1.0) * r.case.domain.gravity * r.dm);
     let grains = r.snapshots[0].header.particles;
-    let rho = r.case.fluid.density;
-    let from = flow_figures_from(runs);
-    let stage = if from > 0.0 {
-        "in the fully developed stage, t/T ≥ 1"
-    } else {
-        "over the whole run"
-    };
-    let own: Vec<(f64, usize)> = runs.iter().filter_map(|r| own_peak_shear(r, from)).collect();
-    let own_shields = if own.is_empty() {
-        String::new()
-    } else {
-        let tau: Vec<f64> = own.iter().map(|o| o.0).collect();
-        let f: Vec<f64> = tau.iter().map(|t| 2.0 * t / (rho * r.u_max * r.u_max)).collect();
-        let psi: Vec<f64> = tau
-            .iter()
-            .map(|t| t / ((s - 1.0) * rho * r.case.domain.gravity * r.dm))
-            .collect();
-        format!(
-            " From the runs' own bed shear (the built-in column's, series.csv; {} run(s), {} half periods each, {stage}): \
-             peak |τ_b| {} Pa, so f_w = 2 τ_b/(ρ U_max²) = {} and Ψ = {}.",
-            own.len(),
-            own[0].1,
-            pm(&tau, ""),
-            pm(&f, ""),
-            pm(&psi, "")
-        )
-    };
-    let crest: Vec<f64> = runs
-        .iter()
-        .filter_map(|r| crest_speed(&r.fluid, r.surface + r.dm, r.period, from))
-        .collect();
-    let near_bed = if crest.is_empty() {
-        String::new()
-    } else {
-        format!(
-            " The fluid's speed d_m above the initial surface at the crests of the free stream (|sin ωt| > 0.99, \
-             fluid.csv, {stage}): {} m/s over {} run(s), against U_max = {} m/s.",
-            pm(&crest, ""),
-            crest.len(),
-            r.u_max
-        )
-    };
+    let flow = flow_figures(runs);
     let who = match record {
         Some(rec) => {
             let failed: Vec<&ensemble::Member> = rec
@@ -1966,7 +1976,7 @@ fn report(runs: &[Run], record: Option<&ensemble::Record>, observations: &[Obser
         "# Reproduction report: {}\n\n{who}\n\n{grains} grains ({}), flume L = {} m × W = {} m, T = {} s, U_max = {} m/s, \
          {:.2} periods run, {} snapshots a run; heights are y/d from the initial bed surface, d = d₁ = {} mm.\n\n\
          Shields number of the flow (Tanaka & Thu's f_w = {fw:.4} for k_s = d_m = {} m): Ψ = {shields:.3}, against \
-         the paper's 0.27.{own_shields}{near_bed}\n\n",
+         the paper's 0.27.{flow}\n\n",
         record.map_or(r.case.name(), |rec| rec.case.as_str()),
         r.names
             .iter()
@@ -2136,8 +2146,8 @@ mod tests {
 
     /// The peak bed shear of a shear 2 |sin(ωt + 0.3)| Pa sampled every T/200 over two and a
     /// quarter periods is 2 Pa (to the sampling's 1e-3) over the 4 whole half periods; the
-    /// cut-off last quarter is left out; from t = T, five times that shear before T does not
-    /// count and two half periods do.
+    /// cut-off last quarter is left out; five times that shear before t = T counts in the
+    /// window (0, T) alone, from t = T two half periods of 2 Pa do.
     #[test]
     fn peak_bed_shear_averages_the_whole_half_periods() {
         let period = 5.0;
@@ -2146,18 +2156,24 @@ mod tests {
             .iter()
             .map(|t| 2.0 * (2.0 * PI * t / period + 0.3).sin())
             .collect();
-        let (peak, halves) = peak_bed_shear(&times, &tau, period, 0.0).unwrap();
+        let (peak, halves) = peak_bed_shear(&times, &tau, period, (0.0, f64::INFINITY)).unwrap();
         assert_eq!(halves, 4);
         assert!((peak / 2.0 - 1.0).abs() < 1e-3, "{peak}");
-        assert_eq!(peak_bed_shear(&times[..50], &tau[..50], period, 0.0), None);
+        assert_eq!(
+            peak_bed_shear(&times[..50], &tau[..50], period, (0.0, f64::INFINITY)),
+            None
+        );
         let scaled: Vec<f64> = times
             .iter()
             .zip(&tau)
             .map(|(t, v)| if *t < period { 5.0 * v } else { *v })
             .collect();
-        let (peak, halves) = peak_bed_shear(&times, &scaled, period, period).unwrap();
+        let (peak, halves) = peak_bed_shear(&times, &scaled, period, (period, f64::INFINITY)).unwrap();
         assert_eq!(halves, 2);
         assert!((peak / 2.0 - 1.0).abs() < 1e-3, "{peak}");
+        let (peak, halves) = peak_bed_shear(&times, &scaled, period, (0.0, period)).unwrap();
+        assert_eq!(halves, 2);
+        assert!((peak / 10.0 - 1.0).abs() < 1e-3, "{peak}");
     }
 
     /// A grain straddling three layers: the shares follow the sphere's slices, sum to its
@@ -2343,7 +2359,7 @@ mod tests {
     /// of fluid there; 0.6 of a whole layer leaves 0.4; a layer without grains is all fluid.
     /// The crest speed interpolates between cells and keeps only the outputs at the crests:
     /// at t = T/4 and 3T/4 the profile u = ±(10 y) read at y = 0.015 m gives 0.15 m/s, the
-    /// output at t = T/8 (|sin| = 0.71) is left out, and so is each output before `from`.
+    /// output at t = T/8 (|sin| = 0.71) is left out, and so is each output outside the window.
     #[test]
     fn crest_speed_reads_the_crests_only_between_cells() {
         let cells = |sign: f64| vec![(0.01, sign * 0.1), (0.02, sign * 0.2)];
@@ -2352,11 +2368,11 @@ mod tests {
             (1.25, cells(1.0)),
             (3.75, cells(-1.0)),
         ];
-        let got = crest_speed(&profiles, 0.015, 5.0, 0.0).unwrap();
+        let got = crest_speed(&profiles, 0.015, 5.0, (0.0, f64::INFINITY)).unwrap();
         assert!((got - 0.15).abs() < 1e-12, "{got}");
-        assert_eq!(crest_speed(&profiles, 0.05, 5.0, 0.0), None);
-        assert_eq!(crest_speed(&profiles, 0.015, 5.0, 3.0), Some(0.15));
-        assert_eq!(crest_speed(&profiles, 0.015, 5.0, 4.0), None);
+        assert_eq!(crest_speed(&profiles, 0.05, 5.0, (0.0, f64::INFINITY)), None);
+        assert_eq!(crest_speed(&profiles, 0.015, 5.0, (3.0, 5.0)), Some(0.15));
+        assert_eq!(crest_speed(&profiles, 0.015, 5.0, (1.3, 3.7)), None);
     }
 
     /// The chart's top lies the margin above the highest layer that holds grains, whatever
