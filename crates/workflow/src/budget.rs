@@ -58,7 +58,7 @@ impl StoredBudget {
 }
 
 /// One term of one class in the summary.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct TermRow {
     /// The term's name.
     pub term: String,
@@ -74,7 +74,7 @@ pub struct TermRow {
 }
 
 /// The budget of one class in the summary.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct ClassRow {
     /// The class.
     pub class: String,

@@ -199,14 +199,11 @@ pub fn run(case: &Case, run_dir: &Path, out: &Path, progress: &Progress) -> Resu
         None => impact_suggestion(case, &config, current)?,
     });
 
-    let summary = std::fs::read(run_dir.join("summary.json"))
-        .ok()
-        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok());
-    match summary.as_ref().and_then(|s| s["force_budget"].as_array().cloned()) {
+    let summary = crate::run_dir::read_summary(run_dir)?;
+    match summary.map(|s| s.force_budget) {
         Some(classes) if !classes.is_empty() => {
-            let terms = classes[0]["terms"].as_array().cloned().unwrap_or_default();
-            for (t, term) in terms.iter().enumerate() {
-                let name = term["term"].as_str().unwrap_or("?");
+            for (t, term) in classes[0].terms.iter().enumerate() {
+                let name = term.term.as_str();
                 if matches!(
                     name,
                     "buoyant_weight" | "net_contact" | "normal_contact" | "contact_torque"
@@ -215,10 +212,10 @@ pub fn run(case: &Case, run_dir: &Path, out: &Path, progress: &Progress) -> Resu
                 }
                 let of_weight: Vec<f64> = classes
                     .iter()
-                    .map(|c| c["terms"][t]["of_weight"].as_f64().unwrap_or(0.0))
+                    .map(|c| c.terms.get(t).map_or(0.0, |row| row.of_weight))
                     .collect();
                 let largest = of_weight.iter().cloned().fold(0.0, f64::max);
-                let active = term["active"] == true;
+                let active = term.active;
                 let list = of_weight
                     .iter()
                     .map(|v| format!("{v:.3}"))

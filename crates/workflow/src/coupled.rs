@@ -235,6 +235,20 @@ pub const FLUID_FRACTION_CSV: &str = "column-fluid-fraction.csv";
 const FORMAT: &str = "sheetflow-coupled-checkpoint";
 const VERSION: u32 = 1;
 
+/// The DEM elevation of the column's bottom (m) that the checkpoint in the run folder `dir`
+/// holds, or none where the run has no checkpoint yet.
+pub fn stored_bottom(dir: &Path) -> Result<Option<f64>> {
+    let path = dir.join("checkpoint.json");
+    let bytes = match std::fs::read(&path) {
+        Ok(bytes) => bytes,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(e).with_context(|| format!("cannot read {}", path.display())),
+    };
+    let c: RunCheckpoint = serde_json::from_slice(&bytes)
+        .with_context(|| format!("{} is not a coupled checkpoint of this version", path.display()))?;
+    Ok(Some(c.bottom))
+}
+
 /// A coupled run's checkpoint: the grains, the column, where the outputs stood.
 #[derive(Debug, Serialize, Deserialize)]
 struct RunCheckpoint {
@@ -275,8 +289,8 @@ struct StoredEddies {
     ends: Vec<f64>,
 }
 
-/// What a coupled run writes to summary.json.
-#[derive(Clone, Debug, Serialize)]
+/// What a coupled run writes to summary.json ([`crate::run_dir`]).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct CoupledSummary {
     /// Case name.
     pub case: String,
@@ -338,7 +352,7 @@ pub fn fluid_terms_missing(case: &Case) -> Vec<String> {
 }
 
 /// Wall time per stage, s.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 pub struct StageSeconds {
     /// DEM steps.
     pub dem: f64,
@@ -835,7 +849,7 @@ fn drive<F: FluidSolver + Checkpointed>(
         ),
         schedule: plan,
     };
-    write_atomically(&out.join("summary.json"), &serde_json::to_vec_pretty(&summary)?)?;
+    crate::run_dir::write_summary(out, &summary)?;
     Ok(summary)
 }
 

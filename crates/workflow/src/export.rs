@@ -121,18 +121,10 @@ pub fn fluid_profiles(path: &Path) -> Result<BTreeMap<String, Vec<ProfileRow>>> 
 /// Exports the run in `run` (see the module documentation).
 pub fn vtk(run: &Path) -> Result<Exported> {
     let case = Case::load(&run.join("case.toml")).with_context(|| format!("{} is not a run folder", run.display()))?;
-    let summary: Option<serde_json::Value> = std::fs::read(run.join("summary.json"))
-        .ok()
-        .and_then(|b| serde_json::from_slice(&b).ok());
-    let checkpoint_bottom = || -> Option<f64> {
-        let bytes = std::fs::read(run.join("checkpoint.json")).ok()?;
-        serde_json::from_slice::<serde_json::Value>(&bytes).ok()?["bottom"].as_f64()
+    let bottom = match crate::run_dir::read_summary(run)? {
+        Some(summary) => summary.column_bottom,
+        None => crate::coupled::stored_bottom(run)?.unwrap_or(0.0),
     };
-    let bottom = summary
-        .as_ref()
-        .and_then(|s| s["column_bottom"].as_f64())
-        .or_else(checkpoint_bottom)
-        .unwrap_or(0.0);
     let mut files: Vec<PathBuf> = std::fs::read_dir(run.join("snapshots"))
         .with_context(|| format!("{} has no snapshots folder", run.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))

@@ -20,6 +20,7 @@ pub mod peers;
 pub mod post;
 pub mod progress;
 pub mod run;
+pub mod run_dir;
 pub mod snapshots;
 pub mod speed_chart;
 pub mod stability_chart;

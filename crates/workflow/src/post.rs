@@ -90,7 +90,7 @@ struct Run {
     /// The initial bed surface, m above the floor.
     surface: f64,
     /// The force budget of the run's summary.json, where the run finished with one.
-    budget: Option<Vec<serde_json::Value>>,
+    budget: Option<Vec<crate::budget::ClassRow>>,
     /// The fluid's profiles of fluid.csv: time (s) and, per cell, its elevation above the
     /// floor (m) and u (m/s); empty where the run has none.
     fluid: Vec<(f64, Vec<(f64, f64)>)>,
@@ -131,14 +131,12 @@ impl Run {
                     .collect()
             })
             .collect::<Result<Vec<Vec<f64>>>>()?;
-        let summary = std::fs::read(dir.join("summary.json"))
-            .ok()
-            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok());
+        let summary = crate::run_dir::read_summary(dir)?;
         let budget = summary
             .as_ref()
-            .and_then(|s| s["force_budget"].as_array().cloned())
+            .map(|s| s.force_budget.clone())
             .filter(|b| !b.is_empty());
-        let bottom = summary.as_ref().and_then(|s| s["column_bottom"].as_f64());
+        let bottom = summary.as_ref().map(|s| s.column_bottom);
         let fluid = match bottom {
             Some(bottom) if dir.join("fluid.csv").exists() => crate::export::fluid_profiles(&dir.join("fluid.csv"))?
                 .into_iter()
@@ -2030,17 +2028,16 @@ fn report(runs: &[Run], record: Option<&ensemble::Record>, observations: &[Obser
             r.label
         );
         for c in classes {
-            let _ = write!(md, " {} |", c["class"].as_str().unwrap_or("?"));
+            let _ = write!(md, " {} |", c.class);
         }
         md.push_str("\n| --- |");
         md.push_str(&" ---: |".repeat(classes.len()));
         md.push('\n');
-        let terms = classes[0]["terms"].as_array().cloned().unwrap_or_default();
-        for (t, term) in terms.iter().enumerate() {
-            let off = if term["active"] == false { " (off)" } else { "" };
-            let _ = write!(md, "| {}{off} |", term["term"].as_str().unwrap_or("?"));
+        for (t, term) in classes[0].terms.iter().enumerate() {
+            let off = if term.active { "" } else { " (off)" };
+            let _ = write!(md, "| {}{off} |", term.term);
             for c in classes {
-                let _ = write!(md, " {:.3} |", c["terms"][t]["of_weight"].as_f64().unwrap_or(f64::NAN));
+                let _ = write!(md, " {:.3} |", c.terms.get(t).map_or(f64::NAN, |row| row.of_weight));
             }
             md.push('\n');
         }
