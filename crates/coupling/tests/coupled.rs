@@ -22,7 +22,8 @@
 
 mod common;
 use common::openfoam;
-use common::{paper_config, private_tempdir, PAPER_MATERIAL};
+use common::private_tempdir;
+use dem::presets::{paper_config, PAPER_MATERIAL};
 
 use column::{BedMixing, Closure, Column, Drive, Forcing, Grid, Wall};
 use coupling::coupler::{BuiltinFluid, Coupler, Mode, Settings};

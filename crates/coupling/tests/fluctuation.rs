@@ -19,7 +19,7 @@
 //! eddies, it does not (the grains would start their eddies afresh).
 
 mod common;
-use common::{paper_config, PAPER_MATERIAL};
+use dem::presets::{paper_config, PAPER_MATERIAL};
 
 use coupling::coupler::{Coupler, CouplingError, FluidSolver, FluidSources, Mode, Settings};
 use coupling::exchange::Profile;

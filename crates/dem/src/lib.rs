@@ -17,6 +17,7 @@ pub mod integrate;
 pub mod lanes;
 pub mod neighbour;
 pub mod particles;
+pub mod presets;
 pub mod stability;
 pub mod stability_map;
 pub mod verification;

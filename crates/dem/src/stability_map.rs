@@ -17,9 +17,8 @@
 //! last 60 periods of the stiffest normal mode, whose 2 √(M/k_n) (eq. 16) scales the time
 //! steps.
 
-use crate::contact::{ContactModel, VoigtStiffness};
 use crate::fluid::{FluidProperties, QuiescentFluid};
-use crate::particles::{Material, ParticleClass, ParticleState};
+use crate::particles::{ParticleClass, ParticleState};
 use crate::walls::Wall;
 use crate::world::{Config, Domain, World};
 use crate::Vec3;
@@ -65,48 +64,28 @@ pub struct Sweep {
     pub bounds: Vec<Bound>,
 }
 
-fn material() -> Material {
-    Material {
-        youngs_modulus: 5.0e5,
-        poisson_ratio: 0.3,
-    }
-}
-
 fn class(name: &str, diameter: f64) -> ParticleClass {
     ParticleClass {
         name: name.into(),
         diameter,
         density: 1318.0,
-        material: material(),
+        material: crate::presets::PAPER_MATERIAL,
         rotates: true,
     }
 }
 
 /// The scene's configuration at time step `dt` and damping ratio parameter `zeta`.
 pub fn config(dt: f64, zeta: f64) -> Config {
-    let dm: f64 = 10.2e-3;
+    let bed = Domain {
+        periodic_length: None,
+        walls: vec![Wall::bed()],
+    };
     Config {
-        dt,
-        gravity: Vec3::new(0.0, -9.81, 0.0),
-        domain: Domain {
-            periodic_length: None,
-            walls: vec![Wall::bed()],
-        },
         fluid: FluidProperties::none(),
-        contact: ContactModel::Voigt {
-            stiffness: VoigtStiffness::Hertz {
-                reference_load: (1318.0 - 1000.0) * crate::particles::A3 * dm.powi(3) * 9.81,
-                damping_ratio: zeta,
-            },
-            friction: 0.4,
-            clamp_tension: false,
-        },
-        wall_material: material(),
-        skin: 1e-3,
+        contact: crate::presets::paper_voigt(zeta),
         safety_factor: 1.0,
         max_overlap_fraction: 0.5,
-        velocity_prediction: 0.5,
-        background_damping: 0.0,
+        ..crate::presets::paper_config(dt, Vec3::new(0.0, -9.81, 0.0), bed)
     }
 }
 

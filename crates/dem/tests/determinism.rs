@@ -17,10 +17,7 @@
 mod common;
 
 use dem::bed::{grid_bed, GridLayout};
-use dem::{
-    Config, ContactModel, Domain, FluidProperties, LaneSet, ParticleClass, ParticleState, QuiescentFluid, Snapshot,
-    Vec3, VoigtStiffness, World,
-};
+use dem::{Config, ContactModel, Domain, LaneSet, ParticleClass, ParticleState, QuiescentFluid, Snapshot, Vec3, World};
 use rand::{Rng, SeedableRng};
 
 const LENGTH: f64 = 0.06;
@@ -35,27 +32,10 @@ fn classes() -> Vec<ParticleClass> {
 /// water with C_D = 0.4, the safety factor and overlap limit of cases/paper.toml, and the
 /// time step the engine allows. The skin is small so that the list is rebuilt often.
 fn config() -> Config {
-    let dm: f64 = 10.2e-3;
-    let reference_load = (1318.0 - 1000.0) * dem::particles::A3 * dm.powi(3) * 9.81;
     let mut config = Config {
-        dt: 1e-12,
-        gravity: Vec3::new(0.0, -9.81, 0.0),
-        domain: Domain::flume(LENGTH, WIDTH),
-        fluid: FluidProperties::water(),
-        contact: ContactModel::Voigt {
-            stiffness: VoigtStiffness::Hertz {
-                reference_load,
-                damping_ratio: 1.0,
-            },
-            friction: 0.4,
-            clamp_tension: false,
-        },
-        wall_material: common::material(),
         skin: 0.1 * 5.15e-3,
         safety_factor: 0.5,
-        max_overlap_fraction: 0.25,
-        velocity_prediction: 0.5,
-        background_damping: 0.0,
+        ..dem::presets::paper_config(1e-12, Vec3::new(0.0, -9.81, 0.0), Domain::flume(LENGTH, WIDTH))
     };
     let probe = World::new(config.clone(), classes(), Default::default()).expect("the probe set-up is valid");
     config.dt = probe.stability().dt_allowed();
