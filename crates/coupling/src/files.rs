@@ -3,11 +3,14 @@
 //! solver polling its sources) sees the old file or the new one, never a part.
 
 use std::io::Write;
+use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
 
 /// Writes `bytes` to `path` atomically: into a temporary file beside it (creating the folder
-/// if needed), flushed to disk, then renamed over `path`. On an error `path` is untouched
-/// and the error names the file it concerns.
+/// if needed), flushed to disk, then renamed over `path`. The file gets the permissions a
+/// plain write gives a new file (0666 less the umask), not a temporary file's 0600: an
+/// OpenFOAM solver run as another user (`nobody`, without user namespaces) must read the
+/// exchange files. On an error `path` is untouched and the error names the file it concerns.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), AtomicWriteError> {
     let dir = path
         .parent()
@@ -18,7 +21,10 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), AtomicWriteErro
         move |error| AtomicWriteError { what, path: at, error }
     };
     std::fs::create_dir_all(dir).map_err(fail("cannot create folder", dir))?;
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(fail("cannot write in", dir))?;
+    let mut tmp = tempfile::Builder::new()
+        .permissions(std::fs::Permissions::from_mode(0o666))
+        .tempfile_in(dir)
+        .map_err(fail("cannot write in", dir))?;
     tmp.write_all(bytes).map_err(fail("cannot write", path))?;
     tmp.as_file().sync_all().map_err(fail("cannot write", path))?;
     tmp.persist(path).map_err(|e| fail("cannot write", path)(e.error))?;
@@ -55,5 +61,18 @@ mod tests {
         let blocked = dir.path().join("a/b/result.json/inside");
         let e = write_atomically(&blocked, b"x").unwrap_err().to_string();
         assert!(e.contains("result.json"), "{e}");
+    }
+
+    /// Regression: the atomic writer left its files at a temporary file's 0600, so a
+    /// pimpleFoam run as `nobody` could not open the `constant/sources` the orchestrator
+    /// (root) wrote. A file written atomically has the mode of a plain write beside it.
+    #[test]
+    fn an_atomic_write_is_as_readable_as_a_plain_write() {
+        let dir = tempfile::tempdir().unwrap();
+        let (atomic, plain) = (dir.path().join("atomic"), dir.path().join("plain"));
+        write_atomically(&atomic, b"x").unwrap();
+        std::fs::write(&plain, b"x").unwrap();
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&atomic), mode(&plain));
     }
 }
