@@ -233,7 +233,7 @@ impl From<StoredColumn> for ColumnState {
 pub const FLUID_FRACTION_CSV: &str = "column-fluid-fraction.csv";
 
 const FORMAT: &str = "sheetflow-coupled-checkpoint";
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
 
 /// The DEM elevation of the column's bottom (m) that the checkpoint in the run folder `dir`
 /// holds, or none where the run has no checkpoint yet.
@@ -265,7 +265,8 @@ struct RunCheckpoint {
     /// The length of the two-way column's fluid fraction file.
     #[serde(default)]
     fraction_bytes: u64,
-    times: [f64; 4],
+    /// The wall time spent so far in each stage, s.
+    stage_seconds: StageSeconds,
     initial_heights: Vec<f64>,
     /// The force budget's sums so far.
     #[serde(default)]
@@ -352,7 +353,7 @@ pub fn fluid_terms_missing(case: &Case) -> Vec<String> {
 }
 
 /// Wall time per stage, s.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq)]
 pub struct StageSeconds {
     /// DEM steps.
     pub dem: f64,
@@ -451,7 +452,15 @@ fn run_from(
     let checkpoint_path = out.join("checkpoint.json");
     let mut eddies = None;
     let mut peak_overlap = 0.0;
-    let (world, column, surface, start, stored_times, initial_heights, force_budget) = if resume {
+    let Starting {
+        world,
+        column,
+        surface,
+        start,
+        stored_times,
+        initial_heights,
+        force_budget,
+    } = if resume {
         let bytes = std::fs::read(&checkpoint_path).with_context(|| {
             format!(
                 "cannot resume: no checkpoint {} (was the run started?)",
@@ -507,15 +516,15 @@ fn run_from(
             .map_err(|e| anyhow::anyhow!("{}: {e}", checkpoint_path.display()))?;
         eddies = c.eddies;
         peak_overlap = c.peak_overlap;
-        (
+        Starting {
             world,
-            (column, c.bottom),
-            c.surface,
-            c.exchange,
-            c.times,
-            c.initial_heights,
+            column: (column, c.bottom),
+            surface: c.surface,
+            start: c.exchange,
+            stored_times: c.stage_seconds,
+            initial_heights: c.initial_heights,
             force_budget,
-        )
+        }
     } else {
         // The copy keeps the case's name, which came from its file name.
         let named = if toml::from_str::<toml::Table>(case_text).is_ok_and(|t| t.contains_key("name")) {
@@ -536,7 +545,15 @@ fn run_from(
             let _ = std::fs::remove_file(out.join(f));
         }
         let heights = class_heights(&world);
-        (world, column, surface, 0, [0.0; 4], heights, ForceBudget::default())
+        Starting {
+            world,
+            column,
+            surface,
+            start: 0,
+            stored_times: StageSeconds::default(),
+            initial_heights: heights,
+            force_budget: ForceBudget::default(),
+        }
     };
     let (column, bottom) = column;
     let area = case.domain.length * case.domain.width;
@@ -646,10 +663,24 @@ fn hook_path() -> Result<PathBuf> {
     Ok(hook)
 }
 
+/// What a run starts from, fresh or from its checkpoint: the grains, the column with the
+/// DEM elevation of its bottom (m), the settled surface that placed it (m), the exchange
+/// number, the wall time spent so far, the classes' initial heights and the force budget's
+/// sums.
+struct Starting {
+    world: World,
+    column: (column::Column, f64),
+    surface: f64,
+    start: u64,
+    stored_times: StageSeconds,
+    initial_heights: Vec<f64>,
+    force_budget: ForceBudget,
+}
+
 /// Where a run starts from.
 struct Begin {
     start: u64,
-    stored_times: [f64; 4],
+    stored_times: StageSeconds,
     initial_heights: Vec<f64>,
     force_budget: ForceBudget,
     bottom: f64,
@@ -731,11 +762,11 @@ fn drive<F: FluidSolver + Checkpointed>(
         coupler.restore_eddies(restored);
     }
     coupler.times = StageTimes {
-        dem: stored_times[0],
-        fluid: stored_times[1],
-        exchange: stored_times[2],
+        dem: stored_times.dem,
+        fluid: stored_times.fluid,
+        exchange: stored_times.exchange,
     };
-    let mut output_seconds = stored_times[3];
+    let mut output_seconds = stored_times.output;
     let names: Vec<String> = coupler.world.classes().iter().map(|c| c.name.clone()).collect();
     let checkpoint = |coupler: &Coupler<F>, output_seconds: f64, budget: &ForceBudget| {
         let stored = StoredRun {
@@ -1056,7 +1087,12 @@ fn save_checkpoint<F: FluidSolver + Checkpointed>(
         series_bytes: size("series.csv"),
         fluid_bytes: size("fluid.csv"),
         fraction_bytes: size(FLUID_FRACTION_CSV),
-        times: [t.dem, t.fluid, t.exchange, output_seconds],
+        stage_seconds: StageSeconds {
+            dem: t.dem,
+            fluid: t.fluid,
+            exchange: t.exchange,
+            output: output_seconds,
+        },
         initial_heights: run.initial_heights.to_vec(),
         budget: run.budget.into(),
         eddies: coupler.eddies().map(|e| StoredEddies {
