@@ -93,7 +93,8 @@ pub fn ergun_gradient(alpha: f64, d: f64, us: f64) -> f64 {
 /// each cell's share α G of the gradient balances the Di Felice drag of the grains in it
 /// (form A, docs/physics.md §5); Ergun's −dp/dx at the cells' superficial velocity α u is
 /// compared with ρ G, pooled over the cells at least 2 d₁ above the bed wall (the wall
-/// loosens the packing below).
+/// loosens the packing below) and a d₁ below the window's top (whose cells miss the part of
+/// the grains centred above it, which lie outside the window).
 ///
 /// Tolerance 0.2: Di Felice's fit and Ergun's correlation are two fits to packed-bed data,
 /// and they differ by up to 16 % at α = 0.39–0.45 over these Reynolds numbers (evaluated
@@ -123,11 +124,15 @@ pub fn ergun() -> Vec<Check> {
         check_interval: 0.05,
     };
     settle(&mut world, &criteria, |_, _| {}).expect("the bed settles");
-    // Held in place: the grains keep the settled positions and have no velocity.
-    let positions = world.state().position.clone();
+    // Held in place: the grains keep the settled positions and have no velocity. The column
+    // is a window of the packed bed, its top at 0.7 of the bed's height; the grains centred
+    // above it lie outside the window (were they counted, the top's mirror rule would fold
+    // them back into its cells).
+    let settled = &world.state().position;
     let (fluid_properties, grain) = (config.fluid, world.class_constants()[0]);
-    let top = positions.iter().map(|p| p.y).fold(0.0, f64::max);
+    let top = settled.iter().map(|p| p.y).fold(0.0, f64::max);
     let height = 0.7 * top;
+    let positions: Vec<Vec3> = settled.iter().filter(|p| p.y < height).copied().collect();
     let faces: Vec<f64> = {
         let n = (height / D).floor() as usize;
         (0..=n).map(|i| i as f64 * D).collect()
@@ -179,7 +184,10 @@ pub fn ergun() -> Vec<Check> {
             profile = fluid.advance(stamp, Some(&inputs)).expect("a steady flow stays finite");
         }
         let u = &profile.u;
-        let cells: Vec<usize> = (0..grid.len()).filter(|&i| grid.faces[i] >= 2.0 * D).collect();
+        let window_top = grid.faces[grid.len()];
+        let cells: Vec<usize> = (0..grid.len())
+            .filter(|&i| grid.faces[i] >= 2.0 * D && grid.faces[i + 1] <= window_top - D)
+            .collect();
         let ergun = cells
             .iter()
             .map(|&i| ergun_gradient(alpha[i], D, alpha[i] * u[i]))
