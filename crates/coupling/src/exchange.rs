@@ -419,21 +419,26 @@ impl Sources {
 mod tests {
     use super::*;
 
+    /// A profile of two cells of 0.02 m, centred at 0.01 and 0.03 m, with u, k and ε.
+    fn two_cells(u: [f64; 2], k: [f64; 2], epsilon: [f64; 2]) -> Profile {
+        Profile {
+            stamp: Stamp { exchange: 0, time: 0.0 },
+            centres: vec![0.01, 0.03],
+            faces: vec![0.0, 0.02, 0.04],
+            u: u.to_vec(),
+            k: k.to_vec(),
+            epsilon: epsilon.to_vec(),
+            bed_shear: None,
+        }
+    }
+
     /// The grains' fluid acceleration is the forcing's dU∞/dt = U_max ω cos ωt at every
     /// height, in the bed too (the pressure gradient acts there as well); regression test
     /// for a field that returned zero, so that the fluid inertia force, when switched on,
     /// silently did nothing in coupled runs.
     #[test]
     fn fluid_acceleration_is_the_free_stream_forcing_everywhere() {
-        let profile = Profile {
-            stamp: Stamp { exchange: 0, time: 0.0 },
-            centres: vec![0.01, 0.03],
-            faces: vec![0.0, 0.02, 0.04],
-            u: vec![0.1, 0.2],
-            k: vec![0.0, 0.0],
-            epsilon: vec![0.0, 0.0],
-            bed_shear: None,
-        };
+        let profile = two_cells([0.1, 0.2], [0.0, 0.0], [0.0, 0.0]);
         let (u_max, period) = (0.85, 5.0);
         let field = ColumnField {
             profile: &profile,
@@ -507,15 +512,7 @@ mod tests {
 
     #[test]
     fn profile_is_zero_below_the_first_centre_and_linear_above() {
-        let p = Profile {
-            stamp: Stamp { exchange: 0, time: 0.0 },
-            centres: vec![0.01, 0.03],
-            faces: vec![0.0, 0.02, 0.04],
-            u: vec![1.0, 3.0],
-            k: vec![0.1, 0.3],
-            epsilon: vec![0.5, 0.1],
-            bed_shear: None,
-        };
+        let p = two_cells([1.0, 3.0], [0.1, 0.3], [0.5, 0.1]);
         assert_eq!(p.at(0.005), (0.0, 0.0));
         let (u, k) = p.at(0.02);
         assert!((u - 2.0).abs() < 1e-12 && (k - 0.2).abs() < 1e-12);
@@ -533,15 +530,7 @@ mod tests {
     /// of the first centre no turbulence at all.
     #[test]
     fn a_grain_thrown_above_the_top_no_longer_keeps_the_top_turbulence() {
-        let p = Profile {
-            stamp: Stamp { exchange: 0, time: 0.0 },
-            centres: vec![0.01, 0.03],
-            faces: vec![0.0, 0.02, 0.04],
-            u: vec![1.0, 3.0],
-            k: vec![0.1, 0.3],
-            epsilon: vec![0.5, 0.1],
-            bed_shear: None,
-        };
+        let p = two_cells([1.0, 3.0], [0.1, 0.3], [0.5, 0.1]);
         assert_eq!(mirrored(&p.faces, 0.03), (0.03, 1.0));
         assert_eq!(mirrored(&p.faces, 0.05), (0.03, -1.0));
         let (u, k) = p.at(0.06);
