@@ -101,38 +101,27 @@ pub fn run(case: &Case, run_dir: &Path, out: &Path, progress: &Progress) -> Resu
     });
 
     let fluid_out = crate::fluid_check::default_out(case, crate::fluid_check::Mode::Oscillatory);
-    let report_path = fluid_out.join("report.json");
-    let report: Option<serde_json::Value> = if report_path.is_file() {
-        serde_json::from_slice(&std::fs::read(&report_path)?).ok()
-    } else if coupling::openfoam::Installation::locate().is_ok() {
-        progress.note("cross-checking the built-in column against OpenFOAM");
-        let r = crate::fluid_check::run(
-            case,
-            flow,
-            crate::fluid_check::Mode::Oscillatory,
-            &fluid_out,
-            Path::new("."),
-            progress,
-        )?;
-        Some(serde_json::to_value(&r)?)
-    } else {
-        None
+    let report_path = crate::fluid_check::Report::path(&fluid_out);
+    let report = match crate::fluid_check::Report::read(&fluid_out)? {
+        Some(r) => Some(r),
+        None if coupling::openfoam::Installation::locate().is_ok() => {
+            progress.note("cross-checking the built-in column against OpenFOAM");
+            Some(crate::fluid_check::run(
+                case,
+                flow,
+                crate::fluid_check::Mode::Oscillatory,
+                &fluid_out,
+                Path::new("."),
+                progress,
+            )?)
+        }
+        None => None,
     };
     let current = format!("{:?}", case.coupling.fluid).to_lowercase();
     suggestions.push(match report {
         Some(r) => {
-            let checks = r["checks"].as_array().cloned().unwrap_or_default();
-            let passed = !checks.is_empty() && checks.iter().all(|c| c["passed"] == true);
-            let velocity = checks
-                .first()
-                .map_or(f64::NAN, |c| c["value"].as_f64().unwrap_or(f64::NAN));
-            let figure = |name: &str| {
-                r["figures"]
-                    .as_array()
-                    .and_then(|f| f.iter().find(|p| p[0] == name))
-                    .and_then(|p| p[1].as_f64())
-                    .unwrap_or(f64::NAN)
-            };
+            let passed = !r.checks.is_empty() && r.passed();
+            let velocity = r.checks.first().map_or(f64::NAN, |c| c.value);
             Suggestion {
                 topic: "fluid solver".into(),
                 current,
@@ -142,8 +131,8 @@ pub fn run(case: &Case, run_dir: &Path, out: &Path, progress: &Progress) -> Resu
                      {:.3} s against OpenFOAM's {:.1} s",
                     if passed { "passes every tolerance of" } else { "fails" },
                     report_path.display(),
-                    figure("built-in wall time, s"),
-                    figure("OpenFOAM pimpleFoam wall time, s")
+                    r.figure("built-in wall time, s"),
+                    r.figure("OpenFOAM pimpleFoam wall time, s")
                 ),
             }
         }
@@ -157,31 +146,21 @@ pub fn run(case: &Case, run_dir: &Path, out: &Path, progress: &Progress) -> Resu
         },
     });
 
-    let sweep_path = Path::new("output/chart-speed-accuracy/speed_accuracy.json");
-    let sweep = std::fs::read(sweep_path)
-        .ok()
-        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
-        .filter(|v| v["case"] == case.name())
-        .and_then(|v| {
-            v["sweeps"]
-                .as_array()
-                .and_then(|a| a.iter().find(|s| s["name"] == "contact_law").cloned())
-        });
+    let sweep_dir = Path::new("output/chart-speed-accuracy");
+    let sweep_path = sweep_dir.join(crate::speed_chart::SpeedAccuracy::FILE);
+    let sweep = crate::speed_chart::SpeedAccuracy::read(sweep_dir)?
+        .filter(|v| v.case == case.name())
+        .and_then(|v| v.sweeps.into_iter().find(|s| s.name == "contact_law"));
     let current = format!("{:?}", case.contact.law).to_lowercase();
     suggestions.push(match sweep {
         Some(s) => {
-            let rows = s["rows"].as_array().cloned().unwrap_or_default();
-            let voigt = rows
+            let voigt = s
+                .rows
                 .iter()
-                .filter(|r| r["setting"].as_str().is_some_and(|t| t.starts_with("Voigt")))
-                .min_by(|a, b| {
-                    a["error"]
-                        .as_f64()
-                        .unwrap_or(f64::NAN)
-                        .total_cmp(&b["error"].as_f64().unwrap_or(f64::NAN))
-                });
-            let threshold = s["threshold"].as_f64().unwrap_or(0.0);
-            match voigt.and_then(|v| v["error"].as_f64()) {
+                .filter(|r| r.setting.starts_with("Voigt"))
+                .min_by(|a, b| a.error.total_cmp(&b.error));
+            let threshold = s.threshold;
+            match voigt.map(|v| v.error).filter(|e| !e.is_nan()) {
                 Some(e) => Suggestion {
                     topic: "contact law".into(),
                     current,

@@ -21,7 +21,7 @@ use column::{Closure, Column, Drive, Forcing, Grid, Wall};
 use coupling::crosscheck::{self, Comparison, Setup};
 use coupling::openfoam::case::ChannelCase;
 use coupling::openfoam::Installation;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -45,11 +45,12 @@ pub enum Mode {
 }
 
 /// One figure held against its tolerance.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Check {
     /// What is compared.
     pub name: String,
     /// The figure.
+    #[serde(deserialize_with = "crate::run_dir::nan::figure")]
     pub value: f64,
     /// The largest value allowed.
     pub tolerance: f64,
@@ -66,8 +67,8 @@ fn check(name: &str, value: f64, tolerance: f64) -> Check {
     }
 }
 
-/// What the command writes to report.json.
-#[derive(Clone, Debug, Serialize)]
+/// What the command writes to report.json ([`Report::write`], read back by [`Report::read`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Report {
     /// The case.
     pub case: String,
@@ -76,6 +77,7 @@ pub struct Report {
     /// Cells of the column.
     pub cells: usize,
     /// Every figure, by name.
+    #[serde(deserialize_with = "crate::run_dir::nan::named")]
     pub figures: Vec<(String, f64)>,
     /// The figures with tolerances.
     pub checks: Vec<Check>,
@@ -84,11 +86,34 @@ pub struct Report {
     /// Charts written, relative to the report folder.
     pub charts: Vec<String>,
     /// The sweep's runs (`--sweep` only).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub sweep: Vec<SweepRow>,
 }
 
 impl Report {
+    /// The report's file in the folder `out`.
+    pub fn path(out: &Path) -> PathBuf {
+        out.join("report.json")
+    }
+
+    /// Writes the report into the folder `out`, atomically.
+    pub fn write(&self, out: &Path) -> Result<()> {
+        write_atomically(&Self::path(out), &serde_json::to_vec_pretty(self)?)
+    }
+
+    /// The report in the folder `out`, or none where there is none.
+    pub fn read(out: &Path) -> Result<Option<Report>> {
+        crate::run_dir::read_json(&Self::path(out), "run `sheetflow validate fluid CASE` again")
+    }
+
+    /// The figure named `name`, NaN where the report has none.
+    pub fn figure(&self, name: &str) -> f64 {
+        self.figures
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or(f64::NAN, |&(_, v)| v)
+    }
+
     /// Whether every check passed.
     pub fn passed(&self) -> bool {
         self.checks.iter().all(|c| c.passed)
@@ -175,7 +200,7 @@ pub fn run(
         Mode::Steady => steady(case, flow, out, &foam, timeout, progress)?,
         Mode::Sweep => sweep(case, flow, out, &foam, timeout, progress)?,
     };
-    write_atomically(&out.join("report.json"), &serde_json::to_vec_pretty(&report)?)?;
+    report.write(out)?;
     write_atomically(&out.join("report.md"), report.markdown().as_bytes())?;
     Ok(report)
 }
@@ -734,7 +759,7 @@ fn steady(
 }
 
 /// One run of the sweep.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SweepRow {
     /// "built-in" or "OpenFOAM".
     pub model: String,
@@ -743,11 +768,14 @@ pub struct SweepRow {
     /// Steps per period.
     pub steps_per_period: usize,
     /// Wall time, s (the solver alone).
+    #[serde(deserialize_with = "crate::run_dir::nan::figure")]
     pub seconds: f64,
     /// max |Δu|/U_max against the reference at the phases, over heights above every grid's
     /// first centre.
+    #[serde(deserialize_with = "crate::run_dir::nan::figure")]
     pub velocity_error: f64,
     /// |f_w / f_w,ref − 1|.
+    #[serde(deserialize_with = "crate::run_dir::nan::figure")]
     pub friction_factor_error: f64,
 }
 

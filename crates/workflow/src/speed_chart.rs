@@ -35,7 +35,7 @@ use crate::pareto;
 use crate::progress::Progress;
 use anyhow::{bail, Context, Result};
 use dem::verification::{head_on_impact, linear_impact};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -76,17 +76,20 @@ impl SweepName {
 }
 
 /// One setting's cost and error.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Row {
     /// The setting, in words.
     pub setting: String,
     /// The swept value (its unit is the sweep's).
     pub value: f64,
     /// Wall time of the run, s.
+    #[serde(deserialize_with = "crate::run_dir::nan::figure")]
     pub seconds: f64,
     /// The error against the reference (d_m of centroid rise; for the fluid sweep, U_max).
+    #[serde(deserialize_with = "crate::run_dir::nan::figure")]
     pub error: f64,
     /// Further measured quantities, named.
+    #[serde(deserialize_with = "crate::run_dir::nan::named")]
     pub detail: Vec<(String, f64)>,
     /// Whether this is the sweep's reference.
     pub reference: bool,
@@ -95,7 +98,7 @@ pub struct Row {
 }
 
 /// One sweep's result.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Sweep {
     /// Which.
     pub name: String,
@@ -104,6 +107,7 @@ pub struct Sweep {
     /// What the error measures.
     pub error_label: String,
     /// The tolerance of the recommendation, in the error's unit.
+    #[serde(deserialize_with = "crate::run_dir::nan::figure")]
     pub tolerance: f64,
     /// The settings.
     pub rows: Vec<Row>,
@@ -111,11 +115,37 @@ pub struct Sweep {
     pub floor: Option<f64>,
     /// What the recommendation allows: the tolerance or the noise floor, whichever is larger
     /// (a setting within the floor cannot be told apart from the reference).
+    #[serde(deserialize_with = "crate::run_dir::nan::figure")]
     pub threshold: f64,
     /// The index of the recommended row: the cheapest within the threshold.
     pub recommended: Option<usize>,
     /// The CSV and PNG written.
     pub files: Vec<PathBuf>,
+}
+
+/// What `chart speed-accuracy` writes to speed_accuracy.json ([`SpeedAccuracy::write`],
+/// read back by [`SpeedAccuracy::read`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SpeedAccuracy {
+    /// The case swept.
+    pub case: String,
+    /// Its sweeps.
+    pub sweeps: Vec<Sweep>,
+}
+
+impl SpeedAccuracy {
+    /// The file's name in the chart's folder.
+    pub const FILE: &str = "speed_accuracy.json";
+
+    /// Writes the sweeps into the folder `out`, atomically.
+    pub fn write(&self, out: &Path) -> Result<()> {
+        write_atomically(&out.join(Self::FILE), &serde_json::to_vec_pretty(self)?)
+    }
+
+    /// The sweeps in the folder `out`, or none where there are none.
+    pub fn read(out: &Path) -> Result<Option<SpeedAccuracy>> {
+        crate::run_dir::read_json(&out.join(Self::FILE), "run `sheetflow chart speed-accuracy CASE` again")
+    }
 }
 
 /// What a run of the case gives a sweep.
@@ -294,9 +324,12 @@ pub fn run(case: &Case, which: &[SweepName], out: &Path, tolerance: f64, progres
         };
         sweeps.push(finish(sweep, out, name.file())?);
     }
-    let json = serde_json::to_vec_pretty(&serde_json::json!({ "case": case.name(), "sweeps": &sweeps }))?;
-    write_atomically(&out.join("speed_accuracy.json"), &json)?;
-    Ok(sweeps)
+    let all = SpeedAccuracy {
+        case: case.name().to_string(),
+        sweeps,
+    };
+    all.write(out)?;
+    Ok(all.sweeps)
 }
 
 /// One setting of a bed sweep: the changed case, its label and swept value, what it reports
