@@ -225,6 +225,46 @@ impl DragTurbulence {
     }
 }
 
+/// How a suspension's density gradient acts on the turbulence of a two-way column. Eddies
+/// that carry grains up against gravity spend their energy on it: the two-phase k–ε of
+/// sheet-flow models (Hsu et al. 2004; Cheng et al. 2017, SedFoam 2.0, eq. 10) carries the
+/// buoyancy flux of the turbulent suspension, (σ/ρ − 1) g (ν_t/σ_c) ∂φ/∂y per unit fluid
+/// mass (φ = 1 − α the solid fraction), in the k equation, and C₄ε ε/k times it in the ε
+/// equation. In the α-weighted form of this column,
+/// α ∂k/∂t = … − b and α ∂ε/∂t = … − C₄ε (ε/k) b with b = g′ (ν_t/σ_c) ∂α/∂y (m²/s³ per unit
+/// mixture volume), g′ = (σ/ρ − 1) g: a sink where the grains thin out upwards (a stable
+/// suspension, the bed's surface), a source where they lie over clearer fluid. The grains'
+/// fluctuations lift them in a coupled run, but the energy for it left the column's k only
+/// through this term.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stratification {
+    /// The suspension's density gradient does not act on k and ε (the clear-fluid k–ε).
+    Ignored,
+    /// The buoyancy flux above, with SedFoam's constants σ_c = 1 and C₄ε = 1.
+    Damped {
+        /// g′ = (σ/ρ − 1) g, the grains' reduced gravity, m/s².
+        reduced_gravity: f64,
+    },
+}
+
+impl Stratification {
+    /// The turbulent Schmidt number σ_c of the grains' turbulent suspension (SedFoam's
+    /// default, `SUS` = 1/σ_c = 1).
+    pub const SCHMIDT: f64 = 1.0;
+    /// Cheng et al.'s (2017) C₄ε on the ε term.
+    pub const C4: f64 = 1.0;
+
+    /// The buoyancy flux b (m²/s³, per unit mixture volume) at eddy viscosity `nu_t` (m²/s)
+    /// and fluid-fraction gradient `dalpha_dy` (1/m): positive (a sink of k) where the fluid
+    /// fraction grows upwards.
+    pub fn flux(&self, nu_t: f64, dalpha_dy: f64) -> f64 {
+        match *self {
+            Stratification::Ignored => 0.0,
+            Stratification::Damped { reduced_gravity } => reduced_gravity * nu_t / Self::SCHMIDT * dalpha_dy,
+        }
+    }
+}
+
 /// How the column is driven.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Drive {
@@ -287,6 +327,7 @@ pub struct Column {
     fluid_fraction: Vec<f64>,
     bed_mixing: BedMixing,
     drag_turbulence: DragTurbulence,
+    stratification: Stratification,
     u: Vec<f64>,
     k: Vec<f64>,
     eps: Vec<f64>,
@@ -307,6 +348,7 @@ struct Work {
     next: Vec<f64>,
     production: Vec<f64>,
     drag_sink: Vec<f64>,
+    buoyancy: Vec<f64>,
     nu_t: Vec<f64>,
 }
 
@@ -321,6 +363,7 @@ impl Work {
             next: vec![0.0; n],
             production: vec![0.0; n],
             drag_sink: vec![0.0; n],
+            buoyancy: vec![0.0; n],
             nu_t: vec![0.0; n],
         }
     }
@@ -359,6 +402,7 @@ impl Column {
             fluid_fraction: vec![1.0; n],
             bed_mixing: BedMixing::Free,
             drag_turbulence: DragTurbulence::Ignored,
+            stratification: Stratification::Ignored,
             grid,
             viscosity,
             constants,
@@ -425,6 +469,12 @@ impl Column {
     /// Sets how the grains' drag acts on k and ε (default [`DragTurbulence::Ignored`]).
     pub fn set_drag_turbulence(&mut self, drag_turbulence: DragTurbulence) {
         self.drag_turbulence = drag_turbulence;
+    }
+
+    /// Sets how a suspension's density gradient acts on k and ε (default
+    /// [`Stratification::Ignored`]).
+    pub fn set_stratification(&mut self, stratification: Stratification) {
+        self.stratification = stratification;
     }
 
     /// The fluid fraction of each cell.
@@ -520,12 +570,7 @@ impl Column {
     pub fn shear_stress(&self, y: f64) -> f64 {
         let g = &self.grid;
         let n = g.len();
-        let f = g.faces.partition_point(|&face| face < y);
-        let f = if f > 0 && (f > n || y - g.faces[f - 1] < g.faces[f] - y) {
-            f - 1
-        } else {
-            f
-        };
+        let f = self.nearest_face(y);
         if f == 0 {
             return self.wall_shear();
         }
@@ -537,6 +582,34 @@ impl Column {
         let lerp = |v: &[f64]| w * v[f - 1] + (1.0 - w) * v[f];
         let alpha = lerp(&self.fluid_fraction);
         alpha * (self.viscosity + lerp(&nu_t)) * (self.u[f] - self.u[f - 1]) / (g.centres[f] - g.centres[f - 1])
+    }
+
+    /// The force per unit bed area over density (m²/s², signed with the flow) that the fluid
+    /// above the face nearest `y` hands to what lies below that face and to the grains above
+    /// it: [`Self::shear_stress`] at the face plus the coupling's drag on the grains of every
+    /// cell above it, Σ w_i (S_i u_i − E_i) for the implicit and explicit sources S_i and E_i.
+    /// By the fluid's momentum balance it is ∫ α (−(1/ρ) ∂p/∂x − ∂u/∂t) dy over the fluid
+    /// above the face, the momentum deficit that a one-way column's wall takes alone. In a
+    /// two-way run the grains above the plane take their share of it by drag, which the
+    /// fluid's stress at the plane leaves out.
+    pub fn stress_above(&self, y: f64) -> f64 {
+        let g = &self.grid;
+        let face = self.nearest_face(y);
+        let drag: f64 = (face..g.len())
+            .map(|i| g.width(i) * (self.source_implicit[i] * self.u[i] - self.source_explicit[i]))
+            .sum();
+        self.shear_stress(y) + drag
+    }
+
+    /// The index of the face nearest `y` (m above the column's bottom).
+    fn nearest_face(&self, y: f64) -> usize {
+        let faces = &self.grid.faces;
+        let f = faces.partition_point(|&face| face < y);
+        if f > 0 && (f >= faces.len() || y - faces[f - 1] < faces[f] - y) {
+            f - 1
+        } else {
+            f
+        }
     }
 
     /// The friction velocity √|τ_b/ρ|, m/s.
@@ -780,6 +853,19 @@ impl Column {
         for (i, sink) in w.drag_sink.iter_mut().enumerate() {
             *sink = drag.rate(alpha[i], self.k[i], self.eps[i], self.source_implicit[i]) / alpha[i];
         }
+        // the suspension's buoyancy flux per unit fluid volume, from the cell's face fractions
+        // (the cell's own at the bed wall and at the top)
+        let face_fraction = |f: usize| {
+            if f == 0 || f == n {
+                alpha[f.min(n - 1)]
+            } else {
+                face_alpha(f - 1)
+            }
+        };
+        for (i, b) in w.buoyancy.iter_mut().enumerate() {
+            let gradient = (face_fraction(i + 1) - face_fraction(i)) / g.width(i);
+            *b = self.stratification.flux(nu_t[i], gradient) / alpha[i];
+        }
         // ε, the first cell fixed by the wall function from the current k
         for i in 0..n {
             if i == 0 {
@@ -799,8 +885,12 @@ impl Column {
             let ratio = self.eps[i] / self.k[i];
             w.a[i] = -s * below;
             w.c[i] = -s * above;
-            w.b[i] = 1.0 + s * (below + above) + dt * (cst.c2 * ratio + DragTurbulence::C3 * w.drag_sink[i]);
-            w.rhs[i] = self.eps[i] + dt * cst.c1 * ratio * w.production[i];
+            // the buoyancy flux: implicit where it is a sink, explicit where a source
+            let (sink_b, source_b) = (w.buoyancy[i].max(0.0), (-w.buoyancy[i]).max(0.0));
+            w.b[i] = 1.0
+                + s * (below + above)
+                + dt * (cst.c2 * ratio + DragTurbulence::C3 * w.drag_sink[i] + Stratification::C4 * sink_b / self.k[i]);
+            w.rhs[i] = self.eps[i] + dt * cst.c1 * ratio * w.production[i] + dt * ratio * Stratification::C4 * source_b;
         }
         w.solve();
         std::mem::swap(&mut w.next, &mut w.rhs);
@@ -820,8 +910,9 @@ impl Column {
             let sink = w.next[i] / self.k[i];
             w.a[i] = -s * below;
             w.c[i] = -s * above;
-            w.b[i] = 1.0 + s * (below + above) + dt * (sink + w.drag_sink[i]);
-            w.rhs[i] = self.k[i] + dt * w.production[i];
+            let (sink_b, source_b) = (w.buoyancy[i].max(0.0), (-w.buoyancy[i]).max(0.0));
+            w.b[i] = 1.0 + s * (below + above) + dt * (sink + w.drag_sink[i] + sink_b / self.k[i]);
+            w.rhs[i] = self.k[i] + dt * (w.production[i] + source_b);
         }
         w.solve();
         w.nu_t = nu_t;
@@ -907,6 +998,121 @@ mod tests {
         let (_, ks, es) = c.fields();
         assert!((es[20] / eps_new - 1.0).abs() < 1e-12, "{} against {eps_new}", es[20]);
         assert!((ks[20] / k_new - 1.0).abs() < 1e-12, "{} against {k_new}", ks[20]);
+    }
+
+    /// A suspension thinning out upwards (α growing linearly with y) spends the eddies'
+    /// energy on lifting the grains: one implicit step of a shear-free column with uniform
+    /// k and ε removes b/k of k and C₄ε b/k of ε per unit time, b = g′ ν_t ∂α/∂y / α, and the
+    /// same gradient reversed (grains over clearer fluid) feeds them by b explicitly. The
+    /// closed forms of the step hold to 1e-8: b/α differs from cell to cell by about 1e-6 of
+    /// k over the step, and the implicit diffusion (ν_t Δt/Δy² ≈ 1e-3) hands a share of that
+    /// difference to the cell checked.
+    #[test]
+    fn a_stable_suspension_spends_the_eddies_energy_and_an_unstable_one_feeds_them() {
+        let n = 40;
+        let (k, eps, dt, g_reduced) = (1e-2, 1e-2, 1e-3, 3.12);
+        let strat = Stratification::Damped {
+            reduced_gravity: g_reduced,
+        };
+        assert_eq!(Stratification::Ignored.flux(1e-3, 5.0), 0.0);
+        assert!((strat.flux(1e-3, 5.0) - g_reduced * 1e-3 * 5.0).abs() < 1e-18);
+        let c2 = Constants::default().c2;
+        let nu_t = Constants::default().c_mu * k * k / eps;
+        let i = 20;
+        for slope in [0.4, -0.4] {
+            let grid = Grid::stretched(1.0, n, 1.0);
+            let alpha: Vec<f64> = grid.centres.iter().map(|y| 0.7 + slope * (y - 0.5)).collect();
+            let mut c = Column::new(grid, 1e-6, Closure::KEpsilon(Wall::Smooth), Drive::MeanVelocity(0.0));
+            c.restore(ColumnState {
+                time: 0.0,
+                u: vec![0.0; n],
+                k: vec![k; n],
+                epsilon: vec![eps; n],
+                wall_viscosity: 0.0,
+                gradient: 0.0,
+            })
+            .unwrap();
+            c.set_fluid_fraction(&alpha);
+            c.set_stratification(strat);
+            c.step(dt);
+            let b = strat.flux(nu_t, slope) / alpha[i];
+            let (eps_new, k_new) = if b > 0.0 {
+                let e = eps / (1.0 + dt * (c2 * eps / k + Stratification::C4 * b / k));
+                (e, k / (1.0 + dt * (e / k + b / k)))
+            } else {
+                let e = (eps + dt * (eps / k) * Stratification::C4 * -b) / (1.0 + dt * c2 * eps / k);
+                (e, (k + dt * -b) / (1.0 + dt * e / k))
+            };
+            let (_, ks, es) = c.fields();
+            assert!(
+                (es[i] / eps_new - 1.0).abs() < 1e-8,
+                "slope {slope}: ε {} against {eps_new}",
+                es[i]
+            );
+            assert!(
+                (ks[i] / k_new - 1.0).abs() < 1e-8,
+                "slope {slope}: k {} against {k_new}",
+                ks[i]
+            );
+            let eps_plain = eps / (1.0 + dt * c2 * eps / k);
+            let k_plain = k / (1.0 + dt * eps_plain / k);
+            assert_eq!(
+                ks[i] < k_plain,
+                slope > 0.0,
+                "slope {slope}: k {} against {k_plain} unstratified",
+                ks[i]
+            );
+        }
+    }
+
+    /// What the fluid above a plane hands down is what it loses: over one short step of a
+    /// laminar column with grains (α 0.5 and a drag source in the lower cells), the stress
+    /// above a plane inside the grains, averaged over the step, equals
+    /// ∫ α (−(1/ρ) ∂p/∂x − ∂u/∂t) dy above it to 1e-4 of its size: the step's Crank–Nicolson
+    /// stress and implicit drag are taken at slightly different times (Δt = 1e-5 s of a
+    /// 1 s flow). Without the drag term the fluid's stress at the plane falls short by the
+    /// drag above it, which the test checks is more than a tenth of the balance.
+    #[test]
+    fn the_stress_above_a_plane_in_the_grains_is_the_momentum_the_fluid_above_loses() {
+        let n = 30;
+        let forcing = Forcing::Oscillatory {
+            u_max: 0.5,
+            period: 1.0,
+        };
+        let mut c = Column::new(
+            Grid::stretched(0.05, n, 1.0),
+            1e-4,
+            Closure::Laminar,
+            Drive::Pressure(forcing),
+        );
+        let alpha: Vec<f64> = (0..n).map(|i| if i < 12 { 0.5 } else { 1.0 }).collect();
+        let implicit: Vec<f64> = (0..n).map(|i| if i < 15 { 20.0 } else { 0.0 }).collect();
+        let explicit: Vec<f64> = (0..n).map(|i| if i < 15 { -0.3 } else { 0.0 }).collect();
+        c.set_fluid_fraction(&alpha);
+        c.set_sources(&explicit, &implicit);
+        for _ in 0..2000 {
+            c.step(1e-4);
+        }
+        let plane = c.grid().faces[10];
+        let above = |c: &Column| -> f64 { (10..n).map(|i| alpha[i] * c.grid().width(i) * c.velocity()[i]).sum() };
+        let (t0, m0, s0) = (c.time(), above(&c), c.stress_above(plane));
+        let dt = 1e-5;
+        c.step(dt);
+        let (m1, s1) = (above(&c), c.stress_above(plane));
+        let pushed: f64 =
+            (10..n).map(|i| alpha[i] * c.grid().width(i)).sum::<f64>() * forcing.acceleration(t0 + 0.5 * dt);
+        let lost = pushed - (m1 - m0) / dt;
+        let stress = 0.5 * (s0 + s1);
+        assert!(
+            (stress / lost - 1.0).abs() < 1e-4,
+            "stress above {stress} against the momentum lost {lost}"
+        );
+        let fluid_alone = c.shear_stress(plane);
+        assert!(
+            (lost - fluid_alone).abs() > 0.1 * lost.abs(),
+            "the drag above is {} of {lost}",
+            lost - fluid_alone
+        );
     }
 
     /// The profile seen by a grain: zero below the first centre, linear between centres,

@@ -14,7 +14,8 @@ pub mod grid;
 pub mod tridiagonal;
 
 pub use column::{
-    BedMixing, Closure, Column, ColumnState, Constants, DragTurbulence, Drive, Forcing, PeriodStats, Wall,
+    BedMixing, Closure, Column, ColumnState, Constants, DragTurbulence, Drive, Forcing, PeriodStats, Stratification,
+    Wall,
 };
 pub use fluctuation::{Eddies, Fluctuation};
 pub use grid::Grid;

@@ -92,8 +92,10 @@ impl BuiltinFluid {
         }
     }
 
-    /// The same fluid reporting as its bed shear the stress on the plane `height` m above
-    /// the column's bottom (two-way: the plane of the one-way column's wall), not the wall's.
+    /// The same fluid reporting as its bed shear what the fluid above the plane `height` m
+    /// above the column's bottom hands down (two-way: the plane of the one-way column's wall):
+    /// its stress on the plane and its drag on the grains above it ([`Column::stress_above`]),
+    /// not the wall's stress.
     pub fn with_shear_at(mut self, height: f64) -> Self {
         self.shear_height = Some(height);
         self
@@ -118,7 +120,7 @@ impl FluidSolver for BuiltinFluid {
             k: or_zeros(k),
             epsilon: or_zeros(epsilon),
             bed_shear: Some(match self.shear_height {
-                Some(h) => self.column.shear_stress(h),
+                Some(h) => self.column.stress_above(h),
                 None => self.column.wall_shear(),
             }),
         }

@@ -234,6 +234,10 @@ pub struct CouplingSpec {
     /// sink of grains that do not follow the eddies, Cheng et al. 2017) or "ignored" (on the
     /// mean flow only); docs/physics.md §8.
     pub drag_turbulence: DragTurbulenceName,
+    /// How the two-way suspension's density gradient acts on k and ε: "damped" (default: the
+    /// buoyancy flux of the grains' turbulent suspension, Cheng et al. 2017) or "ignored";
+    /// docs/physics.md §8.
+    pub stratification: StratificationName,
     /// The fluid fraction of the packed bed, where "damped" mixing stops (default 0.4, the
     /// settled beds' interior, docs/physics.md §8).
     pub packed_fluid_fraction: f64,
@@ -264,6 +268,16 @@ pub enum DragTurbulenceName {
     /// The two-phase k–ε sink.
     Damped,
     /// The mean flow only.
+    Ignored,
+}
+
+/// How the two-way suspension's density gradient acts on the column's turbulence.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum StratificationName {
+    /// The buoyancy flux of the turbulent suspension.
+    Damped,
+    /// Not at all.
     Ignored,
 }
 
@@ -299,6 +313,7 @@ impl Default for CouplingSpec {
             bed_cell: 1.0,
             bed_mixing: BedMixingName::Damped,
             drag_turbulence: DragTurbulenceName::Damped,
+            stratification: StratificationName::Damped,
             packed_fluid_fraction: 0.4,
             return_flow: true,
             kernel: KernelName::Centre,

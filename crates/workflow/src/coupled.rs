@@ -349,6 +349,7 @@ pub fn fluid_terms_missing(case: &Case) -> Vec<String> {
         "the fluid fraction in the inertia, stress and pressure-gradient terms of the momentum equation".into(),
         "the fluid fraction in the k–ε equations and the bed's damped mixing (coupling.bed_mixing)".into(),
         "the grains' drag on k and ε (coupling.drag_turbulence)".into(),
+        "the suspension's buoyancy flux in k and ε (coupling.stratification)".into(),
     ]
 }
 

@@ -2,11 +2,11 @@
 //! built-in fluid column, writes its profiles and its per-period bed-shear summary, and
 //! compares the last period with the closed form or formula that fits the case.
 
-use crate::case::{BedMixingName, Case, ClosureName, DragTurbulenceName, FlowSpec, WallName};
+use crate::case::{BedMixingName, Case, ClosureName, DragTurbulenceName, FlowSpec, StratificationName, WallName};
 use crate::checkpoint::write_atomically;
 use crate::progress::Progress;
 use anyhow::Result;
-use column::{BedMixing, Closure, Column, DragTurbulence, Drive, Forcing, Grid, Wall};
+use column::{BedMixing, Closure, Column, DragTurbulence, Drive, Forcing, Grid, Stratification, Wall};
 use serde::Serialize;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -96,7 +96,8 @@ pub fn build_column(case: &Case, flow: &FlowSpec) -> Column {
 /// uniform cells `coupling.bed_cell` d thick up to one d_m above the surface, then growing by
 /// `flow.grading`. The bed wall is the flume's smooth floor: with k–ε, a smooth wall function
 /// there; the bed's roughness is the grains' drag. Inside the bed, the mixing of
-/// `coupling.bed_mixing`; the drag's sink on k and ε of `coupling.drag_turbulence`.
+/// `coupling.bed_mixing`; the drag's sink on k and ε of `coupling.drag_turbulence`; the
+/// suspension's buoyancy flux of `coupling.stratification`.
 pub fn build_bed_column(case: &Case, flow: &FlowSpec, surface: f64) -> Column {
     let c = &case.coupling;
     let grid = Grid::through_bed(
@@ -125,6 +126,12 @@ pub fn build_bed_column(case: &Case, flow: &FlowSpec, surface: f64) -> Column {
             inertia_ratio: case.grains.density / case.fluid.density + case.fluid.added_mass_coefficient,
         },
         DragTurbulenceName::Ignored => DragTurbulence::Ignored,
+    });
+    column.set_stratification(match c.stratification {
+        StratificationName::Damped => Stratification::Damped {
+            reduced_gravity: (case.grains.density / case.fluid.density - 1.0) * case.domain.gravity,
+        },
+        StratificationName::Ignored => Stratification::Ignored,
     });
     column
 }
