@@ -3,6 +3,8 @@
 //! every value is checked against its allowed range with a message that names the key, the
 //! value and the range.
 
+mod ranges;
+
 use dem::{
     contact::ContactModel, Config, Domain, DragLaw, FluidProperties, Material, ParticleClass, Vec3, VoigtStiffness,
     World,
@@ -852,52 +854,48 @@ impl Case {
         self.name.as_deref().unwrap_or("case")
     }
 
-    /// Checks every value against its range and the keys against each other.
+    /// Checks every value against its range ([`ranges::RANGES`]) and the keys against each
+    /// other.
     pub fn validate(&self) -> Result<(), CaseError> {
-        let d = &self.domain;
-        check(
-            "domain.length",
-            d.length,
-            Some(0.0),
-            None,
-            true,
-            "periodic streamwise length L in m",
-        )?;
-        check(
-            "domain.width",
-            d.width,
-            Some(0.0),
-            None,
-            true,
-            "width W between the side walls in m",
-        )?;
-        check(
-            "domain.gravity",
-            d.gravity,
-            Some(0.0),
-            Some(100.0),
-            false,
-            "gravitational acceleration in m/s²",
-        )?;
-        match (&self.flow, self.classes.is_empty()) {
+        let (flow, coupled) = match (&self.flow, self.classes.is_empty()) {
             (None, true) => {
                 return Err(CaseError::Inconsistent(
                     "the case has neither [[classes]] (a bed) nor [flow] (a column-only run): give one of them".into(),
                 ))
             }
-            (Some(flow), false) => {
-                self.validate_flow(flow)?;
-                self.validate_coupling()?;
+            (flow, no_bed) => (flow.is_some(), flow.is_some() && !no_bed),
+        };
+        for r in ranges::RANGES {
+            let applies = match r.scope {
+                ranges::Scope::Always => true,
+                ranges::Scope::Flow => flow,
+                ranges::Scope::Coupled => coupled,
+            };
+            if applies {
+                r.check(self)?;
             }
-            (Some(flow), true) => self.validate_flow(flow)?,
-            (None, false) => {}
         }
+        self.check_classes()?;
+        self.check_contact()?;
+        if let Some(f) = &self.flow {
+            self.check_flow(f)?;
+        }
+        if coupled && self.coupling.fluid_steps == 0 {
+            return Err(CaseError::Inconsistent(
+                "coupling.fluid_steps = 0: the fluid needs at least one step per exchange".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Each class's diameter (below the width) and density.
+    fn check_classes(&self) -> Result<(), CaseError> {
         for (k, c) in self.classes.iter().enumerate() {
             check(
                 &format!("classes[{k}].diameter"),
                 c.diameter,
                 Some(0.0),
-                Some(d.width),
+                Some(self.domain.width),
                 true,
                 "grain diameter in m, below the width",
             )?;
@@ -912,149 +910,18 @@ impl Case {
                 )?;
             }
         }
-        let g = &self.grains;
-        check(
-            "grains.density",
-            g.density,
-            Some(0.0),
-            None,
-            true,
-            "grain density σ in kg/m³",
-        )?;
-        check(
-            "grains.youngs_modulus",
-            g.youngs_modulus,
-            Some(0.0),
-            None,
-            true,
-            "Young's modulus E in Pa",
-        )?;
-        check(
-            "grains.poisson_ratio",
-            g.poisson_ratio,
-            Some(-1.0),
-            Some(0.5),
-            false,
-            "Poisson's ratio ν",
-        )?;
-        if let Some(dm) = g.mean_diameter {
-            check(
-                "grains.mean_diameter",
-                dm,
-                Some(0.0),
-                None,
-                true,
-                "mean diameter d_m in m",
-            )?;
-        }
-        if let Some(d) = g.reference_diameter {
-            check(
-                "grains.reference_diameter",
-                d,
-                Some(0.0),
-                None,
-                true,
-                "the paper's reference diameter d in m",
-            )?;
-        }
-        check(
-            "walls.youngs_modulus",
-            self.walls.youngs_modulus,
-            Some(0.0),
-            None,
-            true,
-            "wall Young's modulus in Pa (inf: rigid)",
-        )?;
-        check(
-            "walls.poisson_ratio",
-            self.walls.poisson_ratio,
-            Some(-1.0),
-            Some(0.5),
-            false,
-            "wall Poisson's ratio",
-        )?;
-        let f = &self.fluid;
-        check(
-            "fluid.density",
-            f.density,
-            Some(0.0),
-            None,
-            false,
-            "fluid density ρ in kg/m³ (0: dry)",
-        )?;
-        check(
-            "fluid.kinematic_viscosity",
-            f.kinematic_viscosity,
-            Some(0.0),
-            None,
-            true,
-            "kinematic viscosity in m²/s",
-        )?;
-        check(
-            "fluid.added_mass_coefficient",
-            f.added_mass_coefficient,
-            Some(0.0),
-            Some(2.0),
-            false,
-            "added-mass coefficient C_M",
-        )?;
-        check(
-            "fluid.drag_coefficient",
-            f.drag_coefficient,
-            Some(0.0),
-            Some(10.0),
-            false,
-            "constant drag coefficient C_D",
-        )?;
-        check(
-            "fluid.hindrance_exponent",
-            f.hindrance_exponent,
-            Some(1.5),
-            Some(5.0),
-            false,
-            "Richardson & Zaki's exponent n (2.39–4.65 in their correlation)",
-        )?;
+        Ok(())
+    }
+
+    /// The contact keys that only one law or stiffness takes.
+    fn check_contact(&self) -> Result<(), CaseError> {
         let c = &self.contact;
-        check(
-            "contact.friction",
-            c.friction,
-            Some(0.0),
-            Some(2.0),
-            false,
-            "Coulomb friction coefficient μ",
-        )?;
-        check(
-            "contact.damping_ratio",
-            c.damping_ratio,
-            Some(0.0),
-            Some(10.0),
-            false,
-            "damping ratio ζ of eq. 15",
-        )?;
-        check(
-            "contact.restitution",
-            c.restitution,
-            Some(0.0),
-            Some(1.0),
-            true,
-            "coefficient of restitution",
-        )?;
         if c.reference_load.is_some() && (c.law != LawName::Voigt || c.stiffness != StiffnessName::Paper) {
             return Err(CaseError::Inconsistent(
                 "contact.reference_load is only used with law = \"voigt\" and stiffness = \"paper\" (the own-load \
                  stiffness takes each contact's load): remove it"
                     .into(),
             ));
-        }
-        if let Some(p) = c.reference_load {
-            check(
-                "contact.reference_load",
-                p,
-                Some(0.0),
-                None,
-                true,
-                "reference load P_n of eq. 13 in N",
-            )?;
         }
         let explicit = [
             ("kn", c.kn),
@@ -1079,224 +946,11 @@ impl Case {
                 (false, None) => {}
             }
         }
-        if let Some(dt) = self.time.dt {
-            check("time.dt", dt, Some(0.0), Some(1.0), true, "time step in s")?;
-        }
-        check(
-            "time.velocity_prediction",
-            self.time.velocity_prediction,
-            Some(0.5),
-            Some(1.0),
-            false,
-            "velocity prediction λ of the dashpot",
-        )?;
-        check(
-            "stability.safety_factor",
-            self.stability.safety_factor,
-            Some(0.0),
-            Some(1.0),
-            true,
-            "fraction of the stable step",
-        )?;
-        check(
-            "stability.max_overlap_fraction",
-            self.stability.max_overlap_fraction,
-            Some(0.0),
-            Some(0.9),
-            true,
-            "largest overlap over the smaller diameter",
-        )?;
-        if let Some(skin) = self.neighbour.skin {
-            check(
-                "neighbour.skin",
-                skin,
-                Some(0.0),
-                Some(d.length / 4.0),
-                true,
-                "Verlet skin in m",
-            )?;
-        }
-        let b = &self.bed;
-        check(
-            "bed.gap",
-            b.gap,
-            Some(0.0),
-            Some(2.0),
-            false,
-            "clearance between grains at the nodes, fraction of d",
-        )?;
-        check(
-            "bed.jitter",
-            b.jitter,
-            Some(0.0),
-            Some(1.0),
-            false,
-            "random offset, fraction of the free space",
-        )?;
-        check(
-            "bed.settle_rms_speed",
-            b.settle_rms_speed,
-            Some(0.0),
-            None,
-            true,
-            "settled when the rms speed is below this, m/s",
-        )?;
-        check(
-            "bed.settle_max_time",
-            b.settle_max_time,
-            Some(0.0),
-            None,
-            true,
-            "settling time limit in s",
-        )?;
-        check(
-            "bed.settle_check_interval",
-            b.settle_check_interval,
-            Some(0.0),
-            None,
-            true,
-            "interval of the settling test in s",
-        )?;
-        check(
-            "bed.settle_damping",
-            b.settle_damping,
-            Some(0.0),
-            None,
-            false,
-            "background damping during settling, 1/s",
-        )?;
-        if let Some(s) = &self.shaking {
-            check(
-                "shaking.amplitude",
-                s.amplitude,
-                None,
-                None,
-                false,
-                "shaking acceleration in m/s²",
-            )?;
-            check("shaking.period", s.period, Some(0.0), None, true, "shaking period in s")?;
-            check(
-                "shaking.depth",
-                s.depth,
-                Some(0.0),
-                None,
-                true,
-                "shaken layer thickness in m",
-            )?;
-        }
         Ok(())
     }
 
-    fn validate_coupling(&self) -> Result<(), CaseError> {
-        let c = &self.coupling;
-        check(
-            "coupling.periods",
-            c.periods,
-            Some(0.0),
-            Some(1e4),
-            true,
-            "length of the run in periods T",
-        )?;
-        for (key, value) in [
-            ("coupling.exchange_interval", c.exchange_interval),
-            ("coupling.output_interval", c.output_interval),
-            ("coupling.series_interval", c.series_interval),
-            ("coupling.checkpoint_interval", c.checkpoint_interval),
-        ] {
-            if let Some(v) = value {
-                check(key, v, Some(0.0), None, true, "seconds")?;
-            }
-        }
-        if c.fluid_steps == 0 {
-            return Err(CaseError::Inconsistent(
-                "coupling.fluid_steps = 0: the fluid needs at least one step per exchange".into(),
-            ));
-        }
-        check(
-            "coupling.eddy_lifetime",
-            c.eddy_lifetime,
-            Some(0.0),
-            Some(100.0),
-            true,
-            "the fluctuation's eddy lifetime in units of k/ε",
-        )?;
-        check(
-            "coupling.surface_patch",
-            c.surface_patch,
-            Some(0.0),
-            Some(20.0),
-            true,
-            "side of the surface patches in d_m",
-        )?;
-        check(
-            "coupling.bottom_offset",
-            c.bottom_offset,
-            Some(-10.0),
-            Some(10.0),
-            false,
-            "in the reference diameter d",
-        )?;
-        check(
-            "coupling.fluid_fraction_floor",
-            c.fluid_fraction_floor,
-            Some(0.0),
-            Some(1.0),
-            true,
-            "smallest fluid fraction",
-        )?;
-        check(
-            "coupling.bed_cell",
-            c.bed_cell,
-            Some(0.05),
-            Some(5.0),
-            false,
-            "cell thickness in the bed, in the reference diameter d",
-        )?;
-        check(
-            "coupling.packed_fluid_fraction",
-            c.packed_fluid_fraction,
-            Some(0.0),
-            Some(1.0),
-            true,
-            "fluid fraction of the packed bed",
-        )?;
-        Ok(())
-    }
-
-    fn validate_flow(&self, f: &FlowSpec) -> Result<(), CaseError> {
-        check(
-            "flow.u_max",
-            f.u_max,
-            Some(0.0),
-            None,
-            true,
-            "free-stream velocity amplitude in m/s",
-        )?;
-        check(
-            "flow.period",
-            f.period,
-            Some(0.0),
-            None,
-            true,
-            "period of the oscillation in s",
-        )?;
-        check("flow.height", f.height, Some(0.0), None, true, "column height in m")?;
-        check(
-            "flow.grading",
-            f.grading,
-            Some(1.0),
-            Some(2.0),
-            false,
-            "growth ratio of the cells",
-        )?;
-        check(
-            "fluid.kinematic_viscosity",
-            self.fluid.kinematic_viscosity,
-            Some(0.0),
-            None,
-            true,
-            "kinematic viscosity in m²/s",
-        )?;
+    /// The flow's, the post-processing's and the cross-check's keys against each other.
+    fn check_flow(&self, f: &FlowSpec) -> Result<(), CaseError> {
         if f.periods == 0 || f.steps_per_period < 8 || f.outputs_per_period == 0 {
             return Err(CaseError::Inconsistent(format!(
                 "flow.periods = {}, flow.steps_per_period = {}, flow.outputs_per_period = {}: give at least 1 period, \
@@ -1315,16 +969,6 @@ impl Case {
                 "a rough bed needs flow.roughness or grains.mean_diameter (k_s = d_m)".into(),
             ));
         }
-        if let Some(ks) = f.roughness {
-            check(
-                "flow.roughness",
-                ks,
-                Some(0.0),
-                Some(f.height),
-                true,
-                "equivalent roughness k_s in m",
-            )?;
-        }
         if f.cells == Some(0) {
             return Err(CaseError::Inconsistent(
                 "flow.cells = 0: a column needs at least one cell".into(),
@@ -1335,109 +979,18 @@ impl Case {
                 "flow.cells and flow.first_cell both fix the grid: give one of them".into(),
             ));
         }
-        let p = &self.post;
-        for (key, value, hi, meaning) in [
-            ("post.wall_layer", p.wall_layer, None, "wall layer width in d₃"),
-            (
-                "post.central_half_width",
-                p.central_half_width,
-                None,
-                "half width of the central region, m",
-            ),
-            ("post.bin", p.bin, None, "height bin in d"),
-            ("post.top_layers", p.top_layers, None, "depth of the top layers in d"),
-            (
-                "post.phase_window",
-                p.phase_window,
-                Some(45.0),
-                "phase window, degrees either side",
-            ),
-            (
-                "post.onset_speed",
-                p.onset_speed,
-                None,
-                "onset speed in √((s − 1) g d_k)",
-            ),
-            (
-                "post.hiding_factor",
-                p.hiding_factor,
-                None,
-                "factor off Egiazaroff's curve",
-            ),
-        ] {
-            check(key, value, Some(0.0), hi, true, meaning)?;
-        }
-        if p.hiding_factor <= 1.0 {
+        if self.post.hiding_factor <= 1.0 {
             return Err(CaseError::Inconsistent(format!(
                 "post.hiding_factor = {} must be above 1 (a factor either side of Egiazaroff's curve)",
-                p.hiding_factor
+                self.post.hiding_factor
             )));
         }
-        let x = &self.crosscheck;
-        for (key, value, meaning) in [
-            (
-                "crosscheck.velocity_tolerance",
-                x.velocity_tolerance,
-                "fraction of U_max",
-            ),
-            (
-                "crosscheck.friction_factor_tolerance",
-                x.friction_factor_tolerance,
-                "relative difference of f_w",
-            ),
-            ("crosscheck.k_tolerance", x.k_tolerance, "fraction of the largest k"),
-        ] {
-            check(key, value, Some(0.0), Some(1.0), true, meaning)?;
-        }
-        check(
-            "crosscheck.phase_lead_tolerance",
-            x.phase_lead_tolerance,
-            Some(0.0),
-            Some(180.0),
-            true,
-            "degrees",
-        )?;
-        check(
-            "crosscheck.timeout",
-            x.timeout,
-            Some(0.0),
-            None,
-            true,
-            "seconds per OpenFOAM utility",
-        )?;
-        if x.phases == 0 || !f.steps_per_period.is_multiple_of(x.phases) {
+        let phases = self.crosscheck.phases;
+        if phases == 0 || !f.steps_per_period.is_multiple_of(phases) {
             return Err(CaseError::Inconsistent(format!(
-                "crosscheck.phases = {} must be at least 1 and divide flow.steps_per_period = {}",
-                x.phases, f.steps_per_period
+                "crosscheck.phases = {phases} must be at least 1 and divide flow.steps_per_period = {}",
+                f.steps_per_period
             )));
-        }
-        if let Some(ub) = x.bulk_velocity {
-            check(
-                "crosscheck.bulk_velocity",
-                ub,
-                Some(0.0),
-                Some(100.0),
-                true,
-                "bulk velocity in m/s",
-            )?;
-        }
-        check(
-            "flow.roughness_constant",
-            f.roughness_constant,
-            Some(0.0),
-            Some(10.0),
-            true,
-            "roughness constant C_s of the rough wall function",
-        )?;
-        if let Some(first) = f.first_cell {
-            check(
-                "flow.first_cell",
-                first,
-                Some(0.0),
-                Some(f.height),
-                true,
-                "thickness of the cell at the bed in m",
-            )?;
         }
         Ok(())
     }
