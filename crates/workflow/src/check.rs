@@ -20,7 +20,7 @@
 //! - **Time step**: the case's step against the largest the engine allows.
 
 use crate::bed;
-use crate::case::{Case, CouplingMode, FluidName, LawName, StiffnessName};
+use crate::case::{Case, CouplingMode, FlowSpec, FluidName, LawName, StiffnessName};
 use crate::checkpoint::write_atomically;
 use crate::progress::Progress;
 use anyhow::{Context, Result};
@@ -60,36 +60,63 @@ pub fn run(case: &Case, run_dir: &Path, out: &Path, progress: &Progress) -> Resu
     anyhow::ensure!(!case.classes.is_empty(), "check needs a coupled case with [[classes]]");
     std::fs::create_dir_all(out)?;
     let config = case.engine_config()?;
-    let mut suggestions = Vec::new();
+    let mut suggestions = vec![
+        coupling_suggestion(case, flow, &config, out, progress)?,
+        fluid_solver_suggestion(case, flow, progress)?,
+        contact_law_suggestion(case, &config)?,
+    ];
+    suggestions.extend(force_term_suggestions(run_dir)?);
+    suggestions.push(time_step_suggestion(case, &config)?);
+    if case.coupling.mode == CouplingMode::TwoWay && case.coupling.fluid == FluidName::Openfoam {
+        suggestions.push(Suggestion {
+            topic: "two-way with OpenFOAM".into(),
+            current: format!("{:?}", case.coupling.transport).to_lowercase(),
+            suggested: "socket".into(),
+            because: "the socket transport keeps one solver running instead of one per exchange".into(),
+        });
+    }
+    write_atomically(&out.join("check.json"), &serde_json::to_vec_pretty(&suggestions)?)?;
+    Ok(suggestions)
+}
 
-    let (world, _) = bed::prepare(case, &config, &out.join("bed.json"), progress)?;
+/// One-way or two-way, from the rate S/ω at which the settled grains would relax the fluid
+/// in the column's worst cell.
+fn coupling_suggestion(
+    case: &Case,
+    flow: &FlowSpec,
+    config: &dem::Config,
+    out: &Path,
+    progress: &Progress,
+) -> Result<Suggestion> {
+    let (world, _) = bed::prepare(case, config, &out.join("bed.json"), progress)?;
     let column = crate::flow::build_column(case, flow);
     let grid = column.grid();
     let bottom = crate::coupled::column_bottom(case, &world, grid.centres[0]);
-    let area = case.domain.length * case.domain.width;
-    let (mut beta, mut solid) = (vec![0.0; grid.len()], vec![0.0; grid.len()]);
     let state = world.state();
-    for (x, &c) in state.position.iter().zip(&state.class) {
-        let k = &world.class_constants()[c as usize];
-        let b = config.fluid.drag_coefficient(k, &Vec3::new(flow.u_max, 0.0, 0.0), 1.0);
-        let volume = dem::particles::A3 * (2.0 * k.radius).powi(3);
-        for i in 0..grid.len() {
-            let inside = slice_volume(x.y - bottom, k.radius, grid.faces[i], grid.faces[i + 1]);
-            beta[i] += b * inside / volume;
-            solid[i] += inside;
-        }
-    }
+    let grains: Vec<(f64, f64, f64)> = state
+        .position
+        .iter()
+        .zip(&state.class)
+        .map(|(x, &c)| {
+            let k = &world.class_constants()[c as usize];
+            let beta = config.fluid.drag_coefficient(k, &Vec3::new(flow.u_max, 0.0, 0.0), 1.0);
+            (x.y - bottom, k.radius, beta)
+        })
+        .collect();
+    let area = case.domain.length * case.domain.width;
     let omega = 2.0 * std::f64::consts::PI / flow.period;
-    let (worst_cell, ratio) = (0..grid.len())
-        .map(|i| (i, beta[i] / (case.fluid.density * grid.width(i) * area) / omega))
-        .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
-    let fraction = solid[worst_cell] / (grid.width(worst_cell) * area);
+    let cells = relaxation(&grid.faces, &grains, case.fluid.density, area, omega);
+    let (worst_cell, &(ratio, fraction)) =
+        cells
+            .iter()
+            .enumerate()
+            .fold((0, &(0.0, 0.0)), |a, b| if b.1 .0 > a.1 .0 { b } else { a });
     let current = match case.coupling.mode {
         CouplingMode::OneWay => "one-way",
         CouplingMode::TwoWay => "two-way",
     }
     .to_string();
-    suggestions.push(Suggestion {
+    Ok(Suggestion {
         topic: "coupling".into(),
         current,
         suggested: if ratio < ONE_WAY_RATIO { "one-way" } else { "two-way" }.into(),
@@ -98,8 +125,36 @@ pub fn run(case: &Case, run_dir: &Path, out: &Path, progress: &Progress) -> Resu
              {fraction:.3}), {} the {ONE_WAY_RATIO} below which they cannot change the flow within a period",
             if ratio < ONE_WAY_RATIO { "below" } else { "above" }
         ),
-    });
+    })
+}
 
+/// Per cell between `faces` (m above the column's bottom), the rate S/ω at which grains
+/// relax the fluid and their solid fraction: each grain (its centre's height above the
+/// bottom, radius, m, and drag coefficient β, kg/s) adds β w/(ρ A Δy ω) and w/(A Δy), w its
+/// share of volume inside the cell; ρ is `density` (kg/m³), A the bed's plan `area` (m²),
+/// ω the flow's angular frequency `omega` (rad/s).
+fn relaxation(faces: &[f64], grains: &[(f64, f64, f64)], density: f64, area: f64, omega: f64) -> Vec<(f64, f64)> {
+    let cells = faces.len() - 1;
+    let (mut beta, mut solid) = (vec![0.0; cells], vec![0.0; cells]);
+    for &(y, radius, b) in grains {
+        let volume = dem::particles::A3 * (2.0 * radius).powi(3);
+        for i in 0..cells {
+            let inside = slice_volume(y, radius, faces[i], faces[i + 1]);
+            beta[i] += b * inside / volume;
+            solid[i] += inside;
+        }
+    }
+    (0..cells)
+        .map(|i| {
+            let volume = (faces[i + 1] - faces[i]) * area;
+            (beta[i] / (density * volume) / omega, solid[i] / volume)
+        })
+        .collect()
+}
+
+/// The built-in column or OpenFOAM, from the cross-check's report (run here where there is
+/// none and OpenFOAM is installed).
+fn fluid_solver_suggestion(case: &Case, flow: &FlowSpec, progress: &Progress) -> Result<Suggestion> {
     let fluid_out = crate::fluid_check::default_out(case, crate::fluid_check::Mode::Oscillatory);
     let report_path = crate::fluid_check::Report::path(&fluid_out);
     let report = match crate::fluid_check::Report::read(&fluid_out)? {
@@ -118,7 +173,7 @@ pub fn run(case: &Case, run_dir: &Path, out: &Path, progress: &Progress) -> Resu
         None => None,
     };
     let current = format!("{:?}", case.coupling.fluid).to_lowercase();
-    suggestions.push(match report {
+    Ok(match report {
         Some(r) => {
             let passed = !r.checks.is_empty() && r.passed();
             let velocity = r.checks.first().map_or(f64::NAN, |c| c.value);
@@ -144,15 +199,19 @@ pub fn run(case: &Case, run_dir: &Path, out: &Path, progress: &Progress) -> Resu
                       scripts/install-openfoam.sh, then `sheetflow validate fluid CASE`"
                 .into(),
         },
-    });
+    })
+}
 
+/// The contact law, from the contact-law sweep of `chart speed-accuracy` where it ran on this
+/// case, else from a head-on impact under both laws.
+fn contact_law_suggestion(case: &Case, config: &dem::Config) -> Result<Suggestion> {
     let sweep_dir = Path::new("output/chart-speed-accuracy");
     let sweep_path = sweep_dir.join(crate::speed_chart::SpeedAccuracy::FILE);
     let sweep = crate::speed_chart::SpeedAccuracy::read(sweep_dir)?
         .filter(|v| v.case == case.name())
         .and_then(|v| v.sweeps.into_iter().find(|s| s.name == "contact_law"));
     let current = format!("{:?}", case.contact.law).to_lowercase();
-    suggestions.push(match sweep {
+    Ok(match sweep {
         Some(s) => {
             let voigt = s
                 .rows
@@ -172,12 +231,16 @@ pub fn run(case: &Case, run_dir: &Path, out: &Path, progress: &Progress) -> Resu
                         if e <= threshold { "within" } else { "beyond" }
                     ),
                 },
-                None => impact_suggestion(case, &config, current)?,
+                None => impact_suggestion(case, config, current)?,
             }
         }
-        None => impact_suggestion(case, &config, current)?,
-    });
+        None => impact_suggestion(case, config, current)?,
+    })
+}
 
+/// Each force term on or off, from the force budget of a finished run of the case.
+fn force_term_suggestions(run_dir: &Path) -> Result<Vec<Suggestion>> {
+    let mut suggestions = Vec::new();
     let summary = crate::run_dir::read_summary(run_dir)?;
     match summary.map(|s| s.force_budget) {
         Some(classes) if !classes.is_empty() => {
@@ -226,11 +289,15 @@ pub fn run(case: &Case, run_dir: &Path, out: &Path, progress: &Progress) -> Resu
             ),
         }),
     }
+    Ok(suggestions)
+}
 
+/// The DEM time step against the largest the engine allows.
+fn time_step_suggestion(case: &Case, config: &dem::Config) -> Result<Suggestion> {
     let probe = dem::World::new(config.clone(), case.particle_classes(), Default::default())?;
     let allowed = probe.stability().dt_allowed();
     let limit = probe.stability().limiting().dt_limit;
-    suggestions.push(Suggestion {
+    Ok(Suggestion {
         topic: "DEM time step".into(),
         current: format!("{:.3e} s", config.dt),
         suggested: if config.dt < 0.5 * allowed {
@@ -244,17 +311,7 @@ pub fn run(case: &Case, run_dir: &Path, out: &Path, progress: &Progress) -> Resu
             probe.stability().limiting().label,
             case.stability.safety_factor
         ),
-    });
-    if case.coupling.mode == CouplingMode::TwoWay && case.coupling.fluid == FluidName::Openfoam {
-        suggestions.push(Suggestion {
-            topic: "two-way with OpenFOAM".into(),
-            current: format!("{:?}", case.coupling.transport).to_lowercase(),
-            suggested: "socket".into(),
-            because: "the socket transport keeps one solver running instead of one per exchange".into(),
-        });
-    }
-    write_atomically(&out.join("check.json"), &serde_json::to_vec_pretty(&suggestions)?)?;
-    Ok(suggestions)
+    })
 }
 
 /// The contact-law suggestion from the head-on impact of two grains of the smallest class at
@@ -293,4 +350,27 @@ fn impact_suggestion(case: &Case, config: &dem::Config, current: String) -> Resu
             e(&hertz)
         ),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A grain wholly inside a cell relaxes that cell alone at β/(ρ A Δy ω) and fills V/(A Δy)
+    /// of it; one straddling a face splits both by its volume on either side (halves at its
+    /// centre). Exact to round-off (1e-12 relative).
+    #[test]
+    fn relaxation_counts_each_grain_by_its_volume_in_each_cell() {
+        let faces = [0.0, 0.01, 0.02, 0.04];
+        let (density, area, omega, r, beta) = (1000.0, 0.05, 1.25, 2e-3, 0.3);
+        let cells = relaxation(&faces, &[(0.005, r, beta)], density, area, omega);
+        let volume = dem::particles::A3 * (2.0 * r).powi(3);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+        assert!(close(cells[0].0, beta / (density * area * 0.01 * omega)), "{cells:?}");
+        assert!(close(cells[0].1, volume / (area * 0.01)), "{cells:?}");
+        assert_eq!((cells[1], cells[2]), ((0.0, 0.0), (0.0, 0.0)));
+        let split = relaxation(&faces, &[(0.02, r, beta)], density, area, omega);
+        assert!(close(split[1].0 * 0.01, split[2].0 * 0.02), "{split:?}");
+        assert!(close(split[1].1 * 0.01 * area, 0.5 * volume), "{split:?}");
+    }
 }
