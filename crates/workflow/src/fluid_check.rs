@@ -11,7 +11,7 @@
 //! - `--sweep`: both models over grids and time steps, error against the finest OpenFOAM run
 //!   against wall time (the speed–accuracy chart).
 
-use crate::case::{Case, ClosureName, FlowSpec, WallName};
+use crate::case::{Case, ClosureName, CrosscheckSpec, FlowSpec, WallName};
 use crate::charts::{self, Panel, Series, Style};
 use crate::checkpoint::write_atomically;
 use crate::progress::Progress;
@@ -193,10 +193,16 @@ pub fn run(
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let foam = Installation::locate()?;
     let timeout = Duration::from_secs_f64(case.crosscheck.timeout);
+    let job = Job {
+        case,
+        flow,
+        out,
+        foam: &foam,
+        timeout,
+        progress,
+    };
     let report = match mode {
-        Mode::Oscillatory | Mode::Laminar | Mode::TwoWay => {
-            oscillatory(case, flow, mode, out, case_dir, &foam, timeout, progress)?
-        }
+        Mode::Oscillatory | Mode::Laminar | Mode::TwoWay => oscillatory(&job, mode, case_dir)?,
         Mode::Steady => steady(case, flow, out, &foam, timeout, progress)?,
         Mode::Sweep => sweep(case, flow, out, &foam, timeout, progress)?,
     };
@@ -298,17 +304,23 @@ fn interpolate(centres: &[f64], values: &[f64], y: f64) -> f64 {
     column::grid::bracket(centres, y).map_or(values[0], |b| column::grid::lerp(values, b))
 }
 
-#[allow(clippy::too_many_arguments)]
-fn oscillatory(
-    case: &Case,
-    flow: &FlowSpec,
-    mode: Mode,
-    out: &Path,
-    case_dir: &Path,
-    foam: &Installation,
+/// What every cross-check command shares: the case, its flow, the report's folder, OpenFOAM
+/// and its time limit per utility, and the progress display.
+struct Job<'a> {
+    case: &'a Case,
+    flow: &'a FlowSpec,
+    out: &'a Path,
+    foam: &'a Installation,
     timeout: Duration,
-    progress: &Progress,
-) -> Result<Report> {
+    progress: &'a Progress,
+}
+
+/// The oscillatory (`mode` Oscillatory, Laminar or TwoWay) cross-check: both models on one
+/// setup, their comparison held against the case's tolerances, Stokes' solution where
+/// laminar and the measurements where the case names them; `case_dir` is the case file's
+/// folder.
+fn oscillatory(job: &Job, mode: Mode, case_dir: &Path) -> Result<Report> {
+    let (case, flow) = (job.case, job.flow);
     let x = &case.crosscheck;
     let column = if mode == Mode::Laminar {
         laminar_column(case, flow)
@@ -329,12 +341,57 @@ fn oscillatory(
         sinks,
     };
     let cells = setup.column.grid().len();
-    progress.note(&format!(
+    job.progress.note(&format!(
         "OpenFOAM pimpleFoam and the built-in column: {cells} cells, {} periods of {} steps",
         flow.periods, flow.steps_per_period
     ));
-    let comparison = crosscheck::run(&setup, foam, &out.join("openfoam"), timeout)?;
-    let c = &comparison;
+    let c = &crosscheck::run(&setup, job.foam, &job.out.join("openfoam"), job.timeout)?;
+    let mut checks = comparison_checks(c, x, laminar);
+    let halved = time_step_change(&setup, c);
+    let mut figures = comparison_figures(c, case.fluid.density, halved);
+    let nu = case.fluid.kinematic_viscosity;
+    let exact = stokes_second_problem(flow.u_max, flow.period, nu);
+    if laminar {
+        let (stokes_checks, stokes_figures) = against_stokes(c, flow, nu, x.velocity_tolerance);
+        checks.extend(stokes_checks);
+        figures.extend(stokes_figures);
+    }
+    let data = match &x.measurements {
+        Some(folder) if mode == Mode::Oscillatory => Some(measurements(&case_dir.join(folder))?),
+        _ => None,
+    };
+    if let Some(m) = &data {
+        figures.extend(against_measurements(c, m, flow, case.fluid.density));
+    }
+    let exact: &dyn Fn(f64, f64) -> f64 = &exact;
+    let charts = draw_oscillatory(
+        job.out,
+        flow,
+        c,
+        laminar.then_some(exact),
+        data.as_ref(),
+        case.fluid.density,
+    )?;
+    Ok(Report {
+        case: case.name().into(),
+        mode: if mode == Mode::Laminar {
+            "laminar"
+        } else {
+            "oscillatory"
+        }
+        .into(),
+        cells,
+        figures,
+        checks,
+        notes: oscillatory_notes(halved, c.velocity_error()),
+        charts,
+        sweep: Vec::new(),
+    })
+}
+
+/// The comparison's figures held against the cross-check's tolerances (k's only where the
+/// column is turbulent).
+fn comparison_checks(c: &Comparison, x: &CrosscheckSpec, laminar: bool) -> Vec<Check> {
     let mut checks = vec![
         check(
             "velocity: max |Δu|/U_max over the phases",
@@ -355,19 +412,19 @@ fn oscillatory(
     if !laminar {
         checks.push(check("k: max |Δk|/max k over the phases", c.k_error(), x.k_tolerance));
     }
+    checks
+}
+
+/// The comparison's figures: both models' f_w, phase lead, peak bed shear (Pa at fluid
+/// density `density`) and wall times, and `halved`, the built-in's change at half its step.
+fn comparison_figures(c: &Comparison, density: f64, halved: f64) -> Vec<(String, f64)> {
     let mut figures = vec![
         ("f_w built-in".to_string(), c.builtin.friction_factor),
         ("f_w OpenFOAM".to_string(), c.foam.friction_factor),
         ("phase lead built-in, degrees".to_string(), c.builtin.phase_lead_degrees),
         ("phase lead OpenFOAM, degrees".to_string(), c.foam.phase_lead_degrees),
-        (
-            "peak bed shear built-in, Pa".to_string(),
-            case.fluid.density * c.builtin.peak,
-        ),
-        (
-            "peak bed shear OpenFOAM, Pa".to_string(),
-            case.fluid.density * c.foam.peak,
-        ),
+        ("peak bed shear built-in, Pa".to_string(), density * c.builtin.peak),
+        ("peak bed shear OpenFOAM, Pa".to_string(), density * c.foam.peak),
         ("built-in wall time, s".to_string(), c.builtin_seconds),
         ("OpenFOAM pimpleFoam wall time, s".to_string(), c.foam_seconds),
         ("OpenFOAM meshing and reading, s".to_string(), c.foam_other_seconds),
@@ -376,99 +433,110 @@ fn oscillatory(
             c.foam_seconds / c.builtin_seconds.max(1e-9),
         ),
     ];
-    let halved = time_step_change(&setup, c);
     figures.push(("built-in: max change of u at half the time step, /U_max".into(), halved));
-    let nu = case.fluid.kinematic_viscosity;
+    figures
+}
+
+/// Both models against Stokes' solution at viscosity `nu` (m²/s) over the compared phases of
+/// the last period: the checks (max |Δu|/U_max within `tolerance`) and Stokes' f_w and
+/// phase lead as figures.
+fn against_stokes(c: &Comparison, flow: &FlowSpec, nu: f64, tolerance: f64) -> (Vec<Check>, Vec<(String, f64)>) {
     let exact = stokes_second_problem(flow.u_max, flow.period, nu);
     let exact = &exact;
-    if laminar {
-        let last = (flow.periods - 1) as f64 * flow.period;
-        let error = |pick: &dyn Fn(&crosscheck::PhaseProfiles) -> &Vec<f64>| {
-            c.phases
-                .iter()
-                .flat_map(|p| {
-                    let t = last + p.phase_degrees / 360.0 * flow.period;
-                    c.centres
-                        .iter()
-                        .zip(pick(p))
-                        .map(move |(&y, &u)| (u - exact(y, t)).abs())
-                })
-                .fold(0.0, f64::max)
-                / flow.u_max
-        };
-        let builtin = error(&|p| &p.builtin_u);
-        let openfoam = error(&|p| &p.foam_u);
-        checks.push(check(
+    let last = (flow.periods - 1) as f64 * flow.period;
+    let error = |pick: &dyn Fn(&crosscheck::PhaseProfiles) -> &Vec<f64>| {
+        c.phases
+            .iter()
+            .flat_map(|p| {
+                let t = last + p.phase_degrees / 360.0 * flow.period;
+                c.centres
+                    .iter()
+                    .zip(pick(p))
+                    .map(move |(&y, &u)| (u - exact(y, t)).abs())
+            })
+            .fold(0.0, f64::max)
+            / flow.u_max
+    };
+    let checks = vec![
+        check(
             "built-in against Stokes: max |Δu|/U_max",
-            builtin,
-            x.velocity_tolerance,
-        ));
-        checks.push(check(
+            error(&|p| &p.builtin_u),
+            tolerance,
+        ),
+        check(
             "OpenFOAM against Stokes: max |Δu|/U_max",
-            openfoam,
-            x.velocity_tolerance,
-        ));
-        let delta = (2.0 * nu * flow.period / (2.0 * PI)).sqrt();
-        figures.push((
+            error(&|p| &p.foam_u),
+            tolerance,
+        ),
+    ];
+    let delta = (2.0 * nu * flow.period / (2.0 * PI)).sqrt();
+    let figures = vec![
+        (
             "f_w Stokes (2√2 ν/(δ U_max))".into(),
             2.0 * 2f64.sqrt() * nu / (delta * flow.u_max),
-        ));
-        figures.push(("phase lead Stokes, degrees".into(), 45.0));
-    }
-    let data = match &x.measurements {
-        Some(folder) if mode == Mode::Oscillatory => Some(measurements(&case_dir.join(folder))?),
-        _ => None,
-    };
-    if let Some(m) = &data {
-        let a = flow.u_max * flow.period / (2.0 * PI);
-        for (name, pick) in [("built-in", true), ("OpenFOAM", false)] {
-            let (mut sum2, mut count, mut worst) = (0.0, 0usize, 0.0f64);
-            for p in &c.phases {
-                let u = if pick { &p.builtin_u } else { &p.foam_u };
-                for (row, (y, _)) in m.profiles.iter().enumerate() {
-                    if *y / a <= 0.001 || *y < c.centres[0] {
-                        continue;
-                    }
-                    if let Some(measured) = m.at(row, p.phase_degrees) {
-                        let e = (interpolate(&c.centres, u, *y) - measured).abs() / flow.u_max;
-                        sum2 += e * e;
-                        count += 1;
-                        worst = worst.max(e);
-                    }
+        ),
+        ("phase lead Stokes, degrees".into(), 45.0),
+    ];
+    (checks, figures)
+}
+
+/// Both models against Jensen et al.'s measured profiles (RMS and max |Δu|/U_max above the
+/// models' first centre) and peak bed shear (ratio and phase), at fluid density `density`.
+fn against_measurements(c: &Comparison, m: &Measurements, flow: &FlowSpec, density: f64) -> Vec<(String, f64)> {
+    let mut figures = Vec::new();
+    let a = flow.u_max * flow.period / (2.0 * PI);
+    for (name, pick) in [("built-in", true), ("OpenFOAM", false)] {
+        let (mut sum2, mut count, mut worst) = (0.0, 0usize, 0.0f64);
+        for p in &c.phases {
+            let u = if pick { &p.builtin_u } else { &p.foam_u };
+            for (row, (y, _)) in m.profiles.iter().enumerate() {
+                if *y / a <= 0.001 || *y < c.centres[0] {
+                    continue;
+                }
+                if let Some(measured) = m.at(row, p.phase_degrees) {
+                    let e = (interpolate(&c.centres, u, *y) - measured).abs() / flow.u_max;
+                    sum2 += e * e;
+                    count += 1;
+                    worst = worst.max(e);
                 }
             }
-            figures.push((
-                format!("{name} against the measured profiles: RMS |Δu|/U_max"),
-                (sum2 / count.max(1) as f64).sqrt(),
-            ));
-            figures.push((format!("{name} against the measured profiles: max |Δu|/U_max"), worst));
-            let series = if pick { &c.shear.builtin } else { &c.shear.foam };
-            let (peak, at) = series
-                .iter()
-                .zip(&c.shear.times)
-                .map(|(tau, t)| (case.fluid.density * tau.abs(), (360.0 * t / flow.period) % 180.0))
-                .fold((0.0, 0.0), |m, v| if v.0 > m.0 { v } else { m });
-            let (measured, measured_at) = m
-                .shear
-                .iter()
-                .fold((0.0, 0.0), |m, &(ph, tau)| if tau > m.0 { (tau, ph) } else { m });
-            figures.push((format!("{name} peak bed shear / measured − 1"), peak / measured - 1.0));
-            figures.push((
-                format!("{name} phase of the peak − measured, degrees"),
-                at - measured_at,
-            ));
-            figures.push(("measured peak bed shear, Pa".into(), measured));
         }
-        figures.dedup_by(|a, b| a.0 == b.0);
+        figures.push((
+            format!("{name} against the measured profiles: RMS |Δu|/U_max"),
+            (sum2 / count.max(1) as f64).sqrt(),
+        ));
+        figures.push((format!("{name} against the measured profiles: max |Δu|/U_max"), worst));
+        let series = if pick { &c.shear.builtin } else { &c.shear.foam };
+        let (peak, at) = series
+            .iter()
+            .zip(&c.shear.times)
+            .map(|(tau, t)| (density * tau.abs(), (360.0 * t / flow.period) % 180.0))
+            .fold((0.0, 0.0), |m, v| if v.0 > m.0 { v } else { m });
+        let (measured, measured_at) = m
+            .shear
+            .iter()
+            .fold((0.0, 0.0), |m, &(ph, tau)| if tau > m.0 { (tau, ph) } else { m });
+        figures.push((format!("{name} peak bed shear / measured − 1"), peak / measured - 1.0));
+        figures.push((
+            format!("{name} phase of the peak − measured, degrees"),
+            at - measured_at,
+        ));
+        figures.push(("measured peak bed shear, Pa".into(), measured));
     }
-    let notes = vec![
+    figures.dedup_by(|a, b| a.0 == b.0);
+    figures
+}
+
+/// The report's notes on what still differs between the models: `halved` is the built-in's
+/// change at half its step, `velocity_error` the models' difference, both over U_max.
+fn oscillatory_notes(halved: f64, velocity_error: f64) -> Vec<String> {
+    vec![
         format!(
             "Time scheme: the built-in column steps momentum by Crank–Nicolson (pressure gradient at mid-step) and k, ε by \
              implicit Euler; the OpenFOAM case uses backward differences (BDF2) with the source at the new time. Both are run \
              at the same Δt. Halving the built-in's step changes its velocity by {:.2e} U_max, the size of the time-scheme \
              difference between the models ({:.2e} U_max here); `--sweep` shows each model's change with Δt.",
-            halved,
-            c.velocity_error()
+            halved, velocity_error
         ),
         "Wall treatment, interpolation, production and the order ε → k → ν_t follow OpenFOAM v1912's kEpsilon, \
          nutkWallFunction / nutkRoughWallFunction and epsilonWallFunction in the built-in column, so no formulation \
@@ -477,31 +545,7 @@ fn oscillatory(
         "OpenFOAM's bed shear is (ν + ν_w) u_P / y_P from the probes of the first cell and the wall's ν_t at every step, \
          which is what its wallShearStress function object computes."
             .to_string(),
-    ];
-    let exact: &dyn Fn(f64, f64) -> f64 = exact;
-    let charts = draw_oscillatory(
-        out,
-        flow,
-        c,
-        laminar.then_some(exact),
-        data.as_ref(),
-        case.fluid.density,
-    )?;
-    Ok(Report {
-        case: case.name().into(),
-        mode: if mode == Mode::Laminar {
-            "laminar"
-        } else {
-            "oscillatory"
-        }
-        .into(),
-        cells,
-        figures,
-        checks,
-        notes,
-        charts,
-        sweep: Vec::new(),
-    })
+    ]
 }
 
 /// The largest change of the built-in's velocity at the compared phases when its step is
