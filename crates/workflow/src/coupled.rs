@@ -450,115 +450,175 @@ fn run_from(
         unnamed.post = Default::default();
         fingerprint(&unnamed)
     };
-    let checkpoint_path = out.join("checkpoint.json");
-    let mut eddies = None;
-    let mut peak_overlap = 0.0;
+    let starting = if resume {
+        from_checkpoint(case, flow, &config, out, &print)?
+    } else {
+        fresh(case, case_text, flow, &config, out, progress)?
+    };
     let Starting {
         world,
-        column,
+        column: (column, bottom),
         surface,
         start,
         stored_times,
         initial_heights,
         force_budget,
-    } = if resume {
-        let bytes = std::fs::read(&checkpoint_path).with_context(|| {
-            format!(
-                "cannot resume: no checkpoint {} (was the run started?)",
-                checkpoint_path.display()
-            )
-        })?;
-        let c: RunCheckpoint = serde_json::from_slice(&bytes).with_context(|| {
-            format!(
-                "checkpoint {} is corrupted; the previous one was replaced atomically, so this file was edited or \
-                 damaged outside sheetflow: start the run again without --resume",
-                checkpoint_path.display()
-            )
-        })?;
-        if c.format != FORMAT || c.version != VERSION {
-            bail!(
-                "{} is not a version {VERSION} coupled checkpoint",
-                checkpoint_path.display()
-            );
-        }
-        if c.fingerprint != print {
-            bail!(
-                "{} was written for other case parameters than {}: resume with the case.toml of that run",
-                checkpoint_path.display(),
-                out.join("case.toml").display()
-            );
-        }
-        let Some(stored) = c.column else {
-            bail!(
-                "{} is from a run with OpenFOAM, which cannot be resumed yet: start it again, or use \
-                 coupling.fluid = \"builtin\"",
-                checkpoint_path.display()
-            );
-        };
-        let world = World::resume(config.clone(), case.particle_classes(), c.dem.snapshot())?;
-        let (mut column, bottom) = column_on(case, flow, &world, c.surface);
-        if case.coupling.mode == CouplingMode::TwoWay && bottom != c.bottom {
-            bail!(
-                "{} places the column elsewhere than this case does",
-                checkpoint_path.display()
-            );
-        }
-        column
-            .restore(stored.into())
-            .map_err(|e| anyhow::anyhow!("{}: {e}", checkpoint_path.display()))?;
-        truncate(&out.join("series.csv"), c.series_bytes)?;
-        truncate(&out.join("fluid.csv"), c.fluid_bytes)?;
-        if case.coupling.mode == CouplingMode::TwoWay {
-            truncate(&out.join(FLUID_FRACTION_CSV), c.fraction_bytes)?;
-        }
-        let force_budget = c
-            .budget
-            .restore()
-            .map_err(|e| anyhow::anyhow!("{}: {e}", checkpoint_path.display()))?;
-        eddies = c.eddies;
-        peak_overlap = c.peak_overlap;
-        Starting {
-            world,
-            column: (column, c.bottom),
-            surface: c.surface,
-            start: c.exchange,
-            stored_times: c.stage_seconds,
-            initial_heights: c.initial_heights,
-            force_budget,
-        }
-    } else {
-        // The copy keeps the case's name, which came from its file name.
-        let named = if toml::from_str::<toml::Table>(case_text).is_ok_and(|t| t.contains_key("name")) {
-            case_text.to_string()
-        } else {
-            format!("name = {:?}\n{case_text}", case.name())
-        };
-        write_atomically(&out.join("case.toml"), named.as_bytes())?;
-        let (settled, _) = bed::prepare(case, &config, &out.join("bed.json"), progress)?;
-        // The flow starts at t = 0 on the settled bed: the run's clock starts there too.
-        let mut snapshot = settled.snapshot();
-        snapshot.time = 0.0;
-        snapshot.steps = 0;
-        let world = World::resume(config.clone(), case.particle_classes(), snapshot)?;
-        let surface = bed_surface(case, &world);
-        let column = column_on(case, flow, &world, surface);
-        for f in ["series.csv", "fluid.csv", FLUID_FRACTION_CSV] {
-            let _ = std::fs::remove_file(out.join(f));
-        }
-        let heights = class_heights(&world);
-        Starting {
-            world,
-            column,
-            surface,
-            start: 0,
-            stored_times: StageSeconds::default(),
-            initial_heights: heights,
-            force_budget: ForceBudget::default(),
-        }
+        eddies,
+        peak_overlap,
+    } = starting;
+    let settings = settings(case, &plan, &column, bottom);
+    let begin = Begin {
+        start,
+        stored_times,
+        initial_heights,
+        force_budget,
+        bottom,
+        surface,
+        print,
+        resume,
+        cells: column.grid().len(),
+        eddies,
+        peak_overlap,
+        watch: match start_as {
+            Start::Replay(contact, grains) => Some((contact, grains)),
+            _ => None,
+        },
     };
-    let (column, bottom) = column;
+    match case.coupling.fluid {
+        FluidName::Builtin => {
+            let mut fluid = BuiltinFluid::new(column, case.coupling.fluid_steps, plan.interval);
+            if case.coupling.mode == CouplingMode::TwoWay {
+                fluid = fluid.with_shear_at(shear_plane(case, flow, surface) - bottom);
+            }
+            let coupler = Coupler::new(world, fluid, settings, start);
+            drive(case, out, plan, coupler, begin, progress)
+        }
+        FluidName::Openfoam => {
+            let fluid = start_openfoam(case, &plan, &column, out)?;
+            let coupler = Coupler::new(world, fluid, settings, start);
+            drive(case, out, plan, coupler, begin, progress)
+        }
+    }
+}
+
+/// A resumed run's start: the checkpoint in `out` checked against the case (format,
+/// version, fingerprint `print`, the column's place), the grains and column restored, and
+/// the output files cut back to what the checkpoint had written.
+fn from_checkpoint(case: &Case, flow: &FlowSpec, config: &dem::Config, out: &Path, print: &str) -> Result<Starting> {
+    let checkpoint_path = out.join("checkpoint.json");
+    let bytes = std::fs::read(&checkpoint_path).with_context(|| {
+        format!(
+            "cannot resume: no checkpoint {} (was the run started?)",
+            checkpoint_path.display()
+        )
+    })?;
+    let c: RunCheckpoint = serde_json::from_slice(&bytes).with_context(|| {
+        format!(
+            "checkpoint {} is corrupted; the previous one was replaced atomically, so this file was edited or \
+             damaged outside sheetflow: start the run again without --resume",
+            checkpoint_path.display()
+        )
+    })?;
+    if c.format != FORMAT || c.version != VERSION {
+        bail!(
+            "{} is not a version {VERSION} coupled checkpoint",
+            checkpoint_path.display()
+        );
+    }
+    if c.fingerprint != print {
+        bail!(
+            "{} was written for other case parameters than {}: resume with the case.toml of that run",
+            checkpoint_path.display(),
+            out.join("case.toml").display()
+        );
+    }
+    let Some(stored) = c.column else {
+        bail!(
+            "{} is from a run with OpenFOAM, which cannot be resumed yet: start it again, or use \
+             coupling.fluid = \"builtin\"",
+            checkpoint_path.display()
+        );
+    };
+    let world = World::resume(config.clone(), case.particle_classes(), c.dem.snapshot())?;
+    let (mut column, bottom) = column_on(case, flow, &world, c.surface);
+    if case.coupling.mode == CouplingMode::TwoWay && bottom != c.bottom {
+        bail!(
+            "{} places the column elsewhere than this case does",
+            checkpoint_path.display()
+        );
+    }
+    column
+        .restore(stored.into())
+        .map_err(|e| anyhow::anyhow!("{}: {e}", checkpoint_path.display()))?;
+    truncate(&out.join("series.csv"), c.series_bytes)?;
+    truncate(&out.join("fluid.csv"), c.fluid_bytes)?;
+    if case.coupling.mode == CouplingMode::TwoWay {
+        truncate(&out.join(FLUID_FRACTION_CSV), c.fraction_bytes)?;
+    }
+    let force_budget = c
+        .budget
+        .restore()
+        .map_err(|e| anyhow::anyhow!("{}: {e}", checkpoint_path.display()))?;
+    Ok(Starting {
+        world,
+        column: (column, c.bottom),
+        surface: c.surface,
+        start: c.exchange,
+        stored_times: c.stage_seconds,
+        initial_heights: c.initial_heights,
+        force_budget,
+        eddies: c.eddies,
+        peak_overlap: c.peak_overlap,
+    })
+}
+
+/// A fresh run's start: the case's copy in `out`, the settled bed (settled here or read from
+/// bed.json) with its clock at zero, the column placed on its surface, and no output yet.
+fn fresh(
+    case: &Case,
+    case_text: &str,
+    flow: &FlowSpec,
+    config: &dem::Config,
+    out: &Path,
+    progress: &Progress,
+) -> Result<Starting> {
+    // The copy keeps the case's name, which came from its file name.
+    let named = if toml::from_str::<toml::Table>(case_text).is_ok_and(|t| t.contains_key("name")) {
+        case_text.to_string()
+    } else {
+        format!("name = {:?}\n{case_text}", case.name())
+    };
+    write_atomically(&out.join("case.toml"), named.as_bytes())?;
+    let (settled, _) = bed::prepare(case, config, &out.join("bed.json"), progress)?;
+    // The flow starts at t = 0 on the settled bed: the run's clock starts there too.
+    let mut snapshot = settled.snapshot();
+    snapshot.time = 0.0;
+    snapshot.steps = 0;
+    let world = World::resume(config.clone(), case.particle_classes(), snapshot)?;
+    let surface = bed_surface(case, &world);
+    let column = column_on(case, flow, &world, surface);
+    for f in ["series.csv", "fluid.csv", FLUID_FRACTION_CSV] {
+        let _ = std::fs::remove_file(out.join(f));
+    }
+    let heights = class_heights(&world);
+    Ok(Starting {
+        world,
+        column,
+        surface,
+        start: 0,
+        stored_times: StageSeconds::default(),
+        initial_heights: heights,
+        force_budget: ForceBudget::default(),
+        eddies: None,
+        peak_overlap: 0.0,
+    })
+}
+
+/// The coupler's fixed settings for `case` on `column`, whose bottom lies at DEM elevation
+/// `bottom` (m).
+fn settings(case: &Case, plan: &Schedule, column: &column::Column, bottom: f64) -> Settings {
     let area = case.domain.length * case.domain.width;
-    let settings = Settings {
+    Settings {
         mode: match case.coupling.mode {
             CouplingMode::OneWay => Mode::OneWay,
             CouplingMode::TwoWay => Mode::TwoWay,
@@ -578,76 +638,44 @@ fn run_from(
             crate::case::KernelName::Centre => Kernel::Centre,
             crate::case::KernelName::Volume => Kernel::Volume,
         },
-    };
-    let cells = column.grid().len();
-    let begin = Begin {
-        start,
-        stored_times,
-        initial_heights,
-        force_budget,
-        bottom,
-        surface,
-        print,
-        resume,
-        cells,
-        eddies,
-        peak_overlap,
-        watch: match start_as {
-            Start::Replay(contact, grains) => Some((contact, grains)),
-            _ => None,
+    }
+}
+
+/// OpenFOAM as the run's fluid: its case written from `column` into `out`/openfoam and its
+/// solver started on the case's transport.
+fn start_openfoam(case: &Case, plan: &Schedule, column: &column::Column, out: &Path) -> Result<FoamFluid> {
+    let foam = Installation::locate()?;
+    let (u, k, epsilon) = column.fields();
+    let foam_case = ColumnCase {
+        grid: column.grid().clone(),
+        viscosity: column.viscosity(),
+        closure: column.closure(),
+        constants: *column.constants(),
+        forcing: *column.forcing().expect("a [flow] column is driven by its forcing"),
+        dt: plan.fluid_dt,
+        steps: (plan.exchanges * case.coupling.fluid_steps) as usize,
+        write_every: case.coupling.fluid_steps as usize,
+        initial: InitialState {
+            u: u.to_vec(),
+            k: k.to_vec(),
+            epsilon: epsilon.to_vec(),
         },
     };
-    match case.coupling.fluid {
-        FluidName::Builtin => {
-            let mut fluid = BuiltinFluid::new(column, case.coupling.fluid_steps, plan.interval);
-            if case.coupling.mode == CouplingMode::TwoWay {
-                fluid = fluid.with_shear_at(shear_plane(case, flow, surface) - bottom);
-            }
-            drive(
-                case,
-                out,
-                plan,
-                Coupler::new(world, fluid, settings, start),
-                begin,
-                progress,
-            )
-        }
-        FluidName::Openfoam => {
-            let foam = Installation::locate()?;
-            let (u, k, epsilon) = column.fields();
-            let foam_case = ColumnCase {
-                grid: column.grid().clone(),
-                viscosity: column.viscosity(),
-                closure: column.closure(),
-                constants: *column.constants(),
-                forcing: *column.forcing().expect("a [flow] column is driven by its forcing"),
-                dt: plan.fluid_dt,
-                steps: (plan.exchanges * case.coupling.fluid_steps) as usize,
-                write_every: case.coupling.fluid_steps as usize,
-                initial: InitialState {
-                    u: u.to_vec(),
-                    k: k.to_vec(),
-                    epsilon: epsilon.to_vec(),
-                },
-            };
-            let transport = match case.coupling.transport {
-                TransportName::File => Transport::File,
-                TransportName::Socket => Transport::Socket { hook: hook_path()? },
-            };
-            let timeout = std::time::Duration::from_secs_f64(case.coupling.timeout);
-            let dir = out.join("openfoam");
-            std::fs::create_dir_all(&dir)?;
-            let fluid = FoamFluid::start(foam, foam_case, &dir, case.coupling.fluid_steps, transport, timeout)?;
-            drive(
-                case,
-                out,
-                plan,
-                Coupler::new(world, fluid, settings, start),
-                begin,
-                progress,
-            )
-        }
-    }
+    let transport = match case.coupling.transport {
+        TransportName::File => Transport::File,
+        TransportName::Socket => Transport::Socket { hook: hook_path()? },
+    };
+    let timeout = std::time::Duration::from_secs_f64(case.coupling.timeout);
+    let dir = out.join("openfoam");
+    std::fs::create_dir_all(&dir)?;
+    Ok(FoamFluid::start(
+        foam,
+        foam_case,
+        &dir,
+        case.coupling.fluid_steps,
+        transport,
+        timeout,
+    )?)
 }
 
 /// The hook program, beside this one.
@@ -676,6 +704,10 @@ struct Starting {
     stored_times: StageSeconds,
     initial_heights: Vec<f64>,
     force_budget: ForceBudget,
+    /// The stored eddies of a resumed run.
+    eddies: Option<StoredEddies>,
+    /// The largest overlap of a resumed run so far.
+    peak_overlap: f64,
 }
 
 /// Where a run starts from.
