@@ -826,23 +826,7 @@ fn drive<F: FluidSolver + Checkpointed>(
     let first_step = coupler.world.steps();
     while coupler.exchange() < plan.exchanges {
         if let Err(e) = coupler.exchange_step() {
-            let _ = coupler.fluid.finish();
-            let mut context = format!(
-                "the coupled run stopped at t = {:.6} s (exchange {}); the last checkpoint, {}, is kept",
-                coupler.world.time(),
-                coupler.exchange(),
-                checkpoint_path.display()
-            );
-            if let CouplingError::Dem(StepError::Overlap { contact, .. }) = &e {
-                context.push_str(&overlap_report(case, out, &coupler, *contact)?);
-                let watch = overlap::watched(&coupler.world, *contact);
-                let stopped = overlap::Stopped {
-                    message: context,
-                    watch,
-                };
-                return Err(anyhow::Error::new(e).context(stopped));
-            }
-            return Err(anyhow::Error::new(e).context(context));
+            return Err(stopped(case, out, &mut coupler, &checkpoint_path, e));
         }
         let e = coupler.exchange();
         let t = Instant::now();
@@ -869,11 +853,60 @@ fn drive<F: FluidSolver + Checkpointed>(
     }
     coupler.fluid.finish()?;
     bar.finish("coupled run done");
+    let summary = summarize(
+        case,
+        out,
+        &plan,
+        &coupler,
+        Tally {
+            start: resume.then_some(start),
+            bottom,
+            cells,
+            output_seconds,
+            initial_heights: &initial_heights,
+            names: &names,
+            force_budget: &force_budget,
+        },
+    );
+    crate::run_dir::write_summary(out, &summary)?;
+    Ok(summary)
+}
+
+/// What a finished run tallied besides its coupler: where it resumed from (if it did), the
+/// column's bottom (m) and cells, its output wall time (s), the classes' initial heights
+/// (m), their names and the force budget's sums.
+struct Tally<'a> {
+    start: Option<u64>,
+    bottom: f64,
+    cells: usize,
+    output_seconds: f64,
+    initial_heights: &'a [f64],
+    names: &'a [String],
+    force_budget: &'a ForceBudget,
+}
+
+/// The summary of a finished run.
+fn summarize<F: FluidSolver>(
+    case: &Case,
+    out: &Path,
+    plan: &Schedule,
+    coupler: &Coupler<F>,
+    tally: Tally,
+) -> CoupledSummary {
+    let Tally {
+        start,
+        bottom,
+        cells,
+        output_seconds,
+        initial_heights,
+        names,
+        force_budget,
+    } = tally;
     let times = coupler.times;
     let wall = times.dem + times.fluid + times.exchange + output_seconds;
     let particles = coupler.world.state().len();
     let now = class_heights(&coupler.world);
-    let summary = CoupledSummary {
+    CoupledSummary {
         case: case.name().into(),
         out: out.to_path_buf(),
         particles,
@@ -882,7 +915,7 @@ fn drive<F: FluidSolver + Checkpointed>(
         cells,
         column_bottom: bottom,
         time: coupler.world.time(),
-        resumed_from_exchange: resume.then_some(start),
+        resumed_from_exchange: start,
         stage_seconds: StageSeconds {
             dem: times.dem,
             fluid: times.fluid,
@@ -893,7 +926,7 @@ fn drive<F: FluidSolver + Checkpointed>(
         ns_per_particle_step: times.dem * 1e9 / (coupler.world.steps().max(1) as f64 * particles as f64),
         classes: names
             .iter()
-            .zip(now.iter().zip(&initial_heights))
+            .zip(now.iter().zip(initial_heights))
             .map(|(n, (h, h0))| (n.clone(), *h, h - h0))
             .collect(),
         last_momentum_exchange: (case.coupling.mode == CouplingMode::TwoWay)
@@ -902,8 +935,8 @@ fn drive<F: FluidSolver + Checkpointed>(
         peak_overlap_fraction: coupler.peak_overlap,
         fluid_terms_missing: fluid_terms_missing(case),
         force_budget: budget::table(
-            &force_budget,
-            &names,
+            force_budget,
+            names,
             &coupler
                 .world
                 .class_constants()
@@ -911,10 +944,40 @@ fn drive<F: FluidSolver + Checkpointed>(
                 .map(|k| k.radius)
                 .collect::<Vec<_>>(),
         ),
-        schedule: plan,
-    };
-    crate::run_dir::write_summary(out, &summary)?;
-    Ok(summary)
+        schedule: plan.clone(),
+    }
+}
+
+/// The error of a run stopped by `e` at its current exchange: it names the time, the
+/// exchange and the checkpoint kept; an overlap stop adds where the contact lies and which
+/// grains a replay would follow.
+fn stopped<F: FluidSolver + Checkpointed>(
+    case: &Case,
+    out: &Path,
+    coupler: &mut Coupler<F>,
+    checkpoint_path: &Path,
+    e: CouplingError,
+) -> anyhow::Error {
+    let _ = coupler.fluid.finish();
+    let mut context = format!(
+        "the coupled run stopped at t = {:.6} s (exchange {}); the last checkpoint, {}, is kept",
+        coupler.world.time(),
+        coupler.exchange(),
+        checkpoint_path.display()
+    );
+    if let CouplingError::Dem(StepError::Overlap { contact, .. }) = &e {
+        match overlap_report(case, out, coupler, *contact) {
+            Ok(report) => context.push_str(&report),
+            Err(report_error) => return report_error,
+        }
+        let watch = overlap::watched(&coupler.world, *contact);
+        let stopped = overlap::Stopped {
+            message: context,
+            watch,
+        };
+        return anyhow::Error::new(e).context(stopped);
+    }
+    anyhow::Error::new(e).context(context)
 }
 
 fn progress_is_terminal() -> bool {
