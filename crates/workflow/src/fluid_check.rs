@@ -861,15 +861,8 @@ fn sweep(
 ) -> Result<Report> {
     let base = crate::flow::build_column(case, flow);
     let (n0, first) = (base.grid().len(), base.grid().first_width());
-    let s0 = flow.steps_per_period;
-    let mut settings: Vec<(usize, usize)> = [1, 2, 4, 8].iter().map(|m| (n0 * m, s0)).collect();
-    for s in [s0 / 4, s0 / 2, 2 * s0] {
-        settings.push((n0, s));
-    }
-    let reference_setting = (8 * n0, 2 * s0);
-    settings.push(reference_setting);
+    let (settings, reference_setting) = sweep_settings(n0, flow.steps_per_period, case.crosscheck.phases);
     let phases = case.crosscheck.phases;
-    settings.retain(|&(_, s)| s >= phases && s.is_multiple_of(phases));
     let mut runs = Vec::new();
     progress.note(&format!(
         "sweep: {} settings, each run by OpenFOAM and the built-in column",
@@ -904,6 +897,46 @@ fn sweep(
         ));
         runs.push(((cells, steps), c));
     }
+    let rows = sweep_rows(&runs, reference_setting, flow.u_max);
+    let cost_error: Vec<(f64, f64)> = rows.iter().map(|r| (r.seconds, r.velocity_error)).collect();
+    let on_front = crate::pareto::front(&cost_error);
+    write_atomically(&out.join("sweep.csv"), sweep_csv(&rows, &on_front).as_bytes())?;
+    draw_sweep(&out.join("sweep.png"), &rows, &on_front)?;
+    let figures = sweep_figures(&rows, &cost_error, case.crosscheck.velocity_tolerance);
+    Ok(Report {
+        case: case.name().into(),
+        mode: "sweep".into(),
+        cells: n0,
+        figures,
+        checks: Vec::new(),
+        notes: vec![format!(
+            "Grids keep the case's first cell ({first:.3e} m: the wall functions' first cell) and change the growth of the \
+             others; the reference is OpenFOAM with {} cells and {} steps per period.",
+            reference_setting.0, reference_setting.1
+        )],
+        charts: vec!["sweep.png".into(), "sweep.csv".into()],
+        sweep: rows,
+    })
+}
+
+/// The sweep's settings (cells, steps per period) around the case's `n0` cells and `s0`
+/// steps: 1, 2, 4 and 8 times the cells, a quarter, half and twice the steps, and the
+/// reference (8 × the cells, 2 × the steps); only those whose steps the `phases` divide.
+fn sweep_settings(n0: usize, s0: usize, phases: usize) -> (Vec<(usize, usize)>, (usize, usize)) {
+    let mut settings: Vec<(usize, usize)> = [1, 2, 4, 8].iter().map(|m| (n0 * m, s0)).collect();
+    for s in [s0 / 4, s0 / 2, 2 * s0] {
+        settings.push((n0, s));
+    }
+    let reference_setting = (8 * n0, 2 * s0);
+    settings.push(reference_setting);
+    settings.retain(|&(_, s)| s >= phases && s.is_multiple_of(phases));
+    (settings, reference_setting)
+}
+
+/// Each run's errors against the reference setting's OpenFOAM run: max |Δu|/U_max at the
+/// phases above every grid's first centre, and |f_w/f_w,ref − 1|, per model (the reference's
+/// own OpenFOAM run left out).
+fn sweep_rows(runs: &[((usize, usize), Comparison)], reference_setting: (usize, usize), u_max: f64) -> Vec<SweepRow> {
     let reference = &runs
         .iter()
         .find(|(s, _)| *s == reference_setting)
@@ -925,10 +958,10 @@ fn sweep(
         } else {
             c.builtin.friction_factor
         };
-        (worst / flow.u_max, (fw / reference.foam.friction_factor - 1.0).abs())
+        (worst / u_max, (fw / reference.foam.friction_factor - 1.0).abs())
     };
     let mut rows = Vec::new();
-    for ((cells, steps), c) in &runs {
+    for ((cells, steps), c) in runs {
         for (model, foam_side) in [("built-in", false), ("OpenFOAM", true)] {
             if foam_side && (*cells, *steps) == reference_setting {
                 continue;
@@ -944,17 +977,25 @@ fn sweep(
             });
         }
     }
+    rows
+}
+
+/// The sweep's rows as CSV, with whether each is on the Pareto front of wall time against
+/// velocity error.
+fn sweep_csv(rows: &[SweepRow], on_front: &[bool]) -> String {
     let mut csv = String::from("model,cells,steps_per_period,seconds,velocity_error,friction_factor_error,pareto\n");
-    let cost_error: Vec<(f64, f64)> = rows.iter().map(|r| (r.seconds, r.velocity_error)).collect();
-    let on_front = crate::pareto::front(&cost_error);
-    for (r, &pareto) in rows.iter().zip(&on_front) {
+    for (r, &pareto) in rows.iter().zip(on_front) {
         let _ = writeln!(
             csv,
             "{},{},{},{:.6e},{:.6e},{:.6e},{}",
             r.model, r.cells, r.steps_per_period, r.seconds, r.velocity_error, r.friction_factor_error, pareto
         );
     }
-    write_atomically(&out.join("sweep.csv"), csv.as_bytes())?;
+    csv
+}
+
+/// The sweep's chart: both errors against wall time per model, with the Pareto front.
+fn draw_sweep(path: &Path, rows: &[SweepRow], on_front: &[bool]) -> Result<()> {
     let points = |model: &str, f: &dyn Fn(&SweepRow) -> f64| {
         rows.iter()
             .filter(|r| r.model == model)
@@ -964,7 +1005,7 @@ fn sweep(
     let front: Vec<(f64, f64)> = {
         let mut f: Vec<&SweepRow> = rows
             .iter()
-            .zip(&on_front)
+            .zip(on_front)
             .filter(|(_, &on)| on)
             .map(|(r, _)| r)
             .collect();
@@ -1006,10 +1047,14 @@ fn sweep(
             log_y: true,
         },
     ];
-    charts::draw(&out.join("sweep.png"), &panels, 2, (650, 500))?;
-    let tolerance = case.crosscheck.velocity_tolerance;
+    charts::draw(path, &panels, 2, (650, 500))
+}
+
+/// The sweep's figures: the cheapest setting within `tolerance` (of U_max) and each row's
+/// wall time and velocity error.
+fn sweep_figures(rows: &[SweepRow], cost_error: &[(f64, f64)], tolerance: f64) -> Vec<(String, f64)> {
     let mut figures: Vec<(String, f64)> = Vec::new();
-    if let Some(best) = crate::pareto::cheapest_within(&cost_error, tolerance).map(|i| &rows[i]) {
+    if let Some(best) = crate::pareto::cheapest_within(cost_error, tolerance).map(|i| &rows[i]) {
         figures.push((
             format!(
                 "cheapest within {:.0} % of U_max: {} with {} cells, {} steps per period, s",
@@ -1021,7 +1066,7 @@ fn sweep(
             best.seconds,
         ));
     }
-    for r in &rows {
+    for r in rows {
         figures.push((
             format!(
                 "{} {} cells {} steps: wall time, s",
@@ -1037,20 +1082,7 @@ fn sweep(
             r.velocity_error,
         ));
     }
-    Ok(Report {
-        case: case.name().into(),
-        mode: "sweep".into(),
-        cells: n0,
-        figures,
-        checks: Vec::new(),
-        notes: vec![format!(
-            "Grids keep the case's first cell ({first:.3e} m: the wall functions' first cell) and change the growth of the \
-             others; the reference is OpenFOAM with {} cells and {} steps per period.",
-            reference_setting.0, reference_setting.1
-        )],
-        charts: vec!["sweep.png".into(), "sweep.csv".into()],
-        sweep: rows,
-    })
+    figures
 }
 
 /// The default report folder of a case and mode.
@@ -1063,4 +1095,34 @@ pub fn default_out(case: &Case, mode: Mode) -> PathBuf {
         Mode::TwoWay => "-two-way",
     };
     PathBuf::from("output").join(format!("validate-fluid-{}{suffix}", case.name()))
+}
+
+#[cfg(test)]
+mod tests {
+    /// The sweep refines the grid 1, 2, 4, 8 times and the step ¼, ½, 2 times around the
+    /// case, plus the reference (8 × cells, 2 × steps), and drops a step count the compared
+    /// phases do not divide.
+    #[test]
+    fn sweep_settings_bracket_the_case_and_keep_steps_the_phases_divide() {
+        let (settings, reference) = super::sweep_settings(20, 400, 4);
+        assert_eq!(reference, (160, 800));
+        assert_eq!(
+            settings,
+            vec![
+                (20, 400),
+                (40, 400),
+                (80, 400),
+                (160, 400),
+                (20, 100),
+                (20, 200),
+                (20, 800),
+                (160, 800)
+            ]
+        );
+        let (odd, _) = super::sweep_settings(20, 12, 4);
+        assert!(
+            odd.iter().all(|&(_, s)| s % 4 == 0) && !odd.contains(&(20, 3)),
+            "{odd:?}"
+        );
+    }
 }
