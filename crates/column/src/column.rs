@@ -240,7 +240,7 @@ impl DragTurbulence {
 pub enum Stratification {
     /// The suspension's density gradient does not act on k and ε (the clear-fluid k–ε).
     Ignored,
-    /// The buoyancy flux above, with SedFoam's constants σ_c = 1 and C₄ε = 1.
+    /// The buoyancy flux above, with σ_c = 1 and SedFoam's C₄ε = 1.
     Damped {
         /// g′ = (σ/ρ − 1) g, the grains' reduced gravity, m/s².
         reduced_gravity: f64,
@@ -248,10 +248,10 @@ pub enum Stratification {
 }
 
 impl Stratification {
-    /// The turbulent Schmidt number σ_c of the grains' turbulent suspension (SedFoam's
-    /// default, `SUS` = 1/σ_c = 1).
+    /// The turbulent Schmidt number σ_c of the grains' turbulent suspension: 1, the grains
+    /// mixed as the fluid's momentum is (a choice; the sheet-flow models use values near 1).
     pub const SCHMIDT: f64 = 1.0;
-    /// Cheng et al.'s (2017) C₄ε on the ε term.
+    /// C₄ε on the ε term (SedFoam's default `C4ep`).
     pub const C4: f64 = 1.0;
 
     /// The buoyancy flux b (m²/s³, per unit mixture volume) at eddy viscosity `nu_t` (m²/s)
