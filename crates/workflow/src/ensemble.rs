@@ -103,6 +103,11 @@ impl Record {
         Ok(record)
     }
 
+    /// Writes the record as `ensemble.json` of the folder `dir`, atomically.
+    pub fn save(&self, dir: &Path) -> Result<()> {
+        write_atomically(&dir.join("ensemble.json"), &serde_json::to_vec_pretty(self)?)
+    }
+
     /// The members that ran to their end.
     pub fn finished(&self) -> impl Iterator<Item = &Member> {
         self.members.iter().filter(|m| m.state == State::Done)
@@ -171,6 +176,27 @@ pub fn run(case_path: &Path, dir: &Path, plan: &Plan, progress: &Progress) -> Re
         bail!("--members must be at least 1");
     }
     std::fs::create_dir_all(dir.join("members")).with_context(|| format!("cannot create {}", dir.display()))?;
+    claim(dir, &text, case_path)?;
+    let mut record = Record {
+        format: FORMAT.into(),
+        version: VERSION,
+        case: case.name().into(),
+        members: write_members(dir, &text, &case, plan.members)?,
+        wall_seconds: 0.0,
+        jobs: plan.jobs,
+        threads: plan.threads,
+    };
+    record.save(dir)?;
+    let started = Instant::now();
+    run_waiting(&mut record, dir, &case, plan, progress)?;
+    record.wall_seconds = started.elapsed().as_secs_f64();
+    record.save(dir)?;
+    Ok(record)
+}
+
+/// Makes `dir` the folder of the ensemble of the case `text` (from `case_path`): its
+/// case.toml is written, or, where there is one, must be that case.
+fn claim(dir: &Path, text: &str, case_path: &Path) -> Result<()> {
     let stored = dir.join("case.toml");
     match std::fs::read_to_string(&stored) {
         Ok(old) if old != text => bail!(
@@ -182,6 +208,12 @@ pub fn run(case_path: &Path, dir: &Path, plan: &Plan, progress: &Progress) -> Re
         Ok(_) => {}
         Err(_) => write_atomically(&stored, text.as_bytes())?,
     }
+    Ok(())
+}
+
+/// Each member's case file in `dir` (written, or, where there is one, checked unedited), its
+/// seeds and whether it finished before (with the wall time recorded then).
+fn write_members(dir: &Path, text: &str, case: &Case, count: usize) -> Result<Vec<Member>> {
     // A member finished before keeps its recorded wall time.
     let previous = dir
         .join("ensemble.json")
@@ -189,9 +221,9 @@ pub fn run(case_path: &Path, dir: &Path, plan: &Plan, progress: &Progress) -> Re
         .then(|| Record::load(dir))
         .transpose()?;
     let mut members = Vec::new();
-    for number in 1..=plan.members {
+    for number in 1..=count {
         let folder = format!("members/{number:02}");
-        let member_text = member_case(&text, &case, number)?;
+        let member_text = member_case(text, case, number)?;
         let file = dir.join(format!("{folder}.toml"));
         match std::fs::read_to_string(&file) {
             Ok(old) if old != member_text => {
@@ -214,18 +246,12 @@ pub fn run(case_path: &Path, dir: &Path, plan: &Plan, progress: &Progress) -> Re
             error: None,
         });
     }
-    let mut record = Record {
-        format: FORMAT.into(),
-        version: VERSION,
-        case: case.name().into(),
-        members,
-        wall_seconds: 0.0,
-        jobs: plan.jobs,
-        threads: plan.threads,
-    };
-    let save = |r: &Record| write_atomically(&dir.join("ensemble.json"), &serde_json::to_vec_pretty(r)?);
-    save(&record)?;
-    let started = Instant::now();
+    Ok(members)
+}
+
+/// Runs the members of `record` still waiting, `plan.jobs` at once, each a `sheetflow run`
+/// of its own, saving the record as each ends.
+fn run_waiting(record: &mut Record, dir: &Path, case: &Case, plan: &Plan, progress: &Progress) -> Result<()> {
     let program = std::env::current_exe().context("cannot find this program to run the members")?;
     let waiting: Vec<usize> = (0..record.members.len())
         .filter(|&m| record.members[m].state == State::Waiting)
@@ -273,7 +299,7 @@ pub fn run(case_path: &Path, dir: &Path, plan: &Plan, progress: &Progress) -> Re
                         bar.line(&format!("member {:02} failed: {error}", member.number));
                         member.error = Some(error);
                     }
-                    save(&record)?;
+                    record.save(dir)?;
                 }
             }
         }
@@ -291,9 +317,7 @@ pub fn run(case_path: &Path, dir: &Path, plan: &Plan, progress: &Progress) -> Re
         );
     }
     bar.finish("ensemble done");
-    record.wall_seconds = started.elapsed().as_secs_f64();
-    save(&record)?;
-    Ok(record)
+    Ok(())
 }
 
 /// Starts one member: `sheetflow run` on its case, or `--resume` where it has a checkpoint.
