@@ -239,40 +239,65 @@ pub fn terms_csv(rows: &[TermTiming]) -> String {
 /// same settled state; the variants are run in turn, `rounds` times, and the fastest round of
 /// each is kept (the machines are shared and noisy).
 pub fn terms(case: &Case, out: &Path, steps: u64, rounds: usize, progress: &Progress) -> Result<Vec<TermTiming>> {
-    use coupling::exchange::{eddy_lifetime, ColumnField, Profile, Sources};
-    use coupling::protocol::Stamp;
-    use dem::{DragLaw, FluidProperties};
     let config = case.engine_config()?;
     let (world, _) = bed::prepare(case, &config, &out.join("bed.json"), progress)?;
-    let snapshot = world.snapshot();
-    let bottom = shake_cut(&world, 0.02);
-    let cells = 8;
+    let scene = Scene {
+        case,
+        config: &config,
+        snapshot: world.snapshot(),
+        bottom: shake_cut(&world, 0.02),
+        profile: bench_profile(8),
+    };
+    let variants = term_variants(config.fluid);
+    let mut best = vec![f64::INFINITY; variants.len()];
+    let n = scene.snapshot.state.len();
+    for round in 0..rounds {
+        for (v, b) in variants.iter().zip(&mut best) {
+            let seconds = scene.time(v, steps)?;
+            *b = b.min(seconds * 1e9 / (steps as f64 * n as f64));
+        }
+        progress.note(&format!("  round {} of {rounds} done", round + 1));
+    }
+    Ok(variants
+        .iter()
+        .zip(&best)
+        .map(|(v, &ns)| TermTiming {
+            terms: v.label.into(),
+            ns_per_particle_step: ns,
+            ratio: ns / best[0],
+        })
+        .collect())
+}
+
+/// The column profile the term benchmark's grains step in: `cells` cells over 0.1 m, u
+/// growing from 0.05 m/s, k = 1e-4 m²/s² and ε = 1e-3 m²/s³ (k/ε = 0.1 s: an eddy lives some
+/// hundreds of steps, as near the paper's bed).
+fn bench_profile(cells: usize) -> coupling::exchange::Profile {
     let faces: Vec<f64> = (0..=cells).map(|i| 0.1 * i as f64 / cells as f64).collect();
-    let profile = Profile {
-        stamp: Stamp { exchange: 0, time: 0.0 },
+    coupling::exchange::Profile {
+        stamp: coupling::protocol::Stamp { exchange: 0, time: 0.0 },
         centres: faces.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect(),
-        faces: faces.clone(),
+        faces,
         u: (0..cells).map(|i| 0.05 + 0.01 * i as f64).collect(),
         k: vec![1e-4; cells],
-        // k/ε = 0.1 s: an eddy lives some hundreds of steps, as near the paper's bed.
         epsilon: vec![1e-3; cells],
         bed_shear: None,
-    };
-    let fluctuation = column::Fluctuation::new(1);
-    let forcing = column::Forcing::Oscillatory {
-        u_max: 0.85,
-        period: 5.0,
-    };
+    }
+}
+
+/// The term benchmark's variants, the first the scene's own fluid (`given`).
+fn term_variants(given: dem::FluidProperties) -> Vec<Variant> {
+    use dem::{DragLaw, FluidProperties};
     let water = FluidProperties::water();
     let off = FluidProperties {
         drag: DragLaw::Off,
         ..water
     };
     let column = |fluctuating| Field::Column { fluctuating };
-    let variants = [
+    vec![
         Variant {
             label: "every fluid term off (the scene as given)",
-            fluid: config.fluid,
+            fluid: given,
             field: Field::Still,
             two_way: false,
         },
@@ -324,63 +349,73 @@ pub fn terms(case: &Case, out: &Path, steps: u64, rounds: usize, progress: &Prog
             field: column(false),
             two_way: false,
         },
-    ];
-    let mut best = vec![f64::INFINITY; variants.len()];
-    let n = snapshot.state.len();
-    for round in 0..rounds {
-        for (v, b) in variants.iter().zip(&mut best) {
-            let mut cfg = config.clone();
-            cfg.fluid = v.fluid;
-            let mut w = World::resume(cfg, case.particle_classes(), snapshot.clone())?;
-            let fluctuating = v.field == column(true);
-            let mut eddies = column::Eddies::new(n);
-            let mut drag = Vec::new();
-            let mut sources = Sources::new(cells);
-            let started = Instant::now();
-            for _ in 0..steps {
-                if fluctuating {
-                    let position = &w.state().position;
-                    eddies.renew(&fluctuation, w.time(), |p| {
-                        eddy_lifetime(&profile, position[p].y - bottom, case.coupling.eddy_lifetime)
-                    });
-                }
-                let field = ColumnField {
-                    bed: None,
-                    profile: &profile,
-                    bottom,
-                    fluctuation: fluctuating.then_some(&eddies),
-                    forcing: Some(forcing),
-                };
-                if v.field == Field::Still {
-                    w.step(&dem::QuiescentFluid)?;
-                } else {
-                    w.step(&field)?;
-                }
-                if v.two_way {
-                    w.drag(&field, &mut drag);
-                    let (s, k) = (w.state(), w.class_constants());
-                    let grains = s
-                        .position
-                        .iter()
-                        .zip(&s.class)
-                        .zip(&drag)
-                        .map(|((x, &c), d)| (x.y - bottom, k[c as usize].radius, *d));
-                    sources.add_step(&faces, coupling::exchange::Kernel::Volume, grains, config.dt);
-                }
+    ]
+}
+
+/// The settled bed the term benchmark restarts every variant from, the DEM elevation of the
+/// profile's bottom (m) and the profile.
+struct Scene<'a> {
+    case: &'a Case,
+    config: &'a dem::Config,
+    snapshot: dem::Snapshot,
+    bottom: f64,
+    profile: coupling::exchange::Profile,
+}
+
+impl Scene<'_> {
+    /// The wall time (s) of `steps` steps of the variant `v` from the settled bed.
+    fn time(&self, v: &Variant, steps: u64) -> Result<f64> {
+        use coupling::exchange::{eddy_lifetime, ColumnField, Sources};
+        let (case, config, bottom, profile) = (self.case, self.config, self.bottom, &self.profile);
+        let (faces, cells) = (&profile.faces, profile.centres.len());
+        let n = self.snapshot.state.len();
+        let fluctuation = column::Fluctuation::new(1);
+        let forcing = column::Forcing::Oscillatory {
+            u_max: 0.85,
+            period: 5.0,
+        };
+        let snapshot = &self.snapshot;
+        let mut cfg = config.clone();
+        cfg.fluid = v.fluid;
+        let mut w = World::resume(cfg, case.particle_classes(), snapshot.clone())?;
+        let fluctuating = v.field == Field::Column { fluctuating: true };
+        let mut eddies = column::Eddies::new(n);
+        let mut drag = Vec::new();
+        let mut sources = Sources::new(cells);
+        let started = Instant::now();
+        for _ in 0..steps {
+            if fluctuating {
+                let position = &w.state().position;
+                eddies.renew(&fluctuation, w.time(), |p| {
+                    eddy_lifetime(profile, position[p].y - bottom, case.coupling.eddy_lifetime)
+                });
             }
-            *b = b.min(started.elapsed().as_secs_f64() * 1e9 / (steps as f64 * n as f64));
+            let field = ColumnField {
+                bed: None,
+                profile,
+                bottom,
+                fluctuation: fluctuating.then_some(&eddies),
+                forcing: Some(forcing),
+            };
+            if v.field == Field::Still {
+                w.step(&dem::QuiescentFluid)?;
+            } else {
+                w.step(&field)?;
+            }
+            if v.two_way {
+                w.drag(&field, &mut drag);
+                let (s, k) = (w.state(), w.class_constants());
+                let grains = s
+                    .position
+                    .iter()
+                    .zip(&s.class)
+                    .zip(&drag)
+                    .map(|((x, &c), d)| (x.y - bottom, k[c as usize].radius, *d));
+                sources.add_step(faces, coupling::exchange::Kernel::Volume, grains, config.dt);
+            }
         }
-        progress.note(&format!("  round {} of {rounds} done", round + 1));
+        Ok(started.elapsed().as_secs_f64())
     }
-    Ok(variants
-        .iter()
-        .zip(&best)
-        .map(|(v, &ns)| TermTiming {
-            terms: v.label.into(),
-            ns_per_particle_step: ns,
-            ratio: ns / best[0],
-        })
-        .collect())
 }
 
 #[cfg(test)]
