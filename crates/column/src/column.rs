@@ -475,6 +475,7 @@ impl Column {
     /// [`Stratification::Ignored`]).
     pub fn set_stratification(&mut self, stratification: Stratification) {
         self.stratification = stratification;
+        self.work.buoyancy.fill(0.0);
     }
 
     /// The fluid fraction of each cell.
@@ -862,9 +863,12 @@ impl Column {
                 face_alpha(f - 1)
             }
         };
-        for (i, b) in w.buoyancy.iter_mut().enumerate() {
-            let gradient = (face_fraction(i + 1) - face_fraction(i)) / g.width(i);
-            *b = self.stratification.flux(nu_t[i], gradient) / alpha[i];
+        // (left at zero, and not computed, where the stratification is ignored)
+        if self.stratification != Stratification::Ignored {
+            for (i, b) in w.buoyancy.iter_mut().enumerate() {
+                let gradient = (face_fraction(i + 1) - face_fraction(i)) / g.width(i);
+                *b = self.stratification.flux(nu_t[i], gradient) / alpha[i];
+            }
         }
         // ε, the first cell fixed by the wall function from the current k
         for i in 0..n {
