@@ -31,6 +31,26 @@ pub fn tanaka_thu(u_max: f64, period: f64, k_s: f64) -> f64 {
     (-7.53 + 8.07 * (a_m / (k_s / 30.0)).powf(-0.1)).exp()
 }
 
+/// The Shields number of a mobile plane bed whose roughness is Wilson's (1989, "Mobile-bed
+/// friction at high shear stress", J. Hydraul. Eng. 115(6)) k_s = 5 θ d: the fixed point of
+/// θ = ½ f_w(k_s) U_max²/((s − 1) g d) with [`tanaka_thu`]'s f_w, for free-stream amplitude
+/// `u_max` (m/s), period `period` (s), grain diameter `d` (m), specific gravity `s` and
+/// gravity `g` (m/s²). Sheet flow roughens the bed as it thickens; this is the reference a
+/// two-way run's bed shear is set against (docs/physics.md, "Bed shear of a two-way run").
+/// The iteration starts from the fixed bed's k_s = d and contracts (f_w grows as k_s^~0.2).
+pub fn wilson_mobile_bed_shields(u_max: f64, period: f64, d: f64, s: f64, g: f64) -> f64 {
+    let shields_of = |k_s: f64| 0.5 * tanaka_thu(u_max, period, k_s) * u_max * u_max / ((s - 1.0) * g * d);
+    let mut theta = shields_of(d);
+    for _ in 0..200 {
+        let next = shields_of(5.0 * theta * d);
+        if (next - theta).abs() <= 1e-14 * theta {
+            return next;
+        }
+        theta = next;
+    }
+    theta
+}
+
 /// Dean's (1978) friction velocity of a smooth channel, u_τ = U_m √(C_f/2) with
 /// C_f = 0.073 Re_m^(−1/4), Re_m = U_m 2h/ν: bulk velocity `bulk` (m/s), the flow's Reynolds
 /// number `re_m` on the full channel height.
@@ -63,6 +83,20 @@ mod tests {
             })
             .fold(0.0f64, |m, s| m.max(s.abs()));
         assert!((2.0 * peak / (u * u) / stokes_friction_factor(u, t, nu) - 1.0).abs() < 1e-3);
+    }
+
+    /// Wilson's mobile bed on the paper's flow (d_m = 10.2 mm, s = 1.318) is the fixed point to
+    /// round-off, and lies near the hand iteration's Ψ ≈ 0.32 (five steps from k_s = d_m,
+    /// to 0.01); it is rougher than the fixed bed (5Ψ > 1), so its Ψ is the larger.
+    #[test]
+    fn wilsons_mobile_bed_is_the_fixed_point_of_its_own_roughness() {
+        let (u, t, d, s, g) = (0.85, 5.0, 10.2e-3, 1.318, 9.81);
+        let theta = wilson_mobile_bed_shields(u, t, d, s, g);
+        let again = 0.5 * tanaka_thu(u, t, 5.0 * theta * d) * u * u / ((s - 1.0) * g * d);
+        assert!((again / theta - 1.0).abs() < 1e-12, "{theta} against {again}");
+        assert!((theta - 0.32).abs() < 0.01, "{theta}");
+        let fixed = 0.5 * tanaka_thu(u, t, d) * u * u / ((s - 1.0) * g * d);
+        assert!(theta > fixed, "{theta} against the fixed bed's {fixed}");
     }
 
     /// The paper's flow (U_max 0.85 m/s, T 5 s, k_s = d_m = 10.2 mm) gives Tanaka & Thu's

@@ -1366,6 +1366,20 @@ fn flow_figures(runs: &[Run]) -> String {
             );
         }
     }
+    if r.case.coupling.mode == crate::case::CouplingMode::TwoWay {
+        let g = r.case.domain.gravity;
+        let theta = column::analytic::wilson_mobile_bed_shields(r.u_max, r.period, r.dm, s, g);
+        let fixed = 0.5 * tanaka_thu(r) * r.u_max * r.u_max / ((s - 1.0) * g * r.dm);
+        let tau = |psi: f64| psi * (s - 1.0) * rho * g * r.dm;
+        let _ = write!(
+            text,
+            " A bed in sheet flow is rougher than its resting grains: Wilson's (1989) mobile-bed roughness k_s = 5Ψ d_m \
+             in Tanaka & Thu's f_w gives Ψ = {theta:.3} (τ_b = {:.2} Pa), against Ψ = {fixed:.3} (τ_b = {:.2} Pa) for \
+             the fixed bed's k_s = d_m of the one-way wall (docs/physics.md, \"Bed shear of a two-way run\").",
+            tau(theta),
+            tau(fixed)
+        );
+    }
     text
 }
 
