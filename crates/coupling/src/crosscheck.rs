@@ -211,7 +211,7 @@ pub fn run(setup: &Setup, foam: &Installation, dir: &Path, timeout: Duration) ->
         .enumerate()
         .filter(|(_, &s)| s > 0.0)
         .map(|(i, &s)| implicit_sink(i, s))
-        .collect();
+        .collect::<Result<_, _>>()?;
     case.write_with(
         dir,
         &Extras {
@@ -223,7 +223,7 @@ pub fn run(setup: &Setup, foam: &Installation, dir: &Path, timeout: Duration) ->
     if setup.sinks.is_empty() {
         let _ = std::fs::remove_file(&zones);
     } else {
-        std::fs::write(&zones, cell_zones(&case.grid)).map_err(|error| FoamError::Io {
+        std::fs::write(&zones, cell_zones(&case.grid)?).map_err(|error| FoamError::Io {
             path: zones.clone(),
             error,
         })?;

@@ -38,6 +38,21 @@ mod templates {
         template!("column/0/epsilon"),
         template!("column/0/nut"),
     ];
+    /// The two-way run's topoSetDict, written after the mesh.
+    pub const TOPO_SET: (&str, &str) = template!("column/system/topoSetDict");
+    /// Dictionary entries the program puts into the files above, by name (`entries/<name>`).
+    pub const ENTRIES: &[(&str, &str)] = &[
+        template!("entries/firstCell"),
+        template!("entries/wallNut"),
+        template!("entries/profile"),
+        template!("entries/exchange"),
+        template!("entries/OptimisationSwitches"),
+        template!("entries/nutkWallFunction"),
+        template!("entries/nutkRoughWallFunction"),
+        template!("entries/drag"),
+        template!("entries/implicitDrag"),
+        template!("entries/cellZone"),
+    ];
     pub const CHANNEL: &[(&str, &str)] = &[
         template!("channel/system/controlDict"),
         template!("channel/system/fvSchemes"),
@@ -169,23 +184,45 @@ pub struct ChannelResult {
     pub solver_seconds: f64,
 }
 
-/// Fills `@name@` marks in `template` from `values`; a mark without a value is an error
-/// (a template and the program out of step).
+/// Fills `@name@` marks in `template` from `values`; a mark in the template's body (after
+/// its header comment) without a value is an error (a template and the program out of
+/// step). The marks are found in the template, so a value may hold an `@` (a path).
 fn fill(name: &str, template: &str, values: &[(&str, String)]) -> Result<String, FoamError> {
+    let header = template.find("*/").map_or(0, |end| end + 2);
+    let body = &template[header..];
+    let mut rest = body;
+    while let Some(start) = rest.find('@') {
+        let after = &rest[start + 1..];
+        let key = after.split('@').next().filter(|k| after.len() > k.len());
+        if !key.is_some_and(|k| values.iter().any(|(v, _)| *v == k)) {
+            let at = body.len() - rest.len() + start;
+            let mark: String = rest[start..].chars().take(30).collect();
+            return Err(FoamError::Malformed {
+                path: PathBuf::from(format!("openfoam/{name}")),
+                line: body[..at].matches('\n').count() + 1,
+                what: format!("template mark {mark:?} has no value (program and template out of step)"),
+            });
+        }
+        rest = &after[key.map_or(0, |k| k.len() + 1)..];
+    }
     let mut out = template.to_string();
     for (key, value) in values {
         out = out.replace(&format!("@{key}@"), value);
     }
-    let body = out.split_once("*/").map_or(out.as_str(), |(_, b)| b);
-    if let Some(start) = body.find('@') {
-        let mark: String = body[start..].chars().take(30).collect();
-        return Err(FoamError::Malformed {
-            path: PathBuf::from(format!("openfoam/{name}")),
-            line: body[..start].matches('\n').count() + 1,
-            what: format!("template mark {mark:?} has no value (program and template out of step)"),
-        });
-    }
     Ok(out)
+}
+
+/// The dictionary entry `entries/<name>` filled from `values`, without its header comment
+/// and its last line break (the caller places it).
+pub(crate) fn entry(name: &str, values: &[(&str, String)]) -> Result<String, FoamError> {
+    let path = format!("entries/{name}");
+    let (_, template) = templates::ENTRIES
+        .iter()
+        .find(|(p, _)| *p == path)
+        .expect("an entry template of that name");
+    let body = template.split_once("*/\n").map_or(*template, |(_, b)| b);
+    let filled = fill(&path, body, values)?;
+    Ok(filled.strip_suffix('\n').unwrap_or(&filled).to_string())
 }
 
 fn write(dir: &Path, relative: &str, text: &str) -> Result<(), FoamError> {
@@ -224,27 +261,30 @@ fn vector_list(values: &[f64]) -> String {
 }
 
 /// The values every column template shares: mesh, fluid, constants, bed wall function.
-fn common(grid: &Grid, viscosity: f64, constants: &Constants, wall: Option<Wall>) -> Vec<(&'static str, String)> {
+fn common(
+    grid: &Grid,
+    viscosity: f64,
+    constants: &Constants,
+    wall: Option<Wall>,
+) -> Result<Vec<(&'static str, String)>, FoamError> {
     let n = grid.len();
     let grading = (0..n)
         .map(|i| format!("({} 1 1)", num(grid.width(i) / grid.faces[n])))
         .collect::<Vec<_>>()
         .join(" ");
+    let mut law = vec![
+        ("Cmu", num(constants.c_mu)),
+        ("kappa", num(constants.kappa)),
+        ("E", num(constants.e)),
+    ];
     let nut_wall = match wall {
-        None | Some(Wall::Smooth) => "        type            nutkWallFunction;".to_string(),
-        Some(Wall::Rough { roughness, constant }) => format!(
-            "        type            nutkRoughWallFunction;\n        Ks              uniform {};\n        Cs              uniform {};",
-            num(roughness),
-            num(constant)
-        ),
-    };
-    let nut_wall = format!(
-        "{nut_wall}\n        Cmu             {};\n        kappa           {};\n        E               {};\n        value           uniform 0;",
-        num(constants.c_mu),
-        num(constants.kappa),
-        num(constants.e)
-    );
-    vec![
+        None | Some(Wall::Smooth) => entry("nutkWallFunction", &law),
+        Some(Wall::Rough { roughness, constant }) => {
+            law.extend([("Ks", num(roughness)), ("Cs", num(constant))]);
+            entry("nutkRoughWallFunction", &law)
+        }
+    }?;
+    Ok(vec![
         ("width", num(WIDTH)),
         ("height", num(grid.faces[n])),
         ("cells", n.to_string()),
@@ -258,7 +298,7 @@ fn common(grid: &Grid, viscosity: f64, constants: &Constants, wall: Option<Wall>
         ("kappa", num(constants.kappa)),
         ("E", num(constants.e)),
         ("nutWall", nut_wall),
-    ]
+    ])
 }
 
 /// Writes the fields of folder `0` from the column templates.
@@ -320,27 +360,23 @@ impl ColumnCase {
             Closure::KEpsilon(w) => Some(w),
             Closure::Laminar => None,
         };
-        let mut values = common(&self.grid, self.viscosity, &self.constants, wall);
+        let mut values = common(&self.grid, self.viscosity, &self.constants, wall)?;
         let end = extras.end_time.unwrap_or(self.dt * self.steps as f64);
         let probe_fields = if self.turbulent() { "U k" } else { "U" };
         let first_cell = if extras.no_wall_probes {
             String::new()
         } else {
-            format!(
-                "    firstCell\n    {{\n        type            probes;\n        libs            (\"libsampling.so\");\n        \
-                 writeControl    timeStep;\n        writeInterval   1;\n        fields          ({probe_fields});\n        \
-                 probeLocations  (({c} {y} {c}));\n    }}",
-                c = num(0.5 * WIDTH),
-                y = num(self.grid.centres[0])
-            )
+            entry(
+                "firstCell",
+                &[
+                    ("fields", probe_fields.into()),
+                    ("c", num(0.5 * WIDTH)),
+                    ("y", num(self.grid.centres[0])),
+                ],
+            )?
         };
         let wall_probe = if self.turbulent() && !extras.no_wall_probes {
-            format!(
-                "    wallNut\n    {{\n        type            patchProbes;\n        libs            (\"libsampling.so\");\n        \
-                 writeControl    timeStep;\n        writeInterval   1;\n        patches         (bottom);\n        \
-                 fields          (nut);\n        probeLocations  (({c} 0 {c}));\n    }}",
-                c = num(0.5 * WIDTH)
-            )
+            entry("wallNut", &[("c", num(0.5 * WIDTH))])?
         } else {
             String::new()
         };
@@ -480,7 +516,7 @@ impl ChannelCase {
             })?;
         }
         let n = self.grid.len();
-        let mut values = common(&self.grid, self.viscosity, &self.constants, Some(self.wall));
+        let mut values = common(&self.grid, self.viscosity, &self.constants, Some(self.wall))?;
         values.extend([
             ("endTime", self.iterations.to_string()),
             ("Ubar", num(self.bulk_velocity)),
@@ -647,37 +683,24 @@ fn read_times(dir: &Path, cells: usize, turbulent: bool, program: &str) -> Resul
 /// A topoSetDict that puts each cell of `grid` in its own cellZone `cell<i>` (boxes between
 /// the faces, shrunk by a hundredth of the cell so that no face is ambiguous), for per-cell
 /// sources.
-pub fn cell_zones(grid: &Grid) -> String {
+pub fn cell_zones(grid: &Grid) -> Result<String, FoamError> {
     let mut actions = String::new();
     for i in 0..grid.len() {
         let pad = 0.01 * grid.width(i);
         let (lo, hi) = (grid.faces[i] + pad, grid.faces[i + 1] - pad);
-        let _ = write!(
-            actions,
-            "    {{ name cell{i}; type cellSet; action new; source boxToCell; box (-1 {} -1) (1 {} 1); }}\n    \
-             {{ name cell{i}; type cellZoneSet; action new; source setToCellZone; set cell{i}; }}\n",
-            num(lo),
-            num(hi)
-        );
+        actions += &entry("cellZone", &[("i", i.to_string()), ("lo", num(lo)), ("hi", num(hi))])?;
+        actions.push('\n');
     }
-    format!(
-        "FoamFile\n{{\n    version 2.0;\n    format ascii;\n    class dictionary;\n    object topoSetDict;\n}}\n\n\
-         actions\n(\n{actions});\n"
-    )
+    let (path, template) = templates::TOPO_SET;
+    let dict = fill(path, template, &[("actions", actions)])?;
+    Ok(dict.split_once("*/\n").map_or(dict.as_str(), |(_, b)| b).to_string())
 }
 
 /// The fvOptions entry of an implicit momentum sink −S u in cell `i` (its cellZone of
 /// [`cell_zones`]), S in 1/s: `explicitPorositySource` with a fixedCoeff α = S, which
 /// pimpleFoam solves implicitly.
-pub fn implicit_sink(i: usize, sink: f64) -> String {
-    let a = num(sink);
-    format!(
-        "implicitDrag{i}\n{{\n    type explicitPorositySource;\n    selectionMode cellZone;\n    cellZone cell{i};\n    \
-         explicitPorositySourceCoeffs\n    {{\n        selectionMode cellZone;\n        cellZone cell{i};\n        \
-         type fixedCoeff;\n        active yes;\n        fixedCoeffCoeffs\n        {{\n            alpha ({a} {a} {a});\n            \
-         beta (0 0 0);\n            rhoRef 1;\n            coordinateSystem\n            {{\n                \
-         origin (0 0 0);\n                e1 (1 0 0);\n                e2 (0 1 0);\n            }}\n        }}\n    }}\n}}\n"
-    )
+pub fn implicit_sink(i: usize, sink: f64) -> Result<String, FoamError> {
+    Ok(entry("implicitDrag", &[("i", i.to_string()), ("alpha", num(sink))])? + "\n")
 }
 
 #[cfg(test)]
@@ -690,5 +713,28 @@ mod tests {
         assert_eq!(filled, "/* 1 in the header */ a 1 b");
         let e = fill("column/0/U", "/* c */\nx\n@y@", &[]).unwrap_err().to_string();
         assert!(e.contains("openfoam/column/0/U, line 3") && e.contains("@y@"), "{e}");
+        let path = fill("t", "/* c */ (\"@hook@\")", &[("hook", "/srv/a@b/hook".into())]).unwrap();
+        assert_eq!(path, "/* c */ (\"/srv/a@b/hook\")", "a value may hold an @");
+    }
+
+    /// Every entry template is filled by the values the program gives it (no mark left),
+    /// without its header comment; the implicit drag of cell 3 reads its S in all three axes.
+    #[test]
+    fn entries_are_templates_filled_without_their_header() {
+        let sink = implicit_sink(3, 2.5).unwrap();
+        assert!(sink.starts_with("implicitDrag3\n{"), "{sink}");
+        assert!(
+            sink.contains("cellZone cell3;") && sink.contains("alpha (2.5e0 2.5e0 2.5e0);"),
+            "{sink}"
+        );
+        assert!(!sink.contains("sheetflow template") && sink.ends_with("}\n"), "{sink}");
+        let e = entry("wallNut", &[]).unwrap_err().to_string();
+        assert!(e.contains("openfoam/entries/wallNut") && e.contains("@c@"), "{e}");
+        let grid = Grid::from_faces(vec![0.0, 0.05, 0.1]);
+        let zones = cell_zones(&grid).unwrap();
+        assert!(
+            zones.starts_with("FoamFile") && zones.contains("set cell1; }\n);\n"),
+            "{zones}"
+        );
     }
 }

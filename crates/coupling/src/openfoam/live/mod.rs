@@ -14,12 +14,11 @@ mod socket;
 
 pub use socket::Launch;
 
-use super::case::{cell_zones, implicit_sink, num, ColumnCase, Extras};
+use super::case::{cell_zones, entry, implicit_sink, num, ColumnCase, Extras};
 use super::{FoamError, Installation};
 use crate::coupler::{CouplingError, FluidSolver, FluidSources};
 use crate::exchange::Profile;
 use crate::protocol::Stamp;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -143,7 +142,7 @@ impl FoamFluid {
             epsilon,
             bed_shear: None,
         };
-        write_atomically(&solver.dir.join("system/topoSetDict"), &cell_zones(&case.grid))?;
+        write_atomically(&solver.dir.join("system/topoSetDict"), &cell_zones(&case.grid)?)?;
         solver.foam.run("topoSet", &[], &solver.dir, timeout)?;
         Ok(FoamFluid {
             solver,
@@ -179,14 +178,10 @@ impl FoamFluid {
                 }
                 s.explicit[i] - s.implicit[i] * self.latest.u[i]
             };
-            let _ = write!(
-                text,
-                "drag{i}\n{{\n    type vectorSemiImplicitSource;\n    selectionMode cellZone;\n    cellZone cell{i};\n    \
-                 volumeMode specific;\n    injectionRateSuSp\n    {{\n        U (({} 0 0) 0);\n    }}\n}}\n",
-                num(explicit)
-            );
+            text += &entry("drag", &[("i", i.to_string()), ("Su", num(explicit))])?;
+            text.push('\n');
             if s.implicit[i] > 0.0 && implicit {
-                text.push_str(&implicit_sink(i, s.implicit[i]));
+                text.push_str(&implicit_sink(i, s.implicit[i])?);
             }
         }
         Ok(text)

@@ -9,11 +9,10 @@
 
 use super::{io, Channel, Fields, Solver};
 use crate::coupler::CouplingError;
-use crate::openfoam::case::{num, Extras, WIDTH};
+use crate::openfoam::case::{entry, num, Extras, WIDTH};
 use crate::openfoam::fields::parse_probes;
 use crate::openfoam::{excerpt, FoamError};
 use crate::protocol::{line, GO, READY};
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
@@ -211,26 +210,28 @@ impl Persistent {
             .map(|y| format!("({} {} {})", num(0.5 * WIDTH), num(*y), num(0.5 * WIDTH)))
             .collect::<Vec<_>>()
             .join(" ");
-        let mut functions = String::new();
-        let _ = write!(
-            functions,
-            "    profile\n    {{\n        type            probes;\n        libs            (\"libsampling.so\");\n        \
-             writeControl    timeStep;\n        writeInterval   {substeps};\n        fields          ({});\n        \
-             probeLocations  ({points});\n    }}\n    exchange\n    {{\n        type            systemCall;\n        \
-             libs            (\"libutilityFunctionObjects.so\");\n        executeControl  timeStep;\n        \
-             executeInterval {substeps};\n        writeControl    none;\n        executeCalls    (\"{} {}\");\n        \
-             writeCalls      ();\n        endCalls        ();\n    }}",
-            if case.turbulent() { "U k epsilon" } else { "U" },
-            hook_run.display(),
-            socket.display()
-        );
+        let fields = if case.turbulent() { "U k epsilon" } else { "U" };
+        let profile = entry(
+            "profile",
+            &[
+                ("interval", substeps.to_string()),
+                ("fields", fields.into()),
+                ("points", points),
+            ],
+        )?;
+        let exchange = entry(
+            "exchange",
+            &[
+                ("interval", substeps.to_string()),
+                ("hook", hook_run.display().to_string()),
+                ("socket", socket.display().to_string()),
+            ],
+        )?;
         solver.write_case(&Extras {
             end_time: Some(case.dt * case.steps as f64),
             write_every: Some(case.steps + 1),
-            functions,
-            switches:
-                "OptimisationSwitches\n{\n    fileModificationSkew 0;\n    fileModificationChecking timeStamp;\n}\n"
-                    .into(),
+            functions: format!("{profile}\n{exchange}"),
+            switches: entry("OptimisationSwitches", &[])? + "\n",
             modifiable: true,
             sources: "#include \"sources\"".into(),
             no_wall_probes: true,
