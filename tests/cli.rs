@@ -408,19 +408,14 @@ fn bench_prints_settled_and_shaken_lines() {
     assert!(terms.contains("water, every fluid term off"), "{terms}");
 }
 
-/// A column-only case: the paper's oscillatory flow over a rough bed, three periods.
-const COLUMN_CASE: &str = r#"
-[grains]
-density = 1318.0
-mean_diameter = 10.20e-3
-
-[flow]
-u_max = 0.85
-period = 5.0
-periods = 3
-steps_per_period = 1000
-outputs_per_period = 8
-"#;
+/// cases/column.toml (the paper's oscillatory flow over a rough bed, no grains) for three
+/// periods of 1,000 steps, with `extra` overrides.
+fn column_case(extra: &[(&str, toml::Value)]) -> String {
+    let mut overrides: Vec<(&str, toml::Value)> =
+        vec![("flow.periods", 3.into()), ("flow.steps_per_period", 1000.into())];
+    overrides.extend(extra.iter().cloned());
+    case_from("column.toml", &overrides)
+}
 
 /// `sheetflow run` on a case with a [flow] section and no grains runs the column alone: the
 /// profiles (one row per cell per output), the per-period summary, and f_w within 15 % of
@@ -428,7 +423,7 @@ outputs_per_period = 8
 #[test]
 fn column_only_run_writes_profiles_and_periods() {
     let dir = tempfile::tempdir().unwrap();
-    let case = write_case(dir.path(), "column.toml", COLUMN_CASE);
+    let case = write_case(dir.path(), "column.toml", &column_case(&[]));
     let out = dir.path().join("out");
     let text = succeeded(&sheetflow(
         dir.path(),
@@ -449,18 +444,12 @@ fn column_only_run_writes_profiles_and_periods() {
 #[test]
 fn bad_flow_parameters_name_the_key() {
     let dir = tempfile::tempdir().unwrap();
-    for (text, key) in [
-        (
-            format!("{COLUMN_CASE}[fluid]\nkinematic_viscosity = -1e-6\n"),
-            "fluid.kinematic_viscosity",
-        ),
-        (COLUMN_CASE.replace("period = 5.0", "period = 0.0"), "flow.period"),
-        (
-            COLUMN_CASE.replace("[flow]\n", "[flow]\nfirst_cell = 0.5\n"),
-            "flow.first_cell",
-        ),
+    for (key, value) in [
+        ("fluid.kinematic_viscosity", toml::Value::from(-1e-6)),
+        ("flow.period", 0.0.into()),
+        ("flow.first_cell", 0.5.into()),
     ] {
-        let case = write_case(dir.path(), "bad.toml", &text);
+        let case = write_case(dir.path(), "bad.toml", &column_case(&[(key, value)]));
         let err = refused(&sheetflow(dir.path(), &["run", case.to_str().unwrap()]));
         assert!(err.contains(key), "{key}: {err}");
     }
@@ -489,9 +478,7 @@ fn validate_fluid_writes_report_and_charts() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let text = COLUMN_CASE
-        .replace("periods = 3", "periods = 2")
-        .replace("steps_per_period = 1000", "steps_per_period = 400");
+    let text = column_case(&[("flow.periods", 2.into()), ("flow.steps_per_period", 400.into())]);
     let case = write_case(dir.path(), "column.toml", &text);
     let out = dir.path().join("report");
     let printed = succeeded(&sheetflow(
@@ -519,10 +506,11 @@ fn validate_fluid_fails_beyond_the_tolerance() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let text = COLUMN_CASE
-        .replace("periods = 3", "periods = 1")
-        .replace("steps_per_period = 1000", "steps_per_period = 200")
-        + "\n[crosscheck]\nvelocity_tolerance = 1e-9\n";
+    let text = column_case(&[
+        ("flow.periods", 1.into()),
+        ("flow.steps_per_period", 200.into()),
+        ("crosscheck.velocity_tolerance", 1e-9.into()),
+    ]);
     let case = write_case(dir.path(), "column.toml", &text);
     let o = sheetflow(dir.path(), &["validate", "fluid", case.to_str().unwrap(), "--out", "r"]);
     assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
@@ -533,7 +521,7 @@ fn validate_fluid_fails_beyond_the_tolerance() {
 #[test]
 fn validate_fluid_without_openfoam_names_the_install_script() {
     let dir = tempfile::tempdir().unwrap();
-    let case = write_case(dir.path(), "column.toml", COLUMN_CASE);
+    let case = write_case(dir.path(), "column.toml", &column_case(&[]));
     std::fs::create_dir_all(dir.path().join("nothing")).unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_sheetflow"))
         .args(["validate", "fluid", case.to_str().unwrap()])
@@ -1229,7 +1217,7 @@ fn check_suggests_the_model_with_its_numbers() {
 #[test]
 fn speed_accuracy_and_check_refuse_a_case_without_grains() {
     let dir = tempfile::tempdir().unwrap();
-    let case = write_case(dir.path(), "column.toml", COLUMN_CASE);
+    let case = write_case(dir.path(), "column.toml", &column_case(&[]));
     let err = refused(&sheetflow(
         dir.path(),
         &[
