@@ -1,8 +1,7 @@
 //! The world: particles, walls, contacts and the time step.
 
 use crate::contact::{
-    rotate_into_tangent_plane, ContactForce, ContactLaw, ContactModel, Contacts, Geometry, HertzMindlin, OwnLoad,
-    PairTable, Side, Voigt,
+    rotate_into_tangent_plane, ContactForce, ContactLaw, ContactModel, Contacts, Geometry, PairTable, Side, TableTask,
 };
 use crate::fluid::{FluidField, FluidProperties};
 use crate::integrate;
@@ -368,11 +367,11 @@ impl World {
             .collect();
         let sides: Vec<Side> = classes.iter().zip(&constants).map(|(c, k)| Side::of(c, k)).collect();
         let contacts = config.contact.pair_table(&sides, config.wall_material);
-        let stability = match &contacts {
-            Contacts::Voigt(t) => analyse::<Voigt>(t, &classes, &constants, &config),
-            Contacts::OwnLoad(t) => analyse::<OwnLoad>(t, &classes, &constants, &config),
-            Contacts::HertzMindlin(t) => analyse::<HertzMindlin>(t, &classes, &constants, &config),
-        };
+        let stability = contacts.run(Analyse {
+            classes: &classes,
+            constants: &constants,
+            config: &config,
+        });
         if check_step {
             check_time_step(config.dt, &stability)?;
         }
@@ -497,19 +496,12 @@ impl World {
             lanes: self.lanes,
             time: self.time,
         };
-        let (nl, out) = (&mut self.neighbours, &mut self.buffers);
-        self.max_overlap = match &self.contacts {
-            Contacts::Voigt(t) => {
-                pair_forces::<Voigt>(&view, t, nl, out).max(particle_forces::<Voigt>(&view, t, fluid, nl, out))
-            }
-            Contacts::OwnLoad(t) => {
-                pair_forces::<OwnLoad>(&view, t, nl, out).max(particle_forces::<OwnLoad>(&view, t, fluid, nl, out))
-            }
-            Contacts::HertzMindlin(t) => {
-                pair_forces::<HertzMindlin>(&view, t, nl, out)
-                    .max(particle_forces::<HertzMindlin>(&view, t, fluid, nl, out))
-            }
-        };
+        self.max_overlap = self.contacts.run(Forces {
+            view: &view,
+            fluid,
+            neighbours: &mut self.neighbours,
+            out: &mut self.buffers,
+        });
     }
 
     fn kick(&mut self) {
@@ -726,11 +718,7 @@ impl World {
 
     /// Elastic energy stored in all contacts (particle pairs and walls), J.
     pub fn elastic_energy(&self) -> f64 {
-        match &self.contacts {
-            Contacts::Voigt(t) => self.elastic_energy_of::<Voigt>(t),
-            Contacts::OwnLoad(t) => self.elastic_energy_of::<OwnLoad>(t),
-            Contacts::HertzMindlin(t) => self.elastic_energy_of::<HertzMindlin>(t),
-        }
+        self.contacts.run(ElasticEnergy(self))
     }
 
     fn elastic_energy_of<L: ContactLaw>(&self, table: &PairTable<L::Pair<f64>>) -> f64 {
@@ -771,6 +759,57 @@ impl World {
         (0..s.len())
             .map(|p| s.velocity[p] * self.constants[s.class[p] as usize].mass)
             .sum()
+    }
+}
+
+/// The stable time step of the chosen law's pair table ([`StabilityReport::analyse`]).
+struct Analyse<'a> {
+    classes: &'a [ParticleClass],
+    constants: &'a [ClassConstants],
+    config: &'a Config,
+}
+
+impl TableTask for Analyse<'_> {
+    type Output = StabilityReport;
+    fn run<L: ContactLaw>(self, table: &PairTable<L::Pair<f64>>) -> StabilityReport {
+        let Analyse {
+            classes,
+            constants,
+            config,
+        } = self;
+        analyse::<L>(table, classes, constants, config)
+    }
+}
+
+/// The force stage's contact part: the particle pairs' forces, then each particle's walls,
+/// fluid and gravity; gives the largest overlap over the particles' diameters.
+struct Forces<'a, 'v, F> {
+    view: &'a View<'v>,
+    fluid: &'a F,
+    neighbours: &'a mut NeighbourList,
+    out: &'a mut ForceBuffers,
+}
+
+impl<F: FluidField> TableTask for Forces<'_, '_, F> {
+    type Output = f64;
+    fn run<L: ContactLaw>(self, table: &PairTable<L::Pair<f64>>) -> f64 {
+        let Forces {
+            view,
+            fluid,
+            neighbours,
+            out,
+        } = self;
+        pair_forces::<L>(view, table, neighbours, out).max(particle_forces::<L>(view, table, fluid, neighbours, out))
+    }
+}
+
+/// The elastic energy of every contact of a world, J ([`World::elastic_energy`]).
+struct ElasticEnergy<'a>(&'a World);
+
+impl TableTask for ElasticEnergy<'_> {
+    type Output = f64;
+    fn run<L: ContactLaw>(self, table: &PairTable<L::Pair<f64>>) -> f64 {
+        self.0.elastic_energy_of::<L>(table)
     }
 }
 

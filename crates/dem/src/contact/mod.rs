@@ -278,15 +278,48 @@ pub enum ContactModel {
     },
 }
 
-/// The pair table of the chosen law; the time loop matches on it once per step.
-#[derive(Clone, Debug)]
-pub enum Contacts {
+/// Work on the pair table of whichever law a case chose, written once and generic over the
+/// law (the pattern of the lanes' `LaneTask`): the force stage, the stable step, the elastic
+/// energy and the force budget are each one of these, and [`Contacts::run`] is the one place
+/// that matches on the law.
+pub trait TableTask {
+    /// What the work gives.
+    type Output;
+    /// Does the work with law `L` and its pair table.
+    fn run<L: ContactLaw>(self, table: &PairTable<L::Pair<f64>>) -> Self::Output;
+}
+
+/// The registration table of the laws: each line a variant of [`Contacts`] and the law whose
+/// pair table it holds. A new law is its file, a [`ContactModel`] variant with its arm in
+/// [`ContactModel::pair_table`], and its line here.
+macro_rules! laws {
+    ($($(#[$doc:meta])* $variant:ident => $law:ty),* $(,)?) => {
+        /// The pair table of the chosen law; the time loop dispatches on it once per step
+        /// ([`Contacts::run`]).
+        #[derive(Clone, Debug)]
+        pub enum Contacts {
+            $($(#[$doc])* $variant(PairTable<<$law as ContactLaw>::Pair<f64>>),)*
+        }
+
+        impl Contacts {
+            /// Runs `task` with the chosen law and its table.
+            #[inline]
+            pub fn run<T: TableTask>(&self, task: T) -> T::Output {
+                match self {
+                    $(Contacts::$variant(table) => task.run::<$law>(table),)*
+                }
+            }
+        }
+    };
+}
+
+laws! {
     /// Voigt pair constants.
-    Voigt(PairTable<VoigtPair>),
+    Voigt => Voigt,
     /// Own-load Voigt pair constants.
-    OwnLoad(PairTable<OwnLoadPair>),
+    OwnLoad => OwnLoad,
     /// Hertz–Mindlin pair constants.
-    HertzMindlin(PairTable<HertzPair>),
+    HertzMindlin => HertzMindlin,
 }
 
 impl ContactModel {

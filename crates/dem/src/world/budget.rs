@@ -8,11 +8,11 @@
 //! can (the fluid inertia force from the field's acceleration, the added-mass reaction from
 //! C_M), and marked inactive, so that the budget also says what switching it on would add.
 
-use super::{wall_contact, Contacts, World};
-use crate::contact::{ContactLaw, PairTable};
+use super::{wall_contact, World};
+use crate::contact::{ContactLaw, PairTable, TableTask};
 use crate::fluid::FluidField;
 use crate::neighbour::minimum_image;
-use crate::{HertzMindlin, OwnLoad, Vec3, Voigt};
+use crate::Vec3;
 
 /// One term of the budget.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -163,11 +163,11 @@ impl World {
             tangential[i] += f - fn_;
             tangential[j] -= f - fn_;
         }
-        match &self.contacts {
-            Contacts::Voigt(t) => self.wall_parts::<Voigt>(t, &mut normal, &mut tangential),
-            Contacts::OwnLoad(t) => self.wall_parts::<OwnLoad>(t, &mut normal, &mut tangential),
-            Contacts::HertzMindlin(t) => self.wall_parts::<HertzMindlin>(t, &mut normal, &mut tangential),
-        }
+        self.contacts.run(WallParts {
+            world: self,
+            normal: &mut normal,
+            tangential: &mut tangential,
+        });
         for p in 0..n {
             let body = &self.kinematics[p];
             let c = self.state.class[p] as usize;
@@ -222,5 +222,20 @@ impl World {
                 tangential[p] += f.tangential;
             }
         }
+    }
+}
+
+/// The walls' normal and tangential forces on each grain, added to `normal` and
+/// `tangential` (N), with the chosen law ([`World::wall_parts`]).
+struct WallParts<'a> {
+    world: &'a World,
+    normal: &'a mut [Vec3],
+    tangential: &'a mut [Vec3],
+}
+
+impl TableTask for WallParts<'_> {
+    type Output = ();
+    fn run<L: ContactLaw>(self, table: &PairTable<L::Pair<f64>>) {
+        self.world.wall_parts::<L>(table, self.normal, self.tangential);
     }
 }
