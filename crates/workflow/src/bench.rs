@@ -6,6 +6,7 @@ use crate::bed;
 use crate::case::{Case, LawName, StiffnessName};
 use crate::peers::{self, PeerScene};
 use crate::progress::Progress;
+use crate::table::Csv;
 use anyhow::{bail, Result};
 use dem::{Shaking, World};
 use std::path::Path;
@@ -220,13 +221,14 @@ enum Field {
 
 /// The term timings as CSV (terms, ns per particle-step, ratio to every term off), the
 /// file `sheetflow bench --terms` writes.
-pub fn terms_csv(rows: &[TermTiming]) -> String {
-    let mut csv = String::from("terms,ns_per_particle_step,ratio\n");
+pub fn terms_csv(rows: &[TermTiming]) -> Csv {
+    let mut csv = Csv::new(["terms", "ns_per_particle_step", "ratio"]);
     for r in rows {
-        csv.push_str(&format!(
-            "\"{}\",{:.3},{:.4}\n",
-            r.terms, r.ns_per_particle_step, r.ratio
-        ));
+        csv.row([
+            r.terms.clone(),
+            format!("{:.3}", r.ns_per_particle_step),
+            format!("{:.4}", r.ratio),
+        ]);
     }
     csv
 }
@@ -422,7 +424,8 @@ impl Scene<'_> {
 mod tests {
     use super::*;
 
-    /// The terms' CSV holds one quoted row per timing, in the given order and precision.
+    /// The terms' CSV holds one row per timing, in the given order and precision, a list of
+    /// terms quoted for its comma.
     #[test]
     fn terms_csv_has_a_row_per_timing() {
         let rows = [
@@ -438,8 +441,8 @@ mod tests {
             },
         ];
         assert_eq!(
-            terms_csv(&rows),
-            "terms,ns_per_particle_step,ratio\n\"none\",101.235,1.0000\n\"drag, fluctuation\",120.500,1.1903\n"
+            terms_csv(&rows).text(),
+            "terms,ns_per_particle_step,ratio\nnone,101.235,1.0000\n\"drag, fluctuation\",120.500,1.1903\n"
         );
     }
 }

@@ -5,10 +5,10 @@
 use crate::case::{BedMixingName, Case, ClosureName, DragTurbulenceName, FlowSpec, StratificationName, WallName};
 use crate::checkpoint::write_atomically;
 use crate::progress::Progress;
+use crate::table::Csv;
 use anyhow::Result;
 use column::{BedMixing, Closure, Column, DragTurbulence, Drive, Forcing, Grid, Stratification, Wall};
 use serde::Serialize;
-use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -164,7 +164,16 @@ pub fn run(case: &Case, flow: &FlowSpec, out: &Path, progress: &Progress) -> Res
         .grains
         .mean_diameter
         .or((!case.classes.is_empty()).then(|| case.mean_diameter()));
-    let mut csv = String::from("time_s,phase_deg,cell,y_m,u_m_s,k_m2_s2,epsilon_m2_s3,nu_t_m2_s\n");
+    let mut csv = Csv::new([
+        "time_s",
+        "phase_deg",
+        "cell",
+        "y_m",
+        "u_m_s",
+        "k_m2_s2",
+        "epsilon_m2_s3",
+        "nu_t_m2_s",
+    ]);
     let per_output = flow.steps_per_period / flow.outputs_per_period;
     let bar = progress.bar(
         &format!("column, {} cells", column.grid().len()),
@@ -209,25 +218,27 @@ pub fn run(case: &Case, flow: &FlowSpec, out: &Path, progress: &Progress) -> Res
         wall_seconds,
         ms_per_period: 1000.0 * wall_seconds / flow.periods as f64,
     };
-    write_atomically(&out.join("profiles.csv"), csv.as_bytes())?;
+    csv.write(&out.join("profiles.csv"))?;
     write_atomically(&out.join("periods.json"), &serde_json::to_vec_pretty(&summary.periods)?)?;
     write_atomically(&out.join("summary.json"), &serde_json::to_vec_pretty(&summary)?)?;
     Ok(summary)
 }
 
-fn write_profile(csv: &mut String, column: &Column, period: f64) {
+fn write_profile(csv: &mut Csv, column: &Column, period: f64) {
     let (u, k, eps) = column.fields();
     let nu_t = column.eddy_viscosity();
     let phase = 360.0 * (column.time() / period).fract();
     for (i, &y) in column.grid().centres.iter().enumerate() {
         let (ki, ei) = (k.get(i).copied().unwrap_or(0.0), eps.get(i).copied().unwrap_or(0.0));
-        let _ = writeln!(
-            csv,
-            "{:.6},{:.1},{i},{y:.6e},{:.6e},{ki:.6e},{ei:.6e},{:.6e}",
-            column.time(),
-            phase,
-            u[i],
-            nu_t[i]
-        );
+        csv.row([
+            format!("{:.6}", column.time()),
+            format!("{phase:.1}"),
+            i.to_string(),
+            format!("{y:.6e}"),
+            format!("{:.6e}", u[i]),
+            format!("{ki:.6e}"),
+            format!("{ei:.6e}"),
+            format!("{:.6e}", nu_t[i]),
+        ]);
     }
 }

@@ -15,6 +15,7 @@ use crate::case::{Case, ClosureName, CrosscheckSpec, FlowSpec, WallName};
 use crate::charts::{self, Panel, Series, Style};
 use crate::checkpoint::write_atomically;
 use crate::progress::Progress;
+use crate::table::Csv;
 use anyhow::{Context, Result};
 use column::analytic::stokes_second_problem;
 use column::{Closure, Column, Drive, Forcing, Grid, Wall};
@@ -900,7 +901,7 @@ fn sweep(
     let rows = sweep_rows(&runs, reference_setting, flow.u_max);
     let cost_error: Vec<(f64, f64)> = rows.iter().map(|r| (r.seconds, r.velocity_error)).collect();
     let on_front = crate::pareto::front(&cost_error);
-    write_atomically(&out.join("sweep.csv"), sweep_csv(&rows, &on_front).as_bytes())?;
+    sweep_csv(&rows, &on_front).write(&out.join("sweep.csv"))?;
     draw_sweep(&out.join("sweep.png"), &rows, &on_front)?;
     let figures = sweep_figures(&rows, &cost_error, case.crosscheck.velocity_tolerance);
     Ok(Report {
@@ -982,14 +983,26 @@ fn sweep_rows(runs: &[((usize, usize), Comparison)], reference_setting: (usize, 
 
 /// The sweep's rows as CSV, with whether each is on the Pareto front of wall time against
 /// velocity error.
-fn sweep_csv(rows: &[SweepRow], on_front: &[bool]) -> String {
-    let mut csv = String::from("model,cells,steps_per_period,seconds,velocity_error,friction_factor_error,pareto\n");
+fn sweep_csv(rows: &[SweepRow], on_front: &[bool]) -> Csv {
+    let mut csv = Csv::new([
+        "model",
+        "cells",
+        "steps_per_period",
+        "seconds",
+        "velocity_error",
+        "friction_factor_error",
+        "pareto",
+    ]);
     for (r, &pareto) in rows.iter().zip(on_front) {
-        let _ = writeln!(
-            csv,
-            "{},{},{},{:.6e},{:.6e},{:.6e},{}",
-            r.model, r.cells, r.steps_per_period, r.seconds, r.velocity_error, r.friction_factor_error, pareto
-        );
+        csv.row([
+            r.model.to_string(),
+            r.cells.to_string(),
+            r.steps_per_period.to_string(),
+            format!("{:.6e}", r.seconds),
+            format!("{:.6e}", r.velocity_error),
+            format!("{:.6e}", r.friction_factor_error),
+            pareto.to_string(),
+        ]);
     }
     csv
 }

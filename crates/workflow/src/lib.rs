@@ -25,6 +25,7 @@ pub mod snapshots;
 pub mod speed_chart;
 pub mod stability_chart;
 pub mod stats;
+pub mod table;
 pub mod validate;
 
 /// Runs `f` on a rayon pool of `threads` threads (the machine's cores when `None`).

@@ -39,6 +39,7 @@ use crate::checkpoint::write_atomically;
 use crate::coupled::surface_elevation;
 use crate::ensemble;
 use crate::snapshots::{self, Snapshot};
+use crate::table::Csv;
 use anyhow::{bail, Context, Result};
 use coupling::exchange::slice_volume;
 use dem::Vec3;
@@ -423,7 +424,7 @@ fn of_members(runs: &[Run]) -> String {
 /// the end, in d.
 fn centroid_rise(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Vec<Vec<(f64, f64)>>> {
     let first = &runs[0];
-    let mut csv = String::from("member,t_over_T,class,rise_whole_width_d,rise_wall_layer_d\n");
+    let mut csv = Csv::new(["member", "t_over_T", "class", "rise_whole_width_d", "rise_wall_layer_d"]);
     let mut result = Vec::new();
     let mut whole: Vec<Vec<Vec<(f64, f64)>>> = vec![Vec::new(); first.names.len()];
     let mut wall: Vec<Vec<Vec<(f64, f64)>>> = vec![Vec::new(); first.names.len()];
@@ -459,7 +460,13 @@ fn centroid_rise(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Ve
                     .find(|w| (w.0 - p.0).abs() < 1e-9)
                     .map(|w| format!("{:.6e}", w.1))
                     .unwrap_or_default();
-                let _ = writeln!(csv, "{},{:.6},{name},{:.6e},{w}", r.label, p.0, p.1);
+                csv.row([
+                    r.label.clone(),
+                    format!("{:.6}", p.0),
+                    name.clone(),
+                    format!("{:.6e}", p.1),
+                    w,
+                ]);
             }
             whole[c].push(pts);
             wall[c].push(wall_series[c].clone());
@@ -478,7 +485,7 @@ fn centroid_rise(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Ve
             .collect(),
         ..Panel::default()
     };
-    write_atomically(&out.join("fig5_centroid_rise.csv"), csv.as_bytes())?;
+    csv.write(&out.join("fig5_centroid_rise.csv"))?;
     charts::draw(
         &out.join("fig5_centroid_rise.png"),
         &[
@@ -569,7 +576,15 @@ fn velocity_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Resul
     let classes = first.names.len();
     let mut leads = vec![None; runs.len()];
     for (figure, region) in [(9, "wall layer"), (14, "central region")] {
-        let mut csv = String::from("member,stage,phase_deg,class,y_over_d,mean_u_m_s,samples\n");
+        let mut csv = Csv::new([
+            "member",
+            "stage",
+            "phase_deg",
+            "class",
+            "y_over_d",
+            "mean_u_m_s",
+            "samples",
+        ]);
         for (stage, stage_file) in STAGE_FILES.iter().enumerate() {
             let mut panels = Vec::new();
             for phase in [45.0, 90.0, 135.0] {
@@ -600,7 +615,15 @@ fn velocity_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Resul
                     }
                     for (c, pts) in profile.iter().enumerate() {
                         for &(y, u, n) in pts {
-                            let _ = writeln!(csv, "{},{stage},{phase},{},{y:.3},{u:.6e},{n}", r.label, first.names[c]);
+                            csv.row([
+                                r.label.clone(),
+                                stage.to_string(),
+                                phase.to_string(),
+                                first.names[c].clone(),
+                                format!("{y:.3}"),
+                                format!("{u:.6e}"),
+                                n.to_string(),
+                            ]);
                         }
                         per_class[c].push(pts.iter().map(|&(y, u, _)| (y, u)).collect());
                     }
@@ -627,7 +650,7 @@ fn velocity_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Resul
             files.push(name);
         }
         let name = format!("fig{figure}_velocity.csv");
-        write_atomically(&out.join(&name), csv.as_bytes())?;
+        csv.write(&out.join(&name))?;
         files.push(name);
     }
     Ok(leads)
@@ -693,7 +716,15 @@ fn grains_of<'a>(r: &'a Run, s: &'a Snapshot) -> impl Iterator<Item = (usize, f6
 fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Vec<Layering>> {
     let first = &runs[0];
     let classes = first.names.len();
-    let mut csv = String::from("member,stage,phase_deg,class,y_over_d,concentration_3d,projected_area_fraction\n");
+    let mut csv = Csv::new([
+        "member",
+        "stage",
+        "phase_deg",
+        "class",
+        "y_over_d",
+        "concentration_3d",
+        "projected_area_fraction",
+    ]);
     let mut conc: [ClassMembers; 2] = [vec![Vec::new(); classes], vec![Vec::new(); classes]];
     let mut area: BTreeMap<(usize, i64), ClassMembers> = BTreeMap::new();
     let mut evidence = Vec::new();
@@ -715,7 +746,8 @@ fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<V
                 });
                 let values = layer_concentration(centres, 0.5 * r.diameters[c], w, n, l * width, chosen.len());
                 for (j, v) in values.iter().enumerate() {
-                    let _ = writeln!(csv, "{},{stage},all,{name},{:.3},{v:.6e},", r.label, key(j));
+                    let (stage, y, v) = (stage.to_string(), format!("{:.3}", key(j)), format!("{v:.6e}"));
+                    csv.row([r.label.as_str(), &stage, "all", name, &y, &v, ""]);
                 }
                 conc[c].push(values.iter().enumerate().map(|(j, &v)| (key(j), v)).collect());
             }
@@ -751,7 +783,9 @@ fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<V
                     .or_insert_with(|| vec![Vec::new(); classes]);
                 for (c, values) in sum.iter().enumerate() {
                     for (j, v) in values.iter().enumerate() {
-                        let _ = writeln!(csv, "{},{stage},{phase},{},{:.3},,{v:.6e}", r.label, r.names[c], key(j));
+                        let (stage, phase) = (stage.to_string(), phase.to_string());
+                        let (y, v) = (format!("{:.3}", key(j)), format!("{v:.6e}"));
+                        csv.row([r.label.as_str(), &stage, &phase, &r.names[c], &y, "", &v]);
                     }
                     slot[c].push(values.iter().enumerate().map(|(j, &v)| (key(j), v)).collect());
                 }
@@ -783,7 +817,7 @@ fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<V
             rise: heights.iter().zip(&initial).map(|(h, h0)| (h - h0) / r.d).collect(),
         });
     }
-    write_atomically(&out.join("fig10_12_number_density.csv"), csv.as_bytes())?;
+    csv.write(&out.join("fig10_12_number_density.csv"))?;
     files.push("fig10_12_number_density.csv".into());
     let class_bands = |data: &[Vec<Vec<(f64, f64)>>]| -> Vec<Series> {
         first
@@ -909,7 +943,7 @@ fn fluid_fractions(solid: &[f64], base: f64, width: f64) -> Vec<f64> {
 /// ([`fluid_fractions`]), of the settled bed at t = 0 and per stage: what a two-way column
 /// through the bed would see (0.4 or so inside a packed bed, 1 above it).
 fn fluid_fraction_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<()> {
-    let mut csv = String::from("member,when,y_over_d,fluid_fraction\n");
+    let mut csv = Csv::new(["member", "when", "y_over_d", "fluid_fraction"]);
     // Per moment (t = 0, then each stage): its label and each member's profile.
     let mut sets: Vec<(String, Members)> = Vec::new();
     for r in runs {
@@ -942,7 +976,7 @@ fn fluid_fraction_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) ->
                 .map(|(j, &a)| (bin_centre(lowest + j as i64, r.bin()), a))
                 .collect();
             for (y, a) in &points {
-                let _ = writeln!(csv, "{},{label},{y:.3},{a:.6e}", r.label);
+                csv.row([r.label.clone(), label.clone(), format!("{y:.3}"), format!("{a:.6e}")]);
             }
             if sets.len() <= k {
                 sets.push((label, Vec::new()));
@@ -963,10 +997,15 @@ fn fluid_fraction_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) ->
         .collect();
     for (r, points) in runs.iter().filter(|r| !r.column_alpha.is_empty()).zip(&cells) {
         for (y, a) in points {
-            let _ = writeln!(csv, "{},two-way column's cells at t = 0,{y:.3},{a:.6e}", r.label);
+            csv.row([
+                r.label.clone(),
+                "two-way column's cells at t = 0".into(),
+                format!("{y:.3}"),
+                format!("{a:.6e}"),
+            ]);
         }
     }
-    write_atomically(&out.join("fluid_fraction.csv"), csv.as_bytes())?;
+    csv.write(&out.join("fluid_fraction.csv"))?;
     let mut series: Vec<Series> = sets
         .iter()
         .enumerate()
@@ -1386,7 +1425,17 @@ fn flow_figures(runs: &[Run]) -> String {
 /// Fig. 13: half-period mean transport rate of each class against its Shields number, each
 /// member's points, with Madsen & Grant's Φ = 12.5 Ψ³. Returns each member's rates.
 fn transport_rates(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Vec<Vec<Transport>>> {
-    let mut csv = String::from("member,class,stage,half_periods,q_m2_s,phi_ws,phi_sqrt,shields,shields_from\n");
+    let mut csv = Csv::new([
+        "member",
+        "class",
+        "stage",
+        "half_periods",
+        "q_m2_s",
+        "phi_ws",
+        "phi_sqrt",
+        "shields",
+        "shields_from",
+    ]);
     let mut result = Vec::new();
     let mut points: Vec<(usize, (f64, f64))> = Vec::new();
     for r in runs {
@@ -1416,18 +1465,24 @@ fn transport_rates(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<
                 t.q[stage] = q;
                 let phi = q / (ws * d);
                 let phi_sqrt = q / ((s - 1.0) * g * d.powi(3)).sqrt();
-                let _ = writeln!(
-                    csv,
-                    "{},{name},{stage},{halves},{q:.6e},{phi:.6e},{phi_sqrt:.6e},{shields:.4},{from}",
-                    r.label
-                );
+                csv.row([
+                    r.label.clone(),
+                    name.clone(),
+                    stage.to_string(),
+                    halves.to_string(),
+                    format!("{q:.6e}"),
+                    format!("{phi:.6e}"),
+                    format!("{phi_sqrt:.6e}"),
+                    format!("{shields:.4}"),
+                    from.to_string(),
+                ]);
                 points.push((stage, (shields, phi.max(1e-9))));
             }
             per_class.push(t);
         }
         result.push(per_class);
     }
-    write_atomically(&out.join("fig13_transport.csv"), csv.as_bytes())?;
+    csv.write(&out.join("fig13_transport.csv"))?;
     let mut series: Vec<Series> = (0..2)
         .map(|stage| {
             Series::new(
@@ -1552,13 +1607,25 @@ fn onset_of_motion(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<
     if all.is_empty() {
         return Ok(None);
     }
-    let mut csv = String::from("member,class,d_over_dm,shields_ratio_run,shields_ratio_egiazaroff\n");
+    let mut csv = Csv::new([
+        "member",
+        "class",
+        "d_over_dm",
+        "shields_ratio_run",
+        "shields_ratio_egiazaroff",
+    ]);
     let mut points = Vec::new();
     let mut worst = Vec::new();
     for (m, ratios) in &all {
         let r = &runs[*m];
         for &(c, x, y) in ratios {
-            let _ = writeln!(csv, "{},{},{x:.4},{y:.6e},{:.6e}", r.label, r.names[c], egiazaroff(x));
+            csv.row([
+                r.label.clone(),
+                r.names[c].clone(),
+                format!("{x:.4}"),
+                format!("{y:.6e}"),
+                format!("{:.6e}", egiazaroff(x)),
+            ]);
             points.push((x, y));
         }
         worst.push(
@@ -1569,7 +1636,7 @@ fn onset_of_motion(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<
                 .exp(),
         );
     }
-    write_atomically(&out.join("fig6_onset.csv"), csv.as_bytes())?;
+    csv.write(&out.join("fig6_onset.csv"))?;
     let curve: Vec<(f64, f64)> = (0..=40)
         .map(|i| 0.3 * (3.0f64 / 0.3).powf(i as f64 / 40.0))
         .map(|x| (x, egiazaroff(x)))

@@ -33,10 +33,10 @@ use crate::checkpoint::{write_atomically, Checkpoint};
 use crate::coupled::{self, CoupledSummary};
 use crate::pareto;
 use crate::progress::Progress;
+use crate::table::Csv;
 use anyhow::{bail, Context, Result};
 use dem::verification::{head_on_impact, linear_impact};
 use serde::{Deserialize, Serialize};
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The sweeps the command knows.
@@ -223,27 +223,18 @@ impl<'a> Runner<'a> {
     /// the end (over the smaller diameter), and the change of the transport rate against
     /// `reference`, the largest over the classes relative to the reference's largest.
     fn details(&self, o: &Outcome, reference: &Outcome) -> Vec<(String, f64)> {
-        let scale = reference.transport.iter().map(|q| q.abs()).fold(0.0, f64::max);
-        let change = o
-            .transport
-            .iter()
-            .zip(&reference.transport)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
         vec![
             ("max_overlap_fraction".into(), o.summary.max_overlap_fraction),
-            ("transport_error".into(), change / scale.max(f64::MIN_POSITIVE)),
+            (
+                "transport_error".into(),
+                transport_change(&o.transport, &reference.transport),
+            ),
         ]
     }
 
-    /// The error of `a` against `reference`: the largest |Δ rise| over the classes, in d_m.
+    /// The error of `a` against `reference` ([`rise_error`]).
     fn error(&self, a: &Outcome, reference: &Outcome) -> f64 {
-        a.rises
-            .iter()
-            .zip(&reference.rises)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max)
-            / self.case.mean_diameter()
+        rise_error(&a.rises, &reference.rises, self.case.mean_diameter())
     }
 
     /// The noise floor: the larger difference from `reference` of `reference_case` rerun
@@ -265,21 +256,53 @@ impl<'a> Runner<'a> {
     }
 }
 
+/// A sweep's error of a setting whose classes rose by `rises` against the reference's
+/// `reference` (m): the largest |Δ rise| over the classes, in units of `d_m` (m).
+fn rise_error(rises: &[f64], reference: &[f64], d_m: f64) -> f64 {
+    rises
+        .iter()
+        .zip(reference)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+        / d_m
+}
+
+/// The change of the classes' transport rates `rates` against the reference's `reference`
+/// (m²/s): the largest |Δq| over the classes over the reference's largest |q|.
+fn transport_change(rates: &[f64], reference: &[f64]) -> f64 {
+    let scale = reference.iter().map(|q| q.abs()).fold(0.0, f64::max);
+    let change = rates
+        .iter()
+        .zip(reference)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    change / scale.max(f64::MIN_POSITIVE)
+}
+
 /// Per class, the mean of series.csv's transport column `transport_<class>_m2_s` over its
-/// rows, m²/s.
+/// rows, m²/s ([`column_means`]).
 fn mean_transport(series: &Path, case: &Case) -> Result<Vec<f64>> {
     let text = std::fs::read_to_string(series).with_context(|| format!("cannot read {}", series.display()))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let columns: Vec<usize> = case
+    let names: Vec<String> = case
         .classes
         .iter()
-        .map(|c| {
-            let name = format!("transport_{}_m2_s", c.name);
+        .map(|c| format!("transport_{}_m2_s", c.name))
+        .collect();
+    column_means(&text, &names).with_context(|| format!("in {}", series.display()))
+}
+
+/// The mean over the rows of a CSV `text` of each column named in `names`; an error names a
+/// missing column or a row without a number.
+fn column_means(text: &str, names: &[String]) -> Result<Vec<f64>> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let columns: Vec<usize> = names
+        .iter()
+        .map(|name| {
             header
                 .iter()
-                .position(|h| *h == name)
-                .with_context(|| format!("{} has no column {name}", series.display()))
+                .position(|h| h == name)
+                .with_context(|| format!("no column {name}"))
         })
         .collect::<Result<_>>()?;
     let (mut sum, mut rows) = (vec![0.0; columns.len()], 0usize);
@@ -289,7 +312,7 @@ fn mean_transport(series: &Path, case: &Case) -> Result<Vec<f64>> {
             *s += cells
                 .get(k)
                 .and_then(|v| v.parse::<f64>().ok())
-                .with_context(|| format!("{}: a row without a number in column {k}", series.display()))?;
+                .with_context(|| format!("a row without a number in column {k}"))?;
         }
         rows += 1;
     }
@@ -626,35 +649,64 @@ fn fluid_grid(case: &Case, out: &Path, progress: &Progress) -> Result<Sweep> {
     ))
 }
 
-/// Marks the Pareto front and the recommendation, and writes the CSV and the chart.
+/// Judges `sweep` ([`judge`]), writes its table and chart into `out` as `file`.csv and
+/// `file`.png, and returns it with their paths.
 fn finish(mut sweep: Sweep, out: &Path, file: &str) -> Result<Sweep> {
+    judge(&mut sweep);
+    let csv_path = out.join(format!("{file}.csv"));
+    sweep_table(&sweep).write(&csv_path)?;
+    let png = out.join(format!("{file}.png"));
+    draw(&sweep, &png)?;
+    sweep.files = vec![csv_path, png];
+    Ok(sweep)
+}
+
+/// Marks the settings of `sweep` on the Pareto front of wall time against error, sets its
+/// threshold (the tolerance or the noise floor, whichever is larger) and recommends the
+/// cheapest setting within it.
+fn judge(sweep: &mut Sweep) {
     let points: Vec<(f64, f64)> = sweep.rows.iter().map(|r| (r.seconds, r.error)).collect();
     for (r, on) in sweep.rows.iter_mut().zip(pareto::front(&points)) {
         r.pareto = on;
     }
     sweep.threshold = sweep.tolerance.max(sweep.floor.unwrap_or(0.0));
     sweep.recommended = pareto::cheapest_within(&points, sweep.threshold);
-    let mut header = String::from("setting,value,seconds,error,reference,pareto");
-    for (name, _) in sweep.rows.first().map_or(&[][..], |r| &r.detail[..]) {
-        let _ = write!(header, ",{name}");
-    }
-    let mut csv = header + "\n";
+}
+
+/// The sweep's table: a row per setting (its value, wall time, error, whether reference and
+/// on the front, and its named details), and the noise floor as a comment.
+fn sweep_table(sweep: &Sweep) -> Csv {
+    let details = sweep.rows.first().map_or(&[][..], |r| &r.detail[..]);
+    let mut csv = Csv::new(
+        ["setting", "value", "seconds", "error", "reference", "pareto"]
+            .into_iter()
+            .map(String::from)
+            .chain(details.iter().map(|(name, _)| name.clone())),
+    );
     for r in &sweep.rows {
-        let _ = write!(
-            csv,
-            "\"{}\",{:.6e},{:.4},{:.6e},{},{}",
-            r.setting, r.value, r.seconds, r.error, r.reference, r.pareto
+        csv.row(
+            [
+                r.setting.clone(),
+                format!("{:.6e}", r.value),
+                format!("{:.4}", r.seconds),
+                format!("{:.6e}", r.error),
+                r.reference.to_string(),
+                r.pareto.to_string(),
+            ]
+            .into_iter()
+            .chain(r.detail.iter().map(|(_, v)| format!("{v:.6e}"))),
         );
-        for (_, v) in &r.detail {
-            let _ = write!(csv, ",{v:.6e}");
-        }
-        csv.push('\n');
     }
     if let Some(f) = sweep.floor {
-        let _ = writeln!(csv, "# noise floor (two other fluctuation seeds): {f:.6e}");
+        csv.comment(&format!("noise floor (two other fluctuation seeds): {f:.6e}"));
     }
-    let csv_path = out.join(format!("{file}.csv"));
-    write_atomically(&csv_path, csv.as_bytes())?;
+    csv
+}
+
+/// The sweep's chart at `png`: each setting's error against its wall time (log–log), the
+/// Pareto front, the tolerance, the noise floor, and the head-on impact's error where the
+/// sweep measured it.
+fn draw(sweep: &Sweep, png: &Path) -> Result<()> {
     let floor_value = 1e-6;
     let point = |r: &Row, e: f64| (r.seconds, e.max(floor_value));
     let mut front: Vec<(f64, f64)> = sweep
@@ -713,9 +765,8 @@ fn finish(mut sweep: Sweep, out: &Path, file: &str) -> Result<Sweep> {
             4,
         ));
     }
-    let png = out.join(format!("{file}.png"));
     charts::draw(
-        &png,
+        png,
         &[Panel {
             title: format!("{}: error against wall time", sweep.parameter),
             x_label: "wall time of the run (s)".into(),
@@ -726,7 +777,89 @@ fn finish(mut sweep: Sweep, out: &Path, file: &str) -> Result<Sweep> {
         }],
         1,
         (900, 600),
-    )?;
-    sweep.files = vec![csv_path, png];
-    Ok(sweep)
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    //! The sweep's measures on constructed numbers: the error is the largest class's change
+    //! over d_m, the transport change relative to the reference's largest rate, the column
+    //! means of a small series, and the judgement that marks the front and recommends the
+    //! cheapest setting within the larger of the tolerance and the noise floor. Exact
+    //! arithmetic on short decimals: tolerances of a few ulps.
+
+    use super::*;
+
+    #[test]
+    fn the_error_is_the_largest_class_change_in_mean_diameters() {
+        let e = rise_error(&[0.011, -0.002, 0.004], &[0.010, 0.001, 0.004], 0.01);
+        assert!((e - 0.3).abs() < 1e-12, "{e}");
+        let t = transport_change(&[1.0e-5, 3.0e-5], &[2.0e-5, 4.0e-5]);
+        assert!((t - 0.25).abs() < 1e-12, "{t}");
+        assert_eq!(transport_change(&[0.0], &[0.0]), 0.0, "no transport, no change");
+    }
+
+    #[test]
+    fn column_means_average_the_named_columns_and_name_a_missing_one() {
+        let text = "time_s,transport_small_m2_s,transport_large_m2_s\n0.1,1.0,4.0\n0.2,3.0,8.0\n";
+        let names = ["transport_large_m2_s".to_string(), "transport_small_m2_s".to_string()];
+        assert_eq!(column_means(text, &names).unwrap(), vec![6.0, 2.0]);
+        let e = column_means(text, &["transport_middle_m2_s".to_string()]).unwrap_err();
+        assert!(e.to_string().contains("no column transport_middle_m2_s"), "{e}");
+        let e = column_means("a\n0.1\nx\n", &["a".to_string()]).unwrap_err();
+        assert!(e.to_string().contains("a row without a number"), "{e}");
+    }
+
+    fn row(setting: &str, seconds: f64, error: f64) -> Row {
+        Row {
+            setting: setting.into(),
+            value: seconds,
+            seconds,
+            error,
+            detail: vec![("max_overlap_fraction".into(), 0.01)],
+            reference: error == 0.0,
+            pareto: false,
+        }
+    }
+
+    /// Four settings and a reference: the noise floor 0.05 is above the tolerance 0.01, so
+    /// the cheapest within 0.05 is recommended, not the cheapest within 0.01; the table has a
+    /// row per setting, its detail column, and the floor as a comment.
+    #[test]
+    fn the_judgement_recommends_the_cheapest_within_the_floor_and_the_table_says_so() {
+        let mut sweep = Sweep {
+            name: "dt".into(),
+            parameter: "Δt".into(),
+            error_label: "error (d_m)".into(),
+            tolerance: 0.01,
+            rows: vec![
+                row("Δt/stable 1.0", 1.0, 0.2),
+                row("Δt/stable 0.5", 2.0, 0.04),
+                row("Δt/stable 0.3", 3.0, 0.008),
+                row("Δt/stable 0.2", 4.0, 0.009),
+                row("Δt/stable 0.1", 8.0, 0.0),
+            ],
+            floor: Some(0.05),
+            threshold: f64::NAN,
+            recommended: None,
+            files: Vec::new(),
+        };
+        judge(&mut sweep);
+        assert_eq!(sweep.threshold, 0.05);
+        assert_eq!(sweep.recommended, Some(1));
+        let front: Vec<bool> = sweep.rows.iter().map(|r| r.pareto).collect();
+        assert_eq!(front, vec![true, true, true, false, true]);
+        let table = sweep_table(&sweep);
+        let lines: Vec<&str> = table.text().lines().collect();
+        assert_eq!(
+            lines[0],
+            "setting,value,seconds,error,reference,pareto,max_overlap_fraction"
+        );
+        assert_eq!(
+            lines[2],
+            "Δt/stable 0.5,2.000000e0,2.0000,4.000000e-2,false,true,1.000000e-2"
+        );
+        assert_eq!(lines.len(), 1 + 5 + 1);
+        assert_eq!(lines[6], "# noise floor (two other fluctuation seeds): 5.000000e-2");
+    }
 }

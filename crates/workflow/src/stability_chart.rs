@@ -8,10 +8,9 @@
 //! semi-implicit one (the built-in column, OpenFOAM through files).
 
 use crate::charts::{self, Panel, Series, Style};
-use crate::checkpoint::write_atomically;
+use crate::table::Csv;
 use anyhow::Result;
 use dem::stability_map::{damping_sweep, mass_ratio_sweep, Sweep};
-use std::fmt::Write as _;
 use std::path::Path;
 
 /// Runs both sweeps, writes `stability.csv` and `stability.png` into `out`, and returns the
@@ -19,15 +18,18 @@ use std::path::Path;
 pub fn run(out: &Path) -> Result<Vec<Sweep>> {
     std::fs::create_dir_all(out)?;
     let sweeps = vec![damping_sweep(), mass_ratio_sweep()];
-    let mut csv = String::from("sweep,x,dt_over_eq16,dt_s,stable,outcome\n");
+    let mut csv = Csv::new(["sweep", "x", "dt_over_eq16", "dt_s", "stable", "outcome"]);
     let mut panels = Vec::new();
     for s in &sweeps {
         for p in &s.points {
-            let _ = writeln!(
-                csv,
-                "{:?},{:.6},{:.4},{:.6e},{},{:?}",
-                s.variable, p.x, p.dt_over_eq16, p.dt, p.stable, p.outcome
-            );
+            csv.row([
+                s.variable.clone(),
+                format!("{:.6}", p.x),
+                format!("{:.4}", p.dt_over_eq16),
+                format!("{:.6e}", p.dt),
+                p.stable.to_string(),
+                p.outcome.clone(),
+            ]);
         }
         let pick = |stable: bool| {
             s.points
@@ -66,9 +68,19 @@ pub fn run(out: &Path) -> Result<Vec<Sweep>> {
         });
     }
     let drag = drag_sweep();
-    csv.push_str("\ndrag source,exchange_over_relaxation,measured_growth,predicted_growth\n");
+    csv.section([
+        "drag source",
+        "exchange_over_relaxation",
+        "measured_growth",
+        "predicted_growth",
+    ]);
     for d in &drag {
-        let _ = writeln!(csv, "{},{:.4},{:.6e},{:.6e}", d.form, d.ratio, d.measured, d.predicted);
+        csv.row([
+            d.form.to_string(),
+            format!("{:.4}", d.ratio),
+            format!("{:.6e}", d.measured),
+            format!("{:.6e}", d.predicted),
+        ]);
     }
     let line = |form: &str, f: fn(&DragPoint) -> f64| {
         drag.iter()
@@ -109,7 +121,7 @@ pub fn run(out: &Path) -> Result<Vec<Sweep>> {
         ],
         ..Panel::default()
     });
-    write_atomically(&out.join("stability.csv"), csv.as_bytes())?;
+    csv.write(&out.join("stability.csv"))?;
     charts::draw(&out.join("stability.png"), &panels, 3, (700, 520))?;
     Ok(sweeps)
 }

@@ -92,7 +92,7 @@ fn terms(case: &Case, out: &Path, steps: u64, threads: Option<usize>, progress: 
         println!("{:<44} {:>12.1} {:>14.3}", r.terms, r.ns_per_particle_step, r.ratio);
     }
     let path = out.join("terms.csv");
-    sheetflow::checkpoint::write_atomically(&path, bench::terms_csv(&rows).as_bytes())?;
+    bench::terms_csv(&rows).write(&path)?;
     println!(
         "fastest of 3 rounds of {steps} steps each, on {} threads; written to {}",
         with_threads(threads, rayon::current_num_threads)?,
