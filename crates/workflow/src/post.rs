@@ -709,13 +709,134 @@ fn grains_of<'a>(r: &'a Run, s: &'a Snapshot) -> impl Iterator<Item = (usize, f6
         .map(move |(i, &c)| (c as usize, x[1][i], 0.5 * r.diameters[c as usize]))
 }
 
-/// Figs. 10–12: per class, the volume concentration in 3-D layers of half a d (Fig. 12, each
-/// grain with the volume of its part inside each layer) per stage, and the projected-area
-/// fraction of the wall slice as seen through the z = 0 wall (Figs. 10, 11) per stage at
-/// φ = 45°, 90°, 135°. Returns each member's [`Layering`].
-fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Vec<Layering>> {
-    let first = &runs[0];
-    let classes = first.names.len();
+/// One member's density profiles in one stage, at the layers' centres `heights` (y/d from
+/// the initial surface): per class the 3-D volume concentration, and per phase that has
+/// snapshots (45°, 90°, 135°), per class the projected-area fraction of the wall slice.
+struct StageDensity {
+    heights: Vec<f64>,
+    concentration: Vec<Vec<f64>>,
+    projection: Vec<(f64, Vec<Vec<f64>>)>,
+}
+
+/// One member's density profiles, stage by stage, and its [`Layering`].
+struct MemberDensity<'a> {
+    label: &'a str,
+    stages: Vec<StageDensity>,
+    layering: Layering,
+}
+
+/// The density profiles of member `r` in each of its stages ([`StageDensity`]) and its
+/// layering.
+fn member_density(r: &Run) -> MemberDensity<'_> {
+    let classes = r.names.len();
+    let (base, lowest, n) = layers(r);
+    let w = r.bin() * r.d;
+    let heights: Vec<f64> = (0..n).map(|j| bin_centre(lowest + j as i64, r.bin())).collect();
+    let (l, width) = (r.case.domain.length, r.width());
+    let pixel = 0.1 * r.diameters.iter().copied().fold(f64::INFINITY, f64::min);
+    let stages = (0..=r.last_stage().min(1))
+        .map(|stage| {
+            let chosen = r.in_stage(stage);
+            let concentration = (0..classes)
+                .map(|c| {
+                    let centres = chosen.iter().flat_map(|s| {
+                        grains_of(r, s)
+                            .filter(|g| g.0 == c)
+                            .map(|g| g.1 - base)
+                            .collect::<Vec<_>>()
+                    });
+                    layer_concentration(centres, 0.5 * r.diameters[c], w, n, l * width, chosen.len())
+                })
+                .collect();
+            let projection = [45.0, 90.0, 135.0]
+                .into_iter()
+                .filter_map(|phase| {
+                    let at: Vec<&Snapshot> = chosen
+                        .iter()
+                        .copied()
+                        .filter(|s| r.at_phase(s.header.time, phase))
+                        .collect();
+                    (!at.is_empty()).then(|| (phase, slice_projection(r, &at, base, n, pixel)))
+                })
+                .collect();
+            StageDensity {
+                heights: heights.clone(),
+                concentration,
+                projection,
+            }
+        })
+        .collect();
+    MemberDensity {
+        label: &r.label,
+        stages,
+        layering: layering(r),
+    }
+}
+
+/// Per class, the projected-area fraction of the wall slice of member `r` in its layers
+/// (`n` of them from `base`), seen through the z = 0 wall at `pixel` m, averaged over the
+/// snapshots `at`.
+fn slice_projection(r: &Run, at: &[&Snapshot], base: f64, n: usize, pixel: f64) -> Vec<Vec<f64>> {
+    let classes = r.names.len();
+    let (l, w, wall) = (r.case.domain.length, r.bin() * r.d, r.wall_width());
+    let mut sum = vec![vec![0.0; n]; classes];
+    for s in at {
+        let x = s.field("position").expect("positions");
+        let slice: Vec<SliceGrain> = (0..s.header.particles)
+            .filter(|&i| x[2][i] < wall)
+            .map(|i| SliceGrain {
+                x: x[0][i],
+                y: x[1][i] - base,
+                z: x[2][i],
+                radius: 0.5 * r.diameters[s.class[i] as usize],
+                class: s.class[i] as usize,
+            })
+            .collect();
+        for (acc, f) in sum
+            .iter_mut()
+            .zip(projected_area_fractions(&slice, l, w, n, classes, pixel))
+        {
+            for (a, b) in acc.iter_mut().zip(f) {
+                *a += b / at.len() as f64;
+            }
+        }
+    }
+    sum
+}
+
+/// Member `r`'s evidence of layering: its last stage against t = 0 ([`Layering`]).
+fn layering(r: &Run) -> Layering {
+    let classes = r.names.len();
+    let start = top_shares(
+        grains_of(r, &r.snapshots[0]),
+        r.surface_of(&r.snapshots[0]) - r.case.post.top_layers * r.d,
+        classes,
+    );
+    let last = r.in_stage(r.last_stage());
+    let mut shares = vec![0.0; classes];
+    let mut heights = vec![0.0; classes];
+    let initial = mean_heights(r, &r.snapshots[0]);
+    for s in &last {
+        for (a, b) in shares.iter_mut().zip(top_shares(
+            grains_of(r, s),
+            r.surface_of(s) - r.case.post.top_layers * r.d,
+            classes,
+        )) {
+            *a += b / last.len() as f64;
+        }
+        for (a, b) in heights.iter_mut().zip(mean_heights(r, s)) {
+            *a += b / last.len() as f64;
+        }
+    }
+    Layering {
+        share_change: minus(&shares, &start),
+        rise: heights.iter().zip(&initial).map(|(h, h0)| (h - h0) / r.d).collect(),
+    }
+}
+
+/// The table of Figs. 10–12: a row per member, stage, class and layer, the concentration
+/// (phase "all") or a phase's projected-area fraction.
+fn density_table(members: &[MemberDensity], names: &[String]) -> Csv {
     let mut csv = Csv::new([
         "member",
         "stage",
@@ -725,100 +846,66 @@ fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<V
         "concentration_3d",
         "projected_area_fraction",
     ]);
+    for m in members {
+        for (stage, d) in m.stages.iter().enumerate() {
+            let stage = stage.to_string();
+            let y: Vec<String> = d.heights.iter().map(|y| format!("{y:.3}")).collect();
+            for (name, values) in names.iter().zip(&d.concentration) {
+                for (y, v) in y.iter().zip(values) {
+                    csv.row([m.label, &stage, "all", name, y, &format!("{v:.6e}"), ""]);
+                }
+            }
+            for (phase, fractions) in &d.projection {
+                let phase = phase.to_string();
+                for (name, values) in names.iter().zip(fractions) {
+                    for (y, v) in y.iter().zip(values) {
+                        csv.row([m.label, &stage, &phase, name, y, "", &format!("{v:.6e}")]);
+                    }
+                }
+            }
+        }
+    }
+    csv
+}
+
+/// Figs. 10–12: per class, the volume concentration in 3-D layers of half a d (Fig. 12, each
+/// grain with the volume of its part inside each layer) per stage, and the projected-area
+/// fraction of the wall slice as seen through the z = 0 wall (Figs. 10, 11) per stage at
+/// φ = 45°, 90°, 135°: measured ([`member_density`]), tabled ([`density_table`]) and drawn
+/// ([`draw_density`]). Returns each member's [`Layering`].
+fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Vec<Layering>> {
+    let members: Vec<MemberDensity> = runs.iter().map(member_density).collect();
+    density_table(&members, &runs[0].names).write(&out.join("fig10_12_number_density.csv"))?;
+    files.push("fig10_12_number_density.csv".into());
+    draw_density(runs, &members, out, files)?;
+    Ok(members.into_iter().map(|m| m.layering).collect())
+}
+
+/// The charts of Figs. 10–12 from the members' profiles: per stage, each class's band over
+/// the members.
+fn draw_density(runs: &[Run], members: &[MemberDensity], out: &Path, files: &mut Vec<String>) -> Result<()> {
+    let first = &runs[0];
+    let classes = first.names.len();
+    let points = |d: &StageDensity, values: &[f64]| -> Vec<(f64, f64)> {
+        d.heights.iter().copied().zip(values.iter().copied()).collect()
+    };
     let mut conc: [ClassMembers; 2] = [vec![Vec::new(); classes], vec![Vec::new(); classes]];
     let mut area: BTreeMap<(usize, i64), ClassMembers> = BTreeMap::new();
-    let mut evidence = Vec::new();
-    for r in runs {
-        let (base, lowest, n) = layers(r);
-        let w = r.bin() * r.d;
-        let key = |j: usize| bin_centre(lowest + j as i64, r.bin());
-        let (l, width) = (r.case.domain.length, r.width());
-        let wall = r.wall_width();
-        let pixel = 0.1 * r.diameters.iter().copied().fold(f64::INFINITY, f64::min);
-        for (stage, conc) in conc.iter_mut().enumerate().take(r.last_stage() + 1) {
-            let chosen = r.in_stage(stage);
-            for (c, name) in r.names.iter().enumerate() {
-                let centres = chosen.iter().flat_map(|s| {
-                    grains_of(r, s)
-                        .filter(|g| g.0 == c)
-                        .map(|g| g.1 - base)
-                        .collect::<Vec<_>>()
-                });
-                let values = layer_concentration(centres, 0.5 * r.diameters[c], w, n, l * width, chosen.len());
-                for (j, v) in values.iter().enumerate() {
-                    let (stage, y, v) = (stage.to_string(), format!("{:.3}", key(j)), format!("{v:.6e}"));
-                    csv.row([r.label.as_str(), &stage, "all", name, &y, &v, ""]);
-                }
-                conc[c].push(values.iter().enumerate().map(|(j, &v)| (key(j), v)).collect());
+    for m in members {
+        for (stage, d) in m.stages.iter().enumerate() {
+            for (c, values) in d.concentration.iter().enumerate() {
+                conc[stage][c].push(points(d, values));
             }
-            for phase in [45.0, 90.0, 135.0] {
-                let at: Vec<&&Snapshot> = chosen.iter().filter(|s| r.at_phase(s.header.time, phase)).collect();
-                if at.is_empty() {
-                    continue;
-                }
-                let mut sum = vec![vec![0.0; n]; classes];
-                for s in &at {
-                    let x = s.field("position").expect("positions");
-                    let slice: Vec<SliceGrain> = (0..s.header.particles)
-                        .filter(|&i| x[2][i] < wall)
-                        .map(|i| SliceGrain {
-                            x: x[0][i],
-                            y: x[1][i] - base,
-                            z: x[2][i],
-                            radius: 0.5 * r.diameters[s.class[i] as usize],
-                            class: s.class[i] as usize,
-                        })
-                        .collect();
-                    for (acc, f) in sum
-                        .iter_mut()
-                        .zip(projected_area_fractions(&slice, l, w, n, classes, pixel))
-                    {
-                        for (a, b) in acc.iter_mut().zip(f) {
-                            *a += b / at.len() as f64;
-                        }
-                    }
-                }
+            for (phase, fractions) in &d.projection {
                 let slot = area
-                    .entry((stage, phase as i64))
+                    .entry((stage, *phase as i64))
                     .or_insert_with(|| vec![Vec::new(); classes]);
-                for (c, values) in sum.iter().enumerate() {
-                    for (j, v) in values.iter().enumerate() {
-                        let (stage, phase) = (stage.to_string(), phase.to_string());
-                        let (y, v) = (format!("{:.3}", key(j)), format!("{v:.6e}"));
-                        csv.row([r.label.as_str(), &stage, &phase, &r.names[c], &y, "", &v]);
-                    }
-                    slot[c].push(values.iter().enumerate().map(|(j, &v)| (key(j), v)).collect());
+                for (c, values) in fractions.iter().enumerate() {
+                    slot[c].push(points(d, values));
                 }
             }
         }
-        let start = top_shares(
-            grains_of(r, &r.snapshots[0]),
-            r.surface_of(&r.snapshots[0]) - r.case.post.top_layers * r.d,
-            classes,
-        );
-        let last = r.in_stage(r.last_stage());
-        let mut shares = vec![0.0; classes];
-        let mut heights = vec![0.0; classes];
-        let initial = mean_heights(r, &r.snapshots[0]);
-        for s in &last {
-            for (a, b) in shares.iter_mut().zip(top_shares(
-                grains_of(r, s),
-                r.surface_of(s) - r.case.post.top_layers * r.d,
-                classes,
-            )) {
-                *a += b / last.len() as f64;
-            }
-            for (a, b) in heights.iter_mut().zip(mean_heights(r, s)) {
-                *a += b / last.len() as f64;
-            }
-        }
-        evidence.push(Layering {
-            share_change: minus(&shares, &start),
-            rise: heights.iter().zip(&initial).map(|(h, h0)| (h - h0) / r.d).collect(),
-        });
     }
-    csv.write(&out.join("fig10_12_number_density.csv"))?;
-    files.push("fig10_12_number_density.csv".into());
     let class_bands = |data: &[Vec<Vec<(f64, f64)>>]| -> Vec<Series> {
         first
             .names
@@ -864,7 +951,7 @@ fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<V
         charts::draw(&out.join(&name), &panels, 3, (520, 520))?;
         files.push(name);
     }
-    Ok(evidence)
+    Ok(())
 }
 
 /// The height (y/d) up to which the fluid fraction chart draws its (α, y/d) `points`:
