@@ -1970,14 +1970,47 @@ fn judged(paper: &str, shown: String, tests: &[Test], chart: &'static str) -> Ob
     }
 }
 
+/// The paper's claims, each judged over the members by its own function, in the order of
+/// the report; a claim that the runs cannot judge (too short, nothing measured) is left out.
 fn observe(runs: &[Run], e: &Evidence) -> Vec<Observation> {
-    let first = &runs[0];
-    let names = &first.names;
-    let (small, large) = (0, names.len() - 1);
-    let every = |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..runs.len()).map(f).collect() };
-    let mut out = Vec::new();
-    let rise1 = |c: usize| every(&|m| e.rises[m][c].0);
-    out.push(judged(
+    let claims: [fn(&Runs, &Evidence) -> Option<Observation>; 7] = [
+        small_fall_and_large_rise,
+        grading_levels_off,
+        layers_from_the_top,
+        transport_shifts_to_the_large,
+        small_grains_fastest,
+        hiding_follows_egiazaroff,
+        excursions_within_the_domain,
+    ];
+    claims.iter().filter_map(|claim| claim(&Runs(runs), e)).collect()
+}
+
+/// The members a claim is judged over, and what every claim asks of them.
+struct Runs<'a>(&'a [Run]);
+
+impl Runs<'_> {
+    /// The class names, and the smallest and largest class.
+    fn classes(&self) -> (&[String], usize, usize) {
+        let names = &self.0[0].names;
+        (names, 0, names.len() - 1)
+    }
+
+    /// `f` of each member.
+    fn every(&self, f: &dyn Fn(usize) -> f64) -> Vec<f64> {
+        (0..self.0.len()).map(f).collect()
+    }
+
+    /// Whether every member ran into the fully developed stage (t/T ≥ 1.5).
+    fn developed(&self) -> bool {
+        self.0.iter().all(|r| r.reached() > 1.5)
+    }
+}
+
+/// Fig. 5: by t/T ≈ 1 the small grains' centroid has fallen and the large grains' risen.
+fn small_fall_and_large_rise(runs: &Runs, e: &Evidence) -> Option<Observation> {
+    let (names, small, large) = runs.classes();
+    let rise1 = |c: usize| runs.every(&|m| e.rises[m][c].0);
+    Some(judged(
         "By t/T ≈ 1 the small grains' centroid has fallen and the large grains' risen",
         format!("rise at t/T = 1: {}", per_class(names, rise1, " d")),
         &[
@@ -1985,31 +2018,42 @@ fn observe(runs: &[Run], e: &Evidence) -> Vec<Observation> {
             Test::mean(rise1(large)),
         ],
         "fig5_centroid_rise.png",
-    ));
-    let developed = runs.iter().all(|r| r.reached() > 1.5);
-    if developed {
-        let first_period = |c: usize| every(&|m| e.rises[m][c].0.abs());
-        let second_period = |c: usize| every(&|m| (e.rises[m][c].1 - e.rises[m][c].0).abs());
-        let diff = |c: usize| minus(&first_period(c), &second_period(c));
-        out.push(judged(
-            "The grading develops within the first period, then levels off",
-            format!(
-                "size of the rise in period 1 less that of its change in period 2: {} {}, {} {}",
-                names[small],
-                pm(&diff(small), " d"),
-                names[large],
-                pm(&diff(large), " d")
-            ),
-            &[Test::mean(diff(small)), Test::mean(diff(large))],
-            "fig5_centroid_rise.png",
-        ));
+    ))
+}
+
+/// Fig. 5: the grading develops within the first period, then levels off (runs into the
+/// fully developed stage only).
+fn grading_levels_off(runs: &Runs, e: &Evidence) -> Option<Observation> {
+    if !runs.developed() {
+        return None;
     }
-    let share = |c: usize| every(&|m| e.layers[m].share_change[c]);
-    let centroid = |c: usize| every(&|m| e.layers[m].rise[c]);
+    let (names, small, large) = runs.classes();
+    let first_period = |c: usize| runs.every(&|m| e.rises[m][c].0.abs());
+    let second_period = |c: usize| runs.every(&|m| (e.rises[m][c].1 - e.rises[m][c].0).abs());
+    let diff = |c: usize| minus(&first_period(c), &second_period(c));
+    Some(judged(
+        "The grading develops within the first period, then levels off",
+        format!(
+            "size of the rise in period 1 less that of its change in period 2: {} {}, {} {}",
+            names[small],
+            pm(&diff(small), " d"),
+            names[large],
+            pm(&diff(large), " d")
+        ),
+        &[Test::mean(diff(small)), Test::mean(diff(large))],
+        "fig5_centroid_rise.png",
+    ))
+}
+
+/// Fig. 12: in the fully developed stage the layers are, from the top, large, middle, small.
+fn layers_from_the_top(runs: &Runs, e: &Evidence) -> Option<Observation> {
+    let (names, small, large) = runs.classes();
+    let share = |c: usize| runs.every(&|m| e.layers[m].share_change[c]);
+    let centroid = |c: usize| runs.every(&|m| e.layers[m].rise[c]);
     let gap = |a: usize, b: usize| minus(&centroid(a), &centroid(b));
     let middle = names.len() / 2;
-    let stage = STAGES[first.last_stage()];
-    out.push(judged(
+    let stage = STAGES[runs.0[0].last_stage()];
+    Some(judged(
         "In the fully developed stage the layers are, from the top, large, middle, small",
         format!(
             "in the {stage} stage against t = 0: share of the top layers {}; centroid rise {}",
@@ -2023,83 +2067,104 @@ fn observe(runs: &[Run], e: &Evidence) -> Vec<Observation> {
             Test::mean(gap(middle, small)),
         ],
         "fig12_concentration.png",
-    ));
-    if developed {
-        let q = |c: usize, stage: usize| every(&|m| e.transport[m][c].q[stage]);
-        let fall = minus(&q(small, 0), &q(small, 1));
-        let rise = minus(&q(large, 1), &q(large, 0));
-        out.push(judged(
-            "The small class's transport rate falls from the developing to the fully developed stage, the large class's rises",
-            format!(
-                "half-period mean q, stage 1 less stage 2: {} {} m²/s; stage 2 less stage 1: {} {} m²/s",
-                names[small],
-                pm(&fall.iter().map(|v| v * 1e6).collect::<Vec<_>>(), " × 10⁻⁶"),
-                names[large],
-                pm(&rise.iter().map(|v| v * 1e6).collect::<Vec<_>>(), " × 10⁻⁶")
-            ),
-            &[Test::mean(fall), Test::mean(rise)],
-            "fig13_transport.png",
-        ));
+    ))
+}
+
+/// Fig. 13: the small class's transport rate falls from the developing to the fully
+/// developed stage, the large class's rises (runs into the fully developed stage only).
+fn transport_shifts_to_the_large(runs: &Runs, e: &Evidence) -> Option<Observation> {
+    if !runs.developed() {
+        return None;
     }
+    let (names, small, large) = runs.classes();
+    let q = |c: usize, stage: usize| runs.every(&|m| e.transport[m][c].q[stage]);
+    let fall = minus(&q(small, 0), &q(small, 1));
+    let rise = minus(&q(large, 1), &q(large, 0));
+    Some(judged(
+        "The small class's transport rate falls from the developing to the fully developed stage, the large class's rises",
+        format!(
+            "half-period mean q, stage 1 less stage 2: {} {} m²/s; stage 2 less stage 1: {} {} m²/s",
+            names[small],
+            pm(&fall.iter().map(|v| v * 1e6).collect::<Vec<_>>(), " × 10⁻⁶"),
+            names[large],
+            pm(&rise.iter().map(|v| v * 1e6).collect::<Vec<_>>(), " × 10⁻⁶")
+        ),
+        &[Test::mean(fall), Test::mean(rise)],
+        "fig13_transport.png",
+    ))
+}
+
+/// Fig. 9: the small grains move fastest in the accelerating phase.
+fn small_grains_fastest(runs: &Runs, e: &Evidence) -> Option<Observation> {
     let lead: Vec<f64> = e.fastest.iter().map(|v| v.unwrap_or(f64::NAN)).collect();
-    out.push(judged(
+    Some(judged(
         "The small grains move fastest in the accelerating phase",
         format!(
             "wall layer, developing stage, φ = 2π/8: u_small less the faster other class at the same heights {} m/s \
              ({} of {} run(s) with heights all classes share)",
             pm(&lead, ""),
             lead.iter().filter(|v| v.is_finite()).count(),
-            runs.len()
+            runs.0.len()
         ),
         &[Test::mean(lead.clone())],
         "fig9_velocity_developing.png",
-    ));
-    if let Some(worst) = e.onset {
-        out.push(judged(
-            "The critical Shields number of each class follows Egiazaroff's hiding curve (Fig. 6)",
-            format!(
-                "largest factor off Egiazaroff's curve over the classes {}",
-                pm(worst, "")
-            ),
-            &[Test::mean(
-                worst.iter().map(|w| first.case.post.hiding_factor - w).collect(),
-            )],
-            "fig6_onset.png",
-        ));
-    }
+    ))
+}
+
+/// Fig. 6: the critical Shields number of each class follows Egiazaroff's hiding curve
+/// (where the runs' onsets could be measured).
+fn hiding_follows_egiazaroff(runs: &Runs, e: &Evidence) -> Option<Observation> {
+    let worst = e.onset.as_ref()?;
+    Some(judged(
+        "The critical Shields number of each class follows Egiazaroff's hiding curve (Fig. 6)",
+        format!(
+            "largest factor off Egiazaroff's curve over the classes {}",
+            pm(worst, "")
+        ),
+        &[Test::mean(
+            worst.iter().map(|w| runs.0[0].case.post.hiding_factor - w).collect(),
+        )],
+        "fig6_onset.png",
+    ))
+}
+
+/// Figs. 7, 8: the largest excursion of a top-layer grain in a half period stays within the
+/// domain length L (where a run has one), unreliable where the snapshots are too far apart.
+fn excursions_within_the_domain(runs: &Runs, e: &Evidence) -> Option<Observation> {
+    let first = &runs.0[0];
     let found: Vec<f64> = e.excursions.iter().filter_map(|v| *v).collect();
-    if !found.is_empty() {
-        let spacing = first
-            .snapshots
-            .windows(2)
-            .map(|p| p[1].header.time - p[0].header.time)
-            .fold(0.0, f64::max);
-        let aliased = first.u_max * spacing > 0.5 * first.case.domain.length;
-        let largest = found.iter().copied().fold(0.0, f64::max);
-        let shown = if aliased {
-            format!(
-                "largest excursion {largest:.2} L, unreliable: snapshots {spacing:.3} s apart let a grain at U_max move \
-                 more than L/2 between them (coupling.output_interval ≤ {:.3} s resolves it)",
-                0.5 * first.case.domain.length / first.u_max
-            )
-        } else {
-            format!(
-                "largest excursion {largest:.2} L over {} run(s) (L = {} m)",
-                found.len(),
-                first.case.domain.length
-            )
-        };
-        out.push(judged(
-            "The largest excursion of a top-layer grain in a half period stays within the domain length L",
-            shown,
-            &[Test {
-                values: found.iter().map(|v| 1.0 - v).collect(),
-                rule: Rule::Every,
-            }],
-            "fig7_8_views_t1T.png",
-        ));
+    if found.is_empty() {
+        return None;
     }
-    out
+    let spacing = first
+        .snapshots
+        .windows(2)
+        .map(|p| p[1].header.time - p[0].header.time)
+        .fold(0.0, f64::max);
+    let aliased = first.u_max * spacing > 0.5 * first.case.domain.length;
+    let largest = found.iter().copied().fold(0.0, f64::max);
+    let shown = if aliased {
+        format!(
+            "largest excursion {largest:.2} L, unreliable: snapshots {spacing:.3} s apart let a grain at U_max move \
+             more than L/2 between them (coupling.output_interval ≤ {:.3} s resolves it)",
+            0.5 * first.case.domain.length / first.u_max
+        )
+    } else {
+        format!(
+            "largest excursion {largest:.2} L over {} run(s) (L = {} m)",
+            found.len(),
+            first.case.domain.length
+        )
+    };
+    Some(judged(
+        "The largest excursion of a top-layer grain in a half period stays within the domain length L",
+        shown,
+        &[Test {
+            values: found.iter().map(|v| 1.0 - v).collect(),
+            rule: Rule::Every,
+        }],
+        "fig7_8_views_t1T.png",
+    ))
 }
 
 fn report(runs: &[Run], record: Option<&ensemble::Record>, observations: &[Observation], files: &[String]) -> String {
