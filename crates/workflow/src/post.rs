@@ -2167,48 +2167,65 @@ fn excursions_within_the_domain(runs: &Runs, e: &Evidence) -> Option<Observation
     ))
 }
 
+/// The reproduction report (report.md): who ran, the scene and its flow, the paper's
+/// observations against the runs', what the runs could not judge, the force budget and the
+/// files, each section its own function.
 fn report(runs: &[Run], record: Option<&ensemble::Record>, observations: &[Observation], files: &[String]) -> String {
+    [
+        scene(runs, record),
+        observations_table(observations),
+        caveats(runs),
+        runs[0]
+            .budget
+            .as_deref()
+            .map_or(String::new(), |b| budget_table(&runs[0].label, b)),
+        file_list(files),
+    ]
+    .concat()
+}
+
+/// Who made the figures: an ensemble's members (and those that stopped, with their error),
+/// or one run, with what one run can tell.
+fn who_ran(runs: &[Run], record: Option<&ensemble::Record>) -> String {
+    let Some(rec) = record else {
+        return "One run: a verdict below is the sign of one sample of a chaotic bed, which cannot tell sorting from \
+                noise; `sheetflow ensemble CASE --members N` gives the spread to judge against."
+            .to_string();
+    };
+    let mut text = format!(
+        "An ensemble of {} members that differ only in their seeds (bed and fluctuation); {} finished and \
+         make every figure and number below.",
+        rec.members.len(),
+        runs.len()
+    );
+    for m in rec.members.iter().filter(|m| m.state == ensemble::State::Failed) {
+        let _ = write!(
+            text,
+            " Member {:02} (bed seed {}, fluctuation seed {}) stopped: {}.",
+            m.number,
+            m.bed_seed,
+            m.coupling_seed,
+            m.error.as_deref().unwrap_or("no error line in its log")
+        );
+    }
+    text
+}
+
+/// The report's title and its first paragraphs: who ran, the grains, flume and flow, and
+/// the flow's Shields number and own figures ([`flow_figures`]).
+fn scene(runs: &[Run], record: Option<&ensemble::Record>) -> String {
     let r = &runs[0];
     let s = r.case.grains.density / r.case.fluid.density;
     let fw = tanaka_thu(r);
     let shields = 0.5 * fw * r.u_max * r.u_max / ((s - 1.0) * r.case.domain.gravity * r.dm);
     let grains = r.snapshots[0].header.particles;
-    let flow = flow_figures(runs);
-    let who = match record {
-        Some(rec) => {
-            let failed: Vec<&ensemble::Member> = rec
-                .members
-                .iter()
-                .filter(|m| m.state == ensemble::State::Failed)
-                .collect();
-            let mut text = format!(
-                "An ensemble of {} members that differ only in their seeds (bed and fluctuation); {} finished and \
-                 make every figure and number below.",
-                rec.members.len(),
-                runs.len()
-            );
-            for m in failed {
-                let _ = write!(
-                    text,
-                    " Member {:02} (bed seed {}, fluctuation seed {}) stopped: {}.",
-                    m.number,
-                    m.bed_seed,
-                    m.coupling_seed,
-                    m.error.as_deref().unwrap_or("no error line in its log")
-                );
-            }
-            text
-        }
-        None => "One run: a verdict below is the sign of one sample of a chaotic bed, which cannot tell sorting from \
-                 noise; `sheetflow ensemble CASE --members N` gives the spread to judge against."
-            .to_string(),
-    };
-    let mut md = format!(
-        "# Reproduction report: {}\n\n{who}\n\n{grains} grains ({}), flume L = {} m × W = {} m, T = {} s, U_max = {} m/s, \
+    format!(
+        "# Reproduction report: {}\n\n{}\n\n{grains} grains ({}), flume L = {} m × W = {} m, T = {} s, U_max = {} m/s, \
          {:.2} periods run, {} snapshots a run; heights are y/d from the initial bed surface, d = d₁ = {} mm.\n\n\
          Shields number of the flow (Tanaka & Thu's f_w = {fw:.4} for k_s = d_m = {} m): Ψ = {shields:.3}, against \
-         the paper's 0.27.{flow}\n\n",
+         the paper's 0.27.{}\n\n",
         record.map_or(r.case.name(), |rec| rec.case.as_str()),
+        who_ran(runs, record),
         r.names
             .iter()
             .zip(&r.diameters)
@@ -2223,8 +2240,13 @@ fn report(runs: &[Run], record: Option<&ensemble::Record>, observations: &[Obser
         r.snapshots.len(),
         r.d * 1000.0,
         r.dm,
-    );
-    md.push_str(
+        flow_figures(runs),
+    )
+}
+
+/// The table of the paper's observations against the runs', with how a match is judged.
+fn observations_table(observations: &[Observation]) -> String {
+    let mut md = String::from(
         "Each observation is a set of inequalities computed per run. With several runs it matches when each holds by more \
          than two standard errors of the runs' mean (the numbers are mean ± standard error); the excursion check is a \
          bound and must hold in every run.\n\n",
@@ -2240,6 +2262,13 @@ fn report(runs: &[Run], record: Option<&ensemble::Record>, observations: &[Obser
             c = o.chart
         );
     }
+    md
+}
+
+/// What the runs could not judge: stages not reached, the onset of motion without the data
+/// it needs.
+fn caveats(runs: &[Run]) -> String {
+    let mut md = String::new();
     if runs.iter().any(|r| r.reached() < 1.5) {
         md.push_str(
             "\nNot every run reached the fully developed stage (t/T > 1): the layering is judged on the last stage \
@@ -2252,30 +2281,37 @@ fn report(runs: &[Run], record: Option<&ensemble::Record>, observations: &[Obser
              this version with coupling.fluid = \"builtin\"); these runs have no onset of motion to show.\n",
         );
     }
-    if let Some(classes) = &r.budget {
-        let _ = write!(
-            md,
-            "\n## Force budget ({})\n\nMean magnitude of each force term per grain over the run's series samples, over \
-             the class's buoyant weight (the torque over weight × radius); terms the case has off are estimated and \
-             marked (off).\n\n| term |",
-            r.label
-        );
-        for c in classes {
-            let _ = write!(md, " {} |", c.class);
-        }
-        md.push_str("\n| --- |");
-        md.push_str(&" ---: |".repeat(classes.len()));
-        md.push('\n');
-        for (t, term) in classes[0].terms.iter().enumerate() {
-            let off = if term.active { "" } else { " (off)" };
-            let _ = write!(md, "| {}{off} |", term.term);
-            for c in classes {
-                let _ = write!(md, " {:.3} |", c.terms.get(t).map_or(f64::NAN, |row| row.of_weight));
-            }
-            md.push('\n');
-        }
+    md
+}
+
+/// The force budget of the run `label`: each term's mean magnitude per grain over the
+/// class's buoyant weight, a column per class.
+fn budget_table(label: &str, classes: &[crate::budget::ClassRow]) -> String {
+    let mut md = format!(
+        "\n## Force budget ({label})\n\nMean magnitude of each force term per grain over the run's series samples, over \
+         the class's buoyant weight (the torque over weight × radius); terms the case has off are estimated and \
+         marked (off).\n\n| term |"
+    );
+    for c in classes {
+        let _ = write!(md, " {} |", c.class);
     }
-    md.push_str("\n## Charts and data\n\n");
+    md.push_str("\n| --- |");
+    md.push_str(&" ---: |".repeat(classes.len()));
+    md.push('\n');
+    for (t, term) in classes[0].terms.iter().enumerate() {
+        let off = if term.active { "" } else { " (off)" };
+        let _ = write!(md, "| {}{off} |", term.term);
+        for c in classes {
+            let _ = write!(md, " {:.3} |", c.terms.get(t).map_or(f64::NAN, |row| row.of_weight));
+        }
+        md.push('\n');
+    }
+    md
+}
+
+/// The report's charts (shown) and data files (linked).
+fn file_list(files: &[String]) -> String {
+    let mut md = String::from("\n## Charts and data\n\n");
     for f in files {
         if f.ends_with(".png") {
             let _ = writeln!(md, "![{f}]({f})");
