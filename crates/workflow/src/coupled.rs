@@ -765,111 +765,190 @@ fn drive<F: FluidSolver + Checkpointed>(
     begin: Begin,
     progress: &Progress,
 ) -> Result<CoupledSummary> {
-    let Begin {
-        start,
-        stored_times,
-        initial_heights,
-        mut force_budget,
-        bottom,
-        surface,
-        print,
-        resume,
-        cells,
-        eddies,
-        peak_overlap,
-        watch,
-    } = begin;
-    coupler.peak_overlap = peak_overlap;
-    let checkpoint_path = out.join("checkpoint.json");
-    coupler.trace = watch.map(|(_, grains)| Trace::new(grains));
-    if let (Some(stored), Some(fluctuation)) = (eddies, coupler.settings().fluctuation.as_ref()) {
-        let grains = coupler.world.state().position.len();
-        let restored = Eddies::restore(fluctuation, stored.number, stored.ends)
-            .filter(|e| e.numbers().len() == grains)
-            .with_context(|| {
-                format!(
-                    "{}: its eddies are not one per grain: start the run again without --resume",
-                    checkpoint_path.display()
-                )
-            })?;
-        coupler.restore_eddies(restored);
+    let mut recorder = Recorder::restore(case, out, &plan, &mut coupler, begin)?;
+    if !recorder.resume {
+        recorder.first_outputs(&mut coupler)?;
     }
-    coupler.times = StageTimes {
-        dem: stored_times.dem,
-        fluid: stored_times.fluid,
-        exchange: stored_times.exchange,
-    };
-    let mut output_seconds = stored_times.output;
-    let names: Vec<String> = coupler.world.classes().iter().map(|c| c.name.clone()).collect();
-    let checkpoint = |coupler: &Coupler<F>, output_seconds: f64, budget: &ForceBudget| {
-        let stored = StoredRun {
-            print: &print,
-            bottom,
-            surface,
-            output_seconds,
-            initial_heights: &initial_heights,
-            budget,
-        };
-        save_checkpoint(&checkpoint_path, coupler, case, out, &stored)
-    };
-    if !resume {
-        let t = Instant::now();
-        write_outputs(out, &coupler, &plan, &names, &initial_heights, case, true)?;
-        coupler.sample_budget(&mut force_budget);
-        output_seconds += t.elapsed().as_secs_f64();
-        // A run that stops before its first checkpoint can still be replayed from here.
-        checkpoint(&coupler, output_seconds, &force_budget)?;
-    }
-    let total = plan.exchanges as f64 * plan.interval;
-    let bar = progress.bar(&format!("coupled run, {} grains", coupler.world.state().len()), total);
-    let started = Instant::now();
-    let first_step = coupler.world.steps();
-    while coupler.exchange() < plan.exchanges {
-        if let Err(e) = coupler.exchange_step() {
-            return Err(stopped(case, out, &mut coupler, &checkpoint_path, e));
-        }
-        let e = coupler.exchange();
-        let t = Instant::now();
-        if e.is_multiple_of(plan.series_every) || e.is_multiple_of(plan.output_every) {
-            write_outputs(out, &coupler, &plan, &names, &initial_heights, case, false)?;
-        }
-        if e.is_multiple_of(plan.series_every) {
-            coupler.sample_budget(&mut force_budget);
-        }
-        output_seconds += t.elapsed().as_secs_f64();
-        if e.is_multiple_of(plan.checkpoint_every) || e == plan.exchanges {
-            checkpoint(&coupler, output_seconds, &force_budget)?;
-        }
-        let steps = coupler.world.steps() - first_step;
-        let rate = steps as f64 / started.elapsed().as_secs_f64().max(1e-9);
-        bar.update(coupler.world.time(), &format!("{rate:.0} steps/s"));
-        if e.is_multiple_of(plan.output_every) && !progress_is_terminal() {
-            bar.line(&format!(
-                "t = {:.4} s: exchange {e} of {}, {rate:.0} DEM steps/s",
-                coupler.world.time(),
-                plan.exchanges
-            ));
-        }
-    }
+    recorder.run(&mut coupler, progress)?;
     coupler.fluid.finish()?;
-    bar.finish("coupled run done");
-    let summary = summarize(
-        case,
-        out,
-        &plan,
-        &coupler,
-        Tally {
-            start: resume.then_some(start),
-            bottom,
-            cells,
-            output_seconds,
-            initial_heights: &initial_heights,
-            names: &names,
-            force_budget: &force_budget,
-        },
-    );
+    let summary = recorder.summarize(&coupler);
     crate::run_dir::write_summary(out, &summary)?;
     Ok(summary)
+}
+
+/// What a coupled run keeps beside its coupler to write its outputs, checkpoints and
+/// summary: the case, the folder and the schedule, what placed the column, the classes'
+/// names and initial heights, the output wall time so far (s) and the force budget's sums.
+struct Recorder<'a> {
+    case: &'a Case,
+    out: &'a Path,
+    plan: &'a Schedule,
+    checkpoint_path: PathBuf,
+    start: u64,
+    resume: bool,
+    print: String,
+    bottom: f64,
+    surface: f64,
+    cells: usize,
+    names: Vec<String>,
+    initial_heights: Vec<f64>,
+    output_seconds: f64,
+    force_budget: ForceBudget,
+}
+
+impl<'a> Recorder<'a> {
+    /// Puts what `begin` stored of a run back into `coupler` (its largest overlap, the
+    /// followed grains, the eddies of a resumed run, the stage times) and keeps the rest.
+    fn restore<F: FluidSolver + Checkpointed>(
+        case: &'a Case,
+        out: &'a Path,
+        plan: &'a Schedule,
+        coupler: &mut Coupler<F>,
+        begin: Begin,
+    ) -> Result<Self> {
+        let checkpoint_path = out.join("checkpoint.json");
+        coupler.peak_overlap = begin.peak_overlap;
+        coupler.trace = begin.watch.map(|(_, grains)| Trace::new(grains));
+        if let (Some(stored), Some(fluctuation)) = (begin.eddies, coupler.settings().fluctuation.as_ref()) {
+            let grains = coupler.world.state().position.len();
+            let restored = Eddies::restore(fluctuation, stored.number, stored.ends)
+                .filter(|e| e.numbers().len() == grains)
+                .with_context(|| {
+                    format!(
+                        "{}: its eddies are not one per grain: start the run again without --resume",
+                        checkpoint_path.display()
+                    )
+                })?;
+            coupler.restore_eddies(restored);
+        }
+        let stored = begin.stored_times;
+        coupler.times = StageTimes {
+            dem: stored.dem,
+            fluid: stored.fluid,
+            exchange: stored.exchange,
+        };
+        Ok(Recorder {
+            case,
+            out,
+            plan,
+            checkpoint_path,
+            start: begin.start,
+            resume: begin.resume,
+            print: begin.print,
+            bottom: begin.bottom,
+            surface: begin.surface,
+            cells: begin.cells,
+            names: coupler.world.classes().iter().map(|c| c.name.clone()).collect(),
+            initial_heights: begin.initial_heights,
+            output_seconds: stored.output,
+            force_budget: begin.force_budget,
+        })
+    }
+
+    /// A fresh run's outputs at t = 0 and its first checkpoint, from which a run that stops
+    /// before its first regular checkpoint can still be replayed.
+    fn first_outputs<F: FluidSolver + Checkpointed>(&mut self, coupler: &mut Coupler<F>) -> Result<()> {
+        let t = Instant::now();
+        write_outputs(
+            self.out,
+            coupler,
+            self.plan,
+            &self.names,
+            &self.initial_heights,
+            self.case,
+            true,
+        )?;
+        coupler.sample_budget(&mut self.force_budget);
+        self.output_seconds += t.elapsed().as_secs_f64();
+        self.checkpoint(coupler)
+    }
+
+    /// The exchanges to the end of the schedule, each followed by the outputs, budget
+    /// samples and checkpoint it is due, with the progress shown; a failing exchange stops
+    /// the run with its error ([`stopped`]).
+    fn run<F: FluidSolver + Checkpointed>(&mut self, coupler: &mut Coupler<F>, progress: &Progress) -> Result<()> {
+        let plan = self.plan;
+        let total = plan.exchanges as f64 * plan.interval;
+        let bar = progress.bar(&format!("coupled run, {} grains", coupler.world.state().len()), total);
+        let started = Instant::now();
+        let first_step = coupler.world.steps();
+        while coupler.exchange() < plan.exchanges {
+            if let Err(e) = coupler.exchange_step() {
+                return Err(stopped(self.case, self.out, coupler, &self.checkpoint_path, e));
+            }
+            self.after_exchange(coupler)?;
+            let e = coupler.exchange();
+            let steps = coupler.world.steps() - first_step;
+            let rate = steps as f64 / started.elapsed().as_secs_f64().max(1e-9);
+            bar.update(coupler.world.time(), &format!("{rate:.0} steps/s"));
+            if e.is_multiple_of(plan.output_every) && !progress_is_terminal() {
+                bar.line(&format!(
+                    "t = {:.4} s: exchange {e} of {}, {rate:.0} DEM steps/s",
+                    coupler.world.time(),
+                    plan.exchanges
+                ));
+            }
+        }
+        bar.finish("coupled run done");
+        Ok(())
+    }
+
+    /// The outputs, budget sample and checkpoint due after the coupler's latest exchange.
+    fn after_exchange<F: FluidSolver + Checkpointed>(&mut self, coupler: &mut Coupler<F>) -> Result<()> {
+        let (plan, e) = (self.plan, coupler.exchange());
+        let t = Instant::now();
+        if e.is_multiple_of(plan.series_every) || e.is_multiple_of(plan.output_every) {
+            write_outputs(
+                self.out,
+                coupler,
+                plan,
+                &self.names,
+                &self.initial_heights,
+                self.case,
+                false,
+            )?;
+        }
+        if e.is_multiple_of(plan.series_every) {
+            coupler.sample_budget(&mut self.force_budget);
+        }
+        self.output_seconds += t.elapsed().as_secs_f64();
+        if e.is_multiple_of(plan.checkpoint_every) || e == plan.exchanges {
+            self.checkpoint(coupler)?;
+        }
+        Ok(())
+    }
+
+    /// Saves the run's checkpoint.
+    fn checkpoint<F: FluidSolver + Checkpointed>(&self, coupler: &Coupler<F>) -> Result<()> {
+        let stored = StoredRun {
+            print: &self.print,
+            bottom: self.bottom,
+            surface: self.surface,
+            output_seconds: self.output_seconds,
+            initial_heights: &self.initial_heights,
+            budget: &self.force_budget,
+        };
+        save_checkpoint(&self.checkpoint_path, coupler, self.case, self.out, &stored)
+    }
+
+    /// The finished run's summary ([`summarize`]).
+    fn summarize<F: FluidSolver>(&self, coupler: &Coupler<F>) -> CoupledSummary {
+        summarize(
+            self.case,
+            self.out,
+            self.plan,
+            coupler,
+            Tally {
+                start: self.resume.then_some(self.start),
+                bottom: self.bottom,
+                cells: self.cells,
+                output_seconds: self.output_seconds,
+                initial_heights: &self.initial_heights,
+                names: &self.names,
+                force_budget: &self.force_budget,
+            },
+        )
+    }
 }
 
 /// What a finished run tallied besides its coupler: where it resumed from (if it did), the
