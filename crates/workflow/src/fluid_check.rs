@@ -581,6 +581,33 @@ fn draw_oscillatory(
     data: Option<&Measurements>,
     rho: f64,
 ) -> Result<Vec<String>> {
+    let (profile_panels, k_panels) = phase_panels(flow, c, exact, data);
+    let mut written = Vec::new();
+    charts::draw(&out.join("profiles.png"), &profile_panels, 4, (420, 380))?;
+    written.push("profiles.png".to_string());
+    if !k_panels.is_empty() {
+        charts::draw(&out.join("k.png"), &k_panels, 4, (420, 380))?;
+        written.push("k.png".to_string());
+    }
+    charts::draw(
+        &out.join("shear.png"),
+        &[shear_panel(flow, c, data, rho)],
+        1,
+        (900, 500),
+    )?;
+    written.push("shear.png".to_string());
+    Ok(written)
+}
+
+/// Per compared phase of the last period, the panel of u (both models, Stokes' solution
+/// where `exact` is given, the measurements where `data` has that phase) and, where
+/// OpenFOAM solved k, the panel of k.
+fn phase_panels(
+    flow: &FlowSpec,
+    c: &Comparison,
+    exact: Option<&dyn Fn(f64, f64) -> f64>,
+    data: Option<&Measurements>,
+) -> (Vec<Panel>, Vec<Panel>) {
     let last = (flow.periods - 1) as f64 * flow.period;
     let mut profile_panels = Vec::new();
     let mut k_panels = Vec::new();
@@ -630,13 +657,13 @@ fn draw_oscillatory(
             });
         }
     }
-    let mut written = Vec::new();
-    charts::draw(&out.join("profiles.png"), &profile_panels, 4, (420, 380))?;
-    written.push("profiles.png".to_string());
-    if !k_panels.is_empty() {
-        charts::draw(&out.join("k.png"), &k_panels, 4, (420, 380))?;
-        written.push("k.png".to_string());
-    }
+    (profile_panels, k_panels)
+}
+
+/// The bed shear stress over the last period (Pa; its magnitude where measurements, which
+/// are magnitudes, are drawn beside it): both models and the measurements.
+fn shear_panel(flow: &FlowSpec, c: &Comparison, data: Option<&Measurements>, rho: f64) -> Panel {
+    let last = (flow.periods - 1) as f64 * flow.period;
     let phase = |t: f64| 360.0 * (t - last) / flow.period;
     let magnitude = data.is_some();
     let tau = |v: f64| if magnitude { rho * v.abs() } else { rho * v };
@@ -673,16 +700,13 @@ fn draw_oscillatory(
             2,
         ));
     }
-    let panel = Panel {
+    Panel {
         title: "bed shear stress over the last period".into(),
         x_label: "ωt (degrees)".into(),
         y_label: if magnitude { "|τ_b| (Pa)" } else { "τ_b (Pa)" }.into(),
         series,
         ..Panel::default()
-    };
-    charts::draw(&out.join("shear.png"), &[panel], 1, (900, 500))?;
-    written.push("shear.png".to_string());
-    Ok(written)
+    }
 }
 
 /// The built-in half channel at `bulk` (m/s), run to a steady state.
