@@ -815,14 +815,28 @@ impl Column {
     /// Implicit Euler for ε and then k (with the new ε), production explicit, sinks
     /// implicit; then the wall viscosity from the new k (OpenFOAM's `kEpsilon::correct`).
     fn step_k_epsilon(&mut self, dt: f64, w: &mut Work) {
+        self.production(w);
+        let nu_t = std::mem::take(&mut w.nu_t);
+        self.grain_sources(&nu_t, w);
+        self.assemble_epsilon(dt, &nu_t, w);
+        w.solve();
+        std::mem::swap(&mut w.next, &mut w.rhs);
+        self.assemble_k(dt, &nu_t, w);
+        w.solve();
+        w.nu_t = nu_t;
+        std::mem::swap(&mut self.eps, &mut w.next);
+        std::mem::swap(&mut self.k, &mut w.rhs);
+        self.update_wall_nut();
+    }
+
+    /// The production of k in each cell into `w.production`: the wall function's τ u*/(κ y)
+    /// in the first cell, ν_t (∂u/∂y)² above it with Gauss-linear cell gradients (face values
+    /// by linear interpolation, no slip at the bed, the cell's own value at the symmetry top).
+    fn production(&self, w: &mut Work) {
         let n = self.grid.len();
-        let cst = self.constants;
         let g = &self.grid;
-        let y = &g.centres;
         let us = self.u_star();
         let tau = self.wall_shear().abs();
-        // Gauss-linear cell gradients: face values by linear interpolation, no slip at the
-        // bed, the cell's own value at the symmetry top.
         let face_u = |f: usize| -> f64 {
             if f == 0 {
                 0.0
@@ -835,42 +849,59 @@ impl Column {
         };
         for i in 0..n {
             w.production[i] = if i == 0 {
-                tau * us / (cst.kappa * y[0])
+                tau * us / (self.constants.kappa * g.centres[0])
             } else {
                 let dudy = (face_u(i + 1) - face_u(i)) / g.width(i);
                 w.nu_t[i] * dudy * dudy
             };
         }
-        let nu_t = std::mem::take(&mut w.nu_t);
-        // The fluid fraction at a face, linear between the cells (exactly 1 without grains).
+    }
+
+    /// The fluid fraction at face `j` (between cells j and j + 1), linear between the cells
+    /// (exactly 1 without grains).
+    fn face_alpha(&self, j: usize) -> f64 {
         let alpha = &self.fluid_fraction;
-        let face_alpha = |j: usize| alpha[j + 1] + g.face_weight(j) * (alpha[j] - alpha[j + 1]);
-        let face_d = |j: usize, sigma: f64| {
-            let wt = g.face_weight(j);
-            (self.viscosity + (wt * nu_t[j] + (1.0 - wt) * nu_t[j + 1]) / sigma) * face_alpha(j)
-        };
-        // the grains' drag on the turbulence, per unit fluid volume, from the current k and ε
+        alpha[j + 1] + self.grid.face_weight(j) * (alpha[j] - alpha[j + 1])
+    }
+
+    /// The diffusivity α(ν + ν_t/σ) at face `j`, with the eddy viscosity `nu_t` of the cells.
+    fn face_diffusivity(&self, nu_t: &[f64], j: usize, sigma: f64) -> f64 {
+        let wt = self.grid.face_weight(j);
+        (self.viscosity + (wt * nu_t[j] + (1.0 - wt) * nu_t[j + 1]) / sigma) * self.face_alpha(j)
+    }
+
+    /// What the grains do to the turbulence, per unit fluid volume, from the current k and ε:
+    /// their drag's sink into `w.drag_sink`, and (unless the stratification is ignored, where
+    /// it is left at zero and not computed) the suspension's buoyancy flux into `w.buoyancy`,
+    /// from each cell's face fractions (the cell's own at the bed wall and at the top).
+    fn grain_sources(&self, nu_t: &[f64], w: &mut Work) {
+        let n = self.grid.len();
+        let alpha = &self.fluid_fraction;
         let drag = self.drag_turbulence;
         for (i, sink) in w.drag_sink.iter_mut().enumerate() {
             *sink = drag.rate(alpha[i], self.k[i], self.eps[i], self.source_implicit[i]) / alpha[i];
         }
-        // the suspension's buoyancy flux per unit fluid volume, from the cell's face fractions
-        // (the cell's own at the bed wall and at the top)
         let face_fraction = |f: usize| {
             if f == 0 || f == n {
                 alpha[f.min(n - 1)]
             } else {
-                face_alpha(f - 1)
+                self.face_alpha(f - 1)
             }
         };
-        // (left at zero, and not computed, where the stratification is ignored)
         if self.stratification != Stratification::Ignored {
             for (i, b) in w.buoyancy.iter_mut().enumerate() {
-                let gradient = (face_fraction(i + 1) - face_fraction(i)) / g.width(i);
+                let gradient = (face_fraction(i + 1) - face_fraction(i)) / self.grid.width(i);
                 *b = self.stratification.flux(nu_t[i], gradient) / alpha[i];
             }
         }
-        // ε, the first cell fixed by the wall function from the current k
+    }
+
+    /// The implicit system of ε over `dt` into `w`'s tridiagonal (the first cell fixed by the
+    /// wall function from the current k); the buoyancy flux implicit where it is a sink,
+    /// explicit where a source.
+    fn assemble_epsilon(&self, dt: f64, nu_t: &[f64], w: &mut Work) {
+        let n = self.grid.len();
+        let (cst, g, y, alpha) = (self.constants, &self.grid, &self.grid.centres, &self.fluid_fraction);
         for i in 0..n {
             if i == 0 {
                 w.a[0] = 0.0;
@@ -879,9 +910,9 @@ impl Column {
                 w.rhs[0] = cst.c_mu.powf(0.75) * self.k[0].powf(1.5) / (cst.kappa * y[0]);
                 continue;
             }
-            let below = face_d(i - 1, cst.sigma_eps) / (y[i] - y[i - 1]);
+            let below = self.face_diffusivity(nu_t, i - 1, cst.sigma_eps) / (y[i] - y[i - 1]);
             let above = if i + 1 < n {
-                face_d(i, cst.sigma_eps) / (y[i + 1] - y[i])
+                self.face_diffusivity(nu_t, i, cst.sigma_eps) / (y[i + 1] - y[i])
             } else {
                 0.0
             };
@@ -889,24 +920,28 @@ impl Column {
             let ratio = self.eps[i] / self.k[i];
             w.a[i] = -s * below;
             w.c[i] = -s * above;
-            // the buoyancy flux: implicit where it is a sink, explicit where a source
             let (sink_b, source_b) = (w.buoyancy[i].max(0.0), (-w.buoyancy[i]).max(0.0));
             w.b[i] = 1.0
                 + s * (below + above)
                 + dt * (cst.c2 * ratio + DragTurbulence::C3 * w.drag_sink[i] + Stratification::C4 * sink_b / self.k[i]);
             w.rhs[i] = self.eps[i] + dt * cst.c1 * ratio * w.production[i] + dt * ratio * Stratification::C4 * source_b;
         }
-        w.solve();
-        std::mem::swap(&mut w.next, &mut w.rhs);
-        // k, its sink with the new ε
+    }
+
+    /// The implicit system of k over `dt` into `w`'s tridiagonal, its dissipation sink with
+    /// the new ε (in `w.next`); the buoyancy flux implicit where a sink, explicit where a
+    /// source.
+    fn assemble_k(&self, dt: f64, nu_t: &[f64], w: &mut Work) {
+        let n = self.grid.len();
+        let (cst, g, y, alpha) = (self.constants, &self.grid, &self.grid.centres, &self.fluid_fraction);
         for i in 0..n {
             let below = if i == 0 {
                 0.0
             } else {
-                face_d(i - 1, cst.sigma_k) / (y[i] - y[i - 1])
+                self.face_diffusivity(nu_t, i - 1, cst.sigma_k) / (y[i] - y[i - 1])
             };
             let above = if i + 1 < n {
-                face_d(i, cst.sigma_k) / (y[i + 1] - y[i])
+                self.face_diffusivity(nu_t, i, cst.sigma_k) / (y[i + 1] - y[i])
             } else {
                 0.0
             };
@@ -918,11 +953,6 @@ impl Column {
             w.b[i] = 1.0 + s * (below + above) + dt * (sink + w.drag_sink[i] + sink_b / self.k[i]);
             w.rhs[i] = self.k[i] + dt * (w.production[i] + source_b);
         }
-        w.solve();
-        w.nu_t = nu_t;
-        std::mem::swap(&mut self.eps, &mut w.next);
-        std::mem::swap(&mut self.k, &mut w.rhs);
-        self.update_wall_nut();
     }
 }
 
