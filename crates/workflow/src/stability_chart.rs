@@ -18,9 +18,19 @@ use std::path::Path;
 pub fn run(out: &Path) -> Result<Vec<Sweep>> {
     std::fs::create_dir_all(out)?;
     let sweeps = vec![damping_sweep(), mass_ratio_sweep()];
+    let drag = drag_sweep();
+    stability_table(&sweeps, &drag).write(&out.join("stability.csv"))?;
+    let mut panels: Vec<Panel> = sweeps.iter().map(map_panel).collect();
+    panels.push(drag_panel(&drag));
+    charts::draw(&out.join("stability.png"), &panels, 3, (700, 520))?;
+    Ok(sweeps)
+}
+
+/// The table of the map's runs (a row per sweep point) and, as a second section, of the
+/// drag source's growth per exchange.
+fn stability_table(sweeps: &[Sweep], drag: &[DragPoint]) -> Csv {
     let mut csv = Csv::new(["sweep", "x", "dt_over_eq16", "dt_s", "stable", "outcome"]);
-    let mut panels = Vec::new();
-    for s in &sweeps {
+    for s in sweeps {
         for p in &s.points {
             csv.row([
                 s.variable.clone(),
@@ -31,50 +41,14 @@ pub fn run(out: &Path) -> Result<Vec<Sweep>> {
                 p.outcome.clone(),
             ]);
         }
-        let pick = |stable: bool| {
-            s.points
-                .iter()
-                .filter(|p| p.stable == stable)
-                .map(|p| (p.x, p.dt_over_eq16))
-                .collect()
-        };
-        let xs: Vec<f64> = s.bounds.iter().map(|b| b.x).collect();
-        let (x0, x1) = (
-            xs.iter().copied().fold(f64::INFINITY, f64::min),
-            xs.iter().copied().fold(0.0, f64::max),
-        );
-        panels.push(Panel {
-            title: format!("stability against the {}", s.variable),
-            x_label: s.variable.clone(),
-            y_label: "Δt / (2 √(M/k_n)), eq. (16)".into(),
-            series: vec![
-                Series::new("stable run", pick(true), Style::Points, 2),
-                Series::new("unstable run", pick(false), Style::Points, 1),
-                Series::new(
-                    "engine's bound, normal mode",
-                    s.bounds.iter().map(|b| (b.x, b.predicted_normal)).collect(),
-                    Style::Line,
-                    0,
-                ),
-                Series::new(
-                    "engine's bound, all modes (what it allows)",
-                    s.bounds.iter().map(|b| (b.x, b.predicted)).collect(),
-                    Style::LinePoints,
-                    4,
-                ),
-                Series::new("eq. (16)", vec![(x0, 1.0), (x1, 1.0)], Style::Line, 3),
-            ],
-            ..Panel::default()
-        });
     }
-    let drag = drag_sweep();
     csv.section([
         "drag source",
         "exchange_over_relaxation",
         "measured_growth",
         "predicted_growth",
     ]);
-    for d in &drag {
+    for d in drag {
         csv.row([
             d.form.to_string(),
             format!("{:.4}", d.ratio),
@@ -82,13 +56,58 @@ pub fn run(out: &Path) -> Result<Vec<Sweep>> {
             format!("{:.6e}", d.predicted),
         ]);
     }
+    csv
+}
+
+/// One sweep's panel: its stable and unstable runs, the engine's bounds and eq. (16).
+fn map_panel(s: &Sweep) -> Panel {
+    let pick = |stable: bool| {
+        s.points
+            .iter()
+            .filter(|p| p.stable == stable)
+            .map(|p| (p.x, p.dt_over_eq16))
+            .collect()
+    };
+    let xs: Vec<f64> = s.bounds.iter().map(|b| b.x).collect();
+    let (x0, x1) = (
+        xs.iter().copied().fold(f64::INFINITY, f64::min),
+        xs.iter().copied().fold(0.0, f64::max),
+    );
+    Panel {
+        title: format!("stability against the {}", s.variable),
+        x_label: s.variable.clone(),
+        y_label: "Δt / (2 √(M/k_n)), eq. (16)".into(),
+        series: vec![
+            Series::new("stable run", pick(true), Style::Points, 2),
+            Series::new("unstable run", pick(false), Style::Points, 1),
+            Series::new(
+                "engine's bound, normal mode",
+                s.bounds.iter().map(|b| (b.x, b.predicted_normal)).collect(),
+                Style::Line,
+                0,
+            ),
+            Series::new(
+                "engine's bound, all modes (what it allows)",
+                s.bounds.iter().map(|b| (b.x, b.predicted)).collect(),
+                Style::LinePoints,
+                4,
+            ),
+            Series::new("eq. (16)", vec![(x0, 1.0), (x1, 1.0)], Style::Line, 3),
+        ],
+        ..Panel::default()
+    }
+}
+
+/// The drag source's panel: the fluid's growth per exchange, measured and predicted, for
+/// the explicit and the semi-implicit source.
+fn drag_panel(drag: &[DragPoint]) -> Panel {
     let line = |form: &str, f: fn(&DragPoint) -> f64| {
         drag.iter()
             .filter(|d| d.form == form)
             .map(|d| (d.ratio, f(d)))
             .collect()
     };
-    panels.push(Panel {
+    Panel {
         title: "fluid velocity under the grains' drag, growth per exchange".into(),
         x_label: "exchange interval / drag relaxation time (S_i Δt)".into(),
         y_label: "|u(n+1) / u(n)|".into(),
@@ -120,10 +139,7 @@ pub fn run(out: &Path) -> Result<Vec<Sweep>> {
             Series::new("neutral", vec![(0.0, 1.0), (4.0, 1.0)], Style::Line, 3),
         ],
         ..Panel::default()
-    });
-    csv.write(&out.join("stability.csv"))?;
-    charts::draw(&out.join("stability.png"), &panels, 3, (700, 520))?;
-    Ok(sweeps)
+    }
 }
 
 /// One point of the drag sweep.
