@@ -1030,75 +1030,115 @@ fn fluid_fractions(solid: &[f64], base: f64, width: f64) -> Vec<f64> {
 /// ([`fluid_fractions`]), of the settled bed at t = 0 and per stage: what a two-way column
 /// through the bed would see (0.4 or so inside a packed bed, 1 above it).
 fn fluid_fraction_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<()> {
-    let mut csv = Csv::new(["member", "when", "y_over_d", "fluid_fraction"]);
-    // Per moment (t = 0, then each stage): its label and each member's profile.
-    let mut sets: Vec<(String, Members)> = Vec::new();
-    for r in runs {
-        let (base, lowest, n) = layers(r);
-        let w = r.bin() * r.d;
-        let plan = r.case.domain.length * r.width();
-        let mut when: Vec<(String, Vec<&Snapshot>)> = vec![("t = 0 (the settled bed)".into(), vec![&r.snapshots[0]])];
-        for (stage, name) in STAGES.iter().enumerate().take(r.last_stage() + 1) {
-            when.push((format!("{name} stage"), r.in_stage(stage)));
-        }
-        for (k, (label, chosen)) in when.into_iter().enumerate() {
-            let mut solid = vec![0.0; n];
-            for c in 0..r.names.len() {
-                let centres = chosen.iter().flat_map(|s| {
-                    grains_of(r, s)
-                        .filter(|g| g.0 == c)
-                        .map(|g| g.1 - base)
-                        .collect::<Vec<_>>()
-                });
-                let part = layer_concentration(centres, 0.5 * r.diameters[c], w, n, plan, chosen.len());
-                for (a, b) in solid.iter_mut().zip(part) {
-                    *a += b;
-                }
-            }
-            let alpha = fluid_fractions(&solid, base, w);
-            let points: Vec<(f64, f64)> = alpha
-                .iter()
-                .enumerate()
-                .filter(|(_, a)| a.is_finite())
-                .map(|(j, &a)| (bin_centre(lowest + j as i64, r.bin()), a))
-                .collect();
-            for (y, a) in &points {
-                csv.row([r.label.clone(), label.clone(), format!("{y:.3}"), format!("{a:.6e}")]);
-            }
-            if sets.len() <= k {
-                sets.push((label, Vec::new()));
-            }
-            sets[k].1.push(points);
-        }
-    }
+    let profiles: Vec<Vec<(String, Vec<(f64, f64)>)>> = runs.iter().map(member_fluid_fractions).collect();
     // The two-way column's own cells at the first output, where the runs have them.
-    let cells: Members = runs
+    let cells: Vec<(&str, Vec<(f64, f64)>)> = runs
         .iter()
         .filter(|r| !r.column_alpha.is_empty())
         .map(|r| {
-            r.column_alpha
+            let points = r
+                .column_alpha
                 .iter()
                 .map(|&(y, a)| ((y - r.surface) / r.d, a))
-                .collect()
+                .collect();
+            (r.label.as_str(), points)
         })
         .collect();
-    for (r, points) in runs.iter().filter(|r| !r.column_alpha.is_empty()).zip(&cells) {
+    fluid_fraction_table(runs, &profiles, &cells).write(&out.join("fluid_fraction.csv"))?;
+    draw_fluid_fraction(runs, &profiles, &cells, &out.join("fluid_fraction.png"))?;
+    files.extend(["fluid_fraction.csv".into(), "fluid_fraction.png".into()]);
+    Ok(())
+}
+
+/// Member `r`'s fluid fraction against y/d per moment (t = 0, then each stage it reached):
+/// the moment's label and its (y/d, α) points where α is defined.
+fn member_fluid_fractions(r: &Run) -> Vec<(String, Vec<(f64, f64)>)> {
+    let mut moments = Vec::new();
+    let (base, lowest, n) = layers(r);
+    let w = r.bin() * r.d;
+    let plan = r.case.domain.length * r.width();
+    let mut when: Vec<(String, Vec<&Snapshot>)> = vec![("t = 0 (the settled bed)".into(), vec![&r.snapshots[0]])];
+    for (stage, name) in STAGES.iter().enumerate().take(r.last_stage() + 1) {
+        when.push((format!("{name} stage"), r.in_stage(stage)));
+    }
+    for (label, chosen) in when {
+        let mut solid = vec![0.0; n];
+        for c in 0..r.names.len() {
+            let centres = chosen.iter().flat_map(|s| {
+                grains_of(r, s)
+                    .filter(|g| g.0 == c)
+                    .map(|g| g.1 - base)
+                    .collect::<Vec<_>>()
+            });
+            let part = layer_concentration(centres, 0.5 * r.diameters[c], w, n, plan, chosen.len());
+            for (a, b) in solid.iter_mut().zip(part) {
+                *a += b;
+            }
+        }
+        let alpha = fluid_fractions(&solid, base, w);
+        let points: Vec<(f64, f64)> = alpha
+            .iter()
+            .enumerate()
+            .filter(|(_, a)| a.is_finite())
+            .map(|(j, &a)| (bin_centre(lowest + j as i64, r.bin()), a))
+            .collect();
+        moments.push((label, points));
+    }
+    moments
+}
+
+/// The fluid fraction's table: a row per member, moment and layer, then the two-way
+/// column's own cells.
+fn fluid_fraction_table(
+    runs: &[Run],
+    profiles: &[Vec<(String, Vec<(f64, f64)>)>],
+    cells: &[(&str, Vec<(f64, f64)>)],
+) -> Csv {
+    let mut csv = Csv::new(["member", "when", "y_over_d", "fluid_fraction"]);
+    for (r, moments) in runs.iter().zip(profiles) {
+        for (label, points) in moments {
+            for (y, a) in points {
+                csv.row([r.label.clone(), label.clone(), format!("{y:.3}"), format!("{a:.6e}")]);
+            }
+        }
+    }
+    for (label, points) in cells {
         for (y, a) in points {
             csv.row([
-                r.label.clone(),
+                label.to_string(),
                 "two-way column's cells at t = 0".into(),
                 format!("{y:.3}"),
                 format!("{a:.6e}"),
             ]);
         }
     }
-    csv.write(&out.join("fluid_fraction.csv"))?;
+    csv
+}
+
+/// The fluid fraction's chart at `png`: each moment's band over the members, and the first
+/// two-way run's own cells.
+fn draw_fluid_fraction(
+    runs: &[Run],
+    profiles: &[Vec<(String, Vec<(f64, f64)>)>],
+    cells: &[(&str, Vec<(f64, f64)>)],
+    png: &Path,
+) -> Result<()> {
+    // Per moment (t = 0, then each stage): its label and each member's profile.
+    let mut sets: Vec<(String, Members)> = Vec::new();
+    for moments in profiles {
+        for (k, (label, points)) in moments.iter().enumerate() {
+            if sets.len() <= k {
+                sets.push((label.clone(), Vec::new()));
+            }
+            sets[k].1.push(points.clone());
+        }
+    }
     let mut series: Vec<Series> = sets
         .iter()
         .enumerate()
         .flat_map(|(k, (label, data))| band(label, k + 3, &across(data), true, Style::Line))
         .collect();
-    if let Some(first) = cells.first() {
+    if let Some((_, first)) = cells.first() {
         series.push(Series::new(
             "the two-way column's cells at t = 0",
             first.iter().map(|&(y, a)| (a, y)).collect(),
@@ -1113,7 +1153,7 @@ fn fluid_fraction_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) ->
         s.points.retain(|&(_, y)| y <= top);
     }
     charts::draw(
-        &out.join("fluid_fraction.png"),
+        png,
         &[Panel {
             title: format!(
                 "fluid fraction of the bed, from the grains' volume in layers{}",
@@ -1126,9 +1166,7 @@ fn fluid_fraction_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) ->
         }],
         1,
         (700, 600),
-    )?;
-    files.extend(["fluid_fraction.csv".into(), "fluid_fraction.png".into()]);
-    Ok(())
+    )
 }
 
 /// Mean centre height per class of a snapshot, m.
@@ -1512,6 +1550,81 @@ fn flow_figures(runs: &[Run]) -> String {
 /// Fig. 13: half-period mean transport rate of each class against its Shields number, each
 /// member's points, with Madsen & Grant's Φ = 12.5 Ψ³. Returns each member's rates.
 fn transport_rates(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Vec<Vec<Transport>>> {
+    let mut result = Vec::new();
+    let mut rates = Vec::new();
+    for r in runs {
+        let (per_class, rows) = member_rates(r)?;
+        result.push(per_class);
+        rates.extend(rows);
+    }
+    transport_table(&rates).write(&out.join("fig13_transport.csv"))?;
+    draw_transport(runs.len(), &rates, &out.join("fig13_transport.png"))?;
+    files.extend(["fig13_transport.csv".into(), "fig13_transport.png".into()]);
+    Ok(result)
+}
+
+/// One class's half-period mean transport rate in one stage of one member: q (m²/s) over
+/// `halves` half periods, as Φ = q/(w_s d) and q/√((s − 1) g d³), against the class's
+/// Shields number and where that came from.
+struct Rate<'a> {
+    member: &'a str,
+    class: &'a str,
+    stage: usize,
+    halves: usize,
+    q: f64,
+    phi: f64,
+    phi_sqrt: f64,
+    shields: f64,
+    from: &'static str,
+}
+
+/// Member `r`'s transport per class and stage ([`half_period_mean_rate`] of series.csv's
+/// rates): its [`Transport`] per class and a [`Rate`] per class and stage reached.
+fn member_rates(r: &Run) -> Result<(Vec<Transport>, Vec<Rate<'_>>)> {
+    let t_col = r.column("time_s").context("series.csv has no time column")?;
+    let s = r.case.grains.density / r.case.fluid.density;
+    let g = r.case.domain.gravity;
+    let cd = r.case.fluid.drag_coefficient;
+    let mut per_class = Vec::new();
+    let mut rates = Vec::new();
+    for (c, name) in r.names.iter().enumerate() {
+        let col = r
+            .column(&format!("transport_{name}_m2_s"))
+            .context("series.csv has no transport column")?;
+        let d = r.diameters[c];
+        let (shields, from) = class_shields(r, c);
+        let ws = (4.0 * (s - 1.0) * g * d / (3.0 * cd)).sqrt();
+        let mut t = Transport { q: [f64::NAN; 2] };
+        for stage in 0..2 {
+            let (times, values): (Vec<f64>, Vec<f64>) = r
+                .series
+                .iter()
+                .filter(|row| row[t_col] > 0.0 && r.stage(row[t_col]) == stage)
+                .map(|row| (row[t_col], row[col]))
+                .unzip();
+            let Some((q, halves)) = half_period_mean_rate(&times, &values, r.period) else {
+                continue;
+            };
+            t.q[stage] = q;
+            rates.push(Rate {
+                member: &r.label,
+                class: name,
+                stage,
+                halves,
+                q,
+                phi: q / (ws * d),
+                phi_sqrt: q / ((s - 1.0) * g * d.powi(3)).sqrt(),
+                shields,
+                from,
+            });
+        }
+        per_class.push(t);
+    }
+    Ok((per_class, rates))
+}
+
+/// Fig. 13's table: a row per [`Rate`].
+fn transport_table(rates: &[Rate]) -> Csv {
     let mut csv = Csv::new([
         "member",
         "class",
@@ -1523,53 +1636,26 @@ fn transport_rates(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<
         "shields",
         "shields_from",
     ]);
-    let mut result = Vec::new();
-    let mut points: Vec<(usize, (f64, f64))> = Vec::new();
-    for r in runs {
-        let t_col = r.column("time_s").context("series.csv has no time column")?;
-        let s = r.case.grains.density / r.case.fluid.density;
-        let g = r.case.domain.gravity;
-        let cd = r.case.fluid.drag_coefficient;
-        let mut per_class = Vec::new();
-        for (c, name) in r.names.iter().enumerate() {
-            let col = r
-                .column(&format!("transport_{name}_m2_s"))
-                .context("series.csv has no transport column")?;
-            let d = r.diameters[c];
-            let (shields, from) = class_shields(r, c);
-            let ws = (4.0 * (s - 1.0) * g * d / (3.0 * cd)).sqrt();
-            let mut t = Transport { q: [f64::NAN; 2] };
-            for stage in 0..2 {
-                let (times, rates): (Vec<f64>, Vec<f64>) = r
-                    .series
-                    .iter()
-                    .filter(|row| row[t_col] > 0.0 && r.stage(row[t_col]) == stage)
-                    .map(|row| (row[t_col], row[col]))
-                    .unzip();
-                let Some((q, halves)) = half_period_mean_rate(&times, &rates, r.period) else {
-                    continue;
-                };
-                t.q[stage] = q;
-                let phi = q / (ws * d);
-                let phi_sqrt = q / ((s - 1.0) * g * d.powi(3)).sqrt();
-                csv.row([
-                    r.label.clone(),
-                    name.clone(),
-                    stage.to_string(),
-                    halves.to_string(),
-                    format!("{q:.6e}"),
-                    format!("{phi:.6e}"),
-                    format!("{phi_sqrt:.6e}"),
-                    format!("{shields:.4}"),
-                    from.to_string(),
-                ]);
-                points.push((stage, (shields, phi.max(1e-9))));
-            }
-            per_class.push(t);
-        }
-        result.push(per_class);
+    for r in rates {
+        csv.row([
+            r.member.to_string(),
+            r.class.to_string(),
+            r.stage.to_string(),
+            r.halves.to_string(),
+            format!("{:.6e}", r.q),
+            format!("{:.6e}", r.phi),
+            format!("{:.6e}", r.phi_sqrt),
+            format!("{:.4}", r.shields),
+            r.from.to_string(),
+        ]);
     }
-    csv.write(&out.join("fig13_transport.csv"))?;
+    csv
+}
+
+/// Fig. 13's chart at `png`: Φ against Ψ per stage, one point per member, class and stage,
+/// with Madsen & Grant's Φ = 12.5 Ψ³ over the points' range.
+fn draw_transport(members: usize, rates: &[Rate], png: &Path) -> Result<()> {
+    let points: Vec<(usize, (f64, f64))> = rates.iter().map(|r| (r.stage, (r.shields, r.phi.max(1e-9)))).collect();
     let mut series: Vec<Series> = (0..2)
         .map(|stage| {
             Series::new(
@@ -1597,11 +1683,11 @@ fn transport_rates(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<
         ));
     }
     charts::draw(
-        &out.join("fig13_transport.png"),
+        png,
         &[Panel {
             title: format!(
                 "Fig. 13: half-period mean transport rate per class and stage ({} run(s), one point each)",
-                runs.len()
+                members
             ),
             x_label: "Shields number Ψ_k of the class".into(),
             y_label: "Φ = q / (w_s d_k)".into(),
@@ -1611,9 +1697,7 @@ fn transport_rates(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<
         }],
         1,
         (800, 600),
-    )?;
-    files.extend(["fig13_transport.csv".into(), "fig13_transport.png".into()]);
-    Ok(result)
+    )
 }
 
 /// Egiazaroff's (1965) hiding function τ*_ck/τ*_cm = [log 19 / log(19 d_k/d_m)]².
