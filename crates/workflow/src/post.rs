@@ -275,6 +275,10 @@ type Members = Vec<Vec<(f64, f64)>>;
 /// Per class, each member's points.
 type ClassMembers = Vec<Members>;
 
+/// A member's fluid-fraction profiles: per moment (t = 0, then each stage), its label and
+/// its (y/d, α) points.
+type Moments = Vec<(String, Vec<(f64, f64)>)>;
+
 /// A run's onset of motion: per class that moved, (class, d_k/d_m, τ*_ck/τ*_cm).
 type OnsetRatios = Vec<(usize, f64, f64)>;
 
@@ -1030,7 +1034,7 @@ fn fluid_fractions(solid: &[f64], base: f64, width: f64) -> Vec<f64> {
 /// ([`fluid_fractions`]), of the settled bed at t = 0 and per stage: what a two-way column
 /// through the bed would see (0.4 or so inside a packed bed, 1 above it).
 fn fluid_fraction_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<()> {
-    let profiles: Vec<Vec<(String, Vec<(f64, f64)>)>> = runs.iter().map(member_fluid_fractions).collect();
+    let profiles: Vec<Moments> = runs.iter().map(member_fluid_fractions).collect();
     // The two-way column's own cells at the first output, where the runs have them.
     let cells: Vec<(&str, Vec<(f64, f64)>)> = runs
         .iter()
@@ -1052,7 +1056,7 @@ fn fluid_fraction_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) ->
 
 /// Member `r`'s fluid fraction against y/d per moment (t = 0, then each stage it reached):
 /// the moment's label and its (y/d, α) points where α is defined.
-fn member_fluid_fractions(r: &Run) -> Vec<(String, Vec<(f64, f64)>)> {
+fn member_fluid_fractions(r: &Run) -> Moments {
     let mut moments = Vec::new();
     let (base, lowest, n) = layers(r);
     let w = r.bin() * r.d;
@@ -1089,11 +1093,7 @@ fn member_fluid_fractions(r: &Run) -> Vec<(String, Vec<(f64, f64)>)> {
 
 /// The fluid fraction's table: a row per member, moment and layer, then the two-way
 /// column's own cells.
-fn fluid_fraction_table(
-    runs: &[Run],
-    profiles: &[Vec<(String, Vec<(f64, f64)>)>],
-    cells: &[(&str, Vec<(f64, f64)>)],
-) -> Csv {
+fn fluid_fraction_table(runs: &[Run], profiles: &[Moments], cells: &[(&str, Vec<(f64, f64)>)]) -> Csv {
     let mut csv = Csv::new(["member", "when", "y_over_d", "fluid_fraction"]);
     for (r, moments) in runs.iter().zip(profiles) {
         for (label, points) in moments {
@@ -1119,7 +1119,7 @@ fn fluid_fraction_table(
 /// two-way run's own cells.
 fn draw_fluid_fraction(
     runs: &[Run],
-    profiles: &[Vec<(String, Vec<(f64, f64)>)>],
+    profiles: &[Moments],
     cells: &[(&str, Vec<(f64, f64)>)],
     png: &Path,
 ) -> Result<()> {
