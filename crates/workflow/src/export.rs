@@ -96,8 +96,14 @@ pub type ProfileRow = (f64, f64, f64);
 
 /// The profiles of fluid.csv, by time as written (to 9 decimals).
 pub fn fluid_profiles(path: &Path) -> Result<BTreeMap<String, Vec<ProfileRow>>> {
-    let mut out: BTreeMap<String, Vec<ProfileRow>> = BTreeMap::new();
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    parse_profiles(&text, path)
+}
+
+/// The profiles of a fluid.csv `text` (read from `path`, which errors name), by time as
+/// written; a line that is not time, phase, cell, y, u, k is an error naming it.
+fn parse_profiles(text: &str, path: &Path) -> Result<BTreeMap<String, Vec<ProfileRow>>> {
+    let mut out: BTreeMap<String, Vec<ProfileRow>> = BTreeMap::new();
     for (n, line) in text.lines().enumerate().skip(1) {
         let cols: Vec<&str> = line.split(',').collect();
         let bad = || {
@@ -118,13 +124,50 @@ pub fn fluid_profiles(path: &Path) -> Result<BTreeMap<String, Vec<ProfileRow>>> 
     Ok(out)
 }
 
-/// Exports the run in `run` (see the module documentation).
+/// Exports the run in `run` (see the module documentation): the walls, then per snapshot
+/// its grains and, where fluid.csv has the same time, the fluid's profile, then the series.
 pub fn vtk(run: &Path) -> Result<Exported> {
     let case = Case::load(&run.join("case.toml")).with_context(|| format!("{} is not a run folder", run.display()))?;
     let bottom = match crate::run_dir::read_summary(run)? {
         Some(summary) => summary.column_bottom,
         None => crate::coupled::stored_bottom(run)?.unwrap_or(0.0),
     };
+    let files = snapshot_files(run)?;
+    let dir = run.join("vtk");
+    std::fs::create_dir_all(&dir)?;
+    let (length, width) = (case.domain.length, case.domain.width);
+    let height = case.flow.as_ref().map_or(0.1, |f| f.height) + bottom;
+    write_vtu(&dir.join("walls.vtu"), walls_piece(length, width, height))?;
+    let profiles = fluid_profiles(&run.join("fluid.csv")).unwrap_or_default();
+    let mut entries = Vec::new();
+    for file in &files {
+        let s = snapshots::read(file)?;
+        let stem = file.file_stem().and_then(|s| s.to_str()).unwrap_or("snapshot");
+        let t = s.header.time;
+        let name = format!("particles_{stem}.vtu");
+        write_vtu(&dir.join(&name), particles_piece(&s)?)?;
+        entries.push((t, 0, name));
+        if let Some(rows) = profiles.get(&format!("{t:.9}")) {
+            let fluid = format!("fluid_{stem}.vtu");
+            write_vtu(
+                &dir.join(&fluid),
+                fluid_piece(rows, [0.5 * length, bottom, 0.5 * width]),
+            )?;
+            entries.push((t, 1, fluid));
+        }
+        entries.push((t, 2, "walls.vtu".into()));
+    }
+    let series = dir.join("series.pvd");
+    crate::checkpoint::write_atomically(&series, collection(&entries).as_bytes())?;
+    Ok(Exported {
+        dir,
+        snapshots: files.len(),
+        series,
+    })
+}
+
+/// The run's snapshot files, in order; an error where there are none.
+fn snapshot_files(run: &Path) -> Result<Vec<PathBuf>> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(run.join("snapshots"))
         .with_context(|| format!("{} has no snapshots folder", run.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -134,10 +177,12 @@ pub fn vtk(run: &Path) -> Result<Exported> {
     if files.is_empty() {
         bail!("{} has no snapshots to export", run.join("snapshots").display());
     }
-    let dir = run.join("vtk");
-    std::fs::create_dir_all(&dir)?;
-    let (length, width) = (case.domain.length, case.domain.width);
-    let height = case.flow.as_ref().map_or(0.1, |f| f.height) + bottom;
+    Ok(files)
+}
+
+/// The bed (y = 0) and the side walls (z = 0, z = `width`) of a flume `length` long and
+/// `height` high (m) as quads, each with its number in `wall`.
+fn walls_piece(length: f64, width: f64, height: f64) -> UnstructuredGridPiece {
     let corners = [
         [0.0, 0.0, 0.0],
         [length, 0.0, 0.0],
@@ -148,62 +193,94 @@ pub fn vtk(run: &Path) -> Result<Exported> {
         [length, height, width],
         [0.0, height, width],
     ];
-    write_vtu(
-        &dir.join("walls.vtu"),
-        UnstructuredGridPiece {
-            points: corners.iter().flatten().copied().collect::<Vec<f64>>().into(),
-            cells: cells(CellType::Quad, &[vec![0, 1, 2, 3], vec![0, 1, 5, 4], vec![3, 2, 6, 7]]),
-            data: Attributes {
-                point: vec![],
-                cell: vec![Attribute::scalars("wall", 1).with_data(vec![0i32, 1, 2])],
-            },
+    UnstructuredGridPiece {
+        points: corners.iter().flatten().copied().collect::<Vec<f64>>().into(),
+        cells: cells(CellType::Quad, &[vec![0, 1, 2, 3], vec![0, 1, 5, 4], vec![3, 2, 6, 7]]),
+        data: Attributes {
+            point: vec![],
+            cell: vec![Attribute::scalars("wall", 1).with_data(vec![0i32, 1, 2])],
         },
-    )?;
-    let profiles = fluid_profiles(&run.join("fluid.csv")).unwrap_or_default();
+    }
+}
+
+/// One fluid profile as a polyline through its cells, `origin` + (0, y, 0) each (m), with
+/// `u` and `k`.
+fn fluid_piece(rows: &[ProfileRow], origin: [f64; 3]) -> UnstructuredGridPiece {
+    let points: Vec<f64> = rows
+        .iter()
+        .flat_map(|r| [origin[0], origin[1] + r.0, origin[2]])
+        .collect();
+    UnstructuredGridPiece {
+        points: points.into(),
+        cells: cells(CellType::PolyLine, &[(0..rows.len() as u64).collect()]),
+        data: Attributes {
+            point: vec![
+                Attribute::scalars("u", 1).with_data(rows.iter().map(|r| r.1).collect::<Vec<f64>>()),
+                Attribute::scalars("k", 1).with_data(rows.iter().map(|r| r.2).collect::<Vec<f64>>()),
+            ],
+            cell: vec![],
+        },
+    }
+}
+
+/// The ParaView collection (series.pvd) of `entries`: (time in s, part, file).
+fn collection(entries: &[(f64, usize, String)]) -> String {
     let mut pvd = String::from(
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
     );
-    for file in &files {
-        let s = snapshots::read(file)?;
-        let stem = file
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or("snapshot")
-            .to_string();
-        let name = format!("particles_{stem}.vtu");
-        write_vtu(&dir.join(&name), particles_piece(&s)?)?;
-        let t = s.header.time;
-        let _ = writeln!(pvd, "    <DataSet timestep=\"{t}\" part=\"0\" file=\"{name}\"/>");
-        if let Some(rows) = profiles.get(&format!("{t:.9}")) {
-            let fluid = format!("fluid_{stem}.vtu");
-            let points: Vec<f64> = rows
-                .iter()
-                .flat_map(|r| [0.5 * length, bottom + r.0, 0.5 * width])
-                .collect();
-            write_vtu(
-                &dir.join(&fluid),
-                UnstructuredGridPiece {
-                    points: points.into(),
-                    cells: cells(CellType::PolyLine, &[(0..rows.len() as u64).collect()]),
-                    data: Attributes {
-                        point: vec![
-                            Attribute::scalars("u", 1).with_data(rows.iter().map(|r| r.1).collect::<Vec<f64>>()),
-                            Attribute::scalars("k", 1).with_data(rows.iter().map(|r| r.2).collect::<Vec<f64>>()),
-                        ],
-                        cell: vec![],
-                    },
-                },
-            )?;
-            let _ = writeln!(pvd, "    <DataSet timestep=\"{t}\" part=\"1\" file=\"{fluid}\"/>");
-        }
-        let _ = writeln!(pvd, "    <DataSet timestep=\"{t}\" part=\"2\" file=\"walls.vtu\"/>");
+    for (t, part, file) in entries {
+        let _ = writeln!(pvd, "    <DataSet timestep=\"{t}\" part=\"{part}\" file=\"{file}\"/>");
     }
     pvd.push_str("  </Collection>\n</VTKFile>\n");
-    let series = dir.join("series.pvd");
-    crate::checkpoint::write_atomically(&series, pvd.as_bytes())?;
-    Ok(Exported {
-        dir,
-        snapshots: files.len(),
-        series,
-    })
+    pvd
+}
+
+#[cfg(test)]
+mod tests {
+    //! The parts of an export on constructed data: fluid.csv's profiles grouped by their time
+    //! as written and a malformed line named, the walls' eight corners and three quads, a
+    //! profile's polyline at its heights, and the collection's entries in order. Exact: the
+    //! values pass through unchanged, and a height is the origin's plus the cell's, the same sum.
+
+    use super::*;
+
+    #[test]
+    fn fluid_profiles_are_grouped_by_time_and_a_bad_line_is_named() {
+        let text = "time_s,phase_deg,cell,y_m,u_m_s,k_m2_s2\n0.125000000,9.0,0,0.001,0.2,1e-4\n\
+                    0.125000000,9.0,1,0.003,0.3,2e-4\n0.250000000,18.0,0,0.001,0.4,3e-4\n";
+        let p = parse_profiles(text, Path::new("fluid.csv")).unwrap();
+        assert_eq!(p.len(), 2);
+        assert_eq!(p["0.125000000"], vec![(0.001, 0.2, 1e-4), (0.003, 0.3, 2e-4)]);
+        assert_eq!(p["0.250000000"], vec![(0.001, 0.4, 3e-4)]);
+        let e = parse_profiles("h\n0.1,0,0,0.001,0.2\n", Path::new("run/fluid.csv")).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("run/fluid.csv, line 2: expected time, phase, cell, y, u, k"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn walls_and_a_profile_are_their_points_and_cells() {
+        let walls = walls_piece(0.5, 0.1, 0.2);
+        let points: Vec<f64> = walls.points.clone().cast_into().unwrap();
+        assert_eq!(points.len(), 8 * 3);
+        assert_eq!(&points[18..21], &[0.5, 0.2, 0.1], "the seventh corner is (L, H, W)");
+        assert_eq!(walls.cells.types, vec![CellType::Quad; 3]);
+        let fluid = fluid_piece(&[(0.001, 0.2, 1e-4), (0.003, 0.3, 2e-4)], [0.25, 0.05, 0.05]);
+        let points: Vec<f64> = fluid.points.clone().cast_into().unwrap();
+        assert_eq!(points, vec![0.25, 0.05 + 0.001, 0.05, 0.25, 0.05 + 0.003, 0.05]);
+        assert_eq!(fluid.cells.types, vec![CellType::PolyLine]);
+    }
+
+    #[test]
+    fn the_collection_lists_each_part_at_its_time() {
+        let pvd = collection(&[(0.0, 0, "particles_0.vtu".into()), (0.125, 2, "walls.vtu".into())]);
+        assert!(
+            pvd.starts_with("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\""),
+            "{pvd}"
+        );
+        assert!(pvd.contains("    <DataSet timestep=\"0\" part=\"0\" file=\"particles_0.vtu\"/>\n    <DataSet timestep=\"0.125\" part=\"2\" file=\"walls.vtu\"/>\n"), "{pvd}");
+        assert!(pvd.ends_with("  </Collection>\n</VTKFile>\n"));
+    }
 }
