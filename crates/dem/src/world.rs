@@ -353,6 +353,28 @@ impl World {
         }
     }
 
+    /// The stability analysis of `config` with particle `classes`, without building a world
+    /// (no particles): what [`World::new`] checks the time step against; with `check` true,
+    /// the refusal of a `config.dt` beyond the stable step too. A case that only needs its
+    /// stable step asks this.
+    pub fn stability_of(
+        config: &Config,
+        classes: &[ParticleClass],
+        check: bool,
+    ) -> Result<StabilityReport, SetupError> {
+        validate(config, classes, &ParticleState::default())?;
+        let (constants, contacts) = pair_setup(config, classes);
+        let stability = contacts.run(Analyse {
+            classes,
+            constants: &constants,
+            config,
+        });
+        if check {
+            check_time_step(config.dt, &stability)?;
+        }
+        Ok(stability)
+    }
+
     fn assemble(
         config: Config,
         classes: Vec<ParticleClass>,
@@ -360,13 +382,7 @@ impl World {
         check_step: bool,
     ) -> Result<Self, SetupError> {
         validate(&config, &classes, &state)?;
-        let g = config.gravity.norm();
-        let constants: Vec<ClassConstants> = classes
-            .iter()
-            .map(|c| ClassConstants::new(c, &config.fluid, g))
-            .collect();
-        let sides: Vec<Side> = classes.iter().zip(&constants).map(|(c, k)| Side::of(c, k)).collect();
-        let contacts = config.contact.pair_table(&sides, config.wall_material);
+        let (constants, contacts) = pair_setup(&config, &classes);
         let stability = contacts.run(Analyse {
             classes: &classes,
             constants: &constants,
@@ -381,6 +397,7 @@ impl World {
             }
         }
         let n = state.len();
+        let g = config.gravity.norm();
         let g_hat = if g > 0.0 { config.gravity / g } else { Vec3::zeros() };
         let mut world = World {
             radius: constants.iter().map(|c| c.radius).collect(),
@@ -827,6 +844,18 @@ fn analyse<L: ContactLaw>(
         config.safety_factor,
         config.velocity_prediction,
     )
+}
+
+/// The classes' derived constants and the chosen law's pair table of `config`.
+fn pair_setup(config: &Config, classes: &[ParticleClass]) -> (Vec<ClassConstants>, Contacts) {
+    let g = config.gravity.norm();
+    let constants: Vec<ClassConstants> = classes
+        .iter()
+        .map(|c| ClassConstants::new(c, &config.fluid, g))
+        .collect();
+    let sides: Vec<Side> = classes.iter().zip(&constants).map(|(c, k)| Side::of(c, k)).collect();
+    let contacts = config.contact.pair_table(&sides, config.wall_material);
+    (constants, contacts)
 }
 
 fn check_time_step(dt: f64, report: &StabilityReport) -> Result<(), SetupError> {

@@ -7,6 +7,9 @@
 //! back before the error holds a NaN. Overlap fractions are recomputed from the positions to
 //! 1e-12 relative (the same formula, up to rounding of the wall distance).
 //!
+//! The same analysis asked without building a world (`World::stability_of`, what a case
+//! uses to choose its step) gives the world's stable step to the bit.
+//!
 //! The safety factor cannot exceed 1, so no set-up can run above the scheme's stable step;
 //! the run-time stops are provoked instead by grains hurled into a wall and into each other,
 //! by grains placed overlapping, and by a fluid field that turns non-finite mid-run.
@@ -103,6 +106,21 @@ fn allowed_time_step_is_accepted_and_one_just_above_refused() {
         "just above: {:?}",
         above.err()
     );
+}
+
+/// The stability of a set-up asked without a world is the world's own, to the bit, and its
+/// check refuses exactly what `World::new` refuses.
+#[test]
+fn stability_without_a_world_is_the_worlds_and_refuses_the_same_step() {
+    let report = World::stability_of(&config(1e-12), &classes(), true).expect("a tiny step is accepted");
+    assert_eq!(report.dt_allowed().to_bits(), allowed().to_bits());
+    let above = World::stability_of(&config(allowed() * (1.0 + 1e-9)), &classes(), true);
+    assert!(
+        matches!(above, Err(SetupError::UnstableTimeStep { .. })),
+        "{:?}",
+        above.err()
+    );
+    assert!(World::stability_of(&config(allowed() * (1.0 + 1e-9)), &classes(), false).is_ok());
 }
 
 #[test]

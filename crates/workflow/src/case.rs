@@ -1136,12 +1136,12 @@ impl Case {
             velocity_prediction: self.time.velocity_prediction,
             background_damping: 0.0,
         };
-        let probe = World::new(config.clone(), self.particle_classes(), Default::default())?;
-        if self.time.dt.is_none() {
-            config.dt = round_down(probe.stability().dt_allowed());
-        } else {
-            config.dt = self.time.dt.unwrap_or_default();
-            World::new(config.clone(), self.particle_classes(), Default::default())?;
+        let classes = self.particle_classes();
+        match self.time.dt {
+            None => config.dt = round_down(World::stability_of(&config, &classes, false)?.dt_allowed()),
+            Some(_) => {
+                World::stability_of(&config, &classes, true)?;
+            }
         }
         Ok(config)
     }
