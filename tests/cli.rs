@@ -53,7 +53,7 @@ fn case_from(name: &str, overrides: &[(&str, toml::Value)]) -> String {
 /// included) in a 0.06 m × 0.04 m flume with 295 grains of its three classes, settling for at
 /// most 10 s with a background damping of 2/s, and `extra` overrides.
 fn wet_case(extra: &[(&str, toml::Value)]) -> String {
-    let mut overrides: Vec<(&str, toml::Value)> = vec![
+    let small = [
         ("domain.length", 0.06.into()),
         ("domain.width", 0.04.into()),
         ("classes.0.count", 250.into()),
@@ -62,8 +62,7 @@ fn wet_case(extra: &[(&str, toml::Value)]) -> String {
         ("bed.settle_max_time", 10.0.into()),
         ("bed.settle_damping", 2.0.into()),
     ];
-    overrides.extend(extra.iter().cloned());
-    case_from("paper.toml", &overrides)
+    case_from("paper.toml", &[&small[..], extra].concat())
 }
 
 /// cases/bench.toml's dry scene (explicit Voigt constants, Δt = 1e-4 s, shaking) with 140
@@ -159,6 +158,14 @@ fn assert_said_once(message: &str) {
 fn summary(out: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(out.join("summary.json")).expect("summary.json is written");
     serde_json::from_str(&text).expect("summary.json is JSON")
+}
+
+/// `sheetflow run CASE --out OUT` in `dir`, which must succeed; what it printed.
+fn run_into(dir: &Path, case: &Path, out: &Path) -> String {
+    succeeded(&sheetflow(
+        dir,
+        &["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()],
+    ))
 }
 
 fn run_case(dir: &Path, case: &Path, out: &Path, threads: &str) -> Output {
@@ -411,10 +418,8 @@ fn bench_prints_settled_and_shaken_lines() {
 /// cases/column.toml (the paper's oscillatory flow over a rough bed, no grains) for three
 /// periods of 1,000 steps, with `extra` overrides.
 fn column_case(extra: &[(&str, toml::Value)]) -> String {
-    let mut overrides: Vec<(&str, toml::Value)> =
-        vec![("flow.periods", 3.into()), ("flow.steps_per_period", 1000.into())];
-    overrides.extend(extra.iter().cloned());
-    case_from("column.toml", &overrides)
+    let short = [("flow.periods", 3.into()), ("flow.steps_per_period", 1000.into())];
+    case_from("column.toml", &[&short[..], extra].concat())
 }
 
 /// `sheetflow run` on a case with a [flow] section and no grains runs the column alone: the
@@ -425,10 +430,7 @@ fn column_only_run_writes_profiles_and_periods() {
     let dir = tempfile::tempdir().unwrap();
     let case = write_case(dir.path(), "column.toml", &column_case(&[]));
     let out = dir.path().join("out");
-    let text = succeeded(&sheetflow(
-        dir.path(),
-        &["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()],
-    ));
+    let text = run_into(dir.path(), &case, &out);
     assert!(text.contains("Tanaka & Thu"), "{text}");
     let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     let cells = summary["cells"].as_u64().unwrap() as usize;
@@ -614,13 +616,12 @@ fn violent_case() -> String {
 /// cases/quick.toml for a tenth of a period, output and checkpoints every 0.05 s, with
 /// `extra` overrides.
 fn quick_case(extra: &[(&str, toml::Value)]) -> String {
-    let mut overrides: Vec<(&str, toml::Value)> = vec![
+    let short = [
         ("coupling.periods", 0.1.into()),
         ("coupling.output_interval", 0.05.into()),
         ("coupling.checkpoint_interval", 0.05.into()),
     ];
-    overrides.extend(extra.iter().cloned());
-    case_from("quick.toml", &overrides)
+    case_from("quick.toml", &[&short[..], extra].concat())
 }
 
 /// A coupled run killed mid-way and resumed from its last checkpoint ends with the same
@@ -631,10 +632,7 @@ fn killed_coupled_run_resumes_bit_identically() {
     let dir = tempfile::tempdir().unwrap();
     let case = write_case(dir.path(), "quick.toml", &quick_case(&[]));
     let whole = dir.path().join("whole");
-    succeeded(&sheetflow(
-        dir.path(),
-        &["run", case.to_str().unwrap(), "--out", whole.to_str().unwrap()],
-    ));
+    run_into(dir.path(), &case, &whole);
     let cut = dir.path().join("cut");
     let mut child = Command::new(env!("CARGO_BIN_EXE_sheetflow"))
         .args(["run", case.to_str().unwrap(), "--out", cut.to_str().unwrap()])
@@ -683,10 +681,7 @@ fn coupled_run_writes_snapshots_series_and_stage_times() {
     let dir = tempfile::tempdir().unwrap();
     let case = write_case(dir.path(), "quick.toml", &quick_case(&[]));
     let out = dir.path().join("out");
-    succeeded(&sheetflow(
-        dir.path(),
-        &["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()],
-    ));
+    run_into(dir.path(), &case, &out);
     assert!(out.join("case.toml").is_file());
     let snapshots = std::fs::read_dir(out.join("snapshots")).unwrap().count();
     assert_eq!(snapshots, 11, "one snapshot at the start and one per 0.05 s");
@@ -766,10 +761,7 @@ fn quick_case_runs_with_openfoam_in_both_transports() {
         ]);
         let case = write_case(dir.path(), &format!("{transport}.toml"), &text);
         let out = dir.path().join(transport);
-        let printed = succeeded(&sheetflow(
-            dir.path(),
-            &["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()],
-        ));
+        let printed = run_into(dir.path(), &case, &out);
         assert!(printed.contains("Openfoam column"), "{printed}");
         let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
         assert_eq!(s["schedule"]["exchanges"].as_u64().unwrap(), 8);
@@ -868,10 +860,7 @@ fn exported_vtk_series_reads_back_in_python_vtk() {
         &quick_case(&[("coupling.periods", 0.02.into())]),
     );
     let out = dir.path().join("run");
-    succeeded(&sheetflow(
-        dir.path(),
-        &["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()],
-    ));
+    run_into(dir.path(), &case, &out);
     let printed = succeeded(&sheetflow(dir.path(), &["export", "vtk", out.to_str().unwrap()]));
     assert!(printed.contains("3 snapshots exported"), "{printed}");
     let last = sheetflow::snapshots::read(&out.join("snapshots/00000040.bin")).unwrap();
@@ -934,10 +923,7 @@ fn post_writes_the_figures_and_the_report() {
     let dir = tempfile::tempdir().unwrap();
     let case = write_case(dir.path(), "quick.toml", &quick_case(&[]));
     let out = dir.path().join("run");
-    succeeded(&sheetflow(
-        dir.path(),
-        &["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()],
-    ));
+    run_into(dir.path(), &case, &out);
     let printed = succeeded(&sheetflow(dir.path(), &["post", out.to_str().unwrap()]));
     assert!(printed.contains("the paper observes"), "{printed}");
     for file in [
@@ -1194,10 +1180,7 @@ fn check_suggests_the_model_with_its_numbers() {
     let dir = tempfile::tempdir().unwrap();
     let case = write_case(dir.path(), "quick.toml", &quick_case(&[]));
     let out = dir.path().join("run");
-    succeeded(&sheetflow(
-        dir.path(),
-        &["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()],
-    ));
+    run_into(dir.path(), &case, &out);
     let text = succeeded(&sheetflow(
         dir.path(),
         &["check", case.to_str().unwrap(), "--run", out.to_str().unwrap()],
