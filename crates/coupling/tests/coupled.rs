@@ -216,6 +216,26 @@ fn grain_drag_slows_the_fluid_near_the_bed_in_two_way_coupling() {
     assert!(u2 < u1, "two-way first cell {u2} m/s, one-way {u1} m/s");
 }
 
+/// The OpenFOAM coupler of `mode` over `exchanges` exchanges through the file transport
+/// and through the socket transport (the test hook), each in a private folder, returned with
+/// them: the caller keeps the folders while the couplers run.
+fn both_transports(
+    foam: coupling::openfoam::Installation,
+    mode: Mode,
+    exchanges: usize,
+) -> (
+    [tempfile::TempDir; 2],
+    Coupler<coupling::openfoam::live::FoamFluid>,
+    Coupler<coupling::openfoam::live::FoamFluid>,
+) {
+    use coupling::openfoam::live::Transport;
+    let hook = std::path::PathBuf::from(env!("CARGO_BIN_EXE_coupling-test-hook"));
+    let dirs = [private_tempdir(), private_tempdir()];
+    let file = foam_coupler(foam.clone(), mode, Transport::File, dirs[0].path(), exchanges);
+    let socket = foam_coupler(foam, mode, Transport::Socket { hook }, dirs[1].path(), exchanges);
+    (dirs, file, socket)
+}
+
 fn foam_coupler(
     foam: coupling::openfoam::Installation,
     mode: Mode,
@@ -270,23 +290,8 @@ fn foam_coupler(
 #[test]
 fn file_and_socket_transports_give_the_same_run() {
     let Some(foam) = openfoam() else { return };
-    let hook = std::path::PathBuf::from(env!("CARGO_BIN_EXE_coupling-test-hook"));
     let n = 6;
-    let (d1, d2) = (private_tempdir(), private_tempdir());
-    let mut file = foam_coupler(
-        foam.clone(),
-        Mode::OneWay,
-        coupling::openfoam::live::Transport::File,
-        d1.path(),
-        n,
-    );
-    let mut socket = foam_coupler(
-        foam,
-        Mode::OneWay,
-        coupling::openfoam::live::Transport::Socket { hook },
-        d2.path(),
-        n,
-    );
+    let (_dirs, mut file, mut socket) = both_transports(foam, Mode::OneWay, n);
     let mut builtin = coupler(Mode::OneWay, 1.0);
     for _ in 0..n {
         file.exchange_step().unwrap();
@@ -312,23 +317,8 @@ fn file_and_socket_transports_give_the_same_run() {
 #[test]
 fn two_way_transports_agree_with_the_built_in_column() {
     let Some(foam) = openfoam() else { return };
-    let hook = std::path::PathBuf::from(env!("CARGO_BIN_EXE_coupling-test-hook"));
     let n = 20;
-    let (d1, d2) = (private_tempdir(), private_tempdir());
-    let mut file = foam_coupler(
-        foam.clone(),
-        Mode::TwoWay,
-        coupling::openfoam::live::Transport::File,
-        d1.path(),
-        n,
-    );
-    let mut socket = foam_coupler(
-        foam,
-        Mode::TwoWay,
-        coupling::openfoam::live::Transport::Socket { hook },
-        d2.path(),
-        n,
-    );
+    let (_dirs, mut file, mut socket) = both_transports(foam, Mode::TwoWay, n);
     let (mut builtin, mut one_way) = (coupler(Mode::TwoWay, 1.0), coupler(Mode::OneWay, 1.0));
     for _ in 0..n {
         file.exchange_step().unwrap();
