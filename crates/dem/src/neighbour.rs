@@ -172,6 +172,25 @@ impl NeighbourList {
     /// rows are sorted.
     pub fn build(&mut self, positions: &[Vec3], class: &[u16], radius: &[f64], period: Option<f64>) {
         let n = positions.len();
+        let found = self.search(positions, class, radius, period);
+        let (row, mut partner) = rows(&found, n);
+        let (owner, kind, spring) = self.carry_over(&row, &mut partner, class, radius.len() as u32);
+        let partners: Vec<usize> = partner.iter().map(|&j| j as usize).collect();
+        let (by_partner_row, by_partner) = counting_sort(&partners, n);
+        self.owner = owner;
+        self.kind = kind;
+        self.partner = partner;
+        self.row = row;
+        self.by_partner = by_partner;
+        self.by_partner_row = by_partner_row;
+        self.spring = spring;
+        self.reference = positions.to_vec();
+        self.builds += 1;
+    }
+
+    /// The pairs closer than their radii plus the skin, as (i, j) with i < j, in chunks of
+    /// searchers in cell order (see [`NeighbourList::build`]).
+    fn search(&self, positions: &[Vec3], class: &[u16], radius: &[f64], period: Option<f64>) -> Vec<Vec<(u32, u32)>> {
         let r_min = radius.iter().cloned().fold(f64::INFINITY, f64::min);
         let grid = Grid::new(positions, 2.0 * r_min + self.skin, period);
         let cells: Vec<usize> = positions.iter().map(|p| grid.index(grid.coords(p))).collect();
@@ -189,7 +208,7 @@ impl NeighbourList {
                 [x.x, x.y, x.z, radius[class[q as usize] as usize]]
             })
             .collect();
-        let found: Vec<Vec<(u32, u32)>> = cell_members
+        cell_members
             .par_chunks(SEARCH_CHUNK)
             .enumerate()
             .map(|(chunk, searchers)| {
@@ -225,28 +244,22 @@ impl NeighbourList {
                 pairs.truncate(kept);
                 pairs
             })
-            .collect();
+            .collect()
+    }
 
-        // Rows by first particle i, partners ascending.
-        let mut row = vec![0u32; n + 1];
-        for &(i, _) in found.iter().flatten() {
-            row[i as usize + 1] += 1;
-        }
-        for i in 0..n {
-            row[i + 1] += row[i];
-        }
-        let mut fill = row.clone();
-        let mut partner = vec![0u32; row[n] as usize];
-        for &(i, j) in found.iter().flatten() {
-            partner[fill[i as usize] as usize] = j;
-            fill[i as usize] += 1;
-        }
-        // Per block of rows, in parallel: the rows sorted, then each pair's first particle,
-        // classes and spring (carried over from the old list by a merge of the two sorted
-        // rows).
+    /// Per row i of `row` (the pairs' partners, `partner`, sorted here), each pair's first
+    /// particle, kind (class pair, `classes` classes) and tangential spring, carried over from
+    /// the old list by a merge of the two sorted rows; in parallel over blocks of rows.
+    fn carry_over(
+        &self,
+        row: &[u32],
+        partner: &mut [u32],
+        class: &[u16],
+        classes: u32,
+    ) -> (Vec<u32>, Vec<u32>, Vec<Vec3>) {
         let pairs = partner.len();
+        let n = row.len() - 1;
         let (mut owner, mut kind, mut spring) = (vec![0u32; pairs], vec![0u32; pairs], vec![Vec3::zeros(); pairs]);
-        let classes = radius.len() as u32;
         let old_rows = if self.row.len() == n + 1 { n } else { 0 };
         let mut blocks = Vec::with_capacity(n / SEARCH_CHUNK + 1);
         let (mut p_rest, mut o_rest, mut k_rest, mut s_rest) =
@@ -290,18 +303,27 @@ impl NeighbourList {
                 }
             }
         });
-        let partners: Vec<usize> = partner.iter().map(|&j| j as usize).collect();
-        let (by_partner_row, by_partner) = counting_sort(&partners, n);
-        self.owner = owner;
-        self.kind = kind;
-        self.partner = partner;
-        self.row = row;
-        self.by_partner = by_partner;
-        self.by_partner_row = by_partner_row;
-        self.spring = spring;
-        self.reference = positions.to_vec();
-        self.builds += 1;
+        (owner, kind, spring)
     }
+}
+
+/// The pairs `found` as rows by first particle i of `n` (offsets, and the partners in the
+/// order found; [`NeighbourList::carry_over`] sorts them).
+fn rows(found: &[Vec<(u32, u32)>], n: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut row = vec![0u32; n + 1];
+    for &(i, _) in found.iter().flatten() {
+        row[i as usize + 1] += 1;
+    }
+    for i in 0..n {
+        row[i + 1] += row[i];
+    }
+    let mut fill = row.clone();
+    let mut partner = vec![0u32; row[n] as usize];
+    for &(i, j) in found.iter().flatten() {
+        partner[fill[i as usize] as usize] = j;
+        fill[i as usize] += 1;
+    }
+    (row, partner)
 }
 
 /// Groups item indices by key: returns (row offsets, items), items ascending within a key.
