@@ -101,60 +101,94 @@ pub fn ergun_gradient(alpha: f64, d: f64, us: f64) -> f64 {
 /// from both formulas by hand: the fit's α^−(χ+1) falls faster with α than Ergun's α^−3);
 /// the settled bed's interior lies in that range.
 pub fn ergun() -> Vec<Check> {
-    let (length, width) = (0.06, 0.04);
-    let classes = small_grains();
-    let config = config(Domain::flume(length, width));
-    let layout = GridLayout {
-        counts: vec![1200],
-        length,
-        width,
-        gap: 0.1 * D,
-        jitter: 0.3,
-        seed: 11,
-    };
-    let mut world = World::new(
-        config.clone(),
-        classes.clone(),
-        grid_bed(&classes, &layout).expect("the bed fits"),
-    )
-    .expect("a valid scene");
-    let criteria = SettleCriteria {
-        rms_speed: 1e-3,
-        max_time: 10.0,
-        check_interval: 0.05,
-    };
-    settle(&mut world, &criteria, |_, _| {}).expect("the bed settles");
-    // Held in place: the grains keep the settled positions and have no velocity. The column
-    // is a window of the packed bed, its top at 0.7 of the bed's height; the grains centred
-    // above it lie outside the window (were they counted, the top's mirror rule would fold
-    // them back into its cells).
-    let settled = &world.state().position;
-    let (fluid_properties, grain) = (config.fluid, world.class_constants()[0]);
-    let top = settled.iter().map(|p| p.y).fold(0.0, f64::max);
-    let height = 0.7 * top;
-    let positions: Vec<Vec3> = settled.iter().filter(|p| p.y < height).copied().collect();
-    let faces: Vec<f64> = {
-        let n = (height / D).floor() as usize;
-        (0..=n).map(|i| i as f64 * D).collect()
-    };
-    let grid = Grid::from_faces(faces);
-    let cell_volume: Vec<f64> = (0..grid.len()).map(|i| grid.width(i) * length * width).collect();
-    let radii = vec![0.5 * D; positions.len()];
-    let mut sources = Sources::new(grid.len());
-    sources.set_solid_volume(&grid.faces, positions.iter().map(|p| (p.y, 0.5 * D)));
-    let alpha = sources.fluid_fraction(&cell_volume, 0.05);
-    let mut checks = Vec::new();
-    for gradient in [0.005, 0.05, 0.5, 5.0, 30.0] {
+    let bed = HeldBed::settle();
+    [0.005, 0.05, 0.5, 5.0, 30.0]
+        .into_iter()
+        .map(|gradient| {
+            let u = bed.steady_flow(gradient);
+            bed.ergun_check(&u, gradient)
+        })
+        .collect()
+}
+
+/// Ergun's packed bed: a settled bed of d₁ held in place (its grains keep the settled
+/// positions and have no velocity), seen through a column that is a window of it, its top
+/// at 0.7 of the bed's height; the grains centred above it lie outside the window (were they
+/// counted, the top's mirror rule would fold them back into its cells).
+struct HeldBed {
+    grid: Grid,
+    positions: Vec<Vec3>,
+    radii: Vec<f64>,
+    cell_volume: Vec<f64>,
+    alpha: Vec<f64>,
+    fluid: FluidProperties,
+    grain: dem::particles::ClassConstants,
+}
+
+impl HeldBed {
+    /// Settles 1,200 grains of d₁ in a 0.06 m × 0.04 m flume and keeps the window.
+    fn settle() -> Self {
+        let (length, width) = (0.06, 0.04);
+        let classes = small_grains();
+        let config = config(Domain::flume(length, width));
+        let layout = GridLayout {
+            counts: vec![1200],
+            length,
+            width,
+            gap: 0.1 * D,
+            jitter: 0.3,
+            seed: 11,
+        };
+        let mut world = World::new(
+            config.clone(),
+            classes.clone(),
+            grid_bed(&classes, &layout).expect("the bed fits"),
+        )
+        .expect("a valid scene");
+        let criteria = SettleCriteria {
+            rms_speed: 1e-3,
+            max_time: 10.0,
+            check_interval: 0.05,
+        };
+        settle(&mut world, &criteria, |_, _| {}).expect("the bed settles");
+        let settled = &world.state().position;
+        let top = settled.iter().map(|p| p.y).fold(0.0, f64::max);
+        let height = 0.7 * top;
+        let positions: Vec<Vec3> = settled.iter().filter(|p| p.y < height).copied().collect();
+        let faces: Vec<f64> = {
+            let n = (height / D).floor() as usize;
+            (0..=n).map(|i| i as f64 * D).collect()
+        };
+        let grid = Grid::from_faces(faces);
+        let cell_volume: Vec<f64> = (0..grid.len()).map(|i| grid.width(i) * length * width).collect();
+        let mut sources = Sources::new(grid.len());
+        sources.set_solid_volume(&grid.faces, positions.iter().map(|p| (p.y, 0.5 * D)));
+        let alpha = sources.fluid_fraction(&cell_volume, 0.05);
+        HeldBed {
+            radii: vec![0.5 * D; positions.len()],
+            grid,
+            positions,
+            cell_volume,
+            alpha,
+            fluid: config.fluid,
+            grain: world.class_constants()[0],
+        }
+    }
+
+    /// The laminar column's velocity through the held bed under the steady pressure
+    /// `gradient` (m/s² of −(1/ρ)∂p/∂x) with the grains' drag, after 400 exchanges of 0.05 s
+    /// (the coupler's fluid).
+    fn steady_flow(&self, gradient: f64) -> Vec<f64> {
         let column = Column::new(
-            grid.clone(),
+            self.grid.clone(),
             NU,
             Closure::Laminar,
             Drive::Pressure(Forcing::Steady { gradient }),
         );
-        // The coupler's fluid, advanced in steps of 0.05 s with the held grains' drag.
         let mut fluid = BuiltinFluid::new(column, 1, 0.05);
         let stamp = Stamp { exchange: 0, time: 0.0 };
         let mut profile = fluid.profile(stamp);
+        let mut sources = Sources::new(self.grid.len());
         for _ in 0..400 {
             let field = ColumnField {
                 profile: &profile,
@@ -162,28 +196,36 @@ pub fn ergun() -> Vec<Check> {
                 fluctuation: None,
                 forcing: None,
                 bed: Some(BedView {
-                    fluid_fraction: &alpha,
-                    radii: &radii,
+                    fluid_fraction: &self.alpha,
+                    radii: &self.radii,
                     return_flow: (&[], &[]),
                     kernel: KERNEL,
                 }),
             };
-            let grains = positions.iter().enumerate().map(|(p, x)| {
+            let grains = self.positions.iter().enumerate().map(|(p, x)| {
                 let u = field.velocity(p, x, 0.0);
-                let beta = fluid_properties.drag_coefficient(&grain, &u, field.fluid_fraction(p, x, 0.0));
+                let beta = self
+                    .fluid
+                    .drag_coefficient(&self.grain, &u, field.fluid_fraction(p, x, 0.0));
                 (x.y, 0.5 * D, (beta, u * beta))
             });
             sources.clear();
-            sources.add_step(&grid.faces, KERNEL, grains, 1.0);
-            let (explicit, implicit) = sources.column_source(&cell_volume, RHO, &profile.u);
+            sources.add_step(&self.grid.faces, KERNEL, grains, 1.0);
+            let (explicit, implicit) = sources.column_source(&self.cell_volume, RHO, &profile.u);
             let inputs = FluidSources {
                 explicit,
                 implicit,
-                fluid_fraction: alpha.clone(),
+                fluid_fraction: self.alpha.clone(),
             };
             profile = fluid.advance(stamp, Some(&inputs)).expect("a steady flow stays finite");
         }
-        let u = &profile.u;
+        profile.u
+    }
+
+    /// Ergun's −dp/dx at the superficial velocity of `u` against the imposed ρ `gradient`,
+    /// pooled over the cells at least 2 d₁ above the bed wall and a d₁ below the window's top.
+    fn ergun_check(&self, u: &[f64], gradient: f64) -> Check {
+        let (grid, alpha) = (&self.grid, &self.alpha);
         let window_top = grid.faces[grid.len()];
         let cells: Vec<usize> = (0..grid.len())
             .filter(|&i| grid.faces[i] >= 2.0 * D && grid.faces[i + 1] <= window_top - D)
@@ -195,7 +237,7 @@ pub fn ergun() -> Vec<Check> {
             / cells.len() as f64;
         let us = cells.iter().map(|&i| alpha[i] * u[i]).sum::<f64>() / cells.len() as f64;
         let a = cells.iter().map(|&i| alpha[i]).sum::<f64>() / cells.len() as f64;
-        checks.push(Check::new(
+        Check::new(
             format!(
                 "Ergun: packed bed of d₁ held in place, α = {a:.3}, Re_p = {:.3}",
                 us * D / NU
@@ -204,9 +246,8 @@ pub fn ergun() -> Vec<Check> {
             ergun,
             RHO * gradient,
             0.2,
-        ));
+        )
     }
-    checks
 }
 
 /// One grain of d₁ released at rest high in a two-way column through the bed (wide plan, so
