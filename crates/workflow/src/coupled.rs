@@ -1150,22 +1150,42 @@ fn write_outputs<F: FluidSolver>(
     force_all: bool,
 ) -> Result<()> {
     let e = coupler.exchange();
-    let world = &coupler.world;
-    let time = world.time();
+    let time = coupler.world.time();
     let phase = 360.0 * (time / case.flow.as_ref().map_or(1.0, |f| f.period)).fract();
     if force_all || e.is_multiple_of(plan.series_every) {
+        let stats = ClassStatistics::of(&coupler.world, names.len(), case.domain.length * case.domain.width);
+        let shear = coupler.profile().bed_shear.map(|tau| tau * case.fluid.density);
+        let row = series_row((time, phase, e), coupler.world.kinetic_energy(), &stats, initial, shear);
+        append(&out.join("series.csv"), &series_header(names), &row)?;
+    }
+    if force_all || e.is_multiple_of(plan.output_every) {
+        snapshots::write(&out.join("snapshots").join(format!("{e:08}.bin")), &coupler.world)?;
+        write_profile_rows(out, coupler, time, phase)?;
+    }
+    Ok(())
+}
+
+/// Per class, what series.csv records of the bed: the mean centre height (m), the volume
+/// transport rate per unit plan area `area` (m²/s, A₃ d³ u summed over the grains), and the
+/// mean speed of the top layer (m/s; grains whose centre lies within the largest diameter of
+/// the highest).
+struct ClassStatistics {
+    height: Vec<f64>,
+    transport: Vec<f64>,
+    top_speed: Vec<f64>,
+}
+
+impl ClassStatistics {
+    fn of(world: &World, n: usize, area: f64) -> Self {
         let s = world.state();
         let k = world.class_constants();
-        let n = names.len();
-        let area = case.domain.length * case.domain.width;
-        let (mut height, mut count, mut flux) = (vec![0.0; n], vec![0usize; n], vec![0.0; n]);
+        let (mut height, mut count, mut transport) = (vec![0.0; n], vec![0usize; n], vec![0.0; n]);
         for ((x, v), &c) in s.position.iter().zip(&s.velocity).zip(&s.class) {
             let c = c as usize;
             height[c] += x.y;
             count[c] += 1;
-            flux[c] += dem::particles::A3 * (2.0 * k[c].radius).powi(3) * v.x / area;
+            transport[c] += dem::particles::A3 * (2.0 * k[c].radius).powi(3) * v.x / area;
         }
-        // The top layer: grains whose centre is within the largest diameter of the highest.
         let d3 = k.iter().map(|c| 2.0 * c.radius).fold(0.0, f64::max);
         let top = s.position.iter().map(|x| x.y).fold(f64::NEG_INFINITY, f64::max);
         let (mut speed, mut in_top) = (vec![0.0; n], vec![0usize; n]);
@@ -1175,56 +1195,78 @@ fn write_outputs<F: FluidSolver>(
                 in_top[c as usize] += 1;
             }
         }
-        let mut header = String::from("time_s,phase_deg,exchange,kinetic_energy_J");
-        for name in names {
-            let _ = write!(header, ",height_{name}_m,rise_{name}_m,transport_{name}_m2_s");
+        ClassStatistics {
+            height: height.iter().zip(&count).map(|(h, &c)| h / c.max(1) as f64).collect(),
+            transport,
+            top_speed: speed.iter().zip(&in_top).map(|(v, &c)| v / c.max(1) as f64).collect(),
         }
-        header.push_str(",bed_shear_Pa");
-        for name in names {
-            let _ = write!(header, ",top_speed_{name}_m_s");
-        }
-        header.push('\n');
-        let mut row = format!("{time:.9},{phase:.3},{e},{:.9e}", world.kinetic_energy());
-        for c in 0..n {
-            let h = height[c] / count[c].max(1) as f64;
-            let _ = write!(row, ",{h:.9e},{:.9e},{:.9e}", h - initial[c], flux[c]);
-        }
-        match coupler.profile().bed_shear {
-            Some(tau) => {
-                let _ = write!(row, ",{:.9e}", tau * case.fluid.density);
-            }
-            None => row.push_str(",nan"),
-        }
-        for c in 0..n {
-            let _ = write!(row, ",{:.9e}", speed[c] / in_top[c].max(1) as f64);
-        }
-        row.push('\n');
-        append(&out.join("series.csv"), &header, &row)?;
     }
-    if force_all || e.is_multiple_of(plan.output_every) {
-        snapshots::write(&out.join("snapshots").join(format!("{e:08}.bin")), world)?;
-        let p = coupler.profile();
+}
+
+/// series.csv's header for the classes `names`.
+fn series_header(names: &[String]) -> String {
+    let mut header = String::from("time_s,phase_deg,exchange,kinetic_energy_J");
+    for name in names {
+        let _ = write!(header, ",height_{name}_m,rise_{name}_m,transport_{name}_m2_s");
+    }
+    header.push_str(",bed_shear_Pa");
+    for name in names {
+        let _ = write!(header, ",top_speed_{name}_m_s");
+    }
+    header.push('\n');
+    header
+}
+
+/// One row of series.csv at (time s, phase °, exchange): the kinetic energy (J), each
+/// class's height, rise from `initial` (m) and transport, the bed shear (Pa; nan where the
+/// fluid reports none) and each class's top-layer speed.
+fn series_row(
+    (time, phase, e): (f64, f64, u64),
+    kinetic: f64,
+    stats: &ClassStatistics,
+    initial: &[f64],
+    bed_shear: Option<f64>,
+) -> String {
+    let mut row = format!("{time:.9},{phase:.3},{e},{kinetic:.9e}");
+    for ((h, h0), q) in stats.height.iter().zip(initial).zip(&stats.transport) {
+        let _ = write!(row, ",{h:.9e},{:.9e},{q:.9e}", h - h0);
+    }
+    match bed_shear {
+        Some(tau) => {
+            let _ = write!(row, ",{tau:.9e}");
+        }
+        None => row.push_str(",nan"),
+    }
+    for v in &stats.top_speed {
+        let _ = write!(row, ",{v:.9e}");
+    }
+    row.push('\n');
+    row
+}
+
+/// The fluid's profile rows (fluid.csv) and, in a two-way run, its cells' fluid fraction.
+fn write_profile_rows<F: FluidSolver>(out: &Path, coupler: &Coupler<F>, time: f64, phase: f64) -> Result<()> {
+    let p = coupler.profile();
+    let mut rows = String::new();
+    for (i, y) in p.centres.iter().enumerate() {
+        let _ = writeln!(rows, "{time:.9},{phase:.3},{i},{y:.6e},{:.9e},{:.9e}", p.u[i], p.k[i]);
+    }
+    append(
+        &out.join("fluid.csv"),
+        "time_s,phase_deg,cell,y_above_bottom_m,u_m_s,k_m2_s2\n",
+        &rows,
+    )?;
+    let alpha = coupler.fluid_fraction();
+    if !alpha.is_empty() {
         let mut rows = String::new();
         for (i, y) in p.centres.iter().enumerate() {
-            let _ = writeln!(rows, "{time:.9},{phase:.3},{i},{y:.6e},{:.9e},{:.9e}", p.u[i], p.k[i]);
+            let _ = writeln!(rows, "{time:.9},{phase:.3},{i},{y:.6e},{:.9e}", alpha[i]);
         }
         append(
-            &out.join("fluid.csv"),
-            "time_s,phase_deg,cell,y_above_bottom_m,u_m_s,k_m2_s2\n",
+            &out.join(FLUID_FRACTION_CSV),
+            "time_s,phase_deg,cell,y_above_bottom_m,fluid_fraction\n",
             &rows,
         )?;
-        let alpha = coupler.fluid_fraction();
-        if !alpha.is_empty() {
-            let mut rows = String::new();
-            for (i, y) in p.centres.iter().enumerate() {
-                let _ = writeln!(rows, "{time:.9},{phase:.3},{i},{y:.6e},{:.9e}", alpha[i]);
-            }
-            append(
-                &out.join(FLUID_FRACTION_CSV),
-                "time_s,phase_deg,cell,y_above_bottom_m,fluid_fraction\n",
-                &rows,
-            )?;
-        }
     }
     Ok(())
 }
@@ -1283,9 +1325,37 @@ fn save_checkpoint<F: FluidSolver + Checkpointed>(
 #[cfg(test)]
 mod tests {
     //! The bed surface that places the column, on constructed beds whose answer is known to
-    //! round-off (1e-12 m: sums of a few dozen heights of order 1e-2 m).
+    //! round-off (1e-12 m: sums of a few dozen heights of order 1e-2 m); and series.csv's
+    //! header and row on constructed statistics, exact text.
 
     use super::*;
+
+    /// Two classes: the row holds each class's height, rise and transport in the header's
+    /// order, the bed shear or nan, and the top-layer speeds.
+    #[test]
+    fn a_series_row_follows_its_header() {
+        let names = ["small".to_string(), "large".to_string()];
+        let header = series_header(&names);
+        assert_eq!(
+            header,
+            "time_s,phase_deg,exchange,kinetic_energy_J,height_small_m,rise_small_m,transport_small_m2_s,\
+             height_large_m,rise_large_m,transport_large_m2_s,bed_shear_Pa,top_speed_small_m_s,top_speed_large_m_s\n"
+        );
+        let stats = ClassStatistics {
+            height: vec![0.02, 0.03],
+            transport: vec![1e-5, 2e-5],
+            top_speed: vec![0.5, 0.25],
+        };
+        let row = series_row((0.125, 9.0, 50), 1e-3, &stats, &[0.01, 0.04], Some(8.0));
+        assert_eq!(
+            row,
+            "0.125000000,9.000,50,1.000000000e-3,2.000000000e-2,1.000000000e-2,1.000000000e-5,\
+             3.000000000e-2,-1.000000000e-2,2.000000000e-5,8.000000000e0,5.000000000e-1,2.500000000e-1\n"
+        );
+        assert_eq!(header.split(',').count(), row.split(',').count());
+        let row = series_row((0.125, 9.0, 50), 1e-3, &stats, &[0.01, 0.04], None);
+        assert!(row.contains(",nan,"), "{row}");
+    }
 
     /// A flat top layer: one grain at height `top` in the middle of each of nx × nz squares
     /// of side `side`, over a buried layer 5 mm lower.
