@@ -576,8 +576,6 @@ fn small_lead(profile: &[Vec<(f64, f64, usize)>]) -> Option<f64> {
 /// class's lead at the same heights in the wall layer at φ = 2π/8 in the developing stage
 /// ([`small_lead`]).
 fn velocity_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Vec<Option<f64>>> {
-    let first = &runs[0];
-    let classes = first.names.len();
     let mut leads = vec![None; runs.len()];
     for (figure, region) in [(9, "wall layer"), (14, "central region")] {
         let mut csv = Csv::new([
@@ -592,62 +590,17 @@ fn velocity_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Resul
         for (stage, stage_file) in STAGE_FILES.iter().enumerate() {
             let mut panels = Vec::new();
             for phase in [45.0, 90.0, 135.0] {
-                let mut per_class: Vec<Vec<Vec<(f64, f64)>>> = vec![Vec::new(); classes];
-                let mut chosen_count = 0;
-                for (m, r) in runs.iter().enumerate() {
-                    let chosen: Vec<&Snapshot> = r
-                        .in_stage(stage)
-                        .into_iter()
-                        .filter(|s| r.at_phase(s.header.time, phase))
-                        .collect();
-                    chosen_count += chosen.len();
-                    let grains = chosen.iter().flat_map(|s| {
-                        let x = s.field("position").expect("positions");
-                        let v = s.field("velocity").expect("velocities");
-                        (0..s.header.particles).filter_map(move |i| {
-                            let keep = if figure == 9 {
-                                r.wall_layer(x[2][i])
-                            } else {
-                                r.central(x[2][i])
-                            };
-                            keep.then(|| (s.class[i] as usize, r.y_over_d(x[1][i]), v[0][i]))
-                        })
-                    });
-                    let profile = velocity_profile(grains, classes, r.bin());
-                    if figure == 9 && stage == 0 && phase == 45.0 {
-                        leads[m] = small_lead(&profile);
-                    }
-                    for (c, pts) in profile.iter().enumerate() {
-                        for &(y, u, n) in pts {
-                            csv.row([
-                                r.label.clone(),
-                                stage.to_string(),
-                                phase.to_string(),
-                                first.names[c].clone(),
-                                format!("{y:.3}"),
-                                format!("{u:.6e}"),
-                                n.to_string(),
-                            ]);
-                        }
-                        per_class[c].push(pts.iter().map(|&(y, u, _)| (y, u)).collect());
+                let measured: Vec<(VelocityProfile, usize)> = runs
+                    .iter()
+                    .map(|r| member_velocity(r, figure == 9, stage, phase))
+                    .collect();
+                if figure == 9 && stage == 0 && phase == 45.0 {
+                    for (lead, (profile, _)) in leads.iter_mut().zip(&measured) {
+                        *lead = small_lead(profile);
                     }
                 }
-                panels.push(Panel {
-                    title: format!(
-                        "Fig. {figure}: {region}, φ = {phase:.0}°, {} snapshot(s){}",
-                        chosen_count,
-                        of_members(runs)
-                    ),
-                    x_label: "mean streamwise velocity u (m/s)".into(),
-                    y_label: "y / d from the initial surface".into(),
-                    series: first
-                        .names
-                        .iter()
-                        .enumerate()
-                        .flat_map(|(c, n)| band(n, c, &across(&per_class[c]), true, Style::LinePoints))
-                        .collect(),
-                    ..Panel::default()
-                });
+                velocity_rows(&mut csv, runs, stage, phase, &measured);
+                panels.push(velocity_panel(runs, (figure, region), phase, &measured));
             }
             let name = format!("fig{figure}_velocity_{stage_file}.png");
             charts::draw(&out.join(&name), &panels, 3, (520, 440))?;
@@ -658,6 +611,85 @@ fn velocity_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Resul
         files.push(name);
     }
     Ok(leads)
+}
+
+/// One member's velocity profile ([`velocity_profile`]): per class, (y/d, mean u, samples).
+type VelocityProfile = Vec<Vec<(f64, f64, usize)>>;
+
+/// Member `r`'s velocity profile in `stage` at `phase` (degrees) of the grains in the wall
+/// layer (`wall`) or the central region, and the number of snapshots it averages.
+fn member_velocity(r: &Run, wall: bool, stage: usize, phase: f64) -> (VelocityProfile, usize) {
+    let chosen: Vec<&Snapshot> = r
+        .in_stage(stage)
+        .into_iter()
+        .filter(|s| r.at_phase(s.header.time, phase))
+        .collect();
+    let grains = chosen.iter().flat_map(|s| {
+        let x = s.field("position").expect("positions");
+        let v = s.field("velocity").expect("velocities");
+        (0..s.header.particles).filter_map(move |i| {
+            let keep = if wall {
+                r.wall_layer(x[2][i])
+            } else {
+                r.central(x[2][i])
+            };
+            keep.then(|| (s.class[i] as usize, r.y_over_d(x[1][i]), v[0][i]))
+        })
+    });
+    (velocity_profile(grains, r.names.len(), r.bin()), chosen.len())
+}
+
+/// The rows of Figs. 9, 14's table for `stage` and `phase`: per member and class, a row per
+/// height bin.
+fn velocity_rows(csv: &mut Csv, runs: &[Run], stage: usize, phase: f64, measured: &[(VelocityProfile, usize)]) {
+    for (r, (profile, _)) in runs.iter().zip(measured) {
+        for (c, pts) in profile.iter().enumerate() {
+            for &(y, u, n) in pts {
+                csv.row([
+                    r.label.clone(),
+                    stage.to_string(),
+                    phase.to_string(),
+                    runs[0].names[c].clone(),
+                    format!("{y:.3}"),
+                    format!("{u:.6e}"),
+                    n.to_string(),
+                ]);
+            }
+        }
+    }
+}
+
+/// The panel of Fig. `figure` (of the `region`) at `phase`: each class's band over the
+/// members.
+fn velocity_panel(
+    runs: &[Run],
+    (figure, region): (u32, &str),
+    phase: f64,
+    measured: &[(VelocityProfile, usize)],
+) -> Panel {
+    let first = &runs[0];
+    let mut per_class: Vec<Vec<Vec<(f64, f64)>>> = vec![Vec::new(); first.names.len()];
+    for (profile, _) in measured {
+        for (c, pts) in profile.iter().enumerate() {
+            per_class[c].push(pts.iter().map(|&(y, u, _)| (y, u)).collect());
+        }
+    }
+    let chosen: usize = measured.iter().map(|m| m.1).sum();
+    Panel {
+        title: format!(
+            "Fig. {figure}: {region}, φ = {phase:.0}°, {chosen} snapshot(s){}",
+            of_members(runs)
+        ),
+        x_label: "mean streamwise velocity u (m/s)".into(),
+        y_label: "y / d from the initial surface".into(),
+        series: first
+            .names
+            .iter()
+            .enumerate()
+            .flat_map(|(c, n)| band(n, c, &across(&per_class[c]), true, Style::LinePoints))
+            .collect(),
+        ..Panel::default()
+    }
 }
 
 /// The layers of Figs. 10–12: `post.bin` d thick from the initial surface down to the floor and
