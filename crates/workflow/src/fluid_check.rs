@@ -20,7 +20,7 @@ use anyhow::{Context, Result};
 use column::analytic::stokes_second_problem;
 use column::{Closure, Column, Drive, Forcing, Grid, Wall};
 use coupling::crosscheck::{self, Comparison, Setup};
-use coupling::openfoam::case::ChannelCase;
+use coupling::openfoam::case::{ChannelCase, ChannelResult};
 use coupling::openfoam::Installation;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -204,8 +204,8 @@ pub fn run(
     };
     let report = match mode {
         Mode::Oscillatory | Mode::Laminar | Mode::TwoWay => oscillatory(&job, mode, case_dir)?,
-        Mode::Steady => steady(case, flow, out, &foam, timeout, progress)?,
-        Mode::Sweep => sweep(case, flow, out, &foam, timeout, progress)?,
+        Mode::Steady => steady(&job)?,
+        Mode::Sweep => sweep(&job)?,
     };
     report.write(out)?;
     write_atomically(&out.join("report.md"), report.markdown().as_bytes())?;
@@ -743,14 +743,11 @@ fn case_wall(case: &Case, flow: &FlowSpec) -> Wall {
     }
 }
 
-fn steady(
-    case: &Case,
-    flow: &FlowSpec,
-    out: &Path,
-    foam: &Installation,
-    timeout: Duration,
-    progress: &Progress,
-) -> Result<Report> {
+/// The steady half channel (`--steady`): the built-in column and boundaryFoam at the same
+/// bulk velocity, their profiles and friction velocities compared ([`steady_checks`]) and
+/// drawn ([`steady_panel`]).
+fn steady(job: &Job) -> Result<Report> {
+    let (case, flow, out) = (job.case, job.flow, job.out);
     let x = &case.crosscheck;
     let bulk = x.bulk_velocity.unwrap_or(flow.u_max);
     let nu = case.fluid.kinematic_viscosity;
@@ -769,12 +766,49 @@ fn steady(
     };
     let dir = out.join("openfoam");
     channel.write(&dir)?;
-    progress.note(&format!(
+    job.progress.note(&format!(
         "OpenFOAM boundaryFoam: {} cells, {} iterations",
         grid.len(),
         x.steady_iterations
     ));
-    let result = channel.run(foam, &dir, timeout)?;
+    let result = channel.run(job.foam, &dir, job.timeout)?;
+    let (checks, mut figures) = steady_checks(&builtin, &result, bulk, x);
+    figures.extend([
+        ("built-in wall time, s".to_string(), builtin_seconds),
+        ("boundaryFoam wall time, s".to_string(), result.solver_seconds),
+    ]);
+    charts::draw(
+        &out.join("steady.png"),
+        &[steady_panel(&builtin, &result, bulk)],
+        1,
+        (600, 500),
+    )?;
+    Ok(Report {
+        case: case.name().into(),
+        mode: "steady".into(),
+        cells: grid.len(),
+        figures,
+        checks,
+        notes: vec![
+            "The built-in column holds the bulk velocity by a uniform correction each step and relaxes the pressure \
+             gradient towards the wall shear; boundaryFoam corrects U and the gradient from its momentum matrix. Both \
+             converge to the same steady state, where the gradient balances τ_w/(ρh)."
+                .into(),
+        ],
+        charts: vec!["steady.png".into()],
+        sweep: Vec::new(),
+    })
+}
+
+/// The steady channel's checks against the case's tolerances `x` (the largest velocity
+/// difference over the bulk velocity `bulk`, and the wall shear's ratio), and its figures
+/// (both friction velocities, the bulk velocity).
+fn steady_checks(
+    builtin: &Column,
+    result: &ChannelResult,
+    bulk: f64,
+    x: &CrosscheckSpec,
+) -> (Vec<Check>, Vec<(String, f64)>) {
     let du = builtin
         .velocity()
         .iter()
@@ -795,11 +829,15 @@ fn steady(
         ("u_τ built-in, m/s".to_string(), ut_b),
         ("u_τ boundaryFoam, m/s".to_string(), ut_f),
         ("bulk velocity, m/s".to_string(), bulk),
-        ("built-in wall time, s".to_string(), builtin_seconds),
-        ("boundaryFoam wall time, s".to_string(), result.solver_seconds),
     ];
-    let pts = |u: &[f64]| grid.centres.iter().zip(u).map(|(&y, &v)| (v, y)).collect::<Vec<_>>();
-    let panel = Panel {
+    (checks, figures)
+}
+
+/// The steady channel's panel: both models' u against y.
+fn steady_panel(builtin: &Column, result: &ChannelResult, bulk: f64) -> Panel {
+    let centres = &builtin.grid().centres;
+    let pts = |u: &[f64]| centres.iter().zip(u).map(|(&y, &v)| (v, y)).collect::<Vec<_>>();
+    Panel {
         title: format!("steady half channel, U_bulk = {bulk} m/s"),
         x_label: "u (m/s)".into(),
         y_label: "y (m)".into(),
@@ -808,23 +846,7 @@ fn steady(
             Series::new("boundaryFoam", pts(&result.profile.u), Style::Points, 1),
         ],
         ..Panel::default()
-    };
-    charts::draw(&out.join("steady.png"), &[panel], 1, (600, 500))?;
-    Ok(Report {
-        case: case.name().into(),
-        mode: "steady".into(),
-        cells: grid.len(),
-        figures,
-        checks,
-        notes: vec![
-            "The built-in column holds the bulk velocity by a uniform correction each step and relaxes the pressure \
-             gradient towards the wall shear; boundaryFoam corrects U and the gradient from its momentum matrix. Both \
-             converge to the same steady state, where the gradient balances τ_w/(ρh)."
-                .into(),
-        ],
-        charts: vec!["steady.png".into()],
-        sweep: Vec::new(),
-    })
+    }
 }
 
 /// One run of the sweep.
@@ -876,14 +898,15 @@ fn grid_with_first(height: f64, first: f64, cells: usize) -> Grid {
     Grid::from_faces(faces)
 }
 
-fn sweep(
-    case: &Case,
-    flow: &FlowSpec,
-    out: &Path,
-    foam: &Installation,
-    timeout: Duration,
-    progress: &Progress,
-) -> Result<Report> {
+fn sweep(job: &Job) -> Result<Report> {
+    let Job {
+        case,
+        flow,
+        out,
+        foam,
+        timeout,
+        progress,
+    } = *job;
     let base = crate::flow::build_column(case, flow);
     let (n0, first) = (base.grid().len(), base.grid().first_width());
     let (settings, reference_setting) = sweep_settings(n0, flow.steps_per_period, case.crosscheck.phases);
