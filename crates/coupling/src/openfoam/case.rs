@@ -356,6 +356,21 @@ impl ColumnCase {
                 error: e,
             })?;
         }
+        let values = self.values(extras)?;
+        for (path, template) in templates::COLUMN {
+            if path.starts_with("column/0/") {
+                continue;
+            }
+            let relative = path.strip_prefix("column/").expect("column template");
+            write(dir, relative, &fill(path, template, &values)?)?;
+        }
+        write_initial(dir, &values, &self.initial, self.turbulent())?;
+        write(dir, "constant/acceleration.dat", &self.acceleration_table())
+    }
+
+    /// The values of the column templates' marks: the mesh, fluid, constants and wall
+    /// function ([`common`]), the run's times and output, its probes, and `extras`.
+    fn values(&self, extras: &Extras) -> Result<Vec<(&'static str, String)>, FoamError> {
         let wall = match self.closure {
             Closure::KEpsilon(w) => Some(w),
             Closure::Laminar => None,
@@ -401,16 +416,13 @@ impl ColumnCase {
                 if self.turbulent() { "RAS" } else { "laminar" }.to_string(),
             ),
         ]);
-        for (path, template) in templates::COLUMN {
-            if path.starts_with("column/0/") {
-                continue;
-            }
-            let relative = path.strip_prefix("column/").expect("column template");
-            write(dir, relative, &fill(path, template, &values)?)?;
-        }
-        write_initial(dir, &values, &self.initial, self.turbulent())?;
-        // The table of a(t) = −(−(1/ρ) ∂p/∂x) at every step from −Δt to past the end, so
-        // that the solver's spline passes through the exact values at the step times.
+        Ok(values)
+    }
+
+    /// The table of a(t) = −(−(1/ρ) ∂p/∂x) at every step from −Δt to past the end
+    /// (constant/acceleration.dat), so that the solver's spline passes through the exact
+    /// values at the step times.
+    fn acceleration_table(&self) -> String {
         let mut table = String::from("(\n");
         for i in -1..=(self.steps as i64 + 2) {
             let t = i as f64 * self.dt;
@@ -422,7 +434,7 @@ impl ColumnCase {
             );
         }
         table.push_str(")\n");
-        write(dir, "constant/acceleration.dat", &table)
+        table
     }
 
     /// Meshes and runs the case written in `dir`, and reads it back. `timeout` bounds each
