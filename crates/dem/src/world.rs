@@ -1004,6 +1004,94 @@ struct ForceBuffers {
     wall_spring: Vec<Vec3>,
 }
 
+/// The weight `weight` of particle `p` plus its pair forces and their levers, in a fixed
+/// order: the pairs of which p is the first particle, in row order, then those of which it
+/// is the second.
+#[inline(always)]
+fn pair_sums(p: usize, pairs: &[PairForce], nl: &NeighbourList, weight: Vec3) -> (Vec3, Vec3) {
+    let (mut own, mut own_lever) = (Vec3::zeros(), Vec3::zeros());
+    for pf in &pairs[nl.row[p] as usize..nl.row[p + 1] as usize] {
+        own += pf.force();
+        own_lever += pf.lever();
+    }
+    let mut f = weight + own;
+    let mut lever = own_lever;
+    for &e in &nl.by_partner[nl.by_partner_row[p] as usize..nl.by_partner_row[p + 1] as usize] {
+        let pf = &pairs[e as usize];
+        f -= pf.force();
+        lever += pf.lever();
+    }
+    (f, lever)
+}
+
+/// One grain as the per-particle terms see it: its index, kinematics and radius (m).
+struct Grain<'a> {
+    p: usize,
+    body: &'a integrate::Kinematics,
+    radius: f64,
+}
+
+/// Adds to `f` and `lever` the contacts of `grain` with the walls it may touch (the bits of
+/// `near`, in their order: most grains have none), with the law's wall constants and the
+/// step (s) in `law`; a wall it no longer touches drops its spring. Returns the deepest
+/// overlap over the grain's diameter (zero where it touches none).
+#[inline(always)]
+fn add_walls<L: ContactLaw>(
+    f: &mut Vec3,
+    lever: &mut Vec3,
+    grain: &Grain,
+    mut near: u8,
+    walls: &[Wall],
+    springs: &mut [Vec3],
+    (pair, dt): (&L::Pair<f64>, f64),
+) -> f64 {
+    let mut worst = 0.0f64;
+    while near != 0 {
+        let q = near.trailing_zeros() as usize;
+        near &= near - 1;
+        let (wall, spring) = (&walls[q], &mut springs[q]);
+        let gap = wall.distance(&grain.body.position());
+        if gap >= grain.radius {
+            *spring = Vec3::zeros();
+            continue;
+        }
+        let cf = wall_contact::<L>(pair, grain.body, grain.radius, wall, gap, spring, dt);
+        *f += cf.force;
+        *lever += (-wall.normal).cross(&cf.tangential);
+        worst = worst.max((grain.radius - gap) / (2.0 * grain.radius));
+    }
+    worst
+}
+
+/// Adds to `f` the fluid forces of eq. (1) on `grain` at `time` (s): the drag at the local
+/// fluid fraction where the law is hindered (`terms.0`), the fluid inertia force where it is
+/// on, and the return flow's pressure force where the field has one (`terms.1`).
+#[inline(always)]
+fn add_fluid(
+    f: &mut Vec3,
+    fluid: &impl FluidField,
+    props: &FluidProperties,
+    k: &ClassConstants,
+    grain: &Grain,
+    time: f64,
+    (hindered, pressure): (bool, bool),
+) {
+    let (p, body) = (grain.p, grain.body);
+    let u = fluid.velocity(p, &body.position(), time);
+    let alpha = if hindered {
+        fluid.fluid_fraction(p, &body.position(), time)
+    } else {
+        1.0
+    };
+    *f += props.drag_force(k, &u, &body.velocity(), alpha);
+    if props.inertia_force {
+        *f += fluid.acceleration(p, &body.position(), time) * k.fluid_inertia_factor;
+    }
+    if pressure {
+        *f += fluid.pressure_force(p, &body.position(), time);
+    }
+}
+
 /// Sums, for each particle in parallel, its pair forces in a fixed order, its wall contacts,
 /// the fluid forces of eq. (1), its buoyant weight and any body force; returns the largest
 /// wall overlap ratio.
@@ -1045,50 +1133,24 @@ fn particle_forces<L: ContactLaw>(
                 let body = &kinematics[p];
                 let c = view.state.class[p];
                 let k = &view.constants[c as usize];
-                // The pairs of which p is the first particle, in row order, then those of
-                // which it is the second.
-                let (mut own, mut own_lever) = (Vec3::zeros(), Vec3::zeros());
-                for pf in &pairs[nl.row[p] as usize..nl.row[p + 1] as usize] {
-                    own += pf.force();
-                    own_lever += pf.lever();
-                }
-                let mut f = view.weight[c as usize] + own;
-                let mut lever = own_lever;
-                for &e in &nl.by_partner[nl.by_partner_row[p] as usize..nl.by_partner_row[p + 1] as usize] {
-                    let pf = &pairs[e as usize];
-                    f -= pf.force();
-                    lever += pf.lever();
-                }
-                // The walls the grain may touch, in their order: most grains have none.
-                let mut near = view.near_walls[p];
-                while near != 0 {
-                    let q = near.trailing_zeros() as usize;
-                    near &= near - 1;
-                    let (wall, spring) = (&walls[q], &mut springs[q]);
-                    let gap = wall.distance(&body.position());
-                    if gap >= k.radius {
-                        *spring = Vec3::zeros();
-                        continue;
-                    }
-                    let cf = wall_contact::<L>(table.wall(c), body, k.radius, wall, gap, spring, dt);
-                    f += cf.force;
-                    lever += (-wall.normal).cross(&cf.tangential);
-                    worst = worst.max((k.radius - gap) / (2.0 * k.radius));
-                }
+                let (mut f, mut lever) = pair_sums(p, pairs, nl, view.weight[c as usize]);
+                let grain = Grain {
+                    p,
+                    body,
+                    radius: k.radius,
+                };
+                let deepest = add_walls::<L>(
+                    &mut f,
+                    &mut lever,
+                    &grain,
+                    view.near_walls[p],
+                    walls,
+                    springs,
+                    (table.wall(c), dt),
+                );
+                worst = worst.max(deepest);
                 if needs_fluid {
-                    let u = fluid.velocity(p, &body.position(), time);
-                    let alpha = if hindered {
-                        fluid.fluid_fraction(p, &body.position(), time)
-                    } else {
-                        1.0
-                    };
-                    f += props.drag_force(k, &u, &body.velocity(), alpha);
-                    if props.inertia_force {
-                        f += fluid.acceleration(p, &body.position(), time) * k.fluid_inertia_factor;
-                    }
-                    if pressure {
-                        f += fluid.pressure_force(p, &body.position(), time);
-                    }
+                    add_fluid(&mut f, fluid, &props, k, &grain, time, (hindered, pressure));
                 }
                 if damping > 0.0 {
                     f -= body.velocity() * (damping * k.mass);
