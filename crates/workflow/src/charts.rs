@@ -33,6 +33,9 @@ pub struct Series {
     pub style: Style,
     /// The palette index of its colour.
     pub colour: usize,
+    /// A label written beside each point (none where empty), so that a reader can tell
+    /// which point is which.
+    pub labels: Vec<String>,
 }
 
 impl Series {
@@ -43,7 +46,15 @@ impl Series {
             points,
             style,
             colour,
+            labels: Vec::new(),
         }
+    }
+
+    /// The series with `labels`, one per point in order, written beside its points.
+    pub fn labelled(mut self, labels: Vec<String>) -> Self {
+        assert_eq!(labels.len(), self.points.len(), "one label per point");
+        self.labels = labels;
+        self
     }
 }
 
@@ -234,6 +245,16 @@ where
         .draw()?;
     for s in &panel.series {
         let colour = PALETTE[s.colour % PALETTE.len()];
+        if !s.labels.is_empty() {
+            let font = ("sans-serif", 12).into_font().color(&colour);
+            chart.draw_series(
+                s.points
+                    .iter()
+                    .zip(&s.labels)
+                    .filter(|(p, _)| p.0.is_finite() && p.1.is_finite())
+                    .map(|(&p, label)| EmptyElement::at(p) + Text::new(label.clone(), (6, -14), font.clone())),
+            )?;
+        }
         let points: Vec<(f64, f64)> = s
             .points
             .iter()

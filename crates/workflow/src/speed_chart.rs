@@ -730,6 +730,14 @@ fn draw(sweep: &Sweep, png: &Path) -> Result<()> {
                 .collect(),
             Style::Points,
             0,
+        )
+        .labelled(
+            sweep
+                .rows
+                .iter()
+                .filter(|r| !r.reference)
+                .map(|r| r.setting.clone())
+                .collect(),
         ),
         Series::new("Pareto front", front, Style::Line, 3),
         Series::new(
