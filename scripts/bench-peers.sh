@@ -12,16 +12,21 @@
 # peer's total time per particle-step (settled and shaken together) divided by sheetflow's at the
 # same process or thread count.
 #
-# Environment: ROUNDS (number of rounds, default 1). CARGO_BUILD_JOBS limits the build's jobs as usual.
+# Environment: ROUNDS (number of rounds, default 1); SCALE (the scene SCALE times longer, with as
+# many times the grains at the same depth, `sheetflow bench --scale`; default 1, its inputs and logs
+# in output/bench-peers-xSCALE). CARGO_BUILD_JOBS limits the build's jobs as usual.
 
 set -euo pipefail
 
 ROUNDS="${ROUNDS:-1}"
+SCALE="${SCALE:-1}"
+[[ "$SCALE" =~ ^[1-9][0-9]*$ ]] || { echo "bench-peers: error: SCALE=$SCALE is not a whole number of at least 1" >&2; exit 1; }
 COUNTS=(1 2)
 
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$repo_root"
 dir="output/bench-peers"
+[[ "$SCALE" == 1 ]] || dir="output/bench-peers-x$SCALE"
 sheetflow="target/release/sheetflow"
 
 die() {
@@ -73,7 +78,7 @@ cargo build --release
 mkdir -p "$dir"
 rm -f "$dir"/lammps.in "$dir"/lammps.data "$dir"/liggghts.in "$dir"/liggghts.data
 note "writing the peer inputs into $dir"
-"$sheetflow" bench --write-peers "$dir"
+"$sheetflow" bench --scale "$SCALE" --write-peers "$dir"
 for f in lammps.in lammps.data liggghts.in liggghts.data; do
     [[ -s "$dir/$f" ]] || die "sheetflow bench --write-peers did not write $dir/$f"
 done
@@ -97,7 +102,7 @@ run_sheetflow() {
     local n="$1" r="$2"
     local log="$dir/sheetflow-np$n-r$r.log"
     note "round $r: sheetflow, $n thread(s)"
-    "$sheetflow" bench --threads "$n" >"$log" 2>&1 || die "sheetflow bench --threads $n failed; see $log"
+    "$sheetflow" bench --scale "$SCALE" --threads "$n" >"$log" 2>&1 || die "sheetflow bench --threads $n failed; see $log"
     local parsed
     parsed="$(awk -v n="$n" '
         $1 == "BENCH" {

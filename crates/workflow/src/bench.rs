@@ -219,6 +219,21 @@ enum Field {
     Column { fluctuating: bool },
 }
 
+/// `case` with its flume `k` times longer and `k` times the grains of each class, so that
+/// the bed has the same depth and packing (`sheetflow bench --scale K`); `k` = 1 gives the
+/// case unchanged. The scaled case is checked like any other.
+pub fn scaled(mut case: Case, k: u32) -> Result<Case> {
+    if k == 1 {
+        return Ok(case);
+    }
+    case.domain.length *= f64::from(k);
+    for class in &mut case.classes {
+        class.count *= k as usize;
+    }
+    case.validate()?;
+    Ok(case)
+}
+
 /// The term timings as CSV (terms, ns per particle-step, ratio to every term off), the
 /// file `sheetflow bench --terms` writes.
 pub fn terms_csv(rows: &[TermTiming]) -> Csv {
@@ -423,6 +438,23 @@ impl Scene<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A scene K times longer holds K times the grains of each class over the same plan
+    /// width, and K = 1 is the case itself.
+    #[test]
+    fn a_scaled_scene_is_longer_with_as_many_more_grains() {
+        let text =
+            "[domain]\nlength = 0.31\nwidth = 0.1\n[[classes]]\nname = \"small\"\ndiameter = 5.15e-3\ncount = 100\n\
+                    [[classes]]\nname = \"large\"\ndiameter = 15.6e-3\ncount = 10\n";
+        let case = Case::parse(text).unwrap();
+        let four = scaled(case.clone(), 4).unwrap();
+        assert!((four.domain.length - 1.24).abs() < 1e-12, "{}", four.domain.length);
+        assert_eq!(four.domain.width, case.domain.width);
+        assert_eq!(four.classes.iter().map(|c| c.count).collect::<Vec<_>>(), vec![400, 40]);
+        let one = scaled(case.clone(), 1).unwrap();
+        assert_eq!(one.domain.length, case.domain.length);
+        assert_eq!(one.classes[0].count, 100);
+    }
 
     /// The terms' CSV holds one row per timing, in the given order and precision, a list of
     /// terms quoted for its comma.

@@ -34,6 +34,11 @@ pub struct Args {
     /// Schiller–Naumann, two-way accounting) against the scene with every term off.
     #[arg(long)]
     terms: bool,
+    /// The scene K times longer, with K times the grains of each class at the same depth
+    /// (its bed settled into output/<case name>-xK): how the cost per particle-step grows
+    /// with the bed.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    scale: u32,
     /// The pair kernel's instruction set: avx512, avx2 or portable (default: the best
     /// this processor has; the results are the same bits with any).
     #[arg(long, value_parser = parse_lanes)]
@@ -53,12 +58,18 @@ pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
     if args.column {
         return column(args.case.unwrap_or_else(|| PathBuf::from("cases/column.toml")));
     }
-    let mut case = Case::load(&args.case.unwrap_or_else(|| PathBuf::from("cases/bench.toml")))?;
+    let mut case = bench::scaled(
+        Case::load(&args.case.unwrap_or_else(|| PathBuf::from("cases/bench.toml")))?,
+        args.scale,
+    )?;
     if let Some(n) = args.steps {
         case.bench.settled_steps = n;
         case.bench.shaken_steps = n;
     }
-    let out = args.out.unwrap_or_else(|| run::default_out(&case));
+    let out = args.out.unwrap_or_else(|| match args.scale {
+        1 => run::default_out(&case),
+        k => run::default_out(&case).with_file_name(format!("{}-x{k}", case.name())),
+    });
     if let Some(dir) = args.write_peers {
         with_threads(args.threads, || bench::write_peers(&case, &out, &dir, progress))??;
         println!("peer inputs written to {}", dir.display());
