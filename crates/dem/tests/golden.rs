@@ -15,6 +15,7 @@
 
 use dem::contact::{ContactForce, ContactLaw, Geometry, PairTable, Side, TableTask};
 use dem::lanes::F64x4;
+use dem::presets::{paper_voigt, PAPER_MATERIAL};
 use dem::{ContactModel, Material, Vec3, VoigtStiffness};
 use nalgebra::Vector3;
 use std::fmt::Write as _;
@@ -23,10 +24,7 @@ use std::path::PathBuf;
 /// The paper's grains (σ = 1318 kg/m³, E = 0.5 MPa, ν = 0.3, added mass C_M = 0.5 in water)
 /// of diameters 5.15 mm and 15.6 mm.
 fn sides() -> Vec<Side> {
-    let material = Material {
-        youngs_modulus: 5.0e5,
-        poisson_ratio: 0.3,
-    };
+    let material = PAPER_MATERIAL;
     [5.15e-3, 15.6e-3]
         .iter()
         .map(|d: &f64| {
@@ -41,10 +39,7 @@ fn sides() -> Vec<Side> {
 }
 
 /// The flume's acrylic walls as the paper models them.
-const WALL: Material = Material {
-    youngs_modulus: 5.0e5,
-    poisson_ratio: 0.3,
-};
+const WALL: Material = PAPER_MATERIAL;
 
 /// The time step of the contacts, s (cases/paper.toml's).
 const DT: f64 = 6.25e-5;
@@ -115,17 +110,7 @@ fn contacts() -> Vec<Contact> {
 /// The laws' files and the case choices they hold.
 fn laws() -> Vec<(&'static str, ContactModel)> {
     vec![
-        (
-            "voigt",
-            ContactModel::Voigt {
-                stiffness: VoigtStiffness::Hertz {
-                    reference_load: 1.733e-3,
-                    damping_ratio: 1.0,
-                },
-                friction: 0.4,
-                clamp_tension: false,
-            },
-        ),
+        ("voigt", paper_voigt(1.0)),
         (
             "voigt-explicit",
             ContactModel::Voigt {
