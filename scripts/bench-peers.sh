@@ -14,14 +14,25 @@
 #
 # Environment: ROUNDS (number of rounds, default 1); SCALE (the scene SCALE times longer, with as
 # many times the grains at the same depth, `sheetflow bench --scale`; default 1, its inputs and logs
-# in output/bench-peers-xSCALE). CARGO_BUILD_JOBS limits the build's jobs as usual.
+# in output/bench-peers-xSCALE); STEPS (the steps of each phase for every code, `sheetflow bench
+# --steps`; default the case's 20,000); PROCS (the process and thread counts, default "1 2").
+# CARGO_BUILD_JOBS limits the build's jobs as usual.
 
 set -euo pipefail
 
 ROUNDS="${ROUNDS:-1}"
 SCALE="${SCALE:-1}"
+STEPS="${STEPS:-}"
 [[ "$SCALE" =~ ^[1-9][0-9]*$ ]] || { echo "bench-peers: error: SCALE=$SCALE is not a whole number of at least 1" >&2; exit 1; }
-COUNTS=(1 2)
+[[ -z "$STEPS" || "$STEPS" =~ ^[1-9][0-9]*$ ]] || { echo "bench-peers: error: STEPS=$STEPS is not a whole number of at least 1" >&2; exit 1; }
+read -r -a COUNTS <<<"${PROCS:-1 2}"
+for n in "${COUNTS[@]}"; do
+    [[ "$n" =~ ^[1-9][0-9]*$ ]] || { echo "bench-peers: error: PROCS holds '$n', not a whole number of at least 1" >&2; exit 1; }
+done
+((${#COUNTS[@]} > 0)) || { echo "bench-peers: error: PROCS is empty; give the process counts, e.g. PROCS=\"1 2\"" >&2; exit 1; }
+# The flags every sheetflow bench call takes: the scale, and the steps where STEPS is set.
+scene=(--scale "$SCALE")
+[[ -z "$STEPS" ]] || scene+=(--steps "$STEPS")
 
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$repo_root"
@@ -78,7 +89,7 @@ cargo build --release
 mkdir -p "$dir"
 rm -f "$dir"/lammps.in "$dir"/lammps.data "$dir"/liggghts.in "$dir"/liggghts.data
 note "writing the peer inputs into $dir"
-"$sheetflow" bench --scale "$SCALE" --write-peers "$dir"
+"$sheetflow" bench "${scene[@]}" --write-peers "$dir"
 for f in lammps.in lammps.data liggghts.in liggghts.data; do
     [[ -s "$dir/$f" ]] || die "sheetflow bench --write-peers did not write $dir/$f"
 done
@@ -102,7 +113,7 @@ run_sheetflow() {
     local n="$1" r="$2"
     local log="$dir/sheetflow-np$n-r$r.log"
     note "round $r: sheetflow, $n thread(s)"
-    "$sheetflow" bench --scale "$SCALE" --threads "$n" >"$log" 2>&1 || die "sheetflow bench --threads $n failed; see $log"
+    "$sheetflow" bench "${scene[@]}" --threads "$n" >"$log" 2>&1 || die "sheetflow bench --threads $n failed; see $log"
     local parsed
     parsed="$(awk -v n="$n" '
         $1 == "BENCH" {

@@ -1097,10 +1097,11 @@ fn output_interval_off_the_exchanges_is_refused_with_the_fix() {
     assert!(err.contains("0.155 s") || err.contains("1.55e-1 s"), "{err}");
 }
 
-/// `chart speed-accuracy` on a short coupled case: each sweep asked for writes its CSV and
-/// chart, its reference has error 0, the Pareto flags mark exactly the settings no other
-/// beats in both cost and error, and the recommendation is the cheapest setting within the
-/// larger of the tolerance and the noise floor.
+/// `chart speed-accuracy` on a short coupled case with two members a setting: each sweep
+/// asked for writes its CSV and chart, its reference has error 0, every point rests on the
+/// two members and (but the reference) has a standard error, the noise floor is there, the
+/// Pareto flags mark exactly the settings no other beats in both cost and error, and the
+/// recommendation is the cheapest setting within the larger of the tolerance and the floor.
 #[test]
 fn speed_accuracy_sweeps_write_charts_and_recommend_the_cheapest_adequate_setting() {
     let dir = tempfile::tempdir().unwrap();
@@ -1124,11 +1125,14 @@ fn speed_accuracy_sweeps_write_charts_and_recommend_the_cheapest_adequate_settin
             "dt",
             "--sweep",
             "contact",
+            "--members",
+            "2",
             "--out",
             out.to_str().unwrap(),
         ],
     ));
     assert!(printed.contains("recommended:"), "{printed}");
+    assert!(out.join("dt/beds/02.json").is_file(), "member 2's bed");
     for file in [
         "dt.csv",
         "dt.png",
@@ -1147,7 +1151,10 @@ fn speed_accuracy_sweeps_write_charts_and_recommend_the_cheapest_adequate_settin
         let reference: Vec<_> = rows.iter().filter(|r| r["reference"] == true).collect();
         assert_eq!(reference.len(), 1, "{sweep}");
         assert_eq!(field(reference[0], "error"), 0.0);
+        assert!(field(sweep, "floor") > 0.0, "two members give a floor: {sweep}");
         for r in rows {
+            assert_eq!(r["members"], 2, "{r}");
+            assert_eq!(r["standard_error"].is_null(), r["reference"] == true, "{r}");
             let beaten = rows
                 .iter()
                 .any(|o| field(o, "seconds") < field(r, "seconds") && field(o, "error") < field(r, "error"));

@@ -114,11 +114,26 @@ impl Record {
     }
 }
 
-/// Member `number`'s case (from 1): the case text with its seeds moved on by `number − 1`
-/// and its name the case's with the member's number.
+/// Member `number`'s seeds (from 1), the bed's and the fluctuation's: the case's moved on
+/// by `number − 1`.
+pub fn member_seeds(case: &Case, number: usize) -> (u64, u64) {
+    let k = number as u64 - 1;
+    (case.bed.seed + k, case.coupling.seed + k)
+}
+
+/// `case` with member `number`'s seeds ([`member_seeds`]), as the speed-accuracy sweeps run
+/// each member of a setting.
+pub fn with_member_seeds(case: &Case, number: usize) -> Case {
+    let mut c = case.clone();
+    (c.bed.seed, c.coupling.seed) = member_seeds(case, number);
+    c
+}
+
+/// Member `number`'s case (from 1): the case text with its seeds those of
+/// [`member_seeds`] and its name the case's with the member's number.
 pub fn member_case(text: &str, case: &Case, number: usize) -> Result<String> {
     let mut table: toml::Table = toml::from_str(text).context("the case file is not TOML")?;
-    let k = number as u64 - 1;
+    let (bed_seed, coupling_seed) = member_seeds(case, number);
     let mut set = |section: &str, key: &str, value: u64| -> Result<()> {
         let entry = table
             .entry(section)
@@ -129,8 +144,8 @@ pub fn member_case(text: &str, case: &Case, number: usize) -> Result<String> {
         section_table.insert(key.into(), toml::Value::Integer(value as i64));
         Ok(())
     };
-    set("bed", "seed", case.bed.seed + k)?;
-    set("coupling", "seed", case.coupling.seed + k)?;
+    set("bed", "seed", bed_seed)?;
+    set("coupling", "seed", coupling_seed)?;
     table.insert(
         "name".into(),
         toml::Value::String(format!("{}-member-{number:02}", case.name())),
@@ -236,11 +251,12 @@ fn write_members(dir: &Path, text: &str, case: &Case, count: usize) -> Result<Ve
         let before = previous
             .as_ref()
             .and_then(|r| r.members.iter().find(|m| m.number == number && m.state == State::Done));
+        let (bed_seed, coupling_seed) = member_seeds(case, number);
         members.push(Member {
             number,
             folder,
-            bed_seed: case.bed.seed + number as u64 - 1,
-            coupling_seed: case.coupling.seed + number as u64 - 1,
+            bed_seed,
+            coupling_seed,
             state: if done { State::Done } else { State::Waiting },
             wall_seconds: before.filter(|_| done).and_then(|m| m.wall_seconds),
             error: None,

@@ -1,9 +1,9 @@
 //! `sheetflow chart speed-accuracy`: cost against error for each choice that trades one for
 //! the other, each measured on this machine in one run of the command, on a coupled case
-//! (default cases/quick.toml). Every sweep runs the case once per setting from the same
-//! settled bed and compares the classes' centroid rise at the end with the sweep's reference
-//! (its most accurate setting): the error is the largest difference over the classes, in d_m,
-//! the cost the run's wall time. The sweeps:
+//! (default cases/quick.toml). Every sweep runs the case at each setting and compares the
+//! classes' centroid rise at the end with the sweep's reference (its most accurate setting):
+//! the error is the largest difference over the classes, in d_m, the cost a run's wall time.
+//! The sweeps:
 //!
 //! - `dt`: the DEM time step as a fraction of the engine's stable step (at a fixed exchange
 //!   interval); besides the bed error, the head-on impact of two small grains against the
@@ -20,9 +20,13 @@
 //! - `fluid`: the fluid grid and time step, built-in column and OpenFOAM, against the finest
 //!   OpenFOAM run (`validate fluid --sweep`; needs OpenFOAM).
 //!
-//! Each sweep also reruns its reference with the next two seeds of the Monte Carlo
-//! fluctuation (where the case draws one): the larger change they make is the noise floor,
-//! the smallest error any setting can be told apart from, drawn on the chart. Each sweep writes `NAME.csv` and
+//! Every setting of a bed sweep runs as the same members (`--members`, default 3): member k
+//! from its own settled bed and fluctuation seed, the case's seeds plus k − 1, as `sheetflow
+//! ensemble` numbers them. A setting's error is the difference of its members' mean from the
+//! reference's, with the standard error of that difference; the noise floor is the standard
+//! error of a difference of two means of as many members with the reference's spread, the
+//! smallest error any setting can be told apart from, drawn on the chart. It shrinks as
+//! 1/√members, so more members resolve a smaller tolerance. Each sweep writes `NAME.csv` and
 //! `NAME.png` (error against wall time, log–log, the Pareto front marked) and recommends the
 //! cheapest setting within the tolerance or the noise floor, whichever is larger.
 
@@ -31,6 +35,7 @@ use crate::case::{Case, FlowSpec, LawName, StiffnessName};
 use crate::charts::{self, Panel, Series, Style};
 use crate::checkpoint::{write_atomically, Checkpoint};
 use crate::coupled::{self, CoupledSummary};
+use crate::ensemble;
 use crate::pareto;
 use crate::progress::Progress;
 use crate::table::Csv;
@@ -85,9 +90,16 @@ pub struct Row {
     /// Wall time of the run, s.
     #[serde(deserialize_with = "crate::run_dir::nan::figure")]
     pub seconds: f64,
-    /// The error against the reference (d_m of centroid rise; for the fluid sweep, U_max).
+    /// The error against the reference: for a bed sweep the difference of the members'
+    /// mean centroid rise from the reference's, in d_m; for the fluid sweep, in U_max.
     #[serde(deserialize_with = "crate::run_dir::nan::figure")]
     pub error: f64,
+    /// The runs the point rests on: the members of a bed sweep's setting (each from its own
+    /// bed and fluctuation seed, as `sheetflow ensemble` numbers them), 1 for the fluid sweep.
+    pub members: usize,
+    /// The standard error of the error's difference of means, in its unit, where both this
+    /// setting and the reference have two members or more (none for the reference itself).
+    pub standard_error: Option<f64>,
     /// Further measured quantities, named.
     #[serde(deserialize_with = "crate::run_dir::nan::named")]
     pub detail: Vec<(String, f64)>,
@@ -111,7 +123,9 @@ pub struct Sweep {
     pub tolerance: f64,
     /// The settings.
     pub rows: Vec<Row>,
-    /// The noise floor (the reference against itself with two other fluctuation seeds), if any.
+    /// The noise floor, where the reference has two members or more: the standard error of
+    /// the difference of two means of as many members as the reference's, with its spread
+    /// ([`difference_standard_error`]). It shrinks as 1/√members.
     pub floor: Option<f64>,
     /// What the recommendation allows: the tolerance or the noise floor, whichever is larger
     /// (a setting within the floor cannot be told apart from the reference).
@@ -148,7 +162,7 @@ impl SpeedAccuracy {
     }
 }
 
-/// What a run of the case gives a sweep.
+/// What one run of the case gives a sweep.
 struct Outcome {
     seconds: f64,
     rises: Vec<f64>,
@@ -157,18 +171,49 @@ struct Outcome {
     summary: CoupledSummary,
 }
 
-/// Runs settings of one case from one settled bed.
+/// What the members of one setting give a sweep: each member's run.
+struct Members {
+    runs: Vec<Outcome>,
+}
+
+impl Members {
+    /// The wall time of one run, the mean over the members, s.
+    fn seconds(&self) -> f64 {
+        self.runs.iter().map(|o| o.seconds).sum::<f64>() / self.runs.len() as f64
+    }
+
+    /// Each member's centroid rise per class, m.
+    fn rises(&self) -> Vec<Vec<f64>> {
+        self.runs.iter().map(|o| o.rises.clone()).collect()
+    }
+
+    /// Per class, the members' mean transport rate, m²/s.
+    fn transport(&self) -> Vec<f64> {
+        mean_over_members(&self.runs.iter().map(|o| o.transport.clone()).collect::<Vec<_>>())
+    }
+
+    /// The largest overlap at the end over the smaller diameter, the largest over the members.
+    fn max_overlap(&self) -> f64 {
+        self.runs
+            .iter()
+            .map(|o| o.summary.max_overlap_fraction)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Runs settings of one case, each as the same members, from one settled bed per member.
 struct Runner<'a> {
     case: &'a Case,
     flow: &'a FlowSpec,
     progress: &'a Progress,
-    /// The settled bed every setting starts from.
-    bed: Checkpoint,
+    /// The settled bed each member starts from, member 1 first.
+    beds: Vec<Checkpoint>,
 }
 
 impl<'a> Runner<'a> {
-    /// Settles (or reuses) the bed of `bed_case` in `out` for all settings of a sweep.
-    fn new(case: &'a Case, bed_case: &Case, out: &Path, progress: &'a Progress) -> Result<Self> {
+    /// Settles (or reuses) the beds of `bed_case`'s `members` members in `out`/beds for all
+    /// settings of a sweep.
+    fn new(case: &'a Case, bed_case: &Case, out: &Path, members: usize, progress: &'a Progress) -> Result<Self> {
         let flow = case
             .flow
             .as_ref()
@@ -176,20 +221,41 @@ impl<'a> Runner<'a> {
         if case.classes.is_empty() {
             bail!("the speed-accuracy sweeps need a coupled case with [[classes]]");
         }
-        std::fs::create_dir_all(out)?;
-        let path = out.join("bed.json");
-        let config = bed_case.engine_config()?;
-        bed::prepare(bed_case, &config, &path, progress)?;
+        let mut beds = Vec::new();
+        for number in 1..=members {
+            let path = out.join("beds").join(format!("{number:02}.json"));
+            std::fs::create_dir_all(path.parent().context("a bed's folder")?)?;
+            let member = ensemble::with_member_seeds(bed_case, number);
+            bed::prepare(&member, &member.engine_config()?, &path, progress)?;
+            beds.push(Checkpoint::load(&path)?);
+        }
         Ok(Runner {
             case,
             flow,
             progress,
-            bed: Checkpoint::load(&path)?,
+            beds,
         })
     }
 
-    /// Runs `case` (a changed copy of the sweep's case) in `dir`, from the sweep's bed.
-    fn run(&self, case: &Case, dir: &Path, note: &str) -> Result<Outcome> {
+    /// Runs `case` (a changed copy of the sweep's case) as each member, member NN in `dir`/NN.
+    fn run(&self, case: &Case, dir: &Path, note: &str) -> Result<Members> {
+        let runs = (1..=self.beds.len())
+            .map(|number| {
+                let member = ensemble::with_member_seeds(case, number);
+                let note = format!("{note}, member {number}");
+                self.run_member(
+                    &member,
+                    &self.beds[number - 1],
+                    &dir.join(format!("{number:02}")),
+                    &note,
+                )
+            })
+            .collect::<Result<_>>()?;
+        Ok(Members { runs })
+    }
+
+    /// Runs `case` (one member of a setting) in `dir`, from its settled `bed`.
+    fn run_member(&self, case: &Case, bed: &Checkpoint, dir: &Path, note: &str) -> Result<Outcome> {
         std::fs::create_dir_all(dir)?;
         let mut c = case.clone();
         c.coupling.output_interval = None;
@@ -199,8 +265,7 @@ impl<'a> Runner<'a> {
         let schedule = coupled::schedule(&c, self.flow, config.dt)?;
         c.coupling.checkpoint_interval = Some(schedule.exchanges as f64 * schedule.interval);
         let names = c.classes.iter().map(|k| k.name.clone()).collect();
-        Checkpoint::new(c.name(), &bed_fingerprint(&c, &config), names, &self.bed.snapshot())
-            .save(&dir.join("bed.json"))?;
+        Checkpoint::new(c.name(), &bed_fingerprint(&c, &config), names, &bed.snapshot()).save(&dir.join("bed.json"))?;
         // The folder's case.toml is the setting as run (the sweep's changes included).
         let text = format!(
             "# speed-accuracy sweep of {}: {note}\n{}",
@@ -220,51 +285,61 @@ impl<'a> Runner<'a> {
     }
 
     /// What every bed sweep reports of a setting besides its error: the largest overlap at
-    /// the end (over the smaller diameter), and the change of the transport rate against
-    /// `reference`, the largest over the classes relative to the reference's largest.
-    fn details(&self, o: &Outcome, reference: &Outcome) -> Vec<(String, f64)> {
+    /// the end (over the smaller diameter), and the change of the members' mean transport
+    /// rate against `reference`'s, the largest over the classes relative to the reference's
+    /// largest.
+    fn details(&self, o: &Members, reference: &Members) -> Vec<(String, f64)> {
         vec![
-            ("max_overlap_fraction".into(), o.summary.max_overlap_fraction),
+            ("max_overlap_fraction".into(), o.max_overlap()),
             (
                 "transport_error".into(),
-                transport_change(&o.transport, &reference.transport),
+                transport_change(&o.transport(), &reference.transport()),
             ),
         ]
     }
-
-    /// The error of `a` against `reference` ([`rise_error`]).
-    fn error(&self, a: &Outcome, reference: &Outcome) -> f64 {
-        rise_error(&a.rises, &reference.rises, self.case.mean_diameter())
-    }
-
-    /// The noise floor: the larger difference from `reference` of `reference_case` rerun
-    /// with the next two fluctuation seeds (one rerun alone is a single sample of the noise,
-    /// which can fall well below its usual size).
-    fn floor(&self, reference_case: &Case, reference: &Outcome, dir: &Path) -> Result<Option<f64>> {
-        if !reference_case.coupling.fluctuation {
-            return Ok(None);
-        }
-        let mut worst = 0.0f64;
-        for shift in 1..=FLOOR_SEEDS {
-            let mut c = reference_case.clone();
-            c.coupling.seed = c.coupling.seed.wrapping_add(shift);
-            let note = format!("the reference with fluctuation seed +{shift} (noise floor)");
-            let other = self.run(&c, &dir.join(format!("seed+{shift}")), &note)?;
-            worst = worst.max(self.error(&other, reference));
-        }
-        Ok(Some(worst))
-    }
 }
 
-/// A sweep's error of a setting whose classes rose by `rises` against the reference's
-/// `reference` (m): the largest |Δ rise| over the classes, in units of `d_m` (m).
-fn rise_error(rises: &[f64], reference: &[f64], d_m: f64) -> f64 {
-    rises
+/// Per class, the mean over the members of `values` (a row per member, a value per class).
+fn mean_over_members(values: &[Vec<f64>]) -> Vec<f64> {
+    let n = values.len().max(1) as f64;
+    let classes = values.first().map_or(0, Vec::len);
+    (0..classes)
+        .map(|k| values.iter().map(|v| v[k]).sum::<f64>() / n)
+        .collect()
+}
+
+/// A sweep's error of a setting whose members' classes rose by `rises` (a row per member,
+/// m) against the reference's members `reference`: the largest |Δ mean rise| over the
+/// classes, in units of `d_m` (m).
+fn rise_error(rises: &[Vec<f64>], reference: &[Vec<f64>], d_m: f64) -> f64 {
+    mean_over_members(rises)
         .iter()
-        .zip(reference)
+        .zip(mean_over_members(reference))
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f64::max)
         / d_m
+}
+
+/// The standard error of [`rise_error`]'s difference of means, in `d_m`: over the classes,
+/// the largest √(s_a²/n_a + s_b²/n_b) with s² each side's sample variance of the members'
+/// rises. None with fewer than two members on a side (no spread to measure). Against
+/// itself (`a` = `b`) it is the sweep's noise floor: the standard error of the difference
+/// of two means of as many members with the reference's spread, √2 times the standard
+/// error of the reference's mean, which shrinks as 1/√n.
+fn difference_standard_error(a: &[Vec<f64>], b: &[Vec<f64>], d_m: f64) -> Option<f64> {
+    if a.len() < 2 || b.len() < 2 {
+        return None;
+    }
+    let variance_of_mean = |rows: &[Vec<f64>], k: usize| {
+        let n = rows.len() as f64;
+        let mean = rows.iter().map(|r| r[k]).sum::<f64>() / n;
+        rows.iter().map(|r| (r[k] - mean).powi(2)).sum::<f64>() / (n - 1.0) / n
+    };
+    let classes = a.first().map_or(0, Vec::len);
+    let worst = (0..classes)
+        .map(|k| (variance_of_mean(a, k) + variance_of_mean(b, k)).sqrt())
+        .fold(0.0, f64::max);
+    Some(worst / d_m)
 }
 
 /// The change of the classes' transport rates `rates` against the reference's `reference`
@@ -319,18 +394,27 @@ fn column_means(text: &str, names: &[String]) -> Result<Vec<f64>> {
     Ok(sum.into_iter().map(|s| s / rows.max(1) as f64).collect())
 }
 
-/// Reruns of a sweep's reference with other fluctuation seeds that make its noise floor.
-const FLOOR_SEEDS: u64 = 2;
-
 /// The largest step at most `allowed` that divides `interval` into whole steps.
 fn step_dividing(interval: f64, allowed: f64) -> f64 {
     interval / (interval / allowed).ceil()
 }
 
-/// Runs the sweeps `which` of `case` into `out`; `tolerance` is the error
-/// in d_m the recommendations must stay within (the fluid sweep uses the case's
-/// `[crosscheck]` velocity tolerance, in U_max).
-pub fn run(case: &Case, which: &[SweepName], out: &Path, tolerance: f64, progress: &Progress) -> Result<Vec<Sweep>> {
+/// How the bed sweeps judge their settings.
+#[derive(Clone, Copy, Debug)]
+pub struct Plan {
+    /// The error in d_m the recommendations must stay within (the fluid sweep uses the
+    /// case's `[crosscheck]` velocity tolerance, in U_max).
+    pub tolerance: f64,
+    /// The members every setting runs (at least 1; with 2 or more the sweep has a noise
+    /// floor, the standard error of a difference of means, which shrinks as 1/√members).
+    pub members: usize,
+}
+
+/// Runs the sweeps `which` of `case` into `out` as `plan` says.
+pub fn run(case: &Case, which: &[SweepName], out: &Path, plan: Plan, progress: &Progress) -> Result<Vec<Sweep>> {
+    if plan.members == 0 {
+        bail!("a sweep needs at least one member per setting (--members 1 or more)");
+    }
     if case.flow.is_none() || case.classes.is_empty() {
         bail!("the speed-accuracy sweeps need a coupled case ([[classes]] and [flow])");
     }
@@ -339,10 +423,10 @@ pub fn run(case: &Case, which: &[SweepName], out: &Path, tolerance: f64, progres
         progress.note(&format!("speed-accuracy sweep: {}", name.file()));
         let dir = out.join(name.file());
         let sweep = match name {
-            SweepName::Dt => time_step(case, &dir, tolerance, progress)?,
-            SweepName::Stiffness => stiffness(case, &dir, tolerance, progress)?,
-            SweepName::Exchange => exchange_interval(case, &dir, tolerance, progress)?,
-            SweepName::Contact => contact_law(case, &dir, tolerance, progress)?,
+            SweepName::Dt => time_step(case, &dir, plan, progress)?,
+            SweepName::Stiffness => stiffness(case, &dir, plan, progress)?,
+            SweepName::Exchange => exchange_interval(case, &dir, plan, progress)?,
+            SweepName::Contact => contact_law(case, &dir, plan, progress)?,
             SweepName::Fluid => fluid_grid(case, &dir, progress)?,
         };
         sweeps.push(finish(sweep, out, name.file())?);
@@ -366,24 +450,31 @@ struct Setting {
 }
 
 impl Runner<'_> {
-    /// Runs `settings` (the first is the reference), and the noise floor of the reference;
-    /// returns the rows and the floor.
+    /// Runs `settings` (the first is the reference), each as every member; returns the rows
+    /// and the noise floor ([`difference_standard_error`] of the reference against itself).
     fn sweep(&self, settings: Vec<Setting>, out: &Path) -> Result<(Vec<Row>, Option<f64>)> {
         let mut runs = Vec::new();
         for s in settings {
             let o = self.run(&s.case, &out.join(&s.folder), &s.label)?;
             runs.push((s, o));
         }
-        let (first, reference) = runs.first().context("no setting to run")?;
-        let floor = self.floor(&first.case, reference, &out.join("floor"))?;
+        let d_m = self.case.mean_diameter();
+        let (_, reference) = runs.first().context("no setting to run")?;
+        let floor = difference_standard_error(&reference.rises(), &reference.rises(), d_m);
         let rows = runs
             .iter()
             .enumerate()
             .map(|(i, (s, o))| Row {
                 setting: s.label.clone(),
                 value: s.value,
-                seconds: o.seconds,
-                error: self.error(o, reference),
+                seconds: o.seconds(),
+                error: rise_error(&o.rises(), &reference.rises(), d_m),
+                members: o.runs.len(),
+                standard_error: if i == 0 {
+                    None
+                } else {
+                    difference_standard_error(&o.rises(), &reference.rises(), d_m)
+                },
                 detail: [s.detail.clone(), self.details(o, reference)].concat(),
                 reference: i == 0,
                 pareto: false,
@@ -418,8 +509,8 @@ impl Sweep {
 }
 
 /// The DEM time step at fractions of the stable step, at the case's exchange interval.
-fn time_step(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Result<Sweep> {
-    let runner = Runner::new(case, case, out, progress)?;
+fn time_step(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result<Sweep> {
+    let runner = Runner::new(case, case, out, plan.members, progress)?;
     let mut base = case.clone();
     base.stability.safety_factor = 1.0;
     let config = case.engine_config()?;
@@ -485,14 +576,14 @@ fn time_step(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Re
         "dt",
         format!("Δt / stable Δt ({} mode, {limit:.3e} s)", mode.label),
         "max |Δ centroid rise| / d_m against the smallest Δt".into(),
-        tolerance,
+        plan.tolerance,
         rows,
         floor,
     ))
 }
 
 /// The Young's modulus of grains and walls scaled ¼ … 4 times, each at its allowed step.
-fn stiffness(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Result<Sweep> {
+fn stiffness(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result<Sweep> {
     let factors = [4.0, 2.0, 1.0, 0.5, 0.25];
     let interval = case_interval(case)?;
     let scaled = |f: f64| -> Result<Case> {
@@ -501,7 +592,7 @@ fn stiffness(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Re
         c.walls.youngs_modulus *= f;
         at_allowed_step(c, interval, 1.0)
     };
-    let runner = Runner::new(case, &scaled(factors[0])?, out, progress)?;
+    let runner = Runner::new(case, &scaled(factors[0])?, out, plan.members, progress)?;
     let settings = factors
         .iter()
         .map(|&f| {
@@ -521,15 +612,15 @@ fn stiffness(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Re
         "stiffness",
         "Young's modulus of grains and walls, Pa".into(),
         format!("max |Δ centroid rise| / d_m against E × {}", factors[0]),
-        tolerance,
+        plan.tolerance,
         rows,
         floor,
     ))
 }
 
 /// The exchange interval, 1 … 100 DEM steps (at most T/20).
-fn exchange_interval(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Result<Sweep> {
-    let runner = Runner::new(case, case, out, progress)?;
+fn exchange_interval(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result<Sweep> {
+    let runner = Runner::new(case, case, out, plan.members, progress)?;
     let dt = case.engine_config()?.dt;
     let max_steps = ((runner.flow.period / 20.0) / dt).floor() as u64;
     let settings = [1, 2, 5, 10, 25, 50, 100]
@@ -553,7 +644,7 @@ fn exchange_interval(case: &Case, out: &Path, tolerance: f64, progress: &Progres
         "exchange_interval",
         "DEM steps per exchange".into(),
         "max |Δ centroid rise| / d_m against 1 DEM step per exchange".into(),
-        tolerance,
+        plan.tolerance,
         rows,
         floor,
     ))
@@ -562,9 +653,9 @@ fn exchange_interval(case: &Case, out: &Path, tolerance: f64, progress: &Progres
 /// The paper's Voigt law with its stiffness at a fixed reference load and at each contact's
 /// own load, against Hertz–Mindlin, on the same bed, each at its allowed step and at a
 /// quarter of it.
-fn contact_law(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> Result<Sweep> {
+fn contact_law(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result<Sweep> {
     let interval = case_interval(case)?;
-    let runner = Runner::new(case, case, out, progress)?;
+    let runner = Runner::new(case, case, out, plan.members, progress)?;
     let laws = [
         (LawName::HertzMindlin, StiffnessName::Paper, "Hertz–Mindlin"),
         (LawName::Voigt, StiffnessName::OwnLoad, "Voigt at the own load"),
@@ -597,7 +688,7 @@ fn contact_law(case: &Case, out: &Path, tolerance: f64, progress: &Progress) -> 
         "contact_law",
         "contact law and Δt".into(),
         "max |Δ centroid rise| / d_m against Hertz–Mindlin at ¼ of its Δt".into(),
-        tolerance,
+        plan.tolerance,
         rows,
         floor,
     ))
@@ -631,6 +722,8 @@ fn fluid_grid(case: &Case, out: &Path, progress: &Progress) -> Result<Sweep> {
             value: r.cells as f64,
             seconds: r.seconds,
             error: r.velocity_error,
+            members: 1,
+            standard_error: None,
             detail: vec![
                 ("steps_per_period".into(), r.steps_per_period as f64),
                 ("friction_factor_error".into(), r.friction_factor_error),
@@ -673,15 +766,25 @@ fn judge(sweep: &mut Sweep) {
     sweep.recommended = pareto::cheapest_within(&points, sweep.threshold);
 }
 
-/// The sweep's table: a row per setting (its value, wall time, error, whether reference and
-/// on the front, and its named details), and the noise floor as a comment.
+/// The sweep's table: a row per setting (its value, wall time, error, members and the
+/// error's standard error, whether reference and on the front, and its named details), and
+/// the noise floor as a comment.
 fn sweep_table(sweep: &Sweep) -> Csv {
     let details = sweep.rows.first().map_or(&[][..], |r| &r.detail[..]);
     let mut csv = Csv::new(
-        ["setting", "value", "seconds", "error", "reference", "pareto"]
-            .into_iter()
-            .map(String::from)
-            .chain(details.iter().map(|(name, _)| name.clone())),
+        [
+            "setting",
+            "value",
+            "seconds",
+            "error",
+            "members",
+            "standard_error",
+            "reference",
+            "pareto",
+        ]
+        .into_iter()
+        .map(String::from)
+        .chain(details.iter().map(|(name, _)| name.clone())),
     );
     for r in &sweep.rows {
         csv.row(
@@ -690,6 +793,8 @@ fn sweep_table(sweep: &Sweep) -> Csv {
                 format!("{:.6e}", r.value),
                 format!("{:.4}", r.seconds),
                 format!("{:.6e}", r.error),
+                r.members.to_string(),
+                r.standard_error.map_or(String::new(), |e| format!("{e:.6e}")),
                 r.reference.to_string(),
                 r.pareto.to_string(),
             ]
@@ -698,47 +803,47 @@ fn sweep_table(sweep: &Sweep) -> Csv {
         );
     }
     if let Some(f) = sweep.floor {
-        csv.comment(&format!("noise floor (two other fluctuation seeds): {f:.6e}"));
+        csv.comment(&format!("noise floor ({}): {f:.6e}", floor_words(sweep)));
     }
     csv
 }
 
-/// The sweep's chart at `png`: each setting's error against its wall time (log–log), the
-/// Pareto front, the tolerance, the noise floor, and the head-on impact's error where the
-/// sweep measured it.
+/// What the noise floor of `sweep` is, in words, with the members it rests on.
+fn floor_words(sweep: &Sweep) -> String {
+    let members = sweep.rows.iter().find(|r| r.reference).map_or(0, |r| r.members);
+    format!("standard error of the difference of two {members}-member means")
+}
+
+/// The sweep's chart at `png`: each setting's error against its wall time (log–log), with
+/// its standard error as a bar and the members it rests on in the legend, the Pareto front,
+/// the tolerance, the noise floor, and the head-on impact's error where the sweep measured
+/// it.
 fn draw(sweep: &Sweep, png: &Path) -> Result<()> {
     let floor_value = 1e-6;
     let point = |r: &Row, e: f64| (r.seconds, e.max(floor_value));
-    let mut front: Vec<(f64, f64)> = sweep
-        .rows
+    let settings: Vec<&Row> = sweep.rows.iter().filter(|r| !r.reference).collect();
+    let mut front: Vec<(f64, f64)> = settings
         .iter()
-        .filter(|r| r.pareto && !r.reference)
+        .filter(|r| r.pareto)
         .map(|r| point(r, r.error))
         .collect();
     front.sort_by(|a, b| a.0.total_cmp(&b.0));
     let (t_lo, t_hi) = sweep.rows.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), r| {
         (lo.min(r.seconds), hi.max(r.seconds))
     });
+    let members = settings.iter().map(|r| r.members).max().unwrap_or(1);
+    let name = match members {
+        1 => "settings (one run each)".to_string(),
+        n => format!("settings (mean of {n} members each, bar ± its standard error)"),
+    };
     let mut series = vec![
         Series::new(
-            "settings",
-            sweep
-                .rows
-                .iter()
-                .filter(|r| !r.reference)
-                .map(|r| point(r, r.error))
-                .collect(),
+            name,
+            settings.iter().map(|r| point(r, r.error)).collect(),
             Style::Points,
             0,
         )
-        .labelled(
-            sweep
-                .rows
-                .iter()
-                .filter(|r| !r.reference)
-                .map(|r| r.setting.clone())
-                .collect(),
-        ),
+        .labelled(settings.iter().map(|r| r.setting.clone()).collect()),
         Series::new("Pareto front", front, Style::Line, 3),
         Series::new(
             format!("tolerance {}", sweep.tolerance),
@@ -747,9 +852,19 @@ fn draw(sweep: &Sweep, png: &Path) -> Result<()> {
             1,
         ),
     ];
+    for r in &settings {
+        if let Some(e) = r.standard_error {
+            series.push(Series::new(
+                "",
+                vec![point(r, r.error - e), point(r, r.error + e)],
+                Style::Thin,
+                0,
+            ));
+        }
+    }
     if let Some(f) = sweep.floor {
         series.push(Series::new(
-            "noise floor: two other fluctuation seeds",
+            format!("noise floor: {}", floor_words(sweep)),
             vec![(t_lo, f.max(floor_value)), (t_hi, f.max(floor_value))],
             Style::Line,
             2,
@@ -791,20 +906,54 @@ fn draw(sweep: &Sweep, png: &Path) -> Result<()> {
 #[cfg(test)]
 mod tests {
     //! The sweep's measures on constructed numbers: the error is the largest class's change
-    //! over d_m, the transport change relative to the reference's largest rate, the column
-    //! means of a small series, and the judgement that marks the front and recommends the
-    //! cheapest setting within the larger of the tolerance and the noise floor. Exact
-    //! arithmetic on short decimals: tolerances of a few ulps.
+    //! of the members' mean over d_m, its standard error and the noise floor are those of a
+    //! difference of means, the transport change is relative to the reference's largest
+    //! rate, the column means of a small series, and the judgement that marks the front and
+    //! recommends the cheapest setting within the larger of the tolerance and the noise
+    //! floor. Exact arithmetic on short decimals: tolerances of a few ulps.
 
     use super::*;
 
     #[test]
     fn the_error_is_the_largest_class_change_in_mean_diameters() {
-        let e = rise_error(&[0.011, -0.002, 0.004], &[0.010, 0.001, 0.004], 0.01);
+        let e = rise_error(&[vec![0.011, -0.002, 0.004]], &[vec![0.010, 0.001, 0.004]], 0.01);
         assert!((e - 0.3).abs() < 1e-12, "{e}");
+        // Two members a side: the means are 0.012 and 0.010 in the first class.
+        let e = rise_error(
+            &[vec![0.011, 0.0], vec![0.013, 0.0]],
+            &[vec![0.009, 0.0], vec![0.011, 0.0]],
+            0.01,
+        );
+        assert!((e - 0.2).abs() < 1e-12, "{e}");
         let t = transport_change(&[1.0e-5, 3.0e-5], &[2.0e-5, 4.0e-5]);
         assert!((t - 0.25).abs() < 1e-12, "{t}");
         assert_eq!(transport_change(&[0.0], &[0.0]), 0.0, "no transport, no change");
+    }
+
+    /// Members 1, 2, 3 and 2, 4, 6 (in units of d_m) have sample variances 1 and 4, so the
+    /// standard error of the difference of their means is √(1/3 + 4/3); the floor of the
+    /// first against itself is √(2/3), and quadrupling the members (same spread) halves it.
+    #[test]
+    fn the_standard_error_is_that_of_a_difference_of_means_and_shrinks_with_members() {
+        let d_m = 0.01;
+        let rows = |values: &[f64]| values.iter().map(|v| vec![v * d_m, 0.0]).collect::<Vec<_>>();
+        let a = rows(&[1.0, 2.0, 3.0]);
+        let b = rows(&[2.0, 4.0, 6.0]);
+        let e = difference_standard_error(&a, &b, d_m).unwrap();
+        assert!((e - (5.0f64 / 3.0).sqrt()).abs() < 1e-12, "{e}");
+        let floor = difference_standard_error(&a, &a, d_m).unwrap();
+        assert!((floor - (2.0f64 / 3.0).sqrt()).abs() < 1e-12, "{floor}");
+        // 12 members with the same mean and sample variance as 1, 2, 3: ten at 2 and two at
+        // 2 ± k, s² = 2k²/11 = 1 for k = √(11/2).
+        let k = (11.0f64 / 2.0).sqrt();
+        let many: Vec<f64> = [2.0 - k, 2.0 + k].into_iter().chain([2.0; 10]).collect();
+        let more = difference_standard_error(&rows(&many), &rows(&many), d_m).unwrap();
+        assert!((more - floor / 2.0).abs() < 1e-12, "{more} against {floor}");
+        assert_eq!(
+            difference_standard_error(&a[..1], &b, d_m),
+            None,
+            "one member has no spread"
+        );
     }
 
     #[test]
@@ -824,6 +973,8 @@ mod tests {
             value: seconds,
             seconds,
             error,
+            members: 3,
+            standard_error: (error != 0.0).then_some(0.002),
             detail: vec![("max_overlap_fraction".into(), 0.01)],
             reference: error == 0.0,
             pareto: false,
@@ -861,13 +1012,20 @@ mod tests {
         let lines: Vec<&str> = table.text().lines().collect();
         assert_eq!(
             lines[0],
-            "setting,value,seconds,error,reference,pareto,max_overlap_fraction"
+            "setting,value,seconds,error,members,standard_error,reference,pareto,max_overlap_fraction"
         );
         assert_eq!(
             lines[2],
-            "Δt/stable 0.5,2.000000e0,2.0000,4.000000e-2,false,true,1.000000e-2"
+            "Δt/stable 0.5,2.000000e0,2.0000,4.000000e-2,3,2.000000e-3,false,true,1.000000e-2"
+        );
+        assert_eq!(
+            lines[5],
+            "Δt/stable 0.1,8.000000e0,8.0000,0.000000e0,3,,true,true,1.000000e-2"
         );
         assert_eq!(lines.len(), 1 + 5 + 1);
-        assert_eq!(lines[6], "# noise floor (two other fluctuation seeds): 5.000000e-2");
+        assert_eq!(
+            lines[6],
+            "# noise floor (standard error of the difference of two 3-member means): 5.000000e-2"
+        );
     }
 }

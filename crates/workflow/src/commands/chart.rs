@@ -42,6 +42,12 @@ pub struct SpeedAccuracyArgs {
     /// crosscheck.velocity_tolerance, in U_max).
     #[arg(long, default_value_t = 0.01)]
     tolerance: f64,
+    /// The members every setting of a bed sweep runs, each from its own bed and fluctuation
+    /// seed as `sheetflow ensemble` numbers them: the error is the difference of the means,
+    /// and the noise floor, the standard error of that difference, shrinks as 1/√members
+    /// (1 gives no floor).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..))]
+    members: u64,
     /// Folder for the runs and each sweep's CSV and PNG (default: output/chart-speed-accuracy).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -70,22 +76,31 @@ fn speed_accuracy(args: SpeedAccuracyArgs, progress: &Progress) -> Result<ExitCo
     } else {
         args.sweep
     };
-    let sweeps = speed_chart::run(&case, &which, &out, args.tolerance, progress)?;
+    let plan = speed_chart::Plan {
+        tolerance: args.tolerance,
+        members: args.members as usize,
+    };
+    let sweeps = speed_chart::run(&case, &which, &out, plan, progress)?;
     for s in &sweeps {
         println!("\n{}: {}", s.name, s.parameter);
-        println!("  {:<52} {:>9} {:>12} {:>7}", "setting", "wall s", "error", "pareto");
+        println!(
+            "  {:<52} {:>9} {:>12} {:>12} {:>7} {:>7}",
+            "setting", "wall s", "error", "± s.e.", "members", "pareto"
+        );
         for r in &s.rows {
             let mark = if r.reference { " (reference)" } else { "" };
             println!(
-                "  {:<52} {:>9.3} {:>12.3e} {:>7}",
+                "  {:<52} {:>9.3} {:>12.3e} {:>12} {:>7} {:>7}",
                 format!("{}{mark}", r.setting),
                 r.seconds,
                 r.error,
+                r.standard_error.map_or("—".to_string(), |e| format!("{e:.3e}")),
+                r.members,
                 r.pareto
             );
         }
         if let Some(f) = s.floor {
-            println!("  noise floor (two other fluctuation seeds): {f:.3e}");
+            println!("  noise floor (standard error of a difference of two means of as many members): {f:.3e}");
         }
         match s.recommended.map(|i| &s.rows[i]) {
             Some(r) => println!(
