@@ -211,7 +211,10 @@ for code in lammps liggghts; do
         lammps) name=LAMMPS ;;
         liggghts) name=LIGGGHTS ;;
     esac
-    awk -v name="$name" -v p1="${best[$code:1:total]}" -v p2="${best[$code:2:total]}" \
-        -v s1="${best[sheetflow:1:total]}" -v s2="${best[sheetflow:2:total]}" \
-        'BEGIN { printf "speedup vs %s: 1 thread %.2fx, 2 threads %.2fx\n", name, p1 / s1, p2 / s2 }'
+    line="speedup vs $name:"
+    for n in "${COUNTS[@]}"; do
+        line+="$(awk -v n="$n" -v p="${best[$code:$n:total]}" -v s="${best[sheetflow:$n:total]}" \
+            'BEGIN { printf " %d %s %.2fx,", n, (n == 1 ? "process or thread" : "processes or threads"), p / s }')"
+    done
+    echo "${line%,}"
 done

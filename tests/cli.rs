@@ -624,19 +624,16 @@ fn quick_case(extra: &[(&str, toml::Value)]) -> String {
     case_from("quick.toml", &[&short[..], extra].concat())
 }
 
-/// A coupled run killed mid-way and resumed from its last checkpoint ends with the same
-/// snapshot, statistics and profiles, byte for byte, as the run left alone (the built-in
-/// fluid and the engine are deterministic, and the checkpoint holds all their state).
-#[test]
-fn killed_coupled_run_resumes_bit_identically() {
-    let dir = tempfile::tempdir().unwrap();
-    let case = write_case(dir.path(), "quick.toml", &quick_case(&[]));
-    let whole = dir.path().join("whole");
-    run_into(dir.path(), &case, &whole);
-    let cut = dir.path().join("cut");
+/// Runs the case `text` twice in `dir`: once left alone (`whole`), once killed after its
+/// first checkpoint past the start and resumed (`cut`); returns the two folders.
+fn killed_and_resumed(dir: &Path, text: &str) -> (PathBuf, PathBuf) {
+    let case = write_case(dir, "quick.toml", text);
+    let whole = dir.join("whole");
+    run_into(dir, &case, &whole);
+    let cut = dir.join("cut");
     let mut child = Command::new(env!("CARGO_BIN_EXE_sheetflow"))
         .args(["run", case.to_str().unwrap(), "--out", cut.to_str().unwrap()])
-        .current_dir(dir.path())
+        .current_dir(dir)
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
@@ -656,8 +653,14 @@ fn killed_coupled_run_resumes_bit_identically() {
     child.kill().unwrap();
     child.wait().unwrap();
     assert!(!cut.join("summary.json").exists(), "the run ended before it was killed");
-    let text = succeeded(&sheetflow(dir.path(), &["run", "--resume", cut.to_str().unwrap()]));
+    let text = succeeded(&sheetflow(dir, &["run", "--resume", cut.to_str().unwrap()]));
     assert!(text.contains("coupled"), "{text}");
+    (whole, cut)
+}
+
+/// The files of a resumed run `cut` that must equal those of the run left alone, `whole`,
+/// byte for byte, and the force budget of their summaries.
+fn assert_resumed_identically(whole: &Path, cut: &Path) {
     let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(cut.join("summary.json")).unwrap()).unwrap();
     assert!(summary["resumed_from_exchange"].as_u64().unwrap() > 0);
     for file in ["series.csv", "fluid.csv", "snapshots/00000200.bin"] {
@@ -672,6 +675,42 @@ fn killed_coupled_run_resumes_bit_identically() {
         straight["force_budget"], summary["force_budget"],
         "the force budget differs after the resume"
     );
+}
+
+/// A coupled run killed mid-way and resumed from its last checkpoint ends with the same
+/// snapshot, statistics and profiles, byte for byte, as the run left alone (the built-in
+/// fluid and the engine are deterministic, and the checkpoint holds all their state).
+#[test]
+fn killed_coupled_run_resumes_bit_identically() {
+    let dir = tempfile::tempdir().unwrap();
+    let (whole, cut) = killed_and_resumed(dir.path(), &quick_case(&[]));
+    assert_resumed_identically(&whole, &cut);
+}
+
+/// The same with sleeping grains (`[sleep]` below 1 cm/s over 10 ms, a d_m below the
+/// surface): the checkpoint holds who sleeps, the quiet counts and the forces the sleepers'
+/// contacts keep, so the resumed run is the same to the byte; and grains did sleep, before
+/// and after the checkpoint (series.csv's share asleep).
+#[test]
+fn killed_coupled_run_with_sleeping_grains_resumes_bit_identically() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = quick_case(&[
+        ("sleep.speed", 1e-2.into()),
+        ("sleep.window", 0.01.into()),
+        ("sleep.depth", 1.0.into()),
+    ]);
+    let (whole, cut) = killed_and_resumed(dir.path(), &text);
+    assert_resumed_identically(&whole, &cut);
+    let series = std::fs::read_to_string(whole.join("series.csv")).unwrap();
+    let asleep: Vec<f64> = series
+        .lines()
+        .skip(1)
+        .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(series.lines().next().unwrap().ends_with(",asleep_fraction"), "{series}");
+    let (first, last) = (asleep[..asleep.len() / 2].iter(), asleep[asleep.len() / 2..].iter());
+    assert!(first.clone().fold(0.0f64, |a, &b| a.max(b)) > 0.1, "{asleep:?}");
+    assert!(last.fold(0.0f64, |a, &b| a.max(b)) > 0.1, "{asleep:?}");
 }
 
 /// A coupled run writes its folder: the case, snapshots, profiles, statistics, a summary

@@ -18,6 +18,7 @@ pub mod lanes;
 pub mod neighbour;
 pub mod particles;
 pub mod presets;
+pub mod sleep;
 pub mod stability;
 pub mod stability_map;
 pub mod verification;
@@ -31,6 +32,7 @@ pub use contact::{ContactLaw, ContactModel, HertzMindlin, OwnLoad, Voigt, VoigtS
 pub use fluid::{DragLaw, FluidField, FluidProperties, QuiescentFluid};
 pub use lanes::LaneSet;
 pub use particles::{Material, ParticleClass, ParticleState};
+pub use sleep::{Sleep, SleepState};
 pub use stability::StabilityReport;
 pub use walls::Wall;
 pub use world::{

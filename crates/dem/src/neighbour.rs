@@ -156,6 +156,24 @@ impl NeighbourList {
         self.owner.is_empty()
     }
 
+    /// The slot of the pair (i, j), i < j, where it is listed.
+    pub fn slot(&self, i: u32, j: u32) -> Option<usize> {
+        let row = self.row.get(i as usize)?.to_owned() as usize..*self.row.get(i as usize + 1)? as usize;
+        self.partner[row.clone()].binary_search(&j).ok().map(|k| row.start + k)
+    }
+
+    /// Calls `each(slot, other)` for every listed pair of particle `p`, `other` its partner:
+    /// the pairs of which p is first, in row order, then those of which it is second.
+    #[inline]
+    pub fn each_pair_of(&self, p: usize, mut each: impl FnMut(usize, usize)) {
+        for k in self.row[p] as usize..self.row[p + 1] as usize {
+            each(k, self.partner[k] as usize);
+        }
+        for &e in &self.by_partner[self.by_partner_row[p] as usize..self.by_partner_row[p + 1] as usize] {
+            each(e as usize, self.owner[e as usize] as usize);
+        }
+    }
+
     /// Whether some particle moved more than half the skin since the last build.
     pub fn is_stale(&self, max_displacement2: f64) -> bool {
         self.reference.is_empty() || 4.0 * max_displacement2 > self.skin * self.skin

@@ -8,6 +8,7 @@ use crate::integrate;
 use crate::lanes::LaneSet;
 use crate::neighbour::{minimum_image, NeighbourList};
 use crate::particles::{ClassConstants, Material, ParticleClass, ParticleState};
+use crate::sleep::{Sleep, SleepState, Turn};
 use crate::stability::StabilityReport;
 use crate::walls::Wall;
 use crate::Vec3;
@@ -15,8 +16,10 @@ use rayon::prelude::*;
 
 mod budget;
 mod pairs;
+mod sleepers;
 pub use budget::{ClassBudget, ForceBudget, Term};
 use pairs::pair_forces;
+use sleepers::{restore_kept, sleep_turns, SleepScene};
 
 /// Particles per parallel task of the per-particle loops.
 ///
@@ -213,6 +216,11 @@ pub struct Snapshot {
     pub pair_springs: Vec<(u32, u32, Vec3)>,
     /// The wall springs, one per particle and wall (particle-major), m.
     pub wall_springs: Vec<Vec3>,
+    /// Each grain's sleep (empty where sleeping is off, see [`crate::sleep`]).
+    pub sleep: SleepState,
+    /// (i, j, force on i (N), lever n × F_t (N)) of each touching pair of two sleepers: the
+    /// force it keeps until one of them wakes.
+    pub kept_pairs: Vec<(u32, u32, [f64; 6])>,
 }
 
 impl Snapshot {
@@ -256,6 +264,28 @@ impl Snapshot {
                 .flat_map(|&p| &self.wall_springs[p * n_walls..(p + 1) * n_walls])
                 .cloned()
                 .collect(),
+            sleep: match self.sleep.asleep.len() {
+                0 => SleepState::default(),
+                _ => SleepState {
+                    asleep: order.iter().map(|&p| self.sleep.asleep[p]).collect(),
+                    quiet_steps: order.iter().map(|&p| self.sleep.quiet_steps[p]).collect(),
+                },
+            },
+            // The force on the pair's new first grain is the negated force on its old first
+            // grain where the two change places; the lever n × F_t is the same for both.
+            kept_pairs: self
+                .kept_pairs
+                .iter()
+                .map(|&(i, j, numbers)| {
+                    let (a, b) = (number[i as usize], number[j as usize]);
+                    if a < b {
+                        (a, b, numbers)
+                    } else {
+                        let [fx, fy, fz, lx, ly, lz] = numbers;
+                        (b, a, [-fx, -fy, -fz, lx, ly, lz])
+                    }
+                })
+                .collect(),
         }
     }
 }
@@ -275,6 +305,8 @@ pub struct World {
     near_walls: Vec<u8>,
     buffers: ForceBuffers,
     shaking: Option<Shaking>,
+    sleep: Option<Sleep>,
+    sleep_state: SleepState,
     lanes: LaneSet,
     time: f64,
     steps: u64,
@@ -321,18 +353,26 @@ impl World {
         world.buffers.force = snapshot.force;
         world.buffers.torque = snapshot.torque;
         world.buffers.wall_spring = snapshot.wall_springs;
+        if !snapshot.sleep.asleep.is_empty() {
+            if snapshot.sleep.asleep.len() != n || snapshot.sleep.quiet_steps.len() != n {
+                return Err(SetupError::Invalid(format!(
+                    "snapshot's sleep state does not match its {n} particles"
+                )));
+            }
+            world.sleep_state = snapshot.sleep;
+        }
         let nl = &mut world.neighbours;
         for (i, j, spring) in snapshot.pair_springs {
-            let row = nl.row[i as usize] as usize..nl.row[i as usize + 1] as usize;
-            match nl.partner[row.clone()].binary_search(&j) {
-                Ok(k) => nl.spring[row.start + k] = spring,
-                Err(_) => {
+            match nl.slot(i, j) {
+                Some(k) => nl.spring[k] = spring,
+                None => {
                     return Err(SetupError::Invalid(format!(
                         "snapshot has a spring between particles {i} and {j}, which are not neighbours"
                     )))
                 }
             }
         }
+        restore_kept(&world.neighbours, &mut world.buffers.pair, &snapshot.kept_pairs)?;
         Ok(world)
     }
 
@@ -350,7 +390,42 @@ impl World {
                 .map(|k| (nl.owner[k], nl.partner[k], nl.spring[k]))
                 .collect(),
             wall_springs: self.buffers.wall_spring.clone(),
+            sleep: self.sleep_state.clone(),
+            kept_pairs: self.kept_pairs(),
         }
+    }
+
+    /// The touching pairs of two sleepers with the force each keeps, as
+    /// [`Snapshot::kept_pairs`] holds them (none where sleeping is off).
+    fn kept_pairs(&self) -> Vec<(u32, u32, [f64; 6])> {
+        let (nl, asleep) = (&self.neighbours, &self.sleep_state.asleep);
+        if asleep.is_empty() {
+            return Vec::new();
+        }
+        (0..nl.len())
+            .filter(|&k| {
+                let pf = &self.buffers.pair[k];
+                asleep[nl.owner[k] as usize] && asleep[nl.partner[k] as usize] && pf.numbers != [0.0; 6]
+            })
+            .map(|k| (nl.owner[k], nl.partner[k], self.buffers.pair[k].numbers))
+            .collect()
+    }
+
+    /// Lets grains sleep from now on as `sleep` says (see [`crate::sleep`]), or wakes them
+    /// all and stops with `None`. A world resumed from a snapshot with sleepers keeps them
+    /// asleep when given sleep again; otherwise every grain starts awake.
+    pub fn set_sleep(&mut self, sleep: Option<Sleep>) {
+        match sleep {
+            Some(_) if self.sleep_state.asleep.len() == self.state.len() => {}
+            Some(_) => self.sleep_state = SleepState::awake(self.state.len()),
+            None => self.sleep_state = SleepState::default(),
+        }
+        self.sleep = sleep;
+    }
+
+    /// Each grain's sleep (empty where sleeping is off).
+    pub fn sleep_state(&self) -> &SleepState {
+        &self.sleep_state
     }
 
     /// The stability analysis of `config` with particle `classes`, without building a world
@@ -412,6 +487,8 @@ impl World {
                 wall_spring: vec![Vec3::zeros(); n * config.domain.walls.len().max(1)],
             },
             shaking: None,
+            sleep: None,
+            sleep_state: SleepState::default(),
             lanes: LaneSet::detect(),
             time: 0.0,
             steps: 0,
@@ -434,6 +511,7 @@ impl World {
         let moved = self.kick_and_drift();
         self.refresh_neighbours(moved);
         self.compute_forces(fluid);
+        self.sleep_and_wake();
         self.kick();
         self.check()
     }
@@ -471,12 +549,62 @@ impl World {
     fn refresh_neighbours(&mut self, max_displacement2: f64) {
         let period = self.config.domain.periodic_length;
         if self.neighbours.is_stale(max_displacement2) {
+            let kept = self.kept_pairs();
             self.neighbours
                 .build(&self.state.position, &self.state.class, &self.radius, period);
             let pairs = self.neighbours.len();
-            // The pair slots now belong to other pairs; the next force stage rewrites each.
+            // The pair slots now belong to other pairs; the next force stage rewrites each,
+            // but for the pairs of two sleepers, which keep their force in their new slots.
+            self.buffers.pair.clear();
             self.buffers.pair.resize(pairs, PairForce::default());
+            restore_kept(&self.neighbours, &mut self.buffers.pair, &kept)
+                .expect("two sleepers, which do not move, stay neighbours");
             self.find_wall_candidates();
+        }
+    }
+
+    /// The sleep stage (see [`crate::sleep`]), after the forces and before the closing kick:
+    /// each grain's quiet count, who falls asleep and who wakes, decided from the state at
+    /// the step's start; then every grain that slept at the start or falls asleep now gets a
+    /// zero force and torque, so the kick leaves it at rest. Where sleeping is off, every
+    /// grain is awake.
+    fn sleep_and_wake(&mut self) {
+        let Some(sleep) = self.sleep else {
+            // A world resumed with sleepers but not given sleep integrates every grain.
+            self.sleep_state = SleepState::default();
+            return;
+        };
+        let turns = sleep_turns(
+            &sleep,
+            &SleepScene {
+                state: &self.state,
+                radius: &self.radius,
+                constants: &self.constants,
+                force: &self.buffers.force,
+                pairs: &self.buffers.pair,
+                neighbours: &self.neighbours,
+                sleep: &self.sleep_state,
+            },
+            sleep.window_steps(self.config.dt),
+        );
+        let zero = Vec3::zeros();
+        let s = &mut self.sleep_state;
+        for (p, (turn, count)) in turns.into_iter().enumerate() {
+            let was_asleep = s.asleep[p];
+            s.quiet_steps[p] = count;
+            match turn {
+                Turn::FallAsleep => {
+                    s.asleep[p] = true;
+                    self.state.velocity[p] = zero;
+                    self.state.angular_velocity[p] = zero;
+                }
+                Turn::Wake => s.asleep[p] = false,
+                Turn::Stay => {}
+            }
+            if was_asleep || s.asleep[p] {
+                self.buffers.force[p] = zero;
+                self.buffers.torque[p] = zero;
+            }
         }
     }
 
@@ -510,6 +638,7 @@ impl World {
             weight: &self.weight,
             config: &self.config,
             shaking: self.shaking.as_ref(),
+            asleep: self.sleep.map(|_| &self.sleep_state.asleep[..]),
             lanes: self.lanes,
             time: self.time,
         };
@@ -990,6 +1119,8 @@ struct View<'a> {
     weight: &'a [Vec3],
     config: &'a Config,
     shaking: Option<&'a Shaking>,
+    /// Which grains sleep, where sleeping is on.
+    asleep: Option<&'a [bool]>,
     lanes: LaneSet,
     time: f64,
 }
@@ -1133,6 +1264,21 @@ fn particle_forces<L: ContactLaw>(
                 let body = &kinematics[p];
                 let c = view.state.class[p];
                 let k = &view.constants[c as usize];
+                if view.asleep.is_some_and(|asleep| asleep[p]) {
+                    // A sleeper: the fluid force alone, for the sleep stage's wake test; its
+                    // contacts and wall springs are kept (see `crate::sleep`).
+                    let mut f = Vec3::zeros();
+                    if needs_fluid {
+                        let grain = Grain {
+                            p,
+                            body,
+                            radius: k.radius,
+                        };
+                        add_fluid(&mut f, fluid, &props, k, &grain, time, (hindered, pressure));
+                    }
+                    (*force, *torque) = (f, Vec3::zeros());
+                    continue;
+                }
                 let (mut f, mut lever) = pair_sums(p, pairs, nl, view.weight[c as usize]);
                 let grain = Grain {
                     p,

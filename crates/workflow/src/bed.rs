@@ -28,13 +28,23 @@ pub struct BedReport {
 }
 
 /// The fingerprint of the case's bed: every key of the case except those that do not shape
-/// the settled bed (its name, the shaking, the benchmark lengths, the flow, the coupling, the
-/// cross-check and the post-processing), and the time step. (Not the numbering of the grains: a bed stored before
-/// they were numbered along the curve is reused as it is.)
+/// the settled bed (its name, the shaking, the sleep of a coupled run, the benchmark lengths,
+/// the flow, the coupling, the cross-check and the post-processing), and the time step. (Not
+/// the numbering of the grains: a bed stored before they were numbered along the curve is
+/// reused as it is.)
 pub fn bed_fingerprint(case: &Case, config: &Config) -> String {
     let mut shape = serde_json::to_value(case).expect("a case serialises");
     if let Some(map) = shape.as_object_mut() {
-        for key in ["name", "shaking", "bench", "flow", "coupling", "crosscheck", "post"] {
+        for key in [
+            "name",
+            "shaking",
+            "sleep",
+            "bench",
+            "flow",
+            "coupling",
+            "crosscheck",
+            "post",
+        ] {
             map.remove(key);
         }
         map.insert("dt".into(), serde_json::json!(config.dt));

@@ -435,9 +435,141 @@ impl Scene<'_> {
     }
 }
 
+/// One stage of an end-to-end run and its wall time.
+#[derive(Clone, Debug, serde::Serialize, PartialEq)]
+pub struct StageTiming {
+    /// The stage: settling, the run's DEM, fluid, exchange and output, the run's set-up
+    /// (the rest of its wall time), and post-processing.
+    pub stage: String,
+    /// Wall time, s.
+    pub seconds: f64,
+}
+
+/// What `sheetflow bench --periods P` measures of a coupled case: the time to a result, a
+/// fresh bed settled, the run and its post-processing, per stage (written to
+/// end_to_end.json in its folder).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct EndToEnd {
+    /// The case's name.
+    pub case: String,
+    /// Flow periods run.
+    pub periods: f64,
+    /// Grains.
+    pub particles: usize,
+    /// Rayon threads.
+    pub threads: usize,
+    /// DEM steps of the run (settling not counted).
+    pub steps: u64,
+    /// The stages, in the order they ran.
+    pub stages: Vec<StageTiming>,
+    /// Wall time of the whole, s.
+    pub total_seconds: f64,
+    /// The run's DEM cost, ns per particle-step.
+    pub ns_per_particle_step: f64,
+}
+
+/// The stages of an end-to-end run from its parts (s): `settle`, the run's wall time `run`
+/// and its `stages` (dem, fluid, exchange, output) of which the rest is its set-up, and
+/// `post`.
+pub fn end_to_end_stages(settle: f64, run: f64, stages: &crate::coupled::StageSeconds, post: f64) -> Vec<StageTiming> {
+    let inside = stages.dem + stages.fluid + stages.exchange + stages.output;
+    [
+        ("settle", settle),
+        ("run: DEM", stages.dem),
+        ("run: fluid", stages.fluid),
+        ("run: exchange", stages.exchange),
+        ("run: output", stages.output),
+        ("run: set-up", (run - inside).max(0.0)),
+        ("post", post),
+    ]
+    .into_iter()
+    .map(|(stage, seconds)| StageTiming {
+        stage: stage.into(),
+        seconds,
+    })
+    .collect()
+}
+
+/// Times the coupled `case` end to end in `out`, which must hold no run: settles its bed
+/// there, runs it (`sheetflow run`) and post-processes it (`sheetflow post`), each stage
+/// timed. Call it inside the rayon pool whose size is to be measured.
+pub fn end_to_end(case: &Case, out: &Path, progress: &Progress) -> Result<EndToEnd> {
+    let Some(flow) = &case.flow else {
+        bail!("--periods times a coupled run: give a case with [[classes]] and [flow] (e.g. cases/paper-coupled.toml)");
+    };
+    if case.classes.is_empty() {
+        bail!("--periods times a coupled run: the case has no [[classes]]");
+    }
+    if out.join("bed.json").exists() || out.join("checkpoint.json").exists() {
+        bail!(
+            "{} holds a run already; an end-to-end time settles a fresh bed: remove the folder or give another with --out",
+            out.display()
+        );
+    }
+    std::fs::create_dir_all(out)?;
+    let config = case.engine_config()?;
+    let started = Instant::now();
+    let (_, report) = bed::prepare(case, &config, &out.join("bed.json"), progress)?;
+    let settle = started.elapsed().as_secs_f64();
+    let text = toml::to_string(case)?;
+    let run_started = Instant::now();
+    let summary = crate::coupled::run(case, &text, flow, out, false, progress)?;
+    let run = run_started.elapsed().as_secs_f64();
+    let post_started = Instant::now();
+    crate::post::run(out)?;
+    let post = post_started.elapsed().as_secs_f64();
+    let steps = summary.schedule.exchanges * summary.schedule.steps_per_exchange;
+    progress.note(&format!("settled in {} steps, ran {steps} steps", report.settle_steps));
+    Ok(EndToEnd {
+        case: case.name().to_string(),
+        periods: case.coupling.periods,
+        particles: summary.particles,
+        threads: rayon::current_num_threads(),
+        steps,
+        stages: end_to_end_stages(settle, run, &summary.stage_seconds, post),
+        total_seconds: started.elapsed().as_secs_f64(),
+        ns_per_particle_step: summary.ns_per_particle_step,
+    })
+}
+
 #[cfg(test)]
 mod tests {
+    //! The benchmark's scene and sums on constructed data: a scaled scene's size and counts,
+    //! and an end-to-end run's stages. Exact arithmetic on short decimals.
+
     use super::*;
+
+    /// The stages of an end-to-end run: the run's set-up is its wall time less its four
+    /// stages (never negative), and the stages sum to the whole. Short decimals: exact to a
+    /// few ulps.
+    #[test]
+    fn the_end_to_end_stages_are_the_parts_and_the_set_up_is_the_rest_of_the_run() {
+        let inside = crate::coupled::StageSeconds {
+            dem: 6.0,
+            fluid: 1.0,
+            exchange: 0.5,
+            output: 0.25,
+        };
+        let stages = end_to_end_stages(2.0, 8.0, &inside, 1.5);
+        let names: Vec<&str> = stages.iter().map(|s| s.stage.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "settle",
+                "run: DEM",
+                "run: fluid",
+                "run: exchange",
+                "run: output",
+                "run: set-up",
+                "post"
+            ]
+        );
+        assert_eq!(stages[5].seconds, 0.25);
+        let total: f64 = stages.iter().map(|s| s.seconds).sum();
+        assert!((total - (2.0 + 8.0 + 1.5)).abs() < 1e-12, "{total}");
+        let clipped = end_to_end_stages(0.0, 7.0, &inside, 0.0);
+        assert_eq!(clipped[5].seconds, 0.0, "timer jitter never makes the set-up negative");
+    }
 
     /// A scene K times longer holds K times the grains of each class over the same plan
     /// width, and K = 1 is the case itself.

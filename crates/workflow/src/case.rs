@@ -91,6 +91,10 @@ pub struct Case {
     /// An optional horizontal shaking of the top of the bed (the reference benchmark).
     #[serde(default)]
     pub shaking: Option<ShakingSpec>,
+    /// Sleeping grains in a coupled run (absent: every grain is integrated every step; left
+    /// out of the serialised case then, so that a case without it keeps its fingerprints).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sleep: Option<SleepSpec>,
     /// Benchmark lengths.
     #[serde(default)]
     pub bench: BenchSpec,
@@ -688,6 +692,35 @@ pub struct ShakingSpec {
     /// Thickness of the shaken layer, m, measured down from 2⟨y⟩ (twice the mean centre
     /// height, a robust bed surface).
     pub depth: f64,
+}
+
+/// `[sleep]`: grains that have stayed still for `window` deep enough in the bed stop being
+/// integrated, and a contact of two of them keeps its force, until the flow or a moving grain
+/// reaches them (`dem::sleep`, docs/physics.md). A coupled run's option, not the paper's: the
+/// speed–accuracy chart's `sleep` sweep measures its error. The settling of the bed never
+/// sleeps.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SleepSpec {
+    /// The speed threshold v_s, m/s: a grain is quiet while |v| and |ω| r are below it.
+    pub speed: f64,
+    /// The window τ, s: how long a grain and the grains it touches must have been quiet to
+    /// fall asleep.
+    pub window: f64,
+    /// Where the flow may never reach, in d_m: a grain may fall asleep only while its top
+    /// lies more than this below the settled bed's surface (the mean centre height of the
+    /// surface grains, `coupling.surface_patch`).
+    pub depth: f64,
+}
+
+impl Default for SleepSpec {
+    fn default() -> Self {
+        SleepSpec {
+            speed: 1e-3,
+            window: 0.1,
+            depth: 1.0,
+        }
+    }
 }
 
 /// Turbulence closures of the column.

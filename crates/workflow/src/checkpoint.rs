@@ -3,6 +3,7 @@
 //! folder, renamed over the old one), so that a crash never leaves a half-written bed.
 
 use anyhow::{bail, Context, Result};
+use dem::sleep::SleepState;
 use dem::{ParticleState, Snapshot, Vec3};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -46,6 +47,24 @@ pub struct Checkpoint {
     pub pair_springs: Vec<(u32, u32, [f64; 3])>,
     /// Wall springs, one per grain and wall, m.
     pub wall_springs: Vec<[f64; 3]>,
+    /// The grains' sleep, where sleeping is on (absent otherwise, so that a run without it
+    /// writes the file it always wrote).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sleep: Option<StoredSleep>,
+}
+
+/// The sleep of a snapshot ([`dem::sleep`]): who sleeps, each grain's quiet count, and the
+/// forces the pairs of two sleepers keep.
+#[derive(Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StoredSleep {
+    /// The sleepers, ascending.
+    pub sleepers: Vec<u32>,
+    /// The steps in a row each grain has been quiet.
+    pub quiet_steps: Vec<u32>,
+    /// (i, j, force on i (N) x, y, z, lever n × F_t (N) x, y, z) of each touching pair of
+    /// two sleepers.
+    pub kept_pairs: Vec<(u32, u32, [f64; 6])>,
 }
 
 fn arr(v: &[Vec3]) -> Vec<[f64; 3]> {
@@ -79,6 +98,13 @@ impl Checkpoint {
                 .map(|(i, j, v)| (*i, *j, [v.x, v.y, v.z]))
                 .collect(),
             wall_springs: arr(&s.wall_springs),
+            sleep: (!s.sleep.asleep.is_empty()).then(|| StoredSleep {
+                sleepers: (0..s.sleep.asleep.len() as u32)
+                    .filter(|&p| s.sleep.asleep[p as usize])
+                    .collect(),
+                quiet_steps: s.sleep.quiet_steps.clone(),
+                kept_pairs: s.kept_pairs.clone(),
+            }),
         }
     }
 
@@ -101,6 +127,20 @@ impl Checkpoint {
                 .map(|(i, j, v)| (*i, *j, Vec3::new(v[0], v[1], v[2])))
                 .collect(),
             wall_springs: vecs(&self.wall_springs),
+            sleep: self.sleep.as_ref().map_or_else(SleepState::default, |stored| {
+                let mut asleep = vec![false; stored.quiet_steps.len()];
+                for &p in &stored.sleepers {
+                    asleep[p as usize] = true;
+                }
+                SleepState {
+                    asleep,
+                    quiet_steps: stored.quiet_steps.clone(),
+                }
+            }),
+            kept_pairs: self
+                .sleep
+                .as_ref()
+                .map_or_else(Vec::new, |stored| stored.kept_pairs.clone()),
         }
     }
 
@@ -143,6 +183,14 @@ impl Checkpoint {
                 "checkpoint {} has arrays of different lengths; delete it to regenerate",
                 path.display()
             );
+        }
+        if let Some(sleep) = &c.sleep {
+            if sleep.quiet_steps.len() != n || sleep.sleepers.iter().any(|&p| p as usize >= n) {
+                bail!(
+                    "checkpoint {}: its sleep state does not match its {n} grains; delete it to regenerate",
+                    path.display()
+                );
+            }
         }
         Ok(c)
     }
@@ -187,6 +235,11 @@ mod tests {
             torque: vec![Vec3::zeros()],
             pair_springs: vec![],
             wall_springs: vec![Vec3::new(1e-9, 0.0, 0.0); 3],
+            sleep: SleepState {
+                asleep: vec![true],
+                quiet_steps: vec![0],
+            },
+            kept_pairs: vec![(0, 1, [1.0 / 3.0, -2e-300, 0.5, 0.0, 1e-9, -7.0])],
         };
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("bed.json");

@@ -456,7 +456,7 @@ fn run_from(
         fresh(case, case_text, flow, &config, out, progress)?
     };
     let Starting {
-        world,
+        mut world,
         column: (column, bottom),
         surface,
         start,
@@ -466,6 +466,7 @@ fn run_from(
         eddies,
         peak_overlap,
     } = starting;
+    world.set_sleep(case.sleep(surface));
     let settings = settings(case, &plan, &column, bottom);
     let begin = Begin {
         start,
@@ -1156,7 +1157,11 @@ fn write_outputs<F: FluidSolver>(
         let stats = ClassStatistics::of(&coupler.world, names.len(), case.domain.length * case.domain.width);
         let shear = coupler.profile().bed_shear.map(|tau| tau * case.fluid.density);
         let row = series_row((time, phase, e), coupler.world.kinetic_energy(), &stats, initial, shear);
-        append(&out.join("series.csv"), &series_header(names), &row)?;
+        append(
+            &out.join("series.csv"),
+            &series_header(names, stats.asleep.is_some()),
+            &row,
+        )?;
     }
     if force_all || e.is_multiple_of(plan.output_every) {
         snapshots::write(&out.join("snapshots").join(format!("{e:08}.bin")), &coupler.world)?;
@@ -1173,6 +1178,8 @@ struct ClassStatistics {
     height: Vec<f64>,
     transport: Vec<f64>,
     top_speed: Vec<f64>,
+    /// The share of the grains asleep, where sleeping is on (`[sleep]`).
+    asleep: Option<f64>,
 }
 
 impl ClassStatistics {
@@ -1199,12 +1206,15 @@ impl ClassStatistics {
             height: height.iter().zip(&count).map(|(h, &c)| h / c.max(1) as f64).collect(),
             transport,
             top_speed: speed.iter().zip(&in_top).map(|(v, &c)| v / c.max(1) as f64).collect(),
+            asleep: (!world.sleep_state().asleep.is_empty())
+                .then(|| world.sleep_state().sleepers() as f64 / s.len().max(1) as f64),
         }
     }
 }
 
-/// series.csv's header for the classes `names`.
-fn series_header(names: &[String]) -> String {
+/// series.csv's header for the classes `names`, with the share of grains asleep last where
+/// `sleeping`.
+fn series_header(names: &[String], sleeping: bool) -> String {
     let mut header = String::from("time_s,phase_deg,exchange,kinetic_energy_J");
     for name in names {
         let _ = write!(header, ",height_{name}_m,rise_{name}_m,transport_{name}_m2_s");
@@ -1213,13 +1223,17 @@ fn series_header(names: &[String]) -> String {
     for name in names {
         let _ = write!(header, ",top_speed_{name}_m_s");
     }
+    if sleeping {
+        header.push_str(",asleep_fraction");
+    }
     header.push('\n');
     header
 }
 
 /// One row of series.csv at (time s, phase °, exchange): the kinetic energy (J), each
 /// class's height, rise from `initial` (m) and transport, the bed shear (Pa; nan where the
-/// fluid reports none) and each class's top-layer speed.
+/// fluid reports none), each class's top-layer speed and, where sleeping is on, the share of
+/// grains asleep.
 fn series_row(
     (time, phase, e): (f64, f64, u64),
     kinetic: f64,
@@ -1239,6 +1253,9 @@ fn series_row(
     }
     for v in &stats.top_speed {
         let _ = write!(row, ",{v:.9e}");
+    }
+    if let Some(a) = stats.asleep {
+        let _ = write!(row, ",{a:.6}");
     }
     row.push('\n');
     row
@@ -1335,7 +1352,7 @@ mod tests {
     #[test]
     fn a_series_row_follows_its_header() {
         let names = ["small".to_string(), "large".to_string()];
-        let header = series_header(&names);
+        let header = series_header(&names, false);
         assert_eq!(
             header,
             "time_s,phase_deg,exchange,kinetic_energy_J,height_small_m,rise_small_m,transport_small_m2_s,\
@@ -1345,6 +1362,7 @@ mod tests {
             height: vec![0.02, 0.03],
             transport: vec![1e-5, 2e-5],
             top_speed: vec![0.5, 0.25],
+            asleep: None,
         };
         let row = series_row((0.125, 9.0, 50), 1e-3, &stats, &[0.01, 0.04], Some(8.0));
         assert_eq!(
@@ -1355,6 +1373,15 @@ mod tests {
         assert_eq!(header.split(',').count(), row.split(',').count());
         let row = series_row((0.125, 9.0, 50), 1e-3, &stats, &[0.01, 0.04], None);
         assert!(row.contains(",nan,"), "{row}");
+        let sleeping = ClassStatistics {
+            asleep: Some(0.25),
+            ..stats
+        };
+        let row = series_row((0.125, 9.0, 50), 1e-3, &sleeping, &[0.01, 0.04], None);
+        assert!(row.ends_with(",0.250000\n"), "{row}");
+        let header = series_header(&names, true);
+        assert!(header.ends_with(",asleep_fraction\n"), "{header}");
+        assert_eq!(header.split(',').count(), row.split(',').count());
     }
 
     /// A flat top layer: one grain at height `top` in the middle of each of nx × nz squares

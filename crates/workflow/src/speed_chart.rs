@@ -17,6 +17,9 @@
 //! - `contact`: the paper's Voigt law at the reference load and at each contact's own load
 //!   against Hertz–Mindlin, each at its allowed step and a quarter of it; reference
 //!   Hertz–Mindlin at the quarter step.
+//! - `sleep`: sleeping grains off (the reference) and on below speeds from 1e-4 to 1e-2 m/s,
+//!   at the case's `[sleep]` window and depth (or the defaults); each setting reports the
+//!   share of grain-steps asleep.
 //! - `fluid`: the fluid grid and time step, built-in column and OpenFOAM, against the finest
 //!   OpenFOAM run (`validate fluid --sweep`; needs OpenFOAM).
 //!
@@ -57,15 +60,18 @@ pub enum SweepName {
     Contact,
     /// The fluid grid and time step (built-in and OpenFOAM).
     Fluid,
+    /// Sleeping grains: off, and speed thresholds from strict to loose.
+    Sleep,
 }
 
 impl SweepName {
     /// Every sweep, in the order the command runs them.
-    pub const ALL: [SweepName; 5] = [
+    pub const ALL: [SweepName; 6] = [
         SweepName::Dt,
         SweepName::Stiffness,
         SweepName::Exchange,
         SweepName::Contact,
+        SweepName::Sleep,
         SweepName::Fluid,
     ];
 
@@ -76,6 +82,7 @@ impl SweepName {
             SweepName::Exchange => "exchange_interval",
             SweepName::Contact => "contact_law",
             SweepName::Fluid => "fluid_grid",
+            SweepName::Sleep => "sleep",
         }
     }
 }
@@ -168,6 +175,8 @@ struct Outcome {
     rises: Vec<f64>,
     /// Per class, the mean transport rate over the run's series rows, m²/s.
     transport: Vec<f64>,
+    /// The mean share of grains asleep over the run's series rows (0 without `[sleep]`).
+    asleep: f64,
     summary: CoupledSummary,
 }
 
@@ -190,6 +199,11 @@ impl Members {
     /// Per class, the members' mean transport rate, m²/s.
     fn transport(&self) -> Vec<f64> {
         mean_over_members(&self.runs.iter().map(|o| o.transport.clone()).collect::<Vec<_>>())
+    }
+
+    /// The members' mean share of grains asleep.
+    fn asleep(&self) -> f64 {
+        self.runs.iter().map(|o| o.asleep).sum::<f64>() / self.runs.len() as f64
     }
 
     /// The largest overlap at the end over the smaller diameter, the largest over the members.
@@ -276,26 +290,35 @@ impl<'a> Runner<'a> {
         let st = &s.stage_seconds;
         let seconds = st.dem + st.fluid + st.exchange + st.output;
         self.progress.note(&format!("  {note}: {seconds:.2} s"));
+        let series = dir.join("series.csv");
         Ok(Outcome {
             seconds,
             rises: s.classes.iter().map(|(_, _, rise)| *rise).collect(),
-            transport: mean_transport(&dir.join("series.csv"), &c)?,
+            transport: mean_transport(&series, &c)?,
+            asleep: match c.sleep {
+                None => 0.0,
+                Some(_) => series_means(&series, &["asleep_fraction".to_string()])?[0],
+            },
             summary: s,
         })
     }
 
     /// What every bed sweep reports of a setting besides its error: the largest overlap at
-    /// the end (over the smaller diameter), and the change of the members' mean transport
-    /// rate against `reference`'s, the largest over the classes relative to the reference's
-    /// largest.
-    fn details(&self, o: &Members, reference: &Members) -> Vec<(String, f64)> {
-        vec![
+    /// the end (over the smaller diameter), the change of the members' mean transport rate
+    /// against `reference`'s, the largest over the classes relative to the reference's
+    /// largest, and, in a sweep with sleeping grains (`sleeping`), the share asleep.
+    fn details(&self, o: &Members, reference: &Members, sleeping: bool) -> Vec<(String, f64)> {
+        let mut details = vec![
             ("max_overlap_fraction".into(), o.max_overlap()),
             (
                 "transport_error".into(),
                 transport_change(&o.transport(), &reference.transport()),
             ),
-        ]
+        ];
+        if sleeping {
+            details.push(("asleep_fraction".into(), o.asleep()));
+        }
+        details
     }
 }
 
@@ -357,13 +380,18 @@ fn transport_change(rates: &[f64], reference: &[f64]) -> f64 {
 /// Per class, the mean of series.csv's transport column `transport_<class>_m2_s` over its
 /// rows, m²/s ([`column_means`]).
 fn mean_transport(series: &Path, case: &Case) -> Result<Vec<f64>> {
-    let text = std::fs::read_to_string(series).with_context(|| format!("cannot read {}", series.display()))?;
     let names: Vec<String> = case
         .classes
         .iter()
         .map(|c| format!("transport_{}_m2_s", c.name))
         .collect();
-    column_means(&text, &names).with_context(|| format!("in {}", series.display()))
+    series_means(series, &names)
+}
+
+/// The means of the columns `names` of the series file `series` ([`column_means`]).
+fn series_means(series: &Path, names: &[String]) -> Result<Vec<f64>> {
+    let text = std::fs::read_to_string(series).with_context(|| format!("cannot read {}", series.display()))?;
+    column_means(&text, names).with_context(|| format!("in {}", series.display()))
 }
 
 /// The mean over the rows of a CSV `text` of each column named in `names`; an error names a
@@ -427,6 +455,7 @@ pub fn run(case: &Case, which: &[SweepName], out: &Path, plan: Plan, progress: &
             SweepName::Stiffness => stiffness(case, &dir, plan, progress)?,
             SweepName::Exchange => exchange_interval(case, &dir, plan, progress)?,
             SweepName::Contact => contact_law(case, &dir, plan, progress)?,
+            SweepName::Sleep => sleep(case, &dir, plan, progress)?,
             SweepName::Fluid => fluid_grid(case, &dir, progress)?,
         };
         sweeps.push(finish(sweep, out, name.file())?);
@@ -459,6 +488,7 @@ impl Runner<'_> {
             runs.push((s, o));
         }
         let d_m = self.case.mean_diameter();
+        let sleeping = runs.iter().any(|(s, _)| s.case.sleep.is_some());
         let (_, reference) = runs.first().context("no setting to run")?;
         let floor = difference_standard_error(&reference.rises(), &reference.rises(), d_m);
         let rows = runs
@@ -475,7 +505,7 @@ impl Runner<'_> {
                 } else {
                     difference_standard_error(&o.rises(), &reference.rises(), d_m)
                 },
-                detail: [s.detail.clone(), self.details(o, reference)].concat(),
+                detail: [s.detail.clone(), self.details(o, reference, sleeping)].concat(),
                 reference: i == 0,
                 pareto: false,
             })
@@ -688,6 +718,45 @@ fn contact_law(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Resu
         "contact_law",
         "contact law and Δt".into(),
         "max |Δ centroid rise| / d_m against Hertz–Mindlin at ¼ of its Δt".into(),
+        plan.tolerance,
+        rows,
+        floor,
+    ))
+}
+
+/// Sleeping grains off (the reference) and on at speed thresholds from strict to loose, with
+/// the case's `[sleep]` window and depth (or their defaults).
+fn sleep(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result<Sweep> {
+    let runner = Runner::new(case, case, out, plan.members, progress)?;
+    let base = case.sleep.clone().unwrap_or_default();
+    let mut off = case.clone();
+    off.sleep = None;
+    let mut settings = vec![Setting {
+        case: off,
+        label: "sleep off".into(),
+        value: 0.0,
+        detail: vec![("speed_m_s".into(), 0.0)],
+        folder: "sleep-off".into(),
+    }];
+    for speed in [1e-4, 3e-4, 1e-3, 3e-3, 1e-2] {
+        let mut c = case.clone();
+        c.sleep = Some(crate::case::SleepSpec { speed, ..base.clone() });
+        settings.push(Setting {
+            case: c,
+            label: format!(
+                "sleep below {speed:.0e} m/s ({} s, {} d_m deep)",
+                base.window, base.depth
+            ),
+            value: speed,
+            detail: vec![("speed_m_s".into(), speed)],
+            folder: format!("sleep-{speed:.0e}"),
+        });
+    }
+    let (rows, floor) = runner.sweep(settings, out)?;
+    Ok(Sweep::new(
+        "sleep",
+        "sleep speed threshold, m/s (0: off)".into(),
+        "max |Δ centroid rise| / d_m against sleep off".into(),
         plan.tolerance,
         rows,
         floor,

@@ -94,6 +94,9 @@ struct Scene<'a, P> {
     uniform: &'a [Option<f64>; PAIR_NUMBERS],
     like: &'a P,
     config: &'a Config,
+    /// Which grains sleep, where sleeping is on: a pair of two sleepers keeps its force and
+    /// spring ([`compute_batch_awake`]).
+    asleep: Option<&'a [bool]>,
 }
 
 /// The pairs of one block with the contact law `L`, as a task for any lane type.
@@ -133,6 +136,7 @@ impl Block<'_> {
             uniform: table.uniform_numbers(),
             like: table.particle(0, 0),
             config: view.config,
+            asleep: view.asleep,
         };
         let n = self.first.len();
         let full = n - n % R::N;
@@ -160,13 +164,17 @@ impl Block<'_> {
                 springs,
                 pairs,
             };
-            worst = compute_batch::<L, R>(&scene, batch, worst);
+            worst = match scene.asleep {
+                None => compute_batch::<L, R>(&scene, batch, worst),
+                Some(asleep) => compute_batch_awake::<L, R>(&scene, batch, worst, asleep),
+            };
         }
         let used = n - full;
         if used > 0 {
             let copy = |l: usize| full + l.min(used - 1);
             let mut springs: [Vec3; MAX_LANES] = std::array::from_fn(|l| self.springs[copy(l)]);
-            let mut pairs = [PairForce::default(); MAX_LANES];
+            // The records too, not zeros: a sleeping pair keeps its record.
+            let mut pairs: [PairForce; MAX_LANES] = std::array::from_fn(|l| self.pairs[copy(l)]);
             let batch = Block {
                 first: &std::array::from_fn::<_, MAX_LANES, _>(|l| self.first[copy(l)])[..R::N],
                 partner: &std::array::from_fn::<_, MAX_LANES, _>(|l| self.partner[copy(l)])[..R::N],
@@ -174,7 +182,10 @@ impl Block<'_> {
                 springs: &mut springs[..R::N],
                 pairs: &mut pairs[..R::N],
             };
-            worst = compute_batch::<L, R>(&scene, batch, worst);
+            worst = match scene.asleep {
+                None => compute_batch::<L, R>(&scene, batch, worst),
+                Some(asleep) => compute_batch_awake::<L, R>(&scene, batch, worst, asleep),
+            };
             self.springs[full..].copy_from_slice(&springs[..used]);
             self.pairs[full..].copy_from_slice(&pairs[..used]);
         }
@@ -238,6 +249,66 @@ fn turn_spring<R: Real>(d: &Vector3<R>, dist2: R, spring: &mut Vector3<R>) -> (V
     let scale = R::select(turned, sqrt_near_one(q) * inv_dist2, R::splat(0.0));
     *spring = p * scale;
     (d * (dist * inv_dist2), dist)
+}
+
+/// [`compute_batch`] where grains may sleep: a pair of two sleepers keeps its force and
+/// spring, whichever other pairs share its batch, so the result does not depend on the
+/// lane count. A batch of sleeping pairs alone is not computed at all; in a batch with some,
+/// every lane is computed and the sleeping pairs' records are put back.
+#[inline(always)]
+fn compute_batch_awake<L: ContactLaw, R: Lanes>(
+    scene: &Scene<L::Pair<f64>>,
+    batch: Block,
+    worst: R,
+    asleep: &[bool],
+) -> R {
+    let mut sleeping = [false; MAX_LANES];
+    for (s, (&i, &j)) in sleeping.iter_mut().zip(batch.first.iter().zip(batch.partner)) {
+        *s = asleep[i as usize] && asleep[j as usize];
+    }
+    let sleeping = &sleeping[..R::N];
+    if !sleeping.contains(&true) {
+        return compute_batch::<L, R>(scene, batch, worst);
+    }
+    if !sleeping.contains(&false) {
+        return worst;
+    }
+    let Block {
+        first,
+        partner,
+        kind,
+        springs,
+        pairs,
+    } = batch;
+    let kept: [(Vec3, PairForce); MAX_LANES] = std::array::from_fn(|l| {
+        if l < R::N {
+            (springs[l], pairs[l])
+        } else {
+            Default::default()
+        }
+    });
+    let raised = compute_batch::<L, R>(
+        scene,
+        Block {
+            first,
+            partner,
+            kind,
+            springs: &mut *springs,
+            pairs: &mut *pairs,
+        },
+        worst,
+    );
+    for (l, &s) in sleeping.iter().enumerate() {
+        if s {
+            (springs[l], pairs[l]) = kept[l];
+        }
+    }
+    // A sleeping pair's overlap does not count, as in a batch of sleepers alone.
+    let mut awake = [0.0; MAX_LANES];
+    for (a, &s) in awake.iter_mut().zip(sleeping) {
+        *a = if s { 0.0 } else { 1.0 };
+    }
+    R::select(R::from_array(awake).gt(R::splat(0.5)), raised, worst)
 }
 
 /// Computes a batch (a [`Block`] of [`Lanes::N`] pairs) in lanes and stores each pair's

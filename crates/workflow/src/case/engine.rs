@@ -109,6 +109,17 @@ impl Case {
         })
     }
 
+    /// The engine's sleep of a coupled run on a settled bed whose surface lies at `surface`
+    /// (m, the DEM's y): `[sleep]` with its depth below the surface as the ceiling, or none
+    /// where the case has no `[sleep]`.
+    pub fn sleep(&self, surface: f64) -> Option<dem::Sleep> {
+        self.sleep.as_ref().map(|s| dem::Sleep {
+            speed: s.speed,
+            window: s.window,
+            ceiling: surface - s.depth * self.mean_diameter(),
+        })
+    }
+
     /// The engine configuration. Without `time.dt` the step is the largest the engine
     /// allows; with it, the engine checks it (and refuses an unstable one).
     pub fn engine_config(&self) -> Result<Config, CaseError> {

@@ -347,6 +347,27 @@ pub static RANGES: &[Range] = &[
         "shaken layer thickness in m",
     ),
     range(
+        "sleep.speed",
+        Coupled,
+        |c| c.sleep.as_ref().map(|s| s.speed),
+        POSITIVE,
+        "speed below which a grain is quiet, m/s",
+    ),
+    range(
+        "sleep.window",
+        Coupled,
+        |c| c.sleep.as_ref().map(|s| s.window),
+        POSITIVE,
+        "time a grain and its contacts stay quiet before it sleeps, s",
+    ),
+    range(
+        "sleep.depth",
+        Coupled,
+        |c| c.sleep.as_ref().map(|s| s.depth),
+        NOT_NEGATIVE,
+        "depth below the bed surface where grains may sleep, in d_m",
+    ),
+    range(
         "flow.u_max",
         Flow,
         |c| c.flow.as_ref().map(|f| f.u_max),

@@ -1,5 +1,6 @@
 //! `sheetflow bench`: the engine timed on the reference scene, the optional terms against
-//! every term off, the fluid column alone, or the peers' inputs for the same scene.
+//! every term off, the fluid column alone, the peers' inputs for the same scene, or a coupled
+//! case end to end.
 
 use anyhow::Result;
 use sheetflow::case::Case;
@@ -43,6 +44,11 @@ pub struct Args {
     /// this processor has; the results are the same bits with any).
     #[arg(long, value_parser = parse_lanes)]
     lanes: Option<dem::LaneSet>,
+    /// Time a coupled case (--case, e.g. cases/paper-coupled.toml) end to end over this many
+    /// flow periods instead: a fresh bed settled, the run and its post-processing, per stage
+    /// (in output/<case name>-end-to-end, which must hold no run).
+    #[arg(long, conflicts_with_all = ["column", "terms", "write_peers", "steps", "lanes"])]
+    periods: Option<f64>,
 }
 
 /// A lane set by its command-line name.
@@ -57,6 +63,14 @@ fn parse_lanes(name: &str) -> Result<dem::LaneSet, String> {
 pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
     if args.column {
         return column(args.case.unwrap_or_else(|| PathBuf::from("cases/column.toml")));
+    }
+    if let Some(periods) = args.periods {
+        let Some(path) = args.case else {
+            anyhow::bail!(
+                "--periods times a coupled case end to end: give it with --case (e.g. cases/paper-coupled.toml)"
+            );
+        };
+        return end_to_end(&path, periods, args.scale, args.out, args.threads, progress);
     }
     let mut case = bench::scaled(
         Case::load(&args.case.unwrap_or_else(|| PathBuf::from("cases/bench.toml")))?,
@@ -79,6 +93,49 @@ pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
         return terms(&case, &out, args.steps.unwrap_or(1000), args.threads, progress);
     }
     engine(&case, &out, args.threads, args.lanes, progress)
+}
+
+/// A coupled case's time to a result over `periods` flow periods, per stage, written to
+/// end_to_end.json in its folder.
+fn end_to_end(
+    path: &Path,
+    periods: f64,
+    scale: u32,
+    out: Option<PathBuf>,
+    threads: Option<usize>,
+    progress: &Progress,
+) -> Result<ExitCode> {
+    anyhow::ensure!(
+        periods > 0.0 && periods.is_finite(),
+        "--periods {periods} must be a positive number of flow periods"
+    );
+    anyhow::ensure!(
+        scale == 1,
+        "--periods times the case as given: --scale is for the reference scene"
+    );
+    let mut case = Case::load(path)?;
+    case.coupling.periods = periods;
+    let out = out.unwrap_or_else(|| run::default_out(&case).with_file_name(format!("{}-end-to-end", case.name())));
+    let e = with_threads(threads, || bench::end_to_end(&case, &out, progress))??;
+    println!(
+        "case {}: {} grains, {} flow periods ({} DEM steps), {} threads",
+        e.case, e.particles, e.periods, e.steps, e.threads
+    );
+    println!("{:<16} {:>10} {:>8}", "stage", "seconds", "share");
+    for s in &e.stages {
+        println!(
+            "{:<16} {:>10.2} {:>7.1}%",
+            s.stage,
+            s.seconds,
+            100.0 * s.seconds / e.total_seconds
+        );
+    }
+    println!("{:<16} {:>10.2}", "total", e.total_seconds);
+    println!("DEM {:.1} ns per particle-step", e.ns_per_particle_step);
+    let report = out.join("end_to_end.json");
+    sheetflow::checkpoint::write_atomically(&report, &serde_json::to_vec_pretty(&e)?)?;
+    println!("timings written to {}", report.display());
+    Ok(ExitCode::SUCCESS)
 }
 
 /// The column's cost per period on its grid and as the cells grow.
