@@ -586,6 +586,7 @@ impl World {
                 sleep: &self.sleep_state,
             },
             sleep.window_steps(self.config.dt),
+            BLOCK,
         );
         let zero = Vec3::zeros();
         let s = &mut self.sleep_state;
