@@ -46,7 +46,8 @@ base="$(git rev-parse --verify --quiet "$BASE^{commit}")" || die "BASE=$BASE is 
 worktree="$dir/base-$base"
 if [[ ! -d "$worktree" ]]; then
     note "checking out $base into $worktree"
-    git worktree add --detach "$worktree" "$base" >/dev/null
+    git worktree add --detach "$worktree" "$base" >"$dir/worktree.log" 2>&1 ||
+        die "cannot check out $base into $worktree; see $dir/worktree.log"
 fi
 note "building the base ($base)"
 (cd "$worktree" && cargo build --release --bin sheetflow) >"$dir/build-base.log" 2>&1 ||

@@ -1216,6 +1216,63 @@ fn speed_accuracy_sweeps_write_charts_and_recommend_the_cheapest_adequate_settin
     }
 }
 
+/// `bench --periods` times a coupled case end to end in a fresh folder: its JSON names the
+/// seven stages in order (settling, the run's DEM, fluid, exchange, output and set-up, post),
+/// each non-negative and together no more than the whole (the gaps between them are not a
+/// stage); the folder holds the run and its post-processing; a second call on the same
+/// folder is refused, naming the fix, since an end-to-end time settles a fresh bed.
+#[test]
+fn bench_periods_times_a_coupled_case_end_to_end_per_stage() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "quick.toml", &case_from("quick.toml", &[]));
+    let out = dir.path().join("e2e");
+    let args = [
+        "bench",
+        "--case",
+        case.to_str().unwrap(),
+        "--periods",
+        "0.02",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let printed = succeeded(&sheetflow(dir.path(), &args));
+    assert!(printed.contains("run: DEM"), "{printed}");
+    let e: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("end_to_end.json")).unwrap()).unwrap();
+    let stages: Vec<&str> = e["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["stage"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        stages,
+        [
+            "settle",
+            "run: DEM",
+            "run: fluid",
+            "run: exchange",
+            "run: output",
+            "run: set-up",
+            "post"
+        ]
+    );
+    let seconds: Vec<f64> = e["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["seconds"].as_f64().unwrap())
+        .collect();
+    assert!(seconds.iter().all(|&s| s >= 0.0), "{e}");
+    assert!(
+        seconds.iter().sum::<f64>() <= e["total_seconds"].as_f64().unwrap() + 1e-9,
+        "{e}"
+    );
+    assert_eq!(e["periods"], 0.02);
+    assert!(out.join("summary.json").is_file() && out.join("post/report.md").is_file());
+    let err = refused(&sheetflow(dir.path(), &args));
+    assert!(err.contains("holds a run already") && err.contains("--out"), "{err}");
+}
+
 /// `check` on a coupled case after a run: each suggestion names its number. The fluid inertia
 /// force, off in the paper's eq. (1), is about U_max ω ρ (1 + C_M)/((σ − ρ) g) ≈ 0.5 of the
 /// buoyant weight at its peak, far above the 10 % that deserves switching on, so check must
