@@ -70,6 +70,7 @@ fn config(domain: Domain) -> dem::Config {
         max_overlap_fraction: 0.25,
         velocity_prediction: 0.5,
         background_damping: 0.0,
+        precision: dem::Precision::Double,
     };
     config.dt = World::new(config.clone(), small_grains(), Default::default())
         .expect("the grains' constants")

@@ -380,6 +380,54 @@ impl Real for f64 {
     }
 }
 
+impl Real for f32 {
+    type Mask = bool;
+
+    /// `x` rounded to the nearest single.
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x as f32
+    }
+
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f32::sqrt(self)
+    }
+
+    #[inline(always)]
+    fn min(self, other: Self) -> Self {
+        if self < other {
+            self
+        } else {
+            other
+        }
+    }
+
+    #[inline(always)]
+    fn gt(self, other: Self) -> bool {
+        self > other
+    }
+
+    #[inline(always)]
+    fn lt(self, other: Self) -> bool {
+        self < other
+    }
+
+    #[inline(always)]
+    fn select(mask: bool, yes: Self, no: Self) -> Self {
+        if mask {
+            yes
+        } else {
+            no
+        }
+    }
+
+    #[inline(always)]
+    fn any(mask: bool) -> bool {
+        mask
+    }
+}
+
 /// A vector of [`Lanes::N`] contacts' numbers, with the loads and stores of the pair kernel:
 /// one row of numbers per contact in memory, one lane per contact in the vector. The arrays
 /// hold [`MAX_LANES`] numbers, of which the first `N` are the lanes'. The provided methods go
@@ -387,6 +435,16 @@ impl Real for f64 {
 pub trait Lanes: Real {
     /// The number of lanes.
     const N: usize;
+
+    /// The single-precision twin of as many lanes: the numbers of the mixed-precision
+    /// kernel's law (see `world/pairs.rs`).
+    type Single: Real;
+
+    /// Each lane rounded to the nearest single.
+    fn narrow(self) -> Self::Single;
+
+    /// Each lane of `s` as an `f64` (exact).
+    fn widen(s: Self::Single) -> Self;
 
     /// The lanes `a[0]`, `a[1]`, … .
     fn from_array(a: [f64; MAX_LANES]) -> Self;
@@ -493,6 +551,17 @@ pub trait Lanes: Real {
 /// full vector one at a time with the same code.
 impl Lanes for f64 {
     const N: usize = 1;
+    type Single = f32;
+
+    #[inline(always)]
+    fn narrow(self) -> f32 {
+        self as f32
+    }
+
+    #[inline(always)]
+    fn widen(s: f32) -> f64 {
+        s as f64
+    }
 
     #[inline(always)]
     fn from_array(a: [f64; MAX_LANES]) -> Self {
@@ -604,6 +673,17 @@ impl Real for F64x4 {
 
 impl Lanes for F64x4 {
     const N: usize = 4;
+    type Single = F32s<4>;
+
+    #[inline(always)]
+    fn narrow(self) -> F32s<4> {
+        narrow_lanes(self)
+    }
+
+    #[inline(always)]
+    fn widen(s: F32s<4>) -> Self {
+        widen_lanes(s)
+    }
 
     #[inline(always)]
     fn from_array(a: [f64; MAX_LANES]) -> Self {
@@ -616,6 +696,121 @@ impl Lanes for F64x4 {
         a[..4].copy_from_slice(&self.0);
         a
     }
+}
+
+/// `N` single-precision lanes in an array: the law's numbers in the mixed-precision kernel
+/// (positions, velocities and sums stay `f64`; see `world/pairs.rs`). The compiler
+/// vectorises it as the enclosing function's instruction set allows: eight lanes in one AVX2
+/// register where [`Ymm2`]'s eight `f64` take two. Every operation is the IEEE single-precision
+/// one, lane by lane, with no fused multiply–add, so a contact gives the same bits in any
+/// lane and with any `N`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(32))]
+pub struct F32s<const N: usize>(pub [f32; N]);
+
+macro_rules! single_op {
+    ($op:ident, $method:ident, $assign:ident, $assign_method:ident) => {
+        impl<const N: usize> $op for F32s<N> {
+            type Output = F32s<N>;
+            #[inline(always)]
+            fn $method(self, rhs: F32s<N>) -> F32s<N> {
+                F32s(std::array::from_fn(|k| self.0[k].$method(rhs.0[k])))
+            }
+        }
+        impl<const N: usize> $assign for F32s<N> {
+            #[inline(always)]
+            fn $assign_method(&mut self, rhs: F32s<N>) {
+                *self = self.$method(rhs);
+            }
+        }
+    };
+}
+
+single_op!(Add, add, AddAssign, add_assign);
+single_op!(Sub, sub, SubAssign, sub_assign);
+single_op!(Mul, mul, MulAssign, mul_assign);
+single_op!(Div, div, DivAssign, div_assign);
+
+impl<const N: usize> Neg for F32s<N> {
+    type Output = F32s<N>;
+    #[inline(always)]
+    fn neg(self) -> F32s<N> {
+        F32s(self.0.map(|x| -x))
+    }
+}
+
+impl<const N: usize> num_traits::Zero for F32s<N> {
+    #[inline(always)]
+    fn zero() -> Self {
+        F32s([0.0; N])
+    }
+
+    fn is_zero(&self) -> bool {
+        self.0.iter().all(|x| *x == 0.0)
+    }
+}
+
+impl<const N: usize> Real for F32s<N> {
+    type Mask = [bool; N];
+
+    /// Every lane set to `x` rounded to the nearest single.
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        F32s([x as f32; N])
+    }
+
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        F32s(self.0.map(f32::sqrt))
+    }
+
+    #[inline(always)]
+    fn min(self, other: Self) -> Self {
+        F32s(std::array::from_fn(|k| {
+            if self.0[k] < other.0[k] {
+                self.0[k]
+            } else {
+                other.0[k]
+            }
+        }))
+    }
+
+    #[inline(always)]
+    fn gt(self, other: Self) -> [bool; N] {
+        std::array::from_fn(|k| self.0[k] > other.0[k])
+    }
+
+    #[inline(always)]
+    fn lt(self, other: Self) -> [bool; N] {
+        std::array::from_fn(|k| self.0[k] < other.0[k])
+    }
+
+    #[inline(always)]
+    fn select(mask: [bool; N], yes: Self, no: Self) -> Self {
+        F32s(std::array::from_fn(|k| if mask[k] { yes.0[k] } else { no.0[k] }))
+    }
+
+    #[inline(always)]
+    fn any(mask: [bool; N]) -> bool {
+        mask.iter().any(|m| *m)
+    }
+}
+
+/// `x`'s lanes rounded to the nearest single, as the `N` lanes of its twin.
+#[inline(always)]
+pub(crate) fn narrow_lanes<R: Lanes, const N: usize>(x: R) -> F32s<N> {
+    let a = x.to_array();
+    F32s(std::array::from_fn(|k| a[k] as f32))
+}
+
+/// The `N` single lanes `s` as `f64` lanes (exact).
+#[inline(always)]
+pub(crate) fn widen_lanes<R: Lanes, const N: usize>(s: F32s<N>) -> R {
+    let mut a = [0.0; MAX_LANES];
+    for (a, x) in a.iter_mut().zip(s.0) {
+        *a = x as f64;
+    }
+    R::from_array(a)
 }
 
 /// The minimum image of separations `dx` (m) along a periodic axis of length `length` (m),
@@ -780,5 +975,47 @@ mod tests {
         assert_eq!(s.0, [2f64.sqrt(), 0.0, 1e-5, 3.0]);
         let pick = F64x4::select(a.gt(F64x4::splat(1.5)), a, b);
         assert_eq!(pick.0, [3.0, 2.0, 1e300, 0.25]);
+    }
+}
+
+#[cfg(test)]
+mod single_tests {
+    //! The single-precision lanes against scalar `f32` arithmetic, bit for bit (each lane is
+    //! the IEEE operation), and the round trip through a twin: narrowing rounds to nearest,
+    //! widening is exact.
+
+    use super::*;
+
+    #[test]
+    fn single_lanes_are_scalar_f32_lane_by_lane() {
+        let a = F32s::<4>([1.0, -2.5, 3.0e-7, 7.0]);
+        let b = F32s::<4>([3.0, 0.5, -1.0e-7, 0.0]);
+        let expect = |f: fn(f32, f32) -> f32| std::array::from_fn::<f32, 4, _>(|k| f(a.0[k], b.0[k]));
+        assert_eq!((a + b).0, expect(|x, y| x + y));
+        assert_eq!((a - b).0, expect(|x, y| x - y));
+        assert_eq!((a * b).0, expect(|x, y| x * y));
+        assert_eq!(
+            (a / b).0.map(f32::to_bits)[..3],
+            expect(|x, y| x / y).map(f32::to_bits)[..3]
+        );
+        assert!((a / b).0[3].is_infinite());
+        assert_eq!(a.sqrt().0[0], 1.0);
+        assert!(a.sqrt().0[1].is_nan());
+        assert_eq!(Real::min(a, b).0, [1.0, -2.5, -1.0e-7, 0.0]);
+        assert_eq!(F32s::<4>::select(a.gt(b), a, b).0, [3.0, 0.5, 3.0e-7, 7.0]);
+        assert_eq!(F32s::<4>::splat(0.1).0, [0.1f32; 4]);
+    }
+
+    #[test]
+    fn a_twin_narrows_to_nearest_and_widens_exactly() {
+        let x = F64x4([0.1, 1.0 / 3.0, -2.5e-12, 1e30]);
+        let s = x.narrow();
+        assert_eq!(s.0, [0.1f32, 1.0f32 / 3.0, -2.5e-12f32, 1e30f32]);
+        let back = F64x4::widen(s);
+        assert_eq!(
+            back.0,
+            [0.1f32 as f64, (1.0f32 / 3.0) as f64, -2.5e-12f32 as f64, 1e30f32 as f64]
+        );
+        assert_eq!(F64x4::widen(back.narrow()).0, back.0, "a single round-trips exactly");
     }
 }

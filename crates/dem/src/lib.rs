@@ -36,5 +36,6 @@ pub use sleep::{Sleep, SleepState};
 pub use stability::StabilityReport;
 pub use walls::Wall;
 pub use world::{
-    ClassBudget, Config, Domain, ForceBudget, SetupError, Shaking, Snapshot, StepError, Term, Touching, World,
+    ClassBudget, Config, Domain, ForceBudget, Precision, SetupError, Shaking, Snapshot, StepError, Term, Touching,
+    World,
 };

@@ -47,5 +47,6 @@ pub fn paper_config(dt: f64, gravity: Vec3, domain: Domain) -> Config {
         max_overlap_fraction: 0.25,
         velocity_prediction: 0.5,
         background_damping: 0.0,
+        precision: crate::world::Precision::Double,
     }
 }

@@ -127,6 +127,7 @@ fn config(dt: f64, contact: ContactModel, domain: Domain, wall: Material) -> Con
         max_overlap_fraction: 0.5,
         velocity_prediction: 0.5,
         background_damping: 0.0,
+        precision: crate::world::Precision::Double,
     }
 }
 

@@ -79,6 +79,20 @@ pub struct Config {
     /// Rate γ in 1/s of a background damping force −γ m v on every grain: a packing aid for
     /// settling a dry bed, zero in a physical run.
     pub background_damping: f64,
+    /// The precision of the contact law in the pair kernel.
+    pub precision: Precision,
+}
+
+/// The precision the pair kernel computes the contact law in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Precision {
+    /// Everything in `f64`.
+    #[default]
+    Double,
+    /// Positions, velocities, springs and every sum in `f64`; the pair's geometry relative to
+    /// the pair and its contact law in `f32`, from the separation on (`world/pairs.rs`). The
+    /// walls, the fluid and the integration stay `f64`.
+    Mixed,
 }
 
 /// A horizontal oscillating body force on a group of particles: a = A sin(2π (t − t₀)/T) x̂,

@@ -98,6 +98,7 @@ fn head_on_impact_matches_the_linear_closed_forms() {
             max_overlap_fraction: 0.5,
             velocity_prediction: 1.0,
             background_damping: 0.0,
+            precision: dem::Precision::Double,
         };
         let probe = World::new_unchecked(config.clone(), classes.clone(), Default::default()).unwrap();
         let mode = probe

@@ -82,6 +82,10 @@ pub struct Case {
     /// Run-time guards.
     #[serde(default)]
     pub stability: StabilitySpec,
+    /// The arithmetic of the pair kernel (left out of the serialised case at its default, so
+    /// that a case without it keeps its fingerprints).
+    #[serde(default, skip_serializing_if = "NumericsSpec::is_default")]
+    pub numerics: NumericsSpec,
     /// Neighbour search.
     #[serde(default)]
     pub neighbour: NeighbourSpec,
@@ -612,6 +616,33 @@ impl Default for TimeSpec {
             velocity_prediction: 0.5,
         }
     }
+}
+
+/// `[numerics]`: the arithmetic of the engine.
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct NumericsSpec {
+    /// The precision of the contact law in the pair kernel: "double" (default) or "mixed"
+    /// (the pair's geometry and law in single precision, everything else double).
+    pub precision: PrecisionName,
+}
+
+impl NumericsSpec {
+    /// Whether every key is at its default.
+    pub fn is_default(&self) -> bool {
+        *self == NumericsSpec::default()
+    }
+}
+
+/// The precisions of the pair kernel by their case-file names.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum PrecisionName {
+    /// Everything in `f64`.
+    #[default]
+    Double,
+    /// The pair's geometry and contact law in `f32`, positions, velocities and sums in `f64`.
+    Mixed,
 }
 
 /// `[stability]`: the guards of the explicit integration.

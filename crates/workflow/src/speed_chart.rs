@@ -20,6 +20,8 @@
 //! - `sleep`: sleeping grains off (the reference) and on below speeds from 1e-4 to 1e-2 m/s,
 //!   at the case's `[sleep]` window and depth (or the defaults); each setting reports the
 //!   share of grain-steps asleep.
+//! - `precision`: the pair kernel's law in double precision (the reference) and in mixed
+//!   precision (`numerics.precision = "mixed"`), from the same beds.
 //! - `fluid`: the fluid grid and time step, built-in column and OpenFOAM, against the finest
 //!   OpenFOAM run (`validate fluid --sweep`; needs OpenFOAM).
 //!
@@ -34,7 +36,7 @@
 //! cheapest setting within the tolerance or the noise floor, whichever is larger.
 
 use crate::bed::{self, bed_fingerprint};
-use crate::case::{Case, FlowSpec, LawName, StiffnessName};
+use crate::case::{Case, FlowSpec, LawName, PrecisionName, StiffnessName};
 use crate::charts::{self, Panel, Series, Style};
 use crate::checkpoint::{write_atomically, Checkpoint};
 use crate::coupled::{self, CoupledSummary};
@@ -62,16 +64,19 @@ pub enum SweepName {
     Fluid,
     /// Sleeping grains: off, and speed thresholds from strict to loose.
     Sleep,
+    /// The pair kernel's precision: double against mixed.
+    Precision,
 }
 
 impl SweepName {
     /// Every sweep, in the order the command runs them.
-    pub const ALL: [SweepName; 6] = [
+    pub const ALL: [SweepName; 7] = [
         SweepName::Dt,
         SweepName::Stiffness,
         SweepName::Exchange,
         SweepName::Contact,
         SweepName::Sleep,
+        SweepName::Precision,
         SweepName::Fluid,
     ];
 
@@ -83,6 +88,7 @@ impl SweepName {
             SweepName::Contact => "contact_law",
             SweepName::Fluid => "fluid_grid",
             SweepName::Sleep => "sleep",
+            SweepName::Precision => "precision",
         }
     }
 }
@@ -456,6 +462,7 @@ pub fn run(case: &Case, which: &[SweepName], out: &Path, plan: Plan, progress: &
             SweepName::Exchange => exchange_interval(case, &dir, plan, progress)?,
             SweepName::Contact => contact_law(case, &dir, plan, progress)?,
             SweepName::Sleep => sleep(case, &dir, plan, progress)?,
+            SweepName::Precision => precision(case, &dir, plan, progress)?,
             SweepName::Fluid => fluid_grid(case, &dir, progress)?,
         };
         sweeps.push(finish(sweep, out, name.file())?);
@@ -757,6 +764,36 @@ fn sleep(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result<Swe
         "sleep",
         "sleep speed threshold, m/s (0: off)".into(),
         "max |Δ centroid rise| / d_m against sleep off".into(),
+        plan.tolerance,
+        rows,
+        floor,
+    ))
+}
+
+/// The pair kernel's law in double precision (the reference) and in mixed precision, from
+/// the same beds at the case's step.
+fn precision(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result<Sweep> {
+    let runner = Runner::new(case, case, out, plan.members, progress)?;
+    let settings = [(PrecisionName::Double, "double"), (PrecisionName::Mixed, "mixed")]
+        .into_iter()
+        .enumerate()
+        .map(|(i, (precision, name))| {
+            let mut c = case.clone();
+            c.numerics.precision = precision;
+            Setting {
+                case: c,
+                label: format!("{name} precision"),
+                value: i as f64,
+                detail: Vec::new(),
+                folder: format!("precision-{name}"),
+            }
+        })
+        .collect();
+    let (rows, floor) = runner.sweep(settings, out)?;
+    Ok(Sweep::new(
+        "precision",
+        "pair kernel precision (0 double, 1 mixed)".into(),
+        "max |Δ centroid rise| / d_m against double precision".into(),
         plan.tolerance,
         rows,
         floor,

@@ -60,6 +60,27 @@ unsafe fn any(a: __m256d, b: __m256d) -> bool {
 
 impl Lanes for Ymm2 {
     const N: usize = 8;
+    type Single = Ymm1s;
+
+    /// Each register's four lanes rounded to singles (`vcvtpd2ps`, to nearest as `as f32`),
+    /// the two halves in one register.
+    #[inline(always)]
+    fn narrow(self) -> Ymm1s {
+        // SAFETY: AVX2 is available wherever a `Ymm2` exists.
+        unsafe { Ymm1s(_mm256_set_m128(_mm256_cvtpd_ps(self.0[1]), _mm256_cvtpd_ps(self.0[0]))) }
+    }
+
+    /// Each half's four singles as doubles (`vcvtps2pd`, exact).
+    #[inline(always)]
+    fn widen(s: Ymm1s) -> Self {
+        // SAFETY: AVX2 is available wherever a `Ymm1s` exists.
+        unsafe {
+            Ymm2([
+                _mm256_cvtps_pd(_mm256_castps256_ps128(s.0)),
+                _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(s.0)),
+            ])
+        }
+    }
 
     #[inline(always)]
     fn from_array(a: [f64; MAX_LANES]) -> Self {
@@ -216,4 +237,119 @@ unsafe fn store_pairs_4([a, b]: [__m256d; 2], p: *mut f64, stride: usize) {
     _mm_storeu_pd(p.add(stride), _mm256_castpd256_pd128(odd));
     _mm_storeu_pd(p.add(2 * stride), _mm256_extractf128_pd::<1>(even));
     _mm_storeu_pd(p.add(3 * stride), _mm256_extractf128_pd::<1>(odd));
+}
+
+/// Eight `f32` lanes in one AVX register: [`Ymm2`]'s single twin, the law's numbers of the
+/// mixed-precision kernel. Lane l is lane l of the `Ymm2` it was narrowed from. Each
+/// operation is one AVX instruction computing the IEEE single operation lane by lane, the
+/// same bits as [`super::F32s`] and scalar `f32`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Ymm1s(__m256);
+
+/// Implements an arithmetic operator of [`Ymm1s`] by one intrinsic.
+macro_rules! single_operator {
+    ($op:ident, $method:ident, $assign:ident, $assign_method:ident, $f:path) => {
+        impl std::ops::$op for Ymm1s {
+            type Output = Ymm1s;
+            #[inline(always)]
+            fn $method(self, rhs: Ymm1s) -> Ymm1s {
+                // SAFETY: AVX is available wherever a `Ymm1s` exists.
+                Ymm1s(unsafe { $f(self.0, rhs.0) })
+            }
+        }
+        impl std::ops::$assign for Ymm1s {
+            #[inline(always)]
+            fn $assign_method(&mut self, rhs: Ymm1s) {
+                *self = std::ops::$op::$method(*self, rhs);
+            }
+        }
+    };
+}
+
+single_operator!(Add, add, AddAssign, add_assign, _mm256_add_ps);
+single_operator!(Sub, sub, SubAssign, sub_assign, _mm256_sub_ps);
+single_operator!(Mul, mul, MulAssign, mul_assign, _mm256_mul_ps);
+single_operator!(Div, div, DivAssign, div_assign, _mm256_div_ps);
+
+impl std::ops::Neg for Ymm1s {
+    type Output = Ymm1s;
+    /// Flips the sign bit of each lane, as scalar negation does.
+    #[inline(always)]
+    fn neg(self) -> Ymm1s {
+        // SAFETY: AVX is available wherever a `Ymm1s` exists.
+        Ymm1s(unsafe { _mm256_xor_ps(self.0, _mm256_set1_ps(-0.0)) })
+    }
+}
+
+impl Ymm1s {
+    /// The lanes as an array.
+    #[inline(always)]
+    fn lanes(self) -> [f32; 8] {
+        // SAFETY: a register of eight singles is an array of eight.
+        unsafe { std::mem::transmute::<__m256, [f32; 8]>(self.0) }
+    }
+}
+
+impl PartialEq for Ymm1s {
+    fn eq(&self, other: &Ymm1s) -> bool {
+        self.lanes() == other.lanes()
+    }
+}
+
+impl num_traits::Zero for Ymm1s {
+    #[inline(always)]
+    fn zero() -> Self {
+        <Ymm1s as Real>::splat(0.0)
+    }
+
+    fn is_zero(&self) -> bool {
+        self.lanes().iter().all(|x| *x == 0.0)
+    }
+}
+
+impl Real for Ymm1s {
+    type Mask = __m256;
+
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        // SAFETY: AVX is available wherever a `Ymm1s` exists.
+        Ymm1s(unsafe { _mm256_set1_ps(x as f32) })
+    }
+
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        // SAFETY: as above.
+        Ymm1s(unsafe { _mm256_sqrt_ps(self.0) })
+    }
+
+    /// `vminps` returns its second operand where the first is not below it, NaN included.
+    #[inline(always)]
+    fn min(self, other: Self) -> Self {
+        // SAFETY: as above.
+        Ymm1s(unsafe { _mm256_min_ps(self.0, other.0) })
+    }
+
+    #[inline(always)]
+    fn gt(self, other: Self) -> __m256 {
+        // SAFETY: as above.
+        unsafe { _mm256_cmp_ps::<_CMP_GT_OQ>(self.0, other.0) }
+    }
+
+    #[inline(always)]
+    fn lt(self, other: Self) -> __m256 {
+        // SAFETY: as above.
+        unsafe { _mm256_cmp_ps::<_CMP_LT_OQ>(self.0, other.0) }
+    }
+
+    #[inline(always)]
+    fn select(mask: __m256, yes: Self, no: Self) -> Self {
+        // SAFETY: as above.
+        Ymm1s(unsafe { _mm256_blendv_ps(no.0, yes.0, mask) })
+    }
+
+    #[inline(always)]
+    fn any(mask: __m256) -> bool {
+        // SAFETY: as above.
+        unsafe { _mm256_movemask_ps(mask) != 0 }
+    }
 }

@@ -165,6 +165,17 @@ unsafe fn store_pairs_8(c: [__m512d; 2], p: *mut f64, stride: usize) {
 
 impl Lanes for Zmm2 {
     const N: usize = 16;
+    type Single = crate::lanes::F32s<16>;
+
+    #[inline(always)]
+    fn narrow(self) -> Self::Single {
+        crate::lanes::narrow_lanes(self)
+    }
+
+    #[inline(always)]
+    fn widen(s: Self::Single) -> Self {
+        crate::lanes::widen_lanes(s)
+    }
 
     #[inline(always)]
     fn from_array(a: [f64; MAX_LANES]) -> Self {

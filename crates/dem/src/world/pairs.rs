@@ -12,8 +12,10 @@
 //! the same on one thread or many. A contact computed in a lane gives the bits it gives
 //! alone (see [`crate::lanes`]).
 
-use super::{Config, ForceBuffers, PairForce, View};
-use crate::contact::{sqrt_near_one, ContactLaw, Geometry, PairTable, ALONG_NORMAL, PAIR_NUMBERS};
+use super::{Config, ForceBuffers, PairForce, Precision, View};
+use crate::contact::{
+    rotate_into_tangent_plane, sqrt_near_one, ContactLaw, Geometry, PairTable, ALONG_NORMAL, PAIR_NUMBERS,
+};
 use crate::integrate::Kinematics;
 use crate::lanes::{self, LaneSet, LaneTask, Lanes, Real, MAX_LANES};
 use crate::neighbour::NeighbourList;
@@ -100,18 +102,19 @@ struct Scene<'a, P> {
 }
 
 /// The pairs of one block with the contact law `L`, as a task for any lane type.
-struct BlockTask<'a, 'b, L: ContactLaw> {
+struct BlockTask<'a, 'b, L: ContactLaw, P> {
     block: &'b mut Block<'a>,
     view: &'b View<'b>,
     table: &'b PairTable<L::Pair<f64>>,
+    precision: std::marker::PhantomData<P>,
 }
 
-impl<L: ContactLaw> LaneTask for BlockTask<'_, '_, L> {
+impl<L: ContactLaw, P: LawNumbers> LaneTask for BlockTask<'_, '_, L, P> {
     type Output = f64;
 
     #[inline(always)]
     fn run<R: Lanes>(self) -> f64 {
-        self.block.compute_in::<L, R>(self.view, self.table)
+        self.block.compute_in::<L, R, P>(self.view, self.table)
     }
 }
 
@@ -119,17 +122,30 @@ impl Block<'_> {
     /// Computes every pair of the block with the lane set `set`; returns the largest
     /// overlap ratio (the same bits with any set).
     fn compute<L: ContactLaw>(&mut self, view: &View, table: &PairTable<L::Pair<f64>>, set: LaneSet) -> f64 {
-        set.run(BlockTask::<L> {
-            block: self,
-            view,
-            table,
-        })
+        match view.config.precision {
+            Precision::Double => set.run(BlockTask::<L, Double> {
+                block: self,
+                view,
+                table,
+                precision: std::marker::PhantomData,
+            }),
+            Precision::Mixed => set.run(BlockTask::<L, Mixed> {
+                block: self,
+                view,
+                table,
+                precision: std::marker::PhantomData,
+            }),
+        }
     }
 
     /// The block's pairs in batches of [`Lanes::N`], in row order; the last batch, if short,
     /// in padded copies.
     #[inline(always)]
-    fn compute_in<L: ContactLaw, R: Lanes>(&mut self, view: &View, table: &PairTable<L::Pair<f64>>) -> f64 {
+    fn compute_in<L: ContactLaw, R: Lanes, P: LawNumbers>(
+        &mut self,
+        view: &View,
+        table: &PairTable<L::Pair<f64>>,
+    ) -> f64 {
         let scene = Scene {
             kinematics: view.kinematics,
             numbers: table.particle_numbers(),
@@ -165,8 +181,8 @@ impl Block<'_> {
                 pairs,
             };
             worst = match scene.asleep {
-                None => compute_batch::<L, R>(&scene, batch, worst),
-                Some(asleep) => compute_batch_awake::<L, R>(&scene, batch, worst, asleep),
+                None => compute_batch::<L, R, P>(&scene, batch, worst),
+                Some(asleep) => compute_batch_awake::<L, R, P>(&scene, batch, worst, asleep),
             };
         }
         let used = n - full;
@@ -183,8 +199,8 @@ impl Block<'_> {
                 pairs: &mut pairs[..R::N],
             };
             worst = match scene.asleep {
-                None => compute_batch::<L, R>(&scene, batch, worst),
-                Some(asleep) => compute_batch_awake::<L, R>(&scene, batch, worst, asleep),
+                None => compute_batch::<L, R, P>(&scene, batch, worst),
+                Some(asleep) => compute_batch_awake::<L, R, P>(&scene, batch, worst, asleep),
             };
             self.springs[full..].copy_from_slice(&springs[..used]);
             self.pairs[full..].copy_from_slice(&pairs[..used]);
@@ -251,12 +267,89 @@ fn turn_spring<R: Real>(d: &Vector3<R>, dist2: R, spring: &mut Vector3<R>) -> (V
     (d * (dist * inv_dist2), dist)
 }
 
+/// The numbers the pair kernel's law computes with, from the `f64` lanes it gathers: the
+/// lanes themselves ([`Double`]), or their single-precision twins ([`Mixed`]); and how the
+/// spring is turned with the normal in them.
+trait LawNumbers {
+    /// The law's numbers for the gathered lane type `R`.
+    type Of<R: Lanes>: Real;
+
+    /// A gathered number as the law's.
+    fn narrow<R: Lanes>(x: R) -> Self::Of<R>;
+
+    /// A law's number as `f64` lanes, to be stored.
+    fn widen<R: Lanes>(x: Self::Of<R>) -> R;
+
+    /// The unit normal and the distance of the separation `d` (`dist2` = d · d), with
+    /// `spring` turned into the tangent plane.
+    fn turn<R: Lanes>(
+        d: &Vector3<Self::Of<R>>,
+        dist2: Self::Of<R>,
+        spring: &mut Vector3<Self::Of<R>>,
+    ) -> (Vector3<Self::Of<R>>, Self::Of<R>);
+}
+
+/// The law in `f64`, the engine's default: every bit as before the choice existed.
+struct Double;
+
+impl LawNumbers for Double {
+    type Of<R: Lanes> = R;
+
+    #[inline(always)]
+    fn narrow<R: Lanes>(x: R) -> R {
+        x
+    }
+
+    #[inline(always)]
+    fn widen<R: Lanes>(x: R) -> R {
+        x
+    }
+
+    #[inline(always)]
+    fn turn<R: Lanes>(d: &Vector3<R>, dist2: R, spring: &mut Vector3<R>) -> (Vector3<R>, R) {
+        turn_spring(d, dist2, spring)
+    }
+}
+
+/// The law in single precision from the separation on (`numerics.precision = "mixed"`):
+/// positions, velocities, springs and sums stay `f64`. The spring is turned with the unit
+/// normal ([`rotate_into_tangent_plane`]), not with the separation's one division: that
+/// one's (d · d)|P|², about 1e-27 m⁸ in a bed, falls below single precision's normal range
+/// (1.2e-38) for springs of a picometre, which a contact's first steps give.
+struct Mixed;
+
+impl LawNumbers for Mixed {
+    type Of<R: Lanes> = R::Single;
+
+    #[inline(always)]
+    fn narrow<R: Lanes>(x: R) -> R::Single {
+        x.narrow()
+    }
+
+    #[inline(always)]
+    fn widen<R: Lanes>(x: R::Single) -> R {
+        R::widen(x)
+    }
+
+    #[inline(always)]
+    fn turn<R: Lanes>(
+        d: &Vector3<R::Single>,
+        dist2: R::Single,
+        spring: &mut Vector3<R::Single>,
+    ) -> (Vector3<R::Single>, R::Single) {
+        let dist = dist2.sqrt();
+        let n = d * (<R::Single as Real>::splat(1.0) / dist);
+        rotate_into_tangent_plane(spring, &n);
+        (n, dist)
+    }
+}
+
 /// [`compute_batch`] where grains may sleep: a pair of two sleepers keeps its force and
 /// spring, whichever other pairs share its batch, so the result does not depend on the
 /// lane count. A batch of sleeping pairs alone is not computed at all; in a batch with some,
 /// every lane is computed and the sleeping pairs' records are put back.
 #[inline(always)]
-fn compute_batch_awake<L: ContactLaw, R: Lanes>(
+fn compute_batch_awake<L: ContactLaw, R: Lanes, P: LawNumbers>(
     scene: &Scene<L::Pair<f64>>,
     batch: Block,
     worst: R,
@@ -268,7 +361,7 @@ fn compute_batch_awake<L: ContactLaw, R: Lanes>(
     }
     let sleeping = &sleeping[..R::N];
     if !sleeping.contains(&true) {
-        return compute_batch::<L, R>(scene, batch, worst);
+        return compute_batch::<L, R, P>(scene, batch, worst);
     }
     if !sleeping.contains(&false) {
         return worst;
@@ -287,7 +380,7 @@ fn compute_batch_awake<L: ContactLaw, R: Lanes>(
             Default::default()
         }
     });
-    let raised = compute_batch::<L, R>(
+    let raised = compute_batch::<L, R, P>(
         scene,
         Block {
             first,
@@ -315,7 +408,7 @@ fn compute_batch_awake<L: ContactLaw, R: Lanes>(
 /// force and spring (zero for a pair apart). Returns `worst`, the largest overlap ratio so
 /// far in each lane, raised by the batch's touching pairs.
 #[inline(always)]
-fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Block, worst: R) -> R {
+fn compute_batch<L: ContactLaw, R: Lanes, P: LawNumbers>(scene: &Scene<L::Pair<f64>>, batch: Block, worst: R) -> R {
     // The records' numbers and the pair constants, gathered: each record is
     // `Kinematics::NUMBERS` numbers from the start of its slice, each row of constants
     // `PAIR_NUMBERS`.
@@ -347,19 +440,43 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Bl
         Some(length) => Vector3::new(lanes::minimum_image(d.x, length), d.y, d.z),
         None => d,
     };
+    // From the separation on, the law's numbers (the gathered ones in `f64`). Macros, not
+    // closures or `map`: a closure around an intrinsic is not always inlined.
+    macro_rules! narrow3 {
+        ($v:expr) => {{
+            let v = $v;
+            Vector3::new(P::narrow(v.x), P::narrow(v.y), P::narrow(v.z))
+        }};
+    }
+    macro_rules! widen3 {
+        ($v:expr) => {{
+            let v = $v;
+            Vector3::new(P::widen::<R>(v.x), P::widen::<R>(v.y), P::widen::<R>(v.z))
+        }};
+    }
+    macro_rules! narrowed {
+        ($($x:expr),*) => {
+            [$(P::narrow($x)),*]
+        };
+    }
+    let separation = narrow3!(separation);
+    let (ra, rb) = (P::narrow(ra), P::narrow(rb));
     let dist2 = separation.dot(&separation);
     let reach = ra + rb;
     // A non-finite separation counts as apart; the closing kick reports the grain.
     let touching = dist2.lt(reach * reach);
     assert!(batch.springs.len() == R::N && batch.pairs.len() == R::N);
     // SAFETY: the batch's springs are `N` consecutive 3-vectors (asserted just above).
-    let mut spring = unsafe { R::load_vec3s(batch.springs.as_ptr().cast()) };
-    let (n, dist) = turn_spring(&separation, dist2, &mut spring);
+    let mut spring = narrow3!(unsafe { R::load_vec3s(batch.springs.as_ptr().cast()) });
+    let (n, dist) = P::turn(&separation, dist2, &mut spring);
     let overlap = reach - dist;
     let [wya, wza] = unsafe { R::gather_row::<2>(base.add(8), &first) };
     let [wyb, wzb] = unsafe { R::gather_row::<2>(base.add(8), &second) };
+    let [wya, wza, wyb, wzb] = narrowed!(wya, wza, wyb, wzb);
     let [vxa, vya, vza, wxa] = unsafe { R::gather_row::<4>(base.add(4), &first) };
+    let [vxa, vya, vza, wxa] = narrowed!(vxa, vya, vza, wxa);
     let [vxb, vyb, vzb, wxb] = unsafe { R::gather_row::<4>(base.add(4), &second) };
+    let [vxb, vyb, vzb, wxb] = narrowed!(vxb, vyb, vzb, wxb);
     // The rim speeds ω r of the two grains (see `Kinematics`).
     let spin = Vector3::new(wxa, wya, wza) + Vector3::new(wxb, wyb, wzb);
     let rel = Vector3::new(vxa, vya, vza) - Vector3::new(vxb, vyb, vzb) + lanes::cross(&spin, &n);
@@ -375,8 +492,8 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Bl
     macro_rules! constant {
         ($k:expr) => {
             match scene.uniform[$k] {
-                Some(value) => R::splat(value),
-                None => fields!(constants, &rows; $k)[0],
+                Some(value) => <P::Of<R> as Real>::splat(value),
+                None => P::narrow(fields!(constants, &rows; $k)[0]),
             }
         };
     }
@@ -385,27 +502,36 @@ fn compute_batch<L: ContactLaw, R: Lanes>(scene: &Scene<L::Pair<f64>>, batch: Bl
             [$(match (scene.uniform[$k], scene.uniform[$k + 1]) {
                 // SAFETY: as for `fields`; a row of constants holds `PAIR_NUMBERS`, an even
                 // number, so the row of two from an even place lies inside it.
-                (None, None) => unsafe { R::gather_row::<2>(constants.add($k), &rows) },
+                (None, None) => {
+                    let [a, b] = unsafe { R::gather_row::<2>(constants.add($k), &rows) };
+                    narrowed!(a, b)
+                }
                 _ => [constant!($k), constant!($k + 1)],
             }),*]
         };
     }
     let rows_of_two = constants!(0, 2, 4, 6);
-    let numbers: [R; PAIR_NUMBERS] = std::array::from_fn(|k| rows_of_two[k / 2][k % 2]);
+    let numbers: [P::Of<R>; PAIR_NUMBERS] = std::array::from_fn(|k| rows_of_two[k / 2][k % 2]);
     let constants = L::from_numbers(&numbers, scene.like);
-    let f = L::force(&constants, &g, &mut spring, R::splat(scene.config.dt));
+    let f = L::force(&constants, &g, &mut spring, <P::Of<R> as Real>::splat(scene.config.dt));
     // A pair apart keeps a zero force and spring; adding its zero to a sum that started at
     // +0 changes no bit of it.
     let (force, lever) = (keep(touching, f.force), keep(touching, lanes::cross(&n, &f.tangential)));
     let rows = batch.pairs.as_mut_ptr().cast::<f64>();
     // SAFETY: the batch's springs are `N` consecutive 3-vectors, and its pair forces `N`
     // consecutive records of six numbers (asserted above).
+    let (force, lever) = (widen3!(force), widen3!(lever));
     unsafe {
-        R::store_vec3s(&keep(touching, spring), batch.springs.as_mut_ptr().cast());
+        R::store_vec3s(&widen3!(keep(touching, spring)), batch.springs.as_mut_ptr().cast());
         R::store_rows(&[force.x, force.y, force.z, lever.x], rows, PAIR_FORCE_NUMBERS);
         R::store_pairs(&[lever.y, lever.z], rows.add(4), PAIR_FORCE_NUMBERS);
     }
-    let ratio = R::select(touching, overlap / (R::splat(2.0) * ra.min(rb)), R::splat(0.0));
+    let zero = <P::Of<R> as Real>::splat(0.0);
+    let ratio = P::widen::<R>(<P::Of<R> as Real>::select(
+        touching,
+        overlap / (<P::Of<R> as Real>::splat(2.0) * ra.min(rb)),
+        zero,
+    ));
     R::select(ratio.gt(worst), ratio, worst)
 }
 

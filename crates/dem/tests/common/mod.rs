@@ -62,5 +62,6 @@ pub fn bed_wall_config(dt: f64) -> Config {
         max_overlap_fraction: 0.25,
         velocity_prediction: 0.5,
         background_damping: 0.0,
+        precision: dem::Precision::Double,
     }
 }

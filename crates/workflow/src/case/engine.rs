@@ -160,6 +160,10 @@ impl Case {
             max_overlap_fraction: self.stability.max_overlap_fraction,
             velocity_prediction: self.time.velocity_prediction,
             background_damping: 0.0,
+            precision: match self.numerics.precision {
+                super::PrecisionName::Double => dem::Precision::Double,
+                super::PrecisionName::Mixed => dem::Precision::Mixed,
+            },
         };
         let classes = self.particle_classes();
         match self.time.dt {

@@ -13,8 +13,8 @@ use std::process::ExitCode;
 #[derive(Subcommand)]
 pub enum Chart {
     /// Cost against error for each choice that trades one for the other (DEM time step,
-    /// contact stiffness, exchange interval, contact law, sleeping grains, fluid grid), on a
-    /// coupled case;
+    /// contact stiffness, exchange interval, contact law, sleeping grains, precision, fluid
+    /// grid), on a coupled case;
     /// prints the cheapest setting of each within the tolerance.
     SpeedAccuracy(SpeedAccuracyArgs),
     /// The stability map of the DEM integration: time step against damping ratio and mass
