@@ -333,100 +333,61 @@ pub trait Real:
     fn any(mask: Self::Mask) -> bool;
 }
 
-impl Real for f64 {
-    type Mask = bool;
+/// Implements [`Real`] for a scalar float type, `$t`: one lane, the plain operations.
+macro_rules! scalar_real {
+    ($t:ty) => {
+        impl Real for $t {
+            type Mask = bool;
 
-    #[inline(always)]
-    fn splat(x: f64) -> Self {
-        x
-    }
+            /// `x`, rounded to the nearest `$t`.
+            #[inline(always)]
+            fn splat(x: f64) -> Self {
+                x as $t
+            }
 
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        f64::sqrt(self)
-    }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                <$t>::sqrt(self)
+            }
 
-    #[inline(always)]
-    fn min(self, other: Self) -> Self {
-        if self < other {
-            self
-        } else {
-            other
+            #[inline(always)]
+            fn min(self, other: Self) -> Self {
+                if self < other {
+                    self
+                } else {
+                    other
+                }
+            }
+
+            #[inline(always)]
+            fn gt(self, other: Self) -> bool {
+                self > other
+            }
+
+            #[inline(always)]
+            fn lt(self, other: Self) -> bool {
+                self < other
+            }
+
+            #[inline(always)]
+            fn select(mask: bool, yes: Self, no: Self) -> Self {
+                if mask {
+                    yes
+                } else {
+                    no
+                }
+            }
+
+            #[inline(always)]
+            fn any(mask: bool) -> bool {
+                mask
+            }
         }
-    }
-
-    #[inline(always)]
-    fn gt(self, other: Self) -> bool {
-        self > other
-    }
-
-    #[inline(always)]
-    fn lt(self, other: Self) -> bool {
-        self < other
-    }
-
-    #[inline(always)]
-    fn select(mask: bool, yes: Self, no: Self) -> Self {
-        if mask {
-            yes
-        } else {
-            no
-        }
-    }
-
-    #[inline(always)]
-    fn any(mask: bool) -> bool {
-        mask
-    }
+    };
 }
 
-impl Real for f32 {
-    type Mask = bool;
-
-    /// `x` rounded to the nearest single.
-    #[inline(always)]
-    fn splat(x: f64) -> Self {
-        x as f32
-    }
-
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        f32::sqrt(self)
-    }
-
-    #[inline(always)]
-    fn min(self, other: Self) -> Self {
-        if self < other {
-            self
-        } else {
-            other
-        }
-    }
-
-    #[inline(always)]
-    fn gt(self, other: Self) -> bool {
-        self > other
-    }
-
-    #[inline(always)]
-    fn lt(self, other: Self) -> bool {
-        self < other
-    }
-
-    #[inline(always)]
-    fn select(mask: bool, yes: Self, no: Self) -> Self {
-        if mask {
-            yes
-        } else {
-            no
-        }
-    }
-
-    #[inline(always)]
-    fn any(mask: bool) -> bool {
-        mask
-    }
-}
+scalar_real!(f64);
+scalar_real!(f32);
 
 /// A vector of [`Lanes::N`] contacts' numbers, with the loads and stores of the pair kernel:
 /// one row of numbers per contact in memory, one lane per contact in the vector. The arrays
@@ -699,11 +660,11 @@ impl Lanes for F64x4 {
 }
 
 /// `N` single-precision lanes in an array: the law's numbers in the mixed-precision kernel
-/// (positions, velocities and sums stay `f64`; see `world/pairs.rs`). The compiler
-/// vectorises it as the enclosing function's instruction set allows: eight lanes in one AVX2
-/// register where [`Ymm2`]'s eight `f64` take two. Every operation is the IEEE single-precision
-/// one, lane by lane, with no fused multiply–add, so a contact gives the same bits in any
-/// lane and with any `N`.
+/// (positions, velocities and sums stay `f64`; see `world/pairs.rs`), the single twin of the
+/// portable [`F64x4`] and of the AVX-512 lanes (AVX2 has the native `Ymm1s`). The compiler
+/// vectorises it as the enclosing function's instruction set allows. Every operation is the
+/// IEEE single-precision one, lane by lane, with no fused multiply–add, so a contact gives
+/// the same bits in any lane and with any `N`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(32))]
 pub struct F32s<const N: usize>(pub [f32; N]);

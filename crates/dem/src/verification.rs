@@ -8,7 +8,7 @@ use crate::contact::{ContactModel, VoigtStiffness};
 use crate::fluid::{DragLaw, FluidProperties, QuiescentFluid};
 use crate::particles::{ClassConstants, Material, ParticleClass, ParticleState, A2, A3};
 use crate::walls::Wall;
-use crate::world::{Config, Domain, World};
+use crate::world::{Config, Domain, Precision, World};
 use crate::Vec3;
 use std::f64::consts::PI;
 
@@ -79,19 +79,20 @@ pub fn failures(checks: &[Check]) -> Vec<String> {
         .collect()
 }
 
-/// Every check of the suite.
-pub fn all() -> Vec<Check> {
+/// Every check of the suite, with the pair kernel's law in `precision` (the walls, the
+/// integration and the fluid forces are always double).
+pub fn all(precision: Precision) -> Vec<Check> {
     [
-        voigt_normal_impacts(),
-        hertz_chung_ooi(),
-        own_load_is_hertz(),
-        oblique_impacts(),
-        rolling_without_slip(),
-        block_on_incline(),
-        free_fall(),
-        settling_velocity(),
-        periodic_contact(),
-        conservation(),
+        voigt_normal_impacts(precision),
+        hertz_chung_ooi(precision),
+        own_load_is_hertz(precision),
+        oblique_impacts(precision),
+        rolling_without_slip(precision),
+        block_on_incline(precision),
+        free_fall(precision),
+        settling_velocity(precision),
+        periodic_contact(precision),
+        conservation(precision),
     ]
     .concat()
 }
@@ -114,7 +115,7 @@ fn class(name: &str, diameter: f64, density: f64, material: Material) -> Particl
     }
 }
 
-fn config(dt: f64, contact: ContactModel, domain: Domain, wall: Material) -> Config {
+fn config(precision: Precision, dt: f64, contact: ContactModel, domain: Domain, wall: Material) -> Config {
     Config {
         dt,
         gravity: Vec3::zeros(),
@@ -127,7 +128,7 @@ fn config(dt: f64, contact: ContactModel, domain: Domain, wall: Material) -> Con
         max_overlap_fraction: 0.5,
         velocity_prediction: 0.5,
         background_damping: 0.0,
-        precision: crate::world::Precision::Double,
+        precision,
     }
 }
 
@@ -215,12 +216,12 @@ struct VoigtImpact {
 /// One Voigt normal impact at damping ratio `zeta`, sphere–sphere (d = 5.15 and 15.6 mm, the
 /// paper's size ratio 3) or sphere–bed, with velocity prediction `lambda` and the contact
 /// resolved by `steps` steps.
-fn voigt_impact(zeta: f64, wall: bool, lambda: f64, steps: f64) -> VoigtImpact {
+fn voigt_impact(precision: Precision, zeta: f64, wall: bool, lambda: f64, steps: f64) -> VoigtImpact {
     let m = paper_material();
     let classes = vec![class("small", 5.15e-3, 1318.0, m), class("large", 15.6e-3, 1318.0, m)];
     let contact = voigt(1.7e-3, zeta, 0.4);
     let probe = World::new(
-        config(1e-7, contact, open(vec![Wall::bed()]), m),
+        config(precision, 1e-7, contact, open(vec![Wall::bed()]), m),
         classes.clone(),
         ParticleState::default(),
     )
@@ -239,7 +240,13 @@ fn voigt_impact(zeta: f64, wall: bool, lambda: f64, steps: f64) -> VoigtImpact {
     let speed = 0.1;
     let gap = 4.0 * speed * dt;
     let mut s = ParticleState::default();
-    let mut cfg = config(dt, contact, open(if wall { vec![Wall::bed()] } else { vec![] }), m);
+    let mut cfg = config(
+        precision,
+        dt,
+        contact,
+        open(if wall { vec![Wall::bed()] } else { vec![] }),
+        m,
+    );
     cfg.velocity_prediction = lambda;
     let result = if wall {
         s.push_moving(
@@ -273,12 +280,12 @@ fn voigt_impact(zeta: f64, wall: bool, lambda: f64, steps: f64) -> VoigtImpact {
 /// half-step dashpot) the error in e is first order, about 5 % at ζ = 0.9 with t_c/2000,
 /// hence t_c/40000; with λ = 1 it is second order and t_c/4000 suffices. The observed orders
 /// (from the ζ = 0.9 wall impact at t_c/2000 and t_c/4000) are checked to ±0.2.
-pub fn voigt_normal_impacts() -> Vec<Check> {
+pub fn voigt_normal_impacts(precision: Precision) -> Vec<Check> {
     let mut checks = Vec::new();
     for (lambda, steps) in [(0.5, 40_000.0), (1.0, 4_000.0)] {
         for &zeta in &[0.05, 0.1, 0.3, 0.5, 0.7, 0.9] {
             for wall in [false, true] {
-                let r = voigt_impact(zeta, wall, lambda, steps);
+                let r = voigt_impact(precision, zeta, wall, lambda, steps);
                 let label = if wall { "small–wall" } else { "small–large" };
                 let test = format!("Voigt {label} impact, ζ = {zeta}, λ = {lambda}");
                 checks.push(Check::new(
@@ -298,7 +305,7 @@ pub fn voigt_normal_impacts() -> Vec<Check> {
             }
         }
         let error = |steps| {
-            let r = voigt_impact(0.9, true, lambda, steps);
+            let r = voigt_impact(precision, 0.9, true, lambda, steps);
             (r.result.restitution / r.restitution - 1.0).abs()
         };
         let order = (error(2000.0) / error(4000.0)).log2();
@@ -331,7 +338,7 @@ fn hertz_closed_form(e_star: f64, r_star: f64, m_star: f64, v: f64) -> (f64, f64
 /// aluminium-alloy sphere on a rigid wall at 0.2 m/s (F_max ≈ 11.4 kN, t_c ≈ 0.73 ms). The
 /// published values carry three digits, hence 1 %; against the closed form, computed to full
 /// precision, the step t_c/4000 gives errors near 1e-4, checked at 0.2 %.
-pub fn hertz_chung_ooi() -> Vec<Check> {
+pub fn hertz_chung_ooi(precision: Precision) -> Vec<Check> {
     let mut checks = Vec::new();
     let contact = ContactModel::HertzMindlin {
         restitution: 1.0,
@@ -355,7 +362,7 @@ pub fn hertz_chung_ooi() -> Vec<Check> {
         Vec3::zeros(),
     );
     let r = impact(
-        World::new(config(dt, contact, open(vec![]), glass), classes, s).unwrap(),
+        World::new(config(precision, dt, contact, open(vec![]), glass), classes, s).unwrap(),
         Vec3::x(),
         pair_overlap,
     );
@@ -389,7 +396,12 @@ pub fn hertz_chung_ooi() -> Vec<Check> {
         Vec3::zeros(),
     );
     let r = impact(
-        World::new(config(dt, contact, open(vec![Wall::bed()]), rigid), classes, s).unwrap(),
+        World::new(
+            config(precision, dt, contact, open(vec![Wall::bed()]), rigid),
+            classes,
+            s,
+        )
+        .unwrap(),
         -Vec3::y(),
         bed_overlap,
     );
@@ -406,7 +418,7 @@ pub fn hertz_chung_ooi() -> Vec<Check> {
 /// (ζ = 0), two of the paper's small grains (d₁ = 5.15 mm, E = 5.0e5 Pa) meeting at U_max =
 /// 0.85 m/s follow Hertz's closed forms, and one on the bed wall at 0.85 m/s too; the step
 /// t_c/4000 gives errors near 1e-4, checked at 0.2 % as for Chung & Ooi's tests.
-pub fn own_load_is_hertz() -> Vec<Check> {
+pub fn own_load_is_hertz(precision: Precision) -> Vec<Check> {
     let mut checks = Vec::new();
     let contact = ContactModel::OwnLoad {
         damping_ratio: 0.0,
@@ -428,7 +440,7 @@ pub fn own_load_is_hertz() -> Vec<Check> {
         Vec3::zeros(),
     );
     let r = impact(
-        World::new(config(dt, contact, open(vec![]), paper), classes.clone(), s).unwrap(),
+        World::new(config(precision, dt, contact, open(vec![]), paper), classes.clone(), s).unwrap(),
         Vec3::x(),
         pair_overlap,
     );
@@ -445,7 +457,12 @@ pub fn own_load_is_hertz() -> Vec<Check> {
         Vec3::zeros(),
     );
     let r = impact(
-        World::new(config(dt, contact, open(vec![Wall::bed()]), paper), classes, s).unwrap(),
+        World::new(
+            config(precision, dt, contact, open(vec![Wall::bed()]), paper),
+            classes,
+            s,
+        )
+        .unwrap(),
         -Vec3::y(),
         bed_overlap,
     );
@@ -472,7 +489,7 @@ fn against_hertz(test: &str, (delta, force, tc): (f64, f64, f64), r: &Impact) ->
 /// where its Coulomb limit μ e_n equals μ F_n). Sliding holds for tan θ > (7/2) μ (1 + e), so
 /// the angles are 45°–80° from the normal. The closed form is exact for sliding throughout;
 /// the 1 % tolerance covers the first steps of contact, where the spring builds up.
-pub fn oblique_impacts() -> Vec<Check> {
+pub fn oblique_impacts(precision: Precision) -> Vec<Check> {
     let alumina = Material {
         youngs_modulus: 380e9,
         poisson_ratio: 0.23,
@@ -504,7 +521,7 @@ pub fn oblique_impacts() -> Vec<Check> {
                 Vec3::zeros(),
             );
             let w = World::new(
-                config(dt, contact, open(vec![Wall::bed()]), alumina),
+                config(precision, dt, contact, open(vec![Wall::bed()]), alumina),
                 classes.clone(),
                 s,
             )
@@ -554,11 +571,11 @@ fn paper_voigt() -> ContactModel {
 /// u = 5 u₀ / 7 (friction's impulse on a solid sphere, I = m d²/10). The spring and dashpot
 /// of the tangential contact leave a small ringing; averaged over the last 0.05 s, the
 /// velocity is within 0.5 %.
-pub fn rolling_without_slip() -> Vec<Check> {
+pub fn rolling_without_slip(precision: Precision) -> Vec<Check> {
     let m = paper_material();
     let classes = vec![class("small", 5.15e-3, 1318.0, m)];
     let u0 = 0.1;
-    let mut cfg = config(2e-4, paper_voigt(), open(vec![Wall::bed()]), m);
+    let mut cfg = config(precision, 2e-4, paper_voigt(), open(vec![Wall::bed()]), m);
     cfg.gravity = Vec3::new(0.0, -9.81, 0.0);
     let c = ClassConstants::new(&classes[0], &cfg.fluid, 9.81);
     let mut s = ParticleState::default();
@@ -590,7 +607,7 @@ pub fn rolling_without_slip() -> Vec<Check> {
 /// |x| < m g sin θ / k_t, which is checked against 1e-3 of a diameter; above it the measured
 /// acceleration (from velocities 0.1 s apart, after the contacts have settled) is within
 /// 0.5 % of the closed form.
-pub fn block_on_incline() -> Vec<Check> {
+pub fn block_on_incline(precision: Precision) -> Vec<Check> {
     let m = paper_material();
     let mu: f64 = 0.4;
     let mut block = class("block", 5.15e-3, 1318.0, m);
@@ -599,7 +616,7 @@ pub fn block_on_incline() -> Vec<Check> {
     let mut checks = Vec::new();
     let limit = mu.atan().to_degrees();
     for &theta in &[limit - 3.0, limit + 3.0, limit + 15.0] {
-        let mut cfg = config(2e-4, paper_voigt(), open(vec![Wall::bed()]), m);
+        let mut cfg = config(precision, 2e-4, paper_voigt(), open(vec![Wall::bed()]), m);
         let th = theta.to_radians();
         cfg.gravity = Vec3::new(9.81 * th.sin(), -9.81 * th.cos(), 0.0);
         let mut s = ParticleState::default();
@@ -630,10 +647,10 @@ pub fn block_on_incline() -> Vec<Check> {
 
 /// Free fall from rest: y = y₀ − g t²/2. Velocity Verlet integrates a constant force exactly,
 /// so the only error is round-off (1e-12 of the drop).
-pub fn free_fall() -> Vec<Check> {
+pub fn free_fall(precision: Precision) -> Vec<Check> {
     let m = paper_material();
     let classes = vec![class("small", 5.15e-3, 1318.0, m)];
-    let mut cfg = config(1e-4, paper_voigt(), open(vec![]), m);
+    let mut cfg = config(precision, 1e-4, paper_voigt(), open(vec![]), m);
     cfg.gravity = Vec3::new(0.0, -9.81, 0.0);
     let mut s = ParticleState::default();
     s.push(0, Vec3::new(0.0, 1.0, 0.0));
@@ -667,7 +684,7 @@ pub fn free_fall() -> Vec<Check> {
 /// speed solves the same balance with C_D(Re). The drag sees the
 /// half-step velocity, an O(Δt/τ) = 1e-3 effect: 0.1 % at terminal speed, 0.5 % in the
 /// transient.
-pub fn settling_velocity() -> Vec<Check> {
+pub fn settling_velocity(precision: Precision) -> Vec<Check> {
     let m = paper_material();
     let (d, sigma) = (5.15e-3, 1318.0);
     let classes = vec![class("small", d, sigma, m)];
@@ -677,7 +694,7 @@ pub fn settling_velocity() -> Vec<Check> {
         DragLaw::SchillerNaumann,
         DragLaw::DiFelice,
     ] {
-        let mut cfg = config(1e-4, paper_voigt(), open(vec![]), m);
+        let mut cfg = config(precision, 1e-4, paper_voigt(), open(vec![]), m);
         cfg.gravity = Vec3::new(0.0, -9.81, 0.0);
         cfg.fluid = FluidProperties {
             drag,
@@ -733,7 +750,7 @@ pub fn settling_velocity() -> Vec<Check> {
 /// Two grains that meet across the periodic boundary collide as if the boundary were not
 /// there: the same restitution as the direct Voigt impact closed form (0.5 %), and both
 /// positions stay wrapped into [0, L).
-pub fn periodic_contact() -> Vec<Check> {
+pub fn periodic_contact(precision: Precision) -> Vec<Check> {
     let m = paper_material();
     let classes = vec![class("small", 5.15e-3, 1318.0, m), class("large", 15.6e-3, 1318.0, m)];
     let zeta = 0.3;
@@ -753,7 +770,7 @@ pub fn periodic_contact() -> Vec<Check> {
     );
     s.push_moving(1, Vec3::new(0.0084, 0.0, 0.0), Vec3::zeros(), Vec3::zeros());
     let r = impact(
-        World::new(config(dt, contact, domain, m), classes, s).unwrap(),
+        World::new(config(precision, dt, contact, domain, m), classes, s).unwrap(),
         Vec3::x(),
         pair_overlap,
     );
@@ -782,7 +799,7 @@ pub fn periodic_contact() -> Vec<Check> {
 /// (1e-12 of Σ m|v|, pair forces being equal and opposite); without damping and friction the
 /// energy (kinetic plus elastic) drifts by less than 1e-4 over 2000 steps at Δt = 0.01 of the
 /// stable step.
-pub fn conservation() -> Vec<Check> {
+pub fn conservation(precision: Precision) -> Vec<Check> {
     use rand::{Rng, SeedableRng};
     let m = paper_material();
     let classes = vec![class("small", 5.15e-3, 1318.0, m), class("middle", 9.88e-3, 1318.0, m)];
@@ -811,13 +828,13 @@ pub fn conservation() -> Vec<Check> {
             walls: vec![],
         };
         let probe = World::new(
-            config(1e-6, contact, domain.clone(), m),
+            config(precision, 1e-6, contact, domain.clone(), m),
             classes.clone(),
             ParticleState::default(),
         )
         .unwrap();
         let dt = 0.01 * probe.stability().limiting().dt_limit;
-        let mut world = World::new(config(dt, contact, domain, m), classes.clone(), s).unwrap();
+        let mut world = World::new(config(precision, dt, contact, domain, m), classes.clone(), s).unwrap();
         let p0 = world.momentum();
         let e0 = world.kinetic_energy() + world.elastic_energy();
         let scale: f64 = {

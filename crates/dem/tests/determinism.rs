@@ -16,9 +16,7 @@
 
 mod common;
 
-use dem::bed::{grid_bed, GridLayout};
 use dem::{Config, ContactModel, Domain, LaneSet, ParticleClass, ParticleState, QuiescentFluid, Snapshot, Vec3, World};
-use rand::{Rng, SeedableRng};
 
 const LENGTH: f64 = 0.06;
 const WIDTH: f64 = 0.04;
@@ -42,27 +40,9 @@ fn config() -> Config {
     config
 }
 
-/// A seeded bed of 424 grains with a seeded random stir of ±0.1 m/s, so that grains collide
-/// with each other, the walls and across the periodic boundary within a few hundred steps.
+/// The shared stirred bed of 424 grains ([`common::stirred_bed`]).
 fn initial_state() -> ParticleState {
-    let layout = GridLayout {
-        counts: vec![400, 16, 8],
-        length: LENGTH,
-        width: WIDTH,
-        gap: 0.0,
-        jitter: 0.3,
-        seed: 7,
-    };
-    let mut state = grid_bed(&classes(), &layout).expect("the grid fits the flume");
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-    for v in &mut state.velocity {
-        *v = Vec3::new(
-            rng.gen_range(-0.1..0.1),
-            rng.gen_range(-0.1..0.1),
-            rng.gen_range(-0.1..0.1),
-        );
-    }
-    state
+    common::stirred_bed(&classes(), LENGTH, WIDTH)
 }
 
 fn world() -> World {

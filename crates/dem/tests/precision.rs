@@ -4,7 +4,8 @@
 //! the double stage: single precision carries 6e-8 relative, and an overlap, the difference
 //! of a reach of 5e-3 m and a distance, loses about three digits of it (overlaps of 1e-5 m).
 //! And a mixed run is, like a double one, the same to the bit on any thread count and
-//! instruction set: each lane is the IEEE single operation, whatever the lane count.
+//! instruction set (each lane is the IEEE single operation, whatever the lane count), and
+//! when stopped at a snapshot and resumed (the snapshot holds the `f64` state, as in double).
 //!
 //! The scene is a few hundred grains of the paper's three sizes on a seeded grid in a small
 //! periodic flume, the paper's Voigt law in still water, stirred at ±0.1 m/s and run for a few
@@ -12,9 +13,7 @@
 
 mod common;
 
-use dem::bed::{grid_bed, GridLayout};
 use dem::{Config, Domain, LaneSet, ParticleClass, Precision, QuiescentFluid, Snapshot, Vec3, World};
-use rand::{Rng, SeedableRng};
 
 const LENGTH: f64 = 0.06;
 const WIDTH: f64 = 0.04;
@@ -34,23 +33,7 @@ fn config(precision: Precision) -> Config {
 
 /// The stirred scene after 300 double steps.
 fn stirred() -> Snapshot {
-    let layout = GridLayout {
-        counts: vec![400, 16, 8],
-        length: LENGTH,
-        width: WIDTH,
-        gap: 0.0,
-        jitter: 0.3,
-        seed: 7,
-    };
-    let mut state = grid_bed(&classes(), &layout).unwrap();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-    for v in &mut state.velocity {
-        *v = Vec3::new(
-            rng.gen_range(-0.1..0.1),
-            rng.gen_range(-0.1..0.1),
-            rng.gen_range(-0.1..0.1),
-        );
-    }
+    let state = common::stirred_bed(&classes(), LENGTH, WIDTH);
     let mut world = World::new(config(Precision::Double), classes(), state).unwrap();
     world.run(300, &QuiescentFluid).unwrap();
     world.snapshot()
@@ -79,8 +62,19 @@ fn a_mixed_force_stage_is_the_double_one_within_single_precision() {
     assert!(worst > 0.0, "the mixed stage must not be the double one");
 }
 
+/// The bits of every position, velocity and angular velocity.
+fn bits(world: &World) -> Vec<u64> {
+    let s = world.state();
+    s.position
+        .iter()
+        .chain(&s.velocity)
+        .chain(&s.angular_velocity)
+        .flat_map(|v| [v.x, v.y, v.z].map(f64::to_bits))
+        .collect()
+}
+
 #[test]
-fn a_mixed_run_is_the_same_on_any_thread_count_and_lane_set() {
+fn a_mixed_run_is_the_same_on_any_thread_count_and_lane_set_and_after_a_resume() {
     let start = stirred();
     let run = |threads: usize, lanes: LaneSet| {
         rayon::ThreadPoolBuilder::new()
@@ -91,17 +85,18 @@ fn a_mixed_run_is_the_same_on_any_thread_count_and_lane_set() {
                 let mut world = World::resume(config(Precision::Mixed), classes(), start.clone()).unwrap();
                 world.set_lanes(lanes).unwrap();
                 world.run(200, &QuiescentFluid).unwrap();
-                let s = world.state();
-                s.position
-                    .iter()
-                    .chain(&s.velocity)
-                    .chain(&s.angular_velocity)
-                    .flat_map(|v| [v.x, v.y, v.z].map(f64::to_bits))
-                    .collect::<Vec<u64>>()
+                bits(&world)
             })
     };
     let reference = run(1, LaneSet::Portable);
-    let mut others = vec![("2 threads", run(2, LaneSet::Portable))];
+    let resumed = {
+        let mut world = World::resume(config(Precision::Mixed), classes(), start.clone()).unwrap();
+        world.run(100, &QuiescentFluid).unwrap();
+        let mut world = World::resume(config(Precision::Mixed), classes(), world.snapshot()).unwrap();
+        world.run(100, &QuiescentFluid).unwrap();
+        bits(&world)
+    };
+    let mut others = vec![("2 threads", run(2, LaneSet::Portable)), ("resumed", resumed)];
     for set in [LaneSet::Avx2, LaneSet::Avx512].into_iter().filter(|s| s.available()) {
         others.push((set.name(), run(2, set)));
     }

@@ -3,6 +3,7 @@
 //! check is built (see the doc comment of each scene), and each must pass.
 
 use dem::verification::{self, failures, Check};
+use dem::Precision;
 
 fn assert_all(checks: Vec<Check>) {
     assert!(!checks.is_empty());
@@ -12,47 +13,47 @@ fn assert_all(checks: Vec<Check>) {
 
 #[test]
 fn voigt_normal_impacts_match_the_damped_oscillator() {
-    assert_all(verification::voigt_normal_impacts());
+    assert_all(verification::voigt_normal_impacts(Precision::Double));
 }
 
 #[test]
 fn hertz_impacts_match_chung_and_ooi() {
-    assert_all(verification::hertz_chung_ooi());
+    assert_all(verification::hertz_chung_ooi(Precision::Double));
 }
 
 #[test]
 fn oblique_impacts_match_gross_sliding() {
-    assert_all(verification::oblique_impacts());
+    assert_all(verification::oblique_impacts(Precision::Double));
 }
 
 #[test]
 fn sphere_ends_rolling_at_five_sevenths() {
-    assert_all(verification::rolling_without_slip());
+    assert_all(verification::rolling_without_slip(Precision::Double));
 }
 
 #[test]
 fn block_slides_only_above_atan_mu() {
-    assert_all(verification::block_on_incline());
+    assert_all(verification::block_on_incline(Precision::Double));
 }
 
 #[test]
 fn free_fall_is_exact() {
-    assert_all(verification::free_fall());
+    assert_all(verification::free_fall(Precision::Double));
 }
 
 #[test]
 fn settling_reaches_terminal_velocity() {
-    assert_all(verification::settling_velocity());
+    assert_all(verification::settling_velocity(Precision::Double));
 }
 
 #[test]
 fn contact_across_periodic_boundary() {
-    assert_all(verification::periodic_contact());
+    assert_all(verification::periodic_contact(Precision::Double));
 }
 
 #[test]
 fn momentum_and_energy_are_conserved() {
-    assert_all(verification::conservation());
+    assert_all(verification::conservation(Precision::Double));
 }
 
 /// The head-on impact the speed–accuracy sweep measures converges on the linear closed forms

@@ -635,7 +635,7 @@ impl NumericsSpec {
 }
 
 /// The precisions of the pair kernel by their case-file names.
-#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum PrecisionName {
     /// Everything in `f64`.

@@ -65,3 +65,28 @@ pub fn bed_wall_config(dt: f64) -> Config {
         precision: dem::Precision::Double,
     }
 }
+
+/// A seeded bed of 424 grains of `classes` (400, 16 and 8 of its three) on a grid in a flume
+/// of `length` × `width` (m), with a seeded random stir of ±0.1 m/s, so that grains collide
+/// with each other, the walls and across the periodic boundary within a few hundred steps.
+pub fn stirred_bed(classes: &[ParticleClass], length: f64, width: f64) -> dem::ParticleState {
+    use rand::{Rng, SeedableRng};
+    let layout = dem::bed::GridLayout {
+        counts: vec![400, 16, 8],
+        length,
+        width,
+        gap: 0.0,
+        jitter: 0.3,
+        seed: 7,
+    };
+    let mut state = dem::bed::grid_bed(classes, &layout).expect("the grid fits the flume");
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    for v in &mut state.velocity {
+        *v = Vec3::new(
+            rng.gen_range(-0.1..0.1),
+            rng.gen_range(-0.1..0.1),
+            rng.gen_range(-0.1..0.1),
+        );
+    }
+    state
+}

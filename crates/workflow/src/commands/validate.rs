@@ -3,7 +3,7 @@
 
 use anyhow::Result;
 use clap::Subcommand;
-use sheetflow::case::Case;
+use sheetflow::case::{Case, PrecisionName};
 use sheetflow::fluid_check::{self, Mode};
 use sheetflow::progress::Progress;
 use sheetflow::{validate, with_threads};
@@ -18,7 +18,12 @@ pub enum Validate {
         /// Threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
-        /// Folder for the report (report.json, report.md; default: output/validate-dem).
+        /// The pair kernel's precision to verify (numerics.precision): the walls, the
+        /// integration and the fluid forces are double in both.
+        #[arg(long, value_enum, default_value_t = PrecisionName::Double)]
+        precision: PrecisionName,
+        /// Folder for the report (report.json, report.md; default: output/validate-dem, or
+        /// output/validate-dem-mixed with --precision mixed).
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -65,7 +70,17 @@ pub struct FluidArgs {
 /// Runs what `what` names.
 pub fn execute(what: Validate, progress: &Progress) -> Result<ExitCode> {
     match what {
-        Validate::Dem { threads, out } => suite("dem", dem::verification::all, threads, out),
+        Validate::Dem {
+            threads,
+            precision,
+            out,
+        } => {
+            let (name, precision) = match precision {
+                PrecisionName::Double => ("dem", dem::Precision::Double),
+                PrecisionName::Mixed => ("dem-mixed", dem::Precision::Mixed),
+            };
+            suite(name, || dem::verification::all(precision), threads, out)
+        }
         Validate::Coupling { threads, out } => suite("coupling", coupling::verification::all, threads, out),
         Validate::Fluid(args) => fluid(args, progress),
     }
@@ -76,7 +91,7 @@ pub fn execute(what: Validate, progress: &Progress) -> Result<ExitCode> {
 /// check does.
 fn suite(
     name: &str,
-    checks: fn() -> Vec<dem::verification::Check>,
+    checks: impl FnOnce() -> Vec<dem::verification::Check> + Send,
     threads: Option<usize>,
     out: Option<PathBuf>,
 ) -> Result<ExitCode> {
