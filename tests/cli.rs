@@ -14,6 +14,11 @@
 //! but a few grains on the bed keep spinning about the vertical (nothing in the model damps
 //! spin about a contact normal), and the rms speed counts that rotational energy.
 //!
+//! The slurm executor runs against a real Slurm (skipped with a printed reason where none
+//! answers; scripts/test.sh starts a one-node cluster and requires it): an ensemble through
+//! Slurm gives the local executor's folder byte for byte but the timings, a cancelled task is
+//! named and `--resume` resubmits it alone, a failing task is named with its error and log.
+//!
 //! `validate fluid` runs the paper's column against the real OpenFOAM (skipped with a printed
 //! reason where it is not installed; scripts/test.sh requires it): a short run within the
 //! default tolerances writes the whole report folder, a tolerance of 1e-9 fails it with
@@ -624,6 +629,27 @@ fn quick_case(extra: &[(&str, toml::Value)]) -> String {
     case_from("quick.toml", &[&short[..], extra].concat())
 }
 
+/// Waits until the run in `run_dir` has written a checkpoint past its start (a run
+/// checkpoints its start too).
+fn wait_for_checkpoint_past_start(run_dir: &Path) {
+    let checkpoint = run_dir.join("checkpoint.json");
+    let started = std::time::Instant::now();
+    let past_start = || {
+        std::fs::read(&checkpoint)
+            .ok()
+            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+            .is_some_and(|c| c["exchange"].as_u64() > Some(0))
+    };
+    while !past_start() {
+        assert!(
+            started.elapsed().as_secs() < 120,
+            "{} wrote no checkpoint past its start",
+            run_dir.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+}
+
 /// Runs the case `text` twice in `dir`: once left alone (`whole`), once killed after its
 /// first checkpoint past the start and resumed (`cut`); returns the two folders.
 fn killed_and_resumed(dir: &Path, text: &str) -> (PathBuf, PathBuf) {
@@ -637,19 +663,7 @@ fn killed_and_resumed(dir: &Path, text: &str) -> (PathBuf, PathBuf) {
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    // The run checkpoints its start too; wait for one past it.
-    let checkpoint = cut.join("checkpoint.json");
-    let started = std::time::Instant::now();
-    let past_start = || {
-        std::fs::read(&checkpoint)
-            .ok()
-            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
-            .is_some_and(|c| c["exchange"].as_u64() > Some(0))
-    };
-    while !past_start() {
-        assert!(started.elapsed().as_secs() < 120, "no checkpoint appeared");
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
+    wait_for_checkpoint_past_start(&cut);
     child.kill().unwrap();
     child.wait().unwrap();
     assert!(!cut.join("summary.json").exists(), "the run ended before it was killed");
@@ -1318,4 +1332,263 @@ fn speed_accuracy_and_check_refuse_a_case_without_grains() {
     assert!(err.contains("need a coupled case"), "{err}");
     let err = refused(&sheetflow(dir.path(), &["check", case.to_str().unwrap()]));
     assert!(err.contains("check needs a coupled case"), "{err}");
+}
+
+/// Whether a Slurm cluster answers here (`sinfo`); prints why a test is skipped when not
+/// (and fails when CI requires one through SHEETFLOW_REQUIRE_SLURM, as scripts/test.sh does
+/// after scripts/start-slurm.sh).
+fn slurm_running() -> bool {
+    let answers = Command::new("sinfo")
+        .arg("-h")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !answers {
+        assert!(
+            std::env::var_os("SHEETFLOW_REQUIRE_SLURM").is_none(),
+            "SHEETFLOW_REQUIRE_SLURM is set but no Slurm cluster answers sinfo here"
+        );
+        eprintln!("skipped: no Slurm cluster answers here (scripts/start-slurm.sh starts a one-node one)");
+    }
+    answers
+}
+
+/// `sheetflow ensemble` of `case` into `out` with `extra` arguments, in `dir`.
+fn ensemble_command(dir: &Path, case: &Path, out: &Path, extra: &[&str]) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_sheetflow"));
+    command
+        .args(["ensemble", case.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .args(extra)
+        .current_dir(dir);
+    command
+}
+
+/// The JSON file `path` without its timings: every key whose name holds "seconds", and the
+/// cost per particle-step and the share of it outside the DEM, wherever they are.
+fn without_timings(path: &Path) -> serde_json::Value {
+    fn strip(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(map) => {
+                map.retain(|k, _| !(k.contains("seconds") || k == "ns_per_particle_step" || k == "non_dem_fraction"));
+                map.values_mut().for_each(strip);
+            }
+            serde_json::Value::Array(items) => items.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    let mut value: serde_json::Value = serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
+    strip(&mut value);
+    value
+}
+
+/// The files under `dir`, relative to it, sorted.
+fn files_under(dir: &Path) -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else {
+                files.push(path.strip_prefix(dir).unwrap().to_path_buf());
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+/// Waits until the ensemble in `out` records a Slurm job, and returns its id.
+fn submitted_job(out: &Path) -> String {
+    let started = std::time::Instant::now();
+    loop {
+        let record = std::fs::read(out.join("ensemble.json"))
+            .ok()
+            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok());
+        if let Some(job) = record.as_ref().and_then(|r| r["slurm_jobs"][0]["job"].as_str()) {
+            return job.to_string();
+        }
+        assert!(started.elapsed().as_secs() < 60, "no Slurm job was recorded");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+
+/// A 3-member ensemble of the quick case run as a Slurm job array gives the folder the
+/// local executor gives, byte for byte: every case, bed, series, profile and snapshot, and
+/// the summaries and checkpoints but their timings (each member is the same deterministic
+/// `sheetflow run` in the same folder layout, whoever starts it). The record says Slurm ran
+/// them, as one array of the three members.
+#[test]
+fn slurm_executor_gives_the_local_executors_folder_byte_for_byte() {
+    if !slurm_running() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "quick.toml", &quick_case(&[]));
+    let local = dir.path().join("local");
+    let slurm = dir.path().join("slurm");
+    let three = ["--members", "3"];
+    succeeded(&ensemble_command(dir.path(), &case, &local, &three).output().unwrap());
+    let printed = succeeded(
+        &ensemble_command(
+            dir.path(),
+            &case,
+            &slurm,
+            &[&three[..], &["--executor", "slurm"]].concat(),
+        )
+        .output()
+        .unwrap(),
+    );
+    assert!(printed.contains("3 finished, 0 failed"), "{printed}");
+    let files = files_under(&local);
+    assert!(files.len() > 20, "{files:?}");
+    for file in &files {
+        let name = file.to_string_lossy();
+        if name.ends_with(".log") || name == "ensemble.json" {
+            continue;
+        }
+        if name.ends_with("summary.json") || name.ends_with("checkpoint.json") {
+            assert_eq!(
+                without_timings(&local.join(file)),
+                without_timings(&slurm.join(file)),
+                "{name} differs beyond its timings"
+            );
+        } else {
+            assert!(
+                std::fs::read(local.join(file)).unwrap() == std::fs::read(slurm.join(file)).unwrap(),
+                "{name} differs between the executors"
+            );
+        }
+    }
+    let record = without_timings(&slurm.join("ensemble.json"));
+    assert_eq!(record["executor"], "slurm");
+    assert_eq!(record["slurm_jobs"].as_array().unwrap().len(), 1, "{record}");
+    assert_eq!(record["slurm_jobs"][0]["members"], serde_json::json!([1, 2, 3]));
+    assert_eq!(
+        record["members"],
+        without_timings(&local.join("ensemble.json"))["members"]
+    );
+    let script = std::fs::read_to_string(slurm.join("slurm/task.sh")).unwrap();
+    assert!(script.contains(env!("CARGO_BIN_EXE_sheetflow")), "{script}");
+}
+
+/// A task cancelled mid-run (scancel, as a user or an administrator would) is reported
+/// with Slurm's reason and its log, the other member finishes, and `--resume` resubmits
+/// only the cancelled member, which continues from its checkpoint to the same series and
+/// final snapshot as the member run here without a break.
+#[test]
+fn slurm_task_cancelled_mid_run_is_reported_and_resume_resubmits_only_it() {
+    if !slurm_running() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let text = quick_case(&[("coupling.periods", 0.4.into())]);
+    let case = write_case(dir.path(), "quick.toml", &text);
+    let out = dir.path().join("ens");
+    let follower = ensemble_command(dir.path(), &case, &out, &["--members", "2", "--executor", "slurm"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let job = submitted_job(&out);
+    wait_for_checkpoint_past_start(&out.join("members/01"));
+    let cancelled = Command::new("scancel").arg(format!("{job}_1")).status().unwrap();
+    assert!(cancelled.success());
+    let o = follower.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("member 01 failed: Slurm cancelled it") && err.contains("members/01.log"),
+        "{err}"
+    );
+    assert!(!out.join("members/01/summary.json").exists());
+    let record: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("ensemble.json")).unwrap()).unwrap();
+    assert_eq!(record["members"][0]["state"], "failed", "{record}");
+    assert_eq!(record["members"][1]["state"], "done", "{record}");
+
+    let resumed = succeeded(&sheetflow(
+        dir.path(),
+        &["ensemble", "--resume", out.to_str().unwrap(), "--executor", "slurm"],
+    ));
+    assert!(resumed.contains("2 finished, 0 failed"), "{resumed}");
+    let record: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("ensemble.json")).unwrap()).unwrap();
+    let jobs = record["slurm_jobs"].as_array().unwrap();
+    assert_eq!(jobs.len(), 2, "{record}");
+    assert_eq!(
+        jobs[1]["members"],
+        serde_json::json!([1]),
+        "only the cancelled member is resubmitted"
+    );
+    assert!(
+        summary(&out.join("members/01"))["resumed_from_exchange"]
+            .as_u64()
+            .unwrap()
+            > 0
+    );
+    let whole = dir.path().join("whole");
+    run_into(dir.path(), &out.join("members/01.toml"), &whole);
+    for file in ["series.csv", "fluid.csv", "snapshots/00000800.bin"] {
+        assert!(
+            std::fs::read(whole.join(file)).unwrap() == std::fs::read(out.join("members/01").join(file)).unwrap(),
+            "{file} of the resumed member differs from the member run without a break"
+        );
+    }
+}
+
+/// A member whose run fails in its task (the violent flow's overlap) is named with its
+/// own error line and its log; and a follower that is killed leaves the job to Slurm: the
+/// local executor then refuses the folder while the job runs, naming it, and `--resume`
+/// follows the job it submitted instead of submitting the members again.
+#[test]
+fn slurm_failure_is_named_and_a_killed_follower_is_followed_again() {
+    if !slurm_running() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let violent = write_case(dir.path(), "violent.toml", &violent_case());
+    let out = dir.path().join("violent");
+    let o = ensemble_command(dir.path(), &violent, &out, &["--members", "1", "--executor", "slurm"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("member 01 failed") && err.contains("overlap by"), "{err}");
+    assert!(err.contains("members/01.log"), "{err}");
+
+    let case = write_case(
+        dir.path(),
+        "quick.toml",
+        &quick_case(&[("coupling.periods", 0.4.into())]),
+    );
+    let out = dir.path().join("ens");
+    let mut follower = ensemble_command(dir.path(), &case, &out, &["--members", "2", "--executor", "slurm"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let job = submitted_job(&out);
+    follower.kill().unwrap();
+    follower.wait().unwrap();
+    let err = refused(&sheetflow(dir.path(), &["ensemble", "--resume", out.to_str().unwrap()]));
+    assert!(
+        err.contains(&format!("still queued or running in Slurm job {job}")) && err.contains("--executor slurm"),
+        "{err}"
+    );
+    let o = sheetflow(
+        dir.path(),
+        &["ensemble", "--resume", out.to_str().unwrap(), "--executor", "slurm"],
+    );
+    let printed = succeeded(&o);
+    assert!(printed.contains("2 finished, 0 failed"), "{printed}");
+    assert!(
+        stderr(&o).contains(&format!("following member(s) 01, 02 still in Slurm job(s) {job}")),
+        "{}",
+        stderr(&o)
+    );
+    let record: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("ensemble.json")).unwrap()).unwrap();
+    assert_eq!(
+        record["slurm_jobs"].as_array().unwrap().len(),
+        1,
+        "nothing was submitted twice: {record}"
+    );
 }

@@ -21,6 +21,7 @@ pub mod post;
 pub mod progress;
 pub mod run;
 pub mod run_dir;
+pub mod slurm;
 pub mod snapshots;
 pub mod speed_chart;
 pub mod stability_chart;

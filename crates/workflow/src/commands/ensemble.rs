@@ -1,48 +1,107 @@
 //! `sheetflow ensemble`: members of a coupled case that differ only in their seeds, side by
-//! side, with each member's state.
+//! side, with each member's state, run here or as a Slurm job array.
 
 use anyhow::Result;
 use sheetflow::case::Case;
-use sheetflow::ensemble::{self, Plan, State};
+use sheetflow::ensemble::{self, Executor, Plan, State};
 use sheetflow::progress::Progress;
+use sheetflow::slurm;
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+/// Who runs the members.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum ExecutorName {
+    /// Processes on this machine, --jobs at once.
+    Local,
+    /// One Slurm job array, a task a member, submitted with sbatch and followed with squeue.
+    Slurm,
+}
 
 /// The arguments of `sheetflow ensemble`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The coupled case file (TOML).
-    case: PathBuf,
-    /// How many members.
-    #[arg(long)]
-    members: usize,
+    /// The coupled case file (TOML); not needed with --resume.
+    #[arg(required_unless_present = "resume")]
+    case: Option<PathBuf>,
+    /// How many members (with --resume, default: those of the folder).
+    #[arg(long, required_unless_present = "resume")]
+    members: Option<usize>,
     /// Output folder (default: output/<case name>-ensemble).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "resume")]
     out: Option<PathBuf>,
+    /// Resume the ensemble in this folder (its case.toml is the case): run again, or with
+    /// Slurm resubmit, only the members that did not finish, and follow those still queued.
+    #[arg(long, conflicts_with = "case")]
+    resume: Option<PathBuf>,
     /// Threads of each member (default 1: members side by side beat one member on more
     /// threads; docs/performance.md).
     #[arg(long, default_value_t = 1)]
     threads_per_member: usize,
-    /// Members run at once (default: the cores over the threads per member).
+    /// Members run at once here (default: the cores over the threads per member).
     #[arg(long)]
     jobs: Option<usize>,
+    /// Who runs the members.
+    #[arg(long, value_enum, default_value = "local")]
+    executor: ExecutorName,
+    /// Slurm: the partition (default: the cluster's default).
+    #[arg(long)]
+    partition: Option<String>,
+    /// Slurm: each task's time limit, HH:MM:SS (default: the partition's).
+    #[arg(long)]
+    time: Option<String>,
+    /// Slurm: CPUs of each task, also each member's threads (default: --threads-per-member).
+    #[arg(long)]
+    cpus_per_task: Option<usize>,
 }
 
 /// Runs (or resumes) the members and prints each one's seeds, state and wall time; fails
-/// when a member did, naming its error.
+/// when a member did, naming its error and its log.
 pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
-    let loaded = Case::load(&args.case)?;
-    let out = args
-        .out
-        .unwrap_or_else(|| PathBuf::from("output").join(format!("{}-ensemble", loaded.name())));
+    let slurm_only = args.partition.is_some() || args.time.is_some() || args.cpus_per_task.is_some();
+    if slurm_only && !matches!(args.executor, ExecutorName::Slurm) {
+        anyhow::bail!("--partition, --time and --cpus-per-task are Slurm's: add --executor slurm");
+    }
+    if args.jobs.is_some() && matches!(args.executor, ExecutorName::Slurm) {
+        anyhow::bail!(
+            "--jobs is the local executor's: with --executor slurm, Slurm decides how many members run at once"
+        );
+    }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let threads = args.threads_per_member.max(1);
-    let plan = Plan {
-        members: args.members,
-        jobs: args.jobs.unwrap_or((cores / threads).max(1)),
-        threads,
+    let threads = args.cpus_per_task.unwrap_or(args.threads_per_member).max(1);
+    let executor = match args.executor {
+        ExecutorName::Local => Executor::Local {
+            jobs: args.jobs.unwrap_or((cores / threads).max(1)),
+        },
+        ExecutorName::Slurm => Executor::Slurm(slurm::Options {
+            partition: args.partition,
+            time: args.time,
+            cpus_per_task: threads,
+        }),
     };
-    let record = ensemble::run(&args.case, &out, &plan, progress)?;
+    let (record, out) = match (args.resume, args.case) {
+        (Some(dir), _) => {
+            let plan = Plan {
+                members: 0,
+                threads,
+                executor,
+            };
+            (ensemble::resume(&dir, args.members, &plan, progress)?, dir)
+        }
+        (None, Some(case)) => {
+            let loaded = Case::load(&case)?;
+            let out = args
+                .out
+                .unwrap_or_else(|| PathBuf::from("output").join(format!("{}-ensemble", loaded.name())));
+            let plan = Plan {
+                members: args.members.unwrap_or(0),
+                threads,
+                executor,
+            };
+            (ensemble::run(&case, &out, &plan, progress)?, out)
+        }
+        (None, None) => unreachable!("clap requires a case or --resume"),
+    };
     let failed: Vec<_> = record.members.iter().filter(|m| m.state == State::Failed).collect();
     println!(
         "ensemble of {} members of {} in {}: {} finished, {} failed, {:.1} s",
@@ -68,14 +127,18 @@ pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
     }
     for m in failed {
         eprintln!(
-            "member {:02} failed: {}",
+            "member {:02} failed: {} (log: {})",
             m.number,
-            m.error.as_deref().unwrap_or("(no error line)")
+            m.error.as_deref().unwrap_or("(no error line)"),
+            out.join(m.log()).display()
         );
     }
     eprintln!(
-        "the other members are kept: `sheetflow post {}` uses the finished ones, and the same ensemble                  command tries the failed ones again from their last checkpoints",
-        out.display()
+        "the other members are kept: `sheetflow post {}` uses the finished ones, and `sheetflow ensemble --resume \
+         {} --executor {}` runs the failed ones again from their last checkpoints",
+        out.display(),
+        out.display(),
+        record.executor
     );
     Ok(ExitCode::FAILURE)
 }

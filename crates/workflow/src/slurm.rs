@@ -1,0 +1,420 @@
+//! Runs a folder's member runs as one Slurm job array: the program writes the task script,
+//! submits it with `sbatch`, follows the tasks with `squeue` (and `sacct` for those Slurm
+//! has stopped listing) and leaves queueing, placement and retries to Slurm. Nothing here
+//! schedules: each task is a `sheetflow run` of one member's case file, the same command
+//! the local executor starts, so a folder holds the same results whichever ran it.
+//!
+//! The commands' output is read by the pure functions below ([`parse_submitted`],
+//! [`parse_queue`], [`parse_elapsed`], [`parse_accounting`]), each unit-tested on text as Slurm 22.05 prints it.
+
+use anyhow::{bail, Context, Result};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// What a user asks of Slurm for each task (`--executor slurm`'s options).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Options {
+    /// The partition (`sbatch --partition`); the cluster's default where none is given.
+    pub partition: Option<String>,
+    /// Each task's time limit, `HH:MM:SS` (or any form `sbatch --time` takes); the
+    /// partition's where none is given.
+    pub time: Option<String>,
+    /// CPUs of each task, which is also the run's thread count.
+    pub cpus_per_task: usize,
+}
+
+/// One job array of member runs: the tasks are numbered as the members, and task `k` runs
+/// `TASKS/kk.toml` into `TASKS/kk/` (resumed from its checkpoint where it has one), its
+/// output appended to `TASKS/kk.log`, where TASKS is `tasks` inside `folder`.
+#[derive(Clone, Debug)]
+pub struct Array<'a> {
+    /// The folder that holds the runs, absolute: the tasks work in it.
+    pub folder: &'a Path,
+    /// The subfolder of `folder` with the tasks' case files, logs and run folders.
+    pub tasks: &'a str,
+    /// The program the tasks run, absolute: the one that submits.
+    pub program: &'a Path,
+    /// The job's name in the queue.
+    pub name: &'a str,
+}
+
+/// Where a task stands, as Slurm reports it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum TaskState {
+    /// Waiting in the queue (PENDING, CONFIGURING, REQUEUED, SUSPENDED, ...).
+    Queued,
+    /// Running, or cleaning up after its run (RUNNING, COMPLETING).
+    Running,
+    /// Ended with exit code 0 (COMPLETED).
+    Completed,
+    /// Ended otherwise: Slurm's state word (FAILED, CANCELLED, TIMEOUT, OUT_OF_MEMORY,
+    /// NODE_FAIL, ...).
+    Ended(String),
+}
+
+impl TaskState {
+    /// The state of Slurm's word for it (the first word: sacct prints "CANCELLED by 0").
+    pub fn from_word(word: &str) -> TaskState {
+        let word = word.split_whitespace().next().unwrap_or("").trim_end_matches('+');
+        match word {
+            "PENDING" | "CONFIGURING" | "REQUEUED" | "REQUEUE_FED" | "REQUEUE_HOLD" | "RESIZING" | "SUSPENDED"
+            | "STOPPED" | "SIGNALING" | "STAGE_OUT" | "RESV_DEL_HOLD" => TaskState::Queued,
+            "RUNNING" | "COMPLETING" => TaskState::Running,
+            "COMPLETED" => TaskState::Completed,
+            other => TaskState::Ended(other.to_string()),
+        }
+    }
+
+    /// Whether the task may still run: queued or running.
+    pub fn is_live(&self) -> bool {
+        matches!(self, TaskState::Queued | TaskState::Running)
+    }
+
+    /// Why a task that ended without its results did, in words with the fix.
+    pub fn explain(&self) -> String {
+        match self {
+            TaskState::Ended(s) if s == "TIMEOUT" => "it ran past the job's time limit (--time): resume the ensemble \
+                 with a longer --time, and the member continues from its last checkpoint"
+                .into(),
+            TaskState::Ended(s) if s == "CANCELLED" => {
+                "Slurm cancelled it (scancel, or the cluster's administrator); resuming the ensemble continues it \
+                 from its last checkpoint"
+                    .into()
+            }
+            TaskState::Ended(s) if s == "OUT_OF_MEMORY" => {
+                "it ran out of the memory Slurm gave it: ask the partition for more".into()
+            }
+            TaskState::Ended(s) if s == "NODE_FAIL" || s == "BOOT_FAIL" => {
+                "its node failed; resuming the ensemble continues it from its last checkpoint".into()
+            }
+            TaskState::Ended(s) if s == "PREEMPTED" => {
+                "Slurm preempted it for other work; resuming the ensemble continues it from its last checkpoint".into()
+            }
+            TaskState::Ended(s) => format!("Slurm ended it as {s}"),
+            TaskState::Completed => "it ended without writing its summary".into(),
+            TaskState::Queued | TaskState::Running => "it has not ended".into(),
+        }
+    }
+}
+
+/// Quotes `text` for a POSIX shell: between single quotes, each single quote written as
+/// `'\''`.
+pub fn shell_quoted(text: &str) -> String {
+    format!("'{}'", text.replace('\'', r"'\''"))
+}
+
+/// The task script of `array` for tasks of `threads` threads: it enters the folder, checks
+/// that the program is there, and runs (or resumes) the member of its array index.
+pub fn task_script(array: &Array, threads: usize) -> String {
+    let folder = shell_quoted(&array.folder.to_string_lossy());
+    let program = shell_quoted(&array.program.to_string_lossy());
+    let tasks = shell_quoted(array.tasks);
+    format!(
+        "#!/bin/sh\n\
+         # Written by sheetflow: task k of the job array runs {tasks}/kk.toml into {tasks}/kk/, or\n\
+         # resumes it from its checkpoint, with the program that submitted the array. Its options\n\
+         # (--array, --output, --cpus-per-task, ...) are on sbatch's command line, in slurm/submitted.\n\
+         program={program}\n\
+         folder={folder}\n\
+         cd \"$folder\" || {{ echo \"error: the task cannot enter $folder on node $(hostname): run the ensemble in a \
+         folder every node of the cluster sees (a shared file system)\"; exit 2; }}\n\
+         if [ ! -x \"$program\" ]; then\n\
+         \x20   echo \"error: the program $program that submitted this array is not reachable on node $(hostname): \
+         install sheetflow on a file system the nodes share and submit from there\"\n\
+         \x20   exit 2\n\
+         fi\n\
+         member=$(printf %02d \"$SLURM_ARRAY_TASK_ID\")\n\
+         if [ -e {tasks}/\"$member\"/checkpoint.json ]; then\n\
+         \x20   exec \"$program\" run --resume {tasks}/\"$member\" --threads {threads}\n\
+         fi\n\
+         exec \"$program\" run {tasks}/\"$member\".toml --out {tasks}/\"$member\" --threads {threads}\n"
+    )
+}
+
+/// The `sbatch` arguments that submit `script` as the array of the task numbers `indices`.
+pub fn sbatch_arguments(array: &Array, options: &Options, indices: &[usize], script: &Path) -> Vec<String> {
+    let list: Vec<String> = indices.iter().map(|i| i.to_string()).collect();
+    let mut args = vec![
+        "--parsable".to_string(),
+        format!("--job-name={}", array.name),
+        format!("--array={}", list.join(",")),
+        format!("--chdir={}", array.folder.display()),
+        // %2a: the array index with two digits, as the member folders are numbered.
+        format!("--output={}", array.folder.join(array.tasks).join("%2a.log").display()),
+        "--open-mode=append".to_string(),
+        "--ntasks=1".to_string(),
+        format!("--cpus-per-task={}", options.cpus_per_task.max(1)),
+    ];
+    if let Some(p) = &options.partition {
+        args.push(format!("--partition={p}"));
+    }
+    if let Some(t) = &options.time {
+        args.push(format!("--time={t}"));
+    }
+    args.push(script.display().to_string());
+    args
+}
+
+/// The job id in what `sbatch --parsable` printed: "ID" or "ID;CLUSTER".
+pub fn parse_submitted(stdout: &str) -> Result<String> {
+    let id = stdout.trim().split(';').next().unwrap_or("").trim();
+    if id.is_empty() || !id.chars().all(|c| c.is_ascii_digit()) {
+        bail!("sbatch printed no job id (it printed {:?})", stdout.trim());
+    }
+    Ok(id.to_string())
+}
+
+/// A task as Slurm reports it: its state and the wall time it has run, s (where given).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Task {
+    /// Where it stands.
+    pub state: TaskState,
+    /// How long it has run or ran, s.
+    pub seconds: Option<f64>,
+}
+
+/// A wall time as squeue's `%M` prints it: "S", "M:SS", "H:MM:SS" or "D-HH:MM:SS", in
+/// seconds; `None` for anything else ("INVALID", "N/A").
+pub fn parse_elapsed(text: &str) -> Option<f64> {
+    let text = text.trim();
+    let (days, clock) = match text.split_once('-') {
+        Some((d, rest)) => (d.parse::<f64>().ok()?, rest),
+        None => (0.0, text),
+    };
+    let mut seconds = 0.0;
+    for part in clock.split(':') {
+        seconds = seconds * 60.0 + part.parse::<f64>().ok()?;
+    }
+    Some(days * 86_400.0 + seconds)
+}
+
+/// The tasks in what `squeue -h -r -j JOB --states=all -o '%K|%T|%M'` printed, by task
+/// index. A line whose index is not a number (a job that is not an array) is left out.
+pub fn parse_queue(stdout: &str) -> BTreeMap<usize, Task> {
+    stdout
+        .lines()
+        .filter_map(|line| {
+            let mut fields = line.trim().split('|');
+            let index = fields.next()?.trim().parse().ok()?;
+            let state = TaskState::from_word(fields.next()?);
+            let seconds = fields.next().and_then(parse_elapsed);
+            Some((index, Task { state, seconds }))
+        })
+        .collect()
+}
+
+/// The tasks of job `job` in what `sacct -n -X -P -j JOB -o JobID,State,ElapsedRaw`
+/// printed, by task index ("4_1|COMPLETED|12", "4_3|CANCELLED by 0|3"); lines of pending
+/// ranges ("4_[5-7]|PENDING|0") and of other jobs are left out.
+pub fn parse_accounting(stdout: &str, job: &str) -> BTreeMap<usize, Task> {
+    stdout
+        .lines()
+        .filter_map(|line| {
+            let mut fields = line.trim().split('|');
+            let (of, index) = fields.next()?.split_once('_')?;
+            (of == job).then_some(())?;
+            let state = TaskState::from_word(fields.next()?);
+            let seconds = fields.next().and_then(|s| s.trim().parse().ok());
+            Some((index.parse().ok()?, Task { state, seconds }))
+        })
+        .collect()
+}
+
+/// The absolute path of `program`, checked to be a file: the tasks run it from elsewhere.
+pub fn reachable_program(program: &Path) -> Result<PathBuf> {
+    let path = program
+        .canonicalize()
+        .with_context(|| format!("cannot find this program ({}) to hand to Slurm", program.display()))?;
+    if !path.is_file() {
+        bail!("{} is not a file that Slurm's tasks could run", path.display());
+    }
+    Ok(path)
+}
+
+/// Checks that Slurm's commands are here, naming the fix where they are not.
+pub fn check_available() -> Result<()> {
+    for tool in ["sbatch", "squeue"] {
+        let found = Command::new(tool).arg("--version").output();
+        if !found.is_ok_and(|o| o.status.success()) {
+            bail!(
+                "--executor slurm needs Slurm's {tool}, which is not on PATH here: run on a machine of the cluster \
+                 (a login node), or start a one-node cluster on this machine with scripts/start-slurm.sh"
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Submits `script` as the array of `indices`, returning the job id; the exact command is
+/// appended to `slurm/submitted` of the folder, for the user to read or repeat.
+pub fn submit(array: &Array, options: &Options, indices: &[usize], script: &Path) -> Result<String> {
+    let args = sbatch_arguments(array, options, indices, script);
+    let output = Command::new("sbatch")
+        .args(&args)
+        .output()
+        .context("cannot run sbatch")?;
+    if !output.status.success() {
+        bail!(
+            "sbatch refused the job array: {} (check --partition, --time and --cpus-per-task against `sinfo`)",
+            String::from_utf8_lossy(&output.stderr).trim()
+        );
+    }
+    let id = parse_submitted(&String::from_utf8_lossy(&output.stdout))?;
+    let line = format!(
+        "job {id}: sbatch {}\n",
+        args.iter().map(|a| shell_quoted(a)).collect::<Vec<_>>().join(" ")
+    );
+    use std::io::Write;
+    let log = array.folder.join("slurm/submitted");
+    std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&log)
+        .and_then(|mut f| f.write_all(line.as_bytes()))
+        .with_context(|| format!("cannot write {}", log.display()))?;
+    Ok(id)
+}
+
+/// The states of job `job`'s tasks that Slurm still knows: `squeue` first; for a task it
+/// no longer lists, `sacct` where the cluster keeps accounts. A task neither knows is left
+/// out (it ended long ago).
+pub fn query(job: &str) -> Result<BTreeMap<usize, Task>> {
+    let queue = Command::new("squeue")
+        .args(["-h", "-r", "-j", job, "--states=all", "-o", "%K|%T|%M"])
+        .output()
+        .context("cannot run squeue")?;
+    // squeue fails with "Invalid job id" once the whole job has left slurmctld's memory.
+    let mut states = if queue.status.success() {
+        parse_queue(&String::from_utf8_lossy(&queue.stdout))
+    } else {
+        BTreeMap::new()
+    };
+    if let Ok(accounts) = Command::new("sacct")
+        .args(["-n", "-X", "-P", "-j", job, "-o", "JobID,State,ElapsedRaw"])
+        .output()
+    {
+        if accounts.status.success() {
+            for (index, task) in parse_accounting(&String::from_utf8_lossy(&accounts.stdout), job) {
+                states.entry(index).or_insert(task);
+            }
+        }
+    }
+    Ok(states)
+}
+
+#[cfg(test)]
+mod tests {
+    //! The script, the sbatch command line and the reading of Slurm's output, on text as
+    //! Slurm 22.05 prints it; every answer is exact.
+
+    use super::*;
+
+    fn array<'a>(folder: &'a Path, program: &'a Path) -> Array<'a> {
+        Array {
+            folder,
+            tasks: "members",
+            program,
+            name: "sheetflow-quick",
+        }
+    }
+
+    #[test]
+    fn the_script_runs_or_resumes_the_member_of_its_index_with_the_submitting_program() {
+        let folder = Path::new("/scratch/it's here");
+        let program = Path::new("/opt/sheetflow/bin/sheetflow");
+        let script = task_script(&array(folder, program), 4);
+        assert!(script.starts_with("#!/bin/sh\n"));
+        assert!(script.contains("program='/opt/sheetflow/bin/sheetflow'\n"), "{script}");
+        assert!(script.contains(r"folder='/scratch/it'\''s here'"), "{script}");
+        assert!(script.contains("member=$(printf %02d \"$SLURM_ARRAY_TASK_ID\")"));
+        assert!(script.contains("exec \"$program\" run --resume 'members'/\"$member\" --threads 4\n"));
+        assert!(script
+            .ends_with("exec \"$program\" run 'members'/\"$member\".toml --out 'members'/\"$member\" --threads 4\n"));
+        assert!(script.contains("error: the program $program that submitted this array is not reachable"));
+    }
+
+    #[test]
+    fn sbatch_gets_the_indices_the_logs_and_only_the_options_given() {
+        let folder = Path::new("/scratch/ens");
+        let program = Path::new("/bin/sheetflow");
+        let options = Options {
+            partition: None,
+            time: Some("01:30:00".into()),
+            cpus_per_task: 2,
+        };
+        let args = sbatch_arguments(
+            &array(folder, program),
+            &options,
+            &[1, 3, 4],
+            Path::new("/scratch/ens/slurm/t.sh"),
+        );
+        assert_eq!(
+            args,
+            [
+                "--parsable",
+                "--job-name=sheetflow-quick",
+                "--array=1,3,4",
+                "--chdir=/scratch/ens",
+                "--output=/scratch/ens/members/%2a.log",
+                "--open-mode=append",
+                "--ntasks=1",
+                "--cpus-per-task=2",
+                "--time=01:30:00",
+                "/scratch/ens/slurm/t.sh",
+            ]
+        );
+    }
+
+    #[test]
+    fn the_job_id_is_read_with_or_without_a_cluster_name() {
+        assert_eq!(parse_submitted("4\n").unwrap(), "4");
+        assert_eq!(parse_submitted("1234;cluster\n").unwrap(), "1234");
+        assert!(parse_submitted("").is_err());
+        assert!(parse_submitted("Submitted batch job 4").is_err());
+    }
+
+    #[test]
+    fn the_queue_gives_each_task_its_state() {
+        let printed = "1|COMPLETED|0:03\n3|FAILED|1:02:03\n7|RUNNING|1-00:00:10\n8|PENDING|0:00\n9|COMPLETING|7\nN/A|RUNNING|0:01\n";
+        let tasks = parse_queue(printed);
+        assert_eq!(tasks.len(), 5);
+        let state = |k: usize| tasks[&k].state.clone();
+        assert_eq!(state(1), TaskState::Completed);
+        assert_eq!(state(3), TaskState::Ended("FAILED".into()));
+        assert_eq!(state(7), TaskState::Running);
+        assert_eq!(state(8), TaskState::Queued);
+        assert!(state(9).is_live() && state(8).is_live() && !state(3).is_live());
+        let seconds: Vec<Option<f64>> = [1, 3, 7, 8, 9].iter().map(|k| tasks[k].seconds).collect();
+        assert_eq!(seconds, [Some(3.0), Some(3723.0), Some(86_410.0), Some(0.0), Some(7.0)]);
+        assert_eq!(parse_elapsed("INVALID"), None);
+    }
+
+    #[test]
+    fn accounting_gives_ended_tasks_and_skips_pending_ranges_and_other_jobs() {
+        let printed = "4_1|COMPLETED|12\n4_3|CANCELLED by 0|3\n4_[5-7]|PENDING|0\n5_1|FAILED|1\n4_2|TIMEOUT|60\n";
+        let tasks = parse_accounting(printed, "4");
+        assert_eq!(tasks.len(), 3);
+        assert_eq!(
+            tasks[&1],
+            Task {
+                state: TaskState::Completed,
+                seconds: Some(12.0)
+            }
+        );
+        assert_eq!(tasks[&3].state, TaskState::Ended("CANCELLED".into()));
+        assert!(tasks[&2].state.explain().contains("longer --time"));
+        assert!(tasks[&3].state.explain().contains("cancelled"));
+    }
+
+    #[test]
+    fn a_quote_in_a_path_survives_the_shell() {
+        let quoted = shell_quoted("a'b c");
+        let out = Command::new("sh")
+            .arg("-c")
+            .arg(format!("printf %s {quoted}"))
+            .output()
+            .unwrap();
+        assert_eq!(String::from_utf8_lossy(&out.stdout), "a'b c");
+    }
+}
