@@ -1150,6 +1150,18 @@ fn output_interval_off_the_exchanges_is_refused_with_the_fix() {
     assert!(err.contains("0.155 s") || err.contains("1.55e-1 s"), "{err}");
 }
 
+/// cases/quick.toml for 0.02 s of flow, no snapshots in between: a sweep's setting in a few
+/// tenths of a second.
+fn sweep_case() -> String {
+    case_from(
+        "quick.toml",
+        &[
+            ("coupling.periods", 0.02.into()),
+            ("coupling.output_interval", 0.1.into()),
+        ],
+    )
+}
+
 /// `chart speed-accuracy` on a short coupled case with two members a setting: each sweep
 /// asked for writes its CSV and chart, its reference has error 0, every point rests on the
 /// two members and (but the reference) has a standard error, the noise floor is there, the
@@ -1158,13 +1170,7 @@ fn output_interval_off_the_exchanges_is_refused_with_the_fix() {
 #[test]
 fn speed_accuracy_sweeps_write_charts_and_recommend_the_cheapest_adequate_setting() {
     let dir = tempfile::tempdir().unwrap();
-    let text = case_from(
-        "quick.toml",
-        &[
-            ("coupling.periods", 0.02.into()),
-            ("coupling.output_interval", 0.1.into()),
-        ],
-    );
+    let text = sweep_case();
     let case = write_case(dir.path(), "quick.toml", &text);
     let out = dir.path().join("sa");
     let printed = succeeded(&sheetflow(
@@ -1591,4 +1597,72 @@ fn slurm_failure_is_named_and_a_killed_follower_is_followed_again() {
         1,
         "nothing was submitted twice: {record}"
     );
+}
+
+/// The speed–accuracy chart's runs as Slurm tasks (one array per sweep) give the errors the
+/// runs here give, to the digit, for the precision sweep of two members; the same command
+/// again keeps every finished run and submits nothing.
+#[test]
+fn speed_accuracy_through_slurm_gives_the_local_errors_and_keeps_finished_runs() {
+    if !slurm_running() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let text = sweep_case();
+    let case = write_case(dir.path(), "quick.toml", &text);
+    let chart = |out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "chart",
+            "speed-accuracy",
+            "--case",
+            case.to_str().unwrap(),
+            "--sweep",
+            "precision",
+            "--members",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        succeeded(&sheetflow(dir.path(), &args))
+    };
+    let local = dir.path().join("local");
+    let slurm = dir.path().join("slurm");
+    chart(&local, &[]);
+    chart(&slurm, &["--executor", "slurm"]);
+    let errors = |out: &Path| {
+        let text = std::fs::read_to_string(out.join("precision.csv")).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let columns: Vec<usize> = header
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| ["setting", "error", "standard_error", "transport_error"].contains(h))
+            .map(|(i, _)| i)
+            .collect();
+        assert_eq!(columns.len(), 4, "{header:?}");
+        // Rows only: the file ends with a comment line, the noise floor.
+        lines
+            .filter(|l| !l.starts_with('#'))
+            .map(|l| {
+                let cells: Vec<&str> = l.split(',').collect();
+                columns.iter().map(|&i| cells[i].to_string()).collect::<Vec<_>>()
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(errors(&local), errors(&slurm));
+    let submitted = out_lines(&slurm.join("precision/slurm/submitted"));
+    assert_eq!(submitted, 1, "one array for the sweep");
+    chart(&slurm, &["--executor", "slurm"]);
+    assert_eq!(
+        out_lines(&slurm.join("precision/slurm/submitted")),
+        1,
+        "finished runs are kept, nothing is submitted again"
+    );
+    assert_eq!(errors(&local), errors(&slurm));
+}
+
+/// The number of lines of the file `path`.
+fn out_lines(path: &Path) -> usize {
+    std::fs::read_to_string(path).unwrap().lines().count()
 }

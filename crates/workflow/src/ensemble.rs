@@ -624,15 +624,19 @@ fn run_slurm(
         );
     }
     if !submit.is_empty() {
+        // Task k is member k: the list holds every member, the array the ones to run.
+        let runs: Vec<(String, String)> = record
+            .members
+            .iter()
+            .map(|m| (format!("{}.toml", m.folder), m.folder.clone()))
+            .collect();
         let array = slurm::Array {
             folder: &folder,
-            tasks: MEMBERS,
+            runs: &runs,
+            logs: MEMBERS,
             program: &program,
             name: &format!("sheetflow-{}", record.case),
         };
-        std::fs::create_dir_all(folder.join("slurm"))?;
-        let script = folder.join("slurm/task.sh");
-        write_atomically(&script, slurm::task_script(&array, threads).as_bytes())?;
         let attempts: Vec<Attempt> = submit
             .iter()
             .map(|&n| Attempt::new(index_of(record, n).expect("a member to submit"), record, dir))
@@ -641,7 +645,7 @@ fn run_slurm(
             cpus_per_task: threads,
             ..options.clone()
         };
-        let job = slurm::submit(&array, &options, &submit, &script)?;
+        let job = slurm::submit(&array, &options, &submit)?;
         record.slurm_jobs.push(SlurmJob {
             job: job.clone(),
             members: submit.clone(),
@@ -662,8 +666,8 @@ fn run_slurm(
     follow(record, dir, case, followed, progress)
 }
 
-/// Follows Slurm tasks until each has ended, polling `squeue` at a growing interval (1 s
-/// at first, at most 15 s, so as not to load a cluster's controller).
+/// Follows the members' Slurm tasks until each has ended ([`slurm::follow`]), ending each
+/// one's attempt as it ends, with the progress from the members' logs on one bar.
 fn follow(
     record: &mut Record,
     dir: &Path,
@@ -672,46 +676,43 @@ fn follow(
     progress: &Progress,
 ) -> Result<()> {
     let (bar, duration) = members_bar(record, case, followed.len(), "as Slurm tasks", progress);
-    let mut ended = 0.0;
-    let mut interval = Duration::from_secs(1);
-    while !followed.is_empty() {
-        std::thread::sleep(interval);
-        interval = (interval.mul_f64(1.5)).min(Duration::from_secs(15));
-        let jobs: std::collections::BTreeSet<&String> = followed.keys().map(|(j, _)| j).collect();
-        let states = jobs
-            .into_iter()
-            .map(|job| Ok((job.clone(), slurm::query(job)?)))
-            .collect::<Result<BTreeMap<String, BTreeMap<usize, Task>>>>()?;
-        let (mut queued, mut running) = (0, 0);
-        let mut still = BTreeMap::new();
-        for ((job, number), mut attempt) in followed {
-            let task = states.get(&job).and_then(|s| s.get(&number)).cloned();
-            match task.as_ref().map(|t| &t.state) {
-                Some(TaskState::Queued) => {
-                    queued += 1;
-                    still.insert((job, number), attempt);
-                }
-                Some(TaskState::Running) => {
-                    running += 1;
-                    attempt.since.get_or_insert_with(Instant::now);
-                    still.insert((job, number), attempt);
-                }
-                _ => {
-                    ended += 1.0;
-                    attempt.end(&Ending::Slurm(task), record, dir, &bar)?;
+    let ended = std::cell::Cell::new(0.0);
+    let tasks: Vec<(String, usize)> = followed.keys().cloned().collect();
+    // Both closures need the record and the attempts; a cell hands them to one at a time.
+    let state = std::cell::RefCell::new((record, &mut followed));
+    slurm::follow(
+        tasks,
+        |live| {
+            let (record, followed) = &mut *state.borrow_mut();
+            let running = live.iter().filter(|(_, t)| t.state == TaskState::Running);
+            for (task, _) in running.clone() {
+                if let Some(a) = followed.get_mut(task) {
+                    a.since.get_or_insert_with(Instant::now);
                 }
             }
-        }
-        followed = still;
-        let attempts: Vec<&Attempt> = followed.values().collect();
-        bar.update(
-            members_time(ended, &attempts, record, dir, duration),
-            &format!("{queued} queued, {running} running, {ended:.0} ended this time"),
-        );
-    }
+            let attempts: Vec<&Attempt> = followed.values().collect();
+            bar.update(
+                members_time(ended.get(), &attempts, record, dir, duration),
+                &format!(
+                    "{} queued, {} running, {:.0} ended this time",
+                    live.len() - running.clone().count(),
+                    running.count(),
+                    ended.get()
+                ),
+            );
+            Ok(())
+        },
+        |task, last| {
+            let (record, followed) = &mut *state.borrow_mut();
+            ended.set(ended.get() + 1.0);
+            let attempt = followed.remove(task).expect("a followed task");
+            attempt.end(&Ending::Slurm(last), record, dir, &bar)
+        },
+    )?;
     bar.finish("ensemble done");
     Ok(())
 }
+
 #[cfg(test)]
 mod tests {
     //! The member cases and the reading of a member's log, on constructed text whose answer

@@ -4,13 +4,15 @@
 //! schedules: each task is a `sheetflow run` of one member's case file, the same command
 //! the local executor starts, so a folder holds the same results whichever ran it.
 //!
-//! The commands' output is read by the pure functions below ([`parse_submitted`],
+//! [`follow`] is the one loop that waits on a job. The commands' output is read by the pure functions below ([`parse_submitted`],
 //! [`parse_queue`], [`parse_elapsed`], [`parse_accounting`]), each unit-tested on text as Slurm 22.05 prints it.
 
+use crate::checkpoint::write_atomically;
 use anyhow::{bail, Context, Result};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::time::Duration;
 
 /// What a user asks of Slurm for each task (`--executor slurm`'s options).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -24,19 +26,29 @@ pub struct Options {
     pub cpus_per_task: usize,
 }
 
-/// One job array of member runs: the tasks are numbered as the members, and task `k` runs
-/// `TASKS/kk.toml` into `TASKS/kk/` (resumed from its checkpoint where it has one), its
-/// output appended to `TASKS/kk.log`, where TASKS is `tasks` inside `folder`.
+/// One job array of `sheetflow run`s: task k (from 1) runs the k-th of `runs` (its case file
+/// into its run folder, or resumes that folder from its checkpoint where it has one), its
+/// output appended to `LOGS/kk.log`, where LOGS is `logs` inside `folder`. The runs are
+/// listed in `slurm/tasks` of the folder, a line each, for the script to read.
 #[derive(Clone, Debug)]
 pub struct Array<'a> {
     /// The folder that holds the runs, absolute: the tasks work in it.
     pub folder: &'a Path,
-    /// The subfolder of `folder` with the tasks' case files, logs and run folders.
-    pub tasks: &'a str,
+    /// Each task's case file and run folder, relative to `folder`, task 1 first.
+    pub runs: &'a [(String, String)],
+    /// The subfolder of `folder` that holds the tasks' logs.
+    pub logs: &'a str,
     /// The program the tasks run, absolute: the one that submits.
     pub program: &'a Path,
     /// The job's name in the queue.
     pub name: &'a str,
+}
+
+impl Array<'_> {
+    /// Task `index`'s log, relative to the folder.
+    pub fn log(&self, index: usize) -> String {
+        format!("{}/{index:02}.log", self.logs)
+    }
 }
 
 /// Where a task stands, as Slurm reports it.
@@ -104,31 +116,51 @@ pub fn shell_quoted(text: &str) -> String {
     format!("'{}'", text.replace('\'', r"'\''"))
 }
 
-/// The task script of `array` for tasks of `threads` threads: it enters the folder, checks
-/// that the program is there, and runs (or resumes) the member of its array index.
+/// The task list of `array`, `slurm/tasks`: a line per task, its case file and run folder
+/// separated by a tab. A path with a tab or a line break is refused.
+pub fn task_list(array: &Array) -> Result<String> {
+    let mut text = String::new();
+    for (case, out) in array.runs {
+        if [case, out].iter().any(|p| p.contains(['\t', '\n', '\r'])) {
+            bail!("the run {out} has a tab or a line break in its path, which Slurm's task list cannot hold");
+        }
+        text.push_str(&format!("{case}\t{out}\n"));
+    }
+    Ok(text)
+}
+
+/// The task script for tasks of `threads` threads: it enters the folder, checks that the
+/// program is there, and runs (or resumes) the run of its array index in `slurm/tasks`.
 pub fn task_script(array: &Array, threads: usize) -> String {
     let folder = shell_quoted(&array.folder.to_string_lossy());
     let program = shell_quoted(&array.program.to_string_lossy());
-    let tasks = shell_quoted(array.tasks);
     format!(
         "#!/bin/sh\n\
-         # Written by sheetflow: task k of the job array runs {tasks}/kk.toml into {tasks}/kk/, or\n\
-         # resumes it from its checkpoint, with the program that submitted the array. Its options\n\
-         # (--array, --output, --cpus-per-task, ...) are on sbatch's command line, in slurm/submitted.\n\
+         # Written by sheetflow: task k of the job array runs line k of slurm/tasks (a case file and\n\
+         # its run folder, a tab between), or resumes that folder from its checkpoint, with the\n\
+         # program that submitted the array. Its options (--array, --output, --cpus-per-task, ...)\n\
+         # are on sbatch's command line, in slurm/submitted.\n\
          program={program}\n\
          folder={folder}\n\
-         cd \"$folder\" || {{ echo \"error: the task cannot enter $folder on node $(hostname): run the ensemble in a \
-         folder every node of the cluster sees (a shared file system)\"; exit 2; }}\n\
+         cd \"$folder\" || {{ echo \"error: the task cannot enter $folder on node $(hostname): run in a folder \
+         every node of the cluster sees (a shared file system)\"; exit 2; }}\n\
          if [ ! -x \"$program\" ]; then\n\
          \x20   echo \"error: the program $program that submitted this array is not reachable on node $(hostname): \
          install sheetflow on a file system the nodes share and submit from there\"\n\
          \x20   exit 2\n\
          fi\n\
-         member=$(printf %02d \"$SLURM_ARRAY_TASK_ID\")\n\
-         if [ -e {tasks}/\"$member\"/checkpoint.json ]; then\n\
-         \x20   exec \"$program\" run --resume {tasks}/\"$member\" --threads {threads}\n\
+         line=$(sed -n \"${{SLURM_ARRAY_TASK_ID}}p\" slurm/tasks)\n\
+         tab=$(printf '\\t')\n\
+         case_file=${{line%%\"$tab\"*}}\n\
+         out=${{line#*\"$tab\"}}\n\
+         if [ -z \"$line\" ] || [ \"$out\" = \"$line\" ]; then\n\
+         \x20   echo \"error: task $SLURM_ARRAY_TASK_ID has no line in $folder/slurm/tasks: submit the array again\"\n\
+         \x20   exit 2\n\
          fi\n\
-         exec \"$program\" run {tasks}/\"$member\".toml --out {tasks}/\"$member\" --threads {threads}\n"
+         if [ -e \"$out/checkpoint.json\" ]; then\n\
+         \x20   exec \"$program\" run --resume \"$out\" --threads {threads}\n\
+         fi\n\
+         exec \"$program\" run \"$case_file\" --out \"$out\" --threads {threads}\n"
     )
 }
 
@@ -140,8 +172,8 @@ pub fn sbatch_arguments(array: &Array, options: &Options, indices: &[usize], scr
         format!("--job-name={}", array.name),
         format!("--array={}", list.join(",")),
         format!("--chdir={}", array.folder.display()),
-        // %2a: the array index with two digits, as the member folders are numbered.
-        format!("--output={}", array.folder.join(array.tasks).join("%2a.log").display()),
+        // %2a: the array index with two digits, as the logs are numbered.
+        format!("--output={}", array.folder.join(array.logs).join("%2a.log").display()),
         "--open-mode=append".to_string(),
         "--ntasks=1".to_string(),
         format!("--cpus-per-task={}", options.cpus_per_task.max(1)),
@@ -246,10 +278,18 @@ pub fn check_available() -> Result<()> {
     Ok(())
 }
 
-/// Submits `script` as the array of `indices`, returning the job id; the exact command is
-/// appended to `slurm/submitted` of the folder, for the user to read or repeat.
-pub fn submit(array: &Array, options: &Options, indices: &[usize], script: &Path) -> Result<String> {
-    let args = sbatch_arguments(array, options, indices, script);
+/// Submits the tasks `indices` of `array` (from 1) as one job array of tasks of `threads`
+/// threads, returning the job id: writes `slurm/tasks` and `slurm/task.sh` into the folder,
+/// and appends the exact sbatch command to `slurm/submitted`, for the user to read or
+/// repeat.
+pub fn submit(array: &Array, options: &Options, indices: &[usize]) -> Result<String> {
+    let dir = array.folder.join("slurm");
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    std::fs::create_dir_all(array.folder.join(array.logs))?;
+    write_atomically(&dir.join("tasks"), task_list(array)?.as_bytes())?;
+    let script = dir.join("task.sh");
+    write_atomically(&script, task_script(array, options.cpus_per_task.max(1)).as_bytes())?;
+    let args = sbatch_arguments(array, options, indices, &script);
     let output = Command::new("sbatch")
         .args(&args)
         .output()
@@ -266,7 +306,7 @@ pub fn submit(array: &Array, options: &Options, indices: &[usize], script: &Path
         args.iter().map(|a| shell_quoted(a)).collect::<Vec<_>>().join(" ")
     );
     use std::io::Write;
-    let log = array.folder.join("slurm/submitted");
+    let log = dir.join("submitted");
     std::fs::OpenOptions::new()
         .create(true)
         .append(true)
@@ -274,6 +314,39 @@ pub fn submit(array: &Array, options: &Options, indices: &[usize], script: &Path
         .and_then(|mut f| f.write_all(line.as_bytes()))
         .with_context(|| format!("cannot write {}", log.display()))?;
     Ok(id)
+}
+
+/// Follows the tasks `tasks` (job id, task index) until each has ended, polling Slurm at a
+/// growing interval (1 s at first, at most 15 s, so as not to load a cluster's
+/// controller). After each poll `tick` gets every task still followed with its state; a
+/// task that has ended goes to `ended` once, with Slurm's last word on it (`None` where
+/// Slurm no longer knows it).
+pub fn follow(
+    mut tasks: Vec<(String, usize)>,
+    mut tick: impl FnMut(&[((String, usize), Task)]) -> Result<()>,
+    mut ended: impl FnMut(&(String, usize), Option<Task>) -> Result<()>,
+) -> Result<()> {
+    let mut interval = Duration::from_secs(1);
+    while !tasks.is_empty() {
+        std::thread::sleep(interval);
+        interval = interval.mul_f64(1.5).min(Duration::from_secs(15));
+        let jobs: BTreeSet<&String> = tasks.iter().map(|(j, _)| j).collect();
+        let states = jobs
+            .into_iter()
+            .map(|job| Ok((job.clone(), query(job)?)))
+            .collect::<Result<BTreeMap<String, BTreeMap<usize, Task>>>>()?;
+        let mut live = Vec::new();
+        for task in tasks {
+            let now = states.get(&task.0).and_then(|s| s.get(&task.1)).cloned();
+            match now {
+                Some(t) if t.state.is_live() => live.push((task, t)),
+                other => ended(&task, other)?,
+            }
+        }
+        tick(&live)?;
+        tasks = live.into_iter().map(|(task, _)| task).collect();
+    }
+    Ok(())
 }
 
 /// The states of job `job`'s tasks that Slurm still knows: `squeue` first; for a task it
@@ -310,28 +383,67 @@ mod tests {
 
     use super::*;
 
-    fn array<'a>(folder: &'a Path, program: &'a Path) -> Array<'a> {
+    fn array<'a>(folder: &'a Path, program: &'a Path, runs: &'a [(String, String)]) -> Array<'a> {
         Array {
             folder,
-            tasks: "members",
+            runs,
+            logs: "members",
             program,
             name: "sheetflow-quick",
         }
     }
 
     #[test]
-    fn the_script_runs_or_resumes_the_member_of_its_index_with_the_submitting_program() {
+    fn the_script_runs_or_resumes_the_run_of_its_line_with_the_submitting_program() {
         let folder = Path::new("/scratch/it's here");
         let program = Path::new("/opt/sheetflow/bin/sheetflow");
-        let script = task_script(&array(folder, program), 4);
+        let script = task_script(&array(folder, program, &[]), 4);
         assert!(script.starts_with("#!/bin/sh\n"));
         assert!(script.contains("program='/opt/sheetflow/bin/sheetflow'\n"), "{script}");
         assert!(script.contains(r"folder='/scratch/it'\''s here'"), "{script}");
-        assert!(script.contains("member=$(printf %02d \"$SLURM_ARRAY_TASK_ID\")"));
-        assert!(script.contains("exec \"$program\" run --resume 'members'/\"$member\" --threads 4\n"));
-        assert!(script
-            .ends_with("exec \"$program\" run 'members'/\"$member\".toml --out 'members'/\"$member\" --threads 4\n"));
+        assert!(script.contains("exec \"$program\" run --resume \"$out\" --threads 4\n"));
+        assert!(script.ends_with("exec \"$program\" run \"$case_file\" --out \"$out\" --threads 4\n"));
         assert!(script.contains("error: the program $program that submitted this array is not reachable"));
+    }
+
+    /// The script itself, run by sh with a stand-in program that prints its arguments: task
+    /// 2 runs its line's case into its folder, and resumes once the folder has a checkpoint.
+    #[test]
+    fn the_script_reads_its_line_of_the_task_list_in_sh() {
+        let dir = tempfile::tempdir().unwrap();
+        let program = dir.path().join("sheetflow");
+        std::fs::write(&program, "#!/bin/sh\necho \"$@\"\n").unwrap();
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&program, std::fs::Permissions::from_mode(0o755)).unwrap();
+        let runs = [
+            ("members/01.toml".to_string(), "members/01".to_string()),
+            (
+                "dt/0.3 of stable/02.toml".to_string(),
+                "dt/0.3 of stable/02".to_string(),
+            ),
+        ];
+        let a = array(dir.path(), &program, &runs);
+        std::fs::create_dir_all(dir.path().join("slurm")).unwrap();
+        std::fs::write(dir.path().join("slurm/tasks"), task_list(&a).unwrap()).unwrap();
+        let run = |task: &str| {
+            let out = Command::new("sh")
+                .arg("-c")
+                .arg(task_script(&a, 1))
+                .env("SLURM_ARRAY_TASK_ID", task)
+                .output()
+                .unwrap();
+            String::from_utf8_lossy(&out.stdout).into_owned()
+        };
+        assert_eq!(
+            run("2"),
+            "run dt/0.3 of stable/02.toml --out dt/0.3 of stable/02 --threads 1\n"
+        );
+        std::fs::create_dir_all(dir.path().join("dt/0.3 of stable/02")).unwrap();
+        std::fs::write(dir.path().join("dt/0.3 of stable/02/checkpoint.json"), "{}").unwrap();
+        assert_eq!(run("2"), "run --resume dt/0.3 of stable/02 --threads 1\n");
+        assert!(run("3").contains("error: task 3 has no line"));
+        let bad = [("a\tb.toml".to_string(), "a".to_string())];
+        assert!(task_list(&array(dir.path(), &program, &bad)).is_err());
     }
 
     #[test]
@@ -344,7 +456,7 @@ mod tests {
             cpus_per_task: 2,
         };
         let args = sbatch_arguments(
-            &array(folder, program),
+            &array(folder, program, &[]),
             &options,
             &[1, 3, 4],
             Path::new("/scratch/ens/slurm/t.sh"),

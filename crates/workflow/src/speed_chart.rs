@@ -34,6 +34,12 @@
 //! 1/√members, so more members resolve a smaller tolerance. Each sweep writes `NAME.csv` and
 //! `NAME.png` (error against wall time, log–log, the Pareto front marked) and recommends the
 //! cheapest setting within the tolerance or the noise floor, whichever is larger.
+//!
+//! The runs of a bed sweep go one after another in this process, or, with Slurm's options
+//! in the [`Plan`], as one Slurm job array per sweep: each member of each setting a case
+//! file `SETTING/NN.toml` with its bed in `SETTING/NN/`, run there by `sheetflow run`, and
+//! gathered from its summary and series as a run here is, so the errors are the same to the
+//! digit. A run that finished before with the same case text is kept.
 
 use crate::bed::{self, bed_fingerprint};
 use crate::case::{Case, FlowSpec, LawName, PrecisionName, StiffnessName};
@@ -43,6 +49,7 @@ use crate::coupled::{self, CoupledSummary};
 use crate::ensemble;
 use crate::pareto;
 use crate::progress::Progress;
+use crate::slurm;
 use crate::table::Csv;
 use anyhow::{bail, Context, Result};
 use dem::verification::{head_on_impact, linear_impact};
@@ -228,12 +235,14 @@ struct Runner<'a> {
     progress: &'a Progress,
     /// The settled bed each member starts from, member 1 first.
     beds: Vec<Checkpoint>,
+    /// Slurm's options where the runs are Slurm tasks.
+    slurm: Option<slurm::Options>,
 }
 
 impl<'a> Runner<'a> {
     /// Settles (or reuses) the beds of `bed_case`'s `members` members in `out`/beds for all
     /// settings of a sweep.
-    fn new(case: &'a Case, bed_case: &Case, out: &Path, members: usize, progress: &'a Progress) -> Result<Self> {
+    fn new(case: &'a Case, bed_case: &Case, out: &Path, plan: &Plan, progress: &'a Progress) -> Result<Self> {
         let flow = case
             .flow
             .as_ref()
@@ -242,7 +251,7 @@ impl<'a> Runner<'a> {
             bail!("the speed-accuracy sweeps need a coupled case with [[classes]]");
         }
         let mut beds = Vec::new();
-        for number in 1..=members {
+        for number in 1..=plan.members {
             let path = out.join("beds").join(format!("{number:02}.json"));
             std::fs::create_dir_all(path.parent().context("a bed's folder")?)?;
             let member = ensemble::with_member_seeds(bed_case, number);
@@ -254,59 +263,154 @@ impl<'a> Runner<'a> {
             flow,
             progress,
             beds,
+            slurm: plan.slurm.clone(),
         })
     }
 
-    /// Runs `case` (a changed copy of the sweep's case) as each member, member NN in `dir`/NN.
+    /// Runs `case` (a changed copy of the sweep's case) as each member, member NN in `dir`/NN,
+    /// here, one after another.
     fn run(&self, case: &Case, dir: &Path, note: &str) -> Result<Members> {
         let runs = (1..=self.beds.len())
             .map(|number| {
-                let member = ensemble::with_member_seeds(case, number);
-                let note = format!("{note}, member {number}");
-                self.run_member(
-                    &member,
-                    &self.beds[number - 1],
-                    &dir.join(format!("{number:02}")),
-                    &note,
-                )
+                let run_dir = dir.join(format!("{number:02}"));
+                let (c, text) = self.member(case, number, note)?;
+                self.place_bed(&c, number, &run_dir)?;
+                let s = coupled::run(&c, &text, self.flow, &run_dir, false, self.progress)?;
+                let o = outcome(&c, &run_dir, s)?;
+                self.progress
+                    .note(&format!("  {note}, member {number}: {:.2} s", o.seconds));
+                Ok(o)
             })
             .collect::<Result<_>>()?;
         Ok(Members { runs })
     }
 
-    /// Runs `case` (one member of a setting) in `dir`, from its settled `bed`.
-    fn run_member(&self, case: &Case, bed: &Checkpoint, dir: &Path, note: &str) -> Result<Outcome> {
-        std::fs::create_dir_all(dir)?;
-        let mut c = case.clone();
+    /// Member `number` of the setting `case` as it runs: the member's seeds, one checkpoint
+    /// at the end and no snapshots; and its case text, whose first line says which setting
+    /// and member it is.
+    fn member(&self, case: &Case, number: usize, note: &str) -> Result<(Case, String)> {
+        let mut c = ensemble::with_member_seeds(case, number);
         c.coupling.output_interval = None;
         c.coupling.series_interval = None;
         c.coupling.checkpoint_interval = None;
         let config = c.engine_config()?;
         let schedule = coupled::schedule(&c, self.flow, config.dt)?;
         c.coupling.checkpoint_interval = Some(schedule.exchanges as f64 * schedule.interval);
-        let names = c.classes.iter().map(|k| k.name.clone()).collect();
-        Checkpoint::new(c.name(), &bed_fingerprint(&c, &config), names, &bed.snapshot()).save(&dir.join("bed.json"))?;
-        // The folder's case.toml is the setting as run (the sweep's changes included).
         let text = format!(
-            "# speed-accuracy sweep of {}: {note}\n{}",
+            "# speed-accuracy sweep of {}: {note}, member {number}\n{}",
             self.case.name(),
             toml::to_string(&c).context("cannot write the setting's case file")?
         );
-        let s = coupled::run(&c, &text, self.flow, dir, false, self.progress)?;
-        let st = &s.stage_seconds;
-        let seconds = st.dem + st.fluid + st.exchange + st.output;
-        self.progress.note(&format!("  {note}: {seconds:.2} s"));
-        let series = dir.join("series.csv");
-        Ok(Outcome {
-            seconds,
-            rises: s.classes.iter().map(|(_, _, rise)| *rise).collect(),
-            transport: mean_transport(&series, &c)?,
-            asleep: match c.sleep {
-                None => 0.0,
-                Some(_) => series_means(&series, &["asleep_fraction".to_string()])?[0],
-            },
-            summary: s,
-        })
+        Ok((c, text))
+    }
+
+    /// Puts member `number`'s settled bed into the run folder `dir` as bed.json, under the
+    /// fingerprint of the member's case `c`, so that its run starts from it.
+    fn place_bed(&self, c: &Case, number: usize, dir: &Path) -> Result<()> {
+        std::fs::create_dir_all(dir)?;
+        let config = c.engine_config()?;
+        let names = c.classes.iter().map(|k| k.name.clone()).collect();
+        let bed = &self.beds[number - 1];
+        Checkpoint::new(c.name(), &bed_fingerprint(c, &config), names, &bed.snapshot()).save(&dir.join("bed.json"))?;
+        Ok(())
+    }
+
+    /// Runs every member of every setting as one Slurm job array in the sweep's folder
+    /// `out`: setting S's member NN is the case file `S/NN.toml` run into `S/NN/`, logs in
+    /// `slurm/logs/`. A run that finished before with the same case text is kept, so the
+    /// same command after a failure resubmits only what did not finish.
+    fn run_in_slurm(&self, settings: &[Setting], out: &Path, options: &slurm::Options) -> Result<Vec<Members>> {
+        slurm::check_available()?;
+        let program = slurm::reachable_program(&std::env::current_exe()?)?;
+        std::fs::create_dir_all(out)?;
+        let folder = out.canonicalize()?;
+        let mut cases = Vec::new();
+        let mut runs = Vec::new();
+        let mut waiting = Vec::new();
+        for s in settings {
+            for number in 1..=self.beds.len() {
+                let run = format!("{}/{number:02}", s.folder);
+                let file = folder.join(format!("{run}.toml"));
+                let run_dir = folder.join(&run);
+                let (c, text) = self.member(&s.case, number, &s.label)?;
+                let same = std::fs::read_to_string(&file).is_ok_and(|old| old == text);
+                if !(same && run_dir.join("summary.json").exists()) {
+                    // A run of another setting, or one not finished, starts afresh.
+                    if run_dir.exists() {
+                        std::fs::remove_dir_all(&run_dir)
+                            .with_context(|| format!("cannot clear {}", run_dir.display()))?;
+                    }
+                    self.place_bed(&c, number, &run_dir)?;
+                    write_atomically(&file, text.as_bytes())?;
+                    waiting.push(runs.len() + 1);
+                }
+                cases.push(c);
+                runs.push((format!("{run}.toml"), run));
+            }
+        }
+        let array = slurm::Array {
+            folder: &folder,
+            runs: &runs,
+            logs: "slurm/logs",
+            program: &program,
+            name: &format!("sheetflow-sweep-{}", self.case.name()),
+        };
+        if !waiting.is_empty() {
+            let job = slurm::submit(&array, options, &waiting)?;
+            self.progress.note(&format!(
+                "  submitted {} run(s) as Slurm job array {job} ({} kept from before); following it",
+                waiting.len(),
+                runs.len() - waiting.len()
+            ));
+            let mut failed = Vec::new();
+            slurm::follow(
+                waiting.iter().map(|&k| (job.clone(), k)).collect(),
+                |live| {
+                    let running = live
+                        .iter()
+                        .filter(|(_, t)| t.state == slurm::TaskState::Running)
+                        .count();
+                    self.progress
+                        .note(&format!("  {} queued, {running} running", live.len() - running));
+                    Ok(())
+                },
+                |(_, k), last| {
+                    let (case_file, run) = &runs[k - 1];
+                    let finished = folder.join(run).join("summary.json").exists();
+                    let log = std::fs::read_to_string(folder.join(array.log(*k))).unwrap_or_default();
+                    let ending = ensemble::Ending::Slurm(last);
+                    match ensemble::judge(&ending, finished, &log) {
+                        (_, None) => self.progress.note(&format!("  {run} done")),
+                        (_, Some(error)) => failed.push(format!(
+                            "{case_file} failed: {error} (log: {})",
+                            folder.join(array.log(*k)).display()
+                        )),
+                    }
+                    Ok(())
+                },
+            )?;
+            if !failed.is_empty() {
+                bail!(
+                    "{} of the sweep's Slurm tasks failed: {}; the same command again keeps the finished runs and \
+                     resubmits the others",
+                    failed.len(),
+                    failed.join("; ")
+                );
+            }
+        }
+        let mut members = Vec::new();
+        for (i, _) in settings.iter().enumerate() {
+            let mut outcomes = Vec::new();
+            for m in 0..self.beds.len() {
+                let k = i * self.beds.len() + m;
+                let dir = folder.join(&runs[k].1);
+                let summary: CoupledSummary = serde_json::from_slice(&std::fs::read(dir.join("summary.json"))?)
+                    .with_context(|| format!("cannot read {}", dir.join("summary.json").display()))?;
+                outcomes.push(outcome(&cases[k], &dir, summary)?);
+            }
+            members.push(Members { runs: outcomes });
+        }
+        Ok(members)
     }
 
     /// What every bed sweep reports of a setting besides its error: the largest overlap at
@@ -326,6 +430,24 @@ impl<'a> Runner<'a> {
         }
         details
     }
+}
+
+/// What the member run `c` in `dir` gives a sweep, from its summary `s` and its series:
+/// the wall time of its stages (DEM, fluid, exchange, output), the classes' rise, their
+/// mean transport rate and the share asleep.
+fn outcome(c: &Case, dir: &Path, s: CoupledSummary) -> Result<Outcome> {
+    let st = &s.stage_seconds;
+    let series = dir.join("series.csv");
+    Ok(Outcome {
+        seconds: st.dem + st.fluid + st.exchange + st.output,
+        rises: s.classes.iter().map(|(_, _, rise)| *rise).collect(),
+        transport: mean_transport(&series, c)?,
+        asleep: match c.sleep {
+            None => 0.0,
+            Some(_) => series_means(&series, &["asleep_fraction".to_string()])?[0],
+        },
+        summary: s,
+    })
 }
 
 /// Per class, the mean over the members of `values` (a row per member, a value per class).
@@ -433,8 +555,8 @@ fn step_dividing(interval: f64, allowed: f64) -> f64 {
     interval / (interval / allowed).ceil()
 }
 
-/// How the bed sweeps judge their settings.
-#[derive(Clone, Copy, Debug)]
+/// How the bed sweeps judge and run their settings.
+#[derive(Clone, Debug)]
 pub struct Plan {
     /// The error in d_m the recommendations must stay within (the fluid sweep uses the
     /// case's `[crosscheck]` velocity tolerance, in U_max).
@@ -442,10 +564,13 @@ pub struct Plan {
     /// The members every setting runs (at least 1; with 2 or more the sweep has a noise
     /// floor, the standard error of a difference of means, which shrinks as 1/√members).
     pub members: usize,
+    /// Where given, each run of a bed sweep is a task of one Slurm job array per sweep (its
+    /// beds are settled here first); otherwise the runs go one after another in this process.
+    pub slurm: Option<slurm::Options>,
 }
 
 /// Runs the sweeps `which` of `case` into `out` as `plan` says.
-pub fn run(case: &Case, which: &[SweepName], out: &Path, plan: Plan, progress: &Progress) -> Result<Vec<Sweep>> {
+pub fn run(case: &Case, which: &[SweepName], out: &Path, plan: &Plan, progress: &Progress) -> Result<Vec<Sweep>> {
     if plan.members == 0 {
         bail!("a sweep needs at least one member per setting (--members 1 or more)");
     }
@@ -489,11 +614,14 @@ impl Runner<'_> {
     /// Runs `settings` (the first is the reference), each as every member; returns the rows
     /// and the noise floor ([`difference_standard_error`] of the reference against itself).
     fn sweep(&self, settings: Vec<Setting>, out: &Path) -> Result<(Vec<Row>, Option<f64>)> {
-        let mut runs = Vec::new();
-        for s in settings {
-            let o = self.run(&s.case, &out.join(&s.folder), &s.label)?;
-            runs.push((s, o));
-        }
+        let members = match &self.slurm {
+            None => settings
+                .iter()
+                .map(|s| self.run(&s.case, &out.join(&s.folder), &s.label))
+                .collect::<Result<Vec<_>>>()?,
+            Some(options) => self.run_in_slurm(&settings, out, options)?,
+        };
+        let runs: Vec<(Setting, Members)> = settings.into_iter().zip(members).collect();
         let d_m = self.case.mean_diameter();
         let sleeping = runs.iter().any(|(s, _)| s.case.sleep.is_some());
         let (_, reference) = runs.first().context("no setting to run")?;
@@ -546,8 +674,8 @@ impl Sweep {
 }
 
 /// The DEM time step at fractions of the stable step, at the case's exchange interval.
-fn time_step(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result<Sweep> {
-    let runner = Runner::new(case, case, out, plan.members, progress)?;
+fn time_step(case: &Case, out: &Path, plan: &Plan, progress: &Progress) -> Result<Sweep> {
+    let runner = Runner::new(case, case, out, plan, progress)?;
     let mut base = case.clone();
     base.stability.safety_factor = 1.0;
     let config = case.engine_config()?;
@@ -620,7 +748,7 @@ fn time_step(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result
 }
 
 /// The Young's modulus of grains and walls scaled ¼ … 4 times, each at its allowed step.
-fn stiffness(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result<Sweep> {
+fn stiffness(case: &Case, out: &Path, plan: &Plan, progress: &Progress) -> Result<Sweep> {
     let factors = [4.0, 2.0, 1.0, 0.5, 0.25];
     let interval = case_interval(case)?;
     let scaled = |f: f64| -> Result<Case> {
@@ -629,7 +757,7 @@ fn stiffness(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result
         c.walls.youngs_modulus *= f;
         at_allowed_step(c, interval, 1.0)
     };
-    let runner = Runner::new(case, &scaled(factors[0])?, out, plan.members, progress)?;
+    let runner = Runner::new(case, &scaled(factors[0])?, out, plan, progress)?;
     let settings = factors
         .iter()
         .map(|&f| {
@@ -656,8 +784,8 @@ fn stiffness(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result
 }
 
 /// The exchange interval, 1 … 100 DEM steps (at most T/20).
-fn exchange_interval(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result<Sweep> {
-    let runner = Runner::new(case, case, out, plan.members, progress)?;
+fn exchange_interval(case: &Case, out: &Path, plan: &Plan, progress: &Progress) -> Result<Sweep> {
+    let runner = Runner::new(case, case, out, plan, progress)?;
     let dt = case.engine_config()?.dt;
     let max_steps = ((runner.flow.period / 20.0) / dt).floor() as u64;
     let settings = [1, 2, 5, 10, 25, 50, 100]
@@ -690,9 +818,9 @@ fn exchange_interval(case: &Case, out: &Path, plan: Plan, progress: &Progress) -
 /// The paper's Voigt law with its stiffness at a fixed reference load and at each contact's
 /// own load, against Hertz–Mindlin, on the same bed, each at its allowed step and at a
 /// quarter of it.
-fn contact_law(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result<Sweep> {
+fn contact_law(case: &Case, out: &Path, plan: &Plan, progress: &Progress) -> Result<Sweep> {
     let interval = case_interval(case)?;
-    let runner = Runner::new(case, case, out, plan.members, progress)?;
+    let runner = Runner::new(case, case, out, plan, progress)?;
     let laws = [
         (LawName::HertzMindlin, StiffnessName::Paper, "Hertz–Mindlin"),
         (LawName::Voigt, StiffnessName::OwnLoad, "Voigt at the own load"),
@@ -733,8 +861,8 @@ fn contact_law(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Resu
 
 /// Sleeping grains off (the reference) and on at speed thresholds from strict to loose, with
 /// the case's `[sleep]` window and depth (or their defaults).
-fn sleep(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result<Sweep> {
-    let runner = Runner::new(case, case, out, plan.members, progress)?;
+fn sleep(case: &Case, out: &Path, plan: &Plan, progress: &Progress) -> Result<Sweep> {
+    let runner = Runner::new(case, case, out, plan, progress)?;
     let base = case.sleep.clone().unwrap_or_default();
     let mut off = case.clone();
     off.sleep = None;
@@ -772,8 +900,8 @@ fn sleep(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result<Swe
 
 /// The pair kernel's law in double precision (the reference) and in mixed precision, from
 /// the same beds at the case's step.
-fn precision(case: &Case, out: &Path, plan: Plan, progress: &Progress) -> Result<Sweep> {
-    let runner = Runner::new(case, case, out, plan.members, progress)?;
+fn precision(case: &Case, out: &Path, plan: &Plan, progress: &Progress) -> Result<Sweep> {
+    let runner = Runner::new(case, case, out, plan, progress)?;
     let settings = [(PrecisionName::Double, "double"), (PrecisionName::Mixed, "mixed")]
         .into_iter()
         .enumerate()

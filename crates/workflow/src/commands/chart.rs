@@ -1,6 +1,7 @@
 //! `sheetflow chart`: the speed–accuracy sweeps and the stability map, with their tables
 //! printed.
 
+use super::executor::ExecutorArgs;
 use anyhow::Result;
 use clap::Subcommand;
 use sheetflow::case::Case;
@@ -52,6 +53,10 @@ pub struct SpeedAccuracyArgs {
     /// Folder for the runs and each sweep's CSV and PNG (default: output/chart-speed-accuracy).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Here (default), or each run of a bed sweep a task of one Slurm job array per sweep;
+    /// a task's CPUs are 1 unless --cpus-per-task says otherwise.
+    #[command(flatten)]
+    executor: ExecutorArgs,
 }
 
 /// Draws the chart `what` names.
@@ -80,8 +85,9 @@ fn speed_accuracy(args: SpeedAccuracyArgs, progress: &Progress) -> Result<ExitCo
     let plan = speed_chart::Plan {
         tolerance: args.tolerance,
         members: args.members as usize,
+        slurm: args.executor.slurm(1)?,
     };
-    let sweeps = speed_chart::run(&case, &which, &out, plan, progress)?;
+    let sweeps = speed_chart::run(&case, &which, &out, &plan, progress)?;
     for s in &sweeps {
         println!("\n{}: {}", s.name, s.parameter);
         println!(

@@ -1,22 +1,13 @@
 //! `sheetflow ensemble`: members of a coupled case that differ only in their seeds, side by
 //! side, with each member's state, run here or as a Slurm job array.
 
+use super::executor::ExecutorArgs;
 use anyhow::Result;
 use sheetflow::case::Case;
 use sheetflow::ensemble::{self, Executor, Plan, State};
 use sheetflow::progress::Progress;
-use sheetflow::slurm;
 use std::path::PathBuf;
 use std::process::ExitCode;
-
-/// Who runs the members.
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-enum ExecutorName {
-    /// Processes on this machine, --jobs at once.
-    Local,
-    /// One Slurm job array, a task a member, submitted with sbatch and followed with squeue.
-    Slurm,
-}
 
 /// The arguments of `sheetflow ensemble`.
 #[derive(clap::Args)]
@@ -41,43 +32,27 @@ pub struct Args {
     /// Members run at once here (default: the cores over the threads per member).
     #[arg(long)]
     jobs: Option<usize>,
-    /// Who runs the members.
-    #[arg(long, value_enum, default_value = "local")]
-    executor: ExecutorName,
-    /// Slurm: the partition (default: the cluster's default).
-    #[arg(long)]
-    partition: Option<String>,
-    /// Slurm: each task's time limit, HH:MM:SS (default: the partition's).
-    #[arg(long)]
-    time: Option<String>,
-    /// Slurm: CPUs of each task, also each member's threads (default: --threads-per-member).
-    #[arg(long)]
-    cpus_per_task: Option<usize>,
+    #[command(flatten)]
+    executor: ExecutorArgs,
 }
 
 /// Runs (or resumes) the members and prints each one's seeds, state and wall time; fails
 /// when a member did, naming its error and its log.
 pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
-    let slurm_only = args.partition.is_some() || args.time.is_some() || args.cpus_per_task.is_some();
-    if slurm_only && !matches!(args.executor, ExecutorName::Slurm) {
-        anyhow::bail!("--partition, --time and --cpus-per-task are Slurm's: add --executor slurm");
-    }
-    if args.jobs.is_some() && matches!(args.executor, ExecutorName::Slurm) {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let slurm = args.executor.slurm(args.threads_per_member.max(1))?;
+    if args.jobs.is_some() && slurm.is_some() {
         anyhow::bail!(
             "--jobs is the local executor's: with --executor slurm, Slurm decides how many members run at once"
         );
     }
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let threads = args.cpus_per_task.unwrap_or(args.threads_per_member).max(1);
-    let executor = match args.executor {
-        ExecutorName::Local => Executor::Local {
-            jobs: args.jobs.unwrap_or((cores / threads).max(1)),
-        },
-        ExecutorName::Slurm => Executor::Slurm(slurm::Options {
-            partition: args.partition,
-            time: args.time,
-            cpus_per_task: threads,
-        }),
+    let (threads, executor) = match slurm {
+        None => {
+            let threads = args.threads_per_member.max(1);
+            let jobs = args.jobs.unwrap_or((cores / threads).max(1));
+            (threads, Executor::Local { jobs })
+        }
+        Some(options) => (options.cpus_per_task, Executor::Slurm(options)),
     };
     let (record, out) = match (args.resume, args.case) {
         (Some(dir), _) => {

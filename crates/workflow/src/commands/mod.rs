@@ -6,6 +6,7 @@ pub mod bench;
 pub mod chart;
 pub mod check;
 pub mod ensemble;
+pub mod executor;
 pub mod export;
 pub mod post;
 pub mod run;

@@ -1,0 +1,51 @@
+//! The executor options of the commands that run many independent runs (`ensemble`,
+//! `chart speed-accuracy`): here, or as one Slurm job array.
+
+use anyhow::{bail, Result};
+use sheetflow::slurm;
+
+/// Who runs the runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ExecutorName {
+    /// This machine.
+    Local,
+    /// One Slurm job array, a task a run, submitted with sbatch and followed with squeue.
+    Slurm,
+}
+
+/// `--executor` and Slurm's options.
+#[derive(clap::Args, Clone, Debug)]
+pub struct ExecutorArgs {
+    /// Who runs the runs: this machine, or Slurm (one job array, a task a run).
+    #[arg(long, value_enum, default_value = "local")]
+    pub executor: ExecutorName,
+    /// Slurm: the partition (default: the cluster's default).
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Slurm: each task's time limit, HH:MM:SS (default: the partition's).
+    #[arg(long)]
+    pub time: Option<String>,
+    /// Slurm: CPUs of each task, also its run's threads.
+    #[arg(long)]
+    pub cpus_per_task: Option<usize>,
+}
+
+impl ExecutorArgs {
+    /// Slurm's options where `--executor slurm` is given (each task `threads` CPUs unless
+    /// `--cpus-per-task` says otherwise), none for the local executor; Slurm's options
+    /// without `--executor slurm` are refused, naming the fix.
+    pub fn slurm(&self, threads: usize) -> Result<Option<slurm::Options>> {
+        let slurm_only = self.partition.is_some() || self.time.is_some() || self.cpus_per_task.is_some();
+        match self.executor {
+            ExecutorName::Local if slurm_only => {
+                bail!("--partition, --time and --cpus-per-task are Slurm's: add --executor slurm")
+            }
+            ExecutorName::Local => Ok(None),
+            ExecutorName::Slurm => Ok(Some(slurm::Options {
+                partition: self.partition.clone(),
+                time: self.time.clone(),
+                cpus_per_task: self.cpus_per_task.unwrap_or(threads).max(1),
+            })),
+        }
+    }
+}
