@@ -17,7 +17,8 @@
 //! The slurm executor runs against a real Slurm (skipped with a printed reason where none
 //! answers; scripts/test.sh starts a one-node cluster and requires it): an ensemble through
 //! Slurm gives the local executor's folder byte for byte but the timings, a cancelled task is
-//! named and `--resume` resubmits it alone, a failing task is named with its error and log.
+//! named and `--resume` resubmits it alone, a failing task is named with its error and log,
+//! and the speed–accuracy and fluid sweeps through Slurm give the local errors to the digit.
 //!
 //! `validate fluid` runs the paper's column against the real OpenFOAM (skipped with a printed
 //! reason where it is not installed; scripts/test.sh requires it): a short run within the
@@ -1665,4 +1666,88 @@ fn speed_accuracy_through_slurm_gives_the_local_errors_and_keeps_finished_runs()
 /// The number of lines of the file `path`.
 fn out_lines(path: &Path) -> usize {
     std::fs::read_to_string(path).unwrap().lines().count()
+}
+
+/// `run --continue` goes on from the folder's checkpoint of the same case (a finished run
+/// continues from its last checkpoint to the same series), and refuses a folder whose
+/// checkpoint is another case's, naming the fix.
+#[test]
+fn run_continue_resumes_the_same_case_and_refuses_another() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "quick.toml", &quick_case(&[]));
+    let out = dir.path().join("run");
+    run_into(dir.path(), &case, &out);
+    let series = std::fs::read(out.join("series.csv")).unwrap();
+    let args = |case: &Path| {
+        vec![
+            "run".to_string(),
+            case.display().to_string(),
+            "--out".into(),
+            out.display().to_string(),
+            "--continue".into(),
+        ]
+    };
+    let continued = sheetflow(dir.path(), &args(&case).iter().map(String::as_str).collect::<Vec<_>>());
+    succeeded(&continued);
+    assert!(summary(&out)["resumed_from_exchange"].as_u64().unwrap() > 0);
+    assert!(std::fs::read(out.join("series.csv")).unwrap() == series);
+    let other = write_case(dir.path(), "other.toml", &quick_case(&[("bed.seed", 7.into())]));
+    let err = refused(&sheetflow(
+        dir.path(),
+        &args(&other).iter().map(String::as_str).collect::<Vec<_>>(),
+    ));
+    assert!(err.contains("holds a checkpoint of another case"), "{err}");
+}
+
+/// `validate fluid --sweep` through Slurm (a task a setting, each `--setting CELLSxSTEPS`)
+/// gives the errors the sweep here gives, to the digit (each setting is the same
+/// deterministic pair of runs; only the wall times differ), and the same command again
+/// keeps every setting and submits nothing.
+#[test]
+fn fluid_sweep_through_slurm_gives_the_local_errors_and_keeps_finished_settings() {
+    if !openfoam_installed() || !slurm_running() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let text = column_case(&[("flow.periods", 1.into()), ("flow.steps_per_period", 200.into())]);
+    let case = write_case(dir.path(), "column.toml", &text);
+    let sweep = |out: &str, extra: &[&str]| {
+        let mut args = vec!["validate", "fluid", case.to_str().unwrap(), "--sweep", "--out", out];
+        args.extend_from_slice(extra);
+        sheetflow(dir.path(), &args)
+    };
+    // The sweep's verdict may be a pass or a fail; what is compared is its table.
+    let errors = |out: &str| {
+        let text = std::fs::read_to_string(dir.path().join(out).join("sweep.csv")).unwrap();
+        let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let keep: Vec<usize> = header
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| !h.contains("seconds") && **h != "pareto")
+            .map(|(i, _)| i)
+            .collect();
+        let rows: Vec<Vec<String>> = lines
+            .map(|l| {
+                let cells: Vec<&str> = l.split(',').collect();
+                keep.iter().map(|&i| cells[i].to_string()).collect()
+            })
+            .collect();
+        assert!(rows.len() >= 6, "{text}");
+        rows
+    };
+    let local = sweep("local", &[]);
+    assert!(local.status.code().is_some_and(|c| c <= 1), "{}", stderr(&local));
+    let slurm = sweep("slurm", &["--executor", "slurm"]);
+    assert_eq!(slurm.status.code(), local.status.code(), "{}", stderr(&slurm));
+    assert_eq!(errors("local"), errors("slurm"));
+    let submitted = dir.path().join("slurm/slurm/submitted");
+    assert_eq!(out_lines(&submitted), 1);
+    sweep("slurm", &["--executor", "slurm"]);
+    assert_eq!(
+        out_lines(&submitted),
+        1,
+        "finished settings are kept, nothing is submitted again"
+    );
+    assert_eq!(errors("local"), errors("slurm"));
 }

@@ -6,6 +6,7 @@
 use crate::openfoam::case::{cell_zones, implicit_sink, ColumnCase, ColumnResult, Extras, InitialState};
 use crate::openfoam::{FoamError, Installation};
 use column::{Closure, Column, Forcing};
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -38,7 +39,7 @@ impl Setup {
 }
 
 /// The velocity and k of both models at one phase of the last period.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct PhaseProfiles {
     /// The phase ωt of the free stream, degrees (0 at its zero up-crossing).
     pub phase_degrees: f64,
@@ -69,7 +70,7 @@ fn max_difference(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// The bed shear over a period: its peak and phase.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ShearStats {
     /// max |τ_b|/ρ, m²/s².
     pub peak: f64,
@@ -99,7 +100,7 @@ pub fn shear_stats(times: &[f64], shear: &[f64], u_max: f64, period: f64) -> She
 }
 
 /// The bed shear of both models over the last period.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ShearSeries {
     /// Times, s.
     pub times: Vec<f64>,
@@ -110,7 +111,7 @@ pub struct ShearSeries {
 }
 
 /// The outcome of a cross-check.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Comparison {
     /// U_max, m/s.
     pub u_max: f64,

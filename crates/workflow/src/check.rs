@@ -167,6 +167,7 @@ fn fluid_solver_suggestion(case: &Case, flow: &FlowSpec, progress: &Progress) ->
                 crate::fluid_check::Mode::Oscillatory,
                 &fluid_out,
                 Path::new("."),
+                None,
                 progress,
             )?)
         }

@@ -6,8 +6,8 @@
 //! The folder holds `case.toml` (the case as given), `members/NN.toml` (member NN's case),
 //! `members/NN/` (its run folder, as `sheetflow run` writes it), `members/NN.log` (its
 //! output) and `ensemble.json` (each member's seeds, state and wall time). Each member is
-//! `sheetflow run members/NN.toml --out members/NN` of this same program, in the ensemble's
-//! folder, at `threads` threads, whoever runs it ([`Executor`]): processes on this machine,
+//! `sheetflow run members/NN.toml --out members/NN --continue` of this same program, in the
+//! ensemble's folder, at `threads` threads, whoever runs it ([`Executor`]): processes on this machine,
 //! `jobs` at once, or the tasks of a Slurm job array ([`crate::slurm`]). So the folder holds
 //! the same results, byte for byte but the timings, whichever executor ran it, and can be
 //! moved whole. A member that stops (an overlap the engine refuses, say) is reported with
@@ -555,8 +555,9 @@ fn run_local(
     Ok(())
 }
 
-/// Starts one member in the ensemble's folder: `sheetflow run` on its case, or `--resume`
-/// where it has a checkpoint (the command the Slurm task script gives too).
+/// Starts one member in the ensemble's folder with the arguments a Slurm task gets
+/// ([`slurm::run_task`]): `sheetflow run` on its case, continued from its checkpoint where
+/// it has one.
 fn start(program: &Path, dir: &Path, member: &Member, threads: usize) -> Result<Child> {
     let log_path = dir.join(member.log());
     let log = std::fs::OpenOptions::new()
@@ -564,22 +565,16 @@ fn start(program: &Path, dir: &Path, member: &Member, threads: usize) -> Result<
         .append(true)
         .open(&log_path)
         .with_context(|| format!("cannot write {}", log_path.display()))?;
-    let mut command = Command::new(program);
-    command.current_dir(dir).arg("run");
-    if dir.join(&member.folder).join("checkpoint.json").exists() {
-        command.arg("--resume").arg(&member.folder);
-    } else {
-        command
-            .arg(format!("{}.toml", member.folder))
-            .arg("--out")
-            .arg(&member.folder);
-    }
-    command
-        .args(["--threads", &threads.to_string()])
+    Command::new(program)
+        .current_dir(dir)
+        .args(slurm::run_task(
+            &format!("{}.toml", member.folder),
+            &member.folder,
+            threads,
+        ))
         .stdin(Stdio::null())
         .stdout(log.try_clone()?)
-        .stderr(log);
-    command
+        .stderr(log)
         .spawn()
         .with_context(|| format!("cannot start member {:02} ({})", member.number, program.display()))
 }
@@ -625,14 +620,14 @@ fn run_slurm(
     }
     if !submit.is_empty() {
         // Task k is member k: the list holds every member, the array the ones to run.
-        let runs: Vec<(String, String)> = record
+        let tasks: Vec<Vec<String>> = record
             .members
             .iter()
-            .map(|m| (format!("{}.toml", m.folder), m.folder.clone()))
+            .map(|m| slurm::run_task(&format!("{}.toml", m.folder), &m.folder, threads))
             .collect();
         let array = slurm::Array {
             folder: &folder,
-            runs: &runs,
+            tasks: &tasks,
             logs: MEMBERS,
             program: &program,
             name: &format!("sheetflow-{}", record.case),

@@ -9,12 +9,16 @@
 //!   with Stokes' second problem;
 //! - `--steady`: the half channel at a bulk velocity, built-in against boundaryFoam;
 //! - `--sweep`: both models over grids and time steps, error against the finest OpenFOAM run
-//!   against wall time (the speed–accuracy chart).
+//!   against wall time (the speed–accuracy chart); each setting's comparison is kept as
+//!   `openfoam-CELLS-STEPS/comparison.json`, and with Slurm's options each setting is a task
+//!   of one job array (`validate fluid --sweep --setting CELLSxSTEPS`), gathered from those
+//!   files.
 
 use crate::case::{Case, ClosureName, CrosscheckSpec, FlowSpec, WallName};
 use crate::charts::{self, Panel, Series, Style};
 use crate::checkpoint::write_atomically;
 use crate::progress::Progress;
+use crate::slurm;
 use crate::table::Csv;
 use anyhow::{Context, Result};
 use column::analytic::stokes_second_problem;
@@ -189,6 +193,7 @@ pub fn run(
     mode: Mode,
     out: &Path,
     case_dir: &Path,
+    slurm: Option<&slurm::Options>,
     progress: &Progress,
 ) -> Result<Report> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
@@ -200,6 +205,7 @@ pub fn run(
         out,
         foam: &foam,
         timeout,
+        slurm,
         progress,
     };
     let report = match mode {
@@ -313,6 +319,8 @@ struct Job<'a> {
     out: &'a Path,
     foam: &'a Installation,
     timeout: Duration,
+    /// Where given, the sweep's settings are tasks of one Slurm job array.
+    slurm: Option<&'a slurm::Options>,
     progress: &'a Progress,
 }
 
@@ -899,52 +907,33 @@ fn grid_with_first(height: f64, first: f64, cells: usize) -> Grid {
 }
 
 fn sweep(job: &Job) -> Result<Report> {
-    let Job {
-        case,
-        flow,
-        out,
-        foam,
-        timeout,
-        progress,
-    } = *job;
+    let Job { case, flow, out, .. } = *job;
     let base = crate::flow::build_column(case, flow);
     let (n0, first) = (base.grid().len(), base.grid().first_width());
     let (settings, reference_setting) = sweep_settings(n0, flow.steps_per_period, case.crosscheck.phases);
-    let phases = case.crosscheck.phases;
-    let mut runs = Vec::new();
-    progress.note(&format!(
+    job.progress.note(&format!(
         "sweep: {} settings, each run by OpenFOAM and the built-in column",
         settings.len()
     ));
-    for (i, &(cells, steps)) in settings.iter().enumerate() {
-        let grid = grid_with_first(flow.height, first, cells);
-        let mut column = Column::new(
-            grid,
-            base.viscosity(),
-            base.closure(),
-            Drive::Pressure(*base.forcing().expect("oscillatory")),
-        );
-        if matches!(base.closure(), Closure::Laminar) {
-            let exact = stokes_second_problem(flow.u_max, flow.period, base.viscosity());
-            column.set_state(0.0, |y| exact(y, 0.0));
-        }
-        let setup = Setup {
-            column,
-            periods: flow.periods,
-            steps_per_period: steps,
-            phases,
-            sinks: Vec::new(),
-        };
-        let c = crosscheck::run(&setup, foam, &out.join(format!("openfoam-{cells}-{steps}")), timeout)?;
-        progress.note(&format!(
-            "  {} of {}: {cells} cells, {steps} steps per period: pimpleFoam {:.2} s, built-in {:.4} s",
-            i + 1,
-            settings.len(),
-            c.foam_seconds,
-            c.builtin_seconds
-        ));
-        runs.push(((cells, steps), c));
-    }
+    let comparisons = match job.slurm {
+        None => settings
+            .iter()
+            .enumerate()
+            .map(|(i, &(cells, steps))| {
+                let c = sweep_setting(job, cells, steps)?;
+                job.progress.note(&format!(
+                    "  {} of {}: {cells} cells, {steps} steps per period: pimpleFoam {:.2} s, built-in {:.4} s",
+                    i + 1,
+                    settings.len(),
+                    c.foam_seconds,
+                    c.builtin_seconds
+                ));
+                Ok(c)
+            })
+            .collect::<Result<Vec<_>>>()?,
+        Some(options) => sweep_in_slurm(job, &settings, options)?,
+    };
+    let runs: Vec<((usize, usize), Comparison)> = settings.iter().copied().zip(comparisons).collect();
     let rows = sweep_rows(&runs, reference_setting, flow.u_max);
     let cost_error: Vec<(f64, f64)> = rows.iter().map(|r| (r.seconds, r.velocity_error)).collect();
     let on_front = crate::pareto::front(&cost_error);
@@ -965,6 +954,143 @@ fn sweep(job: &Job) -> Result<Report> {
         charts: vec!["sweep.png".into(), "sweep.csv".into()],
         sweep: rows,
     })
+}
+
+/// The folder of the sweep's setting of `cells` cells and `steps` steps per period.
+fn setting_dir(out: &Path, cells: usize, steps: usize) -> PathBuf {
+    out.join(format!("openfoam-{cells}-{steps}"))
+}
+
+/// One setting of the sweep: the case's column on `cells` cells (its first cell kept) at
+/// `steps` steps per period, run by OpenFOAM and the built-in column; the comparison is
+/// also written to the setting's folder as comparison.json.
+fn sweep_setting(job: &Job, cells: usize, steps: usize) -> Result<Comparison> {
+    let Job {
+        case,
+        flow,
+        out,
+        foam,
+        timeout,
+        ..
+    } = *job;
+    let base = crate::flow::build_column(case, flow);
+    let grid = grid_with_first(flow.height, base.grid().first_width(), cells);
+    let mut column = Column::new(
+        grid,
+        base.viscosity(),
+        base.closure(),
+        Drive::Pressure(*base.forcing().expect("oscillatory")),
+    );
+    if matches!(base.closure(), Closure::Laminar) {
+        let exact = stokes_second_problem(flow.u_max, flow.period, base.viscosity());
+        column.set_state(0.0, |y| exact(y, 0.0));
+    }
+    let setup = Setup {
+        column,
+        periods: flow.periods,
+        steps_per_period: steps,
+        phases: case.crosscheck.phases,
+        sinks: Vec::new(),
+    };
+    let dir = setting_dir(out, cells, steps);
+    let c = crosscheck::run(&setup, foam, &dir, timeout)?;
+    write_atomically(&dir.join("comparison.json"), &serde_json::to_vec(&c)?)?;
+    Ok(c)
+}
+
+/// `validate fluid --sweep --setting CELLSxSTEPS`: one setting of the sweep of `case` into
+/// `out` ([`sweep_setting`]), the task a Slurm array of the sweep runs.
+pub fn run_sweep_setting(
+    case: &Case,
+    flow: &FlowSpec,
+    cells: usize,
+    steps: usize,
+    out: &Path,
+    progress: &Progress,
+) -> Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let foam = Installation::locate()?;
+    let job = Job {
+        case,
+        flow,
+        out,
+        foam: &foam,
+        timeout: Duration::from_secs_f64(case.crosscheck.timeout),
+        slurm: None,
+        progress,
+    };
+    let c = sweep_setting(&job, cells, steps)?;
+    progress.note(&format!(
+        "{cells} cells, {steps} steps per period: pimpleFoam {:.2} s, built-in {:.4} s",
+        c.foam_seconds, c.builtin_seconds
+    ));
+    Ok(())
+}
+
+/// The sweep's settings as one Slurm job array in the report's folder: the case as run in
+/// `sweep-case.toml`, task k the k-th setting (`validate fluid sweep-case.toml --sweep
+/// --setting CELLSxSTEPS --out .`), logs in `slurm/logs`; gathered from each setting's
+/// comparison.json. A setting whose comparison is there from a run of the same case is
+/// kept, so the same command after a failure resubmits only what did not finish.
+fn sweep_in_slurm(job: &Job, settings: &[(usize, usize)], options: &slurm::Options) -> Result<Vec<Comparison>> {
+    slurm::check_available()?;
+    let program = slurm::reachable_program(&std::env::current_exe()?)?;
+    let folder = job.out.canonicalize()?;
+    let text = toml::to_string(job.case).context("cannot write the sweep's case file")?;
+    let case_file = folder.join("sweep-case.toml");
+    let same_case = std::fs::read_to_string(&case_file).is_ok_and(|old| old == text);
+    write_atomically(&case_file, text.as_bytes())?;
+    let tasks: Vec<Vec<String>> = settings
+        .iter()
+        .map(|(cells, steps)| {
+            [
+                "validate",
+                "fluid",
+                "sweep-case.toml",
+                "--sweep",
+                "--setting",
+                &format!("{cells}x{steps}"),
+                "--out",
+                ".",
+            ]
+            .map(String::from)
+            .to_vec()
+        })
+        .collect();
+    let result = |&(cells, steps): &(usize, usize)| setting_dir(&folder, cells, steps).join("comparison.json");
+    let waiting: Vec<usize> = (1..=settings.len())
+        .filter(|&k| !(same_case && result(&settings[k - 1]).exists()))
+        .collect();
+    for &k in &waiting {
+        let _ = std::fs::remove_file(result(&settings[k - 1]));
+    }
+    let array = slurm::Array {
+        folder: &folder,
+        tasks: &tasks,
+        logs: "slurm/logs",
+        program: &program,
+        name: &format!("sheetflow-fluid-sweep-{}", job.case.name()),
+    };
+    let options = slurm::Options {
+        cpus_per_task: 1,
+        ..options.clone()
+    };
+    slurm::run_to_end(
+        &array,
+        &options,
+        &waiting,
+        |k| format!("{} cells, {} steps per period", settings[k - 1].0, settings[k - 1].1),
+        |k| result(&settings[k - 1]).exists(),
+        job.progress,
+    )?;
+    settings
+        .iter()
+        .map(|setting| {
+            let path = result(setting);
+            let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+            serde_json::from_slice(&bytes).with_context(|| format!("{} is not a comparison", path.display()))
+        })
+        .collect()
 }
 
 /// The sweep's settings (cells, steps per period) around the case's `n0` cells and `s0`

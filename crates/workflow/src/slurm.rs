@@ -1,13 +1,16 @@
-//! Runs a folder's member runs as one Slurm job array: the program writes the task script,
-//! submits it with `sbatch`, follows the tasks with `squeue` (and `sacct` for those Slurm
-//! has stopped listing) and leaves queueing, placement and retries to Slurm. Nothing here
-//! schedules: each task is a `sheetflow run` of one member's case file, the same command
-//! the local executor starts, so a folder holds the same results whichever ran it.
+//! Runs a folder's independent runs as one Slurm job array: the program writes the task
+//! list and script, submits them with `sbatch`, follows the tasks with `squeue` (and `sacct`
+//! for those Slurm has stopped listing) and leaves queueing, placement and retries to Slurm.
+//! Nothing here schedules: each task is a command of this same program (a `sheetflow run`
+//! of one member's case file, say), the one the local executor would start, so a folder
+//! holds the same results whichever ran it.
 //!
 //! [`follow`] is the one loop that waits on a job. The commands' output is read by the pure functions below ([`parse_submitted`],
 //! [`parse_queue`], [`parse_elapsed`], [`parse_accounting`]), each unit-tested on text as Slurm 22.05 prints it.
 
 use crate::checkpoint::write_atomically;
+use crate::ensemble::{judge, Ending};
+use crate::progress::Progress;
 use anyhow::{bail, Context, Result};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -26,22 +29,40 @@ pub struct Options {
     pub cpus_per_task: usize,
 }
 
-/// One job array of `sheetflow run`s: task k (from 1) runs the k-th of `runs` (its case file
-/// into its run folder, or resumes that folder from its checkpoint where it has one), its
-/// output appended to `LOGS/kk.log`, where LOGS is `logs` inside `folder`. The runs are
-/// listed in `slurm/tasks` of the folder, a line each, for the script to read.
+/// One job array of this program's commands: task k (from 1) runs `program` with the
+/// arguments `tasks[k - 1]` in `folder`, its output appended to `LOGS/kk.log`, where LOGS
+/// is `logs` inside `folder`. The arguments are listed in `slurm/tasks` of the folder, a
+/// line a task, for the script to read.
 #[derive(Clone, Debug)]
 pub struct Array<'a> {
-    /// The folder that holds the runs, absolute: the tasks work in it.
+    /// The folder the tasks work in, absolute.
     pub folder: &'a Path,
-    /// Each task's case file and run folder, relative to `folder`, task 1 first.
-    pub runs: &'a [(String, String)],
+    /// Each task's arguments, task 1 first (paths relative to `folder`, or absolute).
+    pub tasks: &'a [Vec<String>],
     /// The subfolder of `folder` that holds the tasks' logs.
     pub logs: &'a str,
     /// The program the tasks run, absolute: the one that submits.
     pub program: &'a Path,
     /// The job's name in the queue.
     pub name: &'a str,
+}
+
+/// The arguments of a task that runs the case file `case` into the run folder `out` at
+/// `threads` threads, continuing it from its checkpoint where it has one of that case
+/// (`sheetflow run --continue`), so that a task Slurm requeues or a resubmitted one goes
+/// on where it stopped.
+pub fn run_task(case: &str, out: &str, threads: usize) -> Vec<String> {
+    [
+        "run",
+        case,
+        "--out",
+        out,
+        "--continue",
+        "--threads",
+        &threads.to_string(),
+    ]
+    .map(String::from)
+    .to_vec()
 }
 
 impl Array<'_> {
@@ -116,30 +137,30 @@ pub fn shell_quoted(text: &str) -> String {
     format!("'{}'", text.replace('\'', r"'\''"))
 }
 
-/// The task list of `array`, `slurm/tasks`: a line per task, its case file and run folder
-/// separated by a tab. A path with a tab or a line break is refused.
+/// The task list of `array`, `slurm/tasks`: a line per task, its arguments separated by
+/// tabs. An argument with a tab or a line break is refused.
 pub fn task_list(array: &Array) -> Result<String> {
     let mut text = String::new();
-    for (case, out) in array.runs {
-        if [case, out].iter().any(|p| p.contains(['\t', '\n', '\r'])) {
-            bail!("the run {out} has a tab or a line break in its path, which Slurm's task list cannot hold");
+    for args in array.tasks {
+        if let Some(bad) = args.iter().find(|a| a.contains(['\t', '\n', '\r'])) {
+            bail!("the argument {bad:?} has a tab or a line break, which Slurm's task list cannot hold");
         }
-        text.push_str(&format!("{case}\t{out}\n"));
+        text.push_str(&args.join("\t"));
+        text.push('\n');
     }
     Ok(text)
 }
 
-/// The task script for tasks of `threads` threads: it enters the folder, checks that the
-/// program is there, and runs (or resumes) the run of its array index in `slurm/tasks`.
-pub fn task_script(array: &Array, threads: usize) -> String {
+/// The task script: it enters the folder, checks that the program is there, and runs it
+/// with the arguments of its array index's line in `slurm/tasks`.
+pub fn task_script(array: &Array) -> String {
     let folder = shell_quoted(&array.folder.to_string_lossy());
     let program = shell_quoted(&array.program.to_string_lossy());
     format!(
         "#!/bin/sh\n\
-         # Written by sheetflow: task k of the job array runs line k of slurm/tasks (a case file and\n\
-         # its run folder, a tab between), or resumes that folder from its checkpoint, with the\n\
-         # program that submitted the array. Its options (--array, --output, --cpus-per-task, ...)\n\
-         # are on sbatch's command line, in slurm/submitted.\n\
+         # Written by sheetflow: task k of the job array runs the program that submitted the array\n\
+         # with the arguments of line k of slurm/tasks (a tab between two). Its options (--array,\n\
+         # --output, --cpus-per-task, ...) are on sbatch's command line, in slurm/submitted.\n\
          program={program}\n\
          folder={folder}\n\
          cd \"$folder\" || {{ echo \"error: the task cannot enter $folder on node $(hostname): run in a folder \
@@ -150,17 +171,14 @@ pub fn task_script(array: &Array, threads: usize) -> String {
          \x20   exit 2\n\
          fi\n\
          line=$(sed -n \"${{SLURM_ARRAY_TASK_ID}}p\" slurm/tasks)\n\
-         tab=$(printf '\\t')\n\
-         case_file=${{line%%\"$tab\"*}}\n\
-         out=${{line#*\"$tab\"}}\n\
-         if [ -z \"$line\" ] || [ \"$out\" = \"$line\" ]; then\n\
+         if [ -z \"$line\" ]; then\n\
          \x20   echo \"error: task $SLURM_ARRAY_TASK_ID has no line in $folder/slurm/tasks: submit the array again\"\n\
          \x20   exit 2\n\
          fi\n\
-         if [ -e \"$out/checkpoint.json\" ]; then\n\
-         \x20   exec \"$program\" run --resume \"$out\" --threads {threads}\n\
-         fi\n\
-         exec \"$program\" run \"$case_file\" --out \"$out\" --threads {threads}\n"
+         set -f\n\
+         IFS=$(printf '\\t')\n\
+         set -- $line\n\
+         exec \"$program\" \"$@\"\n"
     )
 }
 
@@ -288,7 +306,7 @@ pub fn submit(array: &Array, options: &Options, indices: &[usize]) -> Result<Str
     std::fs::create_dir_all(array.folder.join(array.logs))?;
     write_atomically(&dir.join("tasks"), task_list(array)?.as_bytes())?;
     let script = dir.join("task.sh");
-    write_atomically(&script, task_script(array, options.cpus_per_task.max(1)).as_bytes())?;
+    write_atomically(&script, task_script(array).as_bytes())?;
     let args = sbatch_arguments(array, options, indices, &script);
     let output = Command::new("sbatch")
         .args(&args)
@@ -349,6 +367,52 @@ pub fn follow(
     Ok(())
 }
 
+/// Submits the tasks `waiting` of `array` (none: nothing to do) and follows them to their
+/// end, noting each on `progress` by its name (`name(k)`); a task that ended without its
+/// results (`finished(k)` false) is named with Slurm's reason or its log's error, and its
+/// log, in the error returned once all have ended. The sweeps' executor: the same command
+/// again keeps what finished and submits the rest.
+pub fn run_to_end(
+    array: &Array,
+    options: &Options,
+    waiting: &[usize],
+    name: impl Fn(usize) -> String,
+    finished: impl Fn(usize) -> bool,
+    progress: &Progress,
+) -> Result<()> {
+    if waiting.is_empty() {
+        return Ok(());
+    }
+    let job = submit(array, options, waiting)?;
+    progress.note(&format!(
+        "  submitted {} of {} task(s) as Slurm job array {job} (the others finished before); following it",
+        waiting.len(),
+        array.tasks.len()
+    ));
+    let mut failed = Vec::new();
+    follow(
+        waiting.iter().map(|&k| (job.clone(), k)).collect(),
+        |_| Ok(()),
+        |(_, k), last| {
+            let log = array.folder.join(array.log(*k));
+            let text = std::fs::read_to_string(&log).unwrap_or_default();
+            match judge(&Ending::Slurm(last), finished(*k), &text) {
+                (_, None) => progress.note(&format!("  {} done", name(*k))),
+                (_, Some(error)) => failed.push(format!("{} failed: {error} (log: {})", name(*k), log.display())),
+            }
+            Ok(())
+        },
+    )?;
+    if !failed.is_empty() {
+        bail!(
+            "{} of the Slurm tasks failed: {}; the same command again keeps what finished and resubmits the others",
+            failed.len(),
+            failed.join("; ")
+        );
+    }
+    Ok(())
+}
+
 /// The states of job `job`'s tasks that Slurm still knows: `squeue` first; for a task it
 /// no longer lists, `sacct` where the cluster keeps accounts. A task neither knows is left
 /// out (it ended long ago).
@@ -383,10 +447,10 @@ mod tests {
 
     use super::*;
 
-    fn array<'a>(folder: &'a Path, program: &'a Path, runs: &'a [(String, String)]) -> Array<'a> {
+    fn array<'a>(folder: &'a Path, program: &'a Path, tasks: &'a [Vec<String>]) -> Array<'a> {
         Array {
             folder,
-            runs,
+            tasks,
             logs: "members",
             program,
             name: "sheetflow-quick",
@@ -394,41 +458,37 @@ mod tests {
     }
 
     #[test]
-    fn the_script_runs_or_resumes_the_run_of_its_line_with_the_submitting_program() {
+    fn the_script_runs_the_submitting_program_in_the_folder() {
         let folder = Path::new("/scratch/it's here");
         let program = Path::new("/opt/sheetflow/bin/sheetflow");
-        let script = task_script(&array(folder, program, &[]), 4);
+        let script = task_script(&array(folder, program, &[]));
         assert!(script.starts_with("#!/bin/sh\n"));
         assert!(script.contains("program='/opt/sheetflow/bin/sheetflow'\n"), "{script}");
         assert!(script.contains(r"folder='/scratch/it'\''s here'"), "{script}");
-        assert!(script.contains("exec \"$program\" run --resume \"$out\" --threads 4\n"));
-        assert!(script.ends_with("exec \"$program\" run \"$case_file\" --out \"$out\" --threads 4\n"));
+        assert!(script.ends_with("exec \"$program\" \"$@\"\n"));
         assert!(script.contains("error: the program $program that submitted this array is not reachable"));
     }
 
-    /// The script itself, run by sh with a stand-in program that prints its arguments: task
-    /// 2 runs its line's case into its folder, and resumes once the folder has a checkpoint.
+    /// The script itself, run by sh with a stand-in program that prints each argument on a
+    /// line: task 2 gets its line's arguments whole, spaces, quotes and a star included.
     #[test]
-    fn the_script_reads_its_line_of_the_task_list_in_sh() {
+    fn the_script_hands_its_line_of_the_task_list_to_the_program_in_sh() {
         let dir = tempfile::tempdir().unwrap();
         let program = dir.path().join("sheetflow");
-        std::fs::write(&program, "#!/bin/sh\necho \"$@\"\n").unwrap();
+        std::fs::write(&program, "#!/bin/sh\nprintf '%s\\n' \"$@\"\n").unwrap();
         use std::os::unix::fs::PermissionsExt;
         std::fs::set_permissions(&program, std::fs::Permissions::from_mode(0o755)).unwrap();
-        let runs = [
-            ("members/01.toml".to_string(), "members/01".to_string()),
-            (
-                "dt/0.3 of stable/02.toml".to_string(),
-                "dt/0.3 of stable/02".to_string(),
-            ),
+        let tasks = [
+            run_task("members/01.toml", "members/01", 1),
+            run_task("dt/0.3 of 'stable' */02.toml", "dt/0.3 of 'stable' */02", 2),
         ];
-        let a = array(dir.path(), &program, &runs);
+        let a = array(dir.path(), &program, &tasks);
         std::fs::create_dir_all(dir.path().join("slurm")).unwrap();
         std::fs::write(dir.path().join("slurm/tasks"), task_list(&a).unwrap()).unwrap();
         let run = |task: &str| {
             let out = Command::new("sh")
                 .arg("-c")
-                .arg(task_script(&a, 1))
+                .arg(task_script(&a))
                 .env("SLURM_ARRAY_TASK_ID", task)
                 .output()
                 .unwrap();
@@ -436,13 +496,10 @@ mod tests {
         };
         assert_eq!(
             run("2"),
-            "run dt/0.3 of stable/02.toml --out dt/0.3 of stable/02 --threads 1\n"
+            "run\ndt/0.3 of 'stable' */02.toml\n--out\ndt/0.3 of 'stable' */02\n--continue\n--threads\n2\n"
         );
-        std::fs::create_dir_all(dir.path().join("dt/0.3 of stable/02")).unwrap();
-        std::fs::write(dir.path().join("dt/0.3 of stable/02/checkpoint.json"), "{}").unwrap();
-        assert_eq!(run("2"), "run --resume dt/0.3 of stable/02 --threads 1\n");
         assert!(run("3").contains("error: task 3 has no line"));
-        let bad = [("a\tb.toml".to_string(), "a".to_string())];
+        let bad = [vec!["a\tb.toml".to_string()]];
         assert!(task_list(&array(dir.path(), &program, &bad)).is_err());
     }
 

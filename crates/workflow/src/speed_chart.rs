@@ -345,65 +345,30 @@ impl<'a> Runner<'a> {
                     waiting.push(runs.len() + 1);
                 }
                 cases.push(c);
-                runs.push((format!("{run}.toml"), run));
+                runs.push(slurm::run_task(&format!("{run}.toml"), &run, options.cpus_per_task));
             }
         }
         let array = slurm::Array {
             folder: &folder,
-            runs: &runs,
+            tasks: &runs,
             logs: "slurm/logs",
             program: &program,
             name: &format!("sheetflow-sweep-{}", self.case.name()),
         };
-        if !waiting.is_empty() {
-            let job = slurm::submit(&array, options, &waiting)?;
-            self.progress.note(&format!(
-                "  submitted {} run(s) as Slurm job array {job} ({} kept from before); following it",
-                waiting.len(),
-                runs.len() - waiting.len()
-            ));
-            let mut failed = Vec::new();
-            slurm::follow(
-                waiting.iter().map(|&k| (job.clone(), k)).collect(),
-                |live| {
-                    let running = live
-                        .iter()
-                        .filter(|(_, t)| t.state == slurm::TaskState::Running)
-                        .count();
-                    self.progress
-                        .note(&format!("  {} queued, {running} running", live.len() - running));
-                    Ok(())
-                },
-                |(_, k), last| {
-                    let (case_file, run) = &runs[k - 1];
-                    let finished = folder.join(run).join("summary.json").exists();
-                    let log = std::fs::read_to_string(folder.join(array.log(*k))).unwrap_or_default();
-                    let ending = ensemble::Ending::Slurm(last);
-                    match ensemble::judge(&ending, finished, &log) {
-                        (_, None) => self.progress.note(&format!("  {run} done")),
-                        (_, Some(error)) => failed.push(format!(
-                            "{case_file} failed: {error} (log: {})",
-                            folder.join(array.log(*k)).display()
-                        )),
-                    }
-                    Ok(())
-                },
-            )?;
-            if !failed.is_empty() {
-                bail!(
-                    "{} of the sweep's Slurm tasks failed: {}; the same command again keeps the finished runs and \
-                     resubmits the others",
-                    failed.len(),
-                    failed.join("; ")
-                );
-            }
-        }
+        slurm::run_to_end(
+            &array,
+            options,
+            &waiting,
+            |k| runs[k - 1][1].clone(),
+            |k| folder.join(&runs[k - 1][3]).join("summary.json").exists(),
+            self.progress,
+        )?;
         let mut members = Vec::new();
         for (i, _) in settings.iter().enumerate() {
             let mut outcomes = Vec::new();
             for m in 0..self.beds.len() {
                 let k = i * self.beds.len() + m;
-                let dir = folder.join(&runs[k].1);
+                let dir = folder.join(&runs[k][3]);
                 let summary: CoupledSummary = serde_json::from_slice(&std::fs::read(dir.join("summary.json"))?)
                     .with_context(|| format!("cannot read {}", dir.join("summary.json").display()))?;
                 outcomes.push(outcome(&cases[k], &dir, summary)?);
@@ -588,7 +553,7 @@ pub fn run(case: &Case, which: &[SweepName], out: &Path, plan: &Plan, progress: 
             SweepName::Contact => contact_law(case, &dir, plan, progress)?,
             SweepName::Sleep => sleep(case, &dir, plan, progress)?,
             SweepName::Precision => precision(case, &dir, plan, progress)?,
-            SweepName::Fluid => fluid_grid(case, &dir, progress)?,
+            SweepName::Fluid => fluid_grid(case, &dir, plan, progress)?,
         };
         sweeps.push(finish(sweep, out, name.file())?);
     }
@@ -945,9 +910,10 @@ fn at_allowed_step(mut c: Case, interval: f64, fraction: f64) -> Result<Case> {
 }
 
 /// The fluid sweep of `validate fluid --sweep`, as a speed-accuracy sweep.
-fn fluid_grid(case: &Case, out: &Path, progress: &Progress) -> Result<Sweep> {
+fn fluid_grid(case: &Case, out: &Path, plan: &Plan, progress: &Progress) -> Result<Sweep> {
     let flow = case.flow.as_ref().context("the fluid sweep needs a [flow]")?;
-    let report = crate::fluid_check::run(case, flow, crate::fluid_check::Mode::Sweep, out, out, progress)?;
+    let mode = crate::fluid_check::Mode::Sweep;
+    let report = crate::fluid_check::run(case, flow, mode, out, out, plan.slurm.as_ref(), progress)?;
     let rows = report
         .sweep
         .iter()

@@ -21,6 +21,12 @@ pub struct Args {
     /// Output folder (default: output/<case name>).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Where the output folder holds a checkpoint of a coupled run of this same case (its
+    /// case.toml is this case, the name aside), continue from it as --resume does; start
+    /// otherwise.
+    /// A command that can be repeated until it has finished, as a Slurm task can.
+    #[arg(long = "continue", conflicts_with = "resume", requires = "out")]
+    continue_: bool,
     /// Threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -41,8 +47,9 @@ pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
         .clone()
         .or(args.out)
         .unwrap_or_else(|| run::default_out(&case));
+    let resume = args.resume.is_some() || (args.continue_ && stopped_run_of(&out, &case)?);
     match (&case.flow, case.classes.is_empty()) {
-        (Some(flow), false) => coupled(&case, &text, flow, &out, args.resume.is_some(), args.threads, progress),
+        (Some(flow), false) => coupled(&case, &text, flow, &out, resume, args.threads, progress),
         _ if args.resume.is_some() => anyhow::bail!(
             "--resume continues a coupled run (a case with [[classes]] and [flow]); {} is not one",
             path.display()
@@ -50,6 +57,28 @@ pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
         (Some(flow), true) => column(&case, flow, &out, progress),
         (None, _) => bed(&case, &out, args.threads, progress),
     }
+}
+
+/// Whether the folder `out` holds a coupled run of `case` stopped at a checkpoint
+/// (`--continue`): its case.toml is this case, the name aside; a checkpoint of another case
+/// there is refused, naming the fix.
+fn stopped_run_of(out: &Path, case: &Case) -> Result<bool> {
+    if !out.join("checkpoint.json").exists() {
+        return Ok(false);
+    }
+    let stored = std::fs::read_to_string(out.join("case.toml"))
+        .ok()
+        .and_then(|text| Case::parse(&text).ok())
+        .map(|mut c| {
+            c.name = case.name.clone();
+            c
+        });
+    anyhow::ensure!(
+        stored.as_ref() == Some(case),
+        "{} holds a checkpoint of another case (its case.toml differs): remove the folder, or choose another --out",
+        out.display()
+    );
+    Ok(true)
 }
 
 /// A coupled run and its summary: stage times, the classes' rise, the fluid's missing terms

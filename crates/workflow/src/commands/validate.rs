@@ -1,6 +1,7 @@
 //! `sheetflow validate`: the verification suites (the engine's, the coupling's) and the
 //! built-in column against OpenFOAM, each failing when a check does.
 
+use super::executor::ExecutorArgs;
 use anyhow::Result;
 use clap::Subcommand;
 use sheetflow::case::{Case, PrecisionName};
@@ -65,6 +66,13 @@ pub struct FluidArgs {
     /// Folder for the report (default: output/validate-fluid-<case>[-mode]).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// With --sweep: run only the setting CELLSxSTEPS into the report's folder (the task a
+    /// Slurm array of the sweep runs).
+    #[arg(long, requires = "sweep", hide = true)]
+    setting: Option<String>,
+    /// With --sweep: here (default), or each setting a task of one Slurm job array.
+    #[command(flatten)]
+    executor: ExecutorArgs,
 }
 
 /// Runs what `what` names.
@@ -122,8 +130,22 @@ fn fluid(args: FluidArgs, progress: &Progress) -> Result<ExitCode> {
         _ => Mode::Oscillatory,
     };
     let out = args.out.unwrap_or_else(|| fluid_check::default_out(&case, mode));
+    if let Some(setting) = &args.setting {
+        let parsed = setting
+            .split_once('x')
+            .and_then(|(c, s)| Some((c.parse().ok()?, s.parse().ok()?)));
+        let Some((cells, steps)) = parsed else {
+            anyhow::bail!("--setting {setting} is not CELLSxSTEPS (e.g. 40x400)");
+        };
+        fluid_check::run_sweep_setting(&case, flow, cells, steps, &out, progress)?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let slurm = args.executor.slurm(1)?;
+    if slurm.is_some() && mode != Mode::Sweep {
+        anyhow::bail!("--executor slurm runs the settings of --sweep; the other cross-checks are one run each");
+    }
     let case_dir = args.case.parent().map(PathBuf::from).unwrap_or_default();
-    let report = fluid_check::run(&case, flow, mode, &out, &case_dir, progress)?;
+    let report = fluid_check::run(&case, flow, mode, &out, &case_dir, slurm.as_ref(), progress)?;
     print!("{}", report.table());
     println!("report written to {}", out.join("report.md").display());
     Ok(passed(report.passed()))
