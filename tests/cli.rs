@@ -1479,12 +1479,46 @@ fn slurm_executor_gives_the_local_executors_folder_byte_for_byte() {
     assert!(script.contains(env!("CARGO_BIN_EXE_sheetflow")), "{script}");
 }
 
-/// A task cancelled mid-run (scancel, as a user or an administrator would) is reported
-/// with Slurm's reason and its log, the other member finishes, and `--resume` resubmits
-/// only the cancelled member, which continues from its checkpoint to the same series and
-/// final snapshot as the member run here without a break.
+/// The process that runs `sheetflow run` on `case_file` in the folder `folder` (read from
+/// /proc: its working folder and its arguments), so that a test kills its own task's run
+/// and no other test's.
+fn run_process(folder: &Path, case_file: &str) -> u32 {
+    let folder = folder.canonicalize().unwrap();
+    let started = std::time::Instant::now();
+    loop {
+        for entry in std::fs::read_dir("/proc").unwrap().flatten() {
+            let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else {
+                continue;
+            };
+            let cwd = std::fs::read_link(entry.path().join("cwd")).ok();
+            let args = std::fs::read(entry.path().join("cmdline")).unwrap_or_default();
+            let args: Vec<String> = args
+                .split(|&b| b == 0)
+                .map(|a| String::from_utf8_lossy(a).into_owned())
+                .collect();
+            if cwd.as_deref() == Some(folder.as_path())
+                && args.get(1).map(String::as_str) == Some("run")
+                && args.iter().any(|a| a == case_file)
+            {
+                return pid;
+            }
+        }
+        assert!(
+            started.elapsed().as_secs() < 60,
+            "no run of {case_file} in {}",
+            folder.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+/// Two tasks stopped mid-run: one cancelled (scancel, as a user or an administrator would),
+/// one whose run is killed by a signal (as a crash or the out-of-memory killer would). Each
+/// is reported with its reason and its log, the third member finishes, and `--resume`
+/// resubmits only the two, which continue from their checkpoints: member 1 ends with the
+/// same series and final snapshot as the member run here without a break.
 #[test]
-fn slurm_task_cancelled_mid_run_is_reported_and_resume_resubmits_only_it() {
+fn slurm_tasks_cancelled_or_killed_mid_run_are_reported_and_resume_resubmits_only_them() {
     if !slurm_running() {
         return;
     }
@@ -1492,7 +1526,7 @@ fn slurm_task_cancelled_mid_run_is_reported_and_resume_resubmits_only_it() {
     let text = quick_case(&[("coupling.periods", 0.4.into())]);
     let case = write_case(dir.path(), "quick.toml", &text);
     let out = dir.path().join("ens");
-    let follower = ensemble_command(dir.path(), &case, &out, &["--members", "2", "--executor", "slurm"])
+    let follower = ensemble_command(dir.path(), &case, &out, &["--members", "3", "--executor", "slurm"])
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -1501,6 +1535,12 @@ fn slurm_task_cancelled_mid_run_is_reported_and_resume_resubmits_only_it() {
     wait_for_checkpoint_past_start(&out.join("members/01"));
     let cancelled = Command::new("scancel").arg(format!("{job}_1")).status().unwrap();
     assert!(cancelled.success());
+    wait_for_checkpoint_past_start(&out.join("members/02"));
+    let killed = Command::new("kill")
+        .args(["-9", &run_process(&out, "members/02.toml").to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
     let o = follower.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let err = stderr(&o);
@@ -1508,30 +1548,33 @@ fn slurm_task_cancelled_mid_run_is_reported_and_resume_resubmits_only_it() {
         err.contains("member 01 failed: Slurm cancelled it") && err.contains("members/01.log"),
         "{err}"
     );
+    assert!(
+        err.contains("member 02 failed: it stopped without an error line") && err.contains("members/02.log"),
+        "{err}"
+    );
     assert!(!out.join("members/01/summary.json").exists());
     let record: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("ensemble.json")).unwrap()).unwrap();
-    assert_eq!(record["members"][0]["state"], "failed", "{record}");
-    assert_eq!(record["members"][1]["state"], "done", "{record}");
+    let states: Vec<&str> = (0..3)
+        .map(|m| record["members"][m]["state"].as_str().unwrap())
+        .collect();
+    assert_eq!(states, ["failed", "failed", "done"], "{record}");
 
     let resumed = succeeded(&sheetflow(
         dir.path(),
         &["ensemble", "--resume", out.to_str().unwrap(), "--executor", "slurm"],
     ));
-    assert!(resumed.contains("2 finished, 0 failed"), "{resumed}");
+    assert!(resumed.contains("3 finished, 0 failed"), "{resumed}");
     let record: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("ensemble.json")).unwrap()).unwrap();
     let jobs = record["slurm_jobs"].as_array().unwrap();
     assert_eq!(jobs.len(), 2, "{record}");
     assert_eq!(
         jobs[1]["members"],
-        serde_json::json!([1]),
-        "only the cancelled member is resubmitted"
+        serde_json::json!([1, 2]),
+        "only the stopped members are resubmitted"
     );
-    assert!(
-        summary(&out.join("members/01"))["resumed_from_exchange"]
-            .as_u64()
-            .unwrap()
-            > 0
-    );
+    for member in ["members/01", "members/02"] {
+        assert!(summary(&out.join(member))["resumed_from_exchange"].as_u64().unwrap() > 0);
+    }
     let whole = dir.path().join("whole");
     run_into(dir.path(), &out.join("members/01.toml"), &whole);
     for file in ["series.csv", "fluid.csv", "snapshots/00000800.bin"] {

@@ -124,6 +124,9 @@ impl TaskState {
             TaskState::Ended(s) if s == "PREEMPTED" => {
                 "Slurm preempted it for other work; resuming the ensemble continues it from its last checkpoint".into()
             }
+            TaskState::Ended(s) if s == "FAILED" => "it stopped without an error line in its log (killed by a \
+                 signal, or a crash); resuming the ensemble continues it from its last checkpoint"
+                .into(),
             TaskState::Ended(s) => format!("Slurm ended it as {s}"),
             TaskState::Completed => "it ended without writing its summary".into(),
             TaskState::Queued | TaskState::Running => "it has not ended".into(),
@@ -574,6 +577,10 @@ mod tests {
         assert_eq!(tasks[&3].state, TaskState::Ended("CANCELLED".into()));
         assert!(tasks[&2].state.explain().contains("longer --time"));
         assert!(tasks[&3].state.explain().contains("cancelled"));
+        assert!(TaskState::from_word("FAILED")
+            .explain()
+            .contains("without an error line"));
+        assert_eq!(TaskState::from_word("DEADLINE").explain(), "Slurm ended it as DEADLINE");
     }
 
     #[test]
