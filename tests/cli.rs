@@ -1586,7 +1586,8 @@ fn slurm_tasks_cancelled_or_killed_mid_run_are_reported_and_resume_resubmits_onl
 }
 
 /// A member whose run fails in its task (the violent flow's overlap) is named with its
-/// own error line and its log; and a follower that is killed leaves the job to Slurm: the
+/// own error line and its log; a partition the cluster lacks is refused with sbatch's
+/// words, and Slurm's options without `--executor slurm` naming the fix; and a follower that is killed leaves the job to Slurm: the
 /// local executor then refuses the folder while the job runs, naming it, and `--resume`
 /// follows the job it submitted instead of submitting the members again.
 #[test]
@@ -1604,6 +1605,23 @@ fn slurm_failure_is_named_and_a_killed_follower_is_followed_again() {
     let err = stderr(&o);
     assert!(err.contains("member 01 failed") && err.contains("overlap by"), "{err}");
     assert!(err.contains("members/01.log"), "{err}");
+    let wrong = ["--members", "1", "--executor", "slurm", "--partition", "nosuch"];
+    let err = refused(
+        &ensemble_command(dir.path(), &violent, &dir.path().join("p"), &wrong)
+            .output()
+            .unwrap(),
+    );
+    assert!(
+        err.contains("sbatch refused the job array") && err.contains("nosuch") && err.contains("sinfo"),
+        "{err}"
+    );
+    let local = ["--members", "1", "--partition", "nosuch"];
+    let err = refused(
+        &ensemble_command(dir.path(), &violent, &dir.path().join("p"), &local)
+            .output()
+            .unwrap(),
+    );
+    assert!(err.contains("add --executor slurm"), "{err}");
 
     let case = write_case(
         dir.path(),

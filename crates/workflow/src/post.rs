@@ -297,7 +297,8 @@ fn members(dir: &Path) -> Result<(Vec<Run>, Option<ensemble::Record>)> {
         .collect::<Result<Vec<_>>>()?;
     if runs.is_empty() {
         bail!(
-            "no member of the ensemble in {} has finished: run `sheetflow ensemble` on its case again to finish them",
+            "no member of the ensemble in {} has finished: `sheetflow ensemble --resume {}` finishes them",
+            dir.display(),
             dir.display()
         );
     }

@@ -24,7 +24,8 @@ pub enum Command {
     /// well, run the bed and the flow coupled; with only a [flow], run the column alone.
     Run(run::Args),
     /// Run a coupled case N times with different seeds (bed and fluctuation), as many at once
-    /// as the cores allow, into one folder; run it again to resume member by member.
+    /// as the cores allow or as one Slurm job array, into one folder; run it again (or
+    /// --resume it) to resume member by member.
     Ensemble(ensemble::Args),
     /// Verify a part of the model against analytic and published results.
     Validate {
