@@ -1661,9 +1661,10 @@ fn slurm_failure_is_named_and_a_killed_follower_is_followed_again() {
     );
 }
 
-/// The speed–accuracy chart's runs as Slurm tasks (one array per sweep) give the errors the
-/// runs here give, to the digit, for the precision sweep of two members; the same command
-/// again keeps every finished run and submits nothing.
+/// The speed–accuracy chart's beds and runs as Slurm tasks (an array of the beds, then one
+/// of the runs, per sweep) give the errors the runs here give, to the digit, for the
+/// precision sweep of two members; the same command again keeps every bed and run and
+/// submits nothing.
 #[test]
 fn speed_accuracy_through_slurm_gives_the_local_errors_and_keeps_finished_runs() {
     if !slurm_running() {
@@ -1714,12 +1715,16 @@ fn speed_accuracy_through_slurm_gives_the_local_errors_and_keeps_finished_runs()
     };
     assert_eq!(errors(&local), errors(&slurm));
     let submitted = out_lines(&slurm.join("precision/slurm/submitted"));
-    assert_eq!(submitted, 1, "one array for the sweep");
+    assert_eq!(submitted, 2, "one array for the beds, one for the sweep's runs");
+    assert!(
+        slurm.join("precision/beds/02.log").is_file(),
+        "member 2's bed was settled by a task"
+    );
     chart(&slurm, &["--executor", "slurm"]);
     assert_eq!(
         out_lines(&slurm.join("precision/slurm/submitted")),
-        1,
-        "finished runs are kept, nothing is submitted again"
+        2,
+        "settled beds and finished runs are kept, nothing is submitted again"
     );
     assert_eq!(errors(&local), errors(&slurm));
 }

@@ -36,7 +36,8 @@
 //! cheapest setting within the tolerance or the noise floor, whichever is larger.
 //!
 //! The runs of a bed sweep go one after another in this process, or, with Slurm's options
-//! in the [`Plan`], as one Slurm job array per sweep: each member of each setting a case
+//! in the [`Plan`], as Slurm job arrays: first the members' beds that are not settled yet
+//! (`settle_in_slurm`), then one array of the sweep's runs, each member of each setting a case
 //! file `SETTING/NN.toml` with its bed in `SETTING/NN/`, run there by `sheetflow run`, and
 //! gathered from its summary and series as a run here is, so the errors are the same to the
 //! digit. A run that finished before with the same case text is kept.
@@ -250,10 +251,13 @@ impl<'a> Runner<'a> {
         if case.classes.is_empty() {
             bail!("the speed-accuracy sweeps need a coupled case with [[classes]]");
         }
+        std::fs::create_dir_all(out.join("beds"))?;
+        if let Some(options) = &plan.slurm {
+            settle_in_slurm(bed_case, out, plan.members, options, progress)?;
+        }
         let mut beds = Vec::new();
         for number in 1..=plan.members {
             let path = out.join("beds").join(format!("{number:02}.json"));
-            std::fs::create_dir_all(path.parent().context("a bed's folder")?)?;
             let member = ensemble::with_member_seeds(bed_case, number);
             bed::prepare(&member, &member.engine_config()?, &path, progress)?;
             beds.push(Checkpoint::load(&path)?);
@@ -395,6 +399,62 @@ impl<'a> Runner<'a> {
         }
         details
     }
+}
+
+/// Settles the beds of `bed_case`'s `members` members that `out`/beds lacks (or holds for
+/// other parameters) as one Slurm job array: member NN's case `beds/NN.toml`, settled by
+/// `sheetflow run beds/NN.toml --out beds/NN --settle-only` into `beds/NN/bed.json` (log
+/// `beds/NN.log`), then moved to `beds/NN.json`, where the sweep reads every bed. The
+/// login node of a cluster thus settles none.
+fn settle_in_slurm(
+    bed_case: &Case,
+    out: &Path,
+    members: usize,
+    options: &slurm::Options,
+    progress: &Progress,
+) -> Result<()> {
+    slurm::check_available()?;
+    let program = slurm::reachable_program(&std::env::current_exe()?)?;
+    let folder = out.canonicalize()?;
+    let mut tasks = Vec::new();
+    let mut waiting = Vec::new();
+    for number in 1..=members {
+        let member = ensemble::with_member_seeds(bed_case, number);
+        let print = bed_fingerprint(&member, &member.engine_config()?);
+        let path = folder.join(format!("beds/{number:02}.json"));
+        let settled = Checkpoint::load(&path).is_ok_and(|c| c.fingerprint == print);
+        let name = format!("beds/{number:02}");
+        if !settled {
+            let text = toml::to_string(&member).context("cannot write a member's bed case")?;
+            write_atomically(&folder.join(format!("{name}.toml")), text.as_bytes())?;
+            waiting.push(number);
+        }
+        let mut args = slurm::run_task(&format!("{name}.toml"), &name, options.cpus_per_task);
+        args.retain(|a| a != "--continue");
+        args.push("--settle-only".into());
+        tasks.push(args);
+    }
+    let array = slurm::Array {
+        folder: &folder,
+        tasks: &tasks,
+        logs: "beds",
+        program: &program,
+        name: &format!("sheetflow-beds-{}", bed_case.name()),
+    };
+    let settled = |k: usize| folder.join(format!("beds/{k:02}/bed.json"));
+    slurm::run_to_end(
+        &array,
+        options,
+        &waiting,
+        |k| format!("bed of member {k}"),
+        |k| settled(k).exists(),
+        progress,
+    )?;
+    for k in waiting {
+        let to = folder.join(format!("beds/{k:02}.json"));
+        std::fs::rename(settled(k), &to).with_context(|| format!("cannot move the settled bed to {}", to.display()))?;
+    }
+    Ok(())
 }
 
 /// What the member run `c` in `dir` gives a sweep, from its summary `s` and its series:

@@ -27,6 +27,10 @@ pub struct Args {
     /// A command that can be repeated until it has finished, as a Slurm task can.
     #[arg(long = "continue", conflicts_with = "resume", requires = "out")]
     continue_: bool,
+    /// Settle the case's bed into the output folder's bed.json (or find it there) and stop:
+    /// the task that settles a sweep's bed on a Slurm node.
+    #[arg(long, conflicts_with_all = ["resume", "continue_"], requires = "out", hide = true)]
+    settle_only: bool,
     /// Threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -47,6 +51,16 @@ pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
         .clone()
         .or(args.out)
         .unwrap_or_else(|| run::default_out(&case));
+    if args.settle_only {
+        std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+        let path = out.join("bed.json");
+        let config = case.engine_config()?;
+        with_threads(args.threads, || {
+            sheetflow::bed::prepare(&case, &config, &path, progress)
+        })??;
+        println!("bed of {} settled in {}", case.name(), path.display());
+        return Ok(ExitCode::SUCCESS);
+    }
     let resume = args.resume.is_some() || (args.continue_ && stopped_run_of(&out, &case)?);
     match (&case.flow, case.classes.is_empty()) {
         (Some(flow), false) => coupled(&case, &text, flow, &out, resume, args.threads, progress),
