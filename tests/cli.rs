@@ -1817,3 +1817,62 @@ fn fluid_sweep_through_slurm_gives_the_local_errors_and_keeps_finished_settings(
     );
     assert_eq!(errors("local"), errors("slurm"));
 }
+
+/// A sweep whose command is interrupted leaves its array to Slurm; the same command again
+/// refuses while that array still has live tasks (they would run the same runs beside the
+/// new ones), naming the job and how to cancel it.
+#[test]
+fn slurm_sweep_refuses_while_an_interrupted_commands_array_is_live() {
+    if !slurm_running() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(dir.path(), "quick.toml", &sweep_case());
+    let out = dir.path().join("sa");
+    let args = [
+        "chart",
+        "speed-accuracy",
+        "--case",
+        case.to_str().unwrap(),
+        "--sweep",
+        "precision",
+        "--members",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+        "--executor",
+        "slurm",
+    ];
+    let mut first = Command::new(env!("CARGO_BIN_EXE_sheetflow"))
+        .args(args)
+        .current_dir(dir.path())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let submitted = out.join("precision/slurm/submitted");
+    let started = std::time::Instant::now();
+    while !std::fs::read_to_string(&submitted).is_ok_and(|t| t.ends_with('\n')) {
+        assert!(started.elapsed().as_secs() < 60, "nothing was submitted");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    first.kill().unwrap();
+    first.wait().unwrap();
+    let job = std::fs::read_to_string(&submitted).unwrap()["job ".len()..]
+        .split(':')
+        .next()
+        .unwrap()
+        .to_string();
+    // The chart notes its sweep before the refusal, so the error is its last line.
+    let o = sheetflow(dir.path(), &args);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        err.lines().last().is_some_and(|l| l.starts_with("error: Slurm job "))
+            && err.contains(&format!("Slurm job {job}"))
+            && err.contains(&format!("scancel {job}")),
+        "{err}"
+    );
+    assert!(Command::new("scancel").arg(&job).status().unwrap().success());
+}

@@ -374,7 +374,9 @@ pub fn follow(
 /// end, noting each on `progress` by its name (`name(k)`); a task that ended without its
 /// results (`finished(k)` false) is named with Slurm's reason or its log's error, and its
 /// log, in the error returned once all have ended. The sweeps' executor: the same command
-/// again keeps what finished and submits the rest.
+/// again keeps what finished and submits the rest, and refuses while a job it submitted
+/// into the folder before (an interrupted command's) still has live tasks, which would
+/// run the same runs beside the new ones.
 pub fn run_to_end(
     array: &Array,
     options: &Options,
@@ -385,6 +387,16 @@ pub fn run_to_end(
 ) -> Result<()> {
     if waiting.is_empty() {
         return Ok(());
+    }
+    let earlier = std::fs::read_to_string(array.folder.join("slurm/submitted")).unwrap_or_default();
+    for old in submitted_jobs(&earlier) {
+        if query(&old)?.values().any(|t| t.state.is_live()) {
+            bail!(
+                "Slurm job {old}, submitted for {} by an earlier command, still has tasks queued or running: wait \
+                 for it to end, or cancel it (scancel {old}), then run the command again",
+                array.folder.display()
+            );
+        }
     }
     let job = submit(array, options, waiting)?;
     progress.note(&format!(
@@ -414,6 +426,13 @@ pub fn run_to_end(
         );
     }
     Ok(())
+}
+
+/// The job ids in a folder's `slurm/submitted` ("job ID: sbatch ..." a line), oldest first.
+pub fn submitted_jobs(text: &str) -> Vec<String> {
+    text.lines()
+        .filter_map(|l| l.strip_prefix("job ")?.split_once(':').map(|(id, _)| id.to_string()))
+        .collect()
 }
 
 /// The states of job `job`'s tasks that Slurm still knows: `squeue` first; for a task it
@@ -536,6 +555,13 @@ mod tests {
                 "/scratch/ens/slurm/t.sh",
             ]
         );
+    }
+
+    #[test]
+    fn the_submitted_jobs_are_read_from_the_folders_record() {
+        let text = "job 12: sbatch '--parsable' '--array=1,2'\njob 15: sbatch '--array=3'\n";
+        assert_eq!(submitted_jobs(text), ["12", "15"]);
+        assert!(submitted_jobs("").is_empty());
     }
 
     #[test]
