@@ -10,7 +10,7 @@
 //! The fluid is a [`FluidSolver`]: the built-in column in process ([`BuiltinFluid`]), or
 //! OpenFOAM in a separate process.
 
-use crate::exchange::{eddy_lifetime, BedView, ColumnField, Kernel, Profile, ReturnFlow, Sources};
+use crate::exchange::{eddy_lifetime, BedView, ColumnField, Kernel, NearBed, Profile, ReturnFlow, Sources};
 use crate::openfoam::FoamError;
 use crate::protocol::{ExchangeError, Stamp};
 use crate::trace::Trace;
@@ -156,6 +156,9 @@ pub struct Settings {
     pub steps_per_exchange: u64,
     /// The DEM elevation of the column's bottom, m.
     pub bottom: f64,
+    /// What a one-way grain below the profile's first cell centre feels
+    /// (docs/physics.md §5, `coupling.anchor`).
+    pub near_bed: NearBed,
     /// The Monte Carlo fluctuation, or none.
     pub fluctuation: Option<Fluctuation>,
     /// The eddy lifetime of the fluctuation in units of k/ε at the grain (docs/physics.md §5).
@@ -301,8 +304,9 @@ impl<F: FluidSolver> Coupler<F> {
         };
         let position = &self.world.state().position;
         let (profile, bottom, constant) = (&self.profile, self.settings.bottom, self.settings.eddy_lifetime);
+        let near = self.settings.near_bed;
         eddies.renew(fluctuation, self.world.time(), |p| {
-            eddy_lifetime(profile, position[p].y - bottom, constant)
+            eddy_lifetime(profile, near, position[p].y - bottom, constant)
         });
     }
 
@@ -524,6 +528,7 @@ fn field<'a>(
     ColumnField {
         profile,
         bottom: settings.bottom,
+        near_bed: settings.near_bed,
         fluctuation: eddies,
         forcing: settings.forcing,
         bed,

@@ -39,28 +39,65 @@ pub struct Profile {
 }
 
 impl Profile {
-    /// u and k at height `y` above the column's bottom: zero below the first centre (the
-    /// paper's rule for grains in the bed), linear between centres, constant from the top
-    /// centre to the top, and above the top those of the mirror height ([`mirrored`]).
-    pub fn at(&self, y: f64) -> (f64, f64) {
-        match self.weights(y) {
-            None => (0.0, 0.0),
+    /// u and k at height `y` above the column's bottom: below the first centre as `near`
+    /// says ([`NearBed`]), linear between centres, constant from the top centre to the top,
+    /// and above the top those of the mirror height ([`mirrored`]).
+    pub fn at(&self, y: f64, near: NearBed) -> (f64, f64) {
+        let y = mirrored(&self.faces, y).0;
+        match bracket(&self.centres, y) {
             Some(b) => (lerp(&self.u, b), lerp(&self.k, b)),
+            None => match near.below(&self.centres, y) {
+                Some((u_share, _)) => (u_share * self.u[0], self.k[0]),
+                None => (0.0, 0.0),
+            },
         }
     }
 
     /// k and ε at height `y`, by the same rule as [`Profile::at`].
-    pub fn turbulence_at(&self, y: f64) -> (f64, f64) {
-        match self.weights(y) {
-            None => (0.0, 0.0),
+    pub fn turbulence_at(&self, y: f64, near: NearBed) -> (f64, f64) {
+        let y = mirrored(&self.faces, y).0;
+        match bracket(&self.centres, y) {
             Some(b) => (lerp(&self.k, b), lerp(&self.epsilon, b)),
+            None => match near.below(&self.centres, y) {
+                Some((_, epsilon_share)) => (self.k[0], epsilon_share * self.epsilon[0]),
+                None => (0.0, 0.0),
+            },
         }
     }
+}
 
-    /// The two cells whose centres bracket `y` (mirrored above the top) and the weight of
-    /// the upper one ([`column::grid::bracket`]); none below the first centre.
-    fn weights(&self, y: f64) -> Option<(usize, usize, f64)> {
-        bracket(&self.centres, mirrored(&self.faces, y).0)
+/// What a grain below the profile's first cell centre feels: the two readings of the
+/// paper's "first grid point of the calculated flow-velocity region" (§3.3; docs/physics.md
+/// §5, `coupling.anchor`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum NearBed {
+    /// Still fluid: no velocity and no turbulence below the first centre (the first grid
+    /// point read as the first point where a velocity is computed).
+    Still,
+    /// The wall function's log layer continued down from the first centre y_P to the log
+    /// law's zero z₀ above the column's bottom (the first grid point read as the bottom of
+    /// the flow region): u(y) = u_P ln(y/z₀)/ln(y_P/z₀), continuous at y_P; k = k_P, the log
+    /// layer's constant u*²/√C_μ; ε = ε_P y_P/y, the log layer's u*³/(κ y). Still fluid
+    /// below z₀.
+    LogLayer {
+        /// The log law's zero above the column's bottom, m (C_s k_s/E on a rough wall:
+        /// Nikuradse's k_s/30 at OpenFOAM's C_s = 0.327 and E = 9.8).
+        z0: f64,
+    },
+}
+
+impl NearBed {
+    /// Below the first centre (`centres[0]`) at height `y` (m above the column's bottom):
+    /// the share of the first cell's velocity and of its ε a grain feels there, or none
+    /// where it feels still fluid.
+    fn below(self, centres: &[f64], y: f64) -> Option<(f64, f64)> {
+        match self {
+            NearBed::Still => None,
+            NearBed::LogLayer { z0 } => {
+                let y_p = centres[0];
+                (y > z0 && y < y_p && y_p > z0).then(|| ((y / z0).ln() / (y_p / z0).ln(), y_p / y))
+            }
+        }
     }
 }
 
@@ -80,9 +117,10 @@ pub fn mirrored(faces: &[f64], y: f64) -> (f64, f64) {
 }
 
 /// The eddy lifetime of the Monte Carlo fluctuation at height `y` above the column's bottom,
-/// s: `constant` × k/ε there (docs/physics.md §5), or none where there is no turbulence.
-pub fn eddy_lifetime(profile: &Profile, y: f64, constant: f64) -> Option<f64> {
-    let (k, epsilon) = profile.turbulence_at(y);
+/// s: `constant` × k/ε there (docs/physics.md §5; below the first centre as `near` says), or
+/// none where there is no turbulence.
+pub fn eddy_lifetime(profile: &Profile, near: NearBed, y: f64, constant: f64) -> Option<f64> {
+    let (k, epsilon) = profile.turbulence_at(y, near);
     (k > 0.0 && epsilon > 0.0).then(|| constant * k / epsilon)
 }
 
@@ -97,6 +135,9 @@ pub struct ColumnField<'a> {
     pub profile: &'a Profile,
     /// The DEM elevation of the column's bottom, m.
     pub bottom: f64,
+    /// What a grain below the first cell centre feels (one-way; a two-way grain sees the
+    /// cells through the bed).
+    pub near_bed: NearBed,
     /// The grains' eddies of the fluctuation (renewed by the caller before each step), or
     /// none.
     pub fluctuation: Option<&'a Eddies>,
@@ -231,7 +272,7 @@ impl FluidField for ColumnField<'_> {
     fn velocity(&self, particle: usize, position: &Vec3, _time: f64) -> Vec3 {
         let y = position.y - self.bottom;
         let (u, k) = match &self.bed {
-            None => self.profile.at(y),
+            None => self.profile.at(y, self.near_bed),
             Some(bed) => bed.average_two(&self.profile.faces, (&self.profile.u, &self.profile.k), particle, y),
         };
         let w = match &self.bed {
@@ -443,6 +484,7 @@ mod tests {
         let field = ColumnField {
             profile: &profile,
             bottom: 0.02,
+            near_bed: NearBed::Still,
             fluctuation: None,
             forcing: Some(Forcing::Oscillatory { u_max, period }),
             bed: None,
@@ -488,6 +530,7 @@ mod tests {
         let field = |kernel| ColumnField {
             profile: &profile,
             bottom: 0.0,
+            near_bed: NearBed::Still,
             fluctuation: None,
             forcing: None,
             bed: Some(BedView {
@@ -513,14 +556,36 @@ mod tests {
     #[test]
     fn profile_is_zero_below_the_first_centre_and_linear_above() {
         let p = two_cells([1.0, 3.0], [0.1, 0.3], [0.5, 0.1]);
-        assert_eq!(p.at(0.005), (0.0, 0.0));
-        let (u, k) = p.at(0.02);
+        let still = NearBed::Still;
+        assert_eq!(p.at(0.005, still), (0.0, 0.0));
+        let (u, k) = p.at(0.02, still);
         assert!((u - 2.0).abs() < 1e-12 && (k - 0.2).abs() < 1e-12);
-        assert_eq!(p.at(0.035), (3.0, 0.3));
-        let (k, epsilon) = p.turbulence_at(0.025);
+        assert_eq!(p.at(0.035, still), (3.0, 0.3));
+        let (k, epsilon) = p.turbulence_at(0.025, still);
         assert!((k - 0.25).abs() < 1e-12 && (epsilon - 0.2).abs() < 1e-12);
-        assert_eq!(eddy_lifetime(&p, 0.005, 0.3), None);
-        assert!((eddy_lifetime(&p, 0.04, 0.3).unwrap() - 0.9).abs() < 1e-12);
+        assert_eq!(eddy_lifetime(&p, still, 0.005, 0.3), None);
+        assert!((eddy_lifetime(&p, still, 0.04, 0.3).unwrap() - 0.9).abs() < 1e-12);
+    }
+
+    /// The log layer below the first centre (the paper's first grid point read as the flow
+    /// region's bottom): u = u_P ln(y/z₀)/ln(y_P/z₀), equal to u_P at y_P and zero at z₀ (to
+    /// round-off, 1e-12 of u_P), k = k_P, ε = ε_P y_P/y, so the eddy lifetime grows as y/y_P
+    /// down to the bed; still fluid below z₀. Its control: the same profile with still fluid
+    /// below the first centre gives zero there.
+    #[test]
+    fn the_log_layer_reaches_from_the_first_centre_down_to_z0() {
+        let p = two_cells([1.0, 3.0], [0.1, 0.3], [0.5, 0.1]);
+        let log = NearBed::LogLayer { z0: 0.001 };
+        let (u, k) = p.at(0.005, log);
+        assert!((u - (5.0f64).ln() / (10.0f64).ln()).abs() < 1e-12 && k == 0.1);
+        assert!((p.at(0.01 - 1e-12, log).0 - 1.0).abs() < 1e-9);
+        assert!(p.at(0.001 + 1e-12, log).0.abs() < 1e-9);
+        assert_eq!(p.at(0.0005, log), (0.0, 0.0));
+        let (k, epsilon) = p.turbulence_at(0.002, log);
+        assert!(k == 0.1 && (epsilon - 0.5 * 5.0).abs() < 1e-12);
+        assert!((eddy_lifetime(&p, log, 0.002, 0.3).unwrap() - 0.3 * 0.1 / 2.5).abs() < 1e-15);
+        assert_eq!(p.at(0.02, log), p.at(0.02, NearBed::Still));
+        assert_eq!(p.at(0.005, NearBed::Still), (0.0, 0.0));
     }
 
     /// Regression: grains thrown above the two-way column's top kept the top cell's k, and
@@ -533,15 +598,16 @@ mod tests {
         let p = two_cells([1.0, 3.0], [0.1, 0.3], [0.5, 0.1]);
         assert_eq!(mirrored(&p.faces, 0.03), (0.03, 1.0));
         assert_eq!(mirrored(&p.faces, 0.05), (0.03, -1.0));
-        let (u, k) = p.at(0.06);
+        let (u, k) = p.at(0.06, NearBed::Still);
         assert!((u - 2.0).abs() < 1e-12 && (k - 0.2).abs() < 1e-12);
-        assert_eq!(p.at(0.075), (0.0, 0.0));
-        assert_eq!(eddy_lifetime(&p, 0.9, 0.3), None);
+        assert_eq!(p.at(0.075, NearBed::Still), (0.0, 0.0));
+        assert_eq!(eddy_lifetime(&p, NearBed::Still, 0.9, 0.3), None);
         let (alpha, radii) = ([0.5, 0.8], [0.002]);
         let (w, gradient) = ([0.0, 0.01], [0.0, 20.0]);
         let field = ColumnField {
             profile: &p,
             bottom: 0.0,
+            near_bed: NearBed::Still,
             fluctuation: None,
             forcing: None,
             bed: Some(BedView {

@@ -11,7 +11,7 @@
 //!   return flow, at fluid fractions 0.6–0.9, against Richardson & Zaki's w_t αⁿ.
 
 use crate::coupler::{BuiltinFluid, Coupler, FluidSolver, FluidSources, Mode, Settings};
-use crate::exchange::{shares, BedView, ColumnField, Kernel, Sources};
+use crate::exchange::{shares, BedView, ColumnField, Kernel, NearBed, Sources};
 use crate::protocol::Stamp;
 use column::{Closure, Column, Drive, Forcing, Grid};
 use dem::bed::{grid_bed, settle, GridLayout, SettleCriteria};
@@ -194,6 +194,7 @@ impl HeldBed {
             let field = ColumnField {
                 profile: &profile,
                 bottom: 0.0,
+                near_bed: NearBed::Still,
                 fluctuation: None,
                 forcing: None,
                 bed: Some(BedView {
@@ -297,6 +298,7 @@ fn still_column(world: World, grid: &Grid, area: f64, return_flow: bool) -> Coup
         mode: Mode::TwoWay,
         steps_per_exchange: 10,
         bottom: 0.0,
+        near_bed: NearBed::Still,
         fluctuation: None,
         eddy_lifetime: 0.3,
         density: RHO,

@@ -27,7 +27,7 @@ use dem::presets::{paper_config, PAPER_MATERIAL};
 
 use column::{BedMixing, Closure, Column, Drive, Forcing, Grid, Wall};
 use coupling::coupler::{BuiltinFluid, Coupler, Mode, Settings};
-use coupling::exchange::{BedView, ColumnField};
+use coupling::exchange::{BedView, ColumnField, NearBed};
 use dem::bed::{grid_bed, GridLayout};
 use dem::{Domain, FluidField, ParticleClass, Vec3, World};
 
@@ -89,6 +89,7 @@ fn coupler(mode: Mode, floor: f64) -> Coupler<BuiltinFluid> {
         mode,
         steps_per_exchange: 10,
         bottom: BOTTOM,
+        near_bed: NearBed::Still,
         fluctuation: None,
         eddy_lifetime: 0.3,
         density: 1000.0,
@@ -133,6 +134,7 @@ fn bed_coupler() -> Coupler<BuiltinFluid> {
         mode: Mode::TwoWay,
         steps_per_exchange: 10,
         bottom: 0.0,
+        near_bed: NearBed::Still,
         fluctuation: None,
         eddy_lifetime: 0.3,
         density: 1000.0,
@@ -166,6 +168,7 @@ fn momentum_handed_to_the_fluid_is_minus_the_grains_drag_and_added_mass_in_a_bed
         let field = ColumnField {
             profile: &profile,
             bottom: 0.0,
+            near_bed: NearBed::Still,
             fluctuation: None,
             forcing: c.settings().forcing,
             bed: Some(BedView {
@@ -270,6 +273,7 @@ fn foam_coupler(
         mode,
         steps_per_exchange: 10,
         bottom: BOTTOM,
+        near_bed: NearBed::Still,
         fluctuation: None,
         eddy_lifetime: 0.3,
         density: 1000.0,
@@ -422,6 +426,7 @@ fn socket_failure(solver: &str, timeout: std::time::Duration) -> String {
         mode: Mode::OneWay,
         steps_per_exchange: 10,
         bottom: BOTTOM,
+        near_bed: NearBed::Still,
         fluctuation: None,
         eddy_lifetime: 0.3,
         density: 1000.0,

@@ -22,7 +22,7 @@ mod common;
 use dem::presets::{paper_config, PAPER_MATERIAL};
 
 use coupling::coupler::{Coupler, CouplingError, FluidSolver, FluidSources, Mode, Settings};
-use coupling::exchange::Profile;
+use coupling::exchange::{NearBed, Profile};
 use coupling::protocol::Stamp;
 use dem::{Config, Domain, ParticleClass, ParticleState, Vec3, World};
 
@@ -96,6 +96,7 @@ fn coupler(world: World, dt: f64, exchange: u64) -> Coupler<Frozen> {
         mode: Mode::OneWay,
         steps_per_exchange: steps,
         bottom: -faces[1],
+        near_bed: NearBed::Still,
         fluctuation: Some(column::Fluctuation::new(11)),
         eddy_lifetime: 0.3,
         density: 1000.0,

@@ -382,7 +382,7 @@ struct Scene<'a> {
 impl Scene<'_> {
     /// The wall time (s) of `steps` steps of the variant `v` from the settled bed.
     fn time(&self, v: &Variant, steps: u64) -> Result<f64> {
-        use coupling::exchange::{eddy_lifetime, ColumnField, Sources};
+        use coupling::exchange::{eddy_lifetime, ColumnField, NearBed, Sources};
         let (case, config, bottom, profile) = (self.case, self.config, self.bottom, &self.profile);
         let (faces, cells) = (&profile.faces, profile.centres.len());
         let n = self.snapshot.state.len();
@@ -404,13 +404,19 @@ impl Scene<'_> {
             if fluctuating {
                 let position = &w.state().position;
                 eddies.renew(&fluctuation, w.time(), |p| {
-                    eddy_lifetime(profile, position[p].y - bottom, case.coupling.eddy_lifetime)
+                    eddy_lifetime(
+                        profile,
+                        NearBed::Still,
+                        position[p].y - bottom,
+                        case.coupling.eddy_lifetime,
+                    )
                 });
             }
             let field = ColumnField {
                 bed: None,
                 profile,
                 bottom,
+                near_bed: NearBed::Still,
                 fluctuation: fluctuating.then_some(&eddies),
                 forcing: Some(forcing),
             };

@@ -222,10 +222,16 @@ pub struct CouplingSpec {
     /// moves their mean by its height over the number of patches, not by a diameter
     /// (docs/physics.md §5).
     pub surface_patch: f64,
-    /// How far below the surface grains' mean centre the column's first grid point (its first
-    /// cell centre) lies, in the reference diameter d (`grains.reference_diameter`; default
-    /// 0.25, the paper's d/4).
+    /// How far below the surface grains' mean centre the column's first grid point lies, in
+    /// the reference diameter d (`grains.reference_diameter`; default 0.25, the paper's d/4).
     pub bottom_offset: f64,
+    /// Which point of the one-way column is the paper's "first grid point of the calculated
+    /// flow-velocity region" (§3.3), the one placed `coupling.bottom_offset` d below the
+    /// surface grains: "first-centre" (its first cell centre, the first point where a
+    /// velocity is computed; still fluid below it) or "wall" (the flow region's bottom, the
+    /// wall function's wall; the log layer continued down from the first centre to z₀).
+    /// docs/physics.md §5.
+    pub anchor: AnchorName,
     /// The smallest fluid fraction a two-way run hands the fluid (default 0.2).
     pub fluid_fraction_floor: f64,
     /// The thickness of the two-way column's cells inside the bed, in the reference diameter
@@ -256,6 +262,17 @@ pub struct CouplingSpec {
     /// its centre, both ways) or "volume" (with each cell by its volume in it, both ways);
     /// the fluid fraction comes from the volume either way (docs/physics.md §8).
     pub kernel: KernelName,
+}
+
+/// Which point of the one-way column lies `coupling.bottom_offset` d below the surface
+/// grains (docs/physics.md §5).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum AnchorName {
+    /// The first cell centre; the fluid is still below it.
+    FirstCentre,
+    /// The wall below the first cell; the log layer reaches down to z₀ above it.
+    Wall,
 }
 
 /// How a two-way run's grains and cells exchange.
@@ -316,6 +333,7 @@ impl Default for CouplingSpec {
             eddy_lifetime: 0.3,
             surface_patch: 1.0,
             bottom_offset: 0.25,
+            anchor: AnchorName::FirstCentre,
             fluid_fraction_floor: 0.2,
             bed_cell: 1.0,
             bed_mixing: BedMixingName::Damped,
@@ -941,12 +959,28 @@ impl Case {
         if let Some(f) = &self.flow {
             self.check_flow(f)?;
         }
+        if coupled && self.coupling.anchor == AnchorName::Wall {
+            self.check_anchor()?;
+        }
         if coupled && self.coupling.fluid_steps == 0 {
             return Err(CaseError::Inconsistent(
                 "coupling.fluid_steps = 0: the fluid needs at least one step per exchange".into(),
             ));
         }
         Ok(())
+    }
+
+    /// `coupling.anchor = "wall"` continues the wall function's log layer below the first
+    /// cell: it needs a rough k–ε wall, whose log law has the zero z₀ = C_s k_s/E.
+    fn check_anchor(&self) -> Result<(), CaseError> {
+        match &self.flow {
+            Some(f) if f.closure == ClosureName::KEpsilon && f.wall == WallName::Rough => Ok(()),
+            _ => Err(CaseError::Inconsistent(
+                "coupling.anchor = \"wall\" continues the rough wall's log layer below the first cell: it needs \
+                 flow.closure = \"k-epsilon\" and flow.wall = \"rough\"; set those or coupling.anchor = \"first-centre\""
+                    .into(),
+            )),
+        }
     }
 
     /// Each class's diameter (below the width) and density.
@@ -1176,6 +1210,22 @@ mod tests {
         );
         let err = Case::parse(&low).unwrap_err().to_string();
         assert!(err.contains("fluid.hindrance_exponent"), "{err}");
+    }
+
+    /// The wall anchoring continues a rough wall's log layer, so a smooth or laminar column
+    /// is refused with the keys to change; the quick case takes both anchorings.
+    #[test]
+    fn the_wall_anchoring_needs_a_rough_k_epsilon_wall() {
+        let quick = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../cases/quick.toml")).unwrap();
+        assert_eq!(Case::parse(&quick).unwrap().coupling.anchor, AnchorName::FirstCentre);
+        let wall = quick.replacen("mode = \"one-way\"", "mode = \"one-way\"\nanchor = \"wall\"", 1);
+        assert_eq!(Case::parse(&wall).unwrap().coupling.anchor, AnchorName::Wall);
+        let smooth = wall.replacen("wall = \"rough\"", "wall = \"smooth\"", 1);
+        let err = Case::parse(&smooth).unwrap_err().to_string();
+        assert!(
+            err.contains("coupling.anchor = \"wall\"") && err.contains("flow.wall = \"rough\""),
+            "{err}"
+        );
     }
 
     #[test]

@@ -11,7 +11,7 @@
 
 use crate::bed;
 use crate::budget::{self, StoredBudget};
-use crate::case::{Case, CouplingMode, FlowSpec, FluidName, TransportName};
+use crate::case::{AnchorName, Case, CouplingMode, FlowSpec, FluidName, TransportName};
 use crate::checkpoint::{fingerprint, write_atomically, Checkpoint};
 use crate::overlap;
 use crate::progress::Progress;
@@ -19,7 +19,7 @@ use crate::snapshots;
 use anyhow::{bail, Context, Result};
 use column::{ColumnState, Eddies, Fluctuation};
 use coupling::coupler::{BuiltinFluid, Coupler, CouplingError, FluidSolver, Mode, Settings, StageTimes};
-use coupling::exchange::Kernel;
+use coupling::exchange::{Kernel, NearBed};
 use coupling::openfoam::case::{ColumnCase, InitialState};
 use coupling::openfoam::live::{FoamFluid, Launch, Transport};
 use coupling::openfoam::Installation;
@@ -130,10 +130,11 @@ fn short(x: f64) -> String {
     format!("{mantissa}e{exponent}")
 }
 
-/// The column's bottom in the DEM's y, placed so that its first grid point (the first cell
-/// centre, `first_centre` m above the bottom) lies `bottom_offset` reference diameters d below
-/// the bed surface: the mean centre height of the highest grain of each `surface_patch` d_m
-/// square of the bed's plan (docs/physics.md §5).
+/// The column's bottom in the DEM's y, placed so that its first grid point lies
+/// `bottom_offset` reference diameters d below the bed surface, the mean centre height of the
+/// highest grain of each `surface_patch` d_m square of the bed's plan: the first cell centre
+/// (`first_centre` m above the bottom) or the bottom itself, as `coupling.anchor` says
+/// (docs/physics.md §5).
 pub fn column_bottom(case: &Case, world: &World, first_centre: f64) -> f64 {
     bottom_below(case, bed_surface(case, world), first_centre)
 }
@@ -141,7 +142,23 @@ pub fn column_bottom(case: &Case, world: &World, first_centre: f64) -> f64 {
 /// The one-way column's bottom below the bed surface `surface` (m) for a first cell centre
 /// `first_centre` m above it ([`column_bottom`]).
 fn bottom_below(case: &Case, surface: f64, first_centre: f64) -> f64 {
-    surface - case.coupling.bottom_offset * case.reference_diameter() - first_centre
+    let first_point = surface - case.coupling.bottom_offset * case.reference_diameter();
+    match case.coupling.anchor {
+        AnchorName::FirstCentre => first_point - first_centre,
+        AnchorName::Wall => first_point,
+    }
+}
+
+/// What a one-way grain below the column's first cell centre feels, as `coupling.anchor`
+/// says: still fluid, or the rough wall's log layer down to its zero z₀ = C_s k_s/E
+/// (docs/physics.md §5). A two-way grain sees the cells through the bed instead.
+pub fn near_bed(case: &Case) -> NearBed {
+    match (case.coupling.anchor, case.coupling.mode, &case.flow) {
+        (AnchorName::Wall, CouplingMode::OneWay, Some(flow)) => NearBed::LogLayer {
+            z0: crate::flow::log_law_zero(case, flow),
+        },
+        _ => NearBed::Still,
+    }
 }
 
 /// The plane a two-way run's bed shear is taken on, m in the DEM's y: where the one-way
@@ -626,6 +643,7 @@ fn settings(case: &Case, plan: &Schedule, column: &column::Column, bottom: f64) 
         },
         steps_per_exchange: plan.steps_per_exchange,
         bottom,
+        near_bed: near_bed(case),
         fluctuation: case.coupling.fluctuation.then(|| Fluctuation::new(case.coupling.seed)),
         eddy_lifetime: case.coupling.eddy_lifetime,
         density: case.fluid.density,
@@ -1396,6 +1414,27 @@ mod tests {
             }
         }
         grains
+    }
+
+    /// The two anchorings of the paper's first grid point, d/4 below the surface grains: the
+    /// first cell centre there puts the column's bottom a further first centre lower; the wall
+    /// there puts the bottom itself d/4 below, with the log layer from z₀ = k_s/30 (C_s = E/30)
+    /// to the first centre. Exact to round-off (1e-15 m).
+    #[test]
+    fn the_anchoring_places_the_first_centre_or_the_wall_at_d_over_4() {
+        let quick = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../cases/quick.toml")).unwrap();
+        let centre = Case::parse(&quick).unwrap();
+        let wall =
+            Case::parse(&quick.replacen("mode = \"one-way\"", "mode = \"one-way\"\nanchor = \"wall\"", 1)).unwrap();
+        let (surface, first_centre) = (0.02, 5.1e-3);
+        let d4 = 0.25 * centre.reference_diameter();
+        assert!((bottom_below(&centre, surface, first_centre) - (surface - d4 - first_centre)).abs() < 1e-15);
+        assert!((bottom_below(&wall, surface, first_centre) - (surface - d4)).abs() < 1e-15);
+        assert_eq!(near_bed(&centre), NearBed::Still);
+        let NearBed::LogLayer { z0 } = near_bed(&wall) else {
+            panic!("the wall anchoring gives the log layer");
+        };
+        assert!((z0 - wall.mean_diameter() / 30.0).abs() < 1e-15, "{z0}");
     }
 
     #[test]

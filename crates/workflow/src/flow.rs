@@ -64,6 +64,13 @@ fn roughness(case: &Case, flow: &FlowSpec) -> f64 {
     flow.roughness.unwrap_or_else(|| case.mean_diameter())
 }
 
+/// The zero z₀ of the rough wall's log law above the column's bottom, m: C_s k_s/E, which
+/// OpenFOAM's `nutkRoughWallFunction` gives in the fully rough regime (Nikuradse's k_s/30 at
+/// the default C_s = E/30; docs/physics.md §5).
+pub fn log_law_zero(case: &Case, flow: &FlowSpec) -> f64 {
+    flow.roughness_constant * roughness(case, flow) / column::Constants::default().e
+}
+
 /// The column of a `[flow]` section.
 pub fn build_column(case: &Case, flow: &FlowSpec) -> Column {
     let rough = flow.wall == WallName::Rough && flow.closure == ClosureName::KEpsilon;
