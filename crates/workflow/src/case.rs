@@ -137,6 +137,14 @@ pub struct PostSpec {
     /// How far off Egiazaroff's curve the critical Shields numbers may lie, as a factor
     /// (default 1.5).
     pub hiding_factor: f64,
+    /// How far a uniform bed's transport rate may lie from the formula the paper's
+    /// calibration stands on (Madsen & Grant in oscillatory flow, the unidirectional
+    /// bed-load formulas in a steady one), as a factor (default 2: the scatter of bed-load
+    /// data about any one of these formulas; docs/physics.md §7).
+    pub calibration_factor: f64,
+    /// How far the run's own Shields number of d_m may lie from the paper's estimate with
+    /// Tanaka & Thu's f_w, as a fraction (default 0.1).
+    pub shields_tolerance: f64,
 }
 
 impl Default for PostSpec {
@@ -149,6 +157,8 @@ impl Default for PostSpec {
             phase_window: 1.0,
             onset_speed: 0.1,
             hiding_factor: 1.5,
+            calibration_factor: 2.0,
+            shields_tolerance: 0.1,
         }
     }
 }

@@ -48,9 +48,37 @@ use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+mod calibration;
+mod excursion;
+
+/// The report's groups of rows (docs/physics.md §7).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Group {
+    /// The paper's claims: sorting, velocities, densities, transport.
+    Claims,
+    /// The calibration: transport against the formulas the paper's tuning stands on, and the
+    /// flow's Shields number against Tanaka & Thu's.
+    Calibration,
+    /// Sanity bounds: they bound the scene and the numerics and are no evidence of sorting.
+    Sanity,
+}
+
+impl Group {
+    /// The heading of the group's table in report.md.
+    pub fn title(self) -> &'static str {
+        match self {
+            Group::Claims => "The paper's claims",
+            Group::Calibration => "The calibration",
+            Group::Sanity => "Sanity bounds",
+        }
+    }
+}
+
 /// One of the paper's observations against the run or the ensemble.
 #[derive(Clone, Debug)]
 pub struct Observation {
+    /// Which group of the report it belongs to.
+    pub group: Group,
     /// What the paper observes.
     pub paper: String,
     /// What the run shows, with its numbers (mean ± standard error over an ensemble).
@@ -98,6 +126,9 @@ struct Run {
     /// A two-way run's column cells at the first output: elevation above the floor (m) and
     /// fluid fraction; empty one-way.
     column_alpha: Vec<(f64, f64)>,
+    /// The column's top (the tunnel's centre plane), m above the floor, where the run has a
+    /// summary.
+    column_top: Option<f64>,
 }
 
 impl Run {
@@ -163,8 +194,13 @@ impl Run {
             case.domain.width,
             case.coupling.surface_patch * case.mean_diameter(),
         );
+        let column_top = bottom.map(|b| match case.coupling.mode {
+            crate::case::CouplingMode::OneWay => b + flow.height,
+            crate::case::CouplingMode::TwoWay => surface + flow.height,
+        });
         Ok(Run {
             label,
+            column_top,
             budget,
             fluid,
             column_alpha,
@@ -317,7 +353,9 @@ pub fn run(dir: &Path) -> Result<Posted> {
     fluid_fraction_profiles(&runs, &out, &mut files)?;
     let transport = transport_rates(&runs, &out, &mut files)?;
     let onset = onset_of_motion(&runs, &out, &mut files)?;
-    let excursions: Vec<Option<f64>> = runs.iter().map(excursion).collect();
+    let excursions: Vec<Excursions> = runs.iter().map(excursions).collect();
+    excursion_table(&runs, &excursions).write(&out.join("excursion.csv"))?;
+    files.push("excursion.csv".into());
     views(&runs[0], &out, &mut files)?;
     cross_sections(&runs[0], &out, &mut files)?;
     let evidence = Evidence {
@@ -1465,6 +1503,12 @@ fn peak_bed_shear(times: &[f64], tau: &[f64], period: f64, (from, to): (f64, f64
 struct Transport {
     /// Half-period mean |q|, m²/s, per stage (NaN where the stage was not reached).
     q: [f64; 2],
+    /// The same as Madsen & Grant's Φ = q/(w_s d), per stage.
+    phi: [f64; 2],
+    /// The same as the unidirectional formulas' Φ = q/√((s − 1) g d³), per stage.
+    phi_sqrt: [f64; 2],
+    /// The class's Shields number the rates are held against ([`class_shields`]).
+    shields: f64,
 }
 
 /// The run's Shields number of class `c`: from its own peak bed shear where series.csv has
@@ -1627,7 +1671,12 @@ fn member_rates(r: &Run) -> Result<(Vec<Transport>, Vec<Rate<'_>>)> {
         let d = r.diameters[c];
         let (shields, from) = class_shields(r, c);
         let ws = (4.0 * (s - 1.0) * g * d / (3.0 * cd)).sqrt();
-        let mut t = Transport { q: [f64::NAN; 2] };
+        let mut t = Transport {
+            q: [f64::NAN; 2],
+            phi: [f64::NAN; 2],
+            phi_sqrt: [f64::NAN; 2],
+            shields,
+        };
         for stage in 0..2 {
             let (times, values): (Vec<f64>, Vec<f64>) = r
                 .series
@@ -1639,6 +1688,8 @@ fn member_rates(r: &Run) -> Result<(Vec<Transport>, Vec<Rate<'_>>)> {
                 continue;
             };
             t.q[stage] = q;
+            t.phi[stage] = q / (ws * d);
+            t.phi_sqrt[stage] = q / ((s - 1.0) * g * d.powi(3)).sqrt();
             rates.push(Rate {
                 member: &r.label,
                 class: name,
@@ -1741,7 +1792,8 @@ fn egiazaroff(x: f64) -> f64 {
 /// Fig. 6's onset of one class: in each accelerating quarter (the first half of each half
 /// period of `period` s) among the series' rows (times `times` s, ascending), the bed shear
 /// |τ_b| (`tau`, Pa) at the first row whose top-layer speed (`speed`, m/s) exceeds
-/// `threshold`; their mean, or none where the class never started.
+/// `threshold` after a row at or below it: a class still moving from the last half period
+/// has not started in this one. Their mean, or none where the class never started from rest.
 fn onset_shear(times: &[f64], speed: &[f64], tau: &[f64], threshold: f64, period: f64) -> Option<f64> {
     let end = times.last().copied().unwrap_or(0.0);
     let quarters = (end / (0.5 * period)).floor() as usize;
@@ -1750,6 +1802,7 @@ fn onset_shear(times: &[f64], speed: &[f64], tau: &[f64], threshold: f64, period
             let (t0, t1) = (h as f64 * 0.5 * period, (h as f64 + 0.5) * 0.5 * period);
             (0..times.len())
                 .filter(|&k| times[k] > t0 && times[k] <= t1)
+                .skip_while(|&k| speed[k] > threshold)
                 .find(|&k| speed[k] > threshold)
                 .map(|k| tau[k].abs())
         })
@@ -1799,10 +1852,30 @@ fn onset_ratios(r: &Run) -> Option<OnsetRatios> {
     hiding_ratios(&shields)
 }
 
+/// One run's onset of motion as the report judges it: the largest factor off Egiazaroff's
+/// curve over the classes, and ln(τ_c,large/τ_c,small), how much the critical bed shear
+/// rises from the smallest to the largest class (NaN where either did not start from rest).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Onset {
+    off_curve: f64,
+    rise: f64,
+}
+
+/// ln(τ_c,large/τ_c,small) from a run's ratios τ*_ck/τ*_cm at d_k/d_m (`ratios`, of
+/// `classes` classes): τ_ck = τ*_ck (σ − ρ) g d_k, so the ratio of two critical shears is
+/// that of (τ*_ck/τ*_cm) d_k/d_m. NaN where the smallest or the largest class is missing.
+fn critical_shear_rise(ratios: &[(usize, f64, f64)], classes: usize) -> f64 {
+    let shear = |c: usize| ratios.iter().find(|r| r.0 == c).map(|&(_, x, y)| y * x);
+    match (shear(0), shear(classes.saturating_sub(1))) {
+        (Some(small), Some(large)) if classes > 1 => (large / small).ln(),
+        _ => f64::NAN,
+    }
+}
+
 /// Fig. 6: the critical bed shear for the onset of motion of each class against d_k/d_m, as
 /// τ*_ck/τ*_cm, every member's points, with Egiazaroff's curve. Returns each member's
-/// largest factor off the curve; none where no member has the bed shear.
-fn onset_of_motion(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Option<Vec<f64>>> {
+/// [`Onset`]; none where no member has the bed shear.
+fn onset_of_motion(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Option<Vec<Onset>>> {
     let all: Vec<(usize, OnsetRatios)> = runs
         .iter()
         .enumerate()
@@ -1832,13 +1905,14 @@ fn onset_of_motion(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<
             ]);
             points.push((x, y));
         }
-        worst.push(
-            ratios
+        worst.push(Onset {
+            off_curve: ratios
                 .iter()
                 .map(|&(_, x, y)| (y / egiazaroff(x)).ln().abs())
                 .fold(0.0, f64::max)
                 .exp(),
-        );
+            rise: critical_shear_rise(ratios, r.names.len()),
+        });
     }
     csv.write(&out.join("fig6_onset.csv"))?;
     let curve: Vec<(f64, f64)> = (0..=40)
@@ -1868,51 +1942,108 @@ fn onset_of_motion(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<
     Ok(Some(worst))
 }
 
-/// The paper's consistency check for a run: [`largest_excursion`] over its snapshots.
-fn excursion(r: &Run) -> Option<f64> {
-    let frames: Vec<(f64, &[f64], &[f64])> = r
-        .snapshots
-        .iter()
-        .map(|s| {
-            let x = s.field("position").expect("positions");
-            (s.header.time, x[0].as_slice(), x[1].as_slice())
-        })
-        .collect();
-    largest_excursion(&frames, r.case.domain.length, r.period, r.d3())
+/// A run's excursion check ([`excursion`]): per class, its surface grains' half-period
+/// travels; and the furthest travel's story.
+struct Excursions {
+    classes: Vec<excursion::ClassTravel>,
+    furthest: Option<Furthest>,
 }
 
-/// The paper's consistency check: the largest streamwise excursion of a top-layer grain (its
-/// centre within `layer` m of the highest at the half period's start) in a half period of
-/// `period` s, over the domain length `length` (m). `frames` are (time s, x m, y m) of every
-/// grain at each snapshot, in time order; the displacement between consecutive snapshots is
-/// the shortest periodic image. None without a half period of two snapshots.
-fn largest_excursion(frames: &[(f64, &[f64], &[f64])], length: f64, period: f64, layer: f64) -> Option<f64> {
-    let mut worst = None;
-    let halves = (frames.last()?.0 / (0.5 * period)).round() as usize;
-    for h in 0..halves {
-        let (t0, t1) = (h as f64 * 0.5 * period, (h + 1) as f64 * 0.5 * period);
-        let span: Vec<&(f64, &[f64], &[f64])> =
-            frames.iter().filter(|f| f.0 >= t0 - 1e-9 && f.0 <= t1 + 1e-9).collect();
-        if span.len() < 2 {
-            continue;
-        }
-        let (x0, y0) = (span[0].1, span[0].2);
-        let top = y0.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let mut moved = vec![0.0f64; x0.len()];
-        for pair in span.windows(2) {
-            for (i, m) in moved.iter_mut().enumerate() {
-                let mut dx = pair[1].1[i] - pair[0].1[i];
-                dx -= length * (dx / length).round();
-                *m += dx;
+/// The grain that travels furthest in a half period: its class, half period, travel (m),
+/// highest centre above the surface at the half's start (in d), whether its centre left the
+/// column (above its top), and the classes of the grains it touched in the last snapshot
+/// before it left the bed (none where it never left it).
+struct Furthest {
+    class: usize,
+    half: usize,
+    distance: f64,
+    rise: f64,
+    left_column: Option<bool>,
+    touched: Option<Vec<usize>>,
+}
+
+/// The excursion check of one run ([`excursion::travels`] over its snapshots, the surface
+/// squares of `coupling.surface_patch` d_m and a depth of one d_m).
+fn excursions(r: &Run) -> Excursions {
+    let fields: Vec<&[Vec<f64>; 3]> = r
+        .snapshots
+        .iter()
+        .map(|s| s.field("position").expect("positions"))
+        .collect();
+    let frames: Vec<excursion::Frame> = r
+        .snapshots
+        .iter()
+        .zip(&fields)
+        .map(|(s, x)| excursion::Frame {
+            time: s.header.time,
+            x: &x[0],
+            y: &x[1],
+            z: &x[2],
+        })
+        .collect();
+    let plan = excursion::Plan {
+        length: r.case.domain.length,
+        width: r.width(),
+        patch: r.case.coupling.surface_patch * r.dm,
+        depth: r.dm,
+    };
+    let class = &r.snapshots[0].class;
+    let diameters: Vec<f64> = class.iter().map(|&c| r.diameters[c as usize]).collect();
+    let travels = excursion::travels(&frames, &plan, r.period, &diameters);
+    let classes = excursion::by_class(&travels, class, r.names.len());
+    let furthest = travels
+        .iter()
+        .max_by(|a, b| a.distance.total_cmp(&b.distance))
+        .map(|t| {
+            let start = r
+                .snapshots
+                .iter()
+                .position(|s| s.header.time >= t.half as f64 * 0.5 * r.period - 1e-9)
+                .unwrap_or(0);
+            let touched = t.launched_after.map(|k| {
+                excursion::touching(&frames[k], &diameters, t.grain, plan.length, 0.05 * r.diameters[0])
+                    .into_iter()
+                    .map(|j| class[j] as usize)
+                    .collect()
+            });
+            Furthest {
+                class: class[t.grain] as usize,
+                half: t.half,
+                distance: t.distance,
+                rise: (t.highest - r.surface_of(&r.snapshots[start])) / r.d,
+                left_column: r.column_top.map(|top| t.highest > top),
+                touched,
             }
-        }
-        for (i, m) in moved.iter().enumerate() {
-            if y0[i] > top - layer {
-                worst = Some(worst.unwrap_or(0.0f64).max(m.abs() / length));
-            }
+        });
+    Excursions { classes, furthest }
+}
+
+/// The excursion table: per member and class, the count and the median, 90th and 99th
+/// percentile and largest of the surface grains' half-period travels, m and in L.
+fn excursion_table(runs: &[Run], all: &[Excursions]) -> Csv {
+    let mut csv = Csv::new([
+        "member",
+        "class",
+        "travels",
+        "median_m",
+        "p90_m",
+        "p99_m",
+        "largest_m",
+        "median_L",
+        "p90_L",
+        "p99_L",
+        "largest_L",
+    ]);
+    for (r, e) in runs.iter().zip(all) {
+        let l = r.case.domain.length;
+        for (c, t) in e.classes.iter().enumerate() {
+            let mut row = vec![r.label.clone(), r.names[c].clone(), t.count.to_string()];
+            row.extend([t.median, t.p90, t.p99, t.largest].map(|v| format!("{v:.6e}")));
+            row.extend([t.median, t.p90, t.p99, t.largest].map(|v| format!("{:.4}", v / l)));
+            csv.row(row);
         }
     }
-    worst
+    csv
 }
 
 /// Figs. 7, 8: side view (grains within d₃ of the z = 0 wall, in x–y, as seen through that
@@ -2062,8 +2193,8 @@ struct Evidence<'a> {
     fastest: &'a [Option<f64>],
     layers: &'a [Layering],
     transport: &'a [Vec<Transport>],
-    onset: Option<&'a [f64]>,
-    excursions: &'a [Option<f64>],
+    onset: Option<&'a [Onset]>,
+    excursions: &'a [Excursions],
 }
 
 /// Member by member, `a − b`.
@@ -2082,8 +2213,9 @@ fn per_class(names: &[String], values: impl Fn(usize) -> Vec<f64>, unit: &str) -
 }
 
 /// An observation from its tests: it matches when every test holds.
-fn judged(paper: &str, shown: String, tests: &[Test], chart: &'static str) -> Observation {
+fn judged(group: Group, paper: &str, shown: String, tests: &[Test], chart: &'static str) -> Observation {
     Observation {
+        group,
         paper: paper.into(),
         shown,
         matches: tests.iter().all(Test::holds),
@@ -2094,16 +2226,23 @@ fn judged(paper: &str, shown: String, tests: &[Test], chart: &'static str) -> Ob
 /// The paper's claims, each judged over the members by its own function, in the order of
 /// the report; a claim that the runs cannot judge (too short, nothing measured) is left out.
 fn observe(runs: &[Run], e: &Evidence) -> Vec<Observation> {
-    let claims: [fn(&Runs, &Evidence) -> Option<Observation>; 7] = [
+    let sorting: [fn(&Runs, &Evidence) -> Option<Observation>; 7] = [
         small_fall_and_large_rise,
         grading_levels_off,
         layers_from_the_top,
         transport_shifts_to_the_large,
+        transport_slants_upward,
         small_grains_fastest,
         hiding_follows_egiazaroff,
+    ];
+    let always: [fn(&Runs, &Evidence) -> Option<Observation>; 3] = [
+        shields_against_tanaka_thu,
+        uniform_transport_against_formulas,
         excursions_within_the_domain,
     ];
-    claims.iter().filter_map(|claim| claim(&Runs(runs), e)).collect()
+    let graded = runs[0].names.len() > 1;
+    let claims = sorting.iter().filter(|_| graded).chain(&always);
+    claims.filter_map(|claim| claim(&Runs(runs), e)).collect()
 }
 
 /// The members a claim is judged over, and what every claim asks of them.
@@ -2132,6 +2271,7 @@ fn small_fall_and_large_rise(runs: &Runs, e: &Evidence) -> Option<Observation> {
     let (names, small, large) = runs.classes();
     let rise1 = |c: usize| runs.every(&|m| e.rises[m][c].0);
     Some(judged(
+        Group::Claims,
         "By t/T ≈ 1 the small grains' centroid has fallen and the large grains' risen",
         format!("rise at t/T = 1: {}", per_class(names, rise1, " d")),
         &[
@@ -2153,6 +2293,7 @@ fn grading_levels_off(runs: &Runs, e: &Evidence) -> Option<Observation> {
     let second_period = |c: usize| runs.every(&|m| (e.rises[m][c].1 - e.rises[m][c].0).abs());
     let diff = |c: usize| minus(&first_period(c), &second_period(c));
     Some(judged(
+        Group::Claims,
         "The grading develops within the first period, then levels off",
         format!(
             "size of the rise in period 1 less that of its change in period 2: {} {}, {} {}",
@@ -2175,6 +2316,7 @@ fn layers_from_the_top(runs: &Runs, e: &Evidence) -> Option<Observation> {
     let middle = names.len() / 2;
     let stage = STAGES[runs.0[0].last_stage()];
     Some(judged(
+        Group::Claims,
         "In the fully developed stage the layers are, from the top, large, middle, small",
         format!(
             "in the {stage} stage against t = 0: share of the top layers {}; centroid rise {}",
@@ -2202,6 +2344,7 @@ fn transport_shifts_to_the_large(runs: &Runs, e: &Evidence) -> Option<Observatio
     let fall = minus(&q(small, 0), &q(small, 1));
     let rise = minus(&q(large, 1), &q(large, 0));
     Some(judged(
+        Group::Claims,
         "The small class's transport rate falls from the developing to the fully developed stage, the large class's rises",
         format!(
             "half-period mean q, stage 1 less stage 2: {} {} m²/s; stage 2 less stage 1: {} {} m²/s",
@@ -2219,6 +2362,7 @@ fn transport_shifts_to_the_large(runs: &Runs, e: &Evidence) -> Option<Observatio
 fn small_grains_fastest(runs: &Runs, e: &Evidence) -> Option<Observation> {
     let lead: Vec<f64> = e.fastest.iter().map(|v| v.unwrap_or(f64::NAN)).collect();
     Some(judged(
+        Group::Claims,
         "The small grains move fastest in the accelerating phase",
         format!(
             "wall layer, developing stage, φ = 2π/8: u_small less the faster other class at the same heights {} m/s \
@@ -2232,29 +2376,195 @@ fn small_grains_fastest(runs: &Runs, e: &Evidence) -> Option<Observation> {
     ))
 }
 
-/// Fig. 6: the critical Shields number of each class follows Egiazaroff's hiding curve
-/// (where the runs' onsets could be measured).
+/// Fig. 6: "Both the results of the experiment and the numerical simulation show an
+/// increased tendency of critical bottom shear with an increase in normalized particle
+/// diameter", as Egiazaroff's curve: the critical bed shear rises from the small to the large
+/// class (by more than two standard errors), and every class lies within `post.hiding_factor`
+/// of the curve (where the runs' onsets could be measured; an onset counts only from rest).
 fn hiding_follows_egiazaroff(runs: &Runs, e: &Evidence) -> Option<Observation> {
-    let worst = e.onset.as_ref()?;
+    let onset = e.onset.as_ref()?;
+    let worst: Vec<f64> = onset.iter().map(|o| o.off_curve).collect();
+    let rise: Vec<f64> = onset.iter().map(|o| o.rise).collect();
+    let (names, small, large) = runs.classes();
     Some(judged(
-        "The critical Shields number of each class follows Egiazaroff's hiding curve (Fig. 6)",
+        Group::Claims,
+        "The critical bed shear rises with the grain size, following Egiazaroff's hiding curve (Fig. 6)",
         format!(
-            "largest factor off Egiazaroff's curve over the classes {}",
-            pm(worst, "")
+            "ln(τ_c {} / τ_c {}) {} ({} of {} run(s) with both onsets from rest); largest factor off Egiazaroff's \
+             curve over the classes {}",
+            names[large],
+            names[small],
+            pm(&rise, ""),
+            rise.iter().filter(|v| v.is_finite()).count(),
+            onset.len(),
+            pm(&worst, "")
         ),
-        &[Test::mean(
-            worst.iter().map(|w| runs.0[0].case.post.hiding_factor - w).collect(),
-        )],
+        &[
+            Test::mean(rise.clone()),
+            Test::mean(worst.iter().map(|w| runs.0[0].case.post.hiding_factor - w).collect()),
+        ],
         "fig6_onset.png",
     ))
 }
 
-/// Figs. 7, 8: the largest excursion of a top-layer grain in a half period stays within the
-/// domain length L (where a run has one), unreliable where the snapshots are too far apart.
+/// Fig. 13, developing stage: "the trend of the upward slant to the right found in the
+/// experiment is well reproduced by the numerical simulation": Φ rises with the class's
+/// Shields number Ψ_k, which is largest for the small class: ln Φ_small − ln Φ_middle and
+/// ln Φ_middle − ln Φ_large both positive (each class's factor against Madsen & Grant shown).
+fn transport_slants_upward(runs: &Runs, e: &Evidence) -> Option<Observation> {
+    let (names, _, _) = runs.classes();
+    let phi = |c: usize| runs.every(&|m| e.transport[m][c].phi[0]);
+    let step = |a: usize, b: usize| -> Vec<f64> { phi(a).iter().zip(phi(b)).map(|(x, y)| x.ln() - y.ln()).collect() };
+    let tests: Vec<Test> = (1..names.len()).map(|c| Test::mean(step(c - 1, c))).collect();
+    let against = |c: usize| {
+        runs.every(&|m| {
+            let t = &e.transport[m][c];
+            t.phi[0] / calibration::madsen_grant(t.shields)
+        })
+    };
+    Some(judged(
+        Group::Claims,
+        "Fig. 13, developing stage: the transport rate slants upward to the right (Φ rises with Ψ_k across the classes)",
+        format!(
+            "developing stage, Φ = q/(w_s d): {}; Ψ_k {}; Φ over Madsen & Grant's 12.5 Ψ_k³: {}",
+            per_class(names, phi, ""),
+            per_class(names, |c| runs.every(&|m| e.transport[m][c].shields), ""),
+            per_class(names, against, "")
+        ),
+        &tests,
+        "fig13_transport.png",
+    ))
+}
+
+/// The flow's Shields number (§2: "Ψ = 0.27 in Shields number for mean diameter, in which
+/// frictional coefficient is estimated following Tanaka and Thu"): each run's own, from its
+/// peak bed shear for d_m, within `post.shields_tolerance` of Tanaka & Thu's estimate (an
+/// oscillatory run with the built-in column's bed shear only).
+fn shields_against_tanaka_thu(runs: &Runs, _: &Evidence) -> Option<Observation> {
+    let first = &runs.0[0];
+    if first.u_max <= 0.0 {
+        return None;
+    }
+    let own: Vec<f64> = runs.every(&|m| {
+        let r = &runs.0[m];
+        let s = r.case.grains.density / r.case.fluid.density;
+        own_peak_shear(r, (0.0, f64::INFINITY)).map_or(f64::NAN, |(tau, _)| {
+            tau / ((s - 1.0) * r.case.domain.gravity * r.case.fluid.density * r.dm)
+        })
+    });
+    if own.iter().all(|v| !v.is_finite()) {
+        return None;
+    }
+    let s = first.case.grains.density / first.case.fluid.density;
+    let estimate =
+        0.5 * tanaka_thu(first) * first.u_max * first.u_max / ((s - 1.0) * first.case.domain.gravity * first.dm);
+    let tolerance = first.case.post.shields_tolerance;
+    Some(judged(
+        Group::Calibration,
+        "The flow's Shields number for d_m is the paper's, Ψ = 0.27 with Tanaka & Thu's f_w (§2)",
+        format!(
+            "the runs' own Ψ from their peak bed shear {} against Tanaka & Thu's {estimate:.3} (within {:.0} %)",
+            pm(&own, ""),
+            100.0 * tolerance
+        ),
+        &[Test::mean(
+            own.iter().map(|v| tolerance - (v / estimate - 1.0).abs()).collect(),
+        )],
+        "fig13_transport.csv",
+    ))
+}
+
+/// §3.2's calibration on a bed of one class (cases/uniform-dm.toml): E was tuned "to
+/// reproduce the sediment transport rate of uniform sediment, the diameter of which is the
+/// mean diameter d_m". In oscillatory flow, each stage's half-period Φ = q/(w_s d) against
+/// Madsen & Grant's 12.5 Ψ³ at the run's own Ψ; in a steady flow, Φ = q/√((s − 1) g d³)
+/// against Meyer-Peter & Müller, Einstein–Brown and Ashida & Michiue. Each within
+/// `post.calibration_factor` (the unidirectional one: of the nearest formula).
+fn uniform_transport_against_formulas(runs: &Runs, e: &Evidence) -> Option<Observation> {
+    let first = &runs.0[0];
+    if first.names.len() != 1 {
+        return None;
+    }
+    let factor = first.case.post.calibration_factor;
+    let within = |off: Vec<f64>| Test::mean(off.iter().map(|f| factor.ln() - f.ln()).collect());
+    let stages: Vec<usize> = (0..2)
+        .filter(|&k| e.transport.iter().any(|t| t[0].phi[k].is_finite()))
+        .collect();
+    if stages.is_empty() {
+        return None;
+    }
+    let shields = runs.every(&|m| e.transport[m][0].shields);
+    if first.u_max > 0.0 {
+        let ratio = |k: usize| runs.every(&|m| e.transport[m][0].phi[k] / calibration::madsen_grant(shields[m]));
+        let shown = stages
+            .iter()
+            .map(|&k| {
+                format!(
+                    "{} stage Φ/(12.5 Ψ³) {}",
+                    ["developing", "developed"][k],
+                    pm(&ratio(k), "")
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ");
+        let tests: Vec<Test> = stages
+            .iter()
+            .map(|&k| within(ratio(k).iter().map(|&r| calibration::factor_off(r, 1.0)).collect()))
+            .collect();
+        return Some(judged(
+            Group::Calibration,
+            "Uniform d_m grains carry Madsen & Grant's oscillatory rate Φ = 12.5 Ψ³ (E tuned to it, §3.2; Fig. 13)",
+            format!(
+                "at the runs' own Ψ {}: {shown} (within a factor {factor})",
+                pm(&shields, "")
+            ),
+            &tests,
+            "fig13_transport.png",
+        ));
+    }
+    let formulas: [(&str, fn(f64) -> f64); 3] = [
+        ("Meyer-Peter & Müller", calibration::meyer_peter_muller),
+        ("Einstein–Brown", calibration::einstein_brown),
+        ("Ashida & Michiue", calibration::ashida_michiue),
+    ];
+    let k = *stages.last().expect("a stage");
+    let ratio = |f: fn(f64) -> f64| runs.every(&|m| e.transport[m][0].phi_sqrt[k] / f(shields[m]));
+    let nearest: Vec<f64> = runs.every(&|m| {
+        formulas
+            .iter()
+            .map(|(_, f)| calibration::factor_off(e.transport[m][0].phi_sqrt[k], f(shields[m])))
+            .fold(f64::INFINITY, f64::min)
+    });
+    Some(judged(
+        Group::Calibration,
+        "Uniform d_m grains carry the unidirectional bed-load rate the paper's tuning used (§3.2)",
+        format!(
+            "at the runs' own Ψ {}, Φ = q/√((s − 1) g d³) over {} (within a factor {factor} of the nearest)",
+            pm(&shields, ""),
+            formulas
+                .iter()
+                .map(|(name, f)| format!("{name} {}", pm(&ratio(*f), "")))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        &[within(nearest)],
+        "fig13_transport.csv",
+    ))
+}
+
+/// §3.4: the largest half-period excursion of a top-layer grain is shorter than the domain
+/// length L (a sanity bound on the domain: every run must hold it), with each class's
+/// percentiles and the story of the furthest grain; unreliable where the snapshots are too
+/// far apart to follow a grain.
 fn excursions_within_the_domain(runs: &Runs, e: &Evidence) -> Option<Observation> {
     let first = &runs.0[0];
-    let found: Vec<f64> = e.excursions.iter().filter_map(|v| *v).collect();
-    if found.is_empty() {
+    let length = first.case.domain.length;
+    let largest: Vec<f64> = e
+        .excursions
+        .iter()
+        .map(|x| x.classes.iter().map(|c| c.largest).fold(f64::NAN, f64::max) / length)
+        .collect();
+    if largest.iter().all(|v| !v.is_finite()) {
         return None;
     }
     let spacing = first
@@ -2262,29 +2572,79 @@ fn excursions_within_the_domain(runs: &Runs, e: &Evidence) -> Option<Observation
         .windows(2)
         .map(|p| p[1].header.time - p[0].header.time)
         .fold(0.0, f64::max);
-    let aliased = first.u_max * spacing > 0.5 * first.case.domain.length;
-    let largest = found.iter().copied().fold(0.0, f64::max);
-    let shown = if aliased {
-        format!(
-            "largest excursion {largest:.2} L, unreliable: snapshots {spacing:.3} s apart let a grain at U_max move \
-             more than L/2 between them (coupling.output_interval ≤ {:.3} s resolves it)",
-            0.5 * first.case.domain.length / first.u_max
-        )
-    } else {
-        format!(
-            "largest excursion {largest:.2} L over {} run(s) (L = {} m)",
-            found.len(),
-            first.case.domain.length
-        )
-    };
+    let in_l =
+        |f: &dyn Fn(&excursion::ClassTravel) -> f64, c: usize| runs.every(&|m| f(&e.excursions[m].classes[c]) / length);
+    let mut shown = format!(
+        "surface grains' travel in a half period, in L = {length} m: {}",
+        runs.0[0]
+            .names
+            .iter()
+            .enumerate()
+            .map(|(c, n)| format!(
+                "{n} median {}, p90 {}, p99 {}, largest {}",
+                pm(&in_l(&|t| t.median, c), ""),
+                pm(&in_l(&|t| t.p90, c), ""),
+                pm(&in_l(&|t| t.p99, c), ""),
+                pm(&in_l(&|t| t.largest, c), "")
+            ))
+            .collect::<Vec<_>>()
+            .join("; ")
+    );
+    let worst = (0..runs.0.len()).max_by(|&a, &b| largest[a].total_cmp(&largest[b]));
+    if let Some(f) = worst.and_then(|m| e.excursions[m].furthest.as_ref().map(|f| (m, f))) {
+        let (m, f) = f;
+        let r = &runs.0[m];
+        let _ = write!(
+            shown,
+            ". The furthest, {:.2} L, a {} grain of {} in half period {} (t/T {:.1}–{:.1}): its centre rose {:.1} d \
+             above the surface{}{}",
+            f.distance / length,
+            r.names[f.class],
+            r.label,
+            f.half + 1,
+            0.5 * f.half as f64,
+            0.5 * (f.half + 1) as f64,
+            f.rise,
+            match f.left_column {
+                Some(true) => ", above the column's top",
+                Some(false) => ", inside the column",
+                None => "",
+            },
+            match &f.touched {
+                None => ", and it never left the bed".to_string(),
+                Some(t) if t.is_empty() => ", touching no grain in the last snapshot before it left the bed".into(),
+                Some(t) => format!(
+                    ", thrown from among {} in the last snapshot before it left the bed",
+                    r.names
+                        .iter()
+                        .enumerate()
+                        .filter_map(|(c, n)| {
+                            let k = t.iter().filter(|&&j| j == c).count();
+                            (k > 0).then(|| format!("{k} {n}"))
+                        })
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            }
+        );
+    }
+    if first.u_max * spacing > 0.5 * length {
+        let _ = write!(
+            shown,
+            "; unreliable: snapshots {spacing:.3} s apart let a grain at U_max move more than L/2 between them \
+             (coupling.output_interval ≤ {:.3} s resolves it)",
+            0.5 * length / first.u_max
+        );
+    }
     Some(judged(
-        "The largest excursion of a top-layer grain in a half period stays within the domain length L",
+        Group::Sanity,
+        "The largest excursion of a top-layer grain in a half period is shorter than the domain length L (§3.4)",
         shown,
         &[Test {
-            values: found.iter().map(|v| 1.0 - v).collect(),
+            values: largest.iter().map(|v| 1.0 - v).collect(),
             rule: Rule::Every,
         }],
-        "fig7_8_views_t1T.png",
+        "excursion.csv",
     ))
 }
 
@@ -2368,11 +2728,23 @@ fn scene(runs: &[Run], record: Option<&ensemble::Record>) -> String {
 /// The table of the paper's observations against the runs', with how a match is judged.
 fn observations_table(observations: &[Observation]) -> String {
     let mut md = String::from(
-        "Each observation is a set of inequalities computed per run. With several runs it matches when each holds by more \
-         than two standard errors of the runs' mean (the numbers are mean ± standard error); the excursion check is a \
-         bound and must hold in every run.\n\n",
+        "Each row is a set of inequalities computed per run. With several runs it matches when each holds by more \
+         than two standard errors of the runs' mean (the numbers are mean ± standard error); a sanity bound must hold \
+         in every run.\n",
     );
-    md.push_str("| the paper observes | the runs show | matches | chart |\n| --- | --- | --- | --- |\n");
+    for group in [Group::Claims, Group::Calibration, Group::Sanity] {
+        let rows: Vec<&Observation> = observations.iter().filter(|o| o.group == group).collect();
+        if !rows.is_empty() {
+            let _ = write!(md, "\n## {}\n\n", group.title());
+            md.push_str(&rows_table(&rows));
+        }
+    }
+    md
+}
+
+/// One group's rows as a table.
+fn rows_table(observations: &[&Observation]) -> String {
+    let mut md = String::from("| the paper observes | the runs show | matches | chart |\n| --- | --- | --- | --- |\n");
     for o in observations {
         let _ = writeln!(
             md,
@@ -2667,34 +3039,6 @@ mod tests {
         assert!((cut[1].2 - 0.004).abs() < 1e-12 && cut[1].3 == 1, "{cut:?}");
     }
 
-    /// The excursion check on grains moved by hand: over a half period of 2 s in four steps, a
-    /// top-layer grain moving 0.3 m a step across the periodic end of a 1 m domain travels
-    /// 1.2 L; a buried grain moving more does not count; a grain that goes and comes back
-    /// travels nothing.
-    #[test]
-    fn the_excursion_is_the_top_layer_displacement_over_a_half_period() {
-        let (length, period) = (1.0, 4.0);
-        let xs: Vec<Vec<f64>> = (0..5)
-            .map(|k| {
-                let k = k as f64;
-                vec![
-                    (0.5 + 0.3 * k).rem_euclid(length),
-                    (0.1 + 0.4 * k).rem_euclid(length),
-                    0.2 + 0.1 * (k % 2.0),
-                ]
-            })
-            .collect();
-        let ys = vec![0.05, 0.01, 0.05];
-        let frames: Vec<(f64, &[f64], &[f64])> = xs
-            .iter()
-            .enumerate()
-            .map(|(k, x)| (0.5 * k as f64, x.as_slice(), ys.as_slice()))
-            .collect();
-        let e = largest_excursion(&frames, length, period, 0.02).unwrap();
-        assert!((e - 1.2).abs() < 1e-12, "{e}");
-        assert_eq!(largest_excursion(&frames[..1], length, period, 0.02), None);
-    }
-
     /// The onset of motion with T = 4 s: the accelerating quarters are (0, 1] and (2, 3] s.
     /// The class first exceeds the threshold at t = 0.75 s (3 Pa) and at t = 2.5 s (−5 Pa),
     /// so its critical shear is 4 Pa; its fast rows in the decelerating quarter (1, 2] do not
@@ -2723,6 +3067,35 @@ mod tests {
             .collect();
         assert_eq!(onset_shear(&times, &speed, &tau, 0.1, period), Some(4.0));
         assert_eq!(onset_shear(&times, &[0.05; 16], &tau, 0.1, period), None);
+    }
+
+    /// The critical shears' rise from the small to the large class: equal onsets for every
+    /// class (the same τ_c) give τ*_ck/τ*_cm = d_m/d_k and no rise; Egiazaroff's own ratios
+    /// give a rise of ln of (its ratio × d/d_m) between the ends; a missing end gives NaN.
+    #[test]
+    fn equal_onsets_do_not_rise_and_egiazaroff_does() {
+        let x = [0.505, 0.969, 1.529];
+        let equal: Vec<(usize, f64, f64)> = x.iter().enumerate().map(|(c, &x)| (c, x, 1.0 / x)).collect();
+        assert!(critical_shear_rise(&equal, 3).abs() < 1e-12);
+        let curve: Vec<(usize, f64, f64)> = x.iter().enumerate().map(|(c, &x)| (c, x, egiazaroff(x))).collect();
+        let rise = critical_shear_rise(&curve, 3);
+        assert!((rise - (egiazaroff(x[2]) * x[2] / (egiazaroff(x[0]) * x[0])).ln()).abs() < 1e-12 && rise > 0.3);
+        assert!(critical_shear_rise(&curve[1..], 3).is_nan());
+    }
+
+    /// Regression: an onset was the first row above the threshold in each accelerating
+    /// quarter, with no check that the class had been at rest, so a class that never stops
+    /// had an onset at the quarter's first row, whatever the shear: every class the same
+    /// factor off Egiazaroff's curve on any bed. A class always moving has none; one that
+    /// stops at t = 2.25 s and starts at 2.5 s has that one.
+    #[test]
+    fn a_class_that_never_rests_has_no_onset() {
+        let period = 4.0;
+        let times: Vec<f64> = (1..=16).map(|k| 0.25 * k as f64).collect();
+        let tau: Vec<f64> = times.iter().map(|&t| if t == 2.5 { 6.0 } else { 1.0 }).collect();
+        assert_eq!(onset_shear(&times, &[0.5; 16], &tau, 0.1, period), None);
+        let speed: Vec<f64> = times.iter().map(|&t| if t == 2.25 { 0.0 } else { 0.5 }).collect();
+        assert_eq!(onset_shear(&times, &speed, &tau, 0.1, period), Some(6.0));
     }
 
     /// The hiding ratios of Shields numbers 0.06, 0.04, 0.03 at d/d_m = 0.5, 1, 1.5 are

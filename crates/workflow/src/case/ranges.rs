@@ -460,6 +460,20 @@ pub static RANGES: &[Range] = &[
         "factor off Egiazaroff's curve",
     ),
     range(
+        "post.calibration_factor",
+        Flow,
+        |c| Some(c.post.calibration_factor),
+        above_to(1.0, 100.0),
+        "factor off the transport formula",
+    ),
+    range(
+        "post.shields_tolerance",
+        Flow,
+        |c| Some(c.post.shields_tolerance),
+        above_to(0.0, 1.0),
+        "fraction off Tanaka & Thu's Shields number",
+    ),
+    range(
         "crosscheck.velocity_tolerance",
         Flow,
         |c| Some(c.crosscheck.velocity_tolerance),
