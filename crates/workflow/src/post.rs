@@ -50,6 +50,10 @@ use std::path::{Path, PathBuf};
 
 mod calibration;
 mod excursion;
+mod fluctuation;
+mod profile_shape;
+#[cfg(test)]
+mod row_tests;
 
 /// The report's groups of rows (docs/physics.md §7).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -263,9 +267,27 @@ impl Run {
         (z - 0.5 * self.width()).abs() < self.case.post.central_half_width
     }
 
-    /// Whether a time's phase is within the phase window of `phase` (degrees).
+    /// Whether a time's phase is within the phase window of `phase` (degrees) in either half
+    /// cycle ([`Run::phase_sign`]).
     fn at_phase(&self, t: f64, phase: f64) -> bool {
-        (self.phase(t) - phase).abs() < self.case.post.phase_window
+        self.phase_sign(t, phase).is_some()
+    }
+
+    /// A phase average takes both half cycles: +1 where a time's phase is within the phase
+    /// window of `phase` (degrees), −1 where it is within it of `phase` + 180° (the flow
+    /// reversed: streamwise velocities count with their sign flipped), none elsewhere.
+    fn phase_sign(&self, t: f64, phase: f64) -> Option<f64> {
+        let near = |target: f64| {
+            let gap = (self.phase(t) - target).rem_euclid(360.0);
+            gap.min(360.0 - gap) < self.case.post.phase_window
+        };
+        if near(phase) {
+            Some(1.0)
+        } else if near(phase + 180.0) {
+            Some(-1.0)
+        } else {
+            None
+        }
     }
 
     /// The bins' and layers' thickness, in d.
@@ -349,7 +371,8 @@ pub fn run(dir: &Path) -> Result<Posted> {
     let mut files = Vec::new();
     let rises = centroid_rise(&runs, &out, &mut files)?;
     let fastest = velocity_profiles(&runs, &out, &mut files)?;
-    let layers = number_density(&runs, &out, &mut files)?;
+    let (layers, surface): (Vec<Layering>, Vec<SurfaceDensity>) =
+        number_density(&runs, &out, &mut files)?.into_iter().unzip();
     fluid_fraction_profiles(&runs, &out, &mut files)?;
     let transport = transport_rates(&runs, &out, &mut files)?;
     let onset = onset_of_motion(&runs, &out, &mut files)?;
@@ -362,6 +385,7 @@ pub fn run(dir: &Path) -> Result<Posted> {
         rises: &rises,
         fastest: &fastest,
         layers: &layers,
+        surface: &surface,
         transport: &transport,
         onset: onset.as_deref(),
         excursions: &excursions,
@@ -656,14 +680,15 @@ fn velocity_profiles(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Resul
 type VelocityProfile = Vec<Vec<(f64, f64, usize)>>;
 
 /// Member `r`'s velocity profile in `stage` at `phase` (degrees) of the grains in the wall
-/// layer (`wall`) or the central region, and the number of snapshots it averages.
+/// layer (`wall`) or the central region, and the number of snapshots it averages: those of
+/// both half cycles, the second with u's sign flipped ([`Run::phase_sign`]).
 fn member_velocity(r: &Run, wall: bool, stage: usize, phase: f64) -> (VelocityProfile, usize) {
-    let chosen: Vec<&Snapshot> = r
+    let chosen: Vec<(&Snapshot, f64)> = r
         .in_stage(stage)
         .into_iter()
-        .filter(|s| r.at_phase(s.header.time, phase))
+        .filter_map(|s| r.phase_sign(s.header.time, phase).map(|sign| (s, sign)))
         .collect();
-    let grains = chosen.iter().flat_map(|s| {
+    let grains = chosen.iter().flat_map(|&(s, sign)| {
         let x = s.field("position").expect("positions");
         let v = s.field("velocity").expect("velocities");
         (0..s.header.particles).filter_map(move |i| {
@@ -672,7 +697,7 @@ fn member_velocity(r: &Run, wall: bool, stage: usize, phase: f64) -> (VelocityPr
             } else {
                 r.central(x[2][i])
             };
-            keep.then(|| (s.class[i] as usize, r.y_over_d(x[1][i]), v[0][i]))
+            keep.then(|| (s.class[i] as usize, r.y_over_d(x[1][i]), sign * v[0][i]))
         })
     });
     (velocity_profile(grains, r.names.len(), r.bin()), chosen.len())
@@ -791,6 +816,9 @@ struct StageDensity {
     heights: Vec<f64>,
     concentration: Vec<Vec<f64>>,
     projection: Vec<(f64, Vec<Vec<f64>>)>,
+    /// Per phase of `projection`, per class, the 3-D volume concentration of the same wall
+    /// slice in the same snapshots.
+    slice: Vec<Vec<Vec<f64>>>,
 }
 
 /// One member's density profiles, stage by stage, and its [`Layering`].
@@ -831,13 +859,19 @@ fn member_density(r: &Run) -> MemberDensity<'_> {
                         .copied()
                         .filter(|s| r.at_phase(s.header.time, phase))
                         .collect();
-                    (!at.is_empty()).then(|| (phase, slice_projection(r, &at, base, n, pixel)))
+                    (!at.is_empty()).then(|| (phase, slice_projection(r, &at, base, n, pixel), at))
                 })
+                .collect::<Vec<_>>();
+            let slice = projection
+                .iter()
+                .map(|(_, _, at)| slice_concentration(r, at, base, n))
                 .collect();
+            let projection = projection.into_iter().map(|(phase, p, _)| (phase, p)).collect();
             StageDensity {
                 heights: heights.clone(),
                 concentration,
                 projection,
+                slice,
             }
         })
         .collect();
@@ -846,6 +880,27 @@ fn member_density(r: &Run) -> MemberDensity<'_> {
         stages,
         layering: layering(r),
     }
+}
+
+/// Per class, the 3-D volume concentration of the wall slice (the grains whose centres lie
+/// within the wall layer of z = 0) of member `r` in its layers (`n` of them from `base`),
+/// over the slice's volume L × wall layer × layer, averaged over the snapshots `at`: what the
+/// projection of the same slice would give with no grain hidden behind a void.
+fn slice_concentration(r: &Run, at: &[&Snapshot], base: f64, n: usize) -> Vec<Vec<f64>> {
+    let (w, wall) = (r.bin() * r.d, r.wall_width());
+    let plan = r.case.domain.length * wall;
+    (0..r.names.len())
+        .map(|c| {
+            let centres = at.iter().flat_map(|s| {
+                let x = s.field("position").expect("positions");
+                (0..s.header.particles)
+                    .filter(|&i| s.class[i] as usize == c && x[2][i] < wall)
+                    .map(|i| x[1][i] - base)
+                    .collect::<Vec<_>>()
+            });
+            layer_concentration(centres, 0.5 * r.diameters[c], w, n, plan, at.len())
+        })
+        .collect()
 }
 
 /// Per class, the projected-area fraction of the wall slice of member `r` in its layers
@@ -948,12 +1003,52 @@ fn density_table(members: &[MemberDensity], names: &[String]) -> Csv {
 /// fraction of the wall slice as seen through the z = 0 wall (Figs. 10, 11) per stage at
 /// φ = 45°, 90°, 135°: measured ([`member_density`]), tabled ([`density_table`]) and drawn
 /// ([`draw_density`]). Returns each member's [`Layering`].
-fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Vec<Layering>> {
+fn number_density(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Vec<(Layering, SurfaceDensity)>> {
     let members: Vec<MemberDensity> = runs.iter().map(member_density).collect();
     density_table(&members, &runs[0].names).write(&out.join("fig10_12_number_density.csv"))?;
     files.push("fig10_12_number_density.csv".into());
     draw_density(runs, &members, out, files)?;
-    Ok(members.into_iter().map(|m| m.layering).collect())
+    Ok(runs
+        .iter()
+        .zip(members)
+        .map(|(r, m)| {
+            let surface = surface_density(&m, r.case.post.top_layers, r.names.len());
+            (m.layering, surface)
+        })
+        .collect())
+}
+
+/// One member's surface layer (the layers whose centres lie within `post.top_layers` d of
+/// the initial surface) per stage and phase (45°, 90°, 135°, NaN where the stage has no
+/// snapshot there): per class the wall slice's projected-area fraction and its 3-D volume
+/// concentration, each the mean over those layers.
+#[derive(Clone, Debug, PartialEq)]
+struct SurfaceDensity {
+    projection: PerStagePhase,
+    slice: PerStagePhase,
+}
+
+/// Per stage (developing, fully developed) and phase (45°, 90°, 135°), per class.
+type PerStagePhase = [[Vec<f64>; 3]; 2];
+
+/// The [`SurfaceDensity`] of a member's density profiles, its surface layers within `half`
+/// d of y/d = 0.
+fn surface_density(m: &MemberDensity, half: f64, classes: usize) -> SurfaceDensity {
+    let empty = || std::array::from_fn(|_| std::array::from_fn(|_| vec![f64::NAN; classes]));
+    let (mut projection, mut slice): (PerStagePhase, PerStagePhase) = (empty(), empty());
+    for (stage, d) in m.stages.iter().enumerate().take(2) {
+        let layers: Vec<usize> = (0..d.heights.len()).filter(|&j| d.heights[j].abs() < half).collect();
+        let mean = |v: &[f64]| layers.iter().map(|&j| v[j]).sum::<f64>() / layers.len().max(1) as f64;
+        for (k, (phase, fractions)) in d.projection.iter().enumerate() {
+            let p = [45.0, 90.0, 135.0]
+                .iter()
+                .position(|q| q == phase)
+                .expect("a phase of the three");
+            projection[stage][p] = fractions.iter().map(|f| mean(f)).collect();
+            slice[stage][p] = d.slice[k].iter().map(|f| mean(f)).collect();
+        }
+    }
+    SurfaceDensity { projection, slice }
 }
 
 /// The charts of Figs. 10–12 from the members' profiles: per stage, each class's band over
@@ -2192,6 +2287,7 @@ struct Evidence<'a> {
     rises: &'a [Vec<(f64, f64)>],
     fastest: &'a [Option<f64>],
     layers: &'a [Layering],
+    surface: &'a [SurfaceDensity],
     transport: &'a [Vec<Transport>],
     onset: Option<&'a [Onset]>,
     excursions: &'a [Excursions],
@@ -2226,13 +2322,21 @@ fn judged(group: Group, paper: &str, shown: String, tests: &[Test], chart: &'sta
 /// The paper's claims, each judged over the members by its own function, in the order of
 /// the report; a claim that the runs cannot judge (too short, nothing measured) is left out.
 fn observe(runs: &[Run], e: &Evidence) -> Vec<Observation> {
-    let sorting: [fn(&Runs, &Evidence) -> Option<Observation>; 7] = [
+    let sorting: [fn(&Runs, &Evidence) -> Option<Observation>; 15] = [
         small_fall_and_large_rise,
         grading_levels_off,
+        large_centroid_fluctuates_most,
         layers_from_the_top,
+        sheet_reaches_five_diameters_down,
         transport_shifts_to_the_large,
         transport_slants_upward,
         small_grains_fastest,
+        small_profile_stays_low,
+        convex_profiles_when_developed,
+        inflection_when_developing,
+        surface_density_shifts_in_the_half_cycle,
+        projection_overestimates_as_voids_open,
+        wall_slows_the_large_grains,
         hiding_follows_egiazaroff,
     ];
     let always: [fn(&Runs, &Evidence) -> Option<Observation>; 3] = [
@@ -2407,6 +2511,308 @@ fn hiding_follows_egiazaroff(runs: &Runs, e: &Evidence) -> Option<Observation> {
     ))
 }
 
+/// A bin of a phase-averaged profile counts in the shape rows when it holds this many grain
+/// samples (grains × snapshots): fewer say more about one grain than about the class.
+const MIN_SAMPLES: usize = 5;
+
+/// Each member's wall-layer (`wall`) or central-region velocity profile in `stage` at
+/// `phase` (degrees), over both half cycles ([`member_velocity`]).
+fn profiles(runs: &Runs, wall: bool, stage: usize, phase: f64) -> Vec<VelocityProfile> {
+    runs.0
+        .iter()
+        .map(|r| member_velocity(r, wall, stage, phase).0)
+        .collect()
+}
+
+/// Fig. 5 (§4.1): "the fluctuation of the concentration centroid of large particles is
+/// clearly visible in comparison with the small and middle particles": each class's mean
+/// centre height (series.csv) about its straight trend in each stage
+/// ([`fluctuation::detrended_std`]), averaged over the stages; the large class's exceeds
+/// each other class's.
+fn large_centroid_fluctuates_most(runs: &Runs, _: &Evidence) -> Option<Observation> {
+    let (names, _, large) = runs.classes();
+    let spread = |c: usize| {
+        runs.every(&|m| {
+            let r = &runs.0[m];
+            let (Some(t), Some(h)) = (r.column("time_s"), r.column(&format!("height_{}_m", r.names[c]))) else {
+                return f64::NAN;
+            };
+            let (times, heights): (Vec<f64>, Vec<f64>) = r.series.iter().map(|row| (row[t], row[h])).unzip();
+            let stages: Vec<f64> = (0..=r.last_stage().min(1))
+                .map(|k| fluctuation::detrended_std(&times, &heights, (k as f64 * r.period, (k + 1) as f64 * r.period)))
+                .filter(|v| v.is_finite())
+                .collect();
+            stages.iter().sum::<f64>() / stages.len() as f64 / r.d
+        })
+    };
+    let tests: Vec<Test> = (0..large)
+        .map(|c| Test::mean(minus(&spread(large), &spread(c))))
+        .collect();
+    Some(judged(
+        Group::Claims,
+        "Fig. 5: the large class's centroid fluctuates more than the small and middle classes'",
+        format!(
+            "standard deviation of each class's centroid about its trend in each stage: {}",
+            per_class(names, spread, " d")
+        ),
+        &tests,
+        "fig5_centroid_rise.png",
+    ))
+}
+
+/// §4.2: "the layer occupied by small particles at the bottom of the sheetflow layer (−5.0 <
+/// y/d < 0.0)": the sheet flow reaches down to about y/d = −5 at the crests. The moving
+/// layer's bottom is the lowest height bin of the wall layer's phase-averaged profile of all
+/// classes at φ = 4π/8 (both crests) in the fully developed stage from which every bin above
+/// moves faster than `post.onset_speed` √((s − 1) g d) ([`profile_shape::moving_bottom`]);
+/// it must lie below y/d = −4, within a diameter of −5.
+fn sheet_reaches_five_diameters_down(runs: &Runs, _: &Evidence) -> Option<Observation> {
+    if !runs.developed() {
+        return None;
+    }
+    let r = &runs.0[0];
+    let s = r.case.grains.density / r.case.fluid.density;
+    let speed = r.case.post.onset_speed * ((s - 1.0) * r.case.domain.gravity * r.d).sqrt();
+    let bottom: Vec<f64> = profiles(runs, true, 1, 90.0)
+        .iter()
+        .map(|p| profile_shape::moving_bottom(&profile_shape::pooled(p), speed, MIN_SAMPLES, r.bin()))
+        .collect();
+    let floor = -r.surface / r.d;
+    Some(judged(
+        Group::Claims,
+        "§4.2: the sheet-flow layer reaches down to about y/d = −5 at the crests",
+        format!(
+            "bottom of the layer moving faster than {speed:.3} m/s, wall layer, φ = 4π/8, fully developed stage: {} \
+             (the floor at {floor:.1} d)",
+            pm(&bottom, " d")
+        ),
+        &[Test::mean(bottom.iter().map(|b| -4.0 - b).collect())],
+        "fig9_velocity_developed.png",
+    ))
+}
+
+/// Fig. 9, fully developed stage (§4.3): "in the accelerating phase (φ = 2π/8), the velocity
+/// profile of small particle does not reach the upper layer (y/d > 4.0)": the height below
+/// which 95 % of the small grains of the wall layer lie at that phase
+/// ([`profile_shape::reach`]) is below 4 d.
+fn small_profile_stays_low(runs: &Runs, _: &Evidence) -> Option<Observation> {
+    if !runs.developed() {
+        return None;
+    }
+    let bin = runs.0[0].bin();
+    let top: Vec<f64> = profiles(runs, true, 1, 45.0)
+        .iter()
+        .map(|p| profile_shape::reach(&p[0], 0.95, bin))
+        .collect();
+    Some(judged(
+        Group::Claims,
+        "Fig. 9, fully developed stage, φ = 2π/8: the small class's profile does not reach y/d > 4",
+        format!(
+            "height below which 95 % of the small grains lie, wall layer: {}",
+            pm(&top, " d")
+        ),
+        &[Test::mean(top.iter().map(|t| 4.0 - t).collect())],
+        "fig9_velocity_developed.png",
+    ))
+}
+
+/// Fig. 9, fully developed stage (§4.3): "At the maximum velocity phase (φ = 4/8π), an
+/// upward convex velocity profile is formed, and all classes of particles move almost in the
+/// same velocity range. [...] In the decelerating phase (φ = 6/8π), the upward convex
+/// velocity profile is also evident." The wall layer's profile of all classes has a positive
+/// chord gap at both phases ([`profile_shape::chord_gap`]), and at φ = 4π/8 the classes'
+/// velocity ranges share more than half of their joint span
+/// ([`profile_shape::range_overlap`]).
+fn convex_profiles_when_developed(runs: &Runs, _: &Evidence) -> Option<Observation> {
+    if !runs.developed() {
+        return None;
+    }
+    let gap = |phase: f64| -> Vec<f64> {
+        profiles(runs, true, 1, phase)
+            .iter()
+            .map(|p| profile_shape::chord_gap(&profile_shape::pooled(p), MIN_SAMPLES))
+            .collect()
+    };
+    let overlap: Vec<f64> = profiles(runs, true, 1, 90.0)
+        .iter()
+        .map(|p| profile_shape::range_overlap(p, MIN_SAMPLES))
+        .collect();
+    let (crest, decelerating) = (gap(90.0), gap(135.0));
+    Some(judged(
+        Group::Claims,
+        "Fig. 9, fully developed stage: upward-convex profiles at φ = 4π/8 and 6π/8, all classes in about the same \
+         velocity range at 4π/8",
+        format!(
+            "wall layer, all classes: chord gap at 4π/8 {}, at 6π/8 {}; share of the joint velocity span all classes \
+             cover at 4π/8 {}",
+            pm(&crest, ""),
+            pm(&decelerating, ""),
+            pm(&overlap, "")
+        ),
+        &[
+            Test::mean(crest),
+            Test::mean(decelerating),
+            Test::mean(overlap.iter().map(|o| o - 0.5).collect()),
+        ],
+        "fig9_velocity_developed.png",
+    ))
+}
+
+/// Fig. 9, developing stage (§4.3): "with focusing on the phase (φ = 4/8π), [...] the
+/// velocity profile of particle has an inflection point in the developing stage of
+/// grading": the wall layer's profile of all classes bends one way below its middle and the
+/// other way above ([`profile_shape::half_gaps`] of opposite signs: −g_lower g_upper > 0).
+fn inflection_when_developing(runs: &Runs, _: &Evidence) -> Option<Observation> {
+    let halves: Vec<(f64, f64)> = profiles(runs, true, 0, 90.0)
+        .iter()
+        .map(|p| profile_shape::half_gaps(&profile_shape::pooled(p), MIN_SAMPLES))
+        .collect();
+    let product: Vec<f64> = halves.iter().map(|(lo, hi)| -lo * hi).collect();
+    Some(judged(
+        Group::Claims,
+        "Fig. 9, developing stage, φ = 4π/8: the velocity profile has an inflection point",
+        format!(
+            "wall layer, all classes: chord gap of the lower half {}, of the upper half {}",
+            pm(&halves.iter().map(|h| h.0).collect::<Vec<_>>(), ""),
+            pm(&halves.iter().map(|h| h.1).collect::<Vec<_>>(), "")
+        ),
+        &[Test::mean(product)],
+        "fig9_velocity_developing.png",
+    ))
+}
+
+/// Fig. 10, developing stage: in the surface layer (within `post.top_layers` d of the initial
+/// surface) of the wall slice's projection, the small class's share falls and the large
+/// class's rises from φ = 2π/8 to 6π/8.
+fn surface_density_shifts_in_the_half_cycle(runs: &Runs, e: &Evidence) -> Option<Observation> {
+    let (names, small, large) = runs.classes();
+    let change = |c: usize| runs.every(&|m| e.surface[m].projection[0][2][c] - e.surface[m].projection[0][0][c]);
+    Some(judged(
+        Group::Claims,
+        "Fig. 10, developing stage: in the surface layer the small class's density falls and the large class's rises \
+         from φ = 2π/8 to 6π/8",
+        format!(
+            "wall slice's projected-area fraction in the surface layer, φ = 6π/8 less 2π/8: {}",
+            per_class(names, change, "")
+        ),
+        &[
+            Test::mean(change(small).iter().map(|v| -v).collect()),
+            Test::mean(change(large)),
+        ],
+        "fig10_11_projection_developing.png",
+    ))
+}
+
+/// Figs. 10 and 12 (§4.3): the projection "is an effective technique, when there is a
+/// comparatively little void", "in the developing stage [...] rather precisely", while "in
+/// the fully-developed stage, the overestimation of the particle number density is
+/// unavoidable [...] because voids of the surface layer increase". The overestimation is the
+/// wall slice's projected-area fraction in the surface layer less its 3-D volume
+/// concentration (all classes, the mean over φ = 2π/8, 4π/8, 6π/8): positive in the fully
+/// developed stage, and larger there than in the developing stage.
+fn projection_overestimates_as_voids_open(runs: &Runs, e: &Evidence) -> Option<Observation> {
+    if !runs.developed() {
+        return None;
+    }
+    let over = |stage: usize| {
+        runs.every(&|m| {
+            let d = &e.surface[m];
+            let phases: Vec<f64> = (0..3)
+                .map(|p| d.projection[stage][p].iter().sum::<f64>() - d.slice[stage][p].iter().sum::<f64>())
+                .filter(|v| v.is_finite())
+                .collect();
+            phases.iter().sum::<f64>() / phases.len() as f64
+        })
+    };
+    let (developing, developed) = (over(0), over(1));
+    Some(judged(
+        Group::Claims,
+        "Figs. 10, 12: the wall projection overestimates the surface layer's density, more so in the fully developed \
+         stage as its voids open",
+        format!(
+            "surface layer, projected-area fraction less 3-D concentration of the wall slice: developing {}, fully \
+             developed {}",
+            pm(&developing, ""),
+            pm(&developed, "")
+        ),
+        &[
+            Test::mean(developed.clone()),
+            Test::mean(minus(&developed, &developing)),
+        ],
+        "fig10_11_projection_developed.png",
+    ))
+}
+
+/// Fig. 14 (§4.4), φ = 2π/8: "The velocities of large and middle particles in the wall
+/// neighborhood are smaller than those in the central region, in the developing stage", and
+/// "the difference [...] is smaller in the fully-developed stage". Per class, the mean over
+/// the height bins both regions have of u_central − u_wall; positive for the middle and the
+/// large class in the developing stage, and their mean smaller in the fully developed stage.
+fn wall_slows_the_large_grains(runs: &Runs, _: &Evidence) -> Option<Observation> {
+    let (names, _, large) = runs.classes();
+    let middle = names.len() / 2;
+    let lag = |stage: usize, c: usize| -> Vec<f64> {
+        profiles(runs, true, stage, 45.0)
+            .iter()
+            .zip(profiles(runs, false, stage, 45.0))
+            .map(|(wall, central)| region_lag(&wall[c], &central[c]))
+            .collect()
+    };
+    let mut tests = vec![Test::mean(lag(0, middle)), Test::mean(lag(0, large))];
+    let both = |stage: usize| -> Vec<f64> {
+        lag(stage, middle)
+            .iter()
+            .zip(lag(stage, large))
+            .map(|(a, b)| 0.5 * (a + b))
+            .collect()
+    };
+    let mut shown = format!(
+        "φ = 2π/8, u_central − u_wall at the same heights, developing stage: {} {} m/s, {} {} m/s",
+        names[middle],
+        pm(&lag(0, middle), ""),
+        names[large],
+        pm(&lag(0, large), "")
+    );
+    if runs.developed() {
+        let shrink = minus(&both(0), &both(1));
+        let _ = write!(
+            shown,
+            "; the two classes' mean, developing less fully developed {} m/s",
+            pm(&shrink, "")
+        );
+        tests.push(Test::mean(shrink));
+    }
+    Some(judged(
+        Group::Claims,
+        "Fig. 14: large and middle grains move slower in the wall layer than in the central region in the developing \
+         stage, less so when fully developed",
+        shown,
+        &tests,
+        "fig14_velocity_developing.png",
+    ))
+}
+
+/// How much slower a class moves in the wall layer than in the central region: the mean
+/// over the height bins both profiles have (each with [`MIN_SAMPLES`]) of u_central − u_wall,
+/// m/s; NaN where they share none.
+fn region_lag(wall: &[(f64, f64, usize)], central: &[(f64, f64, usize)]) -> f64 {
+    let lags: Vec<f64> = wall
+        .iter()
+        .filter(|w| w.2 >= MIN_SAMPLES)
+        .filter_map(|w| {
+            central
+                .iter()
+                .find(|c| (c.0 - w.0).abs() < 1e-9 && c.2 >= MIN_SAMPLES)
+                .map(|c| c.1 - w.1)
+        })
+        .collect();
+    if lags.is_empty() {
+        f64::NAN
+    } else {
+        lags.iter().sum::<f64>() / lags.len() as f64
+    }
+}
+
 /// Fig. 13, developing stage: "the trend of the upward slant to the right found in the
 /// experiment is well reproduced by the numerical simulation": Φ rises with the class's
 /// Shields number Ψ_k, which is largest for the small class: ln Φ_small − ln Φ_middle and
@@ -2474,6 +2880,9 @@ fn shields_against_tanaka_thu(runs: &Runs, _: &Evidence) -> Option<Observation> 
     ))
 }
 
+/// A transport formula: Φ of the Shields number.
+type Formula = fn(f64) -> f64;
+
 /// §3.2's calibration on a bed of one class (cases/uniform-dm.toml): E was tuned "to
 /// reproduce the sediment transport rate of uniform sediment, the diameter of which is the
 /// mean diameter d_m". In oscillatory flow, each stage's half-period Φ = q/(w_s d) against
@@ -2522,13 +2931,13 @@ fn uniform_transport_against_formulas(runs: &Runs, e: &Evidence) -> Option<Obser
             "fig13_transport.png",
         ));
     }
-    let formulas: [(&str, fn(f64) -> f64); 3] = [
+    let formulas: [(&str, Formula); 3] = [
         ("Meyer-Peter & Müller", calibration::meyer_peter_muller),
         ("Einstein–Brown", calibration::einstein_brown),
         ("Ashida & Michiue", calibration::ashida_michiue),
     ];
     let k = *stages.last().expect("a stage");
-    let ratio = |f: fn(f64) -> f64| runs.every(&|m| e.transport[m][0].phi_sqrt[k] / f(shields[m]));
+    let ratio = |f: Formula| runs.every(&|m| e.transport[m][0].phi_sqrt[k] / f(shields[m]));
     let nearest: Vec<f64> = runs.every(&|m| {
         formulas
             .iter()

@@ -1,0 +1,268 @@
+//! The report's rows on constructed beds: each row of the paper's claims passes on a bed
+//! built by hand to show the claim and fails on its control, a bed mixed at random or a bed
+//! that shows nothing, so that no row passes whatever the bed does. Four members each, so a
+//! row is judged by its two-standard-error rule; the numbers are exact or far from the rows'
+//! thresholds (at least a factor 2), so no tolerance is at stake.
+
+use super::*;
+
+/// Grains on a lattice of 6 × 4 columns 0.01 m apart, 16 levels each; level k's centre at
+/// 3 mm + k × 0.5 d at t = 0 and k × 1 d later (the sheet dilated), so the top level lies
+/// 7.5 d above the initial surface once the flow runs. Layered: levels 0–7 small, 8–11
+/// middle, 12–15 large; mixed: the same counts at random (seeded). Every grain moves at
+/// u = 0.05 exp((y/d)/2) m/s, reversed in the second half of each period.
+fn constructed_run(layered: bool, seed: u64) -> Run {
+    let quick = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../cases/quick.toml")).unwrap();
+    let case = Case::parse(&quick).unwrap();
+    let (d, period) = (5.15e-3, 5.0);
+    let mut classes: Vec<u16> = (0..16)
+        .map(|k| {
+            if k < 8 {
+                0
+            } else if k < 12 {
+                1
+            } else {
+                2
+            }
+        })
+        .collect();
+    let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut grain_class = Vec::new();
+    for _ in 0..24 {
+        if !layered {
+            for i in (1..classes.len()).rev() {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                classes.swap(i, (state >> 33) as usize % (i + 1));
+            }
+        }
+        grain_class.extend(classes.iter().copied());
+    }
+    let n = grain_class.len();
+    let snapshot = |time: f64, spacing: f64| {
+        let (mut x, mut y, mut z, mut u) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let sign = if (time / period).fract() < 0.5 { 1.0 } else { -1.0 };
+        for column in 0..24 {
+            for level in 0..16 {
+                x.push(0.005 + 0.01 * (column / 4) as f64);
+                z.push(0.005 + 0.01 * (column % 4) as f64);
+                let height = 0.003 + level as f64 * spacing;
+                y.push(height);
+                let above = (height - (0.003 + 15.0 * 0.5 * d)) / d;
+                u.push(sign * 0.05 * (above / 2.0).exp());
+            }
+        }
+        Snapshot {
+            header: snapshots::Header {
+                time,
+                step: 0,
+                particles: n,
+                classes: vec!["small".into(), "middle".into(), "large".into()],
+                diameters: vec![5.15e-3, 9.88e-3, 15.60e-3],
+                fields: vec!["position".into(), "velocity".into()],
+            },
+            class: grain_class.clone(),
+            fields: vec![[x, y, z], [u, vec![0.0; n], vec![0.0; n]]],
+        }
+    };
+    let mut snapshots = vec![snapshot(0.0, 0.5 * d)];
+    for stage in 0..2 {
+        for phase in [45.0, 90.0, 135.0, 225.0, 270.0, 315.0] {
+            snapshots.push(snapshot(period * (stage as f64 + phase / 360.0), d));
+        }
+    }
+    snapshots.push(snapshot(2.0 * period, d));
+    let surface = surface_elevation(&positions(&snapshots[0]), case.domain.length, case.domain.width, 0.01);
+    Run {
+        label: format!("members/{seed:02}"),
+        period,
+        u_max: 0.85,
+        snapshots,
+        series: Vec::new(),
+        header: Vec::new(),
+        names: vec!["small".into(), "middle".into(), "large".into()],
+        diameters: vec![5.15e-3, 9.88e-3, 15.60e-3],
+        dm: 10.2e-3,
+        d,
+        surface,
+        budget: None,
+        fluid: Vec::new(),
+        column_alpha: Vec::new(),
+        column_top: None,
+        case,
+    }
+}
+
+/// Four members of the constructed bed.
+fn members(layered: bool) -> Vec<Run> {
+    (1..=4).map(|seed| constructed_run(layered, seed)).collect()
+}
+
+/// Evidence with the given transport, onsets and surface densities (the rest empty).
+fn evidence<'a>(
+    transport: &'a [Vec<Transport>],
+    onset: Option<&'a [Onset]>,
+    surface: &'a [SurfaceDensity],
+) -> Evidence<'a> {
+    Evidence {
+        rises: &[],
+        fastest: &[],
+        layers: &[],
+        surface,
+        transport,
+        onset,
+        excursions: &[],
+    }
+}
+
+/// The layered bed's small grains stay below y/d = 0 at φ = 2π/8, so its profile does not
+/// reach 4 d; the mixed bed's reach the top of the sheet, 7.5 d.
+#[test]
+fn the_small_profile_stays_low_on_a_layered_bed_only() {
+    let (layered, mixed) = (members(true), members(false));
+    let empty = evidence(&[], None, &[]);
+    assert!(small_profile_stays_low(&Runs(&layered), &empty).unwrap().matches);
+    let o = small_profile_stays_low(&Runs(&mixed), &empty).unwrap();
+    assert!(!o.matches, "{}", o.shown);
+}
+
+/// The constructed sheet's profile, u ∝ exp(y/2d), is upward convex at every phase, and
+/// its classes share their velocity range only where they share their heights: on the
+/// layered bed they do not, on the mixed one they do.
+#[test]
+fn an_exponential_sheet_is_upward_convex_and_layers_split_the_velocity_range() {
+    let (layered, mixed) = (members(true), members(false));
+    let empty = evidence(&[], None, &[]);
+    let o = convex_profiles_when_developed(&Runs(&mixed), &empty).unwrap();
+    assert!(o.matches, "{}", o.shown);
+    let o = convex_profiles_when_developed(&Runs(&layered), &empty).unwrap();
+    assert!(!o.matches, "{}", o.shown);
+    let o = inflection_when_developing(&Runs(&mixed), &empty).unwrap();
+    assert!(!o.matches, "an exponential has no inflection: {}", o.shown);
+}
+
+/// The wall and the central region of the constructed bed move alike, so the wall does not
+/// slow the large grains (the row's control).
+#[test]
+fn a_bed_whose_regions_move_alike_shows_no_wall_lag() {
+    let layered = members(true);
+    let o = wall_slows_the_large_grains(&Runs(&layered), &evidence(&[], None, &[])).unwrap();
+    assert!(!o.matches, "{}", o.shown);
+}
+
+/// Transport rates per class (Φ in the developing stage, Ψ_k falling with size).
+fn rates(phi: [f64; 3]) -> Vec<Transport> {
+    phi.iter()
+        .zip([0.53, 0.28, 0.17])
+        .map(|(&p, shields)| Transport {
+            q: [p; 2],
+            phi: [p; 2],
+            phi_sqrt: [p; 2],
+            shields,
+        })
+        .collect()
+}
+
+/// Φ falling from the small to the large class slants upward against Ψ_k; the same Φ for
+/// every class (a bed where size does not matter) does not.
+#[test]
+fn the_transport_slants_upward_only_where_the_small_class_moves_most() {
+    let runs = members(true);
+    let slanted: Vec<Vec<Transport>> = (0..4).map(|m| rates([0.9 + 0.01 * m as f64, 0.3, 0.1])).collect();
+    assert!(
+        transport_slants_upward(&Runs(&runs), &evidence(&slanted, None, &[]))
+            .unwrap()
+            .matches
+    );
+    let flat: Vec<Vec<Transport>> = (0..4)
+        .map(|m| rates([0.3 + 0.01 * (m as f64 - 1.5), 0.3, 0.3]))
+        .collect();
+    assert!(
+        !transport_slants_upward(&Runs(&runs), &evidence(&flat, None, &[]))
+            .unwrap()
+            .matches
+    );
+}
+
+/// Onsets whose critical shear rises with size, within the hiding factor, follow
+/// Egiazaroff; equal onsets (the same τ_c for every class) do not rise and fail.
+#[test]
+fn equal_onsets_fail_the_hiding_row() {
+    let runs = members(true);
+    let rising: Vec<Onset> = (0..4)
+        .map(|m| Onset {
+            off_curve: 1.2,
+            rise: 0.3 + 0.01 * m as f64,
+        })
+        .collect();
+    assert!(
+        hiding_follows_egiazaroff(&Runs(&runs), &evidence(&[], Some(&rising), &[]))
+            .unwrap()
+            .matches
+    );
+    let equal: Vec<Onset> = (0..4)
+        .map(|m| Onset {
+            off_curve: 1.17,
+            rise: 0.01 * (m as f64 - 1.5),
+        })
+        .collect();
+    assert!(
+        !hiding_follows_egiazaroff(&Runs(&runs), &evidence(&[], Some(&equal), &[]))
+            .unwrap()
+            .matches
+    );
+}
+
+/// A surface density per stage and phase: `small` and `large` fractions at 2π/8 and 6π/8,
+/// the 3-D slice a fixed 0.3 below the projection's total less `gap` per stage.
+fn surface(small: [f64; 2], large: [f64; 2], over: [f64; 2]) -> SurfaceDensity {
+    let at = |p: usize, stage: usize| {
+        let k = usize::from(p == 2);
+        let (s, l) = (small[k], large[k]);
+        let projection = vec![s, 0.2, l];
+        let slice = vec![s - over[stage], 0.2, l];
+        (projection, slice)
+    };
+    SurfaceDensity {
+        projection: std::array::from_fn(|stage| std::array::from_fn(|p| at(p, stage).0)),
+        slice: std::array::from_fn(|stage| std::array::from_fn(|p| at(p, stage).1)),
+    }
+}
+
+/// The small class's surface share falling and the large class's rising over the half
+/// cycle passes Fig. 10's row; a bed whose surface does not change fails it. A projection
+/// that overestimates more once developed passes the overestimation row; one that
+/// overestimates alike in both stages fails it.
+#[test]
+fn the_surface_rows_need_a_changing_surface() {
+    let runs = members(true);
+    let shifting: Vec<SurfaceDensity> = (0..4)
+        .map(|m| surface([0.4, 0.3 - 0.01 * m as f64], [0.2, 0.3], [0.05, 0.15]))
+        .collect();
+    let e = evidence(&[], None, &shifting);
+    assert!(
+        surface_density_shifts_in_the_half_cycle(&Runs(&runs), &e)
+            .unwrap()
+            .matches
+    );
+    assert!(
+        projection_overestimates_as_voids_open(&Runs(&runs), &e)
+            .unwrap()
+            .matches
+    );
+    let still: Vec<SurfaceDensity> = (0..4)
+        .map(|m| surface([0.3, 0.3 + 0.001 * (m as f64 - 1.5)], [0.3, 0.3], [0.1, 0.1]))
+        .collect();
+    let e = evidence(&[], None, &still);
+    assert!(
+        !surface_density_shifts_in_the_half_cycle(&Runs(&runs), &e)
+            .unwrap()
+            .matches
+    );
+    assert!(
+        !projection_overestimates_as_voids_open(&Runs(&runs), &e)
+            .unwrap()
+            .matches
+    );
+}
