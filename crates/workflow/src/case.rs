@@ -806,8 +806,18 @@ pub enum WallName {
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct FlowSpec {
-    /// Free-stream velocity amplitude U_max, m/s (default 0.85, the paper).
+    /// Free-stream velocity amplitude U_max, m/s (default 0.85, the paper); 0 for a steady
+    /// current alone (`flow.current`).
     pub u_max: f64,
+    /// A steady current, m/s (default 0): the column's depth-mean velocity, held by its own
+    /// mean pressure gradient as in a channel of half-height `flow.height`. For now without
+    /// a wave (`flow.u_max = 0`), one-way, with the built-in column (docs/physics.md §5).
+    pub current: f64,
+    /// How long the column runs alone before the grains start, s (default 0): a steady
+    /// current's boundary layer takes some ten seconds to grow over the column, and a one-way
+    /// column does not feel the grains, so it may grow first. A steady current only (a wave
+    /// starts from rest with the grains, the paper's developing stage).
+    pub spin_up: f64,
     /// Period T, s (default 5.0, the paper).
     pub period: f64,
     /// Periods to run (default 5).
@@ -843,6 +853,8 @@ impl Default for FlowSpec {
     fn default() -> Self {
         FlowSpec {
             u_max: 0.85,
+            current: 0.0,
+            spin_up: 0.0,
             period: 5.0,
             periods: 5,
             steps_per_period: 2000,
@@ -1054,8 +1066,45 @@ impl Case {
         Ok(())
     }
 
+    /// A steady current (`flow.current`): today alone (no wave), coupled one-way with the
+    /// built-in column; and the spin-up, which only a steady current takes.
+    fn check_current(&self, f: &FlowSpec) -> Result<(), CaseError> {
+        let refuse = |why: &str| Err(CaseError::Inconsistent(why.into()));
+        if f.current == 0.0 {
+            if f.u_max == 0.0 {
+                return refuse(
+                    "flow.u_max = 0 and flow.current = 0: the flow has neither a wave nor a current; give one",
+                );
+            }
+            if f.spin_up != 0.0 {
+                return refuse(
+                    "flow.spin_up runs a steady current alone before the grains start; a wave starts from rest with the \
+                     grains (the paper's developing stage): remove flow.spin_up or set flow.u_max = 0 and flow.current",
+                );
+            }
+            return Ok(());
+        }
+        if f.u_max != 0.0 {
+            return refuse(
+                "flow.current with flow.u_max > 0: a wave riding on a current is not there yet; set flow.u_max = 0 for a \
+                 steady current, or flow.current = 0 for the wave",
+            );
+        }
+        if self.classes.is_empty()
+            || self.coupling.mode != CouplingMode::OneWay
+            || self.coupling.fluid != FluidName::Builtin
+        {
+            return refuse(
+                "flow.current runs coupled one-way with the built-in column only: give the case a bed ([[classes]]), \
+                 coupling.mode = \"one-way\" and coupling.fluid = \"builtin\"",
+            );
+        }
+        Ok(())
+    }
+
     /// The flow's, the post-processing's and the cross-check's keys against each other.
     fn check_flow(&self, f: &FlowSpec) -> Result<(), CaseError> {
+        self.check_current(f)?;
         if f.periods == 0 || f.steps_per_period < 8 || f.outputs_per_period == 0 {
             return Err(CaseError::Inconsistent(format!(
                 "flow.periods = {}, flow.steps_per_period = {}, flow.outputs_per_period = {}: give at least 1 period, \
@@ -1236,6 +1285,40 @@ mod tests {
             err.contains("coupling.anchor = \"wall\"") && err.contains("flow.wall = \"rough\""),
             "{err}"
         );
+    }
+
+    /// A steady current runs alone, coupled one-way with the built-in column; a wave on a
+    /// current, a flow with neither, a current without a bed and a wave's spin-up are each
+    /// refused with the key to change.
+    #[test]
+    fn a_steady_current_runs_alone_and_the_rest_is_refused_by_name() {
+        let steady = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../cases/uniform-dm-steady.toml"
+        ))
+        .unwrap();
+        let case = Case::parse(&steady).unwrap();
+        assert_eq!(case.flow.as_ref().map(|f| (f.u_max, f.current)), Some((0.0, 1.115)));
+        let refused = |text: String, says: &str| {
+            let err = Case::parse(&text).unwrap_err().to_string();
+            assert!(err.contains(says), "{err}");
+        };
+        refused(
+            steady.replacen("u_max = 0.0", "u_max = 0.85", 1),
+            "a wave riding on a current",
+        );
+        refused(
+            steady.replacen("current = 1.115", "current = 0.0", 1),
+            "neither a wave nor a current",
+        );
+        refused(
+            steady.replacen("mode = \"one-way\"", "mode = \"two-way\"", 1),
+            "one-way with the built-in column only",
+        );
+        let wave = steady
+            .replacen("u_max = 0.0", "u_max = 0.85", 1)
+            .replacen("current = 1.115", "current = 0.0", 1);
+        refused(wave, "flow.spin_up runs a steady current");
     }
 
     #[test]

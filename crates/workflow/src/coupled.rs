@@ -590,6 +590,26 @@ fn from_checkpoint(case: &Case, flow: &FlowSpec, config: &dem::Config, out: &Pat
     })
 }
 
+/// Runs a one-way `column` alone for `seconds` (whole steps of `dt` s, the run's fluid step)
+/// and sets its clock back to zero, where the grains start (`flow.spin_up`: a steady current
+/// grown over the column before the grains feel it; docs/physics.md §5).
+fn spin_up(column: &mut column::Column, seconds: f64, dt: f64) {
+    if seconds <= 0.0 {
+        return;
+    }
+    for _ in 0..(seconds / dt).round() as u64 {
+        column.step(dt);
+    }
+    let mut state = column.state();
+    state.time = 0.0;
+    column.restore(state).expect("a column's own state fits it");
+}
+
+/// The run's fluid step, s ([`schedule`]).
+fn plan_fluid_dt(case: &Case, flow: &FlowSpec, config: &dem::Config) -> Result<f64> {
+    Ok(schedule(case, flow, config.dt)?.fluid_dt)
+}
+
 /// A fresh run's start: the case's copy in `out`, the settled bed (settled here or read from
 /// bed.json) with its clock at zero, the column placed on its surface, and no output yet.
 fn fresh(
@@ -614,7 +634,8 @@ fn fresh(
     snapshot.steps = 0;
     let world = World::resume(config.clone(), case.particle_classes(), snapshot)?;
     let surface = bed_surface(case, &world);
-    let column = column_on(case, flow, &world, surface);
+    let mut column = column_on(case, flow, &world, surface);
+    spin_up(&mut column.0, flow.spin_up, plan_fluid_dt(case, flow, config)?);
     for f in ["series.csv", "fluid.csv", FLUID_FRACTION_CSV] {
         let _ = std::fs::remove_file(out.join(f));
     }
@@ -1435,6 +1456,32 @@ mod tests {
             panic!("the wall anchoring gives the log layer");
         };
         assert!((z0 - wall.mean_diameter() / 30.0).abs() < 1e-15, "{z0}");
+    }
+
+    /// The spin-up grows a steady current to its equilibrium before the grains start: after
+    /// 30 s alone the column's wall shear balances its mean pressure gradient over its height
+    /// (G H = τ_b/ρ, the steady momentum balance, to 1e-3), its clock is back at zero, and a
+    /// column not spun up is still far from it (its plug start).
+    #[test]
+    fn a_spun_up_current_is_steady_when_the_grains_start() {
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../cases/uniform-dm-steady.toml"
+        ))
+        .unwrap();
+        let case = Case::parse(&text).unwrap();
+        let flow = case.flow.clone().unwrap();
+        let balance = |column: &column::Column| {
+            let height = *column.grid().faces.last().unwrap();
+            column.state().gradient * height / column.wall_shear() - 1.0
+        };
+        let mut column = crate::flow::build_column(&case, &flow);
+        spin_up(&mut column, flow.spin_up, 2.5e-3);
+        assert_eq!(column.time(), 0.0);
+        assert!(balance(&column).abs() < 1e-3, "{}", balance(&column));
+        let mut fresh = crate::flow::build_column(&case, &flow);
+        spin_up(&mut fresh, 0.25, 2.5e-3);
+        assert!(balance(&fresh).abs() > 0.1, "{}", balance(&fresh));
     }
 
     #[test]

@@ -91,11 +91,15 @@ pub fn build_column(case: &Case, flow: &FlowSpec) -> Column {
             constant: flow.roughness_constant,
         }),
     };
-    let forcing = Forcing::Oscillatory {
-        u_max: flow.u_max,
-        period: flow.period,
+    let drive = if flow.current != 0.0 {
+        Drive::MeanVelocity(flow.current)
+    } else {
+        Drive::Pressure(Forcing::Oscillatory {
+            u_max: flow.u_max,
+            period: flow.period,
+        })
     };
-    Column::new(grid, case.fluid.kinematic_viscosity, closure, Drive::Pressure(forcing))
+    Column::new(grid, case.fluid.kinematic_viscosity, closure, drive)
 }
 
 /// The two-way column through the bed (docs/physics.md §5): from the bed wall at y = 0 to

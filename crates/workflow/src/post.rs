@@ -2962,11 +2962,15 @@ fn uniform_transport_against_formulas(runs: &Runs, e: &Evidence) -> Option<Obser
 }
 
 /// §3.4: the largest half-period excursion of a top-layer grain is shorter than the domain
-/// length L (a sanity bound on the domain: every run must hold it), with each class's
+/// length L (a sanity bound on the domain: every run must hold it; a wave's only, a steady
+/// current carries grains on for ever), with each class's
 /// percentiles and the story of the furthest grain; unreliable where the snapshots are too
 /// far apart to follow a grain.
 fn excursions_within_the_domain(runs: &Runs, e: &Evidence) -> Option<Observation> {
     let first = &runs.0[0];
+    if first.u_max <= 0.0 {
+        return None;
+    }
     let length = first.case.domain.length;
     let largest: Vec<f64> = e
         .excursions
@@ -3106,14 +3110,25 @@ fn who_ran(runs: &[Run], record: Option<&ensemble::Record>) -> String {
 fn scene(runs: &[Run], record: Option<&ensemble::Record>) -> String {
     let r = &runs[0];
     let s = r.case.grains.density / r.case.fluid.density;
-    let fw = tanaka_thu(r);
-    let shields = 0.5 * fw * r.u_max * r.u_max / ((s - 1.0) * r.case.domain.gravity * r.dm);
     let grains = r.snapshots[0].header.particles;
+    let flow = match r.case.flow.as_ref().map_or(0.0, |f| f.current) {
+        current if current != 0.0 => format!(
+            "a steady current of {current} m/s (depth-mean), run in units of T = {} s",
+            r.period
+        ),
+        _ => {
+            let fw = tanaka_thu(r);
+            let shields = 0.5 * fw * r.u_max * r.u_max / ((s - 1.0) * r.case.domain.gravity * r.dm);
+            format!(
+                "T = {} s, U_max = {} m/s; Shields number of the flow (Tanaka & Thu's f_w = {fw:.4} for k_s = d_m = {} \
+                 m): Ψ = {shields:.3}, against the paper's 0.27",
+                r.period, r.u_max, r.dm
+            )
+        }
+    };
     format!(
-        "# Reproduction report: {}\n\n{}\n\n{grains} grains ({}), flume L = {} m × W = {} m, T = {} s, U_max = {} m/s, \
-         {:.2} periods run, {} snapshots a run; heights are y/d from the initial bed surface, d = d₁ = {} mm.\n\n\
-         Shields number of the flow (Tanaka & Thu's f_w = {fw:.4} for k_s = d_m = {} m): Ψ = {shields:.3}, against \
-         the paper's 0.27.{}\n\n",
+        "# Reproduction report: {}\n\n{}\n\n{grains} grains ({}), flume L = {} m × W = {} m, {:.2} periods run, {} \
+         snapshots a run; heights are y/d from the initial bed surface, d = d₁ = {} mm.\n\n{flow}.{}\n\n",
         record.map_or(r.case.name(), |rec| rec.case.as_str()),
         who_ran(runs, record),
         r.names
@@ -3124,12 +3139,9 @@ fn scene(runs: &[Run], record: Option<&ensemble::Record>) -> String {
             .join(", "),
         r.case.domain.length,
         r.width(),
-        r.period,
-        r.u_max,
         r.reached(),
         r.snapshots.len(),
         r.d * 1000.0,
-        r.dm,
         flow_figures(runs),
     )
 }

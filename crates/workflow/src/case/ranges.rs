@@ -371,8 +371,22 @@ pub static RANGES: &[Range] = &[
         "flow.u_max",
         Flow,
         |c| c.flow.as_ref().map(|f| f.u_max),
-        POSITIVE,
+        NOT_NEGATIVE,
         "free-stream velocity amplitude in m/s",
+    ),
+    range(
+        "flow.current",
+        Flow,
+        |c| c.flow.as_ref().map(|f| f.current),
+        within(-10.0, 10.0),
+        "steady current in m/s",
+    ),
+    range(
+        "flow.spin_up",
+        Flow,
+        |c| c.flow.as_ref().map(|f| f.spin_up),
+        within(0.0, 1000.0),
+        "seconds the column runs alone",
     ),
     range(
         "flow.period",
