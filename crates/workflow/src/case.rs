@@ -238,9 +238,9 @@ pub struct CouplingSpec {
     /// Which point of the one-way column is the paper's "first grid point of the calculated
     /// flow-velocity region" (§3.3), the one placed `coupling.bottom_offset` d below the
     /// surface grains: "first-centre" (its first cell centre, the first point where a
-    /// velocity is computed; still fluid below it) or "wall" (the flow region's bottom, the
-    /// wall function's wall; the log layer continued down from the first centre to z₀).
-    /// docs/physics.md §5.
+    /// velocity is computed; still fluid below it) or "wall" (default: the flow region's
+    /// bottom, the wall function's wall; the log layer continued down from the first centre to
+    /// z₀). docs/physics.md §5 says why: the paper's text and its calibration.
     pub anchor: AnchorName,
     /// The smallest fluid fraction a two-way run hands the fluid (default 0.2).
     pub fluid_fraction_floor: f64,
@@ -343,7 +343,7 @@ impl Default for CouplingSpec {
             eddy_lifetime: 0.3,
             surface_patch: 1.0,
             bottom_offset: 0.25,
-            anchor: AnchorName::FirstCentre,
+            anchor: AnchorName::Wall,
             fluid_fraction_floor: 0.2,
             bed_cell: 1.0,
             bed_mixing: BedMixingName::Damped,
@@ -1276,9 +1276,10 @@ mod tests {
     #[test]
     fn the_wall_anchoring_needs_a_rough_k_epsilon_wall() {
         let quick = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../cases/quick.toml")).unwrap();
-        assert_eq!(Case::parse(&quick).unwrap().coupling.anchor, AnchorName::FirstCentre);
+        assert_eq!(Case::parse(&quick).unwrap().coupling.anchor, AnchorName::Wall);
+        let centre = quick.replacen("mode = \"one-way\"", "mode = \"one-way\"\nanchor = \"first-centre\"", 1);
+        assert_eq!(Case::parse(&centre).unwrap().coupling.anchor, AnchorName::FirstCentre);
         let wall = quick.replacen("mode = \"one-way\"", "mode = \"one-way\"\nanchor = \"wall\"", 1);
-        assert_eq!(Case::parse(&wall).unwrap().coupling.anchor, AnchorName::Wall);
         let smooth = wall.replacen("wall = \"rough\"", "wall = \"smooth\"", 1);
         let err = Case::parse(&smooth).unwrap_err().to_string();
         assert!(

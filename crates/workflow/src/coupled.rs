@@ -1444,9 +1444,15 @@ mod tests {
     #[test]
     fn the_anchoring_places_the_first_centre_or_the_wall_at_d_over_4() {
         let quick = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../cases/quick.toml")).unwrap();
-        let centre = Case::parse(&quick).unwrap();
-        let wall =
-            Case::parse(&quick.replacen("mode = \"one-way\"", "mode = \"one-way\"\nanchor = \"wall\"", 1)).unwrap();
+        let anchored = |value: &str| {
+            let text = quick.replacen(
+                "mode = \"one-way\"",
+                &format!("mode = \"one-way\"\nanchor = \"{value}\""),
+                1,
+            );
+            Case::parse(&text).unwrap()
+        };
+        let (centre, wall) = (anchored("first-centre"), anchored("wall"));
         let (surface, first_centre) = (0.02, 5.1e-3);
         let d4 = 0.25 * centre.reference_diameter();
         assert!((bottom_below(&centre, surface, first_centre) - (surface - d4 - first_centre)).abs() < 1e-15);

@@ -17,7 +17,12 @@ pub fn execute(args: Args) -> Result<ExitCode> {
     let started = std::time::Instant::now();
     let p = sheetflow::post::run(&args.run)?;
     println!("{:<70} {:<60} matches", "the paper observes", "this run shows");
+    let mut group = None;
     for o in &p.observations {
+        if group != Some(o.group) {
+            group = Some(o.group);
+            println!("-- {}", o.group.title());
+        }
         println!(
             "{:<70} {:<60} {}",
             o.paper,
