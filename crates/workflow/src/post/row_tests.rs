@@ -10,8 +10,9 @@ use super::*;
 /// 3 mm + k × 0.5 d at t = 0 and k × 1 d later (the sheet dilated), so the top level lies
 /// 7.5 d above the initial surface once the flow runs. Layered: levels 0–7 small, 8–11
 /// middle, 12–15 large; mixed: the same counts at random (seeded). Every grain moves at
-/// u = 0.05 exp((y/d)/2) m/s, reversed in the second half of each period.
-fn constructed_run(layered: bool, seed: u64) -> Run {
+/// u = 0.05 exp((y/d + `deeper`)/2) m/s, reversed in the second half of each period (a
+/// larger `deeper` moves the sheet's bottom down by as many d).
+fn sheet_run(layered: bool, seed: u64, deeper: f64) -> Run {
     let quick = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../cases/quick.toml")).unwrap();
     let case = Case::parse(&quick).unwrap();
     let (d, period) = (5.15e-3, 5.0);
@@ -50,7 +51,7 @@ fn constructed_run(layered: bool, seed: u64) -> Run {
                 let height = 0.003 + level as f64 * spacing;
                 y.push(height);
                 let above = (height - (0.003 + 15.0 * 0.5 * d)) / d;
-                u.push(sign * 0.05 * (above / 2.0).exp());
+                u.push(sign * 0.05 * ((above + deeper) / 2.0).exp());
             }
         }
         Snapshot {
@@ -94,9 +95,132 @@ fn constructed_run(layered: bool, seed: u64) -> Run {
     }
 }
 
+/// [`sheet_run`] with the sheet's bottom at about y/d = −2.5.
+fn constructed_run(layered: bool, seed: u64) -> Run {
+    sheet_run(layered, seed, 0.0)
+}
+
 /// Four members of the constructed bed.
 fn members(layered: bool) -> Vec<Run> {
     (1..=4).map(|seed| constructed_run(layered, seed)).collect()
+}
+
+/// Evidence of the centroids, the small class's lead and the layering (the rest empty).
+fn sorting<'a>(
+    rises: &'a [Vec<(f64, f64)>],
+    fastest: &'a [Option<f64>],
+    layers: &'a [Layering],
+    transport: &'a [Vec<Transport>],
+) -> Evidence<'a> {
+    Evidence {
+        rises,
+        fastest,
+        layers,
+        surface: &[],
+        transport,
+        onset: None,
+        excursions: &[],
+    }
+}
+
+/// A sorted bed's centroids (small down 0.5 d by t/T = 1 and a little more by 2, large up
+/// 0.8 d then 0.1 d more), its lead of the small class, its layering and its transport
+/// (small falling, large rising between the stages) pass Fig. 5's, Fig. 9's, Fig. 12's and
+/// Fig. 13's rows; a mixed bed whose numbers scatter about zero, member by member, fails each.
+#[test]
+fn the_sorting_rows_pass_a_sorted_bed_and_fail_a_mixed_one() {
+    let runs = members(true);
+    let jitter = |m: usize| 0.01 * (m as f64 - 1.5);
+    let rises: Vec<Vec<(f64, f64)>> = (0..4)
+        .map(|m| vec![(-0.5 + jitter(m), -0.55), (0.1, 0.2), (0.8 + jitter(m), 0.9)])
+        .collect();
+    let mixed_rises: Vec<Vec<(f64, f64)>> = (0..4)
+        .map(|m| vec![(jitter(m), 2.0 * jitter(m)), (0.0, 0.0), (-jitter(m), 0.0)])
+        .collect();
+    let layering = |share: [f64; 3], rise: [f64; 3]| Layering {
+        share_change: share.to_vec(),
+        rise: rise.to_vec(),
+    };
+    let layered: Vec<Layering> = (0..4)
+        .map(|m| layering([-0.2 + jitter(m), 0.05, 0.15], [-0.6, 0.2 + jitter(m), 0.9]))
+        .collect();
+    let mixed: Vec<Layering> = (0..4)
+        .map(|m| layering([jitter(m), -jitter(m), 0.0], [jitter(m), 0.0, -jitter(m)]))
+        .collect();
+    let stages = |small: [f64; 2], large: [f64; 2]| -> Vec<Transport> {
+        let t = |q: [f64; 2]| Transport {
+            q,
+            phi: q,
+            phi_sqrt: q,
+            shields: 0.3,
+        };
+        vec![t(small), t([1.0, 1.0]), t(large)]
+    };
+    let shifting: Vec<Vec<Transport>> = (0..4).map(|m| stages([3.0 + jitter(m), 2.0], [1.0, 2.0])).collect();
+    let even: Vec<Vec<Transport>> = (0..4)
+        .map(|m| stages([2.0 + jitter(m), 2.0], [2.0, 2.0 + jitter(m)]))
+        .collect();
+    let lead: Vec<Option<f64>> = (0..4).map(|m| Some(0.02 + 0.001 * m as f64)).collect();
+    let no_lead: Vec<Option<f64>> = (0..4).map(|m| Some(jitter(m))).collect();
+    let sorted = sorting(&rises, &lead, &layered, &shifting);
+    let unsorted = sorting(&mixed_rises, &no_lead, &mixed, &even);
+    let rows: [fn(&Runs, &Evidence) -> Option<Observation>; 5] = [
+        small_fall_and_large_rise,
+        grading_levels_off,
+        layers_from_the_top,
+        transport_shifts_to_the_large,
+        small_grains_fastest,
+    ];
+    for row in rows {
+        let o = row(&Runs(&runs), &sorted).unwrap();
+        assert!(o.matches, "{}: {}", o.paper, o.shown);
+        let o = row(&Runs(&runs), &unsorted).unwrap();
+        assert!(!o.matches, "{}: {}", o.paper, o.shown);
+    }
+}
+
+/// A sheet moving down to y/d ≈ −5.5 reaches the paper's depth; one whose bottom lies at
+/// about −2.5 does not.
+#[test]
+fn the_sheet_depth_row_needs_a_deep_moving_layer() {
+    let deep: Vec<Run> = (1..=4).map(|seed| sheet_run(true, seed, 3.0)).collect();
+    let empty = evidence(&[], None, &[]);
+    let o = sheet_reaches_five_diameters_down(&Runs(&deep), &empty).unwrap();
+    assert!(o.matches, "{}", o.shown);
+    let o = sheet_reaches_five_diameters_down(&Runs(&members(true)), &empty).unwrap();
+    assert!(!o.matches, "{}", o.shown);
+}
+
+/// Centroid series (series.csv's heights every T/100 over two periods) where the large
+/// class swings 3 mm about its trend and the others 0.5 mm pass Fig. 5's fluctuation row;
+/// the same swing for every class fails it.
+#[test]
+fn the_large_centroid_must_swing_most() {
+    let with_series = |amplitude: [f64; 3]| -> Vec<Run> {
+        (1..=4)
+            .map(|seed| {
+                let mut r = constructed_run(true, seed);
+                r.header = ["time_s", "height_small_m", "height_middle_m", "height_large_m"]
+                    .map(String::from)
+                    .to_vec();
+                r.series = (0..=200)
+                    .map(|k| {
+                        let t = 0.05 * k as f64;
+                        let swing = (2.0 * PI * t / 2.5 + seed as f64).sin();
+                        let mut row = vec![t];
+                        row.extend(amplitude.iter().map(|a| 0.02 + 1e-4 * t + a * swing));
+                        row
+                    })
+                    .collect();
+                r
+            })
+            .collect()
+    };
+    let empty = evidence(&[], None, &[]);
+    let o = large_centroid_fluctuates_most(&Runs(&with_series([5e-4, 5e-4, 3e-3])), &empty).unwrap();
+    assert!(o.matches, "{}", o.shown);
+    let o = large_centroid_fluctuates_most(&Runs(&with_series([1e-3, 1e-3, 1e-3])), &empty).unwrap();
+    assert!(!o.matches, "{}", o.shown);
 }
 
 /// Evidence with the given transport, onsets and surface densities (the rest empty).
@@ -265,4 +389,76 @@ fn the_surface_rows_need_a_changing_surface() {
             .unwrap()
             .matches
     );
+}
+
+/// A uniform bed carrying 1.1 times Madsen & Grant's rate in both stages matches the paper's
+/// calibration; one carrying 3 times it does not. Under a steady current (U_max = 0) the
+/// unidirectional formulas judge it: 0.9 of Meyer-Peter & Müller passes, a tenth fails.
+#[test]
+fn the_calibration_row_holds_a_uniform_bed_to_its_formula() {
+    let uniform = |u_max: f64| -> Vec<Run> {
+        (1..=4)
+            .map(|seed| {
+                let mut r = constructed_run(true, seed);
+                r.names = vec!["mean".into()];
+                r.diameters = vec![10.2e-3];
+                r.u_max = u_max;
+                r
+            })
+            .collect()
+    };
+    let carrying = |phi: f64, phi_sqrt: f64| -> Vec<Vec<Transport>> {
+        (0..4)
+            .map(|m| {
+                let wobble = 1.0 + 0.01 * (m as f64 - 1.5);
+                vec![Transport {
+                    q: [1.0; 2],
+                    phi: [phi * wobble; 2],
+                    phi_sqrt: [phi_sqrt * wobble; 2],
+                    shields: 0.27,
+                }]
+            })
+            .collect()
+    };
+    let mg = calibration::madsen_grant(0.27);
+    let mpm = calibration::meyer_peter_muller(0.27);
+    let wave = uniform(0.85);
+    let judge = |runs: &[Run], t: &[Vec<Transport>]| {
+        uniform_transport_against_formulas(&Runs(runs), &evidence(t, None, &[]))
+            .unwrap()
+            .matches
+    };
+    assert!(judge(&wave, &carrying(1.1 * mg, 0.0)));
+    assert!(!judge(&wave, &carrying(3.0 * mg, 0.0)));
+    let steady = uniform(0.0);
+    assert!(judge(&steady, &carrying(0.0, 0.9 * mpm)));
+    assert!(!judge(&steady, &carrying(0.0, 0.1 * mpm)));
+}
+
+/// A run whose bed shear peaks at Tanaka & Thu's estimate for the paper's flow matches the
+/// paper's Shields number; one whose peak is 30 % lower does not.
+#[test]
+fn the_shields_row_compares_the_runs_own_peak_with_tanaka_and_thu() {
+    let peaking = |scale: f64| -> Vec<Run> {
+        (1..=4)
+            .map(|seed| {
+                let mut r = constructed_run(true, seed);
+                let fw = tanaka_thu(&r);
+                let tau = 0.5 * fw * r.u_max * r.u_max * r.case.fluid.density * scale * (1.0 + 0.001 * seed as f64);
+                r.header = ["time_s", "bed_shear_Pa"].map(String::from).to_vec();
+                r.series = (0..=200)
+                    .map(|k| {
+                        let t = 0.05 * k as f64;
+                        vec![t, tau * (2.0 * PI * t / r.period).sin()]
+                    })
+                    .collect();
+                r
+            })
+            .collect()
+    };
+    let empty = evidence(&[], None, &[]);
+    let o = shields_against_tanaka_thu(&Runs(&peaking(1.0)), &empty).unwrap();
+    assert!(o.matches, "{}", o.shown);
+    let o = shields_against_tanaka_thu(&Runs(&peaking(0.7)), &empty).unwrap();
+    assert!(!o.matches, "{}", o.shown);
 }
