@@ -133,6 +133,9 @@ struct Run {
     /// The column's top (the tunnel's centre plane), m above the floor, where the run has a
     /// summary.
     column_top: Option<f64>,
+    /// The run's largest overlap over the smaller diameter, and the fluid's share of its
+    /// wall time (the fluid over DEM, fluid, exchange and output), where it has a summary.
+    cost: Option<(f64, f64)>,
 }
 
 impl Run {
@@ -173,6 +176,13 @@ impl Run {
             .map(|s| s.force_budget.clone())
             .filter(|b| !b.is_empty());
         let bottom = summary.as_ref().map(|s| s.column_bottom);
+        let cost = summary.as_ref().map(|s| {
+            let t = &s.stage_seconds;
+            (
+                s.peak_overlap_fraction,
+                t.fluid / (t.dem + t.fluid + t.exchange + t.output),
+            )
+        });
         let fluid = match bottom {
             Some(bottom) if dir.join("fluid.csv").exists() => crate::export::fluid_profiles(&dir.join("fluid.csv"))?
                 .into_iter()
@@ -205,6 +215,7 @@ impl Run {
         Ok(Run {
             label,
             column_top,
+            cost,
             budget,
             fluid,
             column_alpha,
@@ -2339,10 +2350,12 @@ fn observe(runs: &[Run], e: &Evidence) -> Vec<Observation> {
         wall_slows_the_large_grains,
         hiding_follows_egiazaroff,
     ];
-    let always: [fn(&Runs, &Evidence) -> Option<Observation>; 3] = [
+    let always: [fn(&Runs, &Evidence) -> Option<Observation>; 5] = [
         shields_against_tanaka_thu,
         uniform_transport_against_formulas,
         excursions_within_the_domain,
+        overlaps_within_the_guard,
+        fluid_share_of_the_cost,
     ];
     let graded = runs[0].names.len() > 1;
     let claims = sorting.iter().filter(|_| graded).chain(&always);
@@ -3058,6 +3071,55 @@ fn excursions_within_the_domain(runs: &Runs, e: &Evidence) -> Option<Observation
             rule: Rule::Every,
         }],
         "excursion.csv",
+    ))
+}
+
+/// Sanity: the runs' largest overlap, over the smaller diameter of the pair, stays below the
+/// guard `stability.max_overlap_fraction` in every run (a run that passes it stops; the row
+/// gives the margin).
+fn overlap_margin(r: &Run) -> Option<f64> {
+    r.cost.map(|(peak, _)| r.case.stability.max_overlap_fraction - peak)
+}
+
+/// Sanity: the largest overlap of every run below the guard.
+fn overlaps_within_the_guard(runs: &Runs, _: &Evidence) -> Option<Observation> {
+    let margin: Vec<f64> = runs.0.iter().filter_map(overlap_margin).collect();
+    if margin.is_empty() {
+        return None;
+    }
+    let peak: Vec<f64> = runs.0.iter().filter_map(|r| r.cost.map(|c| c.0)).collect();
+    Some(judged(
+        Group::Sanity,
+        "The largest overlap of two grains stays below the guard (stability.max_overlap_fraction)",
+        format!(
+            "largest overlap over the smaller diameter {} (guard {})",
+            pm(&peak, ""),
+            runs.0[0].case.stability.max_overlap_fraction
+        ),
+        &[Test {
+            values: margin,
+            rule: Rule::Every,
+        }],
+        "report.md",
+    ))
+}
+
+/// Sanity: the fluid takes less than half of every run's wall time (a coupled run of the
+/// paper is bound by its grains; one whose fluid costs more is bound by its coupling).
+fn fluid_share_of_the_cost(runs: &Runs, _: &Evidence) -> Option<Observation> {
+    let share: Vec<f64> = runs.0.iter().filter_map(|r| r.cost.map(|c| c.1)).collect();
+    if share.is_empty() {
+        return None;
+    }
+    Some(judged(
+        Group::Sanity,
+        "The fluid takes less than half of a run's wall time",
+        format!("the fluid's share of the wall time {}", pm(&share, "")),
+        &[Test {
+            values: share.iter().map(|s| 0.5 - s).collect(),
+            rule: Rule::Every,
+        }],
+        "report.md",
     ))
 }
 

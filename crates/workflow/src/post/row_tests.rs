@@ -91,6 +91,7 @@ fn sheet_run(layered: bool, seed: u64, deeper: f64) -> Run {
         fluid: Vec::new(),
         column_alpha: Vec::new(),
         column_top: None,
+        cost: None,
         case,
     }
 }
@@ -461,4 +462,26 @@ fn the_shields_row_compares_the_runs_own_peak_with_tanaka_and_thu() {
     assert!(o.matches, "{}", o.shown);
     let o = shields_against_tanaka_thu(&Runs(&peaking(0.7)), &empty).unwrap();
     assert!(!o.matches, "{}", o.shown);
+}
+
+/// Runs whose largest overlap stayed within the guard and whose fluid was cheap pass the
+/// sanity bounds; one run past the guard, or one whose fluid took most of its time, fails.
+#[test]
+fn one_run_past_a_bound_fails_the_sanity_row() {
+    let costing = |last: (f64, f64)| -> Vec<Run> {
+        (1..=4)
+            .map(|seed| {
+                let mut r = constructed_run(true, seed);
+                r.cost = Some(if seed == 4 { last } else { (0.1, 0.01) });
+                r
+            })
+            .collect()
+    };
+    let empty = evidence(&[], None, &[]);
+    let fine = costing((0.12, 0.02));
+    assert!(overlaps_within_the_guard(&Runs(&fine), &empty).unwrap().matches);
+    assert!(fluid_share_of_the_cost(&Runs(&fine), &empty).unwrap().matches);
+    let past = costing((0.3, 0.7));
+    assert!(!overlaps_within_the_guard(&Runs(&past), &empty).unwrap().matches);
+    assert!(!fluid_share_of_the_cost(&Runs(&past), &empty).unwrap().matches);
 }
