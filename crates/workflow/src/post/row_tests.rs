@@ -485,3 +485,38 @@ fn one_run_past_a_bound_fails_the_sanity_row() {
     assert!(!overlaps_within_the_guard(&Runs(&past), &empty).unwrap().matches);
     assert!(!fluid_share_of_the_cost(&Runs(&past), &empty).unwrap().matches);
 }
+
+/// Surface grains whose furthest travel stays below L in every run pass the excursion
+/// bound; one run with a grain carried 1.1 L fails it.
+#[test]
+fn one_grain_beyond_the_length_fails_the_excursion_bound() {
+    let runs = members(true);
+    let travelled = |last: f64| -> Vec<Excursions> {
+        (0..4)
+            .map(|m| Excursions {
+                classes: (0..3)
+                    .map(|c| excursion::ClassTravel {
+                        count: 100,
+                        median: 0.01,
+                        p90: 0.02,
+                        p99: 0.03,
+                        largest: if m == 3 && c == 0 { last } else { 0.04 },
+                    })
+                    .collect(),
+                furthest: None,
+            })
+            .collect()
+    };
+    let within = travelled(0.05);
+    let e = Evidence {
+        excursions: &within,
+        ..evidence(&[], None, &[])
+    };
+    assert!(excursions_within_the_domain(&Runs(&runs), &e).unwrap().matches);
+    let beyond = travelled(1.1 * runs[0].case.domain.length);
+    let e = Evidence {
+        excursions: &beyond,
+        ..evidence(&[], None, &[])
+    };
+    assert!(!excursions_within_the_domain(&Runs(&runs), &e).unwrap().matches);
+}
