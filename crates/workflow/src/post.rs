@@ -2524,6 +2524,12 @@ fn hiding_follows_egiazaroff(runs: &Runs, e: &Evidence) -> Option<Observation> {
     ))
 }
 
+/// Whether any member measured a value: a row whose every value is NaN (a run too short, a
+/// phase with no snapshot) is left out of the report rather than judged.
+fn measured(values: &[f64]) -> bool {
+    values.iter().any(|v| v.is_finite())
+}
+
 /// A bin of a phase-averaged profile counts in the shape rows when it holds this many grain
 /// samples (grains × snapshots): fewer say more about one grain than about the class.
 const MIN_SAMPLES: usize = 5;
@@ -2558,6 +2564,9 @@ fn large_centroid_fluctuates_most(runs: &Runs, _: &Evidence) -> Option<Observati
             stages.iter().sum::<f64>() / stages.len() as f64 / r.d
         })
     };
+    if !measured(&spread(large)) {
+        return None;
+    }
     let tests: Vec<Test> = (0..large)
         .map(|c| Test::mean(minus(&spread(large), &spread(c))))
         .collect();
@@ -2590,6 +2599,9 @@ fn sheet_reaches_five_diameters_down(runs: &Runs, _: &Evidence) -> Option<Observ
         .iter()
         .map(|p| profile_shape::moving_bottom(&profile_shape::pooled(p), speed, MIN_SAMPLES, r.bin()))
         .collect();
+    if !measured(&bottom) {
+        return None;
+    }
     let floor = -r.surface / r.d;
     Some(judged(
         Group::Claims,
@@ -2617,6 +2629,9 @@ fn small_profile_stays_low(runs: &Runs, _: &Evidence) -> Option<Observation> {
         .iter()
         .map(|p| profile_shape::reach(&p[0], 0.95, bin))
         .collect();
+    if !measured(&top) {
+        return None;
+    }
     Some(judged(
         Group::Claims,
         "Fig. 9, fully developed stage, φ = 2π/8: the small class's profile does not reach y/d > 4",
@@ -2651,6 +2666,9 @@ fn convex_profiles_when_developed(runs: &Runs, _: &Evidence) -> Option<Observati
         .map(|p| profile_shape::range_overlap(p, MIN_SAMPLES))
         .collect();
     let (crest, decelerating) = (gap(90.0), gap(135.0));
+    if !measured(&crest) && !measured(&decelerating) {
+        return None;
+    }
     Some(judged(
         Group::Claims,
         "Fig. 9, fully developed stage: upward-convex profiles at φ = 4π/8 and 6π/8, all classes in about the same \
@@ -2681,6 +2699,9 @@ fn inflection_when_developing(runs: &Runs, _: &Evidence) -> Option<Observation> 
         .map(|p| profile_shape::half_gaps(&profile_shape::pooled(p), MIN_SAMPLES))
         .collect();
     let product: Vec<f64> = halves.iter().map(|(lo, hi)| -lo * hi).collect();
+    if !measured(&product) {
+        return None;
+    }
     Some(judged(
         Group::Claims,
         "Fig. 9, developing stage, φ = 4π/8: the velocity profile has an inflection point",
@@ -2700,6 +2721,9 @@ fn inflection_when_developing(runs: &Runs, _: &Evidence) -> Option<Observation> 
 fn surface_density_shifts_in_the_half_cycle(runs: &Runs, e: &Evidence) -> Option<Observation> {
     let (names, small, large) = runs.classes();
     let change = |c: usize| runs.every(&|m| e.surface[m].projection[0][2][c] - e.surface[m].projection[0][0][c]);
+    if !measured(&change(small)) {
+        return None;
+    }
     Some(judged(
         Group::Claims,
         "Fig. 10, developing stage: in the surface layer the small class's density falls and the large class's rises \
@@ -2738,6 +2762,9 @@ fn projection_overestimates_as_voids_open(runs: &Runs, e: &Evidence) -> Option<O
         })
     };
     let (developing, developed) = (over(0), over(1));
+    if !measured(&developed) {
+        return None;
+    }
     Some(judged(
         Group::Claims,
         "Figs. 10, 12: the wall projection overestimates the surface layer's density, more so in the fully developed \
@@ -2771,6 +2798,9 @@ fn wall_slows_the_large_grains(runs: &Runs, _: &Evidence) -> Option<Observation>
             .map(|(wall, central)| region_lag(&wall[c], &central[c]))
             .collect()
     };
+    if !measured(&lag(0, middle)) && !measured(&lag(0, large)) {
+        return None;
+    }
     let mut tests = vec![Test::mean(lag(0, middle)), Test::mean(lag(0, large))];
     let both = |stage: usize| -> Vec<f64> {
         lag(stage, middle)
@@ -2834,6 +2864,9 @@ fn transport_slants_upward(runs: &Runs, e: &Evidence) -> Option<Observation> {
     let (names, _, _) = runs.classes();
     let phi = |c: usize| runs.every(&|m| e.transport[m][c].phi[0]);
     let step = |a: usize, b: usize| -> Vec<f64> { phi(a).iter().zip(phi(b)).map(|(x, y)| x.ln() - y.ln()).collect() };
+    if !measured(&phi(0)) {
+        return None;
+    }
     let tests: Vec<Test> = (1..names.len()).map(|c| Test::mean(step(c - 1, c))).collect();
     let against = |c: usize| {
         runs.every(&|m| {
