@@ -589,9 +589,8 @@ fn overlap_stop_in_a_coupled_run_says_its_sentence_once() {
         .parse()
         .unwrap();
     let last = rows.last().unwrap();
-    // The error line gives the time to the microsecond (six decimals).
     assert!(
-        (last[0] - stop).abs() < 1e-6,
+        (last[0] - stop).abs() < 1e-9,
         "the history ends at {}, the stop at {stop}",
         last[0]
     );

@@ -121,6 +121,13 @@ pub fn schedule(case: &Case, flow: &FlowSpec, dt: f64) -> Result<Schedule> {
     })
 }
 
+/// A simulated time in seconds to the nanosecond, without trailing zeros (0.0363125, 3.9164):
+/// every step of a time step given to 1e-9 s is told apart, as overlap-history.csv has it.
+fn step_time(t: f64) -> String {
+    let s = format!("{t:.9}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
 /// A number in scientific notation with at most 10 significant digits and no trailing
 /// zeros (2.6e-3, not 2.6000000000000003e-3).
 fn short(x: f64) -> String {
@@ -1079,8 +1086,8 @@ fn stopped<F: FluidSolver + Checkpointed>(
 ) -> anyhow::Error {
     let _ = coupler.fluid.finish();
     let mut context = format!(
-        "the coupled run stopped at t = {:.6} s (exchange {}); the last checkpoint, {}, is kept",
-        coupler.world.time(),
+        "the coupled run stopped at t = {} s (exchange {}); the last checkpoint, {}, is kept",
+        step_time(coupler.world.time()),
         coupler.exchange(),
         checkpoint_path.display()
     );
@@ -1488,6 +1495,16 @@ mod tests {
         let mut fresh = crate::flow::build_column(&case, &flow);
         spin_up(&mut fresh, 0.25, 2.5e-3);
         assert!(balance(&fresh).abs() > 0.1, "{}", balance(&fresh));
+    }
+
+    /// Regression: a stop's time was printed to the microsecond, so a stop at t = 0.0363125 s
+    /// (a step of 6.25e-5 s) read 0.036312, a step off overlap-history.csv's last row.
+    #[test]
+    fn a_stop_time_names_its_step() {
+        assert_eq!(step_time(0.0363125), "0.0363125");
+        assert_eq!(step_time(580.0 * 6.25e-5), "0.03625");
+        assert_eq!(step_time(3.9164), "3.9164");
+        assert_eq!(step_time(2.0), "2");
     }
 
     #[test]
