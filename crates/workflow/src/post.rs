@@ -2791,13 +2791,17 @@ fn projection_overestimates_as_voids_open(runs: &Runs, e: &Evidence) -> Option<O
 fn wall_slows_the_large_grains(runs: &Runs, _: &Evidence) -> Option<Observation> {
     let (names, _, large) = runs.classes();
     let middle = names.len() / 2;
-    let lag = |stage: usize, c: usize| -> Vec<f64> {
-        profiles(runs, true, stage, 45.0)
-            .iter()
-            .zip(profiles(runs, false, stage, 45.0))
-            .map(|(wall, central)| region_lag(&wall[c], &central[c]))
-            .collect()
-    };
+    // Per stage, each member's lag of every class, measured once.
+    let lags: Vec<Vec<Vec<f64>>> = (0..=usize::from(runs.developed()))
+        .map(|stage| {
+            profiles(runs, true, stage, 45.0)
+                .iter()
+                .zip(profiles(runs, false, stage, 45.0))
+                .map(|(wall, central)| (0..names.len()).map(|c| region_lag(&wall[c], &central[c])).collect())
+                .collect()
+        })
+        .collect();
+    let lag = |stage: usize, c: usize| -> Vec<f64> { lags[stage].iter().map(|m| m[c]).collect() };
     if !measured(&lag(0, middle)) && !measured(&lag(0, large)) {
         return None;
     }
