@@ -917,7 +917,7 @@ fn exported_vtk_series_reads_back_in_python_vtk() {
     run_into(dir.path(), &case, &out);
     let printed = succeeded(&sheetflow(dir.path(), &["export", "vtk", out.to_str().unwrap()]));
     assert!(printed.contains("3 snapshots exported"), "{printed}");
-    let last = sheetflow::snapshots::read(&out.join("snapshots/00000040.bin")).unwrap();
+    let last = sheetflow::run::snapshots::read(&out.join("snapshots/00000040.bin")).unwrap();
     let expected: Vec<String> = last.field("velocity").unwrap()[0]
         .iter()
         .map(|v| format!("{v:e}"))

@@ -5,7 +5,7 @@
 //! The engine does not know where the field comes from (the built-in column, OpenFOAM,
 //! still water): a coupling layer implements [`FluidField`].
 
-use crate::particles::ClassConstants;
+use crate::particles::{ClassConstants, ParticleClass};
 use crate::Vec3;
 
 /// The fluid velocity (and acceleration) the particles feel.
@@ -153,6 +153,11 @@ impl FluidProperties {
             drag: DragLaw::Off,
             inertia_force: false,
         }
+    }
+
+    /// The constants of `class` in this fluid under gravity of magnitude `g` (m/s²).
+    pub fn class_constants(&self, class: &ParticleClass, g: f64) -> ClassConstants {
+        ClassConstants::new(class, self.density, self.added_mass_coefficient, g)
     }
 
     /// Whether any force needs the fluid field at all.

@@ -1,7 +1,6 @@
 //! Particle classes (size, density, material) and the particle state, kept as a structure of
 //! flat arrays: one array per quantity, indexed by particle.
 
-use crate::fluid::FluidProperties;
 use crate::Vec3;
 use std::f64::consts::PI;
 
@@ -95,12 +94,13 @@ impl ClassConstants {
     /// The place of `inv_inertia` in the record, in `f64`.
     pub const INV_INERTIA: usize = std::mem::offset_of!(ClassConstants, inv_inertia) / 8;
 
-    /// Derives the constants of `class` in `fluid` under gravity of magnitude `g` (m/s²).
-    pub fn new(class: &ParticleClass, fluid: &FluidProperties, g: f64) -> Self {
+    /// Derives the constants of `class` in a fluid of density `rho` (kg/m³, zero when dry)
+    /// and added-mass coefficient `c_m` (eq. 1), under gravity of magnitude `g` (m/s²).
+    pub fn new(class: &ParticleClass, rho: f64, c_m: f64, g: f64) -> Self {
         let d = class.diameter;
         let volume = A3 * d * d * d;
         let grain_mass = class.density * volume;
-        let mass = (class.density + fluid.added_mass_coefficient * fluid.density) * volume;
+        let mass = (class.density + c_m * rho) * volume;
         let inertia = grain_mass * d * d / 10.0;
         ClassConstants {
             radius: d / 2.0,
@@ -108,9 +108,9 @@ impl ClassConstants {
             inv_mass: 1.0 / mass,
             grain_mass,
             inv_inertia: if class.rotates { 1.0 / inertia } else { 0.0 },
-            buoyant_weight: (class.density - fluid.density) * volume * g,
-            drag_factor: 0.5 * fluid.density * A2 * d * d,
-            fluid_inertia_factor: fluid.density * (1.0 + fluid.added_mass_coefficient) * volume,
+            buoyant_weight: (class.density - rho) * volume * g,
+            drag_factor: 0.5 * rho * A2 * d * d,
+            fluid_inertia_factor: rho * (1.0 + c_m) * volume,
         }
     }
 }

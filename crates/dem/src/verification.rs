@@ -6,7 +6,7 @@
 
 use crate::contact::{ContactModel, VoigtStiffness};
 use crate::fluid::{DragLaw, FluidProperties, QuiescentFluid};
-use crate::particles::{ClassConstants, Material, ParticleClass, ParticleState, A2, A3};
+use crate::particles::{Material, ParticleClass, ParticleState, A2, A3};
 use crate::walls::Wall;
 use crate::world::{Config, Domain, Precision, World};
 use crate::Vec3;
@@ -577,7 +577,7 @@ pub fn rolling_without_slip(precision: Precision) -> Vec<Check> {
     let u0 = 0.1;
     let mut cfg = config(precision, 2e-4, paper_voigt(), open(vec![Wall::bed()]), m);
     cfg.gravity = Vec3::new(0.0, -9.81, 0.0);
-    let c = ClassConstants::new(&classes[0], &cfg.fluid, 9.81);
+    let c = cfg.fluid.class_constants(&classes[0], 9.81);
     let mut s = ParticleState::default();
     let k_wall = (16.0 / 9.0 * (1.0 / (2.0 * m.compliance())).powi(2) * c.radius * 1.733e-3).cbrt();
     s.push_moving(

@@ -993,10 +993,7 @@ fn analyse<L: ContactLaw>(
 /// The classes' derived constants and the chosen law's pair table of `config`.
 fn pair_setup(config: &Config, classes: &[ParticleClass]) -> (Vec<ClassConstants>, Contacts) {
     let g = config.gravity.norm();
-    let constants: Vec<ClassConstants> = classes
-        .iter()
-        .map(|c| ClassConstants::new(c, &config.fluid, g))
-        .collect();
+    let constants: Vec<ClassConstants> = classes.iter().map(|c| config.fluid.class_constants(c, g)).collect();
     let sides: Vec<Side> = classes.iter().zip(&constants).map(|(c, k)| Side::of(c, k)).collect();
     let contacts = config.contact.pair_table(&sides, config.wall_material);
     (constants, contacts)

@@ -8,7 +8,7 @@
 //! output) and `ensemble.json` (each member's seeds, state and wall time). Each member is
 //! `sheetflow run members/NN.toml --out members/NN --continue` of this same program, in the
 //! ensemble's folder, at `threads` threads, whoever runs it ([`Executor`]): processes on this machine,
-//! `jobs` at once, or the tasks of a Slurm job array ([`crate::slurm`]). So the folder holds
+//! `jobs` at once, or the tasks of a Slurm job array ([`crate::executor::slurm`]). So the folder holds
 //! the same results, byte for byte but the timings, whichever executor ran it, and can be
 //! moved whole. A member that stops (an overlap the engine refuses, say) is reported with
 //! its error while the others go on. Running the command again on the same folder (or
@@ -17,9 +17,9 @@
 //! a Slurm job submitted before is followed there, not submitted twice.
 
 use crate::case::Case;
-use crate::checkpoint::write_atomically;
+use crate::executor::slurm::{self, Task, TaskState};
+use crate::files::write_atomically;
 use crate::progress::{Bar, Progress};
-use crate::slurm::{self, Task, TaskState};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

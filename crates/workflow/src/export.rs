@@ -11,7 +11,7 @@
 //! - `series.pvd`: the time series of all three (open it in ParaView).
 
 use crate::case::Case;
-use crate::snapshots;
+use crate::run::snapshots;
 use anyhow::{bail, Context, Result};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -128,9 +128,9 @@ fn parse_profiles(text: &str, path: &Path) -> Result<BTreeMap<String, Vec<Profil
 /// its grains and, where fluid.csv has the same time, the fluid's profile, then the series.
 pub fn vtk(run: &Path) -> Result<Exported> {
     let case = Case::load(&run.join("case.toml")).with_context(|| format!("{} is not a run folder", run.display()))?;
-    let bottom = match crate::run_dir::read_summary(run)? {
+    let bottom = match crate::run::run_dir::read_summary(run)? {
         Some(summary) => summary.column_bottom,
-        None => crate::coupled::stored_bottom(run)?.unwrap_or(0.0),
+        None => crate::run::coupled::stored_bottom(run)?.unwrap_or(0.0),
     };
     let files = snapshot_files(run)?;
     let dir = run.join("vtk");
@@ -158,7 +158,7 @@ pub fn vtk(run: &Path) -> Result<Exported> {
         entries.push((t, 2, "walls.vtu".into()));
     }
     let series = dir.join("series.pvd");
-    crate::checkpoint::write_atomically(&series, collection(&entries).as_bytes())?;
+    crate::files::write_atomically(&series, collection(&entries).as_bytes())?;
     Ok(Exported {
         dir,
         snapshots: files.len(),

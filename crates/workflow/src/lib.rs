@@ -2,30 +2,18 @@
 //! the verification table and the benchmark. The engine (`dem`) knows nothing of files; this
 //! crate is where files are read and written.
 
-pub mod bed;
 pub mod bench;
-pub mod budget;
 pub mod case;
+pub mod chart;
 pub mod charts;
-pub mod check;
-pub mod checkpoint;
-pub mod coupled;
 pub mod ensemble;
+pub mod executor;
 pub mod export;
-pub mod flow;
-pub mod fluid_check;
-pub mod overlap;
-pub mod pareto;
-pub mod peers;
+pub mod files;
 pub mod post;
 pub mod progress;
 pub mod run;
-pub mod run_dir;
-pub mod slurm;
-pub mod snapshots;
-pub mod speed_chart;
-pub mod stability_chart;
-pub mod stats;
+pub mod suggest;
 pub mod table;
 pub mod validate;
 

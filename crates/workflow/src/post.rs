@@ -35,10 +35,10 @@
 
 use crate::case::Case;
 use crate::charts::{self, Panel, Series, Style};
-use crate::checkpoint::write_atomically;
-use crate::coupled::surface_elevation;
 use crate::ensemble;
-use crate::snapshots::{self, Snapshot};
+use crate::files::write_atomically;
+use crate::run::coupled::surface_elevation;
+use crate::run::snapshots::{self, Snapshot};
 use crate::table::Csv;
 use anyhow::{bail, Context, Result};
 use coupling::exchange::slice_volume;
@@ -123,7 +123,7 @@ struct Run {
     /// The initial bed surface, m above the floor.
     surface: f64,
     /// The force budget of the run's summary.json, where the run finished with one.
-    budget: Option<Vec<crate::budget::ClassRow>>,
+    budget: Option<Vec<crate::run::force_budget::ClassRow>>,
     /// The fluid's profiles of fluid.csv: time (s) and, per cell, its elevation above the
     /// floor (m) and u (m/s); empty where the run has none.
     fluid: Vec<(f64, Vec<(f64, f64)>)>,
@@ -170,7 +170,7 @@ impl Run {
                     .collect()
             })
             .collect::<Result<Vec<Vec<f64>>>>()?;
-        let summary = crate::run_dir::read_summary(dir)?;
+        let summary = crate::run::run_dir::read_summary(dir)?;
         let budget = summary
             .as_ref()
             .map(|s| s.force_budget.clone())
@@ -193,10 +193,10 @@ impl Run {
         };
         let column_alpha = match (
             bottom,
-            std::fs::read_to_string(dir.join(crate::coupled::FLUID_FRACTION_CSV)),
+            std::fs::read_to_string(dir.join(crate::run::coupled::FLUID_FRACTION_CSV)),
         ) {
             (Some(bottom), Ok(text)) => first_profile(&text)
-                .with_context(|| format!("{}", dir.join(crate::coupled::FLUID_FRACTION_CSV).display()))?
+                .with_context(|| format!("{}", dir.join(crate::run::coupled::FLUID_FRACTION_CSV).display()))?
                 .into_iter()
                 .map(|(y, a)| (bottom + y, a))
                 .collect(),
@@ -3299,7 +3299,7 @@ fn caveats(runs: &[Run]) -> String {
 
 /// The force budget of the run `label`: each term's mean magnitude per grain over the
 /// class's buoyant weight, a column per class.
-fn budget_table(label: &str, classes: &[crate::budget::ClassRow]) -> String {
+fn budget_table(label: &str, classes: &[crate::run::force_budget::ClassRow]) -> String {
     let mut md = format!(
         "\n## Force budget ({label})\n\nMean magnitude of each force term per grain over the run's series samples, over \
          the class's buoyant weight (the torque over weight × radius); terms the case has off are estimated and \

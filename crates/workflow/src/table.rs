@@ -6,7 +6,7 @@
 //! the figure says); the writer owns the layout. The run's own series (`series.csv`,
 //! `fluid.csv`), appended row by row as the run goes, are written by the run.
 
-use crate::checkpoint::write_atomically;
+use crate::files::write_atomically;
 use anyhow::Result;
 use std::path::Path;
 

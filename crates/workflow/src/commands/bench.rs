@@ -81,8 +81,8 @@ pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
         case.bench.shaken_steps = n;
     }
     let out = args.out.unwrap_or_else(|| match args.scale {
-        1 => run::default_out(&case),
-        k => run::default_out(&case).with_file_name(format!("{}-x{k}", case.name())),
+        1 => run::bed_only::default_out(&case),
+        k => run::bed_only::default_out(&case).with_file_name(format!("{}-x{k}", case.name())),
     });
     if let Some(dir) = args.write_peers {
         with_threads(args.threads, || bench::write_peers(&case, &out, &dir, progress))??;
@@ -115,7 +115,8 @@ fn end_to_end(
     );
     let mut case = Case::load(path)?;
     case.coupling.periods = periods;
-    let out = out.unwrap_or_else(|| run::default_out(&case).with_file_name(format!("{}-end-to-end", case.name())));
+    let out =
+        out.unwrap_or_else(|| run::bed_only::default_out(&case).with_file_name(format!("{}-end-to-end", case.name())));
     let e = with_threads(threads, || bench::end_to_end(&case, &out, progress))??;
     println!(
         "case {}: {} grains, {} flow periods ({} DEM steps), {} threads",
@@ -133,7 +134,7 @@ fn end_to_end(
     println!("{:<16} {:>10.2}", "total", e.total_seconds);
     println!("DEM {:.1} ns per particle-step", e.ns_per_particle_step);
     let report = out.join("end_to_end.json");
-    sheetflow::checkpoint::write_atomically(&report, &serde_json::to_vec_pretty(&e)?)?;
+    sheetflow::files::write_atomically(&report, &serde_json::to_vec_pretty(&e)?)?;
     println!("timings written to {}", report.display());
     Ok(ExitCode::SUCCESS)
 }
@@ -213,7 +214,7 @@ fn engine(
         println!("{}", t.line());
     }
     let report = out.join("bench.json");
-    sheetflow::checkpoint::write_atomically(&report, &serde_json::to_vec_pretty(&timings)?)?;
+    sheetflow::files::write_atomically(&report, &serde_json::to_vec_pretty(&timings)?)?;
     println!("timings written to {}", report.display());
     Ok(ExitCode::SUCCESS)
 }

@@ -5,8 +5,8 @@ use super::executor::ExecutorArgs;
 use anyhow::Result;
 use clap::Subcommand;
 use sheetflow::case::Case;
+use sheetflow::chart::speed_accuracy::{self, SweepName};
 use sheetflow::progress::Progress;
-use sheetflow::speed_chart::{self, SweepName};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -82,12 +82,12 @@ fn speed_accuracy(args: SpeedAccuracyArgs, progress: &Progress) -> Result<ExitCo
     } else {
         args.sweep
     };
-    let plan = speed_chart::Plan {
+    let plan = speed_accuracy::Plan {
         tolerance: args.tolerance,
         members: args.members as usize,
         slurm: args.executor.slurm(1)?,
     };
-    let sweeps = speed_chart::run(&case, &which, &out, &plan, progress)?;
+    let sweeps = speed_accuracy::run(&case, &which, &out, &plan, progress)?;
     for s in &sweeps {
         println!("\n{}: {}", s.name, s.parameter);
         println!(
@@ -124,7 +124,7 @@ fn speed_accuracy(args: SpeedAccuracyArgs, progress: &Progress) -> Result<ExitCo
 /// The stability map's measured and predicted bounds.
 fn stability(out: Option<PathBuf>) -> Result<ExitCode> {
     let out = out.unwrap_or_else(|| PathBuf::from("output/chart-stability"));
-    let sweeps = sheetflow::stability_chart::run(&out)?;
+    let sweeps = sheetflow::chart::stability::run(&out)?;
     for s in &sweeps {
         println!("{}:", s.variable);
         println!(

@@ -21,9 +21,9 @@ pub struct Args {
 /// Prints each suggestion and writes them to check.json in the case's output folder.
 pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
     let case = Case::load(&args.case)?;
-    let out = run::default_out(&case);
+    let out = run::bed_only::default_out(&case);
     let run_dir = args.run.unwrap_or_else(|| out.clone());
-    let suggestions = sheetflow::check::run(&case, &run_dir, &out, progress)?;
+    let suggestions = sheetflow::suggest::run(&case, &run_dir, &out, progress)?;
     for s in &suggestions {
         println!("{}: {} → {}\n    {}", s.topic, s.current, s.suggested, s.because);
     }

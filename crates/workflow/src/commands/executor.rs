@@ -2,7 +2,7 @@
 //! `chart speed-accuracy`): here, or as one Slurm job array.
 
 use anyhow::{bail, Result};
-use sheetflow::slurm;
+use sheetflow::executor::slurm;
 
 /// Who runs the runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]

@@ -50,13 +50,13 @@ pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
         .resume
         .clone()
         .or(args.out)
-        .unwrap_or_else(|| run::default_out(&case));
+        .unwrap_or_else(|| run::bed_only::default_out(&case));
     if args.settle_only {
         std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
         let path = out.join("bed.json");
         let config = case.engine_config()?;
         with_threads(args.threads, || {
-            sheetflow::bed::prepare(&case, &config, &path, progress)
+            sheetflow::run::settled_bed::prepare(&case, &config, &path, progress)
         })??;
         println!("bed of {} settled in {}", case.name(), path.display());
         return Ok(ExitCode::SUCCESS);
@@ -107,7 +107,7 @@ fn coupled(
     progress: &Progress,
 ) -> Result<ExitCode> {
     let s = with_threads(threads, || {
-        sheetflow::coupled::run(case, text, flow, out, resume, progress)
+        sheetflow::run::coupled::run(case, text, flow, out, resume, progress)
     })??;
     println!(
         "case {}: {} grains coupled {} with the {} column of {} cells, {:.3} s simulated, results in {}",
@@ -139,14 +139,14 @@ fn coupled(
             s.fluid_terms_missing.join("; ")
         );
     }
-    print!("{}", sheetflow::budget::text(&s.force_budget));
+    print!("{}", sheetflow::run::force_budget::text(&s.force_budget));
     Ok(ExitCode::SUCCESS)
 }
 
 /// The column alone and its summary: each period's bed shear, the last against its
 /// reference, the cost.
 fn column(case: &Case, flow: &FlowSpec, out: &Path, progress: &Progress) -> Result<ExitCode> {
-    let s = sheetflow::flow::run(case, flow, out, progress)?;
+    let s = sheetflow::run::flow::run(case, flow, out, progress)?;
     println!(
         "case {}: column of {} cells (first {:.2e} m), results in {}",
         s.case,
@@ -179,7 +179,7 @@ fn column(case: &Case, flow: &FlowSpec, out: &Path, progress: &Progress) -> Resu
 /// The bed alone (generated and settled, or reused) and its summary: the time step against
 /// the stable one, the bed's statistics, the cost.
 fn bed(case: &Case, out: &Path, threads: Option<usize>, progress: &Progress) -> Result<ExitCode> {
-    let s = with_threads(threads, || run::run(case, out, progress))??;
+    let s = with_threads(threads, || run::bed_only::run(case, out, progress))??;
     let t = &s.time_step;
     println!(
         "case {}: {} grains, results in {}",

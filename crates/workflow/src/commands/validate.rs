@@ -5,8 +5,8 @@ use super::executor::ExecutorArgs;
 use anyhow::Result;
 use clap::Subcommand;
 use sheetflow::case::{Case, PrecisionName};
-use sheetflow::fluid_check::{self, Mode};
 use sheetflow::progress::Progress;
+use sheetflow::validate::fluid::{self, Mode};
 use sheetflow::{validate, with_threads};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -105,9 +105,9 @@ fn suite(
 ) -> Result<ExitCode> {
     let started = std::time::Instant::now();
     let checks = with_threads(threads, checks)?;
-    let table = validate::table(&checks);
+    let table = validate::report::table(&checks);
     let out = out.unwrap_or_else(|| PathBuf::from(format!("output/validate-{name}")));
-    validate::write_report(&out, name, &checks, &table, started.elapsed().as_secs_f64())?;
+    validate::report::write_report(&out, name, &checks, &table, started.elapsed().as_secs_f64())?;
     eprintln!("report written to {}", out.join("report.json").display());
     print!("{table}");
     Ok(passed(checks.iter().all(|c| c.passed())))
@@ -129,7 +129,7 @@ fn fluid(args: FluidArgs, progress: &Progress) -> Result<ExitCode> {
         (.., true) => Mode::TwoWay,
         _ => Mode::Oscillatory,
     };
-    let out = args.out.unwrap_or_else(|| fluid_check::default_out(&case, mode));
+    let out = args.out.unwrap_or_else(|| fluid::default_out(&case, mode));
     if let Some(setting) = &args.setting {
         let parsed = setting
             .split_once('x')
@@ -137,7 +137,7 @@ fn fluid(args: FluidArgs, progress: &Progress) -> Result<ExitCode> {
         let Some((cells, steps)) = parsed else {
             anyhow::bail!("--setting {setting} is not CELLSxSTEPS (e.g. 40x400)");
         };
-        fluid_check::run_sweep_setting(&case, flow, cells, steps, &out, progress)?;
+        fluid::run_sweep_setting(&case, flow, cells, steps, &out, progress)?;
         return Ok(ExitCode::SUCCESS);
     }
     let slurm = args.executor.slurm(1)?;
@@ -145,7 +145,7 @@ fn fluid(args: FluidArgs, progress: &Progress) -> Result<ExitCode> {
         anyhow::bail!("--executor slurm runs the settings of --sweep; the other cross-checks are one run each");
     }
     let case_dir = args.case.parent().map(PathBuf::from).unwrap_or_default();
-    let report = fluid_check::run(&case, flow, mode, &out, &case_dir, slurm.as_ref(), progress)?;
+    let report = fluid::run(&case, flow, mode, &out, &case_dir, slurm.as_ref(), progress)?;
     print!("{}", report.table());
     println!("report written to {}", out.join("report.md").display());
     Ok(passed(report.passed()))

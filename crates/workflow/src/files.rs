@@ -1,14 +1,12 @@
-//! A coupled run's folder as typed files, each written and read by the same code: the
-//! summary (`summary.json`, [`CoupledSummary`]) and, through [`crate::coupled`], the
-//! checkpoint. Readers (`post`, `export`, `check`) get these structs, never untyped JSON; a
-//! file that is there but does not read is an error that names it. The reports of
-//! `validate fluid` and `chart speed-accuracy` read back through [`read_json`] too.
+//! The program's own file primitives, shared by every command: the one atomic writer (a
+//! temporary file in the same folder, renamed over the old one, so that a crash never leaves
+//! a half-written result), the typed JSON reader that names a file it cannot read, and the
+//! fingerprint that ties a stored bed or checkpoint to the case parameters it was made with.
 
-use crate::checkpoint::write_atomically;
-use crate::coupled::CoupledSummary;
 use anyhow::{Context, Result};
 use serde::de::DeserializeOwned;
-use std::path::{Path, PathBuf};
+use serde::Serialize;
+use std::path::Path;
 
 /// The JSON file `path` as a `T`, or none where there is no file; a file that does not read
 /// as a `T` is an error naming it and `fix`, the command that writes it anew.
@@ -40,38 +38,29 @@ pub mod nan {
     }
 }
 
-/// The summary's file name in a run folder.
-pub const SUMMARY: &str = "summary.json";
-
-/// The summary file of the run folder `dir`.
-pub fn summary_path(dir: &Path) -> PathBuf {
-    dir.join(SUMMARY)
+/// Writes `bytes` to `path` atomically, by the project's one writer
+/// ([`coupling::files::write_atomically`]).
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    Ok(coupling::files::write_atomically(path, bytes)?)
 }
 
-/// Writes a finished run's summary into its folder `dir`, atomically.
-pub fn write_summary(dir: &Path, summary: &CoupledSummary) -> Result<()> {
-    write_atomically(&summary_path(dir), &serde_json::to_vec_pretty(summary)?)
-}
-
-/// The summary of the run folder `dir`, or none where the run has not finished (no file).
-pub fn read_summary(dir: &Path) -> Result<Option<CoupledSummary>> {
-    read_json(&summary_path(dir), "run the case again (`sheetflow run CASE`)")
+/// A 64-bit FNV-1a hash of the case parameters that shape a bed, as hex: a stored bed is
+/// reused only when it matches.
+pub fn fingerprint(parts: &impl Serialize) -> String {
+    let json = serde_json::to_vec(parts).expect("case parts serialise");
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in json {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
 }
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    //! The typed reader's NaN convention, on a constructed value whose JSON text is exact.
 
-    /// A run folder without a summary has none (the run has not finished); one whose summary
-    /// does not read is refused naming the file and the fix, not taken as unfinished.
-    #[test]
-    fn a_missing_summary_is_none_and_a_damaged_one_an_error_that_names_it() {
-        let dir = tempfile::tempdir().unwrap();
-        assert!(read_summary(dir.path()).unwrap().is_none());
-        std::fs::write(summary_path(dir.path()), b"{\"case\": 3").unwrap();
-        let e = format!("{:#}", read_summary(dir.path()).unwrap_err());
-        assert!(e.contains("summary.json") && e.contains("sheetflow run"), "{e}");
-    }
+    use super::*;
 
     /// A figure that was not measured (NaN) is written as null and read back as NaN, alone
     /// and among named figures; a measured one comes back bit for bit.

@@ -42,15 +42,18 @@
 //! gathered from its summary and series as a run here is, so the errors are the same to the
 //! digit. A run that finished before with the same case text is kept.
 
-use crate::bed::{self, bed_fingerprint};
 use crate::case::{Case, FlowSpec, LawName, PrecisionName, StiffnessName};
+use crate::chart::pareto;
 use crate::charts::{self, Panel, Series, Style};
-use crate::checkpoint::{write_atomically, Checkpoint};
-use crate::coupled::{self, CoupledSummary};
 use crate::ensemble;
-use crate::pareto;
+use crate::executor::slurm;
+use crate::files::write_atomically;
 use crate::progress::Progress;
-use crate::slurm;
+use crate::run::checkpoint::Checkpoint;
+use crate::run::coupled;
+use crate::run::run_dir::CoupledSummary;
+use crate::run::schedule;
+use crate::run::settled_bed::{self, bed_fingerprint};
 use crate::table::Csv;
 use anyhow::{bail, Context, Result};
 use dem::verification::{head_on_impact, linear_impact};
@@ -109,11 +112,11 @@ pub struct Row {
     /// The swept value (its unit is the sweep's).
     pub value: f64,
     /// Wall time of the run, s.
-    #[serde(deserialize_with = "crate::run_dir::nan::figure")]
+    #[serde(deserialize_with = "crate::files::nan::figure")]
     pub seconds: f64,
     /// The error against the reference: for a bed sweep the difference of the members'
     /// mean centroid rise from the reference's, in d_m; for the fluid sweep, in U_max.
-    #[serde(deserialize_with = "crate::run_dir::nan::figure")]
+    #[serde(deserialize_with = "crate::files::nan::figure")]
     pub error: f64,
     /// The runs the point rests on: the members of a bed sweep's setting (each from its own
     /// bed and fluctuation seed, as `sheetflow ensemble` numbers them), 1 for the fluid sweep.
@@ -122,7 +125,7 @@ pub struct Row {
     /// setting and the reference have two members or more (none for the reference itself).
     pub standard_error: Option<f64>,
     /// Further measured quantities, named.
-    #[serde(deserialize_with = "crate::run_dir::nan::named")]
+    #[serde(deserialize_with = "crate::files::nan::named")]
     pub detail: Vec<(String, f64)>,
     /// Whether this is the sweep's reference.
     pub reference: bool,
@@ -140,7 +143,7 @@ pub struct Sweep {
     /// What the error measures.
     pub error_label: String,
     /// The tolerance of the recommendation, in the error's unit.
-    #[serde(deserialize_with = "crate::run_dir::nan::figure")]
+    #[serde(deserialize_with = "crate::files::nan::figure")]
     pub tolerance: f64,
     /// The settings.
     pub rows: Vec<Row>,
@@ -150,7 +153,7 @@ pub struct Sweep {
     pub floor: Option<f64>,
     /// What the recommendation allows: the tolerance or the noise floor, whichever is larger
     /// (a setting within the floor cannot be told apart from the reference).
-    #[serde(deserialize_with = "crate::run_dir::nan::figure")]
+    #[serde(deserialize_with = "crate::files::nan::figure")]
     pub threshold: f64,
     /// The index of the recommended row: the cheapest within the threshold.
     pub recommended: Option<usize>,
@@ -179,7 +182,7 @@ impl SpeedAccuracy {
 
     /// The sweeps in the folder `out`, or none where there are none.
     pub fn read(out: &Path) -> Result<Option<SpeedAccuracy>> {
-        crate::run_dir::read_json(&out.join(Self::FILE), "run `sheetflow chart speed-accuracy CASE` again")
+        crate::files::read_json(&out.join(Self::FILE), "run `sheetflow chart speed-accuracy CASE` again")
     }
 }
 
@@ -259,7 +262,7 @@ impl<'a> Runner<'a> {
         for number in 1..=plan.members {
             let path = out.join("beds").join(format!("{number:02}.json"));
             let member = ensemble::with_member_seeds(bed_case, number);
-            bed::prepare(&member, &member.engine_config()?, &path, progress)?;
+            settled_bed::prepare(&member, &member.engine_config()?, &path, progress)?;
             beds.push(Checkpoint::load(&path)?);
         }
         Ok(Runner {
@@ -298,7 +301,7 @@ impl<'a> Runner<'a> {
         c.coupling.series_interval = None;
         c.coupling.checkpoint_interval = None;
         let config = c.engine_config()?;
-        let schedule = coupled::schedule(&c, self.flow, config.dt)?;
+        let schedule = schedule::schedule(&c, self.flow, config.dt)?;
         c.coupling.checkpoint_interval = Some(schedule.exchanges as f64 * schedule.interval);
         let text = format!(
             "# speed-accuracy sweep of {}: {note}, member {number}\n{}",
@@ -707,7 +710,7 @@ fn time_step(case: &Case, out: &Path, plan: &Plan, progress: &Progress) -> Resul
     let probe = dem::World::new(config.clone(), case.particle_classes(), Default::default())?;
     let mode = probe.stability().limiting().clone();
     let limit = mode.dt_limit;
-    let interval = coupled::schedule(case, runner.flow, config.dt)?.interval;
+    let interval = schedule::schedule(case, runner.flow, config.dt)?.interval;
     base.coupling.exchange_interval = Some(interval);
     let mut steps: Vec<u64> = [0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9]
         .iter()
@@ -956,7 +959,7 @@ fn precision(case: &Case, out: &Path, plan: &Plan, progress: &Progress) -> Resul
 /// The case's exchange interval, s.
 fn case_interval(case: &Case) -> Result<f64> {
     let flow = case.flow.as_ref().context("a coupled case")?;
-    Ok(coupled::schedule(case, flow, case.engine_config()?.dt)?.interval)
+    Ok(schedule::schedule(case, flow, case.engine_config()?.dt)?.interval)
 }
 
 /// `c` at `fraction` of the largest step its contacts allow (rounded down to divide
@@ -972,8 +975,8 @@ fn at_allowed_step(mut c: Case, interval: f64, fraction: f64) -> Result<Case> {
 /// The fluid sweep of `validate fluid --sweep`, as a speed-accuracy sweep.
 fn fluid_grid(case: &Case, out: &Path, plan: &Plan, progress: &Progress) -> Result<Sweep> {
     let flow = case.flow.as_ref().context("the fluid sweep needs a [flow]")?;
-    let mode = crate::fluid_check::Mode::Sweep;
-    let report = crate::fluid_check::run(case, flow, mode, out, out, plan.slurm.as_ref(), progress)?;
+    let mode = crate::validate::fluid::Mode::Sweep;
+    let report = crate::validate::fluid::run(case, flow, mode, out, out, plan.slurm.as_ref(), progress)?;
     let rows = report
         .sweep
         .iter()

@@ -4,18 +4,21 @@
 //! from the last checkpoint (`sheetflow run --resume DIR`) bit for bit.
 //!
 //! The output folder holds `case.toml` (the case as run), `bed.json` (the settled bed),
-//! `snapshots/NNNNNN.bin` (one per output interval, see [`crate::snapshots`]),
+//! `snapshots/NNNNNN.bin` (one per output interval, see [`crate::run::snapshots`]),
 //! `fluid.csv` (the column's profile per output), `series.csv` (per-class statistics per
 //! series interval), `checkpoint.json` and, at the end, `summary.json` with the wall time of
 //! each stage.
 
-use crate::bed;
-use crate::budget::{self, StoredBudget};
 use crate::case::{AnchorName, Case, CouplingMode, FlowSpec, FluidName, TransportName};
-use crate::checkpoint::{fingerprint, write_atomically, Checkpoint};
-use crate::overlap;
+use crate::files::{fingerprint, write_atomically};
 use crate::progress::Progress;
-use crate::snapshots;
+use crate::run::checkpoint::Checkpoint;
+use crate::run::force_budget::{self, StoredBudget};
+use crate::run::overlap;
+use crate::run::run_dir::{CoupledSummary, StageSeconds};
+use crate::run::schedule::{schedule, Schedule};
+use crate::run::settled_bed;
+use crate::run::snapshots;
 use anyhow::{bail, Context, Result};
 use column::{ColumnState, Eddies, Fluctuation};
 use coupling::coupler::{BuiltinFluid, Coupler, CouplingError, FluidSolver, Mode, Settings, StageTimes};
@@ -31,110 +34,11 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// How the run's time is cut: DEM steps per exchange, exchanges per output and so on.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct Schedule {
-    /// DEM time step, s.
-    pub dt: f64,
-    /// DEM steps per exchange.
-    pub steps_per_exchange: u64,
-    /// Exchange interval, s.
-    pub interval: f64,
-    /// Fluid time step, s.
-    pub fluid_dt: f64,
-    /// Exchanges in the run.
-    pub exchanges: u64,
-    /// Exchanges between snapshots and profiles.
-    pub output_every: u64,
-    /// Exchanges between statistics rows.
-    pub series_every: u64,
-    /// Exchanges between checkpoints.
-    pub checkpoint_every: u64,
-}
-
-/// Cuts the run's time; every interval that does not fit is an error saying what to change.
-pub fn schedule(case: &Case, flow: &FlowSpec, dt: f64) -> Result<Schedule> {
-    let c = &case.coupling;
-    let period = flow.period;
-    let steps_per_exchange = match c.exchange_interval {
-        None => ((period / 2000.0) / dt).round().max(1.0) as u64,
-        Some(interval) => {
-            let n = (interval / dt).round();
-            if n < 1.0 {
-                bail!(
-                    "coupling.exchange_interval = {interval} s is shorter than the DEM time step {dt:e} s: the fluid \
-                     cannot be exchanged more often than the grains step; use at least {dt:e} s"
-                );
-            }
-            if (n * dt - interval).abs() > 1e-6 * dt {
-                let lo = (interval / dt).floor().max(1.0);
-                bail!(
-                    "coupling.exchange_interval = {interval} s is not a whole number of DEM steps (Δt = {} s): use \
-                     {} s ({lo} steps) or {} s ({} steps), or leave it out for the multiple nearest T/2000",
-                    short(dt),
-                    short(lo * dt),
-                    short((lo + 1.0) * dt),
-                    lo + 1.0
-                );
-            }
-            n as u64
-        }
-    };
-    let interval = steps_per_exchange as f64 * dt;
-    if interval > period / 20.0 {
-        bail!(
-            "the exchange interval {interval} s resolves the period T = {period} s in only {:.1} exchanges: the grains \
-             would see a stale flow; use coupling.exchange_interval ≤ T/20 = {} s",
-            period / interval,
-            period / 20.0
-        );
-    }
-    let fluid_dt = interval / c.fluid_steps as f64;
-    let exchanges = (c.periods * period / interval).round().max(1.0) as u64;
-    // A given interval must be a whole number of exchanges; a default is rounded to one.
-    let every = |key: &str, value: Option<f64>, default: f64| -> Result<u64> {
-        let v = value.unwrap_or(default);
-        let n = (v / interval).round();
-        if n < 1.0 {
-            bail!("{key} = {v} s is shorter than the exchange interval {interval} s: use at least {interval} s");
-        }
-        if value.is_some() && (n * interval - v).abs() > 1e-6 * interval {
-            let lo = (v / interval).floor().max(1.0);
-            bail!(
-                "{key} = {v} s is not a whole number of exchange intervals ({} s): use {} s or {} s",
-                short(interval),
-                short(lo * interval),
-                short((lo + 1.0) * interval)
-            );
-        }
-        Ok(n as u64)
-    };
-    Ok(Schedule {
-        dt,
-        steps_per_exchange,
-        interval,
-        fluid_dt,
-        exchanges,
-        output_every: every("coupling.output_interval", c.output_interval, period / 8.0)?,
-        series_every: every("coupling.series_interval", c.series_interval, period / 100.0)?,
-        checkpoint_every: every("coupling.checkpoint_interval", c.checkpoint_interval, period / 4.0)?,
-    })
-}
-
 /// A simulated time in seconds to the nanosecond, without trailing zeros (0.0363125, 3.9164):
 /// every step of a time step given to 1e-9 s is told apart, as overlap-history.csv has it.
 fn step_time(t: f64) -> String {
     let s = format!("{t:.9}");
     s.trim_end_matches('0').trim_end_matches('.').to_string()
-}
-
-/// A number in scientific notation with at most 10 significant digits and no trailing
-/// zeros (2.6e-3, not 2.6000000000000003e-3).
-fn short(x: f64) -> String {
-    let s = format!("{x:.9e}");
-    let (mantissa, exponent) = s.split_once('e').expect("scientific notation");
-    let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
-    format!("{mantissa}e{exponent}")
 }
 
 /// The column's bottom in the DEM's y, placed so that its first grid point lies
@@ -162,7 +66,7 @@ fn bottom_below(case: &Case, surface: f64, first_centre: f64) -> f64 {
 pub fn near_bed(case: &Case) -> NearBed {
     match (case.coupling.anchor, case.coupling.mode, &case.flow) {
         (AnchorName::Wall, CouplingMode::OneWay, Some(flow)) => NearBed::LogLayer {
-            z0: crate::flow::log_law_zero(case, flow),
+            z0: crate::run::flow::log_law_zero(case, flow),
         },
         _ => NearBed::Still,
     }
@@ -172,7 +76,11 @@ pub fn near_bed(case: &Case) -> NearBed {
 /// column of the same case on the same bed has its wall, so that both report the stress on
 /// one plane (docs/physics.md §8).
 fn shear_plane(case: &Case, flow: &FlowSpec, surface: f64) -> f64 {
-    bottom_below(case, surface, crate::flow::build_column(case, flow).grid().centres[0])
+    bottom_below(
+        case,
+        surface,
+        crate::run::flow::build_column(case, flow).grid().centres[0],
+    )
 }
 
 /// The bed surface of `world` in the DEM's y, m: the mean centre height of the highest grain
@@ -185,15 +93,15 @@ pub fn bed_surface(case: &Case, world: &World) -> f64 {
 /// The column of a run on `world`'s bed, and its bottom in the DEM's y (m). One-way, the
 /// case's column over the bed, its first centre `coupling.bottom_offset` d below the surface
 /// grains ([`column_bottom`]); two-way, the column through the bed from the bed wall at
-/// y = 0 ([`crate::flow::build_bed_column`]), built on the bed surface `surface` (m).
+/// y = 0 ([`crate::run::flow::build_bed_column`]), built on the bed surface `surface` (m).
 fn column_on(case: &Case, flow: &FlowSpec, world: &World, surface: f64) -> (column::Column, f64) {
     match case.coupling.mode {
         CouplingMode::OneWay => {
-            let column = crate::flow::build_column(case, flow);
+            let column = crate::run::flow::build_column(case, flow);
             let bottom = column_bottom(case, world, column.grid().centres[0]);
             (column, bottom)
         }
-        CouplingMode::TwoWay => (crate::flow::build_bed_column(case, flow, surface), 0.0),
+        CouplingMode::TwoWay => (crate::run::flow::build_bed_column(case, flow, surface), 0.0),
     }
 }
 
@@ -314,51 +222,6 @@ struct StoredEddies {
     ends: Vec<f64>,
 }
 
-/// What a coupled run writes to summary.json ([`crate::run_dir`]).
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct CoupledSummary {
-    /// Case name.
-    pub case: String,
-    /// Output folder.
-    pub out: PathBuf,
-    /// Grains.
-    pub particles: usize,
-    /// "one-way" or "two-way".
-    pub mode: String,
-    /// "builtin" or "openfoam".
-    pub fluid: String,
-    /// Fluid cells.
-    pub cells: usize,
-    /// The time cuts.
-    pub schedule: Schedule,
-    /// The DEM elevation of the column's bottom, m.
-    pub column_bottom: f64,
-    /// Simulated time at the end, s.
-    pub time: f64,
-    /// Whether the run was resumed from a checkpoint.
-    pub resumed_from_exchange: Option<u64>,
-    /// Wall time per stage, s: dem, fluid, exchange, output.
-    pub stage_seconds: StageSeconds,
-    /// Share of the wall time outside the DEM.
-    pub non_dem_fraction: f64,
-    /// DEM cost, ns per particle-step.
-    pub ns_per_particle_step: f64,
-    /// Per class at the end: name, mean centre height (m), its rise since the start (m).
-    pub classes: Vec<(String, f64, f64)>,
-    /// Two-way only: the drag impulse on the grains over the last interval, N·s, and the
-    /// momentum the source handed the fluid at the velocity the grains saw, N·s.
-    pub last_momentum_exchange: Option<(f64, f64)>,
-    /// Per class, the mean magnitude of each force term over the series samples.
-    pub force_budget: Vec<budget::ClassRow>,
-    /// The largest overlap at the end, over the smaller diameter of its pair.
-    pub max_overlap_fraction: f64,
-    /// The largest overlap at any step of the run, over the smaller diameter of its pair.
-    pub peak_overlap_fraction: f64,
-    /// The terms of the two-way column that the fluid solver leaves out (OpenFOAM's stock
-    /// pimpleFoam takes the grains' drag only); empty where it has them all.
-    pub fluid_terms_missing: Vec<String>,
-}
-
 /// The terms of the volume-averaged two-way column (docs/physics.md §5) that a two-way run's
 /// fluid solver leaves out: none for the built-in column; the fluid fraction and the bed's
 /// damped mixing for OpenFOAM, whose stock incompressible pimpleFoam solves the clear-fluid
@@ -377,25 +240,12 @@ pub fn fluid_terms_missing(case: &Case) -> Vec<String> {
     ]
 }
 
-/// Wall time per stage, s.
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq)]
-pub struct StageSeconds {
-    /// DEM steps.
-    pub dem: f64,
-    /// The fluid.
-    pub fluid: f64,
-    /// Building the exchanged fields.
-    pub exchange: f64,
-    /// Snapshots, profiles, statistics and checkpoints.
-    pub output: f64,
-}
-
 /// Runs (or, with `resume`, continues) the coupled case in `out`. `case_text` is the case
 /// file as given, copied into the folder.
 ///
 /// A run that stops on an overlap is replayed from its last checkpoint, bit for bit, with the
 /// contact's grains followed step by step: the error then says where the contact lies and how
-/// it came about, and `overlap-history.csv` holds the history ([`crate::overlap`]). A run
+/// it came about, and `overlap-history.csv` holds the history ([`crate::run::overlap`]). A run
 /// with OpenFOAM, which cannot be resumed, says where only.
 pub fn run(
     case: &Case,
@@ -634,7 +484,7 @@ fn fresh(
         format!("name = {:?}\n{case_text}", case.name())
     };
     write_atomically(&out.join("case.toml"), named.as_bytes())?;
-    let (settled, _) = bed::prepare(case, config, &out.join("bed.json"), progress)?;
+    let (settled, _) = settled_bed::prepare(case, config, &out.join("bed.json"), progress)?;
     // The flow starts at t = 0 on the settled bed: the run's clock starts there too.
     let mut snapshot = settled.snapshot();
     snapshot.time = 0.0;
@@ -819,7 +669,7 @@ fn drive<F: FluidSolver + Checkpointed>(
     recorder.run(&mut coupler, progress)?;
     coupler.fluid.finish()?;
     let summary = recorder.summarize(&coupler);
-    crate::run_dir::write_summary(out, &summary)?;
+    crate::run::run_dir::write_summary(out, &summary)?;
     Ok(summary)
 }
 
@@ -1060,7 +910,7 @@ fn summarize<F: FluidSolver>(
         max_overlap_fraction: coupler.world.max_overlap(),
         peak_overlap_fraction: coupler.peak_overlap,
         fluid_terms_missing: fluid_terms_missing(case),
-        force_budget: budget::table(
+        force_budget: force_budget::table(
             force_budget,
             names,
             &coupler
@@ -1488,11 +1338,11 @@ mod tests {
             let height = *column.grid().faces.last().unwrap();
             column.state().gradient * height / column.wall_shear() - 1.0
         };
-        let mut column = crate::flow::build_column(&case, &flow);
+        let mut column = crate::run::flow::build_column(&case, &flow);
         spin_up(&mut column, flow.spin_up, 2.5e-3);
         assert_eq!(column.time(), 0.0);
         assert!(balance(&column).abs() < 1e-3, "{}", balance(&column));
-        let mut fresh = crate::flow::build_column(&case, &flow);
+        let mut fresh = crate::run::flow::build_column(&case, &flow);
         spin_up(&mut fresh, 0.25, 2.5e-3);
         assert!(balance(&fresh).abs() > 0.1, "{}", balance(&fresh));
     }

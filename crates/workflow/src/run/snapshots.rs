@@ -91,7 +91,7 @@ pub fn write(path: &Path, world: &World) -> Result<()> {
             }
         }
     }
-    crate::checkpoint::write_atomically(path, &bytes)
+    crate::files::write_atomically(path, &bytes)
 }
 
 /// Reads a snapshot, rejecting a file that is not one or is cut short.

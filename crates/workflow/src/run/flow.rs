@@ -3,7 +3,7 @@
 //! compares the last period with the closed form or formula that fits the case.
 
 use crate::case::{BedMixingName, Case, ClosureName, DragTurbulenceName, FlowSpec, StratificationName, WallName};
-use crate::checkpoint::write_atomically;
+use crate::files::write_atomically;
 use crate::progress::Progress;
 use crate::table::Csv;
 use anyhow::Result;

@@ -1,11 +1,12 @@
-//! `sheetflow run`: prepares the case's settled bed (generated and settled, or reused) and
-//! writes the run summary, with the run's cost and its stability margins.
+//! `sheetflow run` of a case with a bed and no flow: prepares the case's settled bed
+//! (generated and settled, or reused) and writes the run summary, with the run's cost and
+//! its stability margins.
 
-use crate::bed::{self, BedReport};
 use crate::case::Case;
-use crate::checkpoint::write_atomically;
+use crate::files::write_atomically;
 use crate::progress::Progress;
-use crate::stats::{bed_stats, BedStats};
+use crate::run::bed_stats::{bed_stats, BedStats};
+use crate::run::settled_bed::{self, BedReport};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -71,7 +72,7 @@ pub fn run(case: &Case, out: &Path, progress: &Progress) -> Result<RunSummary> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create output folder {}", out.display()))?;
     let config = case.engine_config()?;
     let bed_file = out.join("bed.json");
-    let (world, report) = bed::prepare(case, &config, &bed_file, progress)?;
+    let (world, report) = settled_bed::prepare(case, &config, &bed_file, progress)?;
     let stability = world.stability();
     let limiting = stability.limiting();
     let particles = world.state().len();

@@ -2,6 +2,7 @@
 //! of the case parameters it was made with, written atomically (a temporary file in the same
 //! folder, renamed over the old one), so that a crash never leaves a half-written bed.
 
+use crate::files::write_atomically;
 use anyhow::{bail, Context, Result};
 use dem::sleep::SleepState;
 use dem::{ParticleState, Snapshot, Vec3};
@@ -194,24 +195,6 @@ impl Checkpoint {
         }
         Ok(c)
     }
-}
-
-/// Writes `bytes` to `path` atomically, by the project's one writer
-/// ([`coupling::files::write_atomically`]).
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    Ok(coupling::files::write_atomically(path, bytes)?)
-}
-
-/// A 64-bit FNV-1a hash of the case parameters that shape a bed, as hex: a stored bed is
-/// reused only when it matches.
-pub fn fingerprint(parts: &impl Serialize) -> String {
-    let json = serde_json::to_vec(parts).expect("case parts serialise");
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in json {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{h:016x}")
 }
 
 #[cfg(test)]

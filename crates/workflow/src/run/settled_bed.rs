@@ -4,8 +4,9 @@
 //! atomically.
 
 use crate::case::Case;
-use crate::checkpoint::{fingerprint, Checkpoint};
+use crate::files::fingerprint;
 use crate::progress::Progress;
+use crate::run::checkpoint::Checkpoint;
 use anyhow::{Context, Result};
 use dem::bed::{grain_order, grid_bed, settle, GridLayout, SettleCriteria};
 use dem::{Config, World};

@@ -1,7 +1,7 @@
 //! `sheetflow validate dem`: the engine's verification suite as a table, and as a report
 //! (JSON with every figure, Markdown with the table) for charts and records.
 
-use crate::checkpoint::write_atomically;
+use crate::files::write_atomically;
 use anyhow::Result;
 use dem::verification::Check;
 use serde::Serialize;

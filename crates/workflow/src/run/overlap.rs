@@ -189,7 +189,7 @@ pub fn write_history(path: &Path, trace: &Trace, overlaps: &[f64]) -> Result<()>
             let _ = writeln!(text, ",{},{delta:.9e}", g.contacts);
         }
     }
-    crate::checkpoint::write_atomically(path, text.as_bytes())
+    crate::files::write_atomically(path, text.as_bytes())
 }
 
 #[cfg(test)]

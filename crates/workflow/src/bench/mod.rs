@@ -2,15 +2,17 @@
 //! LIGGGHTS/LAMMPS benchmark set-up), timed settled and with its top layer shaken, and the
 //! peer codes' inputs for the same scene.
 
-use crate::bed;
 use crate::case::{Case, LawName, StiffnessName};
-use crate::peers::{self, PeerScene};
 use crate::progress::Progress;
+use crate::run::settled_bed;
 use crate::table::Csv;
 use anyhow::{bail, Result};
 use dem::{Shaking, World};
+use peer_inputs::PeerScene;
 use std::path::Path;
 use std::time::Instant;
+
+pub mod peer_inputs;
 
 /// The timing of one phase.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -77,12 +79,12 @@ pub fn column(case: &Case, flow: &crate::case::FlowSpec) -> Vec<ColumnTiming> {
             ns_per_cell_step: 1e9 * seconds / (cells * flow.steps_per_period) as f64,
         }
     };
-    let mut rows = vec![time(crate::flow::build_column(case, flow))];
+    let mut rows = vec![time(crate::run::flow::build_column(case, flow))];
     for cells in [16, 64, 256, 1024] {
         let mut uniform = flow.clone();
         uniform.first_cell = Some(flow.height / cells as f64);
         uniform.grading = 1.0;
-        rows.push(time(crate::flow::build_column(case, &uniform)));
+        rows.push(time(crate::run::flow::build_column(case, &uniform)));
     }
     rows
 }
@@ -119,7 +121,7 @@ fn time_phase(world: &mut World, phase: &str, steps: u64) -> Result<PhaseTiming>
 /// pool whose size is to be measured.
 pub fn run(case: &Case, out: &Path, lanes: Option<dem::LaneSet>, progress: &Progress) -> Result<Vec<PhaseTiming>> {
     let config = case.engine_config()?;
-    let (mut world, _) = bed::prepare(case, &config, &out.join("bed.json"), progress)?;
+    let (mut world, _) = settled_bed::prepare(case, &config, &out.join("bed.json"), progress)?;
     if let Some(set) = lanes {
         world.set_lanes(set)?;
     }
@@ -161,7 +163,7 @@ pub fn write_peers(case: &Case, out: &Path, dir: &Path, progress: &Progress) -> 
         bail!("the peer benchmark needs a [shaking] section");
     };
     let config = case.engine_config()?;
-    let (world, _) = bed::prepare(case, &config, &out.join("bed.json"), progress)?;
+    let (world, _) = settled_bed::prepare(case, &config, &out.join("bed.json"), progress)?;
     let st = world.state();
     let diameters: Vec<f64> = st.class.iter().map(|&k| case.classes[k as usize].diameter).collect();
     let top = st.position.iter().map(|p| p.y).fold(0.0, f64::max);
@@ -187,8 +189,8 @@ pub fn write_peers(case: &Case, out: &Path, dir: &Path, progress: &Progress) -> 
         shake_y_min: shake_cut(&world, s.depth),
     };
     std::fs::create_dir_all(dir)?;
-    peers::write_lammps(&scene, dir)?;
-    peers::write_liggghts(&scene, dir)?;
+    peer_inputs::write_lammps(&scene, dir)?;
+    peer_inputs::write_liggghts(&scene, dir)?;
     Ok(())
 }
 
@@ -257,7 +259,7 @@ pub fn terms_csv(rows: &[TermTiming]) -> Csv {
 /// each is kept (the machines are shared and noisy).
 pub fn terms(case: &Case, out: &Path, steps: u64, rounds: usize, progress: &Progress) -> Result<Vec<TermTiming>> {
     let config = case.engine_config()?;
-    let (world, _) = bed::prepare(case, &config, &out.join("bed.json"), progress)?;
+    let (world, _) = settled_bed::prepare(case, &config, &out.join("bed.json"), progress)?;
     let scene = Scene {
         case,
         config: &config,
@@ -477,7 +479,12 @@ pub struct EndToEnd {
 /// The stages of an end-to-end run from its parts (s): `settle`, the run's wall time `run`
 /// and its `stages` (dem, fluid, exchange, output) of which the rest is its set-up, and
 /// `post`.
-pub fn end_to_end_stages(settle: f64, run: f64, stages: &crate::coupled::StageSeconds, post: f64) -> Vec<StageTiming> {
+pub fn end_to_end_stages(
+    settle: f64,
+    run: f64,
+    stages: &crate::run::run_dir::StageSeconds,
+    post: f64,
+) -> Vec<StageTiming> {
     let inside = stages.dem + stages.fluid + stages.exchange + stages.output;
     [
         ("settle", settle),
@@ -515,11 +522,11 @@ pub fn end_to_end(case: &Case, out: &Path, progress: &Progress) -> Result<EndToE
     std::fs::create_dir_all(out)?;
     let config = case.engine_config()?;
     let started = Instant::now();
-    let (_, report) = bed::prepare(case, &config, &out.join("bed.json"), progress)?;
+    let (_, report) = settled_bed::prepare(case, &config, &out.join("bed.json"), progress)?;
     let settle = started.elapsed().as_secs_f64();
     let text = toml::to_string(case)?;
     let run_started = Instant::now();
-    let summary = crate::coupled::run(case, &text, flow, out, false, progress)?;
+    let summary = crate::run::coupled::run(case, &text, flow, out, false, progress)?;
     let run = run_started.elapsed().as_secs_f64();
     let post_started = Instant::now();
     crate::post::run(out)?;
@@ -550,7 +557,7 @@ mod tests {
     /// few ulps.
     #[test]
     fn the_end_to_end_stages_are_the_parts_and_the_set_up_is_the_rest_of_the_run() {
-        let inside = crate::coupled::StageSeconds {
+        let inside = crate::run::run_dir::StageSeconds {
             dem: 6.0,
             fluid: 1.0,
             exchange: 0.5,

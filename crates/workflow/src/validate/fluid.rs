@@ -16,9 +16,9 @@
 
 use crate::case::{Case, ClosureName, CrosscheckSpec, FlowSpec, WallName};
 use crate::charts::{self, Panel, Series, Style};
-use crate::checkpoint::write_atomically;
+use crate::executor::slurm;
+use crate::files::write_atomically;
 use crate::progress::Progress;
-use crate::slurm;
 use crate::table::Csv;
 use anyhow::{Context, Result};
 use column::analytic::stokes_second_problem;
@@ -55,7 +55,7 @@ pub struct Check {
     /// What is compared.
     pub name: String,
     /// The figure.
-    #[serde(deserialize_with = "crate::run_dir::nan::figure")]
+    #[serde(deserialize_with = "crate::files::nan::figure")]
     pub value: f64,
     /// The largest value allowed.
     pub tolerance: f64,
@@ -82,7 +82,7 @@ pub struct Report {
     /// Cells of the column.
     pub cells: usize,
     /// Every figure, by name.
-    #[serde(deserialize_with = "crate::run_dir::nan::named")]
+    #[serde(deserialize_with = "crate::files::nan::named")]
     pub figures: Vec<(String, f64)>,
     /// The figures with tolerances.
     pub checks: Vec<Check>,
@@ -108,7 +108,7 @@ impl Report {
 
     /// The report in the folder `out`, or none where there is none.
     pub fn read(out: &Path) -> Result<Option<Report>> {
-        crate::run_dir::read_json(&Self::path(out), "run `sheetflow validate fluid CASE` again")
+        crate::files::read_json(&Self::path(out), "run `sheetflow validate fluid CASE` again")
     }
 
     /// The figure named `name`, NaN where the report has none.
@@ -242,7 +242,7 @@ const HELD_BED_DEPTH: f64 = 3.0;
 /// cells graded 200:1 towards the bed (the Stokes layer needs cells far below a wall
 /// function's first cell), started from Stokes' profile at t = 0.
 fn laminar_column(case: &Case, flow: &FlowSpec) -> Column {
-    let built = crate::flow::build_column(case, flow);
+    let built = crate::run::flow::build_column(case, flow);
     let grid = if flow.closure == ClosureName::Laminar {
         built.grid().clone()
     } else {
@@ -334,7 +334,7 @@ fn oscillatory(job: &Job, mode: Mode, case_dir: &Path) -> Result<Report> {
     let column = if mode == Mode::Laminar {
         laminar_column(case, flow)
     } else {
-        crate::flow::build_column(case, flow)
+        crate::run::flow::build_column(case, flow)
     };
     let laminar = matches!(column.closure(), Closure::Laminar);
     let sinks = if mode == Mode::TwoWay {
@@ -759,7 +759,7 @@ fn steady(job: &Job) -> Result<Report> {
     let x = &case.crosscheck;
     let bulk = x.bulk_velocity.unwrap_or(flow.u_max);
     let nu = case.fluid.kinematic_viscosity;
-    let grid = crate::flow::build_column(case, flow).grid().clone();
+    let grid = crate::run::flow::build_column(case, flow).grid().clone();
     let wall = case_wall(case, flow);
     let started = Instant::now();
     let builtin = steady_column(grid.clone(), nu, wall, bulk);
@@ -867,14 +867,14 @@ pub struct SweepRow {
     /// Steps per period.
     pub steps_per_period: usize,
     /// Wall time, s (the solver alone).
-    #[serde(deserialize_with = "crate::run_dir::nan::figure")]
+    #[serde(deserialize_with = "crate::files::nan::figure")]
     pub seconds: f64,
     /// max |Δu|/U_max against the reference at the phases, over heights above every grid's
     /// first centre.
-    #[serde(deserialize_with = "crate::run_dir::nan::figure")]
+    #[serde(deserialize_with = "crate::files::nan::figure")]
     pub velocity_error: f64,
     /// |f_w / f_w,ref − 1|.
-    #[serde(deserialize_with = "crate::run_dir::nan::figure")]
+    #[serde(deserialize_with = "crate::files::nan::figure")]
     pub friction_factor_error: f64,
 }
 
@@ -908,7 +908,7 @@ fn grid_with_first(height: f64, first: f64, cells: usize) -> Grid {
 
 fn sweep(job: &Job) -> Result<Report> {
     let Job { case, flow, out, .. } = *job;
-    let base = crate::flow::build_column(case, flow);
+    let base = crate::run::flow::build_column(case, flow);
     let (n0, first) = (base.grid().len(), base.grid().first_width());
     let (settings, reference_setting) = sweep_settings(n0, flow.steps_per_period, case.crosscheck.phases);
     job.progress.note(&format!(
@@ -936,7 +936,7 @@ fn sweep(job: &Job) -> Result<Report> {
     let runs: Vec<((usize, usize), Comparison)> = settings.iter().copied().zip(comparisons).collect();
     let rows = sweep_rows(&runs, reference_setting, flow.u_max);
     let cost_error: Vec<(f64, f64)> = rows.iter().map(|r| (r.seconds, r.velocity_error)).collect();
-    let on_front = crate::pareto::front(&cost_error);
+    let on_front = crate::chart::pareto::front(&cost_error);
     sweep_csv(&rows, &on_front).write(&out.join("sweep.csv"))?;
     draw_sweep(&out.join("sweep.png"), &rows, &on_front)?;
     let figures = sweep_figures(&rows, &cost_error, case.crosscheck.velocity_tolerance);
@@ -973,7 +973,7 @@ fn sweep_setting(job: &Job, cells: usize, steps: usize) -> Result<Comparison> {
         timeout,
         ..
     } = *job;
-    let base = crate::flow::build_column(case, flow);
+    let base = crate::run::flow::build_column(case, flow);
     let grid = grid_with_first(flow.height, base.grid().first_width(), cells);
     let mut column = Column::new(
         grid,
@@ -1240,7 +1240,7 @@ fn draw_sweep(path: &Path, rows: &[SweepRow], on_front: &[bool]) -> Result<()> {
 /// wall time and velocity error.
 fn sweep_figures(rows: &[SweepRow], cost_error: &[(f64, f64)], tolerance: f64) -> Vec<(String, f64)> {
     let mut figures: Vec<(String, f64)> = Vec::new();
-    if let Some(best) = crate::pareto::cheapest_within(cost_error, tolerance).map(|i| &rows[i]) {
+    if let Some(best) = crate::chart::pareto::cheapest_within(cost_error, tolerance).map(|i| &rows[i]) {
         figures.push((
             format!(
                 "cheapest within {:.0} % of U_max: {} with {} cells, {} steps per period, s",

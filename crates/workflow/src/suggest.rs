@@ -19,10 +19,10 @@
 //!   be switched off; terms off that would reach 10 % of it deserve switching on.
 //! - **Time step**: the case's step against the largest the engine allows.
 
-use crate::bed;
 use crate::case::{Case, CouplingMode, FlowSpec, FluidName, LawName, StiffnessName};
-use crate::checkpoint::write_atomically;
+use crate::files::write_atomically;
 use crate::progress::Progress;
+use crate::run::settled_bed;
 use anyhow::{Context, Result};
 use coupling::exchange::slice_volume;
 use dem::verification::head_on_impact;
@@ -88,10 +88,10 @@ fn coupling_suggestion(
     out: &Path,
     progress: &Progress,
 ) -> Result<Suggestion> {
-    let (world, _) = bed::prepare(case, config, &out.join("bed.json"), progress)?;
-    let column = crate::flow::build_column(case, flow);
+    let (world, _) = settled_bed::prepare(case, config, &out.join("bed.json"), progress)?;
+    let column = crate::run::flow::build_column(case, flow);
     let grid = column.grid();
-    let bottom = crate::coupled::column_bottom(case, &world, grid.centres[0]);
+    let bottom = crate::run::coupled::column_bottom(case, &world, grid.centres[0]);
     let state = world.state();
     let grains: Vec<(f64, f64, f64)> = state
         .position
@@ -155,16 +155,16 @@ fn relaxation(faces: &[f64], grains: &[(f64, f64, f64)], density: f64, area: f64
 /// The built-in column or OpenFOAM, from the cross-check's report (run here where there is
 /// none and OpenFOAM is installed).
 fn fluid_solver_suggestion(case: &Case, flow: &FlowSpec, progress: &Progress) -> Result<Suggestion> {
-    let fluid_out = crate::fluid_check::default_out(case, crate::fluid_check::Mode::Oscillatory);
-    let report_path = crate::fluid_check::Report::path(&fluid_out);
-    let report = match crate::fluid_check::Report::read(&fluid_out)? {
+    let fluid_out = crate::validate::fluid::default_out(case, crate::validate::fluid::Mode::Oscillatory);
+    let report_path = crate::validate::fluid::Report::path(&fluid_out);
+    let report = match crate::validate::fluid::Report::read(&fluid_out)? {
         Some(r) => Some(r),
         None if coupling::openfoam::Installation::locate().is_ok() => {
             progress.note("cross-checking the built-in column against OpenFOAM");
-            Some(crate::fluid_check::run(
+            Some(crate::validate::fluid::run(
                 case,
                 flow,
-                crate::fluid_check::Mode::Oscillatory,
+                crate::validate::fluid::Mode::Oscillatory,
                 &fluid_out,
                 Path::new("."),
                 None,
@@ -207,8 +207,8 @@ fn fluid_solver_suggestion(case: &Case, flow: &FlowSpec, progress: &Progress) ->
 /// case, else from a head-on impact under both laws.
 fn contact_law_suggestion(case: &Case, config: &dem::Config) -> Result<Suggestion> {
     let sweep_dir = Path::new("output/chart-speed-accuracy");
-    let sweep_path = sweep_dir.join(crate::speed_chart::SpeedAccuracy::FILE);
-    let sweep = crate::speed_chart::SpeedAccuracy::read(sweep_dir)?
+    let sweep_path = sweep_dir.join(crate::chart::speed_accuracy::SpeedAccuracy::FILE);
+    let sweep = crate::chart::speed_accuracy::SpeedAccuracy::read(sweep_dir)?
         .filter(|v| v.case == case.name())
         .and_then(|v| v.sweeps.into_iter().find(|s| s.name == "contact_law"));
     let current = format!("{:?}", case.contact.law).to_lowercase();
@@ -242,7 +242,7 @@ fn contact_law_suggestion(case: &Case, config: &dem::Config) -> Result<Suggestio
 /// Each force term on or off, from the force budget of a finished run of the case.
 fn force_term_suggestions(run_dir: &Path) -> Result<Vec<Suggestion>> {
     let mut suggestions = Vec::new();
-    let summary = crate::run_dir::read_summary(run_dir)?;
+    let summary = crate::run::run_dir::read_summary(run_dir)?;
     match summary.map(|s| s.force_budget) {
         Some(classes) if !classes.is_empty() => {
             for (t, term) in classes[0].terms.iter().enumerate() {

@@ -8,8 +8,8 @@
 //! [`follow`] is the one loop that waits on a job. The commands' output is read by the pure functions below ([`parse_submitted`],
 //! [`parse_queue`], [`parse_elapsed`], [`parse_accounting`]), each unit-tested on text as Slurm 22.05 prints it.
 
-use crate::checkpoint::write_atomically;
 use crate::ensemble::{judge, Ending};
+use crate::files::write_atomically;
 use crate::progress::Progress;
 use anyhow::{bail, Context, Result};
 use std::collections::{BTreeMap, BTreeSet};

@@ -1,0 +1,3 @@
+//! Runs a folder's independent runs.
+
+pub mod slurm;

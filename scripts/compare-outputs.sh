@@ -1,0 +1,119 @@
+#!/usr/bin/env bash
+# Holds the working tree's outputs against a base commit's, file by file: the check of a change
+# that must not change a result (a refactoring). Each build in turn runs the same commands into
+# a folder of its own:
+#   quick      sheetflow run cases/quick.toml                     (a coupled one-way run)
+#   two-way    the same case with [coupling] mode = "two-way"      (a coupled two-way run)
+#   ensemble   sheetflow ensemble cases/quick.toml --members 2, then sheetflow post on it
+#   dem        sheetflow validate dem
+#   coupling   sheetflow validate coupling
+#   fluid      sheetflow validate fluid cases/column.toml          (with OpenFOAM on PATH)
+# and then every file of the base's folders is compared byte for byte with the working tree's
+# (`cmp`). Files that hold wall-clock times cannot match: a JSON file is compared with every
+# key that names a time (wall, seconds, elapsed, per_step, steps_per_second, ns_per) taken out
+# (with jq), and the report lines that quote a wall time are left out; each such file is listed
+# as "timings removed". Any other difference is printed, and the script exits 1.
+#
+# Usage: BASE=<commit> [THREADS=N] scripts/compare-outputs.sh
+#   BASE     the commit to compare with (built in a worktree under output/, own target folder)
+#   THREADS  threads of each run (default 1: the results do not depend on it, the time does)
+# Runs and logs stay in output/compare-outputs.
+
+set -euo pipefail
+
+die() {
+    echo "compare-outputs: error: $*" >&2
+    exit 1
+}
+note() {
+    echo "compare-outputs: $*" >&2
+}
+
+[[ -n "${BASE:-}" ]] || die "BASE is not set: name the commit to compare with, e.g. BASE=09d572b"
+THREADS="${THREADS:-1}"
+command -v jq >/dev/null || die "jq is not installed: apt-get install jq"
+repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$repo_root"
+dir="$repo_root/output/compare-outputs"
+mkdir -p "$dir"
+
+base="$(git rev-parse --verify --quiet "$BASE^{commit}")" || die "BASE=$BASE is not a commit of this repository"
+worktree="$dir/base-$base"
+if [[ ! -d "$worktree" ]]; then
+    note "checking out $base into $worktree"
+    git worktree add --detach "$worktree" "$base" >"$dir/worktree.log" 2>&1 ||
+        die "cannot check out $base into $worktree; see $dir/worktree.log"
+fi
+note "building the base ($base)"
+(cd "$worktree" && cargo build --release --bins) >"$dir/build-base.log" 2>&1 ||
+    die "the base did not build; see $dir/build-base.log"
+note "building the working tree"
+cargo build --release --bins >"$dir/build-new.log" 2>&1 || die "the working tree did not build; see $dir/build-new.log"
+declare -A binary=([base]="$worktree/target/release/sheetflow" [new]="$repo_root/target/release/sheetflow")
+
+two_way="$dir/quick-two-way.toml"
+sed 's/^mode = "one-way"/mode = "two-way"/' cases/quick.toml >"$two_way"
+grep -q '^mode = "two-way"' "$two_way" || die "cases/quick.toml has no line mode = \"one-way\" to turn two-way"
+
+for build in base new; do
+    out="$dir/$build"
+    rm -rf "$out"
+    mkdir -p "$out"
+    bin="${binary[$build]}"
+    note "$build: runs into $out"
+    (
+        set -x
+        "$bin" run cases/quick.toml --out "$out/quick" --threads "$THREADS"
+        "$bin" run "$two_way" --out "$out/two-way" --threads "$THREADS"
+        "$bin" ensemble cases/quick.toml --members 2 --out "$out/ensemble" --threads-per-member "$THREADS" --jobs 2
+        "$bin" post "$out/ensemble"
+        "$bin" validate dem --out "$out/dem" --threads "$THREADS"
+        "$bin" validate coupling --out "$out/coupling"
+        if command -v pimpleFoam >/dev/null; then
+            "$bin" validate fluid cases/column.toml --out "$out/fluid"
+        fi
+    ) >"$dir/$build.log" 2>&1 || die "the $build build's commands failed; see $dir/$build.log"
+done
+
+timing='wall|seconds|elapsed|per_step|steps_per_second|ns_per|duration|_s$'
+status=0
+same=0
+while IFS= read -r -d '' file; do
+    rel="${file#"$dir/base/"}"
+    other="$dir/new/$rel"
+    if [[ ! -f "$other" ]]; then
+        echo "missing in the working tree's outputs: $rel"
+        status=1
+        continue
+    fi
+    if cmp -s "$file" "$other"; then
+        same=$((same + 1))
+        continue
+    fi
+    case "$rel" in
+    *.json)
+        filter="walk(if type == \"object\" then with_entries(select(.key | test(\"$timing\") | not)) else . end)"
+        if cmp -s <(jq -S "$filter" "$file") <(jq -S "$filter" "$other"); then
+            echo "same, timings removed: $rel"
+            continue
+        fi
+        ;;
+    *.md | *.log | *.csv)
+        if cmp -s <(grep -Eiv 'wall|[0-9] ?s\b|seconds|elapsed' "$file") <(grep -Eiv 'wall|[0-9] ?s\b|seconds|elapsed' "$other"); then
+            echo "same, timings removed: $rel"
+            continue
+        fi
+        ;;
+    esac
+    echo "differs: $rel"
+    status=1
+done < <(find "$dir/base" -type f -print0 | sort -z)
+while IFS= read -r -d '' file; do
+    rel="${file#"$dir/new/"}"
+    [[ -f "$dir/base/$rel" ]] || {
+        echo "new in the working tree's outputs: $rel"
+        status=1
+    }
+done < <(find "$dir/new" -type f -print0 | sort -z)
+echo "byte-identical: $same files"
+exit "$status"
