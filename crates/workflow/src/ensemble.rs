@@ -7,8 +7,8 @@
 //! `members/NN/` (its run folder, as `sheetflow run` writes it), `members/NN.log` (its
 //! output) and `ensemble.json` (each member's seeds, state and wall time). Each member is
 //! `sheetflow run members/NN.toml --out members/NN --continue` of this same program, in the
-//! ensemble's folder, at `threads` threads, whoever runs it ([`Executor`]): processes on this machine,
-//! `jobs` at once, or the tasks of a Slurm job array ([`crate::executor::slurm`]). So the folder holds
+//! ensemble's folder, at `threads` threads, whoever runs it ([`crate::executor`]): processes on this
+//! machine, `jobs` at once, or the tasks of a Slurm job array. So the folder holds
 //! the same results, byte for byte but the timings, whichever executor ran it, and can be
 //! moved whole. A member that stops (an overlap the engine refuses, say) is reported with
 //! its error while the others go on. Running the command again on the same folder (or
@@ -17,33 +17,23 @@
 //! a Slurm job submitted before is followed there, not submitted twice.
 
 use crate::case::Case;
-use crate::executor::slurm::{self, Task, TaskState};
+use crate::executor::{self, progress_in_log, Attempt, Backend, Batch, Earlier, Observer, Outcome, Task};
 use crate::files::write_atomically;
 use crate::progress::{Bar, Progress};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::process::{Child, Command, ExitStatus, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Instant;
+
+/// Where a member stands: the executor's state of its task, as `ensemble.json` records it.
+pub use crate::executor::State;
 
 const FORMAT: &str = "sheetflow-ensemble";
 const VERSION: u32 = 1;
 
 /// The subfolder of an ensemble with the members' cases, logs and run folders.
 const MEMBERS: &str = "members";
-
-/// Who runs the members.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum Executor {
-    /// Processes of this program on this machine, `jobs` at once.
-    Local {
-        /// Members run at once.
-        jobs: usize,
-    },
-    /// The tasks of one Slurm job array, one task a member.
-    Slurm(slurm::Options),
-}
 
 /// How an ensemble is run.
 #[derive(Clone, Debug)]
@@ -53,19 +43,7 @@ pub struct Plan {
     /// Threads of each member (with Slurm, also each task's CPUs).
     pub threads: usize,
     /// Who runs them.
-    pub executor: Executor,
-}
-
-/// Where a member stands.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum State {
-    /// Not started, or stopped before its first checkpoint.
-    Waiting,
-    /// Ran to its end.
-    Done,
-    /// Stopped with an error.
-    Failed,
+    pub executor: Backend,
 }
 
 /// One member as `ensemble.json` records it.
@@ -202,63 +180,6 @@ pub fn member_case(text: &str, case: &Case, number: usize) -> Result<String> {
     Ok(toml::to_string(&table)?)
 }
 
-/// A member's progress from its log: the fraction of its exchanges done, from the last
-/// "exchange E of N" the run printed (0 before the first).
-pub fn progress_in_log(log: &str) -> f64 {
-    log.rmatch_indices("exchange ")
-        .find_map(|(at, _)| {
-            let rest = &log[at + "exchange ".len()..];
-            let mut words = rest.split_whitespace();
-            let done: f64 = words.next()?.parse().ok()?;
-            (words.next()? == "of").then_some(())?;
-            let total: f64 = words.next()?.trim_end_matches(',').parse().ok()?;
-            (total > 0.0).then(|| (done / total).clamp(0.0, 1.0))
-        })
-        .unwrap_or(0.0)
-}
-
-/// The last error line of a member's log, without its "error: ".
-pub fn error_in_log(log: &str) -> Option<String> {
-    log.lines()
-        .rev()
-        .find_map(|l| l.strip_prefix("error: "))
-        .map(String::from)
-}
-
-/// How a member's attempt ended, as its executor saw it.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Ending {
-    /// The local process exited with this status.
-    Exited(ExitStatus),
-    /// Slurm's last word on the task; `None` where Slurm no longer knows it.
-    Slurm(Option<Task>),
-}
-
-/// The member's state and error after an attempt that ended as `ending`, with `finished`
-/// whether its run folder holds its summary and `log` the output of this attempt only.
-pub fn judge(ending: &Ending, finished: bool, log: &str) -> (State, Option<String>) {
-    let succeeded = match ending {
-        Ending::Exited(status) => status.success(),
-        Ending::Slurm(task) => task.as_ref().is_none_or(|t| t.state == TaskState::Completed),
-    };
-    if succeeded && finished {
-        return (State::Done, None);
-    }
-    let error = match ending {
-        // A task Slurm stopped (cancelled, past its time) has no error of its own to print.
-        Ending::Slurm(Some(Task {
-            state: state @ TaskState::Ended(word),
-            ..
-        })) if word != "FAILED" => state.explain(),
-        _ => error_in_log(log).unwrap_or_else(|| match ending {
-            Ending::Exited(status) => format!("it exited with {status}"),
-            Ending::Slurm(Some(task)) => task.state.explain(),
-            Ending::Slurm(None) => "it ended without its summary, and Slurm no longer knows how".into(),
-        }),
-    };
-    (State::Failed, Some(error))
-}
-
 /// Runs (or resumes) the ensemble of the case file `case_path` into `dir`.
 pub fn run(case_path: &Path, dir: &Path, plan: &Plan, progress: &Progress) -> Result<Record> {
     let text =
@@ -298,9 +219,7 @@ fn run_case(text: &str, case: &Case, case_path: &Path, dir: &Path, plan: &Plan, 
     if plan.members == 0 {
         bail!("--members must be at least 1");
     }
-    if let Executor::Slurm(_) = plan.executor {
-        slurm::check_available()?;
-    }
+    plan.executor.check()?;
     std::fs::create_dir_all(dir.join(MEMBERS)).with_context(|| format!("cannot create {}", dir.display()))?;
     claim(dir, text, case_path)?;
     let previous = dir
@@ -315,35 +234,62 @@ fn run_case(text: &str, case: &Case, case_path: &Path, dir: &Path, plan: &Plan, 
         members: write_members(dir, text, case, plan.members, previous.as_ref())?,
         wall_seconds: 0.0,
         jobs: match plan.executor {
-            Executor::Local { jobs } => Some(jobs),
-            Executor::Slurm(_) => None,
+            Backend::Local { jobs } => Some(jobs),
+            Backend::Slurm(_) => None,
         },
         threads: plan.threads,
-        executor: match plan.executor {
-            Executor::Local { .. } => "local".into(),
-            Executor::Slurm(_) => "slurm".into(),
-        },
+        executor: plan.executor.name().into(),
         slurm_jobs: previous.map(|p| p.slurm_jobs).unwrap_or_default(),
     };
-    let live = live_in_slurm(&record)?;
-    if let (Executor::Local { .. }, Some((job, members))) = (&plan.executor, live.iter().next()) {
-        bail!(
-            "member(s) {} of this ensemble are still queued or running in Slurm job {job}: follow them with \
-             `sheetflow ensemble --resume {} --executor slurm`, or cancel them (scancel {job}) before running the \
-             ensemble here",
-            numbers(members.keys().copied()),
-            dir.display()
-        );
-    }
     record.save(dir)?;
+    let batch = member_batch(dir, &record, plan.threads)?;
+    let waiting: Vec<usize> = record
+        .members
+        .iter()
+        .filter(|m| m.state != State::Done)
+        .map(|m| m.number)
+        .collect();
+    let how = match &plan.executor {
+        Backend::Local { jobs } => format!("{jobs} at once at {} thread(s) each", plan.threads),
+        Backend::Slurm(_) => "as Slurm tasks".into(),
+    };
+    let (bar, duration) = members_bar(&record, case, waiting.len(), &how, progress);
     let started = Instant::now();
-    match &plan.executor {
-        Executor::Local { jobs } => run_local(&mut record, dir, case, plan.threads, *jobs, progress)?,
-        Executor::Slurm(options) => run_slurm(&mut record, dir, case, plan.threads, options, live, progress)?,
-    }
+    let mut watch = Watch {
+        record: &mut record,
+        dir,
+        bar: &bar,
+        duration,
+        ended: 0,
+        slurm: matches!(plan.executor, Backend::Slurm(_)),
+    };
+    executor::run(&batch, &plan.executor, &waiting, &mut watch)?;
+    bar.finish("ensemble done");
     record.wall_seconds = started.elapsed().as_secs_f64();
     record.save(dir)?;
     Ok(record)
+}
+
+/// The members as the executor's tasks: task k is member k, `sheetflow run` on its case
+/// file into its run folder at `threads` threads, continued from its checkpoint where it has
+/// one ([`executor::slurm::run_task`]); its log is `members/NN.log`, its result its summary.
+fn member_batch(dir: &Path, record: &Record, threads: usize) -> Result<Batch> {
+    let resume = format!("sheetflow ensemble --resume {} --executor slurm", dir.display());
+    let mut batch = Batch::new(
+        dir,
+        MEMBERS,
+        &format!("sheetflow-{}", record.case),
+        Earlier::Follow { resume },
+    )?;
+    for m in &record.members {
+        let k = batch.push(Task {
+            name: format!("member {:02}", m.number),
+            args: executor::slurm::run_task(&format!("{}.toml", m.folder), &m.folder, threads),
+            result: format!("{}/summary.json", m.folder),
+        });
+        debug_assert_eq!(k, m.number, "task k is member k");
+    }
+    Ok(batch)
 }
 
 /// Makes `dir` the folder of the ensemble of the case `text` (from `case_path`): its
@@ -394,92 +340,9 @@ fn write_members(dir: &Path, text: &str, case: &Case, count: usize, previous: Op
     Ok(members)
 }
 
-/// The members that did not finish and are still queued or running in a Slurm job the
-/// record lists: by job id, each member's number and state. Where Slurm cannot be asked
-/// here (a folder brought from a cluster), none.
-fn live_in_slurm(record: &Record) -> Result<BTreeMap<String, BTreeMap<usize, Task>>> {
-    let open: Vec<&SlurmJob> = record
-        .slurm_jobs
-        .iter()
-        .filter(|j| {
-            j.members
-                .iter()
-                .any(|n| record.members.iter().any(|m| m.number == *n && m.state != State::Done))
-        })
-        .collect();
-    if open.is_empty() || slurm::check_available().is_err() {
-        return Ok(BTreeMap::new());
-    }
-    let mut live = BTreeMap::new();
-    for job in open {
-        let states: BTreeMap<usize, Task> = slurm::query(&job.job)?
-            .into_iter()
-            .filter(|(n, t)| t.state.is_live() && job.members.contains(n))
-            .collect();
-        if !states.is_empty() {
-            live.insert(job.job.clone(), states);
-        }
-    }
-    Ok(live)
-}
-
-/// Where member `number` is in the record.
-fn index_of(record: &Record, number: usize) -> Option<usize> {
-    record.members.iter().position(|m| m.number == number)
-}
-
 /// Member numbers as "01, 03".
 fn numbers(numbers: impl Iterator<Item = usize>) -> String {
     numbers.map(|n| format!("{n:02}")).collect::<Vec<_>>().join(", ")
-}
-
-/// A member being run: where in the record, the length of its log when this attempt began
-/// (so that its error is this attempt's), and since when it runs.
-struct Attempt {
-    index: usize,
-    log_from: u64,
-    since: Option<Instant>,
-}
-
-impl Attempt {
-    fn new(index: usize, record: &Record, dir: &Path) -> Attempt {
-        let log = dir.join(record.members[index].log());
-        Attempt {
-            index,
-            log_from: std::fs::metadata(log).map_or(0, |m| m.len()),
-            since: None,
-        }
-    }
-
-    /// This attempt's part of the member's log.
-    fn log(&self, record: &Record, dir: &Path) -> String {
-        let bytes = std::fs::read(dir.join(record.members[self.index].log())).unwrap_or_default();
-        let from = (self.log_from as usize).min(bytes.len());
-        String::from_utf8_lossy(&bytes[from..]).into_owned()
-    }
-
-    /// Records how the attempt ended, says so on the bar and saves the record.
-    fn end(self, ending: &Ending, record: &mut Record, dir: &Path, bar: &Bar) -> Result<()> {
-        let log = self.log(record, dir);
-        let member = &mut record.members[self.index];
-        let finished = dir.join(&member.folder).join("summary.json").exists();
-        let (state, error) = judge(ending, finished, &log);
-        member.state = state;
-        member.wall_seconds = match ending {
-            Ending::Slurm(Some(Task { seconds: Some(s), .. })) => Some(*s),
-            _ => self.since.map(|s| s.elapsed().as_secs_f64()),
-        };
-        match &error {
-            None => bar.line(&format!("member {:02} done", member.number)),
-            Some(e) => bar.line(&format!(
-                "member {:02} failed: {e} (log: {})",
-                member.number,
-                member.log()
-            )),
-        }
-        member.error = error;
-        record.save(dir)
-    }
 }
 
 /// The bar of an ensemble's run, which counts the members' simulated time, s.
@@ -496,222 +359,82 @@ fn members_bar(record: &Record, case: &Case, running: usize, how: &str, progress
     (bar, duration)
 }
 
-/// The members' simulated time the bar shows: the ended ones whole, the others from their
-/// logs.
-fn members_time(ended: f64, attempts: &[&Attempt], record: &Record, dir: &Path, duration: f64) -> f64 {
-    let partial: f64 = attempts.iter().map(|a| progress_in_log(&a.log(record, dir))).sum();
-    (ended + partial) * duration
+/// What the ensemble does as its members run: records each member's end in ensemble.json,
+/// each Slurm job submitted for it, and shows the members' simulated time on its bar.
+struct Watch<'a> {
+    record: &'a mut Record,
+    dir: &'a Path,
+    bar: &'a Bar,
+    /// One member's simulated time, s.
+    duration: f64,
+    /// Members ended in this invocation.
+    ended: usize,
+    /// Whether Slurm runs them (the bar then counts the queued too).
+    slurm: bool,
 }
 
-/// Runs the members of `record` still waiting here, `jobs` at once, each a `sheetflow run`
-/// of its own, saving the record as each ends.
-fn run_local(
-    record: &mut Record,
-    dir: &Path,
-    case: &Case,
-    threads: usize,
-    jobs: usize,
-    progress: &Progress,
-) -> Result<()> {
-    let program = std::env::current_exe().context("cannot find this program to run the members")?;
-    let waiting: Vec<usize> = (0..record.members.len())
-        .filter(|&m| record.members[m].state != State::Done)
-        .collect();
-    let how = format!("{jobs} at once at {threads} thread(s) each");
-    let (bar, duration) = members_bar(record, case, waiting.len(), &how, progress);
-    let mut queue = waiting.into_iter();
-    let mut running: Vec<(Attempt, Child)> = Vec::new();
-    let mut ended = 0.0;
-    loop {
-        while running.len() < jobs.max(1) {
-            let Some(m) = queue.next() else { break };
-            let mut attempt = Attempt::new(m, record, dir);
-            let child = start(&program, dir, &record.members[m], threads)?;
-            attempt.since = Some(Instant::now());
-            running.push((attempt, child));
-        }
-        if running.is_empty() {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(250));
-        let mut still = Vec::new();
-        for (attempt, mut child) in running {
-            match child.try_wait()? {
-                None => still.push((attempt, child)),
-                Some(status) => {
-                    ended += 1.0;
-                    attempt.end(&Ending::Exited(status), record, dir, &bar)?;
-                }
-            }
-        }
-        running = still;
-        let attempts: Vec<&Attempt> = running.iter().map(|(a, _)| a).collect();
-        bar.update(
-            members_time(ended, &attempts, record, dir, duration),
-            &format!("{} running, {ended:.0} ended this time", running.len()),
-        );
-    }
-    bar.finish("ensemble done");
-    Ok(())
-}
-
-/// Starts one member in the ensemble's folder with the arguments a Slurm task gets
-/// ([`slurm::run_task`]): `sheetflow run` on its case, continued from its checkpoint where
-/// it has one.
-fn start(program: &Path, dir: &Path, member: &Member, threads: usize) -> Result<Child> {
-    let log_path = dir.join(member.log());
-    let log = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&log_path)
-        .with_context(|| format!("cannot write {}", log_path.display()))?;
-    Command::new(program)
-        .current_dir(dir)
-        .args(slurm::run_task(
-            &format!("{}.toml", member.folder),
-            &member.folder,
-            threads,
-        ))
-        .stdin(Stdio::null())
-        .stdout(log.try_clone()?)
-        .stderr(log)
-        .spawn()
-        .with_context(|| format!("cannot start member {:02} ({})", member.number, program.display()))
-}
-
-/// Submits the members of `record` that did not finish and are not `live` in a job
-/// submitted before as one Slurm job array, then follows that job and the live ones until
-/// every task has ended, saving the record as each ends. Interrupting this leaves the jobs
-/// to Slurm; the same command follows them again.
-fn run_slurm(
-    record: &mut Record,
-    dir: &Path,
-    case: &Case,
-    threads: usize,
-    options: &slurm::Options,
-    live: BTreeMap<String, BTreeMap<usize, Task>>,
-    progress: &Progress,
-) -> Result<()> {
-    let program = slurm::reachable_program(&std::env::current_exe()?)?;
-    let folder = dir
-        .canonicalize()
-        .with_context(|| format!("cannot find {}", dir.display()))?;
-    // Followed tasks: job id and member number → the attempt.
-    let mut followed: BTreeMap<(String, usize), Attempt> = BTreeMap::new();
-    for (job, members) in &live {
-        for &number in members.keys() {
-            if let Some(i) = index_of(record, number) {
-                followed.insert((job.clone(), number), Attempt::new(i, record, dir));
-            }
-        }
-    }
-    let submit: Vec<usize> = record
-        .members
-        .iter()
-        .filter(|m| m.state != State::Done && !followed.keys().any(|(_, n)| *n == m.number))
-        .map(|m| m.number)
-        .collect();
-    if !live.is_empty() {
+impl Observer for Watch<'_> {
+    fn following(&mut self, _: &Batch, live: &BTreeMap<String, Vec<usize>>) -> Result<()> {
         eprintln!(
             "following member(s) {} still in Slurm job(s) {}",
-            numbers(followed.keys().map(|(_, n)| *n)),
+            numbers(live.values().flatten().copied()),
             live.keys().cloned().collect::<Vec<_>>().join(", ")
         );
+        Ok(())
     }
-    if !submit.is_empty() {
-        // Task k is member k: the list holds every member, the array the ones to run.
-        let tasks: Vec<Vec<String>> = record
-            .members
-            .iter()
-            .map(|m| slurm::run_task(&format!("{}.toml", m.folder), &m.folder, threads))
-            .collect();
-        let array = slurm::Array {
-            folder: &folder,
-            tasks: &tasks,
-            logs: MEMBERS,
-            program: &program,
-            name: &format!("sheetflow-{}", record.case),
-        };
-        let attempts: Vec<Attempt> = submit
-            .iter()
-            .map(|&n| Attempt::new(index_of(record, n).expect("a member to submit"), record, dir))
-            .collect();
-        let options = slurm::Options {
-            cpus_per_task: threads,
-            ..options.clone()
-        };
-        let job = slurm::submit(&array, &options, &submit)?;
-        record.slurm_jobs.push(SlurmJob {
-            job: job.clone(),
-            members: submit.clone(),
+
+    fn submitted(&mut self, batch: &Batch, job: &str, indices: &[usize]) -> Result<()> {
+        self.record.slurm_jobs.push(SlurmJob {
+            job: job.into(),
+            members: indices.to_vec(),
         });
-        record.save(dir)?;
+        self.record.save(self.dir)?;
         eprintln!(
             "submitted member(s) {} as Slurm job array {job} (sbatch's command is in {}); following it: \
              interrupting this leaves the job to Slurm, and `sheetflow ensemble --resume {} --executor slurm` \
              follows it again",
-            numbers(submit.iter().copied()),
-            folder.join("slurm/submitted").display(),
-            dir.display()
+            numbers(indices.iter().copied()),
+            batch.folder.join("slurm/submitted").display(),
+            self.dir.display()
         );
-        for (number, attempt) in submit.into_iter().zip(attempts) {
-            followed.insert((job.clone(), number), attempt);
-        }
+        Ok(())
     }
-    follow(record, dir, case, followed, progress)
-}
 
-/// Follows the members' Slurm tasks until each has ended ([`slurm::follow`]), ending each
-/// one's attempt as it ends, with the progress from the members' logs on one bar.
-fn follow(
-    record: &mut Record,
-    dir: &Path,
-    case: &Case,
-    mut followed: BTreeMap<(String, usize), Attempt>,
-    progress: &Progress,
-) -> Result<()> {
-    let (bar, duration) = members_bar(record, case, followed.len(), "as Slurm tasks", progress);
-    let ended = std::cell::Cell::new(0.0);
-    let tasks: Vec<(String, usize)> = followed.keys().cloned().collect();
-    // Both closures need the record and the attempts; a cell hands them to one at a time.
-    let state = std::cell::RefCell::new((record, &mut followed));
-    slurm::follow(
-        tasks,
-        |live| {
-            let (record, followed) = &mut *state.borrow_mut();
-            let running = live.iter().filter(|(_, t)| t.state == TaskState::Running);
-            for (task, _) in running.clone() {
-                if let Some(a) = followed.get_mut(task) {
-                    a.since.get_or_insert_with(Instant::now);
-                }
-            }
-            let attempts: Vec<&Attempt> = followed.values().collect();
-            bar.update(
-                members_time(ended.get(), &attempts, record, dir, duration),
-                &format!(
-                    "{} queued, {} running, {:.0} ended this time",
-                    live.len() - running.clone().count(),
-                    running.count(),
-                    ended.get()
-                ),
-            );
-            Ok(())
-        },
-        |task, last| {
-            let (record, followed) = &mut *state.borrow_mut();
-            ended.set(ended.get() + 1.0);
-            let attempt = followed.remove(task).expect("a followed task");
-            attempt.end(&Ending::Slurm(last), record, dir, &bar)
-        },
-    )?;
-    bar.finish("ensemble done");
-    Ok(())
+    fn tick(&mut self, batch: &Batch, attempts: &[&Attempt]) {
+        let partial: f64 = attempts.iter().map(|a| progress_in_log(&a.log(batch))).sum();
+        let running = attempts.iter().filter(|a| a.running()).count();
+        let state = if self.slurm {
+            format!("{} queued, {running} running", attempts.len() - running)
+        } else {
+            format!("{running} running")
+        };
+        self.bar.update(
+            (self.ended as f64 + partial) * self.duration,
+            &format!("{state}, {} ended this time", self.ended),
+        );
+    }
+
+    fn ended(&mut self, _: &Batch, outcome: &Outcome) -> Result<()> {
+        self.ended += 1;
+        let member = &mut self.record.members[outcome.index - 1];
+        member.state = outcome.state;
+        member.wall_seconds = outcome.seconds;
+        match &outcome.error {
+            None => self.bar.line(&format!("member {:02} done", member.number)),
+            Some(e) => self.bar.line(&format!(
+                "member {:02} failed: {e} (log: {})",
+                member.number,
+                member.log()
+            )),
+        }
+        member.error = outcome.error.clone();
+        self.record.save(self.dir)
+    }
 }
 
 #[cfg(test)]
 mod tests {
-    //! The member cases and the reading of a member's log, on constructed text whose answer
-    //! is exact.
+    //! The member cases, on constructed text whose answer is exact.
 
     use super::*;
 
@@ -734,52 +457,5 @@ mod tests {
             (first.bed.seed, first.coupling.seed),
             (case.bed.seed, case.coupling.seed)
         );
-    }
-
-    #[test]
-    fn progress_is_the_last_exchange_the_member_printed() {
-        assert_eq!(progress_in_log(""), 0.0);
-        assert_eq!(progress_in_log("settling 495 grains\n"), 0.0);
-        let log = "  t = 0.1250 s: exchange 50 of 200, 9000 DEM steps/s\n  t = 0.2500 s: exchange 100 of 200, 9000 DEM steps/s\n";
-        assert_eq!(progress_in_log(log), 0.5);
-        assert_eq!(progress_in_log("exchange 3 of"), 0.0);
-    }
-
-    #[test]
-    fn the_error_is_the_last_error_line() {
-        let log = "settling\nerror: first\nmore\nerror: the coupled run stopped at t = 1 s\n";
-        assert_eq!(error_in_log(log).as_deref(), Some("the coupled run stopped at t = 1 s"));
-        assert_eq!(error_in_log("fine\n"), None);
-    }
-
-    #[test]
-    fn a_member_is_done_only_when_its_run_ended_well_and_wrote_its_summary() {
-        use std::os::unix::process::ExitStatusExt;
-        let task = |word: &str| {
-            Ending::Slurm(Some(Task {
-                state: TaskState::from_word(word),
-                seconds: Some(3.0),
-            }))
-        };
-        let log = "settling\nerror: the contact lies 40 % deep\n";
-        assert_eq!(
-            judge(&Ending::Exited(ExitStatus::from_raw(0)), true, ""),
-            (State::Done, None)
-        );
-        assert_eq!(judge(&task("COMPLETED"), true, ""), (State::Done, None));
-        // A task Slurm has forgotten is judged by its summary alone.
-        assert_eq!(judge(&Ending::Slurm(None), true, ""), (State::Done, None));
-        let failed = |ending: &Ending, finished: bool, log: &str| judge(ending, finished, log).1.unwrap();
-        assert_eq!(
-            failed(&Ending::Exited(ExitStatus::from_raw(256)), false, log),
-            "the contact lies 40 % deep"
-        );
-        assert!(failed(&Ending::Exited(ExitStatus::from_raw(256)), false, "").contains("exited with"));
-        assert_eq!(failed(&task("FAILED"), false, log), "the contact lies 40 % deep");
-        // Slurm's own stop is its reason, whatever an earlier line of the log says.
-        assert!(failed(&task("CANCELLED by 0"), false, log).starts_with("Slurm cancelled it"));
-        assert!(failed(&task("TIMEOUT"), false, "").contains("--time"));
-        assert!(failed(&task("COMPLETED"), false, "").contains("without writing its summary"));
-        assert!(failed(&Ending::Slurm(None), false, "").contains("no longer knows"));
     }
 }

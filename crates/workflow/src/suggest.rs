@@ -167,7 +167,7 @@ fn fluid_solver_suggestion(case: &Case, flow: &FlowSpec, progress: &Progress) ->
                 crate::validate::fluid::Mode::Oscillatory,
                 &fluid_out,
                 Path::new("."),
-                None,
+                &crate::executor::Backend::Local { jobs: 1 },
                 progress,
             )?)
         }

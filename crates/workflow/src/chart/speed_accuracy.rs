@@ -35,25 +35,24 @@
 //! `NAME.png` (error against wall time, log–log, the Pareto front marked) and recommends the
 //! cheapest setting within the tolerance or the noise floor, whichever is larger.
 //!
-//! The runs of a bed sweep go one after another in this process, or, with Slurm's options
-//! in the [`Plan`], as Slurm job arrays: first the members' beds that are not settled yet
-//! (`settle_in_slurm`), then one array of the sweep's runs, each member of each setting a case
-//! file `SETTING/NN.toml` with its bed in `SETTING/NN/`, run there by `sheetflow run`, and
-//! gathered from its summary and series as a run here is, so the errors are the same to the
-//! digit. A run that finished before with the same case text is kept.
+//! The runs of a bed sweep are the tasks of the executor ([`crate::executor`]) that the
+//! [`Plan`] names, here one after another or as Slurm job arrays alike: first the members'
+//! beds that are not settled yet (`settle_beds`), then the sweep's runs, each member of each
+//! setting a case file `SETTING/NN.toml` with its bed in `SETTING/NN/`, run there by
+//! `sheetflow run` and gathered from its summary and series, so the errors are the same to
+//! the digit whichever ran them. A run that finished before with the same case text is kept.
 
 use crate::case::{Case, FlowSpec, LawName, PrecisionName, StiffnessName};
 use crate::chart::pareto;
 use crate::charts::{self, Panel, Series, Style};
 use crate::ensemble;
-use crate::executor::slurm;
+use crate::executor::{self, slurm, Backend, Batch, Earlier, Task};
 use crate::files::write_atomically;
 use crate::progress::Progress;
 use crate::run::checkpoint::Checkpoint;
-use crate::run::coupled;
 use crate::run::run_dir::CoupledSummary;
 use crate::run::schedule;
-use crate::run::settled_bed::{self, bed_fingerprint};
+use crate::run::settled_bed::bed_fingerprint;
 use crate::table::Csv;
 use anyhow::{bail, Context, Result};
 use dem::verification::{head_on_impact, linear_impact};
@@ -239,8 +238,10 @@ struct Runner<'a> {
     progress: &'a Progress,
     /// The settled bed each member starts from, member 1 first.
     beds: Vec<Checkpoint>,
-    /// Slurm's options where the runs are Slurm tasks.
-    slurm: Option<slurm::Options>,
+    /// Who runs the runs.
+    executor: Backend,
+    /// Threads of each run.
+    threads: usize,
 }
 
 impl<'a> Runner<'a> {
@@ -255,41 +256,18 @@ impl<'a> Runner<'a> {
             bail!("the speed-accuracy sweeps need a coupled case with [[classes]]");
         }
         std::fs::create_dir_all(out.join("beds"))?;
-        if let Some(options) = &plan.slurm {
-            settle_in_slurm(bed_case, out, plan.members, options, progress)?;
-        }
-        let mut beds = Vec::new();
-        for number in 1..=plan.members {
-            let path = out.join("beds").join(format!("{number:02}.json"));
-            let member = ensemble::with_member_seeds(bed_case, number);
-            settled_bed::prepare(&member, &member.engine_config()?, &path, progress)?;
-            beds.push(Checkpoint::load(&path)?);
-        }
+        settle_beds(bed_case, out, plan, progress)?;
+        let beds = (1..=plan.members)
+            .map(|number| Checkpoint::load(&out.join("beds").join(format!("{number:02}.json"))))
+            .collect::<Result<_>>()?;
         Ok(Runner {
             case,
             flow,
             progress,
             beds,
-            slurm: plan.slurm.clone(),
+            executor: plan.executor.clone(),
+            threads: plan.threads,
         })
-    }
-
-    /// Runs `case` (a changed copy of the sweep's case) as each member, member NN in `dir`/NN,
-    /// here, one after another.
-    fn run(&self, case: &Case, dir: &Path, note: &str) -> Result<Members> {
-        let runs = (1..=self.beds.len())
-            .map(|number| {
-                let run_dir = dir.join(format!("{number:02}"));
-                let (c, text) = self.member(case, number, note)?;
-                self.place_bed(&c, number, &run_dir)?;
-                let s = coupled::run(&c, &text, self.flow, &run_dir, false, self.progress)?;
-                let o = outcome(&c, &run_dir, s)?;
-                self.progress
-                    .note(&format!("  {note}, member {number}: {:.2} s", o.seconds));
-                Ok(o)
-            })
-            .collect::<Result<_>>()?;
-        Ok(Members { runs })
     }
 
     /// Member `number` of the setting `case` as it runs: the member's seeds, one checkpoint
@@ -322,67 +300,70 @@ impl<'a> Runner<'a> {
         Ok(())
     }
 
-    /// Runs every member of every setting as one Slurm job array in the sweep's folder
+    /// Runs every member of every setting as the executor's tasks in the sweep's folder
     /// `out`: setting S's member NN is the case file `S/NN.toml` run into `S/NN/`, logs in
     /// `slurm/logs/`. A run that finished before with the same case text is kept, so the
-    /// same command after a failure resubmits only what did not finish.
-    fn run_in_slurm(&self, settings: &[Setting], out: &Path, options: &slurm::Options) -> Result<Vec<Members>> {
-        slurm::check_available()?;
-        let program = slurm::reachable_program(&std::env::current_exe()?)?;
-        std::fs::create_dir_all(out)?;
-        let folder = out.canonicalize()?;
+    /// same command after a failure runs only what did not finish.
+    fn run_settings(&self, settings: &[Setting], out: &Path) -> Result<Vec<Members>> {
+        let mut batch = Batch::new(
+            out,
+            "slurm/logs",
+            &format!("sheetflow-sweep-{}", self.case.name()),
+            Earlier::Refuse,
+        )?;
+        let folder = batch.folder.clone();
         let mut cases = Vec::new();
-        let mut runs = Vec::new();
         let mut waiting = Vec::new();
         for s in settings {
             for number in 1..=self.beds.len() {
                 let run = format!("{}/{number:02}", s.folder);
-                let file = folder.join(format!("{run}.toml"));
-                let run_dir = folder.join(&run);
                 let (c, text) = self.member(&s.case, number, &s.label)?;
-                let same = std::fs::read_to_string(&file).is_ok_and(|old| old == text);
-                if !(same && run_dir.join("summary.json").exists()) {
-                    // A run of another setting, or one not finished, starts afresh.
-                    if run_dir.exists() {
-                        std::fs::remove_dir_all(&run_dir)
-                            .with_context(|| format!("cannot clear {}", run_dir.display()))?;
-                    }
-                    self.place_bed(&c, number, &run_dir)?;
-                    write_atomically(&file, text.as_bytes())?;
-                    waiting.push(runs.len() + 1);
+                if self.prepare_run(&c, &text, number, &folder, &run)? {
+                    waiting.push(batch.tasks.len() + 1);
                 }
                 cases.push(c);
-                runs.push(slurm::run_task(&format!("{run}.toml"), &run, options.cpus_per_task));
+                batch.push(Task {
+                    name: run.clone(),
+                    args: slurm::run_task(&format!("{run}.toml"), &run, self.threads),
+                    result: format!("{run}/summary.json"),
+                });
             }
         }
-        let array = slurm::Array {
-            folder: &folder,
-            tasks: &runs,
-            logs: "slurm/logs",
-            program: &program,
-            name: &format!("sheetflow-sweep-{}", self.case.name()),
-        };
-        slurm::run_to_end(
-            &array,
-            options,
-            &waiting,
-            |k| runs[k - 1][1].clone(),
-            |k| folder.join(&runs[k - 1][3]).join("summary.json").exists(),
-            self.progress,
-        )?;
-        let mut members = Vec::new();
-        for (i, _) in settings.iter().enumerate() {
-            let mut outcomes = Vec::new();
-            for m in 0..self.beds.len() {
-                let k = i * self.beds.len() + m;
-                let dir = folder.join(&runs[k][3]);
-                let summary: CoupledSummary = serde_json::from_slice(&std::fs::read(dir.join("summary.json"))?)
-                    .with_context(|| format!("cannot read {}", dir.join("summary.json").display()))?;
-                outcomes.push(outcome(&cases[k], &dir, summary)?);
-            }
-            members.push(Members { runs: outcomes });
+        executor::run_all(&batch, &self.executor, &waiting, self.progress)?;
+        settings
+            .iter()
+            .enumerate()
+            .map(|(i, _)| {
+                let runs = (0..self.beds.len())
+                    .map(|m| {
+                        let k = i * self.beds.len() + m;
+                        let dir = folder.join(&batch.tasks[k].result).with_file_name("");
+                        let summary: CoupledSummary = serde_json::from_slice(&std::fs::read(batch.result(k + 1))?)
+                            .with_context(|| format!("cannot read {}", batch.result(k + 1).display()))?;
+                        outcome(&cases[k], &dir, summary)
+                    })
+                    .collect::<Result<_>>()?;
+                Ok(Members { runs })
+            })
+            .collect()
+    }
+
+    /// Makes the run folder `run` of `folder` ready for member `number`'s case `c` (text
+    /// `text`) and says whether it must run: a run that finished with the same text is kept;
+    /// one of another setting, or not finished, starts afresh from the member's bed.
+    fn prepare_run(&self, c: &Case, text: &str, number: usize, folder: &Path, run: &str) -> Result<bool> {
+        let file = folder.join(format!("{run}.toml"));
+        let run_dir = folder.join(run);
+        let same = std::fs::read_to_string(&file).is_ok_and(|old| old == text);
+        if same && run_dir.join("summary.json").exists() {
+            return Ok(false);
         }
-        Ok(members)
+        if run_dir.exists() {
+            std::fs::remove_dir_all(&run_dir).with_context(|| format!("cannot clear {}", run_dir.display()))?;
+        }
+        self.place_bed(c, number, &run_dir)?;
+        write_atomically(&file, text.as_bytes())?;
+        Ok(true)
     }
 
     /// What every bed sweep reports of a setting besides its error: the largest overlap at
@@ -404,58 +385,44 @@ impl<'a> Runner<'a> {
     }
 }
 
-/// Settles the beds of `bed_case`'s `members` members that `out`/beds lacks (or holds for
-/// other parameters) as one Slurm job array: member NN's case `beds/NN.toml`, settled by
+/// Settles the beds of `bed_case`'s members that `out`/beds lacks (or holds for other
+/// parameters) as the executor's tasks: member NN's case `beds/NN.toml`, settled by
 /// `sheetflow run beds/NN.toml --out beds/NN --settle-only` into `beds/NN/bed.json` (log
-/// `beds/NN.log`), then moved to `beds/NN.json`, where the sweep reads every bed. The
-/// login node of a cluster thus settles none.
-fn settle_in_slurm(
-    bed_case: &Case,
-    out: &Path,
-    members: usize,
-    options: &slurm::Options,
-    progress: &Progress,
-) -> Result<()> {
-    slurm::check_available()?;
-    let program = slurm::reachable_program(&std::env::current_exe()?)?;
-    let folder = out.canonicalize()?;
-    let mut tasks = Vec::new();
+/// `beds/NN.log`), then moved to `beds/NN.json`, where the sweep reads every bed. On a
+/// cluster the login node thus settles none.
+fn settle_beds(bed_case: &Case, out: &Path, plan: &Plan, progress: &Progress) -> Result<()> {
+    let mut batch = Batch::new(
+        &out.join("beds"),
+        ".",
+        &format!("sheetflow-beds-{}", bed_case.name()),
+        Earlier::Refuse,
+    )?;
     let mut waiting = Vec::new();
-    for number in 1..=members {
+    for number in 1..=plan.members {
         let member = ensemble::with_member_seeds(bed_case, number);
         let print = bed_fingerprint(&member, &member.engine_config()?);
-        let path = folder.join(format!("beds/{number:02}.json"));
+        let path = batch.folder.join(format!("{number:02}.json"));
         let settled = Checkpoint::load(&path).is_ok_and(|c| c.fingerprint == print);
-        let name = format!("beds/{number:02}");
+        let name = format!("{number:02}");
         if !settled {
             let text = toml::to_string(&member).context("cannot write a member's bed case")?;
-            write_atomically(&folder.join(format!("{name}.toml")), text.as_bytes())?;
+            write_atomically(&batch.folder.join(format!("{name}.toml")), text.as_bytes())?;
             waiting.push(number);
         }
-        let mut args = slurm::run_task(&format!("{name}.toml"), &name, options.cpus_per_task);
+        let mut args = slurm::run_task(&format!("{name}.toml"), &name, plan.threads);
         args.retain(|a| a != "--continue");
         args.push("--settle-only".into());
-        tasks.push(args);
+        batch.push(Task {
+            name: format!("bed of member {number}"),
+            args,
+            result: format!("{name}/bed.json"),
+        });
     }
-    let array = slurm::Array {
-        folder: &folder,
-        tasks: &tasks,
-        logs: "beds",
-        program: &program,
-        name: &format!("sheetflow-beds-{}", bed_case.name()),
-    };
-    let settled = |k: usize| folder.join(format!("beds/{k:02}/bed.json"));
-    slurm::run_to_end(
-        &array,
-        options,
-        &waiting,
-        |k| format!("bed of member {k}"),
-        |k| settled(k).exists(),
-        progress,
-    )?;
+    executor::run_all(&batch, &plan.executor, &waiting, progress)?;
     for k in waiting {
-        let to = folder.join(format!("beds/{k:02}.json"));
-        std::fs::rename(settled(k), &to).with_context(|| format!("cannot move the settled bed to {}", to.display()))?;
+        let to = batch.folder.join(format!("{k:02}.json"));
+        std::fs::rename(batch.result(k), &to)
+            .with_context(|| format!("cannot move the settled bed to {}", to.display()))?;
     }
     Ok(())
 }
@@ -592,9 +559,11 @@ pub struct Plan {
     /// The members every setting runs (at least 1; with 2 or more the sweep has a noise
     /// floor, the standard error of a difference of means, which shrinks as 1/√members).
     pub members: usize,
-    /// Where given, each run of a bed sweep is a task of one Slurm job array per sweep (its
-    /// beds are settled here first); otherwise the runs go one after another in this process.
-    pub slurm: Option<slurm::Options>,
+    /// Who runs the beds and the runs of a bed sweep: this machine, one at a time, or Slurm,
+    /// an array of the beds and one of the runs per sweep.
+    pub executor: Backend,
+    /// Threads of each run.
+    pub threads: usize,
 }
 
 /// Runs the sweeps `which` of `case` into `out` as `plan` says.
@@ -642,13 +611,7 @@ impl Runner<'_> {
     /// Runs `settings` (the first is the reference), each as every member; returns the rows
     /// and the noise floor ([`difference_standard_error`] of the reference against itself).
     fn sweep(&self, settings: Vec<Setting>, out: &Path) -> Result<(Vec<Row>, Option<f64>)> {
-        let members = match &self.slurm {
-            None => settings
-                .iter()
-                .map(|s| self.run(&s.case, &out.join(&s.folder), &s.label))
-                .collect::<Result<Vec<_>>>()?,
-            Some(options) => self.run_in_slurm(&settings, out, options)?,
-        };
+        let members = self.run_settings(&settings, out)?;
         let runs: Vec<(Setting, Members)> = settings.into_iter().zip(members).collect();
         let d_m = self.case.mean_diameter();
         let sleeping = runs.iter().any(|(s, _)| s.case.sleep.is_some());
@@ -976,7 +939,7 @@ fn at_allowed_step(mut c: Case, interval: f64, fraction: f64) -> Result<Case> {
 fn fluid_grid(case: &Case, out: &Path, plan: &Plan, progress: &Progress) -> Result<Sweep> {
     let flow = case.flow.as_ref().context("the fluid sweep needs a [flow]")?;
     let mode = crate::validate::fluid::Mode::Sweep;
-    let report = crate::validate::fluid::run(case, flow, mode, out, out, plan.slurm.as_ref(), progress)?;
+    let report = crate::validate::fluid::run(case, flow, mode, out, out, &plan.executor, progress)?;
     let rows = report
         .sweep
         .iter()

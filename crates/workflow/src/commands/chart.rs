@@ -82,10 +82,13 @@ fn speed_accuracy(args: SpeedAccuracyArgs, progress: &Progress) -> Result<ExitCo
     } else {
         args.sweep
     };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let (executor, threads) = args.executor.backend(cores, 1, 1)?;
     let plan = speed_accuracy::Plan {
         tolerance: args.tolerance,
         members: args.members as usize,
-        slurm: args.executor.slurm(1)?,
+        executor,
+        threads,
     };
     let sweeps = speed_accuracy::run(&case, &which, &out, &plan, progress)?;
     for s in &sweeps {

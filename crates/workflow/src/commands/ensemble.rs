@@ -4,7 +4,8 @@
 use super::executor::ExecutorArgs;
 use anyhow::Result;
 use sheetflow::case::Case;
-use sheetflow::ensemble::{self, Executor, Plan, State};
+use sheetflow::ensemble::{self, Plan, State};
+use sheetflow::executor::Backend;
 use sheetflow::progress::Progress;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -40,20 +41,14 @@ pub struct Args {
 /// when a member did, naming its error and its log.
 pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let slurm = args.executor.slurm(args.threads_per_member.max(1))?;
-    if args.jobs.is_some() && slurm.is_some() {
+    let threads = args.threads_per_member.max(1);
+    let jobs = args.jobs.unwrap_or((cores / threads).max(1));
+    let (executor, threads) = args.executor.backend(threads, jobs, threads)?;
+    if args.jobs.is_some() && matches!(executor, Backend::Slurm(_)) {
         anyhow::bail!(
             "--jobs is the local executor's: with --executor slurm, Slurm decides how many members run at once"
         );
     }
-    let (threads, executor) = match slurm {
-        None => {
-            let threads = args.threads_per_member.max(1);
-            let jobs = args.jobs.unwrap_or((cores / threads).max(1));
-            (threads, Executor::Local { jobs })
-        }
-        Some(options) => (options.cpus_per_task, Executor::Slurm(options)),
-    };
     let (record, out) = match (args.resume, args.case) {
         (Some(dir), _) => {
             let plan = Plan {

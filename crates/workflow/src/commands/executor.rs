@@ -1,8 +1,9 @@
 //! The executor options of the commands that run many independent runs (`ensemble`,
-//! `chart speed-accuracy`): here, or as one Slurm job array.
+//! `chart speed-accuracy`, `validate fluid --sweep`): here, or as one Slurm job array
+//! ([`sheetflow::executor`]).
 
 use anyhow::{bail, Result};
-use sheetflow::executor::slurm;
+use sheetflow::executor::{slurm, Backend};
 
 /// Who runs the runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -47,5 +48,18 @@ impl ExecutorArgs {
                 cpus_per_task: self.cpus_per_task.unwrap_or(threads).max(1),
             })),
         }
+    }
+
+    /// The backend and each run's threads: here `jobs` runs at once of `threads` threads
+    /// each; with `--executor slurm`, each task `--cpus-per-task` CPUs (default
+    /// `slurm_cpus`) and as many threads.
+    pub fn backend(&self, threads: usize, jobs: usize, slurm_cpus: usize) -> Result<(Backend, usize)> {
+        Ok(match self.slurm(slurm_cpus)? {
+            None => (Backend::Local { jobs }, threads),
+            Some(options) => {
+                let cpus = options.cpus_per_task;
+                (Backend::Slurm(options), cpus)
+            }
+        })
     }
 }

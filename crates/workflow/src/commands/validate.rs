@@ -5,6 +5,7 @@ use super::executor::ExecutorArgs;
 use anyhow::Result;
 use clap::Subcommand;
 use sheetflow::case::{Case, PrecisionName};
+use sheetflow::executor::Backend;
 use sheetflow::progress::Progress;
 use sheetflow::validate::fluid::{self, Mode};
 use sheetflow::{validate, with_threads};
@@ -140,12 +141,12 @@ fn fluid(args: FluidArgs, progress: &Progress) -> Result<ExitCode> {
         fluid::run_sweep_setting(&case, flow, cells, steps, &out, progress)?;
         return Ok(ExitCode::SUCCESS);
     }
-    let slurm = args.executor.slurm(1)?;
-    if slurm.is_some() && mode != Mode::Sweep {
+    let (executor, _) = args.executor.backend(1, 1, 1)?;
+    if matches!(executor, Backend::Slurm(_)) && mode != Mode::Sweep {
         anyhow::bail!("--executor slurm runs the settings of --sweep; the other cross-checks are one run each");
     }
     let case_dir = args.case.parent().map(PathBuf::from).unwrap_or_default();
-    let report = fluid::run(&case, flow, mode, &out, &case_dir, slurm.as_ref(), progress)?;
+    let report = fluid::run(&case, flow, mode, &out, &case_dir, &executor, progress)?;
     print!("{}", report.table());
     println!("report written to {}", out.join("report.md").display());
     Ok(passed(report.passed()))

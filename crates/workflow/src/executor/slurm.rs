@@ -1,16 +1,16 @@
-//! Runs a folder's independent runs as one Slurm job array: the program writes the task
-//! list and script, submits them with `sbatch`, follows the tasks with `squeue` (and `sacct`
-//! for those Slurm has stopped listing) and leaves queueing, placement and retries to Slurm.
-//! Nothing here schedules: each task is a command of this same program (a `sheetflow run`
-//! of one member's case file, say), the one the local executor would start, so a folder
+//! The Slurm backend of the executor: a batch's tasks as one Slurm job array. The program
+//! writes the task list and script, submits them with `sbatch`, follows the tasks with
+//! `squeue` (and `sacct` for those Slurm has stopped listing) and leaves queueing, placement
+//! and retries to Slurm; each task is the command the local backend would start, so a folder
 //! holds the same results whichever ran it.
 //!
-//! [`follow`] is the one loop that waits on a job. The commands' output is read by the pure functions below ([`parse_submitted`],
-//! [`parse_queue`], [`parse_elapsed`], [`parse_accounting`]), each unit-tested on text as Slurm 22.05 prints it.
+//! [`run`] submits and follows; [`follow`] is the one loop that waits on a job. The
+//! commands' output is read by the pure functions below ([`parse_submitted`],
+//! [`parse_queue`], [`parse_elapsed`], [`parse_accounting`]), each unit-tested on text as
+//! Slurm 22.05 prints it.
 
-use crate::ensemble::{judge, Ending};
+use super::{Attempt, Batch, Ending, Observer, Outcome};
 use crate::files::write_atomically;
-use crate::progress::Progress;
 use anyhow::{bail, Context, Result};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -303,7 +303,7 @@ pub fn check_available() -> Result<()> {
 /// threads, returning the job id: writes `slurm/tasks` and `slurm/task.sh` into the folder,
 /// and appends the exact sbatch command to `slurm/submitted`, for the user to read or
 /// repeat.
-pub fn submit(array: &Array, options: &Options, indices: &[usize]) -> Result<String> {
+pub fn submit_array(array: &Array, options: &Options, indices: &[usize]) -> Result<String> {
     let dir = array.folder.join("slurm");
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     std::fs::create_dir_all(array.folder.join(array.logs))?;
@@ -337,16 +337,19 @@ pub fn submit(array: &Array, options: &Options, indices: &[usize]) -> Result<Str
     Ok(id)
 }
 
+/// One poll of [`follow`]: the tasks that ended since the last, with Slurm's last word on
+/// each (`None` where Slurm no longer knows it), and those still queued or running.
+pub struct Poll {
+    /// Ended tasks (job id, task index).
+    pub ended: Vec<((String, usize), Option<Task>)>,
+    /// Live tasks with their state.
+    pub live: Vec<((String, usize), Task)>,
+}
+
 /// Follows the tasks `tasks` (job id, task index) until each has ended, polling Slurm at a
 /// growing interval (1 s at first, at most 15 s, so as not to load a cluster's
-/// controller). After each poll `tick` gets every task still followed with its state; a
-/// task that has ended goes to `ended` once, with Slurm's last word on it (`None` where
-/// Slurm no longer knows it).
-pub fn follow(
-    mut tasks: Vec<(String, usize)>,
-    mut tick: impl FnMut(&[((String, usize), Task)]) -> Result<()>,
-    mut ended: impl FnMut(&(String, usize), Option<Task>) -> Result<()>,
-) -> Result<()> {
+/// controller) and handing each poll to `each`; a task appears among the ended once.
+pub fn follow(mut tasks: Vec<(String, usize)>, mut each: impl FnMut(Poll) -> Result<()>) -> Result<()> {
     let mut interval = Duration::from_secs(1);
     while !tasks.is_empty() {
         std::thread::sleep(interval);
@@ -356,76 +359,84 @@ pub fn follow(
             .into_iter()
             .map(|job| Ok((job.clone(), query(job)?)))
             .collect::<Result<BTreeMap<String, BTreeMap<usize, Task>>>>()?;
-        let mut live = Vec::new();
+        let mut poll = Poll {
+            ended: Vec::new(),
+            live: Vec::new(),
+        };
         for task in tasks {
-            let now = states.get(&task.0).and_then(|s| s.get(&task.1)).cloned();
-            match now {
-                Some(t) if t.state.is_live() => live.push((task, t)),
-                other => ended(&task, other)?,
+            match states.get(&task.0).and_then(|s| s.get(&task.1)).cloned() {
+                Some(t) if t.state.is_live() => poll.live.push((task, t)),
+                other => poll.ended.push((task, other)),
             }
         }
-        tick(&live)?;
-        tasks = live.into_iter().map(|(task, _)| task).collect();
+        tasks = poll.live.iter().map(|(task, _)| task.clone()).collect();
+        each(poll)?;
     }
     Ok(())
 }
 
-/// Submits the tasks `waiting` of `array` (none: nothing to do) and follows them to their
-/// end, noting each on `progress` by its name (`name(k)`); a task that ended without its
-/// results (`finished(k)` false) is named with Slurm's reason or its log's error, and its
-/// log, in the error returned once all have ended. The sweeps' executor: the same command
-/// again keeps what finished and submits the rest, and refuses while a job it submitted
-/// into the folder before (an interrupted command's) still has live tasks, which would
-/// run the same runs beside the new ones.
-pub fn run_to_end(
-    array: &Array,
+/// The Slurm backend: submits the tasks `waiting` of `batch` that are not among `followed`
+/// (tasks of earlier jobs still live, by job id) as one job array, then follows those and
+/// the followed ones until each has ended, telling `observer`; returns how each ended.
+/// Interrupting this leaves the jobs to Slurm; the same command follows them again.
+pub fn run(
+    batch: &Batch,
     options: &Options,
     waiting: &[usize],
-    name: impl Fn(usize) -> String,
-    finished: impl Fn(usize) -> bool,
-    progress: &Progress,
-) -> Result<()> {
-    if waiting.is_empty() {
-        return Ok(());
-    }
-    let earlier = std::fs::read_to_string(array.folder.join("slurm/submitted")).unwrap_or_default();
-    for old in submitted_jobs(&earlier) {
-        if query(&old)?.values().any(|t| t.state.is_live()) {
-            bail!(
-                "Slurm job {old}, submitted for {} by an earlier command, still has tasks queued or running: wait \
-                 for it to end, or cancel it (scancel {old}), then run the command again",
-                array.folder.display()
-            );
+    followed: &BTreeMap<String, Vec<usize>>,
+    observer: &mut dyn Observer,
+) -> Result<Vec<Outcome>> {
+    let program = reachable_program(&std::env::current_exe()?)?;
+    let mut attempts: BTreeMap<(String, usize), Attempt> = BTreeMap::new();
+    for (job, tasks) in followed {
+        for &k in tasks {
+            attempts.insert((job.clone(), k), Attempt::new(k, batch));
         }
     }
-    let job = submit(array, options, waiting)?;
-    progress.note(&format!(
-        "  submitted {} of {} task(s) as Slurm job array {job} (the others finished before); following it",
-        waiting.len(),
-        array.tasks.len()
-    ));
-    let mut failed = Vec::new();
-    follow(
-        waiting.iter().map(|&k| (job.clone(), k)).collect(),
-        |_| Ok(()),
-        |(_, k), last| {
-            let log = array.folder.join(array.log(*k));
-            let text = std::fs::read_to_string(&log).unwrap_or_default();
-            match judge(&Ending::Slurm(last), finished(*k), &text) {
-                (_, None) => progress.note(&format!("  {} done", name(*k))),
-                (_, Some(error)) => failed.push(format!("{} failed: {error} (log: {})", name(*k), log.display())),
-            }
-            Ok(())
-        },
-    )?;
-    if !failed.is_empty() {
-        bail!(
-            "{} of the Slurm tasks failed: {}; the same command again keeps what finished and resubmits the others",
-            failed.len(),
-            failed.join("; ")
-        );
+    if !attempts.is_empty() {
+        observer.following(batch, followed)?;
     }
-    Ok(())
+    let submit: Vec<usize> = waiting
+        .iter()
+        .copied()
+        .filter(|k| !attempts.keys().any(|(_, n)| n == k))
+        .collect();
+    if !submit.is_empty() {
+        let tasks: Vec<Vec<String>> = batch.tasks.iter().map(|t| t.args.clone()).collect();
+        let array = Array {
+            folder: &batch.folder,
+            tasks: &tasks,
+            logs: &batch.logs,
+            program: &program,
+            name: &batch.job_name,
+        };
+        let fresh: Vec<Attempt> = submit.iter().map(|&k| Attempt::new(k, batch)).collect();
+        let job = submit_array(&array, options, &submit)?;
+        observer.submitted(batch, &job, &submit)?;
+        for attempt in fresh {
+            attempts.insert((job.clone(), attempt.index), attempt);
+        }
+    }
+    let mut outcomes = Vec::new();
+    follow(attempts.keys().cloned().collect(), |poll| {
+        for (task, last) in poll.ended {
+            let attempt = attempts.remove(&task).expect("a followed task");
+            let outcome = attempt.end(&Ending::Slurm(last), batch);
+            observer.ended(batch, &outcome)?;
+            outcomes.push(outcome);
+        }
+        for (task, t) in &poll.live {
+            if t.state == TaskState::Running {
+                if let Some(a) = attempts.get_mut(task) {
+                    a.started();
+                }
+            }
+        }
+        let running: Vec<&Attempt> = attempts.values().collect();
+        observer.tick(batch, &running);
+        Ok(())
+    })?;
+    Ok(outcomes)
 }
 
 /// The job ids in a folder's `slurm/submitted` ("job ID: sbatch ..." a line), oldest first.

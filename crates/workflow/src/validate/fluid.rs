@@ -16,7 +16,7 @@
 
 use crate::case::{Case, ClosureName, CrosscheckSpec, FlowSpec, WallName};
 use crate::charts::{self, Panel, Series, Style};
-use crate::executor::slurm;
+use crate::executor::{self, Backend, Batch, Earlier, Task};
 use crate::files::write_atomically;
 use crate::progress::Progress;
 use crate::table::Csv;
@@ -193,7 +193,7 @@ pub fn run(
     mode: Mode,
     out: &Path,
     case_dir: &Path,
-    slurm: Option<&slurm::Options>,
+    executor: &Backend,
     progress: &Progress,
 ) -> Result<Report> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
@@ -205,7 +205,7 @@ pub fn run(
         out,
         foam: &foam,
         timeout,
-        slurm,
+        executor,
         progress,
     };
     let report = match mode {
@@ -319,8 +319,8 @@ struct Job<'a> {
     out: &'a Path,
     foam: &'a Installation,
     timeout: Duration,
-    /// Where given, the sweep's settings are tasks of one Slurm job array.
-    slurm: Option<&'a slurm::Options>,
+    /// Who runs the sweep's settings.
+    executor: &'a Backend,
     progress: &'a Progress,
 }
 
@@ -915,24 +915,7 @@ fn sweep(job: &Job) -> Result<Report> {
         "sweep: {} settings, each run by OpenFOAM and the built-in column",
         settings.len()
     ));
-    let comparisons = match job.slurm {
-        None => settings
-            .iter()
-            .enumerate()
-            .map(|(i, &(cells, steps))| {
-                let c = sweep_setting(job, cells, steps)?;
-                job.progress.note(&format!(
-                    "  {} of {}: {cells} cells, {steps} steps per period: pimpleFoam {:.2} s, built-in {:.4} s",
-                    i + 1,
-                    settings.len(),
-                    c.foam_seconds,
-                    c.builtin_seconds
-                ));
-                Ok(c)
-            })
-            .collect::<Result<Vec<_>>>()?,
-        Some(options) => sweep_in_slurm(job, &settings, options)?,
-    };
+    let comparisons = sweep_tasks(job, &settings)?;
     let runs: Vec<((usize, usize), Comparison)> = settings.iter().copied().zip(comparisons).collect();
     let rows = sweep_rows(&runs, reference_setting, flow.u_max);
     let cost_error: Vec<(f64, f64)> = rows.iter().map(|r| (r.seconds, r.velocity_error)).collect();
@@ -1016,7 +999,7 @@ pub fn run_sweep_setting(
         out,
         foam: &foam,
         timeout: Duration::from_secs_f64(case.crosscheck.timeout),
-        slurm: None,
+        executor: &Backend::Local { jobs: 1 },
         progress,
     };
     let c = sweep_setting(&job, cells, steps)?;
@@ -1027,66 +1010,59 @@ pub fn run_sweep_setting(
     Ok(())
 }
 
-/// The sweep's settings as one Slurm job array in the report's folder: the case as run in
+/// The sweep's settings as the executor's tasks in the report's folder: the case as run in
 /// `sweep-case.toml`, task k the k-th setting (`validate fluid sweep-case.toml --sweep
-/// --setting CELLSxSTEPS --out .`), logs in `slurm/logs`; gathered from each setting's
-/// comparison.json. A setting whose comparison is there from a run of the same case is
-/// kept, so the same command after a failure resubmits only what did not finish.
-fn sweep_in_slurm(job: &Job, settings: &[(usize, usize)], options: &slurm::Options) -> Result<Vec<Comparison>> {
-    slurm::check_available()?;
-    let program = slurm::reachable_program(&std::env::current_exe()?)?;
-    let folder = job.out.canonicalize()?;
+/// --setting CELLSxSTEPS --out .`), one CPU each, logs in `slurm/logs`; gathered from each
+/// setting's comparison.json. A setting whose comparison is there from a run of the same
+/// case is kept, so the same command after a failure runs only what did not finish.
+fn sweep_tasks(job: &Job, settings: &[(usize, usize)]) -> Result<Vec<Comparison>> {
+    let mut batch = Batch::new(
+        job.out,
+        "slurm/logs",
+        &format!("sheetflow-fluid-sweep-{}", job.case.name()),
+        Earlier::Refuse,
+    )?;
     let text = toml::to_string(job.case).context("cannot write the sweep's case file")?;
-    let case_file = folder.join("sweep-case.toml");
+    let case_file = batch.folder.join("sweep-case.toml");
     let same_case = std::fs::read_to_string(&case_file).is_ok_and(|old| old == text);
     write_atomically(&case_file, text.as_bytes())?;
-    let tasks: Vec<Vec<String>> = settings
-        .iter()
-        .map(|(cells, steps)| {
-            [
+    for &(cells, steps) in settings {
+        let setting = format!("{cells}x{steps}");
+        let result = setting_dir(Path::new(""), cells, steps).join("comparison.json");
+        batch.push(Task {
+            name: format!("{cells} cells, {steps} steps per period"),
+            args: [
                 "validate",
                 "fluid",
                 "sweep-case.toml",
                 "--sweep",
                 "--setting",
-                &format!("{cells}x{steps}"),
+                &setting,
                 "--out",
                 ".",
             ]
             .map(String::from)
-            .to_vec()
-        })
-        .collect();
-    let result = |&(cells, steps): &(usize, usize)| setting_dir(&folder, cells, steps).join("comparison.json");
+            .to_vec(),
+            result: result.to_string_lossy().into_owned(),
+        });
+    }
     let waiting: Vec<usize> = (1..=settings.len())
-        .filter(|&k| !(same_case && result(&settings[k - 1]).exists()))
+        .filter(|&k| !(same_case && batch.finished(k)))
         .collect();
     for &k in &waiting {
-        let _ = std::fs::remove_file(result(&settings[k - 1]));
+        let _ = std::fs::remove_file(batch.result(k));
     }
-    let array = slurm::Array {
-        folder: &folder,
-        tasks: &tasks,
-        logs: "slurm/logs",
-        program: &program,
-        name: &format!("sheetflow-fluid-sweep-{}", job.case.name()),
+    let backend = match job.executor {
+        Backend::Local { .. } => Backend::Local { jobs: 1 },
+        Backend::Slurm(options) => Backend::Slurm(executor::slurm::Options {
+            cpus_per_task: 1,
+            ..options.clone()
+        }),
     };
-    let options = slurm::Options {
-        cpus_per_task: 1,
-        ..options.clone()
-    };
-    slurm::run_to_end(
-        &array,
-        &options,
-        &waiting,
-        |k| format!("{} cells, {} steps per period", settings[k - 1].0, settings[k - 1].1),
-        |k| result(&settings[k - 1]).exists(),
-        job.progress,
-    )?;
-    settings
-        .iter()
-        .map(|setting| {
-            let path = result(setting);
+    executor::run_all(&batch, &backend, &waiting, job.progress)?;
+    (1..=settings.len())
+        .map(|k| {
+            let path = batch.result(k);
             let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
             serde_json::from_slice(&bytes).with_context(|| format!("{} is not a comparison", path.display()))
         })
