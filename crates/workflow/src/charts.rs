@@ -244,44 +244,7 @@ where
         .y_label_formatter(y_tick)
         .draw()?;
     for s in &panel.series {
-        let colour = PALETTE[s.colour % PALETTE.len()];
-        if !s.labels.is_empty() {
-            let font = ("sans-serif", 12).into_font().color(&colour);
-            chart.draw_series(
-                s.points
-                    .iter()
-                    .zip(&s.labels)
-                    .filter(|(p, _)| p.0.is_finite() && p.1.is_finite())
-                    .map(|(&p, label)| EmptyElement::at(p) + Text::new(label.clone(), (6, -14), font.clone())),
-            )?;
-        }
-        let points: Vec<(f64, f64)> = s
-            .points
-            .iter()
-            .copied()
-            .filter(|p| p.0.is_finite() && p.1.is_finite())
-            .collect();
-        let legend = match s.style {
-            Style::Line => chart.draw_series(LineSeries::new(points, colour.stroke_width(2)))?,
-            Style::Points => chart.draw_series(points.into_iter().map(|p| Circle::new(p, 3, colour.filled())))?,
-            Style::LinePoints => {
-                chart.draw_series(points.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
-                chart.draw_series(LineSeries::new(points, colour.stroke_width(1)))?
-            }
-            Style::Thin => chart.draw_series(LineSeries::new(points, colour.mix(0.45).stroke_width(1)))?,
-        };
-        if s.name.is_empty() || s.style == Style::Thin {
-            continue;
-        }
-        // The legend's glyph is the series' own: a line, a marker, or both.
-        let style = s.style;
-        legend.label(s.name.as_str()).legend(move |(x, y)| {
-            let line = if style == Style::Points { 0.0 } else { 1.0 };
-            let radius = if style == Style::Line { 0 } else { 3 };
-            EmptyElement::at((x, y))
-                + PathElement::new(vec![(0, 0), (18, 0)], colour.mix(line).stroke_width(2))
-                + Circle::new((9, 0), radius, colour.filled())
-        });
+        draw_series(&mut chart, s)?;
     }
     if panel.series.iter().any(|s| !s.name.is_empty()) {
         chart
@@ -292,6 +255,58 @@ where
             .position(SeriesLabelPosition::UpperLeft)
             .draw()?;
     }
+    Ok(())
+}
+
+/// Draws one series on `chart`: its labels where it has them, its points in its style, and
+/// its legend entry (a line, a marker, or both, as the series is drawn) where it is named and
+/// not a thin member trace.
+fn draw_series<'a, 'b: 'a, X, Y>(
+    chart: &mut ChartContext<'a, BitMapBackend<'b>, Cartesian2d<X, Y>>,
+    s: &Series,
+) -> Result<()>
+where
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let colour = PALETTE[s.colour % PALETTE.len()];
+    if !s.labels.is_empty() {
+        let font = ("sans-serif", 12).into_font().color(&colour);
+        chart.draw_series(
+            s.points
+                .iter()
+                .zip(&s.labels)
+                .filter(|(p, _)| p.0.is_finite() && p.1.is_finite())
+                .map(|(&p, label)| EmptyElement::at(p) + Text::new(label.clone(), (6, -14), font.clone())),
+        )?;
+    }
+    let points: Vec<(f64, f64)> = s
+        .points
+        .iter()
+        .copied()
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .collect();
+    let legend = match s.style {
+        Style::Line => chart.draw_series(LineSeries::new(points, colour.stroke_width(2)))?,
+        Style::Points => chart.draw_series(points.into_iter().map(|p| Circle::new(p, 3, colour.filled())))?,
+        Style::LinePoints => {
+            chart.draw_series(points.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
+            chart.draw_series(LineSeries::new(points, colour.stroke_width(1)))?
+        }
+        Style::Thin => chart.draw_series(LineSeries::new(points, colour.mix(0.45).stroke_width(1)))?,
+    };
+    if s.name.is_empty() || s.style == Style::Thin {
+        return Ok(());
+    }
+    // The legend's glyph is the series' own: a line, a marker, or both.
+    let style = s.style;
+    legend.label(s.name.as_str()).legend(move |(x, y)| {
+        let line = if style == Style::Points { 0.0 } else { 1.0 };
+        let radius = if style == Style::Line { 0 } else { 3 };
+        EmptyElement::at((x, y))
+            + PathElement::new(vec![(0, 0), (18, 0)], colour.mix(line).stroke_width(2))
+            + Circle::new((9, 0), radius, colour.filled())
+    });
     Ok(())
 }
 

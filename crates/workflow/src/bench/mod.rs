@@ -313,61 +313,29 @@ fn term_variants(given: dem::FluidProperties) -> Vec<Variant> {
         ..water
     };
     let column = |fluctuating| Field::Column { fluctuating };
+    let inertia = FluidProperties {
+        inertia_force: true,
+        ..water
+    };
+    let schiller_naumann = FluidProperties {
+        drag: DragLaw::SchillerNaumann,
+        ..water
+    };
+    let variant = |label, fluid, field, two_way| Variant {
+        label,
+        fluid,
+        field,
+        two_way,
+    };
     vec![
-        Variant {
-            label: "every fluid term off (the scene as given)",
-            fluid: given,
-            field: Field::Still,
-            two_way: false,
-        },
-        Variant {
-            label: "drag C_D = 0.4, still water",
-            fluid: water,
-            field: Field::Still,
-            two_way: false,
-        },
-        Variant {
-            label: "drag in a column profile",
-            fluid: water,
-            field: column(false),
-            two_way: false,
-        },
-        Variant {
-            label: "drag + turbulent fluctuation",
-            fluid: water,
-            field: column(true),
-            two_way: false,
-        },
-        Variant {
-            label: "drag + fluid inertia force",
-            fluid: FluidProperties {
-                inertia_force: true,
-                ..water
-            },
-            field: column(false),
-            two_way: false,
-        },
-        Variant {
-            label: "Schiller–Naumann drag",
-            fluid: FluidProperties {
-                drag: DragLaw::SchillerNaumann,
-                ..water
-            },
-            field: column(false),
-            two_way: false,
-        },
-        Variant {
-            label: "drag + two-way accounting each step",
-            fluid: water,
-            field: column(false),
-            two_way: true,
-        },
-        Variant {
-            label: "water, every fluid term off",
-            fluid: off,
-            field: column(false),
-            two_way: false,
-        },
+        variant("every fluid term off (the scene as given)", given, Field::Still, false),
+        variant("drag C_D = 0.4, still water", water, Field::Still, false),
+        variant("drag in a column profile", water, column(false), false),
+        variant("drag + turbulent fluctuation", water, column(true), false),
+        variant("drag + fluid inertia force", inertia, column(false), false),
+        variant("Schiller–Naumann drag", schiller_naumann, column(false), false),
+        variant("drag + two-way accounting each step", water, column(false), true),
+        variant("water, every fluid term off", off, column(false), false),
     ]
 }
 

@@ -153,6 +153,14 @@ impl PeerScene {
                 self.diameters.len()
             ));
         }
+        self.validate_numbers()?;
+        self.validate_particles()
+    }
+
+    /// Checks the scene's numbers: the sizes, density, stiffness, step and shaking period
+    /// positive, the rest not negative, all finite.
+    fn validate_numbers(&self) -> io::Result<()> {
+        let invalid = |message: String| Err(io::Error::new(io::ErrorKind::InvalidInput, message));
         let positive = [
             ("density", self.density),
             ("length", self.length),
@@ -191,6 +199,13 @@ impl PeerScene {
                 self.shake_y_min
             ));
         }
+        Ok(())
+    }
+
+    /// Checks each particle: a positive diameter, a finite position inside the box and
+    /// between the side walls.
+    fn validate_particles(&self) -> io::Result<()> {
+        let invalid = |message: String| Err(io::Error::new(io::ErrorKind::InvalidInput, message));
         for (i, (p, &d)) in self.positions.iter().zip(&self.diameters).enumerate() {
             if !(d.is_finite() && d > 0.0) {
                 return invalid(format!("particle {i} has diameter {d}, which is not positive"));

@@ -680,49 +680,18 @@ fn time_step(case: &Case, out: &Path, plan: &Plan, progress: &Progress) -> Resul
         .map(|f| (interval / (f * limit)).ceil() as u64)
         .collect();
     steps.dedup();
-    let smallest = case.smallest_class();
-    let classes = case.particle_classes();
-    let name = &classes[smallest as usize].name;
-    let pair_mode = probe
-        .stability()
-        .modes
-        .iter()
-        .find(|m| m.label == format!("{name}–{name} normal"))
-        .context("no normal mode of the smallest class")?
-        .clone();
-    let speed = 0.1;
-    let impact_at = |dt: f64| {
-        let mut impact_config = config.clone();
-        impact_config.dt = dt;
-        head_on_impact(&impact_config, &classes, smallest, speed)
-    };
-    // A linear law's impact has a closed form; a nonlinear one is measured against its own
-    // impact at the sweep's smallest step.
-    let exact = if case.linear_contact() {
-        linear_impact(pair_mode.omega, pair_mode.zeta, speed)
-    } else {
-        impact_at(interval / steps[0] as f64)
-    };
+    let impact = ImpactCheck::new(case, &probe, interval / steps[0] as f64)?;
     let settings = steps
         .iter()
         .map(|&m| {
             let mut c = base.clone();
             let dt = interval / m as f64;
             c.time.dt = Some(dt);
-            let mut detail = vec![("dt_s".to_string(), dt)];
-            let got = impact_at(dt);
-            let mut impact = (got.peak_overlap / exact.peak_overlap - 1.0).abs();
-            if let (Some(e), Some(tc), Some(ge), Some(gt)) =
-                (exact.restitution, exact.contact_time, got.restitution, got.contact_time)
-            {
-                impact = impact.max((ge - e).abs() / e.max(1e-3)).max((gt / tc - 1.0).abs());
-            }
-            detail.push(("impact_error".into(), impact));
             Setting {
                 case: c,
                 label: format!("Δt = {:.3} stable ({dt:.2e} s)", dt / limit),
                 value: dt / limit,
-                detail,
+                detail: vec![("dt_s".to_string(), dt), ("impact_error".into(), impact.error_at(dt))],
                 folder: format!("dt-{m}"),
             }
         })
@@ -736,6 +705,65 @@ fn time_step(case: &Case, out: &Path, plan: &Plan, progress: &Progress) -> Resul
         rows,
         floor,
     ))
+}
+
+/// The time-step sweep's impact check: a head-on impact of two grains of the smallest class
+/// at 0.1 m/s, held against the linear law's closed form or, for a nonlinear law, against its
+/// own impact at the sweep's smallest step.
+struct ImpactCheck {
+    config: dem::Config,
+    classes: Vec<dem::ParticleClass>,
+    smallest: u16,
+    speed: f64,
+    exact: dem::verification::ImpactMeasure,
+}
+
+impl ImpactCheck {
+    /// The check of `case`, whose stable modes `probe` holds; `finest` is the sweep's
+    /// smallest step, s.
+    fn new(case: &Case, probe: &dem::World, finest: f64) -> Result<Self> {
+        let smallest = case.smallest_class();
+        let classes = case.particle_classes();
+        let name = &classes[smallest as usize].name;
+        let pair_mode = probe
+            .stability()
+            .modes
+            .iter()
+            .find(|m| m.label == format!("{name}–{name} normal"))
+            .context("no normal mode of the smallest class")?
+            .clone();
+        let mut check = ImpactCheck {
+            config: case.engine_config()?,
+            classes,
+            smallest,
+            speed: 0.1,
+            exact: linear_impact(pair_mode.omega, pair_mode.zeta, 0.1),
+        };
+        if !case.linear_contact() {
+            check.exact = check.impact_at(finest);
+        }
+        Ok(check)
+    }
+
+    /// The impact at the step `dt`, s.
+    fn impact_at(&self, dt: f64) -> dem::verification::ImpactMeasure {
+        let mut config = self.config.clone();
+        config.dt = dt;
+        head_on_impact(&config, &self.classes, self.smallest, self.speed)
+    }
+
+    /// The impact's error at the step `dt`: the largest relative error of its peak overlap,
+    /// restitution (over e, at least 1e-3) and contact time against the exact impact.
+    fn error_at(&self, dt: f64) -> f64 {
+        let (exact, got) = (&self.exact, self.impact_at(dt));
+        let mut error = (got.peak_overlap / exact.peak_overlap - 1.0).abs();
+        if let (Some(e), Some(tc), Some(ge), Some(gt)) =
+            (exact.restitution, exact.contact_time, got.restitution, got.contact_time)
+        {
+            error = error.max((ge - e).abs() / e.max(1e-3)).max((gt / tc - 1.0).abs());
+        }
+        error
+    }
 }
 
 /// The Young's modulus of grains and walls scaled ¼ … 4 times, each at its allowed step.
@@ -1045,75 +1073,21 @@ fn floor_words(sweep: &Sweep) -> String {
 /// the tolerance, the noise floor, and the head-on impact's error where the sweep measured
 /// it.
 fn draw(sweep: &Sweep, png: &Path) -> Result<()> {
-    let floor_value = 1e-6;
-    let point = |r: &Row, e: f64| (r.seconds, e.max(floor_value));
     let settings: Vec<&Row> = sweep.rows.iter().filter(|r| !r.reference).collect();
-    let mut front: Vec<(f64, f64)> = settings
-        .iter()
-        .filter(|r| r.pareto)
-        .map(|r| point(r, r.error))
-        .collect();
-    front.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let (t_lo, t_hi) = sweep.rows.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), r| {
+    let span = sweep.rows.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), r| {
         (lo.min(r.seconds), hi.max(r.seconds))
     });
-    let members = settings.iter().map(|r| r.members).max().unwrap_or(1);
-    let name = match members {
-        1 => "settings (one run each)".to_string(),
-        n => format!("settings (mean of {n} members each, bar ± its standard error)"),
-    };
-    let mut series = vec![
-        Series::new(
-            name,
-            settings.iter().map(|r| point(r, r.error)).collect(),
-            Style::Points,
+    let mut series = setting_series(sweep, &settings, span);
+    series.extend(settings.iter().filter_map(|r| {
+        let e = r.standard_error?;
+        Some(Series::new(
+            "",
+            vec![chart_point(r, r.error - e), chart_point(r, r.error + e)],
+            Style::Thin,
             0,
-        )
-        .labelled(settings.iter().map(|r| r.setting.clone()).collect()),
-        Series::new("Pareto front", front, Style::Line, 3),
-        Series::new(
-            format!("tolerance {}", sweep.tolerance),
-            vec![(t_lo, sweep.tolerance), (t_hi, sweep.tolerance)],
-            Style::Line,
-            1,
-        ),
-    ];
-    for r in &settings {
-        if let Some(e) = r.standard_error {
-            series.push(Series::new(
-                "",
-                vec![point(r, r.error - e), point(r, r.error + e)],
-                Style::Thin,
-                0,
-            ));
-        }
-    }
-    if let Some(f) = sweep.floor {
-        series.push(Series::new(
-            format!("noise floor: {}", floor_words(sweep)),
-            vec![(t_lo, f.max(floor_value)), (t_hi, f.max(floor_value))],
-            Style::Line,
-            2,
-        ));
-    }
-    let impact: Vec<(f64, f64)> = sweep
-        .rows
-        .iter()
-        .filter_map(|r| {
-            r.detail
-                .iter()
-                .find(|(n, _)| n == "impact_error")
-                .map(|(_, e)| point(r, *e))
-        })
-        .collect();
-    if !impact.is_empty() {
-        series.push(Series::new(
-            "head-on impact against the closed form (relative)",
-            impact,
-            Style::Points,
-            4,
-        ));
-    }
+        ))
+    }));
+    series.extend(reference_lines(sweep, span));
     charts::draw(
         png,
         &[Panel {
@@ -1127,6 +1101,79 @@ fn draw(sweep: &Sweep, png: &Path) -> Result<()> {
         1,
         (900, 600),
     )
+}
+
+/// The smallest error a log chart shows; a smaller one is drawn there.
+const CHART_FLOOR: f64 = 1e-6;
+
+/// A row's point on the chart at error `e`: its wall time (s) and the error, at least
+/// [`CHART_FLOOR`].
+fn chart_point(r: &Row, e: f64) -> (f64, f64) {
+    (r.seconds, e.max(CHART_FLOOR))
+}
+
+/// The settings' points (labelled, as the mean of their members), the Pareto front through
+/// them and the tolerance across the wall-time span `(t_lo, t_hi)` (s).
+fn setting_series(sweep: &Sweep, settings: &[&Row], (t_lo, t_hi): (f64, f64)) -> Vec<Series> {
+    let mut front: Vec<(f64, f64)> = settings
+        .iter()
+        .filter(|r| r.pareto)
+        .map(|r| chart_point(r, r.error))
+        .collect();
+    front.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let name = match settings.iter().map(|r| r.members).max().unwrap_or(1) {
+        1 => "settings (one run each)".to_string(),
+        n => format!("settings (mean of {n} members each, bar ± its standard error)"),
+    };
+    vec![
+        Series::new(
+            name,
+            settings.iter().map(|r| chart_point(r, r.error)).collect(),
+            Style::Points,
+            0,
+        )
+        .labelled(settings.iter().map(|r| r.setting.clone()).collect()),
+        Series::new("Pareto front", front, Style::Line, 3),
+        Series::new(
+            format!("tolerance {}", sweep.tolerance),
+            vec![(t_lo, sweep.tolerance), (t_hi, sweep.tolerance)],
+            Style::Line,
+            1,
+        ),
+    ]
+}
+
+/// The noise floor across the wall-time span `(t_lo, t_hi)` (s), where the sweep has one, and
+/// the time-step sweep's head-on impact errors, where it has them.
+fn reference_lines(sweep: &Sweep, (t_lo, t_hi): (f64, f64)) -> Vec<Series> {
+    let mut series = Vec::new();
+    if let Some(f) = sweep.floor {
+        series.push(Series::new(
+            format!("noise floor: {}", floor_words(sweep)),
+            vec![(t_lo, f.max(CHART_FLOOR)), (t_hi, f.max(CHART_FLOOR))],
+            Style::Line,
+            2,
+        ));
+    }
+    let impact: Vec<(f64, f64)> = sweep
+        .rows
+        .iter()
+        .filter_map(|r| {
+            r.detail
+                .iter()
+                .find(|(n, _)| n == "impact_error")
+                .map(|(_, e)| chart_point(r, *e))
+        })
+        .collect();
+    if !impact.is_empty() {
+        series.push(Series::new(
+            "head-on impact against the closed form (relative)",
+            impact,
+            Style::Points,
+            4,
+        ));
+    }
+    series
 }
 
 #[cfg(test)]

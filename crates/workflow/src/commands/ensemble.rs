@@ -7,7 +7,7 @@ use sheetflow::case::Case;
 use sheetflow::ensemble::{self, Plan, State};
 use sheetflow::executor::Backend;
 use sheetflow::progress::Progress;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// The arguments of `sheetflow ensemble`.
@@ -72,6 +72,17 @@ pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
         }
         (None, None) => unreachable!("clap requires a case or --resume"),
     };
+    print_record(&record, &out);
+    Ok(if record.members.iter().any(|m| m.state == State::Failed) {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// Prints each member of the ensemble in `out` as `record` has it and, where some failed,
+/// each failure with its log and what to do next.
+fn print_record(record: &ensemble::Record, out: &Path) {
     let failed: Vec<_> = record.members.iter().filter(|m| m.state == State::Failed).collect();
     println!(
         "ensemble of {} members of {} in {}: {} finished, {} failed, {:.1} s",
@@ -93,7 +104,7 @@ pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
         );
     }
     if failed.is_empty() {
-        return Ok(ExitCode::SUCCESS);
+        return;
     }
     for m in failed {
         eprintln!(
@@ -110,5 +121,4 @@ pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
         out.display(),
         record.executor
     );
-    Ok(ExitCode::FAILURE)
 }

@@ -170,48 +170,8 @@ pub fn run(case: &Case, flow: &FlowSpec, out: &Path, progress: &Progress) -> Res
     std::fs::create_dir_all(out)?;
     let started = Instant::now();
     let mut column = build_column(case, flow);
-    let rho = case.fluid.density;
-    let dm = case
-        .grains
-        .mean_diameter
-        .or((!case.classes.is_empty()).then(|| case.mean_diameter()));
-    let mut csv = Csv::new([
-        "time_s",
-        "phase_deg",
-        "cell",
-        "y_m",
-        "u_m_s",
-        "k_m2_s2",
-        "epsilon_m2_s3",
-        "nu_t_m2_s",
-    ]);
-    let per_output = flow.steps_per_period / flow.outputs_per_period;
-    let bar = progress.bar(
-        &format!("column, {} cells", column.grid().len()),
-        flow.period * flow.periods as f64,
-    );
-    let mut rows = Vec::new();
-    for period in 1..=flow.periods {
-        let stats = column
-            .run_period_observed(flow.steps_per_period, |c, step| {
-                if step.is_multiple_of(per_output) {
-                    write_profile(&mut csv, c, flow.period);
-                }
-            })
-            .expect("a [flow] column is driven by an oscillatory forcing");
-        bar.update(
-            column.time(),
-            &format!("period {period} of {}: f_w {:.4}", flow.periods, stats.friction_factor),
-        );
-        rows.push(PeriodRow {
-            period,
-            peak_shear: rho * stats.peak_shear,
-            friction_factor: stats.friction_factor,
-            phase_lead_degrees: stats.phase_lead.to_degrees(),
-            shields: dm.map(|d| stats.shields(case.grains.density / rho, case.domain.gravity, d)),
-        });
-    }
-    bar.finish("column done");
+    let mut csv = Csv::new(PROFILE_COLUMNS);
+    let rows = run_periods(case, flow, &mut column, &mut csv, progress);
     let last = rows.last().expect("at least one period");
     let reference = reference(case, flow).map(|(source, f)| Reference {
         relative_error: last.friction_factor / f - 1.0,
@@ -233,6 +193,63 @@ pub fn run(case: &Case, flow: &FlowSpec, out: &Path, progress: &Progress) -> Res
     write_atomically(&out.join("periods.json"), &serde_json::to_vec_pretty(&summary.periods)?)?;
     write_atomically(&out.join("summary.json"), &serde_json::to_vec_pretty(&summary)?)?;
     Ok(summary)
+}
+
+/// The columns of profiles.csv.
+const PROFILE_COLUMNS: [&str; 8] = [
+    "time_s",
+    "phase_deg",
+    "cell",
+    "y_m",
+    "u_m_s",
+    "k_m2_s2",
+    "epsilon_m2_s3",
+    "nu_t_m2_s",
+];
+
+/// Runs `column` over the flow's periods, its profile into `csv` at each output, and
+/// returns each period's statistics (peak bed shear in Pa, f_w, phase lead, and the Shields
+/// number where the case gives a grain size).
+fn run_periods(
+    case: &Case,
+    flow: &FlowSpec,
+    column: &mut Column,
+    csv: &mut Csv,
+    progress: &Progress,
+) -> Vec<PeriodRow> {
+    let rho = case.fluid.density;
+    let dm = case
+        .grains
+        .mean_diameter
+        .or((!case.classes.is_empty()).then(|| case.mean_diameter()));
+    let per_output = flow.steps_per_period / flow.outputs_per_period;
+    let bar = progress.bar(
+        &format!("column, {} cells", column.grid().len()),
+        flow.period * flow.periods as f64,
+    );
+    let mut rows = Vec::new();
+    for period in 1..=flow.periods {
+        let stats = column
+            .run_period_observed(flow.steps_per_period, |c, step| {
+                if step.is_multiple_of(per_output) {
+                    write_profile(csv, c, flow.period);
+                }
+            })
+            .expect("a [flow] column is driven by an oscillatory forcing");
+        bar.update(
+            column.time(),
+            &format!("period {period} of {}: f_w {:.4}", flow.periods, stats.friction_factor),
+        );
+        rows.push(PeriodRow {
+            period,
+            peak_shear: rho * stats.peak_shear,
+            friction_factor: stats.friction_factor,
+            phase_lead_degrees: stats.phase_lead.to_degrees(),
+            shields: dm.map(|d| stats.shields(case.grains.density / rho, case.domain.gravity, d)),
+        });
+    }
+    bar.finish("column done");
+    rows
 }
 
 fn write_profile(csv: &mut Csv, column: &Column, period: f64) {

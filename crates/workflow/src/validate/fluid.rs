@@ -331,24 +331,8 @@ struct Job<'a> {
 fn oscillatory(job: &Job, mode: Mode, case_dir: &Path) -> Result<Report> {
     let (case, flow) = (job.case, job.flow);
     let x = &case.crosscheck;
-    let column = if mode == Mode::Laminar {
-        laminar_column(case, flow)
-    } else {
-        crate::run::flow::build_column(case, flow)
-    };
-    let laminar = matches!(column.closure(), Closure::Laminar);
-    let sinks = if mode == Mode::TwoWay {
-        held_bed_sinks(case, column.grid())
-    } else {
-        Vec::new()
-    };
-    let setup = Setup {
-        column,
-        periods: flow.periods,
-        steps_per_period: flow.steps_per_period,
-        phases: x.phases,
-        sinks,
-    };
+    let setup = oscillatory_setup(case, flow, mode);
+    let laminar = matches!(setup.column.closure(), Closure::Laminar);
     let cells = setup.column.grid().len();
     job.progress.note(&format!(
         "OpenFOAM pimpleFoam and the built-in column: {cells} cells, {} periods of {} steps",
@@ -396,6 +380,29 @@ fn oscillatory(job: &Job, mode: Mode, case_dir: &Path) -> Result<Report> {
         charts,
         sweep: Vec::new(),
     })
+}
+
+/// The column both models run in the oscillatory cross-check of `mode`: the case's (laminar
+/// for `Mode::Laminar`), over the held bed's sinks for `Mode::TwoWay`, for the flow's periods
+/// and steps, compared at the case's phases.
+fn oscillatory_setup(case: &Case, flow: &FlowSpec, mode: Mode) -> Setup {
+    let column = if mode == Mode::Laminar {
+        laminar_column(case, flow)
+    } else {
+        crate::run::flow::build_column(case, flow)
+    };
+    let sinks = if mode == Mode::TwoWay {
+        held_bed_sinks(case, column.grid())
+    } else {
+        Vec::new()
+    };
+    Setup {
+        column,
+        periods: flow.periods,
+        steps_per_period: flow.steps_per_period,
+        phases: case.crosscheck.phases,
+        sinks,
+    }
 }
 
 /// The comparison's figures held against the cross-check's tolerances (k's only where the
