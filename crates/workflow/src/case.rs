@@ -4,6 +4,7 @@
 //! value and the range.
 
 mod engine;
+pub mod keys;
 mod ranges;
 
 use serde::{Deserialize, Serialize};
@@ -150,15 +151,15 @@ pub struct PostSpec {
 impl Default for PostSpec {
     fn default() -> Self {
         PostSpec {
-            wall_layer: 1.0,
-            central_half_width: 0.0075,
-            bin: 0.5,
-            top_layers: 1.0,
-            phase_window: 1.0,
-            onset_speed: 0.1,
-            hiding_factor: 1.5,
-            calibration_factor: 2.0,
-            shields_tolerance: 0.1,
+            wall_layer: keys::number("post.wall_layer"),
+            central_half_width: keys::number("post.central_half_width"),
+            bin: keys::number("post.bin"),
+            top_layers: keys::number("post.top_layers"),
+            phase_window: keys::number("post.phase_window"),
+            onset_speed: keys::number("post.onset_speed"),
+            hiding_factor: keys::number("post.hiding_factor"),
+            calibration_factor: keys::number("post.calibration_factor"),
+            shields_tolerance: keys::number("post.shields_tolerance"),
         }
     }
 }
@@ -328,30 +329,30 @@ pub enum BedMixingName {
 impl Default for CouplingSpec {
     fn default() -> Self {
         CouplingSpec {
-            mode: CouplingMode::OneWay,
-            fluid: FluidName::Builtin,
-            transport: TransportName::Socket,
-            timeout: 120.0,
+            mode: keys::choice("coupling.mode"),
+            fluid: keys::choice("coupling.fluid"),
+            transport: keys::choice("coupling.transport"),
+            timeout: keys::number("coupling.timeout"),
             exchange_interval: None,
-            fluid_steps: 1,
-            periods: 2.0,
+            fluid_steps: keys::whole("coupling.fluid_steps"),
+            periods: keys::number("coupling.periods"),
             output_interval: None,
             series_interval: None,
             checkpoint_interval: None,
-            fluctuation: true,
-            seed: 1,
-            eddy_lifetime: 0.3,
-            surface_patch: 1.0,
-            bottom_offset: 0.25,
-            anchor: AnchorName::Wall,
-            fluid_fraction_floor: 0.2,
-            bed_cell: 1.0,
-            bed_mixing: BedMixingName::Damped,
-            drag_turbulence: DragTurbulenceName::Damped,
-            stratification: StratificationName::Damped,
-            packed_fluid_fraction: 0.4,
-            return_flow: true,
-            kernel: KernelName::Centre,
+            fluctuation: keys::flag("coupling.fluctuation"),
+            seed: keys::whole("coupling.seed"),
+            eddy_lifetime: keys::number("coupling.eddy_lifetime"),
+            surface_patch: keys::number("coupling.surface_patch"),
+            bottom_offset: keys::number("coupling.bottom_offset"),
+            anchor: keys::choice("coupling.anchor"),
+            fluid_fraction_floor: keys::number("coupling.fluid_fraction_floor"),
+            bed_cell: keys::number("coupling.bed_cell"),
+            bed_mixing: keys::choice("coupling.bed_mixing"),
+            drag_turbulence: keys::choice("coupling.drag_turbulence"),
+            stratification: keys::choice("coupling.stratification"),
+            packed_fluid_fraction: keys::number("coupling.packed_fluid_fraction"),
+            return_flow: keys::flag("coupling.return_flow"),
+            kernel: keys::choice("coupling.kernel"),
         }
     }
 }
@@ -387,14 +388,14 @@ pub struct CrosscheckSpec {
 impl Default for CrosscheckSpec {
     fn default() -> Self {
         CrosscheckSpec {
-            velocity_tolerance: 0.02,
-            friction_factor_tolerance: 0.05,
-            phase_lead_tolerance: 2.0,
-            k_tolerance: 0.05,
-            phases: 8,
-            timeout: 900.0,
+            velocity_tolerance: keys::number("crosscheck.velocity_tolerance"),
+            friction_factor_tolerance: keys::number("crosscheck.friction_factor_tolerance"),
+            phase_lead_tolerance: keys::number("crosscheck.phase_lead_tolerance"),
+            k_tolerance: keys::number("crosscheck.k_tolerance"),
+            phases: keys::whole("crosscheck.phases"),
+            timeout: keys::number("crosscheck.timeout"),
             bulk_velocity: None,
-            steady_iterations: 3000,
+            steady_iterations: keys::whole("crosscheck.steady_iterations"),
             measurements: None,
         }
     }
@@ -402,38 +403,25 @@ impl Default for CrosscheckSpec {
 
 /// `[domain]`: the flume section of the paper (periodic x, side walls, bed wall).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct DomainSpec {
     /// Streamwise periodic length L, m (default 0.5: a choice, docs/physics.md, a 5 cm deep bed of
     /// the paper's grains).
-    #[serde(default = "default_length")]
     pub length: f64,
     /// Width W between the side walls, m (the paper: 0.10).
-    #[serde(default = "default_width")]
     pub width: f64,
     /// Gravitational acceleration, m/s², acting along −y (default 9.81).
-    #[serde(default = "default_gravity")]
     pub gravity: f64,
 }
 
 impl Default for DomainSpec {
     fn default() -> Self {
         DomainSpec {
-            length: default_length(),
-            width: default_width(),
-            gravity: default_gravity(),
+            length: keys::number("domain.length"),
+            width: keys::number("domain.width"),
+            gravity: keys::number("domain.gravity"),
         }
     }
-}
-
-fn default_length() -> f64 {
-    0.5
-}
-fn default_width() -> f64 {
-    0.10
-}
-fn default_gravity() -> f64 {
-    9.81
 }
 
 /// `[[classes]]`: one grain size class.
@@ -474,9 +462,9 @@ pub struct GrainSpec {
 impl Default for GrainSpec {
     fn default() -> Self {
         GrainSpec {
-            density: 1318.0,
-            youngs_modulus: 5.0e5,
-            poisson_ratio: 0.3,
+            density: keys::number("grains.density"),
+            youngs_modulus: keys::number("grains.youngs_modulus"),
+            poisson_ratio: keys::number("grains.poisson_ratio"),
             mean_diameter: None,
             reference_diameter: None,
         }
@@ -496,8 +484,8 @@ pub struct WallSpec {
 impl Default for WallSpec {
     fn default() -> Self {
         WallSpec {
-            youngs_modulus: 5.0e5,
-            poisson_ratio: 0.3,
+            youngs_modulus: keys::number("walls.youngs_modulus"),
+            poisson_ratio: keys::number("walls.poisson_ratio"),
         }
     }
 }
@@ -543,13 +531,13 @@ pub struct FluidSpec {
 impl Default for FluidSpec {
     fn default() -> Self {
         FluidSpec {
-            density: 1000.0,
-            kinematic_viscosity: 1.0e-6,
-            added_mass_coefficient: 0.5,
-            drag: DragName::Constant,
-            drag_coefficient: 0.4,
-            hindrance_exponent: 2.39,
-            inertia_force: false,
+            density: keys::number("fluid.density"),
+            kinematic_viscosity: keys::number("fluid.kinematic_viscosity"),
+            added_mass_coefficient: keys::number("fluid.added_mass_coefficient"),
+            drag: keys::choice("fluid.drag"),
+            drag_coefficient: keys::number("fluid.drag_coefficient"),
+            hindrance_exponent: keys::number("fluid.hindrance_exponent"),
+            inertia_force: keys::flag("fluid.inertia_force"),
         }
     }
 }
@@ -611,17 +599,17 @@ pub struct ContactSpec {
 impl Default for ContactSpec {
     fn default() -> Self {
         ContactSpec {
-            law: LawName::Voigt,
-            friction: 0.4,
-            stiffness: StiffnessName::Paper,
-            damping_ratio: 1.0,
+            law: keys::choice("contact.law"),
+            friction: keys::number("contact.friction"),
+            stiffness: keys::choice("contact.stiffness"),
+            damping_ratio: keys::number("contact.damping_ratio"),
             reference_load: None,
-            clamp_tension: false,
+            clamp_tension: keys::flag("contact.clamp_tension"),
             kn: None,
             kt: None,
             gamma_n: None,
             gamma_t: None,
-            restitution: 0.5,
+            restitution: keys::number("contact.restitution"),
         }
     }
 }
@@ -641,18 +629,26 @@ impl Default for TimeSpec {
     fn default() -> Self {
         TimeSpec {
             dt: None,
-            velocity_prediction: 0.5,
+            velocity_prediction: keys::number("time.velocity_prediction"),
         }
     }
 }
 
 /// `[numerics]`: the arithmetic of the engine.
-#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct NumericsSpec {
     /// The precision of the contact law in the pair kernel: "double" (default) or "mixed"
     /// (the pair's geometry and law in single precision, everything else double).
     pub precision: PrecisionName,
+}
+
+impl Default for NumericsSpec {
+    fn default() -> Self {
+        NumericsSpec {
+            precision: keys::choice("numerics.precision"),
+        }
+    }
 }
 
 impl NumericsSpec {
@@ -663,11 +659,10 @@ impl NumericsSpec {
 }
 
 /// The precisions of the pair kernel by their case-file names.
-#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum PrecisionName {
     /// Everything in `f64`.
-    #[default]
     Double,
     /// The pair's geometry and contact law in `f32`, positions, velocities and sums in `f64`.
     Mixed,
@@ -690,8 +685,8 @@ pub struct StabilitySpec {
 impl Default for StabilitySpec {
     fn default() -> Self {
         StabilitySpec {
-            safety_factor: 0.3,
-            max_overlap_fraction: 0.25,
+            safety_factor: keys::number("stability.safety_factor"),
+            max_overlap_fraction: keys::number("stability.max_overlap_fraction"),
         }
     }
 }
@@ -729,13 +724,13 @@ pub struct BedSpec {
 impl Default for BedSpec {
     fn default() -> Self {
         BedSpec {
-            seed: 1,
-            gap: 0.05,
-            jitter: 1.0,
-            settle_rms_speed: 1e-3,
-            settle_max_time: 20.0,
-            settle_check_interval: 0.02,
-            settle_damping: 0.0,
+            seed: keys::whole("bed.seed"),
+            gap: keys::number("bed.gap"),
+            jitter: keys::number("bed.jitter"),
+            settle_rms_speed: keys::number("bed.settle_rms_speed"),
+            settle_max_time: keys::number("bed.settle_max_time"),
+            settle_check_interval: keys::number("bed.settle_check_interval"),
+            settle_damping: keys::number("bed.settle_damping"),
         }
     }
 }
@@ -775,9 +770,9 @@ pub struct SleepSpec {
 impl Default for SleepSpec {
     fn default() -> Self {
         SleepSpec {
-            speed: 1e-3,
-            window: 0.1,
-            depth: 1.0,
+            speed: keys::number("sleep.speed"),
+            window: keys::number("sleep.window"),
+            depth: keys::number("sleep.depth"),
         }
     }
 }
@@ -852,21 +847,21 @@ pub struct FlowSpec {
 impl Default for FlowSpec {
     fn default() -> Self {
         FlowSpec {
-            u_max: 0.85,
-            current: 0.0,
-            spin_up: 0.0,
-            period: 5.0,
-            periods: 5,
-            steps_per_period: 2000,
-            closure: ClosureName::KEpsilon,
-            wall: WallName::Rough,
+            u_max: keys::number("flow.u_max"),
+            current: keys::number("flow.current"),
+            spin_up: keys::number("flow.spin_up"),
+            period: keys::number("flow.period"),
+            periods: keys::whole("flow.periods"),
+            steps_per_period: keys::whole("flow.steps_per_period"),
+            closure: keys::choice("flow.closure"),
+            wall: keys::choice("flow.wall"),
             roughness: None,
             roughness_constant: column::Wall::NIKURADSE,
-            height: 0.10,
+            height: keys::number("flow.height"),
             first_cell: None,
-            grading: 1.05,
+            grading: keys::number("flow.grading"),
             cells: None,
-            outputs_per_period: 8,
+            outputs_per_period: keys::whole("flow.outputs_per_period"),
         }
     }
 }
@@ -884,8 +879,8 @@ pub struct BenchSpec {
 impl Default for BenchSpec {
     fn default() -> Self {
         BenchSpec {
-            settled_steps: 20_000,
-            shaken_steps: 20_000,
+            settled_steps: keys::whole("bench.settled_steps"),
+            shaken_steps: keys::whole("bench.shaken_steps"),
         }
     }
 }
@@ -955,8 +950,8 @@ impl Case {
         self.name.as_deref().unwrap_or("case")
     }
 
-    /// Checks every value against its range ([`ranges::RANGES`]) and the keys against each
-    /// other.
+    /// Checks every value against its range (declared in [`keys::ROWS`]) and the keys against
+    /// each other.
     pub fn validate(&self) -> Result<(), CaseError> {
         let (flow, coupled) = match (&self.flow, self.classes.is_empty()) {
             (None, true) => {
@@ -966,16 +961,7 @@ impl Case {
             }
             (flow, no_bed) => (flow.is_some(), flow.is_some() && !no_bed),
         };
-        for r in ranges::RANGES {
-            let applies = match r.scope {
-                ranges::Scope::Always => true,
-                ranges::Scope::Flow => flow,
-                ranges::Scope::Coupled => coupled,
-            };
-            if applies {
-                r.check(self)?;
-            }
-        }
+        ranges::check_all(self, flow, coupled)?;
         self.check_classes()?;
         self.check_contact()?;
         if let Some(f) = &self.flow {
