@@ -1,7 +1,8 @@
 //! Case files: the TOML a user copies and edits. Every model constant and every choice that
 //! docs/physics.md marks is a named key with a documented default; unknown keys are errors, and
 //! every value is checked against its allowed range with a message that names the key, the
-//! value and the range.
+//! value and the range. A key's default, unit, range and README sentence are declared once,
+//! in [`keys::ROWS`]; the structs here read their defaults from it.
 
 mod engine;
 pub mod keys;
