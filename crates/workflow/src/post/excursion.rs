@@ -12,6 +12,17 @@
 //! and 99th percentile and its largest, and the story of the grain that travels furthest:
 //! how high it rose above the surface, whether it left the column, and the grains it touched
 //! in the last snapshot before it left the bed.
+//!
+//! [`excursion_check`] runs the check over every member and writes excursion.csv;
+//! [`excursions_within_the_domain`] is the report's row on it.
+
+use super::load::Run;
+use super::observe::{judged, Evidence, Group, Observation, Rule, Runs, Test};
+use super::stats::pm;
+use crate::table::Csv;
+use anyhow::Result;
+use std::fmt::Write as _;
+use std::path::Path;
 
 /// One snapshot as the check reads it: time (s) and each grain's centre (m) and class.
 #[derive(Clone, Copy, Debug)]
@@ -187,6 +198,228 @@ pub fn touching(frame: &Frame, diameters: &[f64], i: usize, length: f64, gap: f6
         .collect();
     near.sort_by(|a, b| a.0.total_cmp(&b.0));
     near.into_iter().map(|(_, j)| j).collect()
+}
+
+/// A run's excursion check ([`travels`], [`by_class`]): per class, its surface grains'
+/// half-period travels; and the furthest travel's story.
+pub(super) struct Excursions {
+    /// Per class, its surface grains' travels.
+    pub(super) classes: Vec<ClassTravel>,
+    /// The furthest travel, where a grain travelled.
+    pub(super) furthest: Option<Furthest>,
+}
+
+/// The grain that travels furthest in a half period: its class, half period, travel (m),
+/// highest centre above the surface at the half's start (in d), whether its centre left the
+/// column (above its top), and the classes of the grains it touched in the last snapshot
+/// before it left the bed (none where it never left it).
+pub(super) struct Furthest {
+    class: usize,
+    half: usize,
+    distance: f64,
+    rise: f64,
+    left_column: Option<bool>,
+    touched: Option<Vec<usize>>,
+}
+
+/// The excursion check of one run ([`travels`] over its snapshots, the surface
+/// squares of `coupling.surface_patch` d_m and a depth of one d_m).
+fn excursions(r: &Run) -> Excursions {
+    let fields: Vec<&[Vec<f64>; 3]> = r
+        .snapshots
+        .iter()
+        .map(|s| s.field("position").expect("positions"))
+        .collect();
+    let frames: Vec<Frame> = r
+        .snapshots
+        .iter()
+        .zip(&fields)
+        .map(|(s, x)| Frame {
+            time: s.header.time,
+            x: &x[0],
+            y: &x[1],
+            z: &x[2],
+        })
+        .collect();
+    let plan = Plan {
+        length: r.case.domain.length,
+        width: r.width(),
+        patch: r.case.coupling.surface_patch * r.dm,
+        depth: r.dm,
+    };
+    let class = &r.snapshots[0].class;
+    let diameters: Vec<f64> = class.iter().map(|&c| r.diameters[c as usize]).collect();
+    let travels = travels(&frames, &plan, r.period, &diameters);
+    let classes = by_class(&travels, class, r.names.len());
+    let furthest = travels
+        .iter()
+        .max_by(|a, b| a.distance.total_cmp(&b.distance))
+        .map(|t| {
+            let start = r
+                .snapshots
+                .iter()
+                .position(|s| s.header.time >= t.half as f64 * 0.5 * r.period - 1e-9)
+                .unwrap_or(0);
+            let touched = t.launched_after.map(|k| {
+                touching(&frames[k], &diameters, t.grain, plan.length, 0.05 * r.diameters[0])
+                    .into_iter()
+                    .map(|j| class[j] as usize)
+                    .collect()
+            });
+            Furthest {
+                class: class[t.grain] as usize,
+                half: t.half,
+                distance: t.distance,
+                rise: (t.highest - r.surface_of(&r.snapshots[start])) / r.d,
+                left_column: r.column_top.map(|top| t.highest > top),
+                touched,
+            }
+        });
+    Excursions { classes, furthest }
+}
+
+/// The excursion check of every run ([`excursions`]) and its table, excursion.csv.
+pub(super) fn excursion_check(runs: &[Run], out: &Path, files: &mut Vec<String>) -> Result<Vec<Excursions>> {
+    let all: Vec<Excursions> = runs.iter().map(excursions).collect();
+    excursion_table(runs, &all).write(&out.join("excursion.csv"))?;
+    files.push("excursion.csv".into());
+    Ok(all)
+}
+
+/// The excursion table: per member and class, the count and the median, 90th and 99th
+/// percentile and largest of the surface grains' half-period travels, m and in L.
+fn excursion_table(runs: &[Run], all: &[Excursions]) -> Csv {
+    let mut csv = Csv::new([
+        "member",
+        "class",
+        "travels",
+        "median_m",
+        "p90_m",
+        "p99_m",
+        "largest_m",
+        "median_L",
+        "p90_L",
+        "p99_L",
+        "largest_L",
+    ]);
+    for (r, e) in runs.iter().zip(all) {
+        let l = r.case.domain.length;
+        for (c, t) in e.classes.iter().enumerate() {
+            let mut row = vec![r.label.clone(), r.names[c].clone(), t.count.to_string()];
+            row.extend([t.median, t.p90, t.p99, t.largest].map(|v| format!("{v:.6e}")));
+            row.extend([t.median, t.p90, t.p99, t.largest].map(|v| format!("{:.4}", v / l)));
+            csv.row(row);
+        }
+    }
+    csv
+}
+
+/// §3.4: the largest half-period excursion of a top-layer grain is shorter than the domain
+/// length L (a sanity bound on the domain: every run must hold it; a wave's only, a steady
+/// current carries grains on for ever), with each class's
+/// percentiles and the story of the furthest grain; unreliable where the snapshots are too
+/// far apart to follow a grain.
+pub(super) fn excursions_within_the_domain(runs: &Runs, e: &Evidence) -> Option<Observation> {
+    let first = &runs.0[0];
+    if first.u_max <= 0.0 {
+        return None;
+    }
+    let length = first.case.domain.length;
+    let largest: Vec<f64> = e
+        .excursions
+        .iter()
+        .map(|x| x.classes.iter().map(|c| c.largest).fold(f64::NAN, f64::max) / length)
+        .collect();
+    if largest.iter().all(|v| !v.is_finite()) {
+        return None;
+    }
+    let spacing = first
+        .snapshots
+        .windows(2)
+        .map(|p| p[1].header.time - p[0].header.time)
+        .fold(0.0, f64::max);
+    let mut shown = travel_percentiles(runs, e, length);
+    let worst = (0..runs.0.len()).max_by(|&a, &b| largest[a].total_cmp(&largest[b]));
+    if let Some((m, f)) = worst.and_then(|m| e.excursions[m].furthest.as_ref().map(|f| (m, f))) {
+        shown.push_str(&furthest_story(&runs.0[m], f, length));
+    }
+    if first.u_max * spacing > 0.5 * length {
+        let _ = write!(
+            shown,
+            "; unreliable: snapshots {spacing:.3} s apart let a grain at U_max move more than L/2 between them \
+             (coupling.output_interval ≤ {:.3} s resolves it)",
+            0.5 * length / first.u_max
+        );
+    }
+    Some(judged(
+        Group::Sanity,
+        "The largest excursion of a top-layer grain in a half period is shorter than the domain length L (§3.4)",
+        shown,
+        &[Test {
+            values: largest.iter().map(|v| 1.0 - v).collect(),
+            rule: Rule::Every,
+        }],
+        "excursion.csv",
+    ))
+}
+
+/// The excursion row's percentiles: per class, the surface grains' median, 90th and 99th
+/// percentile and largest travel in a half period, in L (`length`, m), over the members.
+fn travel_percentiles(runs: &Runs, e: &Evidence, length: f64) -> String {
+    let in_l = |f: &dyn Fn(&ClassTravel) -> f64, c: usize| runs.every(&|m| f(&e.excursions[m].classes[c]) / length);
+    format!(
+        "surface grains' travel in a half period, in L = {length} m: {}",
+        runs.0[0]
+            .names
+            .iter()
+            .enumerate()
+            .map(|(c, n)| format!(
+                "{n} median {}, p90 {}, p99 {}, largest {}",
+                pm(&in_l(&|t| t.median, c), ""),
+                pm(&in_l(&|t| t.p90, c), ""),
+                pm(&in_l(&|t| t.p99, c), ""),
+                pm(&in_l(&|t| t.largest, c), "")
+            ))
+            .collect::<Vec<_>>()
+            .join("; ")
+    )
+}
+
+/// The story of run `r`'s furthest travel `f` (in L, `length` m): its grain, half period and
+/// rise, whether it left the column, and the grains it was thrown from among.
+fn furthest_story(r: &Run, f: &Furthest, length: f64) -> String {
+    format!(
+        ". The furthest, {:.2} L, a {} grain of {} in half period {} (t/T {:.1}–{:.1}): its centre rose {:.1} d \
+         above the surface{}{}",
+        f.distance / length,
+        r.names[f.class],
+        r.label,
+        f.half + 1,
+        0.5 * f.half as f64,
+        0.5 * (f.half + 1) as f64,
+        f.rise,
+        match f.left_column {
+            Some(true) => ", above the column's top",
+            Some(false) => ", inside the column",
+            None => "",
+        },
+        match &f.touched {
+            None => ", and it never left the bed".to_string(),
+            Some(t) if t.is_empty() => ", touching no grain in the last snapshot before it left the bed".into(),
+            Some(t) => format!(
+                ", thrown from among {} in the last snapshot before it left the bed",
+                r.names
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(c, n)| {
+                        let k = t.iter().filter(|&&j| j == c).count();
+                        (k > 0).then(|| format!("{k} {n}"))
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        }
+    )
 }
 
 #[cfg(test)]

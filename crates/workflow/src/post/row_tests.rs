@@ -4,7 +4,27 @@
 //! row is judged by its two-standard-error rule; the numbers are exact or far from the rows'
 //! thresholds (at least a factor 2), so no tolerance is at stake.
 
-use super::*;
+use super::calibration::{self, shields_against_tanaka_thu, uniform_transport_against_formulas};
+use super::density::{
+    layers_from_the_top, projection_overestimates_as_voids_open, surface_density_shifts_in_the_half_cycle, Layering,
+    SurfaceDensity,
+};
+use super::excursion::{self, excursions_within_the_domain, Excursions};
+use super::flow::tanaka_thu;
+use super::load::{positions, Run};
+use super::observe::{Evidence, Observation, Runs};
+use super::onset::{hiding_follows_egiazaroff, Onset};
+use super::rise::{grading_levels_off, large_centroid_fluctuates_most, small_fall_and_large_rise};
+use super::sanity::{fluid_share_of_the_cost, overlaps_within_the_guard};
+use super::transport::{transport_shifts_to_the_large, transport_slants_upward, Transport};
+use super::velocity::{
+    convex_profiles_when_developed, inflection_when_developing, sheet_reaches_five_diameters_down,
+    small_grains_fastest, small_profile_stays_low, wall_slows_the_large_grains,
+};
+use crate::case::Case;
+use crate::coupled::surface_elevation;
+use crate::snapshots::{self, Snapshot};
+use std::f64::consts::PI;
 
 /// Grains on a lattice of 6 × 4 columns 0.01 m apart, 16 levels each; level k's centre at
 /// 3 mm + k × 0.5 d at t = 0 and k × 1 d later (the sheet dilated), so the top level lies
@@ -16,57 +36,8 @@ fn sheet_run(layered: bool, seed: u64, deeper: f64) -> Run {
     let quick = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../cases/quick.toml")).unwrap();
     let case = Case::parse(&quick).unwrap();
     let (d, period) = (5.15e-3, 5.0);
-    let mut classes: Vec<u16> = (0..16)
-        .map(|k| {
-            if k < 8 {
-                0
-            } else if k < 12 {
-                1
-            } else {
-                2
-            }
-        })
-        .collect();
-    let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-    let mut grain_class = Vec::new();
-    for _ in 0..24 {
-        if !layered {
-            for i in (1..classes.len()).rev() {
-                state = state
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                classes.swap(i, (state >> 33) as usize % (i + 1));
-            }
-        }
-        grain_class.extend(classes.iter().copied());
-    }
-    let n = grain_class.len();
-    let snapshot = |time: f64, spacing: f64| {
-        let (mut x, mut y, mut z, mut u) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        let sign = if (time / period).fract() < 0.5 { 1.0 } else { -1.0 };
-        for column in 0..24 {
-            for level in 0..16 {
-                x.push(0.005 + 0.01 * (column / 4) as f64);
-                z.push(0.005 + 0.01 * (column % 4) as f64);
-                let height = 0.003 + level as f64 * spacing;
-                y.push(height);
-                let above = (height - (0.003 + 15.0 * 0.5 * d)) / d;
-                u.push(sign * 0.05 * ((above + deeper) / 2.0).exp());
-            }
-        }
-        Snapshot {
-            header: snapshots::Header {
-                time,
-                step: 0,
-                particles: n,
-                classes: vec!["small".into(), "middle".into(), "large".into()],
-                diameters: vec![5.15e-3, 9.88e-3, 15.60e-3],
-                fields: vec!["position".into(), "velocity".into()],
-            },
-            class: grain_class.clone(),
-            fields: vec![[x, y, z], [u, vec![0.0; n], vec![0.0; n]]],
-        }
-    };
+    let grain_class = sheet_classes(layered, seed);
+    let snapshot = |time: f64, spacing: f64| sheet_snapshot(&grain_class, time, spacing, deeper, period);
     let mut snapshots = vec![snapshot(0.0, 0.5 * d)];
     for stage in 0..2 {
         for phase in [45.0, 90.0, 135.0, 225.0, 270.0, 315.0] {
@@ -93,6 +64,69 @@ fn sheet_run(layered: bool, seed: u64, deeper: f64) -> Run {
         column_top: None,
         cost: None,
         case,
+    }
+}
+
+/// The classes of [`sheet_run`]'s grains, column by column (24 columns of 16 levels, lowest
+/// first): levels 0–7 small, 8–11 middle, 12–15 large where `layered`, else each column the
+/// same counts shuffled by a generator seeded with `seed`.
+fn sheet_classes(layered: bool, seed: u64) -> Vec<u16> {
+    let mut classes: Vec<u16> = (0..16)
+        .map(|k| {
+            if k < 8 {
+                0
+            } else if k < 12 {
+                1
+            } else {
+                2
+            }
+        })
+        .collect();
+    let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut grain_class = Vec::new();
+    for _ in 0..24 {
+        if !layered {
+            for i in (1..classes.len()).rev() {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                classes.swap(i, (state >> 33) as usize % (i + 1));
+            }
+        }
+        grain_class.extend(classes.iter().copied());
+    }
+    grain_class
+}
+
+/// [`sheet_run`]'s snapshot at `time` (s) of the grains of classes `grain_class`, its levels
+/// `spacing` m apart, moving at u = 0.05 exp((y/d + `deeper`)/2) m/s, reversed in the second
+/// half of each period of `period` s.
+fn sheet_snapshot(grain_class: &[u16], time: f64, spacing: f64, deeper: f64, period: f64) -> Snapshot {
+    let d = 5.15e-3;
+    let n = grain_class.len();
+    let (mut x, mut y, mut z, mut u) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let sign = if (time / period).fract() < 0.5 { 1.0 } else { -1.0 };
+    for column in 0..24 {
+        for level in 0..16 {
+            x.push(0.005 + 0.01 * (column / 4) as f64);
+            z.push(0.005 + 0.01 * (column % 4) as f64);
+            let height = 0.003 + level as f64 * spacing;
+            y.push(height);
+            let above = (height - (0.003 + 15.0 * 0.5 * d)) / d;
+            u.push(sign * 0.05 * ((above + deeper) / 2.0).exp());
+        }
+    }
+    Snapshot {
+        header: snapshots::Header {
+            time,
+            step: 0,
+            particles: n,
+            classes: vec!["small".into(), "middle".into(), "large".into()],
+            diameters: vec![5.15e-3, 9.88e-3, 15.60e-3],
+            fields: vec!["position".into(), "velocity".into()],
+        },
+        class: grain_class.to_vec(),
+        fields: vec![[x, y, z], [u, vec![0.0; n], vec![0.0; n]]],
     }
 }
 
