@@ -189,9 +189,6 @@ mod tests {
         assert!((peak / 10.0 - 1.0).abs() < 1e-3, "{peak}");
     }
 
-    /// The fluid fraction of layers 2 mm thick from 1 mm below the floor: a solid
-    /// concentration 0.3 of the first layer, half of which lies above the floor, leaves 0.4
-    /// of fluid there; 0.6 of a whole layer leaves 0.4; a layer without grains is all fluid.
     /// The crest speed interpolates between cells and keeps only the outputs at the crests:
     /// at t = T/4 and 3T/4 the profile u = ±(10 y) read at y = 0.015 m gives 0.15 m/s, the
     /// output at t = T/8 (|sin| = 0.71) is left out, and so is each output outside the window.

@@ -191,6 +191,9 @@ mod tests {
         assert_eq!(chart_top(points.into_iter(), 5.0), 5.5);
     }
 
+    /// The fluid fraction of layers 2 mm thick from 1 mm below the floor: a solid
+    /// concentration 0.3 of the first layer, half of which lies above the floor, leaves 0.4
+    /// of fluid there; 0.6 of a whole layer leaves 0.4; a layer without grains is all fluid.
     #[test]
     fn the_fluid_fraction_counts_only_the_layer_above_the_floor() {
         let a = fluid_fractions(&[0.3, 0.6, 0.0], -1e-3, 2e-3);
