@@ -1,7 +1,7 @@
 //! The house rules of the workspace's source, read from the files themselves:
 //!
 //! - No import cycle: at every level of each crate's module tree, the sibling modules (each
-//!   with all it holds) use one another in one direction only. A module and its own
+//!   with all it holds) use one another in one direction only, directly or through others. A module and its own
 //!   submodules are one unit (a folder's `mod.rs` and its files); two siblings that use each
 //!   other (`ensemble.rs` and `slurm.rs` once did) are a cycle. Crates themselves cannot form
 //!   one: Cargo refuses it.
@@ -122,14 +122,22 @@ fn without_tests(text: &str) -> String {
                 }
                 continue;
             }
-            kept.push_str(next);
+            kept.push_str(code_of(next));
             kept.push('\n');
             continue;
         }
-        kept.push_str(line);
+        kept.push_str(code_of(line));
         kept.push('\n');
     }
     kept
+}
+
+/// A line without its comment (a doc link names a path, it does not use it).
+fn code_of(line: &str) -> &str {
+    match line.find("//") {
+        Some(at) if !line[..at].contains('"') => &line[..at],
+        _ => line,
+    }
 }
 
 /// The paths a file's code names: each `use` item expanded (`a::{b, c::d}` gives `a::b` and
@@ -266,7 +274,10 @@ fn sibling_cycles(tree: &BTreeMap<Module, PathBuf>) -> Vec<String> {
     for (parent, level) in &edges {
         for (a, b) in level {
             if reaches(level, b, a) {
-                cycles.push(format!("in {}: {a} and {b} use each other", tree[parent].display()));
+                cycles.push(format!(
+                    "in {}: {a} uses {b}, which leads back to {a}",
+                    tree[parent].display()
+                ));
             }
         }
     }
@@ -321,7 +332,7 @@ fn a_constructed_cycle_is_found() {
     let cycles = sibling_cycles(&trees[0]);
     assert_eq!(cycles.len(), 2, "{cycles:?}");
     assert!(
-        cycles.iter().all(|c| c.contains("a and b") || c.contains("b and a")),
+        cycles.iter().all(|c| c.contains("a uses b") || c.contains("b uses a")),
         "{cycles:?}"
     );
 }

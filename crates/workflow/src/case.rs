@@ -962,7 +962,7 @@ impl Case {
             }
             (flow, no_bed) => (flow.is_some(), flow.is_some() && !no_bed),
         };
-        ranges::check_all(self, flow, coupled)?;
+        keys::check_all(self, flow, coupled)?;
         self.check_classes()?;
         self.check_contact()?;
         if let Some(f) = &self.flow {

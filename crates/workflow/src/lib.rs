@@ -10,6 +10,7 @@ pub mod ensemble;
 pub mod executor;
 pub mod export;
 pub mod files;
+pub mod pareto;
 pub mod post;
 pub mod progress;
 pub mod run;

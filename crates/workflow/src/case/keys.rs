@@ -17,11 +17,32 @@
 use super::ranges::{
     above_to, flow_height, positive_to, within, Bounds, Range,
     Scope::{self, Always, Coupled, Flow},
-    FINITE, FRACTION, NOT_NEGATIVE, POSITIVE,
+    Upper, FINITE, FRACTION, NOT_NEGATIVE, POSITIVE,
 };
-use super::Case;
+use super::{Case, CaseError};
 use std::fmt::Write;
 use KeyDefault::{Choice, Computed, Flag, Number, Required, Unset};
+
+/// Checks every key whose range applies to the case (`flow`: it has a `[flow]`; `coupled`:
+/// and a bed), in the table's order; a range bounded by another key's value comes after every
+/// fixed one, so that the bounding key has been checked before it bounds another.
+pub fn check_all(case: &Case, flow: bool, coupled: bool) -> Result<(), CaseError> {
+    let applies = |r: &Range| match r.scope {
+        Scope::Always => true,
+        Scope::Flow => flow,
+        Scope::Coupled => coupled,
+    };
+    for relative in [false, true] {
+        for key in keys() {
+            if let Some(r) = key.range.as_ref().filter(|r| applies(r)) {
+                if matches!(r.hi, Upper::Of(..)) == relative {
+                    r.check(key.name, case)?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
 
 #[cfg(test)]
 mod tests;

@@ -1,8 +1,8 @@
 //! The range checker of the numeric case keys: each key's range is declared with the key in
-//! [`super::keys::ROWS`]; this module says what a range is and walks the table for
+//! [`super::keys::ROWS`]; this module says what a range is and how one is checked, for
 //! [`Case::validate`].
 
-use super::{keys, Case, CaseError};
+use super::{Case, CaseError};
 
 /// Which cases a key's range applies to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -121,27 +121,6 @@ pub const fn positive_to(name: &'static str, of: fn(&Case) -> f64) -> Bounds {
 /// The column height of a case with a `[flow]` (the table reads it only there).
 pub fn flow_height(case: &Case) -> f64 {
     case.flow.as_ref().map_or(f64::INFINITY, |f| f.height)
-}
-
-/// Checks every key whose range applies to the case (`flow`: it has a `[flow]`; `coupled`:
-/// and a bed), in the table's order; a range bounded by another key's value comes after every
-/// fixed one, so that the bounding key has been checked before it bounds another.
-pub fn check_all(case: &Case, flow: bool, coupled: bool) -> Result<(), CaseError> {
-    let applies = |r: &Range| match r.scope {
-        Scope::Always => true,
-        Scope::Flow => flow,
-        Scope::Coupled => coupled,
-    };
-    for relative in [false, true] {
-        for key in keys::keys() {
-            if let Some(r) = key.range.as_ref().filter(|r| applies(r)) {
-                if matches!(r.hi, Upper::Of(..)) == relative {
-                    r.check(key.name, case)?;
-                }
-            }
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -43,11 +43,11 @@
 //! the digit whichever ran them. A run that finished before with the same case text is kept.
 
 use crate::case::{Case, FlowSpec, LawName, PrecisionName, StiffnessName};
-use crate::chart::pareto;
 use crate::charts::{self, Panel, Series, Style};
 use crate::ensemble;
 use crate::executor::{self, slurm, Backend, Batch, Earlier, Task};
 use crate::files::write_atomically;
+use crate::pareto;
 use crate::progress::Progress;
 use crate::run::checkpoint::Checkpoint;
 use crate::run::run_dir::CoupledSummary;

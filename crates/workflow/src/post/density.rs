@@ -3,15 +3,15 @@
 //! stage, their table and charts, the surface layer's density and the bed's layering, and
 //! the report's rows on them (§4.3).
 
+use super::layers::layer_concentration;
 use super::load::{grains_of, Run, STAGES, STAGE_FILES};
-use super::observe::{judged, Evidence, Group, Observation, Runs, Test};
 use super::projection::{slice_concentration, slice_projection};
 use super::stats::{across, band, bin_centre, measured, minus, of_members, per_class, pm, ClassMembers};
+use super::verdict::{judged, Group, Observation, Runs, Test};
 use crate::charts::{self, Panel, Series, Style};
 use crate::run::snapshots::Snapshot;
 use crate::table::Csv;
 use anyhow::Result;
-use coupling::exchange::slice_volume;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -71,34 +71,6 @@ pub(super) fn class_concentration(r: &Run, chosen: &[&Snapshot], c: usize, (base
             .collect::<Vec<_>>()
     });
     layer_concentration(centres, 0.5 * r.diameters[c], r.bin() * r.d, n, l * width, chosen.len())
-}
-
-/// Fig. 12's measure: the volume concentration of grains of radius `radius` (m) with centres
-/// at heights `centres` (m, gathered over `samples` snapshots) in `n` horizontal layers of
-/// thickness `width` (m) from y = 0 over a bed plan of area `plan` (m²): each grain counts
-/// with the volume of the part of it inside each layer, not whole at its centre's layer, so
-/// that a layer thinner than a grain gets its true share. Volume outside the layers is left
-/// out (the caller's layers cover the bed).
-pub(super) fn layer_concentration(
-    centres: impl IntoIterator<Item = f64>,
-    radius: f64,
-    width: f64,
-    n: usize,
-    plan: f64,
-    samples: usize,
-) -> Vec<f64> {
-    let mut volume = vec![0.0; n];
-    for y in centres {
-        let lo = ((y - radius) / width).floor().max(0.0) as usize;
-        let hi = (((y + radius) / width).floor() as usize).min(n.saturating_sub(1));
-        for (b, v) in volume.iter_mut().enumerate().take(hi + 1).skip(lo) {
-            *v += slice_volume(y, radius, b as f64 * width, (b + 1) as f64 * width);
-        }
-    }
-    volume
-        .iter()
-        .map(|v| v / (plan * width * samples.max(1) as f64))
-        .collect()
 }
 
 /// One member's density profiles in one stage, at the layers' centres `heights` (y/d from
@@ -396,10 +368,10 @@ fn draw_projection(
 }
 
 /// Fig. 12: in the fully developed stage the layers are, from the top, large, middle, small.
-pub(super) fn layers_from_the_top(runs: &Runs, e: &Evidence) -> Option<Observation> {
+pub(super) fn layers_from_the_top(runs: &Runs, layers: &[Layering]) -> Option<Observation> {
     let (names, small, large) = runs.classes();
-    let share = |c: usize| runs.every(&|m| e.layers[m].share_change[c]);
-    let centroid = |c: usize| runs.every(&|m| e.layers[m].rise[c]);
+    let share = |c: usize| runs.every(&|m| layers[m].share_change[c]);
+    let centroid = |c: usize| runs.every(&|m| layers[m].rise[c]);
     let gap = |a: usize, b: usize| minus(&centroid(a), &centroid(b));
     let middle = names.len() / 2;
     let stage = STAGES[runs.0[0].last_stage()];
@@ -424,9 +396,9 @@ pub(super) fn layers_from_the_top(runs: &Runs, e: &Evidence) -> Option<Observati
 /// Fig. 10, developing stage: in the surface layer (within `post.top_layers` d of the initial
 /// surface) of the wall slice's projection, the small class's share falls and the large
 /// class's rises from φ = 2π/8 to 6π/8.
-pub(super) fn surface_density_shifts_in_the_half_cycle(runs: &Runs, e: &Evidence) -> Option<Observation> {
+pub(super) fn surface_density_shifts_in_the_half_cycle(runs: &Runs, surface: &[SurfaceDensity]) -> Option<Observation> {
     let (names, small, large) = runs.classes();
-    let change = |c: usize| runs.every(&|m| e.surface[m].projection[0][2][c] - e.surface[m].projection[0][0][c]);
+    let change = |c: usize| runs.every(&|m| surface[m].projection[0][2][c] - surface[m].projection[0][0][c]);
     if !measured(&change(small)) {
         return None;
     }
@@ -453,13 +425,13 @@ pub(super) fn surface_density_shifts_in_the_half_cycle(runs: &Runs, e: &Evidence
 /// wall slice's projected-area fraction in the surface layer less its 3-D volume
 /// concentration (all classes, the mean over φ = 2π/8, 4π/8, 6π/8): positive in the fully
 /// developed stage, and larger there than in the developing stage.
-pub(super) fn projection_overestimates_as_voids_open(runs: &Runs, e: &Evidence) -> Option<Observation> {
+pub(super) fn projection_overestimates_as_voids_open(runs: &Runs, surface: &[SurfaceDensity]) -> Option<Observation> {
     if !runs.developed() {
         return None;
     }
     let over = |stage: usize| {
         runs.every(&|m| {
-            let d = &e.surface[m];
+            let d = &surface[m];
             let phases: Vec<f64> = (0..3)
                 .map(|p| d.projection[stage][p].iter().sum::<f64>() - d.slice[stage][p].iter().sum::<f64>())
                 .filter(|v| v.is_finite())
@@ -491,43 +463,10 @@ pub(super) fn projection_overestimates_as_voids_open(runs: &Runs, e: &Evidence) 
 
 #[cfg(test)]
 mod tests {
-    //! Fig. 12's layer concentration on constructed grains whose answer is known to round-off
-    //! (1e-12 relative: a few sphere-cap volumes), and the top layers' composition by volume
-    //! (fractions of small integers, 1e-15).
+    //! The top layers' composition by volume, on constructed grains (fractions of small
+    //! integers, 1e-15).
 
     use super::*;
-    use std::f64::consts::PI;
-
-    /// Regression: Fig. 12 counted each grain whole in its centre's layer. A grain centred on
-    /// a layer boundary now puts half its volume in each of the two layers, none in the
-    /// others, and the layers hold its whole volume.
-    #[test]
-    fn a_grain_counts_in_each_layer_with_the_volume_inside_it() {
-        let (r, width, plan) = (0.004, 0.005, 0.02);
-        let c = layer_concentration([0.01], r, width, 4, plan, 1);
-        let half = 0.5 * 4.0 / 3.0 * PI * r.powi(3) / (plan * width);
-        assert_eq!(c[0], 0.0);
-        assert!(
-            (c[1] / half - 1.0).abs() < 1e-12 && (c[2] / half - 1.0).abs() < 1e-12,
-            "{c:?}"
-        );
-        assert_eq!(c[3], 0.0);
-    }
-
-    /// A grain straddling three layers: the shares follow the sphere's slices, sum to its
-    /// volume, and two snapshots of it average to one.
-    #[test]
-    fn layer_shares_sum_to_the_grain_and_average_over_snapshots() {
-        let (r, width, plan) = (0.004, 0.003, 0.01);
-        let one = layer_concentration([0.0045], r, width, 5, plan, 1);
-        let total: f64 = one.iter().map(|c| c * plan * width).sum();
-        assert!((total / (4.0 / 3.0 * PI * r.powi(3)) - 1.0).abs() < 1e-12, "{one:?}");
-        assert!((one[1] * plan * width - slice_volume(0.0045, r, 0.003, 0.006)).abs() < 1e-18);
-        let two = layer_concentration([0.0045, 0.0045], r, width, 5, plan, 2);
-        for (a, b) in one.iter().zip(&two) {
-            assert!((a - b).abs() <= 1e-12 * a.abs(), "{one:?} {two:?}");
-        }
-    }
 
     /// The top layers' composition counts the volume of the grains above the floor only:
     /// two small grains (r = 1) and one large (r = 2) above it give the large 8/10.

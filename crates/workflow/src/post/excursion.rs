@@ -17,8 +17,8 @@
 //! [`excursions_within_the_domain`] is the report's row on it.
 
 use super::load::Run;
-use super::observe::{judged, Evidence, Group, Observation, Rule, Runs, Test};
 use super::stats::pm;
+use super::verdict::{judged, Group, Observation, Rule, Runs, Test};
 use crate::table::Csv;
 use anyhow::Result;
 use std::fmt::Write as _;
@@ -319,14 +319,13 @@ fn excursion_table(runs: &[Run], all: &[Excursions]) -> Csv {
 /// current carries grains on for ever), with each class's
 /// percentiles and the story of the furthest grain; unreliable where the snapshots are too
 /// far apart to follow a grain.
-pub(super) fn excursions_within_the_domain(runs: &Runs, e: &Evidence) -> Option<Observation> {
+pub(super) fn excursions_within_the_domain(runs: &Runs, excursions: &[Excursions]) -> Option<Observation> {
     let first = &runs.0[0];
     if first.u_max <= 0.0 {
         return None;
     }
     let length = first.case.domain.length;
-    let largest: Vec<f64> = e
-        .excursions
+    let largest: Vec<f64> = excursions
         .iter()
         .map(|x| x.classes.iter().map(|c| c.largest).fold(f64::NAN, f64::max) / length)
         .collect();
@@ -338,9 +337,9 @@ pub(super) fn excursions_within_the_domain(runs: &Runs, e: &Evidence) -> Option<
         .windows(2)
         .map(|p| p[1].header.time - p[0].header.time)
         .fold(0.0, f64::max);
-    let mut shown = travel_percentiles(runs, e, length);
+    let mut shown = travel_percentiles(runs, excursions, length);
     let worst = (0..runs.0.len()).max_by(|&a, &b| largest[a].total_cmp(&largest[b]));
-    if let Some((m, f)) = worst.and_then(|m| e.excursions[m].furthest.as_ref().map(|f| (m, f))) {
+    if let Some((m, f)) = worst.and_then(|m| excursions[m].furthest.as_ref().map(|f| (m, f))) {
         shown.push_str(&furthest_story(&runs.0[m], f, length));
     }
     if first.u_max * spacing > 0.5 * length {
@@ -365,8 +364,8 @@ pub(super) fn excursions_within_the_domain(runs: &Runs, e: &Evidence) -> Option<
 
 /// The excursion row's percentiles: per class, the surface grains' median, 90th and 99th
 /// percentile and largest travel in a half period, in L (`length`, m), over the members.
-fn travel_percentiles(runs: &Runs, e: &Evidence, length: f64) -> String {
-    let in_l = |f: &dyn Fn(&ClassTravel) -> f64, c: usize| runs.every(&|m| f(&e.excursions[m].classes[c]) / length);
+fn travel_percentiles(runs: &Runs, excursions: &[Excursions], length: f64) -> String {
+    let in_l = |f: &dyn Fn(&ClassTravel) -> f64, c: usize| runs.every(&|m| f(&excursions[m].classes[c]) / length);
     format!(
         "surface grains' travel in a half period, in L = {length} m: {}",
         runs.0[0]

@@ -3,8 +3,8 @@
 //! figure asks of a run: its stages, phases, wall layer, central region and height bins.
 
 use crate::case::Case;
-use crate::run::coupled::surface_elevation;
 use crate::ensemble;
+use crate::run::coupled::surface_elevation;
 use crate::run::snapshots::{self, Snapshot};
 use anyhow::{bail, Context, Result};
 use dem::Vec3;

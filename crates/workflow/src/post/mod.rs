@@ -40,6 +40,7 @@
 use anyhow::Result;
 use std::path::{Path, PathBuf};
 
+mod bed_load;
 mod calibration;
 mod cross_section;
 mod density;
@@ -47,6 +48,7 @@ mod excursion;
 mod flow;
 mod fluctuation;
 mod fluid_fraction;
+mod layers;
 mod load;
 mod observe;
 mod onset;
@@ -60,10 +62,11 @@ mod sanity;
 mod stats;
 mod transport;
 mod velocity;
+mod verdict;
 mod views;
 
-pub use observe::{Group, Observation};
 pub use stats::{across, mean_se};
+pub use verdict::{Group, Observation};
 
 /// What `post` found, for the terminal.
 #[derive(Clone, Debug)]

@@ -3,8 +3,8 @@
 //! the report's row on it.
 
 use super::load::Run;
-use super::observe::{judged, Evidence, Group, Observation, Runs, Test};
 use super::stats::pm;
+use super::verdict::{judged, Group, Observation, Runs, Test};
 use crate::charts::{self, Panel, Series, Style};
 use crate::table::Csv;
 use anyhow::Result;
@@ -193,8 +193,8 @@ fn critical_shear_rise(ratios: &[(usize, f64, f64)], classes: usize) -> f64 {
 /// diameter", as Egiazaroff's curve: the critical bed shear rises from the small to the large
 /// class (by more than two standard errors), and every class lies within `post.hiding_factor`
 /// of the curve (where the runs' onsets could be measured; an onset counts only from rest).
-pub(super) fn hiding_follows_egiazaroff(runs: &Runs, e: &Evidence) -> Option<Observation> {
-    let onset = e.onset.as_ref()?;
+pub(super) fn hiding_follows_egiazaroff(runs: &Runs, onset: Option<&[Onset]>) -> Option<Observation> {
+    let onset = onset.as_ref()?;
     let worst: Vec<f64> = onset.iter().map(|o| o.off_curve).collect();
     let rise: Vec<f64> = onset.iter().map(|o| o.rise).collect();
     let (names, small, large) = runs.classes();

@@ -2,7 +2,7 @@
 //! projected onto the z = 0 wall as a camera there sees it, grains behind others hidden, and
 //! the same slice's 3-D volume concentration that the projection is held against.
 
-use super::density::layer_concentration;
+use super::layers::layer_concentration;
 use super::load::Run;
 use crate::run::snapshots::Snapshot;
 

@@ -4,10 +4,10 @@
 
 use super::flow::{flow_figures, tanaka_thu};
 use super::load::Run;
-use super::observe::{Group, Observation};
 use super::onset::onset_ratios;
-use crate::files::write_atomically;
+use super::verdict::{Group, Observation};
 use crate::ensemble;
+use crate::files::write_atomically;
 use anyhow::Result;
 use std::fmt::Write as _;
 use std::path::Path;

@@ -4,8 +4,8 @@
 
 use super::fluctuation;
 use super::load::Run;
-use super::observe::{judged, Evidence, Group, Observation, Runs, Test};
 use super::stats::{across, band, measured, minus, of_members, per_class, pm};
+use super::verdict::{judged, Group, Observation, Runs, Test};
 use crate::charts::{self, Panel, Style};
 use crate::run::snapshots::Snapshot;
 use crate::table::Csv;
@@ -137,9 +137,9 @@ fn wall_heights(r: &Run, s: &Snapshot) -> Vec<f64> {
 }
 
 /// Fig. 5: by t/T ≈ 1 the small grains' centroid has fallen and the large grains' risen.
-pub(super) fn small_fall_and_large_rise(runs: &Runs, e: &Evidence) -> Option<Observation> {
+pub(super) fn small_fall_and_large_rise(runs: &Runs, rises: &[Vec<(f64, f64)>]) -> Option<Observation> {
     let (names, small, large) = runs.classes();
-    let rise1 = |c: usize| runs.every(&|m| e.rises[m][c].0);
+    let rise1 = |c: usize| runs.every(&|m| rises[m][c].0);
     Some(judged(
         Group::Claims,
         "By t/T ≈ 1 the small grains' centroid has fallen and the large grains' risen",
@@ -154,13 +154,13 @@ pub(super) fn small_fall_and_large_rise(runs: &Runs, e: &Evidence) -> Option<Obs
 
 /// Fig. 5: the grading develops within the first period, then levels off (runs into the
 /// fully developed stage only).
-pub(super) fn grading_levels_off(runs: &Runs, e: &Evidence) -> Option<Observation> {
+pub(super) fn grading_levels_off(runs: &Runs, rises: &[Vec<(f64, f64)>]) -> Option<Observation> {
     if !runs.developed() {
         return None;
     }
     let (names, small, large) = runs.classes();
-    let first_period = |c: usize| runs.every(&|m| e.rises[m][c].0.abs());
-    let second_period = |c: usize| runs.every(&|m| (e.rises[m][c].1 - e.rises[m][c].0).abs());
+    let first_period = |c: usize| runs.every(&|m| rises[m][c].0.abs());
+    let second_period = |c: usize| runs.every(&|m| (rises[m][c].1 - rises[m][c].0).abs());
     let diff = |c: usize| minus(&first_period(c), &second_period(c));
     Some(judged(
         Group::Claims,
@@ -182,7 +182,7 @@ pub(super) fn grading_levels_off(runs: &Runs, e: &Evidence) -> Option<Observatio
 /// centre height (series.csv) about its straight trend in each stage
 /// ([`fluctuation::detrended_std`]), averaged over the stages; the large class's exceeds
 /// each other class's.
-pub(super) fn large_centroid_fluctuates_most(runs: &Runs, _: &Evidence) -> Option<Observation> {
+pub(super) fn large_centroid_fluctuates_most(runs: &Runs) -> Option<Observation> {
     let (names, _, large) = runs.classes();
     let spread = |c: usize| {
         runs.every(&|m| {

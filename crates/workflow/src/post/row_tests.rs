@@ -4,7 +4,8 @@
 //! row is judged by its two-standard-error rule; the numbers are exact or far from the rows'
 //! thresholds (at least a factor 2), so no tolerance is at stake.
 
-use super::calibration::{self, shields_against_tanaka_thu, uniform_transport_against_formulas};
+use super::bed_load;
+use super::calibration::{shields_against_tanaka_thu, uniform_transport_against_formulas};
 use super::density::{
     layers_from_the_top, projection_overestimates_as_voids_open, surface_density_shifts_in_the_half_cycle, Layering,
     SurfaceDensity,
@@ -12,7 +13,7 @@ use super::density::{
 use super::excursion::{self, excursions_within_the_domain, Excursions};
 use super::flow::tanaka_thu;
 use super::load::{positions, Run};
-use super::observe::{Evidence, Observation, Runs};
+use super::observe::Evidence;
 use super::onset::{hiding_follows_egiazaroff, Onset};
 use super::rise::{grading_levels_off, large_centroid_fluctuates_most, small_fall_and_large_rise};
 use super::sanity::{fluid_share_of_the_cost, overlaps_within_the_guard};
@@ -21,6 +22,7 @@ use super::velocity::{
     convex_profiles_when_developed, inflection_when_developing, sheet_reaches_five_diameters_down,
     small_grains_fastest, small_profile_stays_low, wall_slows_the_large_grains,
 };
+use super::verdict::{Observation, Runs};
 use crate::case::Case;
 use crate::run::coupled::surface_elevation;
 use crate::run::snapshots::{self, Snapshot};
@@ -200,11 +202,11 @@ fn the_sorting_rows_pass_a_sorted_bed_and_fail_a_mixed_one() {
     let sorted = sorting(&rises, &lead, &layered, &shifting);
     let unsorted = sorting(&mixed_rises, &no_lead, &mixed, &even);
     let rows: [fn(&Runs, &Evidence) -> Option<Observation>; 5] = [
-        small_fall_and_large_rise,
-        grading_levels_off,
-        layers_from_the_top,
-        transport_shifts_to_the_large,
-        small_grains_fastest,
+        |r, e| small_fall_and_large_rise(r, e.rises),
+        |r, e| grading_levels_off(r, e.rises),
+        |r, e| layers_from_the_top(r, e.layers),
+        |r, e| transport_shifts_to_the_large(r, e.transport),
+        |r, e| small_grains_fastest(r, e.fastest),
     ];
     for row in rows {
         let o = row(&Runs(&runs), &sorted).unwrap();
@@ -219,10 +221,9 @@ fn the_sorting_rows_pass_a_sorted_bed_and_fail_a_mixed_one() {
 #[test]
 fn the_sheet_depth_row_needs_a_deep_moving_layer() {
     let deep: Vec<Run> = (1..=4).map(|seed| sheet_run(true, seed, 3.0)).collect();
-    let empty = evidence(&[], None, &[]);
-    let o = sheet_reaches_five_diameters_down(&Runs(&deep), &empty).unwrap();
+    let o = sheet_reaches_five_diameters_down(&Runs(&deep)).unwrap();
     assert!(o.matches, "{}", o.shown);
-    let o = sheet_reaches_five_diameters_down(&Runs(&members(true)), &empty).unwrap();
+    let o = sheet_reaches_five_diameters_down(&Runs(&members(true))).unwrap();
     assert!(!o.matches, "{}", o.shown);
 }
 
@@ -251,10 +252,9 @@ fn the_large_centroid_must_swing_most() {
             })
             .collect()
     };
-    let empty = evidence(&[], None, &[]);
-    let o = large_centroid_fluctuates_most(&Runs(&with_series([5e-4, 5e-4, 3e-3])), &empty).unwrap();
+    let o = large_centroid_fluctuates_most(&Runs(&with_series([5e-4, 5e-4, 3e-3]))).unwrap();
     assert!(o.matches, "{}", o.shown);
-    let o = large_centroid_fluctuates_most(&Runs(&with_series([1e-3, 1e-3, 1e-3])), &empty).unwrap();
+    let o = large_centroid_fluctuates_most(&Runs(&with_series([1e-3, 1e-3, 1e-3]))).unwrap();
     assert!(!o.matches, "{}", o.shown);
 }
 
@@ -280,9 +280,8 @@ fn evidence<'a>(
 #[test]
 fn the_small_profile_stays_low_on_a_layered_bed_only() {
     let (layered, mixed) = (members(true), members(false));
-    let empty = evidence(&[], None, &[]);
-    assert!(small_profile_stays_low(&Runs(&layered), &empty).unwrap().matches);
-    let o = small_profile_stays_low(&Runs(&mixed), &empty).unwrap();
+    assert!(small_profile_stays_low(&Runs(&layered)).unwrap().matches);
+    let o = small_profile_stays_low(&Runs(&mixed)).unwrap();
     assert!(!o.matches, "{}", o.shown);
 }
 
@@ -292,12 +291,11 @@ fn the_small_profile_stays_low_on_a_layered_bed_only() {
 #[test]
 fn an_exponential_sheet_is_upward_convex_and_layers_split_the_velocity_range() {
     let (layered, mixed) = (members(true), members(false));
-    let empty = evidence(&[], None, &[]);
-    let o = convex_profiles_when_developed(&Runs(&mixed), &empty).unwrap();
+    let o = convex_profiles_when_developed(&Runs(&mixed)).unwrap();
     assert!(o.matches, "{}", o.shown);
-    let o = convex_profiles_when_developed(&Runs(&layered), &empty).unwrap();
+    let o = convex_profiles_when_developed(&Runs(&layered)).unwrap();
     assert!(!o.matches, "{}", o.shown);
-    let o = inflection_when_developing(&Runs(&mixed), &empty).unwrap();
+    let o = inflection_when_developing(&Runs(&mixed)).unwrap();
     assert!(!o.matches, "an exponential has no inflection: {}", o.shown);
 }
 
@@ -306,7 +304,7 @@ fn an_exponential_sheet_is_upward_convex_and_layers_split_the_velocity_range() {
 #[test]
 fn a_bed_whose_regions_move_alike_shows_no_wall_lag() {
     let layered = members(true);
-    let o = wall_slows_the_large_grains(&Runs(&layered), &evidence(&[], None, &[])).unwrap();
+    let o = wall_slows_the_large_grains(&Runs(&layered)).unwrap();
     assert!(!o.matches, "{}", o.shown);
 }
 
@@ -330,7 +328,7 @@ fn the_transport_slants_upward_only_where_the_small_class_moves_most() {
     let runs = members(true);
     let slanted: Vec<Vec<Transport>> = (0..4).map(|m| rates([0.9 + 0.01 * m as f64, 0.3, 0.1])).collect();
     assert!(
-        transport_slants_upward(&Runs(&runs), &evidence(&slanted, None, &[]))
+        transport_slants_upward(&Runs(&runs), (&evidence(&slanted, None, &[])).transport)
             .unwrap()
             .matches
     );
@@ -338,7 +336,7 @@ fn the_transport_slants_upward_only_where_the_small_class_moves_most() {
         .map(|m| rates([0.3 + 0.01 * (m as f64 - 1.5), 0.3, 0.3]))
         .collect();
     assert!(
-        !transport_slants_upward(&Runs(&runs), &evidence(&flat, None, &[]))
+        !transport_slants_upward(&Runs(&runs), (&evidence(&flat, None, &[])).transport)
             .unwrap()
             .matches
     );
@@ -356,7 +354,7 @@ fn equal_onsets_fail_the_hiding_row() {
         })
         .collect();
     assert!(
-        hiding_follows_egiazaroff(&Runs(&runs), &evidence(&[], Some(&rising), &[]))
+        hiding_follows_egiazaroff(&Runs(&runs), (&evidence(&[], Some(&rising), &[])).onset)
             .unwrap()
             .matches
     );
@@ -367,7 +365,7 @@ fn equal_onsets_fail_the_hiding_row() {
         })
         .collect();
     assert!(
-        !hiding_follows_egiazaroff(&Runs(&runs), &evidence(&[], Some(&equal), &[]))
+        !hiding_follows_egiazaroff(&Runs(&runs), (&evidence(&[], Some(&equal), &[])).onset)
             .unwrap()
             .matches
     );
@@ -401,12 +399,12 @@ fn the_surface_rows_need_a_changing_surface() {
         .collect();
     let e = evidence(&[], None, &shifting);
     assert!(
-        surface_density_shifts_in_the_half_cycle(&Runs(&runs), &e)
+        surface_density_shifts_in_the_half_cycle(&Runs(&runs), e.surface)
             .unwrap()
             .matches
     );
     assert!(
-        projection_overestimates_as_voids_open(&Runs(&runs), &e)
+        projection_overestimates_as_voids_open(&Runs(&runs), e.surface)
             .unwrap()
             .matches
     );
@@ -415,12 +413,12 @@ fn the_surface_rows_need_a_changing_surface() {
         .collect();
     let e = evidence(&[], None, &still);
     assert!(
-        !surface_density_shifts_in_the_half_cycle(&Runs(&runs), &e)
+        !surface_density_shifts_in_the_half_cycle(&Runs(&runs), e.surface)
             .unwrap()
             .matches
     );
     assert!(
-        !projection_overestimates_as_voids_open(&Runs(&runs), &e)
+        !projection_overestimates_as_voids_open(&Runs(&runs), e.surface)
             .unwrap()
             .matches
     );
@@ -455,11 +453,11 @@ fn the_calibration_row_holds_a_uniform_bed_to_its_formula() {
             })
             .collect()
     };
-    let mg = calibration::madsen_grant(0.27);
-    let mpm = calibration::meyer_peter_muller(0.27);
+    let mg = bed_load::madsen_grant(0.27);
+    let mpm = bed_load::meyer_peter_muller(0.27);
     let wave = uniform(0.85);
     let judge = |runs: &[Run], t: &[Vec<Transport>]| {
-        uniform_transport_against_formulas(&Runs(runs), &evidence(t, None, &[]))
+        uniform_transport_against_formulas(&Runs(runs), (&evidence(t, None, &[])).transport)
             .unwrap()
             .matches
     };
@@ -491,10 +489,9 @@ fn the_shields_row_compares_the_runs_own_peak_with_tanaka_and_thu() {
             })
             .collect()
     };
-    let empty = evidence(&[], None, &[]);
-    let o = shields_against_tanaka_thu(&Runs(&peaking(1.0)), &empty).unwrap();
+    let o = shields_against_tanaka_thu(&Runs(&peaking(1.0))).unwrap();
     assert!(o.matches, "{}", o.shown);
-    let o = shields_against_tanaka_thu(&Runs(&peaking(0.7)), &empty).unwrap();
+    let o = shields_against_tanaka_thu(&Runs(&peaking(0.7))).unwrap();
     assert!(!o.matches, "{}", o.shown);
 }
 
@@ -511,13 +508,12 @@ fn one_run_past_a_bound_fails_the_sanity_row() {
             })
             .collect()
     };
-    let empty = evidence(&[], None, &[]);
     let fine = costing((0.12, 0.02));
-    assert!(overlaps_within_the_guard(&Runs(&fine), &empty).unwrap().matches);
-    assert!(fluid_share_of_the_cost(&Runs(&fine), &empty).unwrap().matches);
+    assert!(overlaps_within_the_guard(&Runs(&fine)).unwrap().matches);
+    assert!(fluid_share_of_the_cost(&Runs(&fine)).unwrap().matches);
     let past = costing((0.3, 0.7));
-    assert!(!overlaps_within_the_guard(&Runs(&past), &empty).unwrap().matches);
-    assert!(!fluid_share_of_the_cost(&Runs(&past), &empty).unwrap().matches);
+    assert!(!overlaps_within_the_guard(&Runs(&past)).unwrap().matches);
+    assert!(!fluid_share_of_the_cost(&Runs(&past)).unwrap().matches);
 }
 
 /// Surface grains whose furthest travel stays below L in every run pass the excursion
@@ -546,11 +542,19 @@ fn one_grain_beyond_the_length_fails_the_excursion_bound() {
         excursions: &within,
         ..evidence(&[], None, &[])
     };
-    assert!(excursions_within_the_domain(&Runs(&runs), &e).unwrap().matches);
+    assert!(
+        excursions_within_the_domain(&Runs(&runs), e.excursions)
+            .unwrap()
+            .matches
+    );
     let beyond = travelled(1.1 * runs[0].case.domain.length);
     let e = Evidence {
         excursions: &beyond,
         ..evidence(&[], None, &[])
     };
-    assert!(!excursions_within_the_domain(&Runs(&runs), &e).unwrap().matches);
+    assert!(
+        !excursions_within_the_domain(&Runs(&runs), e.excursions)
+            .unwrap()
+            .matches
+    );
 }

@@ -3,8 +3,8 @@
 //! sorting.
 
 use super::load::Run;
-use super::observe::{judged, Evidence, Group, Observation, Rule, Runs, Test};
 use super::stats::pm;
+use super::verdict::{judged, Group, Observation, Rule, Runs, Test};
 
 /// Run `r`'s margin below the overlap guard: `stability.max_overlap_fraction` less its
 /// largest overlap over the smaller diameter of the pair; none without a summary.
@@ -15,7 +15,7 @@ fn overlap_margin(r: &Run) -> Option<f64> {
 /// Sanity: the runs' largest overlap, over the smaller diameter of the pair, stays below the
 /// guard `stability.max_overlap_fraction` in every run (a run that passes it stops; the row
 /// gives the margin).
-pub(super) fn overlaps_within_the_guard(runs: &Runs, _: &Evidence) -> Option<Observation> {
+pub(super) fn overlaps_within_the_guard(runs: &Runs) -> Option<Observation> {
     let margin: Vec<f64> = runs.0.iter().filter_map(overlap_margin).collect();
     if margin.is_empty() {
         return None;
@@ -39,7 +39,7 @@ pub(super) fn overlaps_within_the_guard(runs: &Runs, _: &Evidence) -> Option<Obs
 
 /// Sanity: the fluid takes less than half of every run's wall time (a coupled run of the
 /// paper is bound by its grains; one whose fluid costs more is bound by its coupling).
-pub(super) fn fluid_share_of_the_cost(runs: &Runs, _: &Evidence) -> Option<Observation> {
+pub(super) fn fluid_share_of_the_cost(runs: &Runs) -> Option<Observation> {
     let share: Vec<f64> = runs.0.iter().filter_map(|r| r.cost.map(|c| c.1)).collect();
     if share.is_empty() {
         return None;

@@ -2,11 +2,11 @@
 //! Madsen & Grant's Φ = 12.5 Ψ³: the measure, its table and chart, and the report's rows on
 //! it (the rate shifts to the large class between the stages and slants upward with Ψ_k).
 
-use super::calibration;
+use super::bed_load;
 use super::flow::{own_peak_shear, tanaka_thu};
 use super::load::{Run, STAGES};
-use super::observe::{judged, Evidence, Group, Observation, Runs, Test};
 use super::stats::{measured, minus, per_class, pm};
+use super::verdict::{judged, Group, Observation, Runs, Test};
 use crate::charts::{self, Panel, Series, Style};
 use crate::table::Csv;
 use anyhow::{Context, Result};
@@ -227,12 +227,12 @@ fn draw_transport(members: usize, rates: &[Rate], png: &Path) -> Result<()> {
 
 /// Fig. 13: the small class's transport rate falls from the developing to the fully
 /// developed stage, the large class's rises (runs into the fully developed stage only).
-pub(super) fn transport_shifts_to_the_large(runs: &Runs, e: &Evidence) -> Option<Observation> {
+pub(super) fn transport_shifts_to_the_large(runs: &Runs, transport: &[Vec<Transport>]) -> Option<Observation> {
     if !runs.developed() {
         return None;
     }
     let (names, small, large) = runs.classes();
-    let q = |c: usize, stage: usize| runs.every(&|m| e.transport[m][c].q[stage]);
+    let q = |c: usize, stage: usize| runs.every(&|m| transport[m][c].q[stage]);
     let fall = minus(&q(small, 0), &q(small, 1));
     let rise = minus(&q(large, 1), &q(large, 0));
     Some(judged(
@@ -254,9 +254,9 @@ pub(super) fn transport_shifts_to_the_large(runs: &Runs, e: &Evidence) -> Option
 /// experiment is well reproduced by the numerical simulation": Φ rises with the class's
 /// Shields number Ψ_k, which is largest for the small class: ln Φ_small − ln Φ_middle and
 /// ln Φ_middle − ln Φ_large both positive (each class's factor against Madsen & Grant shown).
-pub(super) fn transport_slants_upward(runs: &Runs, e: &Evidence) -> Option<Observation> {
+pub(super) fn transport_slants_upward(runs: &Runs, transport: &[Vec<Transport>]) -> Option<Observation> {
     let (names, _, _) = runs.classes();
-    let phi = |c: usize| runs.every(&|m| e.transport[m][c].phi[0]);
+    let phi = |c: usize| runs.every(&|m| transport[m][c].phi[0]);
     let step = |a: usize, b: usize| -> Vec<f64> { phi(a).iter().zip(phi(b)).map(|(x, y)| x.ln() - y.ln()).collect() };
     if !measured(&phi(0)) {
         return None;
@@ -264,8 +264,8 @@ pub(super) fn transport_slants_upward(runs: &Runs, e: &Evidence) -> Option<Obser
     let tests: Vec<Test> = (1..names.len()).map(|c| Test::mean(step(c - 1, c))).collect();
     let against = |c: usize| {
         runs.every(&|m| {
-            let t = &e.transport[m][c];
-            t.phi[0] / calibration::madsen_grant(t.shields)
+            let t = &transport[m][c];
+            t.phi[0] / bed_load::madsen_grant(t.shields)
         })
     };
     Some(judged(
@@ -274,7 +274,7 @@ pub(super) fn transport_slants_upward(runs: &Runs, e: &Evidence) -> Option<Obser
         format!(
             "developing stage, Φ = q/(w_s d): {}; Ψ_k {}; Φ over Madsen & Grant's 12.5 Ψ_k³: {}",
             per_class(names, phi, ""),
-            per_class(names, |c| runs.every(&|m| e.transport[m][c].shields), ""),
+            per_class(names, |c| runs.every(&|m| transport[m][c].shields), ""),
             per_class(names, against, "")
         ),
         &tests,

@@ -3,9 +3,9 @@
 //! shape (§4.2, §4.3) and on the wall's lag behind the central region (§4.4).
 
 use super::load::{Run, STAGE_FILES};
-use super::observe::{judged, Evidence, Group, Observation, Runs, Test};
 use super::profile_shape;
 use super::stats::{across, band, bin_centre, bin_of, measured, minus, of_members, pm};
+use super::verdict::{judged, Group, Observation, Runs, Test};
 use crate::charts::{self, Panel, Style};
 use crate::run::snapshots::Snapshot;
 use crate::table::Csv;
@@ -190,8 +190,8 @@ fn profiles(runs: &Runs, wall: bool, stage: usize, phase: f64) -> Vec<VelocityPr
 }
 
 /// Fig. 9: the small grains move fastest in the accelerating phase.
-pub(super) fn small_grains_fastest(runs: &Runs, e: &Evidence) -> Option<Observation> {
-    let lead: Vec<f64> = e.fastest.iter().map(|v| v.unwrap_or(f64::NAN)).collect();
+pub(super) fn small_grains_fastest(runs: &Runs, fastest: &[Option<f64>]) -> Option<Observation> {
+    let lead: Vec<f64> = fastest.iter().map(|v| v.unwrap_or(f64::NAN)).collect();
     Some(judged(
         Group::Claims,
         "The small grains move fastest in the accelerating phase",
@@ -213,7 +213,7 @@ pub(super) fn small_grains_fastest(runs: &Runs, e: &Evidence) -> Option<Observat
 /// classes at φ = 4π/8 (both crests) in the fully developed stage from which every bin above
 /// moves faster than `post.onset_speed` √((s − 1) g d) ([`profile_shape::moving_bottom`]);
 /// it must lie below y/d = −4, within a diameter of −5.
-pub(super) fn sheet_reaches_five_diameters_down(runs: &Runs, _: &Evidence) -> Option<Observation> {
+pub(super) fn sheet_reaches_five_diameters_down(runs: &Runs) -> Option<Observation> {
     if !runs.developed() {
         return None;
     }
@@ -245,7 +245,7 @@ pub(super) fn sheet_reaches_five_diameters_down(runs: &Runs, _: &Evidence) -> Op
 /// profile of small particle does not reach the upper layer (y/d > 4.0)": the height below
 /// which 95 % of the small grains of the wall layer lie at that phase
 /// ([`profile_shape::reach`]) is below 4 d.
-pub(super) fn small_profile_stays_low(runs: &Runs, _: &Evidence) -> Option<Observation> {
+pub(super) fn small_profile_stays_low(runs: &Runs) -> Option<Observation> {
     if !runs.developed() {
         return None;
     }
@@ -276,7 +276,7 @@ pub(super) fn small_profile_stays_low(runs: &Runs, _: &Evidence) -> Option<Obser
 /// chord gap at both phases ([`profile_shape::chord_gap`]), and at φ = 4π/8 the classes'
 /// velocity ranges share more than half of their joint span
 /// ([`profile_shape::range_overlap`]).
-pub(super) fn convex_profiles_when_developed(runs: &Runs, _: &Evidence) -> Option<Observation> {
+pub(super) fn convex_profiles_when_developed(runs: &Runs) -> Option<Observation> {
     if !runs.developed() {
         return None;
     }
@@ -318,7 +318,7 @@ pub(super) fn convex_profiles_when_developed(runs: &Runs, _: &Evidence) -> Optio
 /// velocity profile of particle has an inflection point in the developing stage of
 /// grading": the wall layer's profile of all classes bends one way below its middle and the
 /// other way above ([`profile_shape::half_gaps`] of opposite signs: −g_lower g_upper > 0).
-pub(super) fn inflection_when_developing(runs: &Runs, _: &Evidence) -> Option<Observation> {
+pub(super) fn inflection_when_developing(runs: &Runs) -> Option<Observation> {
     let halves: Vec<(f64, f64)> = profiles(runs, true, 0, 90.0)
         .iter()
         .map(|p| profile_shape::half_gaps(&profile_shape::pooled(p), MIN_SAMPLES))
@@ -345,7 +345,7 @@ pub(super) fn inflection_when_developing(runs: &Runs, _: &Evidence) -> Option<Ob
 /// "the difference [...] is smaller in the fully-developed stage". Per class, the mean over
 /// the height bins both regions have of u_central − u_wall; positive for the middle and the
 /// large class in the developing stage, and their mean smaller in the fully developed stage.
-pub(super) fn wall_slows_the_large_grains(runs: &Runs, _: &Evidence) -> Option<Observation> {
+pub(super) fn wall_slows_the_large_grains(runs: &Runs) -> Option<Observation> {
     let (names, _, large) = runs.classes();
     let middle = names.len() / 2;
     // Per stage, each member's lag of every class, measured once.

@@ -926,7 +926,7 @@ fn sweep(job: &Job) -> Result<Report> {
     let runs: Vec<((usize, usize), Comparison)> = settings.iter().copied().zip(comparisons).collect();
     let rows = sweep_rows(&runs, reference_setting, flow.u_max);
     let cost_error: Vec<(f64, f64)> = rows.iter().map(|r| (r.seconds, r.velocity_error)).collect();
-    let on_front = crate::chart::pareto::front(&cost_error);
+    let on_front = crate::pareto::front(&cost_error);
     sweep_csv(&rows, &on_front).write(&out.join("sweep.csv"))?;
     draw_sweep(&out.join("sweep.png"), &rows, &on_front)?;
     let figures = sweep_figures(&rows, &cost_error, case.crosscheck.velocity_tolerance);
@@ -1223,7 +1223,7 @@ fn draw_sweep(path: &Path, rows: &[SweepRow], on_front: &[bool]) -> Result<()> {
 /// wall time and velocity error.
 fn sweep_figures(rows: &[SweepRow], cost_error: &[(f64, f64)], tolerance: f64) -> Vec<(String, f64)> {
     let mut figures: Vec<(String, f64)> = Vec::new();
-    if let Some(best) = crate::chart::pareto::cheapest_within(cost_error, tolerance).map(|i| &rows[i]) {
+    if let Some(best) = crate::pareto::cheapest_within(cost_error, tolerance).map(|i| &rows[i]) {
         figures.push((
             format!(
                 "cheapest within {:.0} % of U_max: {} with {} cells, {} steps per period, s",
