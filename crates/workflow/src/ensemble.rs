@@ -253,18 +253,21 @@ fn run_case(text: &str, case: &Case, case_path: &Path, dir: &Path, plan: &Plan, 
         Backend::Local { jobs } => format!("{jobs} at once at {} thread(s) each", plan.threads),
         Backend::Slurm(_) => "as Slurm tasks".into(),
     };
-    let (bar, duration) = members_bar(&record, case, waiting.len(), &how, progress);
     let started = Instant::now();
     let mut watch = Watch {
         record: &mut record,
         dir,
-        bar: &bar,
-        duration,
+        case,
+        how,
+        progress,
+        bar: None,
         ended: 0,
         slurm: matches!(plan.executor, Backend::Slurm(_)),
     };
     executor::run(&batch, &plan.executor, &waiting, &mut watch)?;
-    bar.finish("ensemble done");
+    if let Some((bar, _)) = watch.bar.take() {
+        bar.finish("ensemble done");
+    }
     record.wall_seconds = started.elapsed().as_secs_f64();
     record.save(dir)?;
     Ok(record)
@@ -364,9 +367,12 @@ fn members_bar(record: &Record, case: &Case, running: usize, how: &str, progress
 struct Watch<'a> {
     record: &'a mut Record,
     dir: &'a Path,
-    bar: &'a Bar,
-    /// One member's simulated time, s.
-    duration: f64,
+    case: &'a Case,
+    /// How the members run, for the bar's title.
+    how: String,
+    progress: &'a Progress,
+    /// The bar, once the members are under way, with one member's simulated time, s.
+    bar: Option<(Bar, f64)>,
     /// Members ended in this invocation.
     ended: usize,
     /// Whether Slurm runs them (the bar then counts the queued too).
@@ -400,7 +406,15 @@ impl Observer for Watch<'_> {
         Ok(())
     }
 
+    fn begun(&mut self, _: &Batch) {
+        let running = self.record.members.iter().filter(|m| m.state != State::Done).count();
+        self.bar = Some(members_bar(self.record, self.case, running, &self.how, self.progress));
+    }
+
     fn tick(&mut self, batch: &Batch, attempts: &[&Attempt]) {
+        let Some((bar, duration)) = &self.bar else {
+            return;
+        };
         let partial: f64 = attempts.iter().map(|a| progress_in_log(&a.log(batch))).sum();
         let running = attempts.iter().filter(|a| a.running()).count();
         let state = if self.slurm {
@@ -408,8 +422,8 @@ impl Observer for Watch<'_> {
         } else {
             format!("{running} running")
         };
-        self.bar.update(
-            (self.ended as f64 + partial) * self.duration,
+        bar.update(
+            (self.ended as f64 + partial) * duration,
             &format!("{state}, {} ended this time", self.ended),
         );
     }
@@ -419,9 +433,13 @@ impl Observer for Watch<'_> {
         let member = &mut self.record.members[outcome.index - 1];
         member.state = outcome.state;
         member.wall_seconds = outcome.seconds;
+        let say = |line: &str| match &self.bar {
+            Some((bar, _)) => bar.line(line),
+            None => eprintln!("{line}"),
+        };
         match &outcome.error {
-            None => self.bar.line(&format!("member {:02} done", member.number)),
-            Some(e) => self.bar.line(&format!(
+            None => say(&format!("member {:02} done", member.number)),
+            Some(e) => say(&format!(
                 "member {:02} failed: {e} (log: {})",
                 member.number,
                 member.log()

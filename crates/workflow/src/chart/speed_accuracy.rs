@@ -392,8 +392,8 @@ impl<'a> Runner<'a> {
 /// cluster the login node thus settles none.
 fn settle_beds(bed_case: &Case, out: &Path, plan: &Plan, progress: &Progress) -> Result<()> {
     let mut batch = Batch::new(
-        &out.join("beds"),
-        ".",
+        out,
+        "beds",
         &format!("sheetflow-beds-{}", bed_case.name()),
         Earlier::Refuse,
     )?;
@@ -401,9 +401,9 @@ fn settle_beds(bed_case: &Case, out: &Path, plan: &Plan, progress: &Progress) ->
     for number in 1..=plan.members {
         let member = ensemble::with_member_seeds(bed_case, number);
         let print = bed_fingerprint(&member, &member.engine_config()?);
-        let path = batch.folder.join(format!("{number:02}.json"));
-        let settled = Checkpoint::load(&path).is_ok_and(|c| c.fingerprint == print);
-        let name = format!("{number:02}");
+        let name = format!("beds/{number:02}");
+        let settled =
+            Checkpoint::load(&batch.folder.join(format!("{name}.json"))).is_ok_and(|c| c.fingerprint == print);
         if !settled {
             let text = toml::to_string(&member).context("cannot write a member's bed case")?;
             write_atomically(&batch.folder.join(format!("{name}.toml")), text.as_bytes())?;
@@ -420,7 +420,7 @@ fn settle_beds(bed_case: &Case, out: &Path, plan: &Plan, progress: &Progress) ->
     }
     executor::run_all(&batch, &plan.executor, &waiting, progress)?;
     for k in waiting {
-        let to = batch.folder.join(format!("{k:02}.json"));
+        let to = batch.folder.join(format!("beds/{k:02}.json"));
         std::fs::rename(batch.result(k), &to)
             .with_context(|| format!("cannot move the settled bed to {}", to.display()))?;
     }

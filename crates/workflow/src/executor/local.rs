@@ -14,6 +14,7 @@ pub fn run(batch: &Batch, waiting: &[usize], jobs: usize, observer: &mut dyn Obs
     let mut queue = waiting.iter().copied();
     let mut running: Vec<(Attempt, Child)> = Vec::new();
     let mut outcomes = Vec::new();
+    observer.begun(batch);
     loop {
         while running.len() < jobs.max(1) {
             let Some(k) = queue.next() else { break };

@@ -230,6 +230,9 @@ pub trait Observer {
         Ok(())
     }
 
+    /// The tasks are under way: about to start here, or submitted to (or followed in) Slurm.
+    fn begun(&mut self, _batch: &Batch) {}
+
     /// The tasks `indices` were submitted as Slurm job `job`.
     fn submitted(&mut self, _batch: &Batch, _job: &str, _indices: &[usize]) -> Result<()> {
         Ok(())

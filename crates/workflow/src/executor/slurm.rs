@@ -418,6 +418,7 @@ pub fn run(
         }
     }
     let mut outcomes = Vec::new();
+    observer.begun(batch);
     follow(attempts.keys().cloned().collect(), |poll| {
         for (task, last) in poll.ended {
             let attempt = attempts.remove(&task).expect("a followed task");
