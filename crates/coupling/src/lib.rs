@@ -1,7 +1,10 @@
-//! The coupling between the DEM engine and a fluid solver. Today it holds the OpenFOAM
-//! adapter: it writes the built-in column's problem as an OpenFOAM case, runs the stock
-//! solvers as separate processes and reads their fields back, so that the built-in column can
-//! be cross-checked against OpenFOAM and, later, replaced by it in a coupled run.
+//! The coupling between the DEM engine and a fluid solver: the [`coupler`] steps the grains
+//! in the fluid's profile and hands the fluid the grains' drag, one exchange at a time, with
+//! the built-in column or OpenFOAM as the fluid. The OpenFOAM adapter ([`openfoam`]) writes
+//! the column's problem as an OpenFOAM case and runs the stock solvers as separate processes:
+//! as a coupled run's fluid (through files, or a socket held by `sheetflow-hook`) and for the
+//! cross-check of the built-in column against pimpleFoam ([`crosscheck`]). The engine knows
+//! none of this: it sees a [`dem::FluidField`].
 
 pub mod coupler;
 pub mod crosscheck;
