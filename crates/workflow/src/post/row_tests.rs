@@ -328,7 +328,7 @@ fn the_transport_slants_upward_only_where_the_small_class_moves_most() {
     let runs = members(true);
     let slanted: Vec<Vec<Transport>> = (0..4).map(|m| rates([0.9 + 0.01 * m as f64, 0.3, 0.1])).collect();
     assert!(
-        transport_slants_upward(&Runs(&runs), (&evidence(&slanted, None, &[])).transport)
+        transport_slants_upward(&Runs(&runs), evidence(&slanted, None, &[]).transport)
             .unwrap()
             .matches
     );
@@ -336,7 +336,7 @@ fn the_transport_slants_upward_only_where_the_small_class_moves_most() {
         .map(|m| rates([0.3 + 0.01 * (m as f64 - 1.5), 0.3, 0.3]))
         .collect();
     assert!(
-        !transport_slants_upward(&Runs(&runs), (&evidence(&flat, None, &[])).transport)
+        !transport_slants_upward(&Runs(&runs), evidence(&flat, None, &[]).transport)
             .unwrap()
             .matches
     );
@@ -354,7 +354,7 @@ fn equal_onsets_fail_the_hiding_row() {
         })
         .collect();
     assert!(
-        hiding_follows_egiazaroff(&Runs(&runs), (&evidence(&[], Some(&rising), &[])).onset)
+        hiding_follows_egiazaroff(&Runs(&runs), evidence(&[], Some(&rising), &[]).onset)
             .unwrap()
             .matches
     );
@@ -365,7 +365,7 @@ fn equal_onsets_fail_the_hiding_row() {
         })
         .collect();
     assert!(
-        !hiding_follows_egiazaroff(&Runs(&runs), (&evidence(&[], Some(&equal), &[])).onset)
+        !hiding_follows_egiazaroff(&Runs(&runs), evidence(&[], Some(&equal), &[]).onset)
             .unwrap()
             .matches
     );
@@ -457,7 +457,7 @@ fn the_calibration_row_holds_a_uniform_bed_to_its_formula() {
     let mpm = bed_load::meyer_peter_muller(0.27);
     let wave = uniform(0.85);
     let judge = |runs: &[Run], t: &[Vec<Transport>]| {
-        uniform_transport_against_formulas(&Runs(runs), (&evidence(t, None, &[])).transport)
+        uniform_transport_against_formulas(&Runs(runs), evidence(t, None, &[]).transport)
             .unwrap()
             .matches
     };

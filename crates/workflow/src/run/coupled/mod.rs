@@ -138,11 +138,11 @@ fn run_from(
                     CouplingMode::OneWay => fluid,
                 })
             };
-            CoupledRun::start(run, plan.clone(), origin, built, followed)?.to_end(progress)
+            CoupledRun::start(run, plan.clone(), origin, built, followed)?.run_to_end(progress)
         }
         FluidName::Openfoam => {
             let started = |column: column::Column| fluid::start_openfoam(case, &plan, &column, out);
-            CoupledRun::start(run, plan.clone(), origin, started, followed)?.to_end(progress)
+            CoupledRun::start(run, plan.clone(), origin, started, followed)?.run_to_end(progress)
         }
     }
 }
@@ -288,7 +288,7 @@ impl<'a, F: FluidSolver + Checkpointed> CoupledRun<'a, F> {
 
     /// Runs to the end: a fresh run's outputs at t = 0, every exchange with what it has due,
     /// the fluid's end and the summary, written to summary.json.
-    fn to_end(mut self, progress: &Progress) -> Result<CoupledSummary> {
+    fn run_to_end(mut self, progress: &Progress) -> Result<CoupledSummary> {
         if self.resumed_from.is_none() {
             self.record(Due::ALL)?;
         }
