@@ -265,9 +265,12 @@ fn run_case(text: &str, case: &Case, case_path: &Path, dir: &Path, plan: &Plan, 
         slurm: matches!(plan.executor, Backend::Slurm(_)),
     };
     executor::run(&batch, &plan.executor, &waiting, &mut watch)?;
-    if let Some((bar, _)) = watch.bar.take() {
-        bar.finish("ensemble done");
-    }
+    // With nothing left to run the bar still says so: every member finished before.
+    let (bar, _) = match watch.bar.take() {
+        Some(bar) => bar,
+        None => members_bar(watch.record, case, 0, &watch.how, progress),
+    };
+    bar.finish("ensemble done");
     record.wall_seconds = started.elapsed().as_secs_f64();
     record.save(dir)?;
     Ok(record)
