@@ -9,10 +9,11 @@
 #   coupling   sheetflow validate coupling
 #   fluid      sheetflow validate fluid cases/column.toml          (with OpenFOAM on PATH)
 # and then every file of the base's folders is compared byte for byte with the working tree's
-# (`cmp`). Files that hold wall-clock times cannot match: a JSON file is compared with every
-# key that names a time (wall, seconds, elapsed, per_step, steps_per_second, ns_per) taken out
-# (with jq), and the report lines that quote a wall time are left out; each such file is listed
-# as "timings removed". Any other difference is printed, and the script exits 1.
+# (`cmp`). Files that hold wall-clock times or the run folder's path cannot match: a JSON file
+# is compared with them taken out (with jq), a text file without the lines that quote a time;
+# each such file is listed as "timings and the folder's path removed", and OpenFOAM's own logs
+# are listed as not compared. Any other difference is printed, and the script exits 1.
+#   COMPARE_ONLY=1 compares the folders of the last run again without running anything.
 #
 # Usage: BASE=<commit> [THREADS=N] scripts/compare-outputs.sh
 #   BASE     the commit to compare with (built in a worktree under output/, own target folder)
@@ -56,6 +57,7 @@ sed 's/^mode = "one-way"/mode = "two-way"/' cases/quick.toml >"$two_way"
 grep -q '^mode = "two-way"' "$two_way" || die "cases/quick.toml has no line mode = \"one-way\" to turn two-way"
 
 for build in base new; do
+    [[ -z "${COMPARE_ONLY:-}" ]] || break
     out="$dir/$build"
     rm -rf "$out"
     mkdir -p "$out"
@@ -75,7 +77,17 @@ for build in base new; do
     ) >"$dir/$build.log" 2>&1 || die "the $build build's commands failed; see $dir/$build.log"
 done
 
-timing='wall|seconds|elapsed|per_step|steps_per_second|ns_per|duration|_s$'
+# What cannot match between two builds' runs: wall-clock times (a key that names one, a
+# stage's seconds, a figure named "... wall time, s" or "... s" of meshing, the speed-up they
+# give), the run folder's own path (base/ or new/), and OpenFOAM's own logs (its clock, host
+# and process id). Everything else must be the same byte for byte.
+timing='wall|seconds|elapsed|per_step|steps_per_second|ns_per|non_dem_fraction|duration'
+json_filter="walk(if type == \"object\" then with_entries(select(.key | test(\"$timing\") | not)) \
+  elif type == \"array\" and length == 2 and (.[0] | type) == \"string\" and (.[0] | test(\"wall time|speed-up|meshing and reading\")) then null \
+  elif type == \"string\" then sub(\"/compare-outputs/(base|new)/\"; \"/compare-outputs/RUN/\") else . end)"
+text_filter() {
+    grep -Eiv 'wall|[0-9] ?s\b|seconds|elapsed|speed-up|meshing and reading' "$1" | sed -E 's#/compare-outputs/(base|new)/#/compare-outputs/RUN/#g'
+}
 status=0
 same=0
 while IFS= read -r -d '' file; do
@@ -91,16 +103,19 @@ while IFS= read -r -d '' file; do
         continue
     fi
     case "$rel" in
+    */openfoam/log.*)
+        echo "not compared, OpenFOAM's own log: $rel"
+        continue
+        ;;
     *.json)
-        filter="walk(if type == \"object\" then with_entries(select(.key | test(\"$timing\") | not)) else . end)"
-        if cmp -s <(jq -S "$filter" "$file") <(jq -S "$filter" "$other"); then
-            echo "same, timings removed: $rel"
+        if cmp -s <(jq -S "$json_filter" "$file") <(jq -S "$json_filter" "$other"); then
+            echo "same, timings and the folder's path removed: $rel"
             continue
         fi
         ;;
     *.md | *.log | *.csv)
-        if cmp -s <(grep -Eiv 'wall|[0-9] ?s\b|seconds|elapsed' "$file") <(grep -Eiv 'wall|[0-9] ?s\b|seconds|elapsed' "$other"); then
-            echo "same, timings removed: $rel"
+        if cmp -s <(text_filter "$file") <(text_filter "$other"); then
+            echo "same, timings and the folder's path removed: $rel"
             continue
         fi
         ;;
