@@ -34,6 +34,23 @@ pub struct GridLayout {
 /// (sub-)node, so no two grains overlap and none crosses a wall or the periodic boundary.
 /// The grains are numbered along the curve of [`grain_order`], not node by node.
 pub fn grid_bed(classes: &[ParticleClass], layout: &GridLayout) -> Result<ParticleState, String> {
+    check_layout(classes, layout)?;
+    let grid = Grid::of(classes, layout)?;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(layout.seed);
+    let sequence = shuffled_classes(&layout.counts, &mut rng);
+    let mut state = ParticleState::default();
+    let mut next = 0usize;
+    let mut index = 0usize;
+    while next < sequence.len() {
+        fill_node(&grid, index, classes, &sequence, &mut next, &mut rng, &mut state);
+        index += 1;
+    }
+    Ok(state.renumbered(&grain_order(&state, classes)))
+}
+
+/// Refuses a layout with a count per class other than one, a jitter outside [0, 1] or a
+/// negative gap.
+fn check_layout(classes: &[ParticleClass], layout: &GridLayout) -> Result<(), String> {
     if layout.counts.len() != classes.len() {
         return Err(format!(
             "{} counts given for {} classes",
@@ -47,54 +64,94 @@ pub fn grid_bed(classes: &[ParticleClass], layout: &GridLayout) -> Result<Partic
             layout.jitter, layout.gap
         ));
     }
-    let d_max = classes.iter().map(|c| c.diameter).fold(0.0, f64::max);
-    let spacing = d_max * (1.0 + layout.gap);
-    let nx = (layout.length / spacing).floor() as usize;
-    let nz = (layout.width / spacing).floor() as usize;
-    if nx == 0 || nz == 0 {
-        return Err(format!(
-            "the domain {} m × {} m is smaller than one grid node of {spacing:.4} m (largest diameter plus gap)",
-            layout.length, layout.width
-        ));
+    Ok(())
+}
+
+/// The grid of nodes over the flume section, filled x first, then z, then upwards in y.
+struct Grid {
+    /// Nodes along x.
+    nx: usize,
+    /// Nodes along z.
+    nz: usize,
+    /// A node's size, m: L/nx, the spacing, W/nz.
+    node: Vec3,
+    /// The clearance between neighbouring grains, as a fraction of the diameter.
+    gap: f64,
+    /// How much of the free space around a grain in its (sub-)node its offset may use.
+    jitter: f64,
+}
+
+impl Grid {
+    /// The grid whose node spacing is the largest diameter times 1 + gap, as many whole
+    /// nodes as fit the domain's length and width; an error where not one fits.
+    fn of(classes: &[ParticleClass], layout: &GridLayout) -> Result<Self, String> {
+        let d_max = classes.iter().map(|c| c.diameter).fold(0.0, f64::max);
+        let spacing = d_max * (1.0 + layout.gap);
+        let nx = (layout.length / spacing).floor() as usize;
+        let nz = (layout.width / spacing).floor() as usize;
+        if nx == 0 || nz == 0 {
+            return Err(format!(
+                "the domain {} m × {} m is smaller than one grid node of {spacing:.4} m (largest diameter plus gap)",
+                layout.length, layout.width
+            ));
+        }
+        Ok(Grid {
+            nx,
+            nz,
+            node: Vec3::new(layout.length / nx as f64, spacing, layout.width / nz as f64),
+            gap: layout.gap,
+            jitter: layout.jitter,
+        })
     }
-    let node = Vec3::new(layout.length / nx as f64, spacing, layout.width / nz as f64);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(layout.seed);
-    let mut sequence: Vec<u16> = layout
-        .counts
+}
+
+/// The class of each grain of `counts` (so many of class 0, then of class 1, …) in an order
+/// shuffled with `rng`.
+fn shuffled_classes(counts: &[usize], rng: &mut rand_chacha::ChaCha8Rng) -> Vec<u16> {
+    let mut sequence: Vec<u16> = counts
         .iter()
         .enumerate()
         .flat_map(|(c, &n)| std::iter::repeat_n(c as u16, n))
         .collect();
-    sequence.shuffle(&mut rng);
+    sequence.shuffle(rng);
+    sequence
+}
 
-    let mut state = ParticleState::default();
-    let mut next = 0usize;
-    let mut index = 0usize;
-    while next < sequence.len() {
-        let (ix, iz, iy) = (index % nx, (index / nx) % nz, index / (nx * nz));
-        index += 1;
-        let corner = Vec3::new(ix as f64 * node.x, iy as f64 * node.y, iz as f64 * node.z);
-        let c = sequence[next];
-        let d = classes[c as usize].diameter;
-        let k = ((node.min() / (d * (1.0 + layout.gap))).floor() as usize).max(1);
-        let sub = node / k as f64;
-        for s in 0..k * k * k {
-            if next >= sequence.len() || sequence[next] != c {
-                break;
-            }
-            let cell = Vec3::new((s % k) as f64, (s / (k * k)) as f64, ((s / k) % k) as f64);
-            let free = (sub - Vec3::repeat(d)) * (0.5 * layout.jitter);
-            let offset = Vec3::new(
-                rng.gen_range(-1.0..=1.0),
-                rng.gen_range(-1.0..=1.0),
-                rng.gen_range(-1.0..=1.0),
-            );
-            let centre = corner + (cell + Vec3::repeat(0.5)).component_mul(&sub);
-            state.push(c, centre + offset.component_mul(&free));
-            next += 1;
+/// Places into node number `index` of `grid` the grains of `sequence` from `next` on: the
+/// next grain, and after it up to k³ − 1 more of its class where k of them (diameter times
+/// 1 + the grid's gap) fit along the node's shortest side, one per cell of a k × k × k sub-grid, each
+/// offset at random (`rng`) within its cell's free space. Advances `next` past them.
+fn fill_node(
+    grid: &Grid,
+    index: usize,
+    classes: &[ParticleClass],
+    sequence: &[u16],
+    next: &mut usize,
+    rng: &mut rand_chacha::ChaCha8Rng,
+    state: &mut ParticleState,
+) {
+    let (nx, nz, node) = (grid.nx, grid.nz, grid.node);
+    let (ix, iz, iy) = (index % nx, (index / nx) % nz, index / (nx * nz));
+    let corner = Vec3::new(ix as f64 * node.x, iy as f64 * node.y, iz as f64 * node.z);
+    let c = sequence[*next];
+    let d = classes[c as usize].diameter;
+    let k = ((node.min() / (d * (1.0 + grid.gap))).floor() as usize).max(1);
+    let sub = node / k as f64;
+    for s in 0..k * k * k {
+        if *next >= sequence.len() || sequence[*next] != c {
+            break;
         }
+        let cell = Vec3::new((s % k) as f64, (s / (k * k)) as f64, ((s / k) % k) as f64);
+        let free = (sub - Vec3::repeat(d)) * (0.5 * grid.jitter);
+        let offset = Vec3::new(
+            rng.gen_range(-1.0..=1.0),
+            rng.gen_range(-1.0..=1.0),
+            rng.gen_range(-1.0..=1.0),
+        );
+        let centre = corner + (cell + Vec3::repeat(0.5)).component_mul(&sub);
+        state.push(c, centre + offset.component_mul(&free));
+        *next += 1;
     }
-    Ok(state.renumbered(&grain_order(&state, classes)))
 }
 
 /// The order in which a bed's grains are best numbered: along a Morton curve (see

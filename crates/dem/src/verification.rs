@@ -339,12 +339,21 @@ fn hertz_closed_form(e_star: f64, r_star: f64, m_star: f64, v: f64) -> (f64, f64
 /// published values carry three digits, hence 1 %; against the closed form, computed to full
 /// precision, the step t_c/4000 gives errors near 1e-4, checked at 0.2 %.
 pub fn hertz_chung_ooi(precision: Precision) -> Vec<Check> {
-    let mut checks = Vec::new();
     let contact = ContactModel::HertzMindlin {
         restitution: 1.0,
         friction: 0.0,
     };
-    // Test 1: glass spheres R = 0.01 m.
+    let mut checks = chung_ooi_spheres(precision, contact);
+    checks.extend(chung_ooi_wall(precision, contact));
+    checks
+}
+
+/// Chung & Ooi (2011) test 1 with the law `contact`: two glass spheres (R = 0.01 m,
+/// E = 48 GPa, ν = 0.2, 2800 kg/m³) meet head-on at ±10 m/s; the peak force, contact time
+/// and peak overlap against the published values (1 %) and the Hertz closed form (0.2 %),
+/// and the elastic restitution.
+fn chung_ooi_spheres(precision: Precision, contact: ContactModel) -> Vec<Check> {
+    let mut checks = Vec::new();
     let glass = Material {
         youngs_modulus: 48e9,
         poisson_ratio: 0.2,
@@ -374,8 +383,15 @@ pub fn hertz_chung_ooi(precision: Precision) -> Vec<Check> {
     checks.push(Check::new(t, "t_c (s), closed form", tc, r.duration, 2e-3));
     checks.push(Check::new(t, "δ_max (m), closed form", delta, r.peak_overlap, 2e-3));
     checks.push(Check::new(t, "restitution (elastic)", 1.0, r.restitution, 2e-3));
+    checks
+}
 
-    // Test 2: aluminium-alloy sphere R = 0.1 m on a rigid wall.
+/// Chung & Ooi (2011) test 2 with the law `contact`: an aluminium-alloy sphere (R = 0.1 m,
+/// E = 70 GPa, ν = 0.3, 2699 kg/m³) falls on a rigid wall at 0.2 m/s; the peak force and
+/// contact time against the published values (1 %), and those and the peak overlap against
+/// the Hertz closed form (0.2 %).
+fn chung_ooi_wall(precision: Precision, contact: ContactModel) -> Vec<Check> {
+    let mut checks = Vec::new();
     let al = Material {
         youngs_modulus: 70e9,
         poisson_ratio: 0.3,
@@ -685,40 +701,18 @@ pub fn free_fall(precision: Precision) -> Vec<Check> {
 /// half-step velocity, an O(Δt/τ) = 1e-3 effect: 0.1 % at terminal speed, 0.5 % in the
 /// transient.
 pub fn settling_velocity(precision: Precision) -> Vec<Check> {
-    let m = paper_material();
     let (d, sigma) = (5.15e-3, 1318.0);
-    let classes = vec![class("small", d, sigma, m)];
+    let classes = vec![class("small", d, sigma, paper_material())];
     let mut checks = Vec::new();
     for drag in [
         DragLaw::Constant { cd: 0.4 },
         DragLaw::SchillerNaumann,
         DragLaw::DiFelice,
     ] {
-        let mut cfg = config(precision, 1e-4, paper_voigt(), open(vec![]), m);
-        cfg.gravity = Vec3::new(0.0, -9.81, 0.0);
-        cfg.fluid = FluidProperties {
-            drag,
-            ..FluidProperties::water()
-        };
-        let volume = A3 * d * d * d;
-        let weight = (sigma - 1000.0) * volume * 9.81;
-        let b = 0.5 * 1000.0 * A2 * d * d;
-        let mass = (sigma + 500.0) * volume;
-        // Terminal speed: the root of weight = b C_D(Re) w², by bisection.
-        let (mut lo, mut hi) = (1e-6, 10.0);
-        for _ in 0..200 {
-            let w = 0.5 * (lo + hi);
-            if b * drag.coefficient(w * d / 1e-6, 1.0) * w * w > weight {
-                hi = w
-            } else {
-                lo = w
-            }
-        }
-        let w = 0.5 * (lo + hi);
-        let tau = mass / (b * 0.4 * w);
+        let (w, tau) = terminal_speed(drag, d, sigma);
         let mut s = ParticleState::default();
         s.push(0, Vec3::new(0.0, 10.0, 0.0));
-        let mut world = World::new(cfg, classes.clone(), s).unwrap();
+        let mut world = World::new(settling_config(precision, drag), classes.clone(), s).unwrap();
         let name = match drag {
             DragLaw::SchillerNaumann => "settling in still water, Schiller–Naumann",
             DragLaw::DiFelice => "settling in still water, Di Felice (clear fluid: Dallavalle's C_D)",
@@ -745,6 +739,42 @@ pub fn settling_velocity(precision: Precision) -> Vec<Check> {
         ));
     }
     checks
+}
+
+/// The set-up of [`settling_velocity`]: the paper's material and Voigt law, Δt = 0.1 ms,
+/// gravity 9.81 m/s² downwards and still water with the drag law `drag`.
+fn settling_config(precision: Precision, drag: DragLaw) -> Config {
+    let m = paper_material();
+    let mut cfg = config(precision, 1e-4, paper_voigt(), open(vec![]), m);
+    cfg.gravity = Vec3::new(0.0, -9.81, 0.0);
+    cfg.fluid = FluidProperties {
+        drag,
+        ..FluidProperties::water()
+    };
+    cfg
+}
+
+/// The terminal speed w (m/s) of a grain of diameter `d` (m) and density `sigma` (kg/m³) in
+/// still water (1000 kg/m³, ν = 1e-6 m²/s) under eq. (1) with the drag law `drag`: the root
+/// of (σ − ρ) A₃ d³ g = b C_D(Re) w² with b = ½ ρ A₂ d², found by bisection. Returns it
+/// with the time scale τ = m'/(0.4 b w) of the transient at C_D = 0.4, s, where
+/// m' = (σ + ρ/2) A₃ d³ (C_M = 0.5).
+fn terminal_speed(drag: DragLaw, d: f64, sigma: f64) -> (f64, f64) {
+    let volume = A3 * d * d * d;
+    let weight = (sigma - 1000.0) * volume * 9.81;
+    let b = 0.5 * 1000.0 * A2 * d * d;
+    let mass = (sigma + 500.0) * volume;
+    let (mut lo, mut hi) = (1e-6, 10.0);
+    for _ in 0..200 {
+        let w = 0.5 * (lo + hi);
+        if b * drag.coefficient(w * d / 1e-6, 1.0) * w * w > weight {
+            hi = w
+        } else {
+            lo = w
+        }
+    }
+    let w = 0.5 * (lo + hi);
+    (w, mass / (b * 0.4 * w))
 }
 
 /// Two grains that meet across the periodic boundary collide as if the boundary were not
@@ -800,29 +830,11 @@ pub fn periodic_contact(precision: Precision) -> Vec<Check> {
 /// energy (kinetic plus elastic) drifts by less than 1e-4 over 2000 steps at Δt = 0.01 of the
 /// stable step.
 pub fn conservation(precision: Precision) -> Vec<Check> {
-    use rand::{Rng, SeedableRng};
     let m = paper_material();
     let classes = vec![class("small", 5.15e-3, 1318.0, m), class("middle", 9.88e-3, 1318.0, m)];
     let mut checks = Vec::new();
     for (damped, contact) in [(true, paper_voigt()), (false, voigt(1.733e-3, 0.0, 0.0))] {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2026);
-        let (nx, ny, nz, h) = (8, 5, 5, 10.5e-3);
-        let length = nx as f64 * h;
-        let mut s = ParticleState::default();
-        for i in 0..nx {
-            for j in 0..ny {
-                for k in 0..nz {
-                    let jitter = Vec3::new(rng.gen(), rng.gen(), rng.gen()) * 0.3e-3;
-                    let v = Vec3::new(rng.gen(), rng.gen(), rng.gen()).add_scalar(-0.5) * 0.4;
-                    s.push_moving(
-                        rng.gen_range(0..2),
-                        Vec3::new(i as f64, j as f64, k as f64) * h + jitter,
-                        v,
-                        Vec3::zeros(),
-                    );
-                }
-            }
-        }
+        let (s, length) = periodic_gas();
         let domain = Domain {
             periodic_length: Some(length),
             walls: vec![],
@@ -834,40 +846,65 @@ pub fn conservation(precision: Precision) -> Vec<Check> {
         )
         .unwrap();
         let dt = 0.01 * probe.stability().limiting().dt_limit;
-        let mut world = World::new(config(precision, dt, contact, domain, m), classes.clone(), s).unwrap();
-        let p0 = world.momentum();
-        let e0 = world.kinetic_energy() + world.elastic_energy();
-        let scale: f64 = {
-            let st = world.state();
-            (0..st.len())
-                .map(|p| world.class_constants()[st.class[p] as usize].mass * st.velocity[p].norm())
-                .sum()
-        };
-        world.run(2000, &QuiescentFluid).unwrap();
-        if damped {
-            let dp = (world.momentum() - p0).norm();
-            checks.push(
-                Check::new(
-                    "periodic gas, damped with friction",
-                    "momentum change |ΔP| / Σ m|v|",
-                    0.0,
-                    dp,
-                    1e-12,
-                )
-                .with_scale(scale),
-            );
-        } else {
-            let e1 = world.kinetic_energy() + world.elastic_energy();
-            checks.push(Check::new(
-                "periodic gas, undamped frictionless",
-                "energy (J)",
-                e0,
-                e1,
-                1e-4,
-            ));
-        }
+        let world = World::new(config(precision, dt, contact, domain, m), classes.clone(), s).unwrap();
+        checks.push(gas_check(world, damped));
     }
     checks
+}
+
+/// The periodic gas of [`conservation`]: 8 × 5 × 5 lattice nodes 10.5 mm apart, each with a
+/// grain of a random class of two, its position jittered by up to 0.3 mm and its velocity
+/// uniform in ±0.2 m/s per component (seeded, so every call draws the same). Returns the
+/// grains and the periodic length (m).
+fn periodic_gas() -> (ParticleState, f64) {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2026);
+    let (nx, ny, nz, h) = (8, 5, 5, 10.5e-3);
+    let length = nx as f64 * h;
+    let mut s = ParticleState::default();
+    for i in 0..nx {
+        for j in 0..ny {
+            for k in 0..nz {
+                let jitter = Vec3::new(rng.gen(), rng.gen(), rng.gen()) * 0.3e-3;
+                let v = Vec3::new(rng.gen(), rng.gen(), rng.gen()).add_scalar(-0.5) * 0.4;
+                s.push_moving(
+                    rng.gen_range(0..2),
+                    Vec3::new(i as f64, j as f64, k as f64) * h + jitter,
+                    v,
+                    Vec3::zeros(),
+                );
+            }
+        }
+    }
+    (s, length)
+}
+
+/// Runs the gas `world` 2000 steps and checks, where `damped`, its momentum change against
+/// 1e-12 of Σ m|v| at the start, or else its energy (kinetic plus elastic, J) to 1e-4.
+fn gas_check(mut world: World, damped: bool) -> Check {
+    let p0 = world.momentum();
+    let e0 = world.kinetic_energy() + world.elastic_energy();
+    let scale: f64 = {
+        let st = world.state();
+        (0..st.len())
+            .map(|p| world.class_constants()[st.class[p] as usize].mass * st.velocity[p].norm())
+            .sum()
+    };
+    world.run(2000, &QuiescentFluid).unwrap();
+    if damped {
+        let dp = (world.momentum() - p0).norm();
+        Check::new(
+            "periodic gas, damped with friction",
+            "momentum change |ΔP| / Σ m|v|",
+            0.0,
+            dp,
+            1e-12,
+        )
+        .with_scale(scale)
+    } else {
+        let e1 = world.kinetic_energy() + world.elastic_energy();
+        Check::new("periodic gas, undamped frictionless", "energy (J)", e0, e1, 1e-4)
+    }
 }
 
 /// What a head-on impact measures: the peak overlap, and, where the grains part, the

@@ -1023,63 +1023,103 @@ fn check_time_step(dt: f64, report: &StabilityReport) -> Result<(), SetupError> 
     })
 }
 
+/// Checks a set-up before the engine takes it: the time step, the classes, the numerical
+/// settings, the periodic length and the particle arrays, in that order (the first fault
+/// found is the one reported).
 fn validate(config: &Config, classes: &[ParticleClass], state: &ParticleState) -> Result<(), SetupError> {
-    let bad = |m: String| Err(SetupError::Invalid(m));
-    if !(config.dt > 0.0 && config.dt.is_finite()) {
-        return bad(format!("time step {} s must be positive", config.dt));
+    validate_time_step(config.dt)?;
+    validate_classes(classes)?;
+    validate_settings(config)?;
+    validate_periodic_length(config, classes)?;
+    validate_particles(classes, state)
+}
+
+/// The refusal of an invalid set-up, saying why in `message`.
+fn invalid(message: String) -> Result<(), SetupError> {
+    Err(SetupError::Invalid(message))
+}
+
+/// The time step `dt` (s) must be positive and finite.
+fn validate_time_step(dt: f64) -> Result<(), SetupError> {
+    if !(dt > 0.0 && dt.is_finite()) {
+        return invalid(format!("time step {dt} s must be positive"));
     }
+    Ok(())
+}
+
+/// There must be a class, and each must have a positive diameter (m) and density (kg/m³).
+fn validate_classes(classes: &[ParticleClass]) -> Result<(), SetupError> {
     if classes.is_empty() {
-        return bad("at least one particle class is needed".into());
+        return invalid("at least one particle class is needed".into());
     }
     for c in classes {
         if !(c.diameter > 0.0 && c.density > 0.0) {
-            return bad(format!(
+            return invalid(format!(
                 "class {}: diameter {} m and density {} kg/m³ must be positive",
                 c.name, c.diameter, c.density
             ));
         }
     }
+    Ok(())
+}
+
+/// The engine's numerical settings: at most 8 walls (a grain's wall flags are a byte), a
+/// positive neighbour skin (m), a safety factor in (0, 1], the velocity prediction λ in
+/// [0.5, 1] and a maximum overlap fraction in (0, 1).
+fn validate_settings(config: &Config) -> Result<(), SetupError> {
     if config.domain.walls.len() > 8 {
-        return bad(format!(
+        return invalid(format!(
             "{} walls given; the engine handles at most 8",
             config.domain.walls.len()
         ));
     }
     if config.skin.is_nan() || config.skin <= 0.0 {
-        return bad(format!("neighbour skin {} m must be positive", config.skin));
+        return invalid(format!("neighbour skin {} m must be positive", config.skin));
     }
     if !(config.safety_factor > 0.0 && config.safety_factor <= 1.0) {
-        return bad(format!("safety factor {} must be in (0, 1]", config.safety_factor));
+        return invalid(format!("safety factor {} must be in (0, 1]", config.safety_factor));
     }
     if !(0.5..=1.0).contains(&config.velocity_prediction) {
-        return bad(format!(
+        return invalid(format!(
             "velocity prediction λ = {} must be in [0.5, 1]",
             config.velocity_prediction
         ));
     }
     if !(config.max_overlap_fraction > 0.0 && config.max_overlap_fraction < 1.0) {
-        return bad(format!(
+        return invalid(format!(
             "maximum overlap fraction {} must be in (0, 1)",
             config.max_overlap_fraction
         ));
     }
+    Ok(())
+}
+
+/// A periodic length L (m) must exceed 2 (d_max + skin), so that the minimum image of
+/// each pair within the neighbour cutoff is unique.
+fn validate_periodic_length(config: &Config, classes: &[ParticleClass]) -> Result<(), SetupError> {
     let d_max = classes.iter().map(|c| c.diameter).fold(0.0, f64::max);
     if let Some(l) = config.domain.periodic_length {
         if l.is_nan() || l <= 2.0 * (d_max + config.skin) {
-            return bad(format!(
+            return invalid(format!(
                 "periodic length {l} m must exceed twice the largest diameter plus the skin ({} m)",
                 2.0 * (d_max + config.skin)
             ));
         }
     }
+    Ok(())
+}
+
+/// The particle arrays must have one entry per particle, each class index must name one of
+/// `classes`, and every position (m) and velocity (m/s) must be finite.
+fn validate_particles(classes: &[ParticleClass], state: &ParticleState) -> Result<(), SetupError> {
     if state.velocity.len() != state.len()
         || state.angular_velocity.len() != state.len()
         || state.class.len() != state.len()
     {
-        return bad("particle arrays have different lengths".into());
+        return invalid("particle arrays have different lengths".into());
     }
     if let Some(p) = state.class.iter().position(|&c| c as usize >= classes.len()) {
-        return bad(format!(
+        return invalid(format!(
             "particle {p} has class {} but only {} classes exist",
             state.class[p],
             classes.len()
@@ -1091,7 +1131,7 @@ fn validate(config: &Config, classes: &[ParticleClass], state: &ParticleState) -
             .chain(state.velocity[p].iter())
             .all(|q| q.is_finite()))
     }) {
-        return bad(format!("particle {p} has a non-finite position or velocity"));
+        return invalid(format!("particle {p} has a non-finite position or velocity"));
     }
     Ok(())
 }
@@ -1235,6 +1275,63 @@ fn add_fluid(
     }
 }
 
+/// The per-step constants of the per-particle force sum, read once per force stage.
+struct StepTerms<'a> {
+    /// The time step Δt, s (the wall springs' increment).
+    dt: f64,
+    /// The time t of the step, s (where the fluid field is evaluated).
+    time: f64,
+    /// The fluid's properties (density, drag law, C_M, inertia force).
+    props: FluidProperties,
+    /// Whether any fluid force of eq. (1) needs the field.
+    needs_fluid: bool,
+    /// Whether the drag law is hindered, so that it reads the local fluid fraction.
+    hindered: bool,
+    /// Whether the field has a return flow's pressure force to add.
+    pressure: bool,
+    /// The background damping rate, 1/s (zero for none).
+    damping: f64,
+    /// The shaken grains and the shaking acceleration at `time` (m/s²), where shaking is on.
+    shake: Option<(&'a [bool], Vec3)>,
+}
+
+impl<'a> StepTerms<'a> {
+    /// The constants of the step `view` describes in the field `fluid`; the shaking
+    /// acceleration is A sin(2π (t − t₀)/T) along x.
+    fn new(view: &View<'a>, fluid: &impl FluidField) -> Self {
+        let config = view.config;
+        let (dt, time, props) = (config.dt, view.time, config.fluid);
+        let needs_fluid = props.needs_field();
+        let shake = view.shaking.map(|s| {
+            let phase = 2.0 * std::f64::consts::PI * (time - s.start_time) / s.period;
+            (s.members.as_slice(), Vec3::x() * (s.amplitude * phase.sin()))
+        });
+        StepTerms {
+            dt,
+            time,
+            props,
+            needs_fluid,
+            hindered: props.drag.is_hindered(),
+            pressure: needs_fluid && fluid.has_pressure_force(),
+            damping: config.background_damping,
+            shake,
+        }
+    }
+}
+
+/// What one block of the per-particle force sum reads: the kernels' view, the law's pair
+/// table, the fluid field, the neighbour list with its pair forces, and the step's constants.
+struct SumInputs<'a, P, F> {
+    view: &'a View<'a>,
+    table: &'a PairTable<P>,
+    fluid: &'a F,
+    nl: &'a NeighbourList,
+    pairs: &'a [PairForce],
+    terms: StepTerms<'a>,
+    /// Wall spring slots per particle (the number of walls, at least one).
+    n_walls: usize,
+}
+
 /// Sums, for each particle in parallel, its pair forces in a fixed order, its wall contacts,
 /// the fluid forces of eq. (1), its buoyant weight and any body force; returns the largest
 /// wall overlap ratio.
@@ -1246,82 +1343,110 @@ fn particle_forces<L: ContactLaw>(
     nl: &NeighbourList,
     out: &mut ForceBuffers,
 ) -> f64 {
-    let kinematics = view.kinematics;
-    let config = view.config;
-    let walls = &config.domain.walls;
-    let (dt, time, props) = (config.dt, view.time, config.fluid);
-    let needs_fluid = props.needs_field();
-    let hindered = props.drag.is_hindered();
-    let pressure = needs_fluid && fluid.has_pressure_force();
-    let damping = config.background_damping;
-    let shake = view.shaking.map(|s| {
-        let phase = 2.0 * std::f64::consts::PI * (time - s.start_time) / s.period;
-        (&s.members, Vec3::x() * (s.amplitude * phase.sin()))
-    });
-    let pairs = &out.pair;
-    let n_walls = walls.len().max(1);
+    let inputs = SumInputs {
+        view,
+        table,
+        fluid,
+        nl,
+        pairs: &out.pair,
+        terms: StepTerms::new(view, fluid),
+        n_walls: view.config.domain.walls.len().max(1),
+    };
+    let n_walls = inputs.n_walls;
     out.force
         .par_chunks_mut(BLOCK)
         .zip(out.torque.par_chunks_mut(BLOCK))
         .zip(out.wall_spring.par_chunks_mut(BLOCK * n_walls))
         .enumerate()
         .with_max_len(1)
-        .map(|(b, ((forces, torques), wall_springs))| {
-            let mut worst = 0.0f64;
-            for (q, (force, torque)) in forces.iter_mut().zip(torques.iter_mut()).enumerate() {
-                let p = b * BLOCK + q;
-                let springs = &mut wall_springs[q * n_walls..(q + 1) * n_walls];
-                // The kinematics record is read only by the terms that need it (walls, fluid,
-                // damping); most grains touch only their forces here.
-                let body = &kinematics[p];
-                let c = view.state.class[p];
-                let k = &view.constants[c as usize];
-                if view.asleep.is_some_and(|asleep| asleep[p]) {
-                    // A sleeper: the fluid force alone, for the sleep stage's wake test; its
-                    // contacts and wall springs are kept (see `crate::sleep`).
-                    let mut f = Vec3::zeros();
-                    if needs_fluid {
-                        let grain = Grain {
-                            p,
-                            body,
-                            radius: k.radius,
-                        };
-                        add_fluid(&mut f, fluid, &props, k, &grain, time, (hindered, pressure));
-                    }
-                    (*force, *torque) = (f, Vec3::zeros());
-                    continue;
-                }
-                let (mut f, mut lever) = pair_sums(p, pairs, nl, view.weight[c as usize]);
-                let grain = Grain {
-                    p,
-                    body,
-                    radius: k.radius,
-                };
-                let deepest = add_walls::<L>(
-                    &mut f,
-                    &mut lever,
-                    &grain,
-                    view.near_walls[p],
-                    walls,
-                    springs,
-                    (table.wall(c), dt),
-                );
-                worst = worst.max(deepest);
-                if needs_fluid {
-                    add_fluid(&mut f, fluid, &props, k, &grain, time, (hindered, pressure));
-                }
-                if damping > 0.0 {
-                    f -= body.velocity() * (damping * k.mass);
-                }
-                if let Some((members, a)) = &shake {
-                    if members[p] {
-                        f += a * k.mass;
-                    }
-                }
-                *force = f;
-                *torque = lever * k.radius;
-            }
-            worst
-        })
+        .map(|(b, ((forces, torques), wall_springs))| block_forces::<L, _>(&inputs, b, forces, torques, wall_springs))
         .reduce(|| 0.0, f64::max)
+}
+
+/// The force sum over block `b` of [`BLOCK`] grains: writes each grain's force (N) and
+/// torque (N·m) into `forces` and `torques`, and advances its wall springs in
+/// `wall_springs`; returns the block's largest wall overlap ratio.
+#[inline(always)]
+fn block_forces<L: ContactLaw, F: FluidField>(
+    inputs: &SumInputs<L::Pair<f64>, F>,
+    b: usize,
+    forces: &mut [Vec3],
+    torques: &mut [Vec3],
+    wall_springs: &mut [Vec3],
+) -> f64 {
+    let (view, n_walls) = (inputs.view, inputs.n_walls);
+    let mut worst = 0.0f64;
+    for (q, (force, torque)) in forces.iter_mut().zip(torques.iter_mut()).enumerate() {
+        let p = b * BLOCK + q;
+        let springs = &mut wall_springs[q * n_walls..(q + 1) * n_walls];
+        // The kinematics record is read only by the terms that need it (walls, fluid,
+        // damping); most grains touch only their forces here.
+        let body = &view.kinematics[p];
+        let c = view.state.class[p];
+        let k = &view.constants[c as usize];
+        let grain = Grain {
+            p,
+            body,
+            radius: k.radius,
+        };
+        if view.asleep.is_some_and(|asleep| asleep[p]) {
+            (*force, *torque) = (sleeper_force(inputs, k, &grain), Vec3::zeros());
+            continue;
+        }
+        let (f, lever, deepest) = awake_force::<L, F>(inputs, c, k, &grain, springs);
+        worst = worst.max(deepest);
+        *force = f;
+        *torque = lever * k.radius;
+    }
+    worst
+}
+
+/// The force on a sleeping grain (N): the fluid force alone, for the sleep stage's wake
+/// test; its contacts and wall springs are kept (see `crate::sleep`).
+#[inline(always)]
+fn sleeper_force<P, F: FluidField>(inputs: &SumInputs<P, F>, k: &ClassConstants, grain: &Grain) -> Vec3 {
+    let t = &inputs.terms;
+    let mut f = Vec3::zeros();
+    if t.needs_fluid {
+        add_fluid(&mut f, inputs.fluid, &t.props, k, grain, t.time, (t.hindered, t.pressure));
+    }
+    f
+}
+
+/// The force (N) and the lever sum (N, the torque over the radius) on an awake grain of
+/// class `c`: its weight and pair forces, its wall contacts (advancing `springs`), the fluid
+/// forces of eq. (1), the background damping −c m v and the shaking m a. Returns them with
+/// the grain's deepest wall overlap over its diameter.
+#[inline(always)]
+fn awake_force<L: ContactLaw, F: FluidField>(
+    inputs: &SumInputs<L::Pair<f64>, F>,
+    c: u16,
+    k: &ClassConstants,
+    grain: &Grain,
+    springs: &mut [Vec3],
+) -> (Vec3, Vec3, f64) {
+    let (view, t) = (inputs.view, &inputs.terms);
+    let p = grain.p;
+    let (mut f, mut lever) = pair_sums(p, inputs.pairs, inputs.nl, view.weight[c as usize]);
+    let deepest = add_walls::<L>(
+        &mut f,
+        &mut lever,
+        grain,
+        view.near_walls[p],
+        &view.config.domain.walls,
+        springs,
+        (inputs.table.wall(c), t.dt),
+    );
+    if t.needs_fluid {
+        add_fluid(&mut f, inputs.fluid, &t.props, k, grain, t.time, (t.hindered, t.pressure));
+    }
+    if t.damping > 0.0 {
+        f -= grain.body.velocity() * (t.damping * k.mass);
+    }
+    if let Some((members, a)) = &t.shake {
+        if members[p] {
+            f += a * k.mass;
+        }
+    }
+    (f, lever, deepest)
 }

@@ -126,7 +126,28 @@ impl World {
     /// further spring increment; for a wall contact in gross sliding that can add its
     /// tangential dashpot, an over-estimate of at most c_t |v_t|.
     pub fn sample_budget<F: FluidField, M: FluidField>(&self, fluid: &F, mean: Option<&M>, budget: &mut ForceBudget) {
-        let n = self.state.len();
+        self.start_sample(mean.is_some(), budget);
+        let (mut normal, mut tangential) = self.pair_parts();
+        self.contacts.run(WallParts {
+            world: self,
+            normal: &mut normal,
+            tangential: &mut tangential,
+        });
+        for p in 0..self.state.len() {
+            let c = self.state.class[p] as usize;
+            let terms = self.grain_terms(p, fluid, mean, (normal[p], tangential[p]));
+            let slot = &mut budget.classes[c];
+            slot.count += 1;
+            for (s, t) in slot.sum.iter_mut().zip(terms) {
+                *s += t;
+            }
+        }
+    }
+
+    /// Readies `budget` for one more sample: sizes an empty (or differently sized) budget to
+    /// the classes, marks which terms the case switches on (the fluctuation only where the
+    /// field has a mean, `with_mean`) and counts the sample.
+    fn start_sample(&self, with_mean: bool, budget: &mut ForceBudget) {
         let props = &self.config.fluid;
         if budget.classes.len() != self.classes.len() {
             *budget = ForceBudget {
@@ -140,12 +161,19 @@ impl World {
             true,
             true,
             props.drag != crate::DragLaw::Off,
-            props.drag != crate::DragLaw::Off && mean.is_some(),
+            props.drag != crate::DragLaw::Off && with_mean,
             props.added_mass_coefficient > 0.0 && props.density > 0.0,
             props.inertia_force,
             true,
         ];
         budget.samples += 1;
+    }
+
+    /// Each grain's net grain–grain contact force (N) split into its part along the contact
+    /// normals and the rest (the tangential part), from the last force stage's pair forces;
+    /// each pair adds to its first grain and takes from its second.
+    fn pair_parts(&self) -> (Vec<Vec3>, Vec<Vec3>) {
+        let n = self.state.len();
         let (mut normal, mut tangential) = (vec![Vec3::zeros(); n], vec![Vec3::zeros(); n]);
         let nl = &self.neighbours;
         let period = self.config.domain.periodic_length;
@@ -163,42 +191,45 @@ impl World {
             tangential[i] += f - fn_;
             tangential[j] -= f - fn_;
         }
-        self.contacts.run(WallParts {
-            world: self,
-            normal: &mut normal,
-            tangential: &mut tangential,
+        (normal, tangential)
+    }
+
+    /// The magnitude of each [`Term::ALL`] entry on grain `p` (N, or N·m for the torque),
+    /// given its net normal and tangential contact forces `contact` (N). The drag of eq. (1)
+    /// is taken in `fluid` at the grain's fluid fraction, the fluctuation's part as its
+    /// difference from the drag in `mean`, the added-mass reaction as (m − m_g)/m of the
+    /// total force, and the fluid inertia force from the field's acceleration.
+    fn grain_terms<F: FluidField, M: FluidField>(
+        &self,
+        p: usize,
+        fluid: &F,
+        mean: Option<&M>,
+        (normal, tangential): (Vec3, Vec3),
+    ) -> [f64; 9] {
+        let props = &self.config.fluid;
+        let body = &self.kinematics[p];
+        let c = self.state.class[p] as usize;
+        let k = &self.constants[c];
+        let u = fluid.velocity(p, &body.position(), self.time);
+        let alpha = fluid.fluid_fraction(p, &body.position(), self.time);
+        let drag = props.drag_force(k, &u, &body.velocity(), alpha);
+        let fluctuation = mean.map_or(0.0, |m| {
+            let mean_drag = props.drag_force(k, &m.velocity(p, &body.position(), self.time), &body.velocity(), alpha);
+            (drag - mean_drag).norm()
         });
-        for p in 0..n {
-            let body = &self.kinematics[p];
-            let c = self.state.class[p] as usize;
-            let k = &self.constants[c];
-            let u = fluid.velocity(p, &body.position(), self.time);
-            let alpha = fluid.fluid_fraction(p, &body.position(), self.time);
-            let drag = props.drag_force(k, &u, &body.velocity(), alpha);
-            let fluctuation = mean.map_or(0.0, |m| {
-                let mean_drag =
-                    props.drag_force(k, &m.velocity(p, &body.position(), self.time), &body.velocity(), alpha);
-                (drag - mean_drag).norm()
-            });
-            let added = (k.mass - k.grain_mass) * self.buffers.force[p].norm() * k.inv_mass;
-            let inertia = fluid.acceleration(p, &body.position(), self.time).norm() * k.fluid_inertia_factor;
-            let terms = [
-                self.weight[c].norm(),
-                (normal[p] + tangential[p]).norm(),
-                normal[p].norm(),
-                tangential[p].norm(),
-                drag.norm(),
-                fluctuation,
-                added,
-                inertia,
-                self.buffers.torque[p].norm(),
-            ];
-            let slot = &mut budget.classes[c];
-            slot.count += 1;
-            for (s, t) in slot.sum.iter_mut().zip(terms) {
-                *s += t;
-            }
-        }
+        let added = (k.mass - k.grain_mass) * self.buffers.force[p].norm() * k.inv_mass;
+        let inertia = fluid.acceleration(p, &body.position(), self.time).norm() * k.fluid_inertia_factor;
+        [
+            self.weight[c].norm(),
+            (normal + tangential).norm(),
+            normal.norm(),
+            tangential.norm(),
+            drag.norm(),
+            fluctuation,
+            added,
+            inertia,
+            self.buffers.torque[p].norm(),
+        ]
     }
 
     /// Adds each grain's wall contacts, split into normal and tangential parts.
