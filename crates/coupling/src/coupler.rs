@@ -341,66 +341,110 @@ impl<F: FluidSolver> Coupler<F> {
     /// One exchange interval: DEM steps in the last profile, then the fluid.
     pub fn exchange_step(&mut self) -> Result<(), CouplingError> {
         let started = Instant::now();
-        let dt = self.world.config().dt;
-        let two_way = self.settings.mode == Mode::TwoWay;
-        let added_mass = two_way && self.world.config().fluid.inertia_force;
+        let plan = self.interval_plan();
         self.sources.clear();
-        let mut exchange_seconds = 0.0;
-        if two_way && self.settings.return_flow {
-            let t = Instant::now();
-            self.update_return_flow();
-            exchange_seconds += t.elapsed().as_secs_f64();
-        }
+        let mut exchange_seconds = self.return_flow_stage(plan);
         for _ in 0..self.settings.steps_per_exchange {
-            self.renew_eddies();
-            if added_mass {
-                self.before.clone_from(&self.world.state().velocity);
-            }
-            let field = field(
-                &self.profile,
-                &self.settings,
-                self.eddies.as_ref(),
-                bed(&self.settings, &self.fluid_fraction, &self.radii, &self.return_flow),
-            );
-            let stepped = self.world.step(&field);
-            self.peak_overlap = self.peak_overlap.max(self.world.max_overlap());
-            if let Some(trace) = self.trace.as_mut() {
-                trace.record(&self.world, &field);
-            }
-            stepped?;
-            if two_way {
-                let t = Instant::now();
-                self.world.drag(&field, &mut self.drag);
-                if added_mass {
-                    add_added_mass(&self.world, &field, &self.before, &mut self.drag);
-                }
-                let radius = self.world.class_constants();
-                let state = self.world.state();
-                let bottom = self.settings.bottom;
-                let grains = state
-                    .position
-                    .iter()
-                    .zip(&state.class)
-                    .zip(&self.drag)
-                    .map(|((x, &c), d)| (x.y - bottom, radius[c as usize].radius, *d));
-                self.sources
-                    .add_step(&self.profile.faces, self.settings.kernel, grains, dt);
-                exchange_seconds += t.elapsed().as_secs_f64();
-            }
+            exchange_seconds += self.dem_step(plan)?;
         }
         self.times.dem += started.elapsed().as_secs_f64() - exchange_seconds;
+        let (stamp, inputs) = self.fluid_sources(plan, exchange_seconds);
+        let profile = self.fluid_step(stamp, inputs.as_ref())?;
+        self.accept_profile(plan, stamp, profile)
+    }
+
+    /// What the coming interval reads of the set-up once: the DEM step, whether the run is
+    /// two-way and whether the added-mass force is handed to the fluid.
+    fn interval_plan(&self) -> IntervalPlan {
+        let two_way = self.settings.mode == Mode::TwoWay;
+        IntervalPlan {
+            dt: self.world.config().dt,
+            two_way,
+            added_mass: two_way && self.world.config().fluid.inertia_force,
+        }
+    }
+
+    /// The return flow of the coming interval, where the run is two-way with it on; returns
+    /// the wall time it took (s), an exchange stage's.
+    fn return_flow_stage(&mut self, plan: IntervalPlan) -> f64 {
+        let mut seconds = 0.0;
+        if plan.two_way && self.settings.return_flow {
+            let t = Instant::now();
+            self.update_return_flow();
+            seconds += t.elapsed().as_secs_f64();
+        }
+        seconds
+    }
+
+    /// One DEM step in the last profile: the grains' eddies renewed, the step taken in the
+    /// field they feel, the peak overlap and any trace recorded (also for a step that
+    /// failed), then, two-way, the step's interaction forces added to the sources. Returns
+    /// the wall time of the sources (s), an exchange stage's.
+    fn dem_step(&mut self, plan: IntervalPlan) -> Result<f64, CouplingError> {
+        self.renew_eddies();
+        if plan.added_mass {
+            self.before.clone_from(&self.world.state().velocity);
+        }
+        let field = field(
+            &self.profile,
+            &self.settings,
+            self.eddies.as_ref(),
+            bed(&self.settings, &self.fluid_fraction, &self.radii, &self.return_flow),
+        );
+        let stepped = self.world.step(&field);
+        self.peak_overlap = self.peak_overlap.max(self.world.max_overlap());
+        if let Some(trace) = self.trace.as_mut() {
+            trace.record(&self.world, &field);
+        }
+        stepped?;
+        let mut seconds = 0.0;
+        if plan.two_way {
+            let t = Instant::now();
+            self.world.drag(&field, &mut self.drag);
+            if plan.added_mass {
+                add_added_mass(&self.world, &field, &self.before, &mut self.drag);
+            }
+            let faces = &self.profile.faces;
+            add_step_sources(
+                &mut self.sources,
+                &self.world,
+                &self.drag,
+                faces,
+                &self.settings,
+                plan.dt,
+            );
+            seconds += t.elapsed().as_secs_f64();
+        }
+        Ok(seconds)
+    }
+
+    /// The fluid's inputs at the interval's end: its stamp and, two-way, its sources and
+    /// fluid fraction. Their wall time, with the interval's `exchange_seconds` (s), adds to
+    /// the exchange stage's.
+    fn fluid_sources(&mut self, plan: IntervalPlan, exchange_seconds: f64) -> (Stamp, Option<FluidSources>) {
         let t = Instant::now();
         let stamp = Stamp {
             exchange: self.exchange + 1,
             time: self.world.time(),
         };
         self.sources.stamp = stamp;
-        let inputs = two_way.then(|| self.two_way_inputs());
+        let inputs = plan.two_way.then(|| self.two_way_inputs());
         self.times.exchange += exchange_seconds + t.elapsed().as_secs_f64();
+        (stamp, inputs)
+    }
+
+    /// Advances the fluid to `stamp` with `inputs`; its wall time adds to the fluid stage's.
+    fn fluid_step(&mut self, stamp: Stamp, inputs: Option<&FluidSources>) -> Result<Profile, CouplingError> {
         let t = Instant::now();
-        let profile = self.fluid.advance(stamp, inputs.as_ref())?;
+        let profile = self.fluid.advance(stamp, inputs)?;
         self.times.fluid += t.elapsed().as_secs_f64();
-        let interval = dt * self.settings.steps_per_exchange as f64;
+        Ok(profile)
+    }
+
+    /// Takes the fluid's new `profile` for the next interval, once its stamp is `stamp` (in
+    /// time to 1e-6 of the interval), and counts the exchange.
+    fn accept_profile(&mut self, plan: IntervalPlan, stamp: Stamp, profile: Profile) -> Result<(), CouplingError> {
+        let interval = plan.dt * self.settings.steps_per_exchange as f64;
         stamp.expect(&profile.stamp, "fluid profile", interval)?;
         self.profile = profile;
         self.exchange += 1;
@@ -467,6 +511,41 @@ impl<F: FluidSolver> Coupler<F> {
             fluid_fraction: self.fluid_fraction.clone(),
         }
     }
+}
+
+/// What an exchange interval reads of the set-up once, at its start.
+#[derive(Clone, Copy, Debug)]
+struct IntervalPlan {
+    /// The DEM step Δt, s.
+    dt: f64,
+    /// Whether the grains act back on the fluid.
+    two_way: bool,
+    /// Whether the added-mass force is part of the grains' interaction force (two-way with
+    /// the fluid inertia force on).
+    added_mass: bool,
+}
+
+/// Adds to `sources` the interaction forces `drag` of the last DEM step (over `dt`, s) on
+/// the grains of `world`, each spread over the cells of `faces` by the settings' kernel at
+/// its height above the column's bottom (m) and over its radius (m).
+fn add_step_sources(
+    sources: &mut Sources,
+    world: &World,
+    drag: &[(f64, Vec3)],
+    faces: &[f64],
+    settings: &Settings,
+    dt: f64,
+) {
+    let radius = world.class_constants();
+    let state = world.state();
+    let bottom = settings.bottom;
+    let grains = state
+        .position
+        .iter()
+        .zip(&state.class)
+        .zip(drag)
+        .map(|((x, &c), d)| (x.y - bottom, radius[c as usize].radius, *d));
+    sources.add_step(faces, settings.kernel, grains, dt);
 }
 
 /// Adds to each grain's interaction force of the last step the added-mass force

@@ -1322,14 +1322,32 @@ impl<'a> StepTerms<'a> {
 /// What one block of the per-particle force sum reads: the kernels' view, the law's pair
 /// table, the fluid field, the neighbour list with its pair forces, and the step's constants.
 struct SumInputs<'a, P, F> {
+    /// The state, constants and set-up the force kernels read.
     view: &'a View<'a>,
+    /// The law's constants per class pair and per class at a wall.
     table: &'a PairTable<P>,
+    /// The fluid field of the step.
     fluid: &'a F,
+    /// The neighbour list whose rows order each grain's pair sum.
     nl: &'a NeighbourList,
+    /// The pair forces of this step, one per neighbour pair (zero for a pair apart).
     pairs: &'a [PairForce],
+    /// The step's constants.
     terms: StepTerms<'a>,
     /// Wall spring slots per particle (the number of walls, at least one).
     n_walls: usize,
+}
+
+impl<P, F: FluidField> SumInputs<'_, P, F> {
+    /// Adds to `f` the fluid forces of eq. (1) on `grain` (class constants `k`), where the
+    /// step has any: see [`add_fluid`].
+    #[inline(always)]
+    fn add_fluid(&self, f: &mut Vec3, k: &ClassConstants, grain: &Grain) {
+        let t = &self.terms;
+        if t.needs_fluid {
+            add_fluid(f, self.fluid, &t.props, k, grain, t.time, (t.hindered, t.pressure));
+        }
+    }
 }
 
 /// Sums, for each particle in parallel, its pair forces in a fixed order, its wall contacts,
@@ -1405,11 +1423,8 @@ fn block_forces<L: ContactLaw, F: FluidField>(
 /// test; its contacts and wall springs are kept (see `crate::sleep`).
 #[inline(always)]
 fn sleeper_force<P, F: FluidField>(inputs: &SumInputs<P, F>, k: &ClassConstants, grain: &Grain) -> Vec3 {
-    let t = &inputs.terms;
     let mut f = Vec3::zeros();
-    if t.needs_fluid {
-        add_fluid(&mut f, inputs.fluid, &t.props, k, grain, t.time, (t.hindered, t.pressure));
-    }
+    inputs.add_fluid(&mut f, k, grain);
     f
 }
 
@@ -1437,9 +1452,7 @@ fn awake_force<L: ContactLaw, F: FluidField>(
         springs,
         (inputs.table.wall(c), t.dt),
     );
-    if t.needs_fluid {
-        add_fluid(&mut f, inputs.fluid, &t.props, k, grain, t.time, (t.hindered, t.pressure));
-    }
+    inputs.add_fluid(&mut f, k, grain);
     if t.damping > 0.0 {
         f -= grain.body.velocity() * (t.damping * k.mass);
     }

@@ -135,46 +135,8 @@ pub fn parse_probes(text: &str, path: &Path) -> Result<ProbeSeries, FoamError> {
             line: n + 1,
             what: what.to_string(),
         };
-        let cleaned = line.replace('(', " ( ").replace(')', " ) ");
-        let mut tokens = cleaned.split_whitespace();
-        let t: f64 = parse_number(tokens.next().unwrap_or("")).ok_or_else(|| bad("expected a time"))?;
-        let mut row = Vec::new();
-        while let Some(tok) = tokens.next() {
-            if tok == "(" {
-                let x = tokens
-                    .next()
-                    .and_then(parse_number)
-                    .ok_or_else(|| bad("expected a vector"))?;
-                for _ in 0..2 {
-                    tokens
-                        .next()
-                        .and_then(parse_number)
-                        .ok_or_else(|| bad("expected a vector"))?;
-                }
-                if tokens.next() != Some(")") {
-                    return Err(bad("expected ')' after three vector components"));
-                }
-                row.push(x);
-            } else {
-                row.push(parse_number(tok).ok_or_else(|| bad(&format!("expected a number, found {tok:?}")))?);
-            }
-        }
-        match width {
-            None => width = Some(row.len()),
-            Some(w) if w != row.len() => {
-                return Err(bad(&format!(
-                    "{} values where earlier lines have {w} (truncated line?)",
-                    row.len()
-                )))
-            }
-            _ => {}
-        }
-        if series.times.last().is_some_and(|&last| t <= last) {
-            return Err(bad(&format!(
-                "time {t} does not follow {}",
-                series.times.last().unwrap()
-            )));
-        }
+        let (t, row) = probe_line(line, &bad)?;
+        check_probe_line(&series, &mut width, t, &row, &bad)?;
         series.times.push(t);
         series.values.push(row);
     }
@@ -186,6 +148,65 @@ pub fn parse_probes(text: &str, path: &Path) -> Result<ProbeSeries, FoamError> {
         });
     }
     Ok(series)
+}
+
+/// One sample line of a probes file, `t v₀ v₁ …`: its time (s) and, per probe, the scalar
+/// or the x component of the vector `(x y z)`. `bad` makes the error of a malformed line.
+fn probe_line(line: &str, bad: &impl Fn(&str) -> FoamError) -> Result<(f64, Vec<f64>), FoamError> {
+    let cleaned = line.replace('(', " ( ").replace(')', " ) ");
+    let mut tokens = cleaned.split_whitespace();
+    let t: f64 = parse_number(tokens.next().unwrap_or("")).ok_or_else(|| bad("expected a time"))?;
+    let mut row = Vec::new();
+    while let Some(tok) = tokens.next() {
+        if tok == "(" {
+            let x = tokens
+                .next()
+                .and_then(parse_number)
+                .ok_or_else(|| bad("expected a vector"))?;
+            for _ in 0..2 {
+                tokens
+                    .next()
+                    .and_then(parse_number)
+                    .ok_or_else(|| bad("expected a vector"))?;
+            }
+            if tokens.next() != Some(")") {
+                return Err(bad("expected ')' after three vector components"));
+            }
+            row.push(x);
+        } else {
+            row.push(parse_number(tok).ok_or_else(|| bad(&format!("expected a number, found {tok:?}")))?);
+        }
+    }
+    Ok((t, row))
+}
+
+/// Checks a sample at time `t` (s) with values `row` against those before it in `series`:
+/// as many values as the first line had (`width`, set by the first line), and a time after
+/// the last. `bad` makes the error of a line that fails.
+fn check_probe_line(
+    series: &ProbeSeries,
+    width: &mut Option<usize>,
+    t: f64,
+    row: &[f64],
+    bad: &impl Fn(&str) -> FoamError,
+) -> Result<(), FoamError> {
+    match *width {
+        None => *width = Some(row.len()),
+        Some(w) if w != row.len() => {
+            return Err(bad(&format!(
+                "{} values where earlier lines have {w} (truncated line?)",
+                row.len()
+            )))
+        }
+        _ => {}
+    }
+    if series.times.last().is_some_and(|&last| t <= last) {
+        return Err(bad(&format!(
+            "time {t} does not follow {}",
+            series.times.last().unwrap()
+        )));
+    }
+    Ok(())
 }
 
 /// An OpenFOAM number: a float, or `nan`/`inf` (rejected: a field with them is garbage).

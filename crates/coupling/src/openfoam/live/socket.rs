@@ -177,6 +177,138 @@ fn open_to_others(dir: &Path) -> std::io::Result<()> {
     Ok(())
 }
 
+/// Tells the held hook `previous` (if any) to go on, then waits for the solver's next hook
+/// on `listener`, polling every 50 ms: the hook's connection once it has said `ready`, or
+/// `None` where the solver `child` ended or `timeout` passed first.
+async fn next_ready(
+    previous: Option<UnixStream>,
+    listener: &UnixListener,
+    child: &mut Child,
+    timeout: Duration,
+) -> std::io::Result<Option<UnixStream>> {
+    if let Some(mut stream) = previous {
+        stream.write_all(&line(GO)).await?;
+    }
+    let deadline = tokio::time::Instant::now() + timeout;
+    loop {
+        match tokio::time::timeout(Duration::from_millis(50), listener.accept()).await {
+            Ok(accepted) => {
+                let (stream, _) = accepted?;
+                return read_ready(stream, timeout).await.map(Some);
+            }
+            Err(_) => {
+                if child.try_wait()?.is_some() || tokio::time::Instant::now() > deadline {
+                    return Ok(None);
+                }
+            }
+        }
+    }
+}
+
+/// Reads the first line of a hook's connection `stream` within `timeout`; the stream back
+/// where the line is `ready`, an error where it is anything else or does not come.
+async fn read_ready(stream: UnixStream, timeout: Duration) -> std::io::Result<UnixStream> {
+    let mut reader = BufReader::new(stream);
+    let mut said = String::new();
+    tokio::time::timeout(timeout, reader.read_line(&mut said))
+        .await
+        .map_err(|_| std::io::Error::new(std::io::ErrorKind::TimedOut, "hook said nothing"))??;
+    if said.trim() != READY {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("the hook said {said:?} instead of {READY}"),
+        ));
+    }
+    Ok(reader.into_inner())
+}
+
+/// Why the solver `child` of the case `dir` sent no `ready`: where it ended, the hook's own
+/// words in its log, else its failure status, else that it reached its end time early;
+/// where it still runs, a timeout after `timeout` (and its process group killed).
+fn not_ready(dir: &Path, child: &mut Child, timeout: Duration) -> FoamError {
+    match child.try_wait() {
+        Err(e) => io(dir)(e),
+        Ok(Some(status)) => {
+            // The hook's own words first: a hook that cannot reach the socket stops
+            // the solver, which then also ends with a failure status.
+            let log = dir.join("log.pimpleFoam");
+            let lines = hook_lines(&std::fs::read_to_string(&log).unwrap_or_default());
+            if !lines.is_empty() {
+                return FoamError::HookFailed {
+                    case: dir.to_path_buf(),
+                    log,
+                    lines,
+                };
+            }
+            if let Err(e) = check_exit(dir, status.success(), status.code()) {
+                return e;
+            }
+            FoamError::NoOutput {
+                program: "pimpleFoam".into(),
+                case: dir.to_path_buf(),
+                what: "it reached its end time before the coupled run did".into(),
+                log,
+            }
+        }
+        Ok(None) => {
+            kill_group(child);
+            FoamError::Timeout {
+                program: "pimpleFoam".into(),
+                case: dir.to_path_buf(),
+                seconds: timeout.as_secs_f64(),
+                log: dir.join("log.pimpleFoam"),
+            }
+        }
+    }
+}
+
+/// The case's function objects of an exchange every `substeps` fluid steps: `profile`, the
+/// probes of U (with k and ε where the case is turbulent) at every cell centre, at mid-width
+/// of the section, and `exchange`, which runs the hook `hook_run` on the socket `socket`.
+fn exchange_functions(solver: &Solver, substeps: u64, hook_run: &Path, socket: &Path) -> Result<String, FoamError> {
+    let case = &solver.case;
+    let points: String = case
+        .grid
+        .centres
+        .iter()
+        .map(|y| format!("({} {} {})", num(0.5 * WIDTH), num(*y), num(0.5 * WIDTH)))
+        .collect::<Vec<_>>()
+        .join(" ");
+    let fields = if case.turbulent() { "U k epsilon" } else { "U" };
+    let profile = entry(
+        "profile",
+        &[
+            ("interval", substeps.to_string()),
+            ("fields", fields.into()),
+            ("points", points),
+        ],
+    )?;
+    let exchange = entry(
+        "exchange",
+        &[
+            ("interval", substeps.to_string()),
+            ("hook", hook_run.display().to_string()),
+            ("socket", socket.display().to_string()),
+        ],
+    )?;
+    Ok(format!("{profile}\n{exchange}"))
+}
+
+/// A single-threaded runtime and a listener bound to `socket` (any stale socket file
+/// removed first) in the case folder `dir`.
+fn listen(dir: &Path, socket: &Path) -> Result<(tokio::runtime::Runtime, UnixListener), FoamError> {
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .map_err(io(dir))?;
+    let _ = std::fs::remove_file(socket);
+    let listener = {
+        let _guard = runtime.enter();
+        UnixListener::bind(socket).map_err(io(socket))?
+    };
+    Ok((runtime, listener))
+}
+
 /// A pimpleFoam that runs the whole coupled run, stopped by its hook at each exchange.
 pub(super) struct Persistent {
     runtime: tokio::runtime::Runtime,
@@ -203,34 +335,10 @@ impl Persistent {
         let case = &solver.case;
         let socket = dir.join("exchange.sock");
         let (launch, hook_run) = Launch::probe(dir, hook)?;
-        let points: String = case
-            .grid
-            .centres
-            .iter()
-            .map(|y| format!("({} {} {})", num(0.5 * WIDTH), num(*y), num(0.5 * WIDTH)))
-            .collect::<Vec<_>>()
-            .join(" ");
-        let fields = if case.turbulent() { "U k epsilon" } else { "U" };
-        let profile = entry(
-            "profile",
-            &[
-                ("interval", substeps.to_string()),
-                ("fields", fields.into()),
-                ("points", points),
-            ],
-        )?;
-        let exchange = entry(
-            "exchange",
-            &[
-                ("interval", substeps.to_string()),
-                ("hook", hook_run.display().to_string()),
-                ("socket", socket.display().to_string()),
-            ],
-        )?;
         solver.write_case(&Extras {
             end_time: Some(case.dt * case.steps as f64),
             write_every: Some(case.steps + 1),
-            functions: format!("{profile}\n{exchange}"),
+            functions: exchange_functions(solver, substeps, &hook_run, &socket)?,
             switches: entry("OptimisationSwitches", &[])? + "\n",
             modifiable: true,
             sources: "#include \"sources\"".into(),
@@ -240,15 +348,7 @@ impl Persistent {
             // Writing the case emptied the folder: the hook's copy goes back in.
             std::fs::copy(hook, &hook_run).map_err(io(&hook_run))?;
         }
-        let runtime = tokio::runtime::Builder::new_current_thread()
-            .enable_all()
-            .build()
-            .map_err(io(dir))?;
-        let _ = std::fs::remove_file(&socket);
-        let listener = {
-            let _guard = runtime.enter();
-            UnixListener::bind(&socket).map_err(io(&socket))?
-        };
+        let (runtime, listener) = listen(dir, &socket)?;
         Ok(Persistent {
             runtime,
             listener,
@@ -299,72 +399,13 @@ impl Persistent {
         } = self;
         let previous = held.take();
         let child = child.as_mut().expect("the solver was started");
-        let waited = runtime.block_on(async {
-            if let Some(mut stream) = previous {
-                stream.write_all(&line(GO)).await?;
-            }
-            let deadline = tokio::time::Instant::now() + timeout;
-            loop {
-                match tokio::time::timeout(Duration::from_millis(50), listener.accept()).await {
-                    Ok(accepted) => {
-                        let (stream, _) = accepted?;
-                        let mut reader = BufReader::new(stream);
-                        let mut said = String::new();
-                        tokio::time::timeout(timeout, reader.read_line(&mut said))
-                            .await
-                            .map_err(|_| std::io::Error::new(std::io::ErrorKind::TimedOut, "hook said nothing"))??;
-                        if said.trim() != READY {
-                            return Err(std::io::Error::new(
-                                std::io::ErrorKind::InvalidData,
-                                format!("the hook said {said:?} instead of {READY}"),
-                            ));
-                        }
-                        return Ok(Some(reader.into_inner()));
-                    }
-                    Err(_) => {
-                        if child.try_wait()?.is_some() || tokio::time::Instant::now() > deadline {
-                            return Ok(None);
-                        }
-                    }
-                }
-            }
-        });
+        let waited = runtime.block_on(next_ready(previous, listener, child, timeout));
         match waited.map_err(io(&dir.join("exchange.sock")))? {
             Some(stream) => {
                 *held = Some(stream);
                 Ok(())
             }
-            None => match child.try_wait().map_err(io(dir))? {
-                Some(status) => {
-                    // The hook's own words first: a hook that cannot reach the socket stops
-                    // the solver, which then also ends with a failure status.
-                    let log = dir.join("log.pimpleFoam");
-                    let lines = hook_lines(&std::fs::read_to_string(&log).unwrap_or_default());
-                    if !lines.is_empty() {
-                        return Err(FoamError::HookFailed {
-                            case: dir.clone(),
-                            log,
-                            lines,
-                        });
-                    }
-                    check_exit(dir, status.success(), status.code())?;
-                    Err(FoamError::NoOutput {
-                        program: "pimpleFoam".into(),
-                        case: dir.clone(),
-                        what: "it reached its end time before the coupled run did".into(),
-                        log,
-                    })
-                }
-                None => {
-                    kill_group(child);
-                    Err(FoamError::Timeout {
-                        program: "pimpleFoam".into(),
-                        case: dir.clone(),
-                        seconds: timeout.as_secs_f64(),
-                        log: dir.join("log.pimpleFoam"),
-                    })
-                }
-            },
+            None => Err(not_ready(dir, child, timeout)),
         }
     }
 
