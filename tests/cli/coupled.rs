@@ -208,7 +208,7 @@ fn quick_case_runs_with_openfoam_in_both_transports() {
         return;
     }
     // A private (0700) folder, as a user's home or `mktemp -d` is (tempfile's are 0755): the
-    // socket transport must work in it as root too (coupling::openfoam::live::Launch).
+    // socket transport must work in it as root too (coupling::foam_fluid::Launch).
     use std::os::unix::fs::PermissionsExt;
     let dir = tempfile::tempdir().unwrap();
     std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(0o700)).unwrap();

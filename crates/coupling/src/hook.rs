@@ -1,5 +1,5 @@
 //! The hook run by a pimpleFoam held in lock-step with the DEM (socket transport,
-//! [`crate::openfoam::live`]), as the binary `sheetflow-hook SOCKET`: pimpleFoam's
+//! [`crate::foam_fluid`]), as the binary `sheetflow-hook SOCKET`: pimpleFoam's
 //! `systemCall` function object runs it after every exchange interval; it connects to the
 //! orchestrator's Unix socket, says `ready`, and waits for the reply: `go` lets the solver
 //! take its next interval (exit 0). When the orchestrator is gone (no socket, a closed

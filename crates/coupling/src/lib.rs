@@ -3,13 +3,15 @@
 //! the built-in column or OpenFOAM as the fluid. The OpenFOAM adapter ([`openfoam`]) writes
 //! the column's problem as an OpenFOAM case and runs the stock solvers as separate processes:
 //! as a coupled run's fluid (through files, or a socket held by `sheetflow-hook`) and for the
-//! cross-check of the built-in column against pimpleFoam ([`crosscheck`]). The engine knows
+//! cross-check of the built-in column against pimpleFoam ([`crosscheck`]); [`foam_fluid`] is
+//! OpenFOAM as a coupled run's fluid. The engine knows
 //! none of this: it sees a [`dem::FluidField`].
 
 pub mod coupler;
 pub mod crosscheck;
 pub mod exchange;
 pub mod files;
+pub mod foam_fluid;
 pub mod hook;
 pub mod openfoam;
 pub mod protocol;

@@ -1,7 +1,7 @@
 //! What both ends of an exchange agree on: the stamp every message carries (its exchange
 //! number and time, checked by the receiver), and the handshake of the socket transport,
 //! where `sheetflow-hook` ([`crate::hook`]) says [`READY`] when its solver has finished an
-//! interval and the orchestrator ([`crate::openfoam::live`]) answers [`GO`] to let it take
+//! interval and the orchestrator ([`crate::foam_fluid`]) answers [`GO`] to let it take
 //! the next. Each message is one line.
 
 /// What the hook says when its solver has finished an exchange interval.

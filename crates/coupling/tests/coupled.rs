@@ -228,10 +228,10 @@ fn both_transports(
     exchanges: usize,
 ) -> (
     [tempfile::TempDir; 2],
-    Coupler<coupling::openfoam::live::FoamFluid>,
-    Coupler<coupling::openfoam::live::FoamFluid>,
+    Coupler<coupling::foam_fluid::FoamFluid>,
+    Coupler<coupling::foam_fluid::FoamFluid>,
 ) {
-    use coupling::openfoam::live::Transport;
+    use coupling::foam_fluid::Transport;
     let hook = std::path::PathBuf::from(env!("CARGO_BIN_EXE_coupling-test-hook"));
     let dirs = [private_tempdir(), private_tempdir()];
     let file = foam_coupler(foam.clone(), mode, Transport::File, dirs[0].path(), exchanges);
@@ -242,10 +242,10 @@ fn both_transports(
 fn foam_coupler(
     foam: coupling::openfoam::Installation,
     mode: Mode,
-    transport: coupling::openfoam::live::Transport,
+    transport: coupling::foam_fluid::Transport,
     dir: &std::path::Path,
     exchanges: usize,
-) -> Coupler<coupling::openfoam::live::FoamFluid> {
+) -> Coupler<coupling::foam_fluid::FoamFluid> {
     let world = world();
     let dt = world.config().dt;
     let builtin = column();
@@ -266,7 +266,7 @@ fn foam_coupler(
         },
     };
     let fluid =
-        coupling::openfoam::live::FoamFluid::start(foam, case, dir, 1, transport, std::time::Duration::from_secs(120))
+        coupling::foam_fluid::FoamFluid::start(foam, case, dir, 1, transport, std::time::Duration::from_secs(120))
             .unwrap();
     let area = LENGTH * WIDTH;
     let settings = Settings {
@@ -418,10 +418,9 @@ fn socket_failure(solver: &str, timeout: std::time::Duration) -> String {
         },
     };
     let hook = std::path::PathBuf::from(env!("CARGO_BIN_EXE_coupling-test-hook"));
-    let transport = coupling::openfoam::live::Transport::Socket { hook };
+    let transport = coupling::foam_fluid::Transport::Socket { hook };
     let fluid =
-        coupling::openfoam::live::FoamFluid::start(foam, case, &root.path().join("case"), 1, transport, timeout)
-            .unwrap();
+        coupling::foam_fluid::FoamFluid::start(foam, case, &root.path().join("case"), 1, transport, timeout).unwrap();
     let settings = Settings {
         mode: Mode::OneWay,
         steps_per_exchange: 10,

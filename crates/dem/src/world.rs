@@ -519,8 +519,9 @@ impl World {
         Ok(world)
     }
 
-    /// Advances the world by one time step in the order of LAMMPS's Verlet::run: integrate,
-    /// neighbours, forces, integrate, then the checks.
+    /// Advances the world by one time step in the order of LAMMPS's Verlet::run: the first
+    /// half kick and the drift, the neighbours, the forces, the sleep stage (grains falling
+    /// asleep or waking, only where sleeping is on), the second half kick, then the checks.
     pub fn step(&mut self, fluid: &impl FluidField) -> Result<(), StepError> {
         let moved = self.kick_and_drift();
         self.refresh_neighbours(moved);

@@ -222,25 +222,7 @@ fn run_case(text: &str, case: &Case, case_path: &Path, dir: &Path, plan: &Plan, 
     plan.executor.check()?;
     std::fs::create_dir_all(dir.join(MEMBERS)).with_context(|| format!("cannot create {}", dir.display()))?;
     claim(dir, text, case_path)?;
-    let previous = dir
-        .join("ensemble.json")
-        .exists()
-        .then(|| Record::load(dir))
-        .transpose()?;
-    let mut record = Record {
-        format: FORMAT.into(),
-        version: VERSION,
-        case: case.name().into(),
-        members: write_members(dir, text, case, plan.members, previous.as_ref())?,
-        wall_seconds: 0.0,
-        jobs: match plan.executor {
-            Backend::Local { jobs } => Some(jobs),
-            Backend::Slurm(_) => None,
-        },
-        threads: plan.threads,
-        executor: plan.executor.name().into(),
-        slurm_jobs: previous.map(|p| p.slurm_jobs).unwrap_or_default(),
-    };
+    let mut record = start_record(dir, text, case, plan)?;
     record.save(dir)?;
     let batch = member_batch(dir, &record, plan.threads)?;
     let waiting: Vec<usize> = record
@@ -274,6 +256,31 @@ fn run_case(text: &str, case: &Case, case_path: &Path, dir: &Path, plan: &Plan, 
     record.wall_seconds = started.elapsed().as_secs_f64();
     record.save(dir)?;
     Ok(record)
+}
+
+/// The folder's record at the start of this invocation: its members written (or checked
+/// unedited), each done where its run folder holds its summary, and the Slurm jobs the
+/// previous record lists kept.
+fn start_record(dir: &Path, text: &str, case: &Case, plan: &Plan) -> Result<Record> {
+    let previous = dir
+        .join("ensemble.json")
+        .exists()
+        .then(|| Record::load(dir))
+        .transpose()?;
+    Ok(Record {
+        format: FORMAT.into(),
+        version: VERSION,
+        case: case.name().into(),
+        members: write_members(dir, text, case, plan.members, previous.as_ref())?,
+        wall_seconds: 0.0,
+        jobs: match plan.executor {
+            Backend::Local { jobs } => Some(jobs),
+            Backend::Slurm(_) => None,
+        },
+        threads: plan.threads,
+        executor: plan.executor.name().into(),
+        slurm_jobs: previous.map(|p| p.slurm_jobs).unwrap_or_default(),
+    })
 }
 
 /// The members as the executor's tasks: task k is member k, `sheetflow run` on its case

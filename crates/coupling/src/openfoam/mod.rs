@@ -12,7 +12,6 @@
 
 pub mod case;
 pub mod fields;
-pub mod live;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

@@ -20,7 +20,7 @@ pub fn openfoam() -> Option<Installation> {
 }
 
 /// A private folder (0700, as a home or a `mktemp -d` folder is; tempfile's are 0755): the
-/// socket transport must work from it, as root too (`coupling::openfoam::live::Launch`).
+/// socket transport must work from it, as root too (`coupling::foam_fluid::Launch`).
 pub fn private_tempdir() -> tempfile::TempDir {
     use std::os::unix::fs::PermissionsExt;
     let dir = tempfile::tempdir().unwrap();

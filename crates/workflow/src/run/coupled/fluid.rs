@@ -9,8 +9,8 @@ use anyhow::{bail, Context, Result};
 use column::Fluctuation;
 use coupling::coupler::{BuiltinFluid, Mode, Settings};
 use coupling::exchange::Kernel;
+use coupling::foam_fluid::{FoamFluid, Launch, Transport};
 use coupling::openfoam::case::{ColumnCase, InitialState};
-use coupling::openfoam::live::{FoamFluid, Launch, Transport};
 use coupling::openfoam::Installation;
 use std::path::{Path, PathBuf};
 

@@ -14,10 +14,10 @@ mod socket;
 
 pub use socket::Launch;
 
-use super::case::{cell_zones, entry, implicit_sink, num, ColumnCase, Extras};
-use super::{FoamError, Installation};
 use crate::coupler::{CouplingError, FluidSolver, FluidSources};
 use crate::exchange::Profile;
+use crate::openfoam::case::{cell_zones, entry, implicit_sink, num, ColumnCase, Extras};
+use crate::openfoam::{FoamError, Installation};
 use crate::protocol::Stamp;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -50,7 +50,7 @@ impl Solver {
         self.case.write_with(&self.dir, extras)?;
         write_atomically(&self.dir.join("constant/sources"), "")?;
         self.foam.run("blockMesh", &[], &self.dir, self.timeout)?;
-        super::case::mesh_centres(&self.foam, &self.dir, &self.case.grid, self.timeout)?;
+        crate::openfoam::case::mesh_centres(&self.foam, &self.dir, &self.case.grid, self.timeout)?;
         Ok(())
     }
 }
