@@ -42,18 +42,9 @@ cd "$repo_root"
 dir="$repo_root/output/bench-end-to-end"
 mkdir -p "$dir"
 
-base="$(git rev-parse --verify --quiet "$BASE^{commit}")" || die "BASE=$BASE is not a commit of this repository"
-worktree="$dir/base-$base"
-if [[ ! -d "$worktree" ]]; then
-    note "checking out $base into $worktree"
-    git worktree add --detach "$worktree" "$base" >"$dir/worktree.log" 2>&1 ||
-        die "cannot check out $base into $worktree; see $dir/worktree.log"
-fi
-note "building the base ($base)"
-(cd "$worktree" && cargo build --release --bin sheetflow) >"$dir/build-base.log" 2>&1 ||
-    die "the base did not build; see $dir/build-base.log"
-note "building the working tree"
-cargo build --release --bin sheetflow >"$dir/build-new.log" 2>&1 || die "the working tree did not build; see $dir/build-new.log"
+# shellcheck source=scripts/base-build.sh
+source "$repo_root/scripts/base-build.sh"
+build_both "$dir" "$BASE" --bin sheetflow
 declare -A binary=([base]="$worktree/target/release/sheetflow" [new]="$repo_root/target/release/sheetflow")
 
 # The case with its periods replaced: exactly one `periods = ...` line, in [coupling].

@@ -50,7 +50,7 @@ use crate::files::write_atomically;
 use crate::pareto;
 use crate::progress::Progress;
 use crate::run::checkpoint::Checkpoint;
-use crate::run::run_dir::CoupledSummary;
+use crate::run::run_dir::{read_summary, CoupledSummary};
 use crate::run::schedule;
 use crate::run::settled_bed::bed_fingerprint;
 use crate::table::Csv;
@@ -312,7 +312,7 @@ impl<'a> Runner<'a> {
             Earlier::Refuse,
         )?;
         let folder = batch.folder.clone();
-        let mut cases = Vec::new();
+        let (mut cases, mut dirs) = (Vec::new(), Vec::new());
         let mut waiting = Vec::new();
         for s in settings {
             for number in 1..=self.beds.len() {
@@ -322,6 +322,7 @@ impl<'a> Runner<'a> {
                     waiting.push(batch.tasks.len() + 1);
                 }
                 cases.push(c);
+                dirs.push(run.clone());
                 batch.push(Task {
                     name: run.clone(),
                     args: slurm::run_task(&format!("{run}.toml"), &run, self.threads),
@@ -337,9 +338,9 @@ impl<'a> Runner<'a> {
                 let runs = (0..self.beds.len())
                     .map(|m| {
                         let k = i * self.beds.len() + m;
-                        let dir = folder.join(&batch.tasks[k].result).with_file_name("");
-                        let summary: CoupledSummary = serde_json::from_slice(&std::fs::read(batch.result(k + 1))?)
-                            .with_context(|| format!("cannot read {}", batch.result(k + 1).display()))?;
+                        let dir = folder.join(&dirs[k]);
+                        let summary =
+                            read_summary(&dir)?.with_context(|| format!("{} holds no summary.json", dir.display()))?;
                         outcome(&cases[k], &dir, summary)
                     })
                     .collect::<Result<_>>()?;

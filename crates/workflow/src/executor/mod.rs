@@ -254,17 +254,21 @@ pub fn run(batch: &Batch, backend: &Backend, waiting: &[usize], observer: &mut d
     }
     let live = live_earlier(batch)?;
     let followed: BTreeMap<String, Vec<usize>> = live
-        .into_iter()
+        .iter()
         .map(|(job, tasks)| {
             (
-                job,
-                tasks.into_iter().filter(|k| waiting.contains(k)).collect::<Vec<_>>(),
+                job.clone(),
+                tasks
+                    .iter()
+                    .copied()
+                    .filter(|k| waiting.contains(k))
+                    .collect::<Vec<_>>(),
             )
         })
         .filter(|(_, tasks)| !tasks.is_empty())
         .collect();
     match (&batch.earlier, backend) {
-        (Earlier::Refuse, _) => refuse_beside_live(batch)?,
+        (Earlier::Refuse, _) => refuse_beside_live(batch, &live)?,
         (Earlier::Follow { resume }, Backend::Local { .. }) => refuse_to_run_here(batch, &followed, resume)?,
         (Earlier::Follow { .. }, Backend::Slurm(_)) => {}
     }
@@ -394,9 +398,10 @@ fn live_earlier(batch: &Batch) -> Result<BTreeMap<String, Vec<usize>>> {
     Ok(live)
 }
 
-/// Refuses while a job an earlier command submitted into the folder still has live tasks.
-fn refuse_beside_live(batch: &Batch) -> Result<()> {
-    if let Some(job) = live_earlier(batch)?.into_keys().next() {
+/// Refuses while a job an earlier command submitted into the folder still has live tasks
+/// (`live`, by job id).
+fn refuse_beside_live(batch: &Batch, live: &BTreeMap<String, Vec<usize>>) -> Result<()> {
+    if let Some(job) = live.keys().next() {
         bail!(
             "Slurm job {job}, submitted for {} by an earlier command, still has tasks queued or running: wait for it \
              to end, or cancel it (scancel {job}), then run the command again",
