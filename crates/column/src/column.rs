@@ -25,18 +25,21 @@
 
 use crate::grid::{lerp, Grid};
 use crate::tridiagonal;
+use crate::wave::Wave;
 use std::f64::consts::PI;
 
 /// The uniform pressure gradient that drives the column.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Forcing {
-    /// −(1/ρ) ∂p/∂x = dU∞/dt, so that the free stream follows U∞ = U_max sin(2πt/T)
-    /// (docs/physics.md §5).
+    /// −(1/ρ) ∂p/∂x = dU∞/dt, so that the free stream follows the wave's U∞(t), U_max sin(2πt/T)
+    /// for the paper's (docs/physics.md §5).
     Oscillatory {
-        /// Velocity amplitude U_max, m/s.
+        /// Velocity amplitude U_max (U_w of a skewed wave), m/s.
         u_max: f64,
         /// Period T, s.
         period: f64,
+        /// The free stream's shape.
+        wave: Wave,
     },
     /// A constant −(1/ρ) ∂p/∂x, m/s² (channel checks).
     Steady {
@@ -49,10 +52,7 @@ impl Forcing {
     /// The kinematic pressure gradient −(1/ρ) ∂p/∂x at time `t`, m/s².
     pub fn acceleration(&self, t: f64) -> f64 {
         match *self {
-            Forcing::Oscillatory { u_max, period } => {
-                let omega = 2.0 * PI / period;
-                u_max * omega * (omega * t).cos()
-            }
+            Forcing::Oscillatory { u_max, period, wave } => wave.acceleration(u_max, period, t),
             Forcing::Steady { gradient } => gradient,
         }
     }
@@ -60,7 +60,7 @@ impl Forcing {
     /// The free-stream velocity the forcing imposes, m/s (oscillatory forcing only).
     pub fn free_stream(&self, t: f64) -> Option<f64> {
         match *self {
-            Forcing::Oscillatory { u_max, period } => Some(u_max * (2.0 * PI * t / period).sin()),
+            Forcing::Oscillatory { u_max, period, wave } => Some(wave.velocity(u_max, period, t)),
             Forcing::Steady { .. } => None,
         }
     }
@@ -732,7 +732,7 @@ impl Column {
         steps: usize,
         mut observe: impl FnMut(&Column, usize),
     ) -> Option<PeriodStats> {
-        let Some(&Forcing::Oscillatory { u_max, period }) = self.forcing() else {
+        let Some(&Forcing::Oscillatory { u_max, period, .. }) = self.forcing() else {
             return None;
         };
         let dt = period / steps as f64;
@@ -1112,6 +1112,7 @@ mod tests {
         let forcing = Forcing::Oscillatory {
             u_max: 0.5,
             period: 1.0,
+            wave: Wave::Sine,
         };
         let mut c = Column::new(
             Grid::stretched(0.05, n, 1.0),

@@ -12,6 +12,7 @@ pub mod column;
 pub mod fluctuation;
 pub mod grid;
 pub mod tridiagonal;
+pub mod wave;
 
 pub use column::{
     BedMixing, Closure, Column, ColumnState, Constants, DragTurbulence, Drive, Forcing, PeriodStats, Stratification,
@@ -19,3 +20,4 @@ pub use column::{
 };
 pub use fluctuation::{Eddies, Fluctuation};
 pub use grid::Grid;
+pub use wave::Wave;

@@ -35,6 +35,7 @@ fn k_epsilon_column_reproduces_jensen_test_10() {
     let drive = Drive::Pressure(Forcing::Oscillatory {
         u_max: U1M,
         period: PERIOD,
+        wave: column::Wave::Sine,
     });
     let mut column = Column::new(grid, 1.0e-6, Closure::KEpsilon(Wall::Smooth), drive);
     let steps = 2400;

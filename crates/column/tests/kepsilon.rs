@@ -72,7 +72,11 @@ fn steady_channel_has_a_log_law_region() {
 fn paper_flow_reaches_periodic_state_with_tanaka_thu_friction_and_paper_shields() {
     let (u_max, period, ks) = (0.85, 5.0, 0.0102);
     let grid = Grid::from_first_cell(0.10, ks, 1.05);
-    let drive = Drive::Pressure(Forcing::Oscillatory { u_max, period });
+    let drive = Drive::Pressure(Forcing::Oscillatory {
+        u_max,
+        period,
+        wave: column::Wave::Sine,
+    });
     let mut c = Column::new(grid, NU, Closure::KEpsilon(Wall::nikuradse(ks)), drive);
     let mut stats = Vec::new();
     for _ in 0..6 {
@@ -151,6 +155,7 @@ fn fluid_fraction_scales_the_drag_balance_and_cancels_when_uniform() {
     let oscillatory = Drive::Pressure(Forcing::Oscillatory {
         u_max: 0.85,
         period: 5.0,
+        wave: column::Wave::Sine,
     });
     let closure = Closure::KEpsilon(Wall::nikuradse(0.0102));
     let mut plain = Column::new(Grid::from_first_cell(0.1, 0.0102, 1.05), NU, closure, oscillatory);

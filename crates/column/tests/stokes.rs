@@ -24,6 +24,7 @@ fn max_error(cells: usize, ratio: f64, steps_per_period: usize) -> f64 {
     let drive = Drive::Pressure(Forcing::Oscillatory {
         u_max: U_MAX,
         period: PERIOD,
+        wave: column::Wave::Sine,
     });
     let mut column = Column::new(grid, NU, Closure::Laminar, drive);
     column.set_state(0.0, |y| exact(y, 0.0));

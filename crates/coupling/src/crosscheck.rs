@@ -235,7 +235,7 @@ pub fn run(setup: &Setup, foam: &Installation, dir: &Path, timeout: Duration) ->
 
 /// Runs the built-in column of `setup` and compares it with OpenFOAM's `result` of `case`.
 pub fn compare(setup: &Setup, case: &ColumnCase, result: &ColumnResult) -> Comparison {
-    let Forcing::Oscillatory { u_max, period } = case.forcing else {
+    let Forcing::Oscillatory { u_max, period, .. } = case.forcing else {
         unreachable!("foam_case checked the forcing");
     };
     let turbulent = matches!(case.closure, Closure::KEpsilon(_));

@@ -486,7 +486,11 @@ mod tests {
             bottom: 0.02,
             near_bed: NearBed::Still,
             fluctuation: None,
-            forcing: Some(Forcing::Oscillatory { u_max, period }),
+            forcing: Some(Forcing::Oscillatory {
+                u_max,
+                period,
+                wave: column::Wave::Sine,
+            }),
             bed: None,
         };
         let omega = 2.0 * PI / period;

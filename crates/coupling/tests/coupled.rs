@@ -69,6 +69,7 @@ fn column() -> Column {
     let forcing = Forcing::Oscillatory {
         u_max: 0.85,
         period: 5.0,
+        wave: column::Wave::Sine,
     };
     let mut c = Column::new(
         Grid::stretched(0.1, 20, 1.1),
@@ -119,6 +120,7 @@ fn bed_coupler() -> Coupler<BuiltinFluid> {
     let forcing = Forcing::Oscillatory {
         u_max: 0.85,
         period: 5.0,
+        wave: column::Wave::Sine,
     };
     let mut column = Column::new(
         Grid::through_bed(top, 5.15e-3, top + 0.08, 1.1),

@@ -34,6 +34,7 @@ fn paper_column() -> Column {
     let forcing = Forcing::Oscillatory {
         u_max: 0.85,
         period: 5.0,
+        wave: column::Wave::Sine,
     };
     let grid = Grid::from_first_cell(0.10, 0.0102, 1.05);
     Column::new(
@@ -83,7 +84,11 @@ fn laminar_columns_follow_stokes() {
     let Some(foam) = openfoam() else { return };
     let (u_max, period, nu) = (0.85, 5.0, 1e-6);
     let exact = column::analytic::stokes_second_problem(u_max, period, nu);
-    let forcing = Forcing::Oscillatory { u_max, period };
+    let forcing = Forcing::Oscillatory {
+        u_max,
+        period,
+        wave: column::Wave::Sine,
+    };
     let mut column = Column::new(
         Grid::stretched(0.02, 60, 100f64.powf(1.0 / 59.0)),
         nu,

@@ -788,6 +788,18 @@ pub enum ClosureName {
     Laminar,
 }
 
+/// The free stream's shape (docs/physics.md §5).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ShapeName {
+    /// U_max sin(2πt/T), the paper's.
+    Sine,
+    /// Abreu et al. (2010): `flow.nonlinearity` r and `flow.skew_phase` φ.
+    Skewed,
+    /// Second-order Stokes: `flow.second_harmonic` U₂ beside U_max.
+    Stokes2,
+}
+
 /// The bed as the column's wall functions see it.
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
@@ -814,6 +826,15 @@ pub struct FlowSpec {
     /// column does not feel the grains, so it may grow first. A steady current only (a wave
     /// starts from rest with the grains, the paper's developing stage).
     pub spin_up: f64,
+    /// The free stream's shape: "sine" (the paper's), "skewed" or "stokes2".
+    pub shape: ShapeName,
+    /// The skewed wave's non-linearity r of Abreu et al. (2010), 0 ≤ r < 1.
+    pub nonlinearity: f64,
+    /// The skewed wave's phase φ of Abreu et al. (2010), degrees: −90 velocity-skewed, 0
+    /// acceleration-skewed.
+    pub skew_phase: f64,
+    /// The Stokes wave's second-harmonic amplitude U₂, m/s.
+    pub second_harmonic: f64,
     /// Period T, s (default 5.0, the paper).
     pub period: f64,
     /// Periods to run (default 5).
@@ -851,6 +872,10 @@ impl Default for FlowSpec {
             u_max: keys::number("flow.u_max"),
             current: keys::number("flow.current"),
             spin_up: keys::number("flow.spin_up"),
+            shape: keys::choice("flow.shape"),
+            nonlinearity: keys::number("flow.nonlinearity"),
+            skew_phase: keys::number("flow.skew_phase"),
+            second_harmonic: keys::number("flow.second_harmonic"),
             period: keys::number("flow.period"),
             periods: keys::whole("flow.periods"),
             steps_per_period: keys::whole("flow.steps_per_period"),
@@ -863,6 +888,22 @@ impl Default for FlowSpec {
             grading: keys::number("flow.grading"),
             cells: None,
             outputs_per_period: keys::whole("flow.outputs_per_period"),
+        }
+    }
+}
+
+impl FlowSpec {
+    /// The column's wave: the shape and its parameters ([`column::Wave`]).
+    pub fn wave(&self) -> column::Wave {
+        match self.shape {
+            ShapeName::Sine => column::Wave::Sine,
+            ShapeName::Skewed => column::Wave::Skewed {
+                r: self.nonlinearity,
+                phi: self.skew_phase.to_radians(),
+            },
+            ShapeName::Stokes2 => column::Wave::Stokes2 {
+                second: self.second_harmonic,
+            },
         }
     }
 }
@@ -1090,8 +1131,34 @@ impl Case {
     }
 
     /// The flow's, the post-processing's and the cross-check's keys against each other.
+    /// A shape's own keys only with that shape, and the Stokes wave's second harmonic within
+    /// a quarter of U_max (beyond it the trough splits in two).
+    fn check_shape(&self, f: &FlowSpec) -> Result<(), CaseError> {
+        let skewed = f.nonlinearity != 0.0 || f.skew_phase != 0.0;
+        if skewed && f.shape != ShapeName::Skewed {
+            return Err(CaseError::Inconsistent(
+                "flow.nonlinearity and flow.skew_phase shape a skewed wave: add flow.shape = \"skewed\" or leave them out"
+                    .into(),
+            ));
+        }
+        if f.second_harmonic != 0.0 && f.shape != ShapeName::Stokes2 {
+            return Err(CaseError::Inconsistent(
+                "flow.second_harmonic shapes a Stokes wave: add flow.shape = \"stokes2\" or leave it out".into(),
+            ));
+        }
+        if f.shape == ShapeName::Stokes2 && f.second_harmonic > 0.25 * f.u_max {
+            return Err(CaseError::Inconsistent(format!(
+                "flow.second_harmonic = {} m/s is more than a quarter of flow.u_max = {} m/s: the Stokes wave's trough \
+                 would split in two; second-order Stokes holds only for U₂ ≤ U_max/4",
+                f.second_harmonic, f.u_max
+            )));
+        }
+        Ok(())
+    }
+
     fn check_flow(&self, f: &FlowSpec) -> Result<(), CaseError> {
         self.check_current(f)?;
+        self.check_shape(f)?;
         if f.periods == 0 || f.steps_per_period < 8 || f.outputs_per_period == 0 {
             return Err(CaseError::Inconsistent(format!(
                 "flow.periods = {}, flow.steps_per_period = {}, flow.outputs_per_period = {}: give at least 1 period, \

@@ -360,6 +360,7 @@ impl Scene<'_> {
         let forcing = column::Forcing::Oscillatory {
             u_max: 0.85,
             period: 5.0,
+            wave: column::Wave::Sine,
         };
         let snapshot = &self.snapshot;
         let mut cfg = config.clone();

@@ -640,6 +640,36 @@ pub static ROWS: &[Row] = &[
         "free stream U∞ = U_max sin(2πt/T), m/s and s; U_max = 0 for a steady current alone",
     ),
     row(
+        &[key("flow.shape", "", Choice("sine"))],
+        "the free stream's shape: `\"sine\"` (the paper's), `\"skewed\"` (Abreu et al. 2010: U∞ = U_max f [sin θ + r sin φ/(1 + f)]/[1 − r cos(θ + φ)], f = √(1 − r²), (U_max − U_min)/2 = U_max) or `\"stokes2\"` (U_max sin ωt − U₂ cos 2ωt); docs/physics.md §5",
+    ),
+    row(
+        &[
+            key("flow.nonlinearity", "", Number("0.0")).range(
+                Flow,
+                |c| c.flow.as_ref().map(|f| f.nonlinearity),
+                within(0.0, 0.9),
+                "the skewed wave's non-linearity r",
+            ),
+            key("flow.skew_phase", "°", Number("0.0")).range(
+                Flow,
+                |c| c.flow.as_ref().map(|f| f.skew_phase),
+                within(-90.0, 0.0),
+                "the skewed wave's phase φ in degrees",
+            ),
+        ],
+        "`\"skewed\"`: r (0 the sine) and φ in degrees (−90 velocity-skewed: high crests, shallow troughs; 0 acceleration-skewed: steep fronts)",
+    ),
+    row(
+        &[key("flow.second_harmonic", "m/s", Number("0.0")).range(
+            Flow,
+            |c| c.flow.as_ref().map(|f| f.second_harmonic),
+            NOT_NEGATIVE,
+            "the Stokes wave's second harmonic in m/s",
+        )],
+        "`\"stokes2\"`: the second harmonic's amplitude U₂, m/s, at most U_max/4 (crest U_max + U₂, trough U_max − U₂)",
+    ),
+    row(
         &[key("flow.current", "m/s", Number("0.0")).range(
             Flow,
             |c| c.flow.as_ref().map(|f| f.current),

@@ -97,6 +97,7 @@ pub fn build_column(case: &Case, flow: &FlowSpec) -> Column {
         Drive::Pressure(Forcing::Oscillatory {
             u_max: flow.u_max,
             period: flow.period,
+            wave: flow.wave(),
         })
     };
     Column::new(grid, case.fluid.kinematic_viscosity, closure, drive)
@@ -124,6 +125,7 @@ pub fn build_bed_column(case: &Case, flow: &FlowSpec, surface: f64) -> Column {
     let forcing = Forcing::Oscillatory {
         u_max: flow.u_max,
         period: flow.period,
+        wave: flow.wave(),
     };
     let mut column = Column::new(grid, case.fluid.kinematic_viscosity, closure, Drive::Pressure(forcing));
     column.set_bed_mixing(match c.bed_mixing {

@@ -251,6 +251,7 @@ fn laminar_column(case: &Case, flow: &FlowSpec) -> Column {
     let forcing = Forcing::Oscillatory {
         u_max: flow.u_max,
         period: flow.period,
+        wave: column::Wave::Sine,
     };
     let nu = case.fluid.kinematic_viscosity;
     let mut c = Column::new(grid, nu, Closure::Laminar, Drive::Pressure(forcing));

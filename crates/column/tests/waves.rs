@@ -1,0 +1,59 @@
+//! The column driven by each free-stream shape follows it: the paper's k–ε column (0.10 m,
+//! k_s = d_m, 2000 steps a period) under the paper's U_w = 0.85 m/s and T = 5 s, after two
+//! periods from rest, has its top cell's velocity within 2 % of U_w of U∞(t) at every step of
+//! the third (the boundary layer, some centimetres, stays well below the column's top; 2 %
+//! holds the top cell's small lag and the far field's weak shear). The top's mean over the
+//! period is printed, not held: under a velocity-skewed wave the bed's stress has a mean,
+//! which the forcing dU∞/dt alone leaves unbalanced (−0.8 % of U_w at r = 0.5 here), and
+//! whether the column should hold zero net flow as a U-tube tunnel does is a choice still to
+//! make (issue 36).
+
+use column::{Closure, Column, Drive, Forcing, Grid, Wall, Wave};
+use std::f64::consts::PI;
+
+const NU: f64 = 1.0e-6;
+
+/// The largest |u_top − U∞| over the third period, over U_w, and the period's mean of the
+/// top's velocity over U_w.
+fn follows(wave: Wave) -> (f64, f64) {
+    let (u_w, period, ks, steps) = (0.85, 5.0, 0.0102, 2000);
+    let grid = Grid::from_first_cell(0.10, ks, 1.05);
+    let forcing = Forcing::Oscillatory {
+        u_max: u_w,
+        period,
+        wave,
+    };
+    let mut c = Column::new(
+        grid,
+        NU,
+        Closure::KEpsilon(Wall::nikuradse(ks)),
+        Drive::Pressure(forcing),
+    );
+    let dt = period / steps as f64;
+    for _ in 0..2 * steps {
+        c.step(dt);
+    }
+    let (mut worst, mut mean) = (0.0f64, 0.0);
+    for _ in 0..steps {
+        c.step(dt);
+        let (u, _, _) = c.fields();
+        let top = *u.last().unwrap();
+        worst = worst.max((top - forcing.free_stream(c.time()).unwrap()).abs() / u_w);
+        mean += top / steps as f64;
+    }
+    (worst, mean / u_w)
+}
+
+#[test]
+fn the_column_top_follows_each_wave_shape() {
+    for wave in [
+        Wave::Sine,
+        Wave::Skewed { r: 0.5, phi: -PI / 2.0 },
+        Wave::Skewed { r: 0.5, phi: 0.0 },
+        Wave::Stokes2 { second: 0.15 },
+    ] {
+        let (worst, drift) = follows(wave);
+        eprintln!("{wave:?}: top off U∞ by {worst:.4} U_w, its mean {drift:.5} U_w");
+        assert!(worst < 0.02, "{wave:?}: the top is {worst:.4} U_w off U∞");
+    }
+}
