@@ -93,3 +93,21 @@ fn validate_fluid_needs_a_flow_section() {
     let err = refused(&sheetflow(dir.path(), &["validate", "fluid", case.to_str().unwrap()]));
     assert!(err.contains("no [flow] section"), "{err}");
 }
+
+/// `--laminar` holds the models against Stokes' closed form, which only the sine has: a
+/// skewed wave is refused there, naming the fix, before anything runs.
+#[test]
+fn laminar_check_of_a_skewed_wave_is_refused_naming_the_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let skewed = [
+        ("flow.shape", "skewed".into()),
+        ("flow.nonlinearity", 0.5.into()),
+        ("flow.skew_phase", (-90.0).into()),
+    ];
+    let case = write_case(dir.path(), "skewed.toml", &column_case(&skewed));
+    let err = refused(&sheetflow(
+        dir.path(),
+        &["validate", "fluid", case.to_str().unwrap(), "--laminar"],
+    ));
+    assert!(err.contains("Stokes") && err.contains("without --laminar"), "{err}");
+}

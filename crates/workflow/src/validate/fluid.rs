@@ -20,7 +20,7 @@ use crate::executor::{self, Backend, Batch, Earlier, Task};
 use crate::files::write_atomically;
 use crate::progress::Progress;
 use crate::table::Csv;
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use column::analytic::stokes_second_problem;
 use column::{Closure, Column, Drive, Forcing, Grid, Wall};
 use coupling::crosscheck::{self, Comparison, Setup};
@@ -196,6 +196,13 @@ pub fn run(
     executor: &Backend,
     progress: &Progress,
 ) -> Result<Report> {
+    if mode == Mode::Laminar && flow.shape != crate::case::ShapeName::Sine {
+        bail!(
+            "--laminar holds both models against Stokes' second problem, the sine's closed form; flow.shape = {:?} has \
+             none: cross-check it without --laminar",
+            flow.shape
+        );
+    }
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let foam = Installation::locate()?;
     let timeout = Duration::from_secs_f64(case.crosscheck.timeout);
