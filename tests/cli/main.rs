@@ -33,6 +33,7 @@ mod common;
 mod coupled;
 mod ensemble;
 mod export;
+mod flows;
 mod post;
 mod run;
 mod slurm;

@@ -43,9 +43,9 @@ fn validate_fluid_writes_report_and_charts() {
             out.to_str().unwrap(),
         ],
     ));
-    assert!(printed.contains("4 passed, 0 failed"), "{printed}");
+    assert!(printed.contains("6 passed, 0 failed"), "{printed}");
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
-    assert_eq!(report["checks"].as_array().unwrap().len(), 4);
+    assert_eq!(report["checks"].as_array().unwrap().len(), 6);
     for chart in ["profiles.png", "k.png", "shear.png", "report.md"] {
         assert!(out.join(chart).is_file(), "{chart} is missing");
     }

@@ -29,10 +29,11 @@ use crate::wave::Wave;
 use std::f64::consts::PI;
 
 /// The uniform pressure gradient that drives the column.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Forcing {
-    /// −(1/ρ) ∂p/∂x = dU∞/dt, so that the free stream follows the wave's U∞(t), U_max sin(2πt/T)
-    /// for the paper's (docs/physics.md §5).
+    /// −(1/ρ) ∂p/∂x = dU∞/dt + G_c, so that the free stream follows the wave's U∞(t), U_max
+    /// sin(2πt/T) for the paper's, on the current that the constant G_c drives (docs/physics.md
+    /// §5).
     Oscillatory {
         /// Velocity amplitude U_max (U_w of a skewed wave), m/s.
         u_max: f64,
@@ -40,6 +41,9 @@ pub enum Forcing {
         period: f64,
         /// The free stream's shape.
         wave: Wave,
+        /// The current's own mean pressure gradient G_c, m/s² (0 without a current): the
+        /// gradient that held the current's depth-mean velocity when it ran alone.
+        current_gradient: f64,
     },
     /// A constant −(1/ρ) ∂p/∂x, m/s² (channel checks).
     Steady {
@@ -51,16 +55,24 @@ pub enum Forcing {
 impl Forcing {
     /// The kinematic pressure gradient −(1/ρ) ∂p/∂x at time `t`, m/s².
     pub fn acceleration(&self, t: f64) -> f64 {
-        match *self {
-            Forcing::Oscillatory { u_max, period, wave } => wave.acceleration(u_max, period, t),
-            Forcing::Steady { gradient } => gradient,
+        match self {
+            Forcing::Oscillatory {
+                u_max,
+                period,
+                wave,
+                current_gradient,
+            } => wave.acceleration(*u_max, *period, t) + current_gradient,
+            Forcing::Steady { gradient } => *gradient,
         }
     }
 
-    /// The free-stream velocity the forcing imposes, m/s (oscillatory forcing only).
+    /// The wave's free-stream velocity U∞(t), m/s (oscillatory forcing only; without the
+    /// current the mean gradient drives, which is not given in closed form).
     pub fn free_stream(&self, t: f64) -> Option<f64> {
-        match *self {
-            Forcing::Oscillatory { u_max, period, wave } => Some(wave.velocity(u_max, period, t)),
+        match self {
+            Forcing::Oscillatory {
+                u_max, period, wave, ..
+            } => Some(wave.velocity(*u_max, *period, t)),
             Forcing::Steady { .. } => None,
         }
     }
@@ -266,7 +278,7 @@ impl Stratification {
 }
 
 /// How the column is driven.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Drive {
     /// A pressure gradient given in time.
     Pressure(Forcing),
@@ -757,6 +769,26 @@ impl Column {
         })
     }
 
+    /// Starts a wave on the current this column has held: the drive becomes the pressure
+    /// gradient dU∞/dt of `wave` (amplitude `u_max`, m/s, period `period`, s) plus the gradient
+    /// G_c that held the current's depth-mean velocity at the last step, kept constant from here
+    /// on (docs/physics.md §5, a wave on a current).
+    ///
+    /// # Panics
+    /// When the column is not driven by its mean velocity.
+    pub fn ride_wave_on_current(&mut self, u_max: f64, period: f64, wave: Wave) {
+        assert!(
+            matches!(self.drive, Drive::MeanVelocity(_)),
+            "a wave rides on a current the column has held"
+        );
+        self.drive = Drive::Pressure(Forcing::Oscillatory {
+            u_max,
+            period,
+            wave,
+            current_gradient: self.gradient,
+        });
+    }
+
     /// The forcing, when the column is driven by a given pressure gradient.
     pub fn forcing(&self) -> Option<&Forcing> {
         match &self.drive {
@@ -777,7 +809,7 @@ impl Column {
             (self.viscosity + w * nu_t[i] + (1.0 - w) * nu_t[i + 1]) * (w * alpha[i] + (1.0 - w) * alpha[i + 1])
         };
         let wall = self.wall_coefficient() * alpha[0];
-        let source = match self.drive {
+        let source = match &self.drive {
             Drive::Pressure(f) => 0.5 * (f.acceleration(self.time) + f.acceleration(self.time + dt)),
             Drive::MeanVelocity(_) => self.gradient,
         };
@@ -1113,12 +1145,13 @@ mod tests {
             u_max: 0.5,
             period: 1.0,
             wave: Wave::Sine,
+            current_gradient: 0.0,
         };
         let mut c = Column::new(
             Grid::stretched(0.05, n, 1.0),
             1e-4,
             Closure::Laminar,
-            Drive::Pressure(forcing),
+            Drive::Pressure(forcing.clone()),
         );
         let alpha: Vec<f64> = (0..n).map(|i| if i < 12 { 0.5 } else { 1.0 }).collect();
         let implicit: Vec<f64> = (0..n).map(|i| if i < 15 { 20.0 } else { 0.0 }).collect();

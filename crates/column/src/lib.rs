@@ -11,6 +11,7 @@ pub mod analytic;
 pub mod column;
 pub mod fluctuation;
 pub mod grid;
+pub mod record;
 pub mod tridiagonal;
 pub mod wave;
 
@@ -20,4 +21,5 @@ pub use column::{
 };
 pub use fluctuation::{Eddies, Fluctuation};
 pub use grid::Grid;
+pub use record::{Record, RecordError, Repeat};
 pub use wave::Wave;

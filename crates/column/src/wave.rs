@@ -1,12 +1,15 @@
 //! The free stream's shape over one period: the paper's sine, the skewed wave of Abreu et al.
-//! (2010) in its two parameters, and the second-order Stokes wave. Each is U∞(t) = U_w g(ωt)
-//! with ω = 2π/T, periodic, of zero mean, and crossing zero upwards at t = 0; the column's
-//! forcing is its exact derivative dU∞/dt (docs/physics.md §5).
+//! (2010) in its two parameters, the second-order Stokes wave, and a record (measured or
+//! designed, [`Record`]). Each closed form is U∞(t) = U_w g(ωt) with ω = 2π/T, periodic, of
+//! zero mean, and crossing zero upwards at t = 0; a record starts at rest. The column's
+//! forcing is the shape's exact derivative dU∞/dt (docs/physics.md §5).
 
+use crate::record::Record;
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// The free stream's shape.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Wave {
     /// U∞ = U_w sin ωt (the paper's, §2).
     Sine,
@@ -28,23 +31,27 @@ pub enum Wave {
         /// minimum).
         second: f64,
     },
+    /// A record of U∞(t), its own amplitude and period (or length, run once): the amplitude
+    /// and period handed to [`Wave::velocity`] are the record's and not read.
+    Series(Arc<Record>),
 }
 
 impl Wave {
     /// U∞ at time `t` (s) of a wave of amplitude `u_w` (m/s) and period `period` (s), m/s.
     pub fn velocity(&self, u_w: f64, period: f64, t: f64) -> f64 {
         let wt = 2.0 * PI * t / period;
-        match *self {
+        match self {
             Wave::Sine => u_w * wt.sin(),
-            Wave::Skewed { r, phi } => {
+            &Wave::Skewed { r, phi } => {
                 let (f, c) = skew_constants(r, phi);
                 let theta = wt - c.asin();
                 u_w * f * (theta.sin() + c) / (1.0 - r * (theta + phi).cos())
             }
-            Wave::Stokes2 { second } => {
+            &Wave::Stokes2 { second } => {
                 let theta = wt + stokes_start(u_w, second);
                 u_w * theta.sin() - second * (2.0 * theta).cos()
             }
+            Wave::Series(record) => record.velocity(t),
         }
     }
 
@@ -53,19 +60,20 @@ impl Wave {
     pub fn acceleration(&self, u_w: f64, period: f64, t: f64) -> f64 {
         let omega = 2.0 * PI / period;
         let wt = omega * t;
-        match *self {
+        match self {
             Wave::Sine => u_w * omega * wt.cos(),
-            Wave::Skewed { r, phi } => {
+            &Wave::Skewed { r, phi } => {
                 let (f, c) = skew_constants(r, phi);
                 let theta = wt - c.asin();
                 let below = 1.0 - r * (theta + phi).cos();
                 let above = theta.sin() + c;
                 u_w * f * omega * (theta.cos() * below - above * r * (theta + phi).sin()) / (below * below)
             }
-            Wave::Stokes2 { second } => {
+            &Wave::Stokes2 { second } => {
                 let theta = wt + stokes_start(u_w, second);
                 u_w * omega * theta.cos() + 2.0 * omega * second * (2.0 * theta).sin()
             }
+            Wave::Series(record) => record.acceleration(t),
         }
     }
 }
@@ -97,9 +105,9 @@ mod tests {
 
     const SAMPLES: usize = 4000;
 
-    fn samples(wave: Wave, f: impl Fn(&Wave, f64, f64, f64) -> f64) -> Vec<f64> {
+    fn samples(wave: &Wave, f: impl Fn(&Wave, f64, f64, f64) -> f64) -> Vec<f64> {
         (0..SAMPLES)
-            .map(|i| f(&wave, 1.0, 5.0, 5.0 * i as f64 / SAMPLES as f64))
+            .map(|i| f(wave, 1.0, 5.0, 5.0 * i as f64 / SAMPLES as f64))
             .collect()
     }
 
@@ -116,7 +124,7 @@ mod tests {
     #[test]
     fn every_shape_has_zero_mean_and_crosses_zero_upwards_at_the_start() {
         for wave in shapes() {
-            let u = samples(wave, Wave::velocity);
+            let u = samples(&wave, Wave::velocity);
             let mean = u.iter().sum::<f64>() / SAMPLES as f64;
             assert!(mean.abs() < 1e-12, "{wave:?}: mean {mean}");
             assert!(u[0].abs() < 1e-12 && u[1] > 0.0, "{wave:?}: u(0) = {}", u[0]);
@@ -134,20 +142,20 @@ mod tests {
             Wave::Skewed { r: 0.5, phi: -PI / 2.0 },
             Wave::Skewed { r: 0.5, phi: 0.0 },
         ] {
-            let (hi, lo) = extremes(&samples(wave, Wave::velocity));
+            let (hi, lo) = extremes(&samples(&wave, Wave::velocity));
             assert!(((hi - lo) / 2.0 - 1.0).abs() < 1e-6, "{wave:?}: {hi} {lo}");
         }
-        let (crest, trough) = extremes(&samples(Wave::Skewed { r: 0.5, phi: -PI / 2.0 }, Wave::velocity));
+        let (crest, trough) = extremes(&samples(&Wave::Skewed { r: 0.5, phi: -PI / 2.0 }, Wave::velocity));
         assert!(crest > 1.3 * -trough, "velocity-skewed: crest {crest}, trough {trough}");
-        let (crest, trough) = extremes(&samples(Wave::Skewed { r: 0.5, phi: 0.0 }, Wave::velocity));
+        let (crest, trough) = extremes(&samples(&Wave::Skewed { r: 0.5, phi: 0.0 }, Wave::velocity));
         assert!(
             (crest + trough).abs() < 1e-6,
             "acceleration-skewed keeps crest = trough"
         );
-        let (front, back) = extremes(&samples(Wave::Skewed { r: 0.5, phi: 0.0 }, Wave::acceleration));
+        let (front, back) = extremes(&samples(&Wave::Skewed { r: 0.5, phi: 0.0 }, Wave::acceleration));
         assert!(front > 1.3 * -back, "acceleration-skewed: {front} {back}");
-        let sine = samples(Wave::Sine, Wave::velocity);
-        let flat = samples(Wave::Skewed { r: 0.0, phi: -PI / 2.0 }, Wave::velocity);
+        let sine = samples(&Wave::Sine, Wave::velocity);
+        let flat = samples(&Wave::Skewed { r: 0.0, phi: -PI / 2.0 }, Wave::velocity);
         assert!(sine.iter().zip(&flat).all(|(a, b)| (a - b).abs() < 1e-15));
     }
 

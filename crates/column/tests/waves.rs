@@ -6,10 +6,12 @@
 //! period is printed, not held: under a velocity-skewed wave the bed's stress has a mean,
 //! which the forcing dU∞/dt alone leaves unbalanced (−0.8 % of U_w at r = 0.5 here), and
 //! whether the column should hold zero net flow as a U-tube tunnel does is a choice still to
-//! make (issue 36).
+//! make (issue 36). A record (`Wave::Series`) of the velocity-skewed wave, 120 rows of one
+//! period, is followed as closely.
 
-use column::{Closure, Column, Drive, Forcing, Grid, Wall, Wave};
+use column::{Closure, Column, Drive, Forcing, Grid, Record, Repeat, Wall, Wave};
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 const NU: f64 = 1.0e-6;
 
@@ -22,12 +24,13 @@ fn follows(wave: Wave) -> (f64, f64) {
         u_max: u_w,
         period,
         wave,
+        current_gradient: 0.0,
     };
     let mut c = Column::new(
         grid,
         NU,
         Closure::KEpsilon(Wall::nikuradse(ks)),
-        Drive::Pressure(forcing),
+        Drive::Pressure(forcing.clone()),
     );
     let dt = period / steps as f64;
     for _ in 0..2 * steps {
@@ -51,9 +54,23 @@ fn the_column_top_follows_each_wave_shape() {
         Wave::Skewed { r: 0.5, phi: -PI / 2.0 },
         Wave::Skewed { r: 0.5, phi: 0.0 },
         Wave::Stokes2 { second: 0.15 },
+        recorded(),
     ] {
+        let name = match &wave {
+            Wave::Series(_) => "a record of the velocity-skewed wave".to_string(),
+            other => format!("{other:?}"),
+        };
         let (worst, drift) = follows(wave);
-        eprintln!("{wave:?}: top off U∞ by {worst:.4} U_w, its mean {drift:.5} U_w");
-        assert!(worst < 0.02, "{wave:?}: the top is {worst:.4} U_w off U∞");
+        eprintln!("{name}: top off U∞ by {worst:.4} U_w, its mean {drift:.5} U_w");
+        assert!(worst < 0.02, "{name}: the top is {worst:.4} U_w off U∞");
     }
+}
+
+/// A record of the velocity-skewed wave: 120 rows of one period, as a measured series would
+/// list it (its spline is within 1e-4 U_w of the closed form).
+fn recorded() -> Wave {
+    let skewed = Wave::Skewed { r: 0.5, phi: -PI / 2.0 };
+    let t: Vec<f64> = (0..=120).map(|i| 5.0 * i as f64 / 120.0).collect();
+    let u: Vec<f64> = t.iter().map(|&t| skewed.velocity(0.85, 5.0, t)).collect();
+    Wave::Series(Arc::new(Record::new(&t, &u, Repeat::Periodic).unwrap()))
 }

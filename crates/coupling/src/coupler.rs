@@ -609,7 +609,7 @@ fn field<'a>(
         bottom: settings.bottom,
         near_bed: settings.near_bed,
         fluctuation: eddies,
-        forcing: settings.forcing,
+        forcing: settings.forcing.clone(),
         bed,
     }
 }

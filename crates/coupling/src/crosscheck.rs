@@ -78,6 +78,12 @@ pub struct ShearStats {
     pub friction_factor: f64,
     /// Phase lead of τ_b's first harmonic over U∞ = U_max sin ωt, degrees.
     pub phase_lead_degrees: f64,
+    /// The crest's peak, max τ_b/ρ (onshore, positive), m²/s².
+    #[serde(default)]
+    pub crest: f64,
+    /// The trough's peak, min τ_b/ρ (offshore, negative), m²/s².
+    #[serde(default)]
+    pub trough: f64,
 }
 
 /// f_w and the phase lead of a bed-shear series `shear` (τ_b/ρ, m²/s²) sampled at `times`
@@ -86,8 +92,11 @@ pub struct ShearStats {
 pub fn shear_stats(times: &[f64], shear: &[f64], u_max: f64, period: f64) -> ShearStats {
     let omega = 2.0 * PI / period;
     let (mut peak, mut c, mut s) = (0.0f64, 0.0, 0.0);
+    let (mut crest, mut trough) = (0.0f64, 0.0f64);
     for (&t, &tau) in times.iter().zip(shear) {
         peak = peak.max(tau.abs());
+        crest = crest.max(tau);
+        trough = trough.min(tau);
         c += tau * (omega * t).cos();
         s += tau * (omega * t).sin();
     }
@@ -96,6 +105,8 @@ pub fn shear_stats(times: &[f64], shear: &[f64], u_max: f64, period: f64) -> She
         peak,
         friction_factor: 2.0 * peak / (u_max * u_max),
         phase_lead_degrees: ((lead + PI).rem_euclid(2.0 * PI) - PI).to_degrees(),
+        crest,
+        trough,
     }
 }
 
@@ -168,6 +179,16 @@ impl Comparison {
         self.builtin.friction_factor / self.foam.friction_factor - 1.0
     }
 
+    /// The built-in's crest peak of τ_b relative to OpenFOAM's, minus one.
+    pub fn crest_error(&self) -> f64 {
+        self.builtin.crest / self.foam.crest - 1.0
+    }
+
+    /// The built-in's trough peak of τ_b relative to OpenFOAM's, minus one.
+    pub fn trough_error(&self) -> f64 {
+        self.builtin.trough / self.foam.trough - 1.0
+    }
+
     /// The built-in's phase lead minus OpenFOAM's, degrees.
     pub fn phase_lead_difference(&self) -> f64 {
         self.builtin.phase_lead_degrees - self.foam.phase_lead_degrees
@@ -177,7 +198,10 @@ impl Comparison {
 /// The OpenFOAM case of the same problem as `setup`.
 pub fn foam_case(setup: &Setup) -> ColumnCase {
     let c = &setup.column;
-    let forcing = *c.forcing().expect("the cross-check needs a pressure-driven column");
+    let forcing = c
+        .forcing()
+        .cloned()
+        .expect("the cross-check needs a pressure-driven column");
     let Forcing::Oscillatory { period, .. } = forcing else {
         panic!("the cross-check needs an oscillatory forcing");
     };

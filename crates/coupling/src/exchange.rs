@@ -292,7 +292,7 @@ impl FluidField for ColumnField<'_> {
     }
 
     fn acceleration(&self, _particle: usize, _position: &Vec3, time: f64) -> Vec3 {
-        Vec3::new(self.forcing.map_or(0.0, |f| f.acceleration(time)), 0.0, 0.0)
+        Vec3::new(self.forcing.as_ref().map_or(0.0, |f| f.acceleration(time)), 0.0, 0.0)
     }
 
     fn has_pressure_force(&self) -> bool {
@@ -490,6 +490,7 @@ mod tests {
                 u_max,
                 period,
                 wave: column::Wave::Sine,
+                current_gradient: 0.0,
             }),
             bed: None,
         };

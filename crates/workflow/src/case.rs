@@ -5,6 +5,7 @@
 //! in [`keys::ROWS`]; the structs here read their defaults from it.
 
 mod engine;
+pub mod free_stream;
 pub mod keys;
 mod ranges;
 
@@ -798,6 +799,18 @@ pub enum ShapeName {
     Skewed,
     /// Second-order Stokes: `flow.second_harmonic` U₂ beside U_max.
     Stokes2,
+    /// A record read from the CSV file `flow.series`, repeated as `flow.series_repeat` says.
+    Series,
+}
+
+/// How a recorded free stream goes on past its last row (`flow.series_repeat`).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum RepeatName {
+    /// The rows are one period, the last closing it.
+    Periodic,
+    /// The rows are run once.
+    Once,
 }
 
 /// The bed as the column's wall functions see it.
@@ -835,6 +848,14 @@ pub struct FlowSpec {
     pub skew_phase: f64,
     /// The Stokes wave's second-harmonic amplitude U₂, m/s.
     pub second_harmonic: f64,
+    /// The recorded free stream's CSV file (time s, u m/s), relative to the case file's
+    /// folder; read when the case is loaded, its path then made absolute.
+    pub series: Option<String>,
+    /// How the record goes on: "periodic" (default: its rows are one period) or "once".
+    pub series_repeat: RepeatName,
+    /// The record read from `series` (not a key).
+    #[serde(skip)]
+    pub record: Option<std::sync::Arc<column::Record>>,
     /// Period T, s (default 5.0, the paper).
     pub period: f64,
     /// Periods to run (default 5).
@@ -876,6 +897,9 @@ impl Default for FlowSpec {
             nonlinearity: keys::number("flow.nonlinearity"),
             skew_phase: keys::number("flow.skew_phase"),
             second_harmonic: keys::number("flow.second_harmonic"),
+            series: None,
+            series_repeat: keys::choice("flow.series_repeat"),
+            record: None,
             period: keys::number("flow.period"),
             periods: keys::whole("flow.periods"),
             steps_per_period: keys::whole("flow.steps_per_period"),
@@ -904,7 +928,63 @@ impl FlowSpec {
             ShapeName::Stokes2 => column::Wave::Stokes2 {
                 second: self.second_harmonic,
             },
+            ShapeName::Series => column::Wave::Series(
+                self.record
+                    .clone()
+                    .expect("a case with flow.shape = \"series\" was loaded with its record"),
+            ),
         }
+    }
+
+    /// The column's forcing: the wave's dU∞/dt, without a current's gradient (which the column
+    /// finds when the current runs alone, [`column::Column::ride_wave_on_current`]).
+    pub fn forcing(&self) -> column::Forcing {
+        column::Forcing::Oscillatory {
+            u_max: self.u_max,
+            period: self.period,
+            wave: self.wave(),
+            current_gradient: 0.0,
+        }
+    }
+
+    /// Reads the record of a `"series"` flow from its file, relative to `base`: the path made
+    /// absolute, the amplitude and period the record's. `given` says which of `flow.u_max` and
+    /// `flow.period` the case file gave (they are the record's own, so refused beside it).
+    fn read_record(&mut self, base: &Path, given: &[&str]) -> Result<(), CaseError> {
+        let Some(file) = &self.series else {
+            if self.shape == ShapeName::Series {
+                return Err(CaseError::Inconsistent(
+                    "flow.shape = \"series\" needs flow.series, the CSV file of time (s) and u (m/s)".into(),
+                ));
+            }
+            return Ok(());
+        };
+        if self.shape != ShapeName::Series {
+            return Err(CaseError::Inconsistent(
+                "flow.series is a recorded free stream: add flow.shape = \"series\" or leave it out".into(),
+            ));
+        }
+        let path = base.join(file);
+        let repeat = match self.series_repeat {
+            RepeatName::Periodic => column::Repeat::Periodic,
+            RepeatName::Once => column::Repeat::Once,
+        };
+        let record = free_stream::read(&path, repeat)?;
+        for (key, own) in [("u_max", record.amplitude()), ("period", record.span())] {
+            let value = if key == "u_max" { self.u_max } else { self.period };
+            if given.contains(&key) && (value - own).abs() > 1e-9 * own.abs() {
+                return Err(CaseError::Inconsistent(format!(
+                    "flow.{key} = {value} is not the record's own {own} (with flow.shape = \"series\", U_max is its half \
+                     crest-to-trough range and T its length): remove flow.{key} from the case"
+                )));
+            }
+        }
+        let path = std::fs::canonicalize(&path).unwrap_or(path);
+        self.series = Some(path.display().to_string());
+        self.u_max = record.amplitude();
+        self.period = record.span();
+        self.record = Some(std::sync::Arc::new(record));
+        Ok(())
     }
 }
 
@@ -964,7 +1044,8 @@ impl Case {
             path: path.display().to_string(),
             error: source,
         })?;
-        let mut case = Self::parse(&text).map_err(|e| match e {
+        let base = path.parent().unwrap_or(Path::new("."));
+        let mut case = Self::parse_in(&text, base).map_err(|e| match e {
             CaseError::Parse { message, .. } => CaseError::Parse {
                 path: path.display().to_string(),
                 message,
@@ -977,14 +1058,49 @@ impl Case {
         Ok(case)
     }
 
-    /// Parses and checks case text.
+    /// Parses and checks case text (a recorded free stream's file relative to the current
+    /// folder).
     pub fn parse(text: &str) -> Result<Self, CaseError> {
-        let case: Case = toml::from_str(text).map_err(|e| CaseError::Parse {
+        Self::parse_in(text, Path::new("."))
+    }
+
+    /// Parses and checks case text whose files (a recorded free stream's) lie relative to
+    /// `base`.
+    pub fn parse_in(text: &str, base: &Path) -> Result<Self, CaseError> {
+        let parse_error = |e: toml::de::Error| CaseError::Parse {
             path: "<text>".into(),
             message: e.to_string(),
-        })?;
+        };
+        let mut case: Case = toml::from_str(text).map_err(parse_error)?;
+        if let Some(flow) = case.flow.as_mut() {
+            let table: toml::Table = toml::from_str(text).map_err(parse_error)?;
+            let section = table.get("flow").and_then(|f| f.as_table());
+            let given: Vec<&str> = ["u_max", "period"]
+                .into_iter()
+                .filter(|k| section.is_some_and(|f| f.contains_key(*k)))
+                .collect();
+            flow.read_record(base, &given)?;
+        }
         case.validate()?;
         Ok(case)
+    }
+
+    /// The case file's `text` as a run folder keeps it: a recorded free stream's file named
+    /// by its absolute path (a copy of the case elsewhere still finds it); other cases as
+    /// they are, comments and all.
+    pub fn portable_text(&self, text: &str) -> Result<String, CaseError> {
+        let Some(series) = self.flow.as_ref().and_then(|f| f.series.as_ref()) else {
+            return Ok(text.to_string());
+        };
+        let message = |e: &dyn std::fmt::Display| CaseError::Parse {
+            path: "<text>".into(),
+            message: e.to_string(),
+        };
+        let mut table: toml::Table = toml::from_str(text).map_err(|e| message(&e))?;
+        if let Some(flow) = table.get_mut("flow").and_then(|f| f.as_table_mut()) {
+            flow.insert("series".into(), toml::Value::String(series.clone()));
+        }
+        toml::to_string(&table).map_err(|e| message(&e))
     }
 
     /// The case's name for outputs.
@@ -1094,8 +1210,10 @@ impl Case {
         Ok(())
     }
 
-    /// A steady current (`flow.current`): today alone (no wave), coupled one-way with the
-    /// built-in column; and the spin-up, which only a steady current takes.
+    /// A current (`flow.current`): alone, coupled one-way with the built-in column (its
+    /// flow-rate control holds it); under a wave, grown alone first (`flow.spin_up`, which
+    /// finds its own mean pressure gradient), coupled one-way with either fluid. The spin-up
+    /// only with a current.
     fn check_current(&self, f: &FlowSpec) -> Result<(), CaseError> {
         let refuse = |why: &str| Err(CaseError::Inconsistent(why.into()));
         if f.current == 0.0 {
@@ -1106,25 +1224,23 @@ impl Case {
             }
             if f.spin_up != 0.0 {
                 return refuse(
-                    "flow.spin_up runs a steady current alone before the grains start; a wave starts from rest with the \
-                     grains (the paper's developing stage): remove flow.spin_up or set flow.u_max = 0 and flow.current",
+                    "flow.spin_up runs a current alone before the grains start; a wave alone starts from rest with the \
+                     grains (the paper's developing stage): remove flow.spin_up or give flow.current",
                 );
             }
             return Ok(());
         }
-        if f.u_max != 0.0 {
+        if f.u_max != 0.0 && f.spin_up <= 0.0 {
             return refuse(
-                "flow.current with flow.u_max > 0: a wave riding on a current is not there yet; set flow.u_max = 0 for a \
-                 steady current, or flow.current = 0 for the wave",
+                "flow.current under a wave needs flow.spin_up > 0: the current grows alone first, which finds the mean \
+                 pressure gradient that drives it under the wave (30 s grows it over a 0.10 m column; docs/physics.md §5)",
             );
         }
-        if self.classes.is_empty()
-            || self.coupling.mode != CouplingMode::OneWay
-            || self.coupling.fluid != FluidName::Builtin
-        {
+        let openfoam_ok = f.u_max != 0.0 || self.coupling.fluid == FluidName::Builtin;
+        if self.classes.is_empty() || self.coupling.mode != CouplingMode::OneWay || !openfoam_ok {
             return refuse(
-                "flow.current runs coupled one-way with the built-in column only: give the case a bed ([[classes]]), \
-                 coupling.mode = \"one-way\" and coupling.fluid = \"builtin\"",
+                "flow.current runs coupled one-way: give the case a bed ([[classes]]) and coupling.mode = \"one-way\"; \
+                 a current alone (flow.u_max = 0) runs with coupling.fluid = \"builtin\", whose flow-rate control holds it",
             );
         }
         Ok(())
@@ -1145,6 +1261,21 @@ impl Case {
             return Err(CaseError::Inconsistent(
                 "flow.second_harmonic shapes a Stokes wave: add flow.shape = \"stokes2\" or leave it out".into(),
             ));
+        }
+        if f.shape == ShapeName::Series && f.series_repeat == RepeatName::Once {
+            let periods = if self.classes.is_empty() {
+                f.periods as f64
+            } else {
+                self.coupling.periods
+            };
+            if periods > 1.0 + 1e-9 {
+                return Err(CaseError::Inconsistent(format!(
+                    "a once-through flow.series lasts {} s, and the run asks for {periods} of it: set {} = 1 (or less), \
+                     or give a periodic series (flow.series_repeat = \"periodic\")",
+                    f.period,
+                    if self.classes.is_empty() { "flow.periods" } else { "coupling.periods" }
+                )));
+            }
         }
         if f.shape == ShapeName::Stokes2 && f.second_harmonic > 0.25 * f.u_max {
             return Err(CaseError::Inconsistent(format!(
@@ -1342,11 +1473,12 @@ mod tests {
         );
     }
 
-    /// A steady current runs alone, coupled one-way with the built-in column; a wave on a
-    /// current, a flow with neither, a current without a bed and a wave's spin-up are each
-    /// refused with the key to change.
+    /// A steady current runs alone, coupled one-way with the built-in column, and a wave on
+    /// it after its spin-up with either fluid; a wave on a current without the spin-up, a
+    /// current alone with OpenFOAM, a flow with neither, a two-way current and a wave's
+    /// spin-up are each refused with the key to change.
     #[test]
-    fn a_steady_current_runs_alone_and_the_rest_is_refused_by_name() {
+    fn a_current_runs_alone_or_under_a_wave_and_the_rest_is_refused_by_name() {
         let steady = std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/../../cases/uniform-dm-steady.toml"
@@ -1358,9 +1490,16 @@ mod tests {
             let err = Case::parse(&text).unwrap_err().to_string();
             assert!(err.contains(says), "{err}");
         };
+        let on_current = steady.replacen("u_max = 0.0", "u_max = 0.85", 1);
+        assert!(Case::parse(&on_current).is_ok());
+        assert!(Case::parse(&on_current.replacen("fluid = \"builtin\"", "fluid = \"openfoam\"", 1)).is_ok());
         refused(
-            steady.replacen("u_max = 0.0", "u_max = 0.85", 1),
-            "a wave riding on a current",
+            on_current.replacen("spin_up = 30.0", "spin_up = 0.0", 1),
+            "flow.current under a wave needs flow.spin_up > 0",
+        );
+        refused(
+            steady.replacen("fluid = \"builtin\"", "fluid = \"openfoam\"", 1),
+            "a current alone (flow.u_max = 0) runs with coupling.fluid = \"builtin\"",
         );
         refused(
             steady.replacen("current = 1.115", "current = 0.0", 1),
@@ -1368,12 +1507,12 @@ mod tests {
         );
         refused(
             steady.replacen("mode = \"one-way\"", "mode = \"two-way\"", 1),
-            "one-way with the built-in column only",
+            "flow.current runs coupled one-way",
         );
         let wave = steady
             .replacen("u_max = 0.0", "u_max = 0.85", 1)
             .replacen("current = 1.115", "current = 0.0", 1);
-        refused(wave, "flow.spin_up runs a steady current");
+        refused(wave, "flow.spin_up runs a current alone");
     }
 
     #[test]

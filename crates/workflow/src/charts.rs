@@ -168,6 +168,9 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
 /// number would be long.
 fn tick(v: &f64) -> String {
     let a = v.abs();
+    if a == 0.0 {
+        return "0".into();
+    }
     if a != 0.0 && !(1e-3..1e4).contains(&a) {
         let s = format!("{v:.2e}");
         let (mantissa, exponent) = s.split_once('e').unwrap_or((&s, "0"));

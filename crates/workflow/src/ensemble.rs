@@ -185,6 +185,7 @@ pub fn run(case_path: &Path, dir: &Path, plan: &Plan, progress: &Progress) -> Re
     let text =
         std::fs::read_to_string(case_path).with_context(|| format!("cannot read case file {}", case_path.display()))?;
     let case = Case::load(case_path)?;
+    let text = case.portable_text(&text)?;
     run_case(&text, &case, case_path, dir, plan, progress)
 }
 

@@ -361,6 +361,7 @@ impl Scene<'_> {
             u_max: 0.85,
             period: 5.0,
             wave: column::Wave::Sine,
+            current_gradient: 0.0,
         };
         let snapshot = &self.snapshot;
         let mut cfg = config.clone();
@@ -389,7 +390,7 @@ impl Scene<'_> {
                 bottom,
                 near_bed: NearBed::Still,
                 fluctuation: fluctuating.then_some(&eddies),
-                forcing: Some(forcing),
+                forcing: Some(forcing.clone()),
             };
             if v.field == Field::Still {
                 w.step(&dem::QuiescentFluid)?;

@@ -641,7 +641,7 @@ pub static ROWS: &[Row] = &[
     ),
     row(
         &[key("flow.shape", "", Choice("sine"))],
-        "the free stream's shape: `\"sine\"` (the paper's), `\"skewed\"` (Abreu et al. 2010: U∞ = U_max f [sin θ + r sin φ/(1 + f)]/[1 − r cos(θ + φ)], f = √(1 − r²), (U_max − U_min)/2 = U_max) or `\"stokes2\"` (U_max sin ωt − U₂ cos 2ωt); docs/physics.md §5",
+        "the free stream's shape: `\"sine\"` (the paper's), `\"skewed\"` (Abreu et al. 2010: U∞ = U_max f [sin θ + r sin φ/(1 + f)]/[1 − r cos(θ + φ)], f = √(1 − r²), (U_max − U_min)/2 = U_max) `\"stokes2\"` (U_max sin ωt − U₂ cos 2ωt) or `\"series\"` (a record, `flow.series`); docs/physics.md §5",
     ),
     row(
         &[
@@ -670,13 +670,20 @@ pub static ROWS: &[Row] = &[
         "`\"stokes2\"`: the second harmonic's amplitude U₂, m/s, at most U_max/4 (crest U_max + U₂, trough U_max − U₂)",
     ),
     row(
+        &[
+            key("flow.series", "", Unset),
+            key("flow.series_repeat", "", Choice("periodic")),
+        ],
+        "`\"series\"`: the CSV file of the free stream (time s, u m/s; a header line and `#` lines skipped), relative to the case file, and `\"periodic\"` (its rows one period, the last closing it) or `\"once\"`; it starts at rest, a periodic one has no mean (give that as `flow.current`); `flow.u_max` and `flow.period` are the record's (cases/series-example.csv)",
+    ),
+    row(
         &[key("flow.current", "m/s", Number("0.0")).range(
             Flow,
             |c| c.flow.as_ref().map(|f| f.current),
             within(-10.0, 10.0),
             "steady current in m/s",
         )],
-        "a steady current, m/s: the column's depth-mean velocity held by its own mean pressure gradient (a channel of half-height `flow.height`); for now without a wave (`flow.u_max = 0`), coupled one-way with the built-in column (cases/uniform-dm-steady.toml)",
+        "a steady current, m/s: the column's depth-mean velocity held by its own mean pressure gradient (a channel of half-height `flow.height`), coupled one-way; alone (`flow.u_max = 0`, cases/uniform-dm-steady.toml) with the built-in column; under a wave (cases/wave-current.toml) grown alone first (`flow.spin_up`), its gradient then kept",
     ),
     row(
         &[key("flow.spin_up", "s", Number("0.0")).range(
@@ -685,7 +692,7 @@ pub static ROWS: &[Row] = &[
             within(0.0, 1000.0),
             "seconds the column runs alone",
         )],
-        "seconds the one-way column runs alone before the grains start, its clock then set to zero: a steady current's boundary layer grown first (a steady current only)",
+        "seconds the one-way column runs alone before the grains start, its clock then set to zero: a current's boundary layer grown first (with a current only; needed under a wave)",
     ),
     row(
         &[

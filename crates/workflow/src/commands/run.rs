@@ -46,6 +46,7 @@ pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
     };
     let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read case file {}", path.display()))?;
     let case = Case::load(&path)?;
+    let text = case.portable_text(&text)?;
     let out = args
         .resume
         .clone()

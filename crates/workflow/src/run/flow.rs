@@ -7,7 +7,7 @@ use crate::files::write_atomically;
 use crate::progress::Progress;
 use crate::table::Csv;
 use anyhow::Result;
-use column::{BedMixing, Closure, Column, DragTurbulence, Drive, Forcing, Grid, Stratification, Wall};
+use column::{BedMixing, Closure, Column, DragTurbulence, Drive, Grid, Stratification, Wall};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -94,13 +94,33 @@ pub fn build_column(case: &Case, flow: &FlowSpec) -> Column {
     let drive = if flow.current != 0.0 {
         Drive::MeanVelocity(flow.current)
     } else {
-        Drive::Pressure(Forcing::Oscillatory {
-            u_max: flow.u_max,
-            period: flow.period,
-            wave: flow.wave(),
-        })
+        Drive::Pressure(flow.forcing())
     };
     Column::new(grid, case.fluid.kinematic_viscosity, closure, drive)
+}
+
+/// Runs a one-way `column` alone for `seconds` (whole steps of `dt` s, the run's fluid step)
+/// and sets its clock back to zero, where the grains start (`flow.spin_up`: a steady current
+/// grown over the column before the grains feel it; docs/physics.md §5).
+pub fn spin_up(column: &mut column::Column, seconds: f64, dt: f64) {
+    if seconds <= 0.0 {
+        return;
+    }
+    for _ in 0..(seconds / dt).round() as u64 {
+        column.step(dt);
+    }
+    let mut state = column.state();
+    state.time = 0.0;
+    column.restore(state).expect("a column's own state fits it");
+}
+
+/// Starts the wave on a current grown alone (`flow.current` under a wave): from here the
+/// column is driven by the wave's dU∞/dt plus the mean pressure gradient that held the
+/// current when it ran alone, the gradient stored in its state (docs/physics.md §5).
+pub fn ride_wave(column: &mut column::Column, flow: &FlowSpec) {
+    if flow.current != 0.0 && flow.u_max != 0.0 {
+        column.ride_wave_on_current(flow.u_max, flow.period, flow.wave());
+    }
 }
 
 /// The two-way column through the bed (docs/physics.md §5): from the bed wall at y = 0 to
@@ -122,12 +142,12 @@ pub fn build_bed_column(case: &Case, flow: &FlowSpec, surface: f64) -> Column {
         ClosureName::Laminar => Closure::Laminar,
         ClosureName::KEpsilon => Closure::KEpsilon(Wall::Smooth),
     };
-    let forcing = Forcing::Oscillatory {
-        u_max: flow.u_max,
-        period: flow.period,
-        wave: flow.wave(),
-    };
-    let mut column = Column::new(grid, case.fluid.kinematic_viscosity, closure, Drive::Pressure(forcing));
+    let mut column = Column::new(
+        grid,
+        case.fluid.kinematic_viscosity,
+        closure,
+        Drive::Pressure(flow.forcing()),
+    );
     column.set_bed_mixing(match c.bed_mixing {
         BedMixingName::Damped => BedMixing::Damped {
             packed: c.packed_fluid_fraction,

@@ -259,6 +259,7 @@ fn laminar_column(case: &Case, flow: &FlowSpec) -> Column {
         u_max: flow.u_max,
         period: flow.period,
         wave: column::Wave::Sine,
+        current_gradient: 0.0,
     };
     let nu = case.fluid.kinematic_viscosity;
     let mut c = Column::new(grid, nu, Closure::Laminar, Drive::Pressure(forcing));
@@ -391,13 +392,17 @@ fn oscillatory(job: &Job, mode: Mode, case_dir: &Path) -> Result<Report> {
 }
 
 /// The column both models run in the oscillatory cross-check of `mode`: the case's (laminar
-/// for `Mode::Laminar`), over the held bed's sinks for `Mode::TwoWay`, for the flow's periods
+/// for `Mode::Laminar`; a current under a wave grown first, as a coupled run grows it, and
+/// both models started from it), over the held bed's sinks for `Mode::TwoWay`, for the flow's periods
 /// and steps, compared at the case's phases.
 fn oscillatory_setup(case: &Case, flow: &FlowSpec, mode: Mode) -> Setup {
     let column = if mode == Mode::Laminar {
         laminar_column(case, flow)
     } else {
-        crate::run::flow::build_column(case, flow)
+        let mut column = crate::run::flow::build_column(case, flow);
+        crate::run::flow::spin_up(&mut column, flow.spin_up, flow.period / flow.steps_per_period as f64);
+        crate::run::flow::ride_wave(&mut column, flow);
+        column
     };
     let sinks = if mode == Mode::TwoWay {
         held_bed_sinks(case, column.grid())
@@ -425,6 +430,16 @@ fn comparison_checks(c: &Comparison, x: &CrosscheckSpec, laminar: bool) -> Vec<C
         check(
             "friction factor: f_w built-in / OpenFOAM − 1",
             c.friction_factor_error(),
+            x.friction_factor_tolerance,
+        ),
+        check(
+            "bed shear's crest peak: built-in / OpenFOAM − 1",
+            c.crest_error(),
+            x.friction_factor_tolerance,
+        ),
+        check(
+            "bed shear's trough peak: built-in / OpenFOAM − 1",
+            c.trough_error(),
             x.friction_factor_tolerance,
         ),
         check(
@@ -977,7 +992,7 @@ fn sweep_setting(job: &Job, cells: usize, steps: usize) -> Result<Comparison> {
         grid,
         base.viscosity(),
         base.closure(),
-        Drive::Pressure(*base.forcing().expect("oscillatory")),
+        Drive::Pressure(base.forcing().expect("oscillatory").clone()),
     );
     if matches!(base.closure(), Closure::Laminar) {
         let exact = stokes_second_problem(flow.u_max, flow.period, base.viscosity());

@@ -51,7 +51,7 @@ pub(super) fn settings(case: &Case, plan: &Schedule, column: &column::Column, bo
             .map(|i| column.grid().width(i) * area)
             .collect(),
         fluid_fraction_floor: case.coupling.fluid_fraction_floor,
-        forcing: column.forcing().copied(),
+        forcing: column.forcing().cloned(),
         return_flow: case.coupling.return_flow,
         kernel: match case.coupling.kernel {
             crate::case::KernelName::Centre => Kernel::Centre,
@@ -70,7 +70,10 @@ pub(super) fn start_openfoam(case: &Case, plan: &Schedule, column: &column::Colu
         viscosity: column.viscosity(),
         closure: column.closure(),
         constants: *column.constants(),
-        forcing: *column.forcing().expect("a [flow] column is driven by its forcing"),
+        forcing: column
+            .forcing()
+            .expect("a [flow] column is driven by its forcing")
+            .clone(),
         dt: plan.fluid_dt,
         steps: (plan.exchanges * case.coupling.fluid_steps) as usize,
         write_every: case.coupling.fluid_steps as usize,

@@ -170,6 +170,7 @@ pub(super) fn from_checkpoint(
     column
         .restore(stored.into())
         .map_err(|e| anyhow::anyhow!("{}: {e}", checkpoint_path.display()))?;
+    crate::run::flow::ride_wave(&mut column, flow);
     truncate(&out.join("series.csv"), c.series_bytes)?;
     truncate(&out.join("fluid.csv"), c.fluid_bytes)?;
     if case.coupling.mode == CouplingMode::TwoWay {
@@ -253,7 +254,8 @@ pub(super) fn fresh(
     let world = World::resume(config.clone(), case.particle_classes(), snapshot)?;
     let surface = super::anchor::bed_surface(case, &world);
     let (mut column, bottom) = super::anchor::column_on(case, flow, &world, surface);
-    spin_up(&mut column, flow.spin_up, fluid_dt);
+    crate::run::flow::spin_up(&mut column, flow.spin_up, fluid_dt);
+    crate::run::flow::ride_wave(&mut column, flow);
     for f in ["series.csv", "fluid.csv", FLUID_FRACTION_CSV] {
         let _ = std::fs::remove_file(out.join(f));
     }
@@ -271,21 +273,6 @@ pub(super) fn fresh(
         peak_overlap: 0.0,
         resumed: false,
     })
-}
-
-/// Runs a one-way `column` alone for `seconds` (whole steps of `dt` s, the run's fluid step)
-/// and sets its clock back to zero, where the grains start (`flow.spin_up`: a steady current
-/// grown over the column before the grains feel it; docs/physics.md §5).
-fn spin_up(column: &mut column::Column, seconds: f64, dt: f64) {
-    if seconds <= 0.0 {
-        return;
-    }
-    for _ in 0..(seconds / dt).round() as u64 {
-        column.step(dt);
-    }
-    let mut state = column.state();
-    state.time = 0.0;
-    column.restore(state).expect("a column's own state fits it");
 }
 
 /// Cuts the output file `path` back to `len` bytes, where the checkpoint left it.
@@ -322,11 +309,11 @@ mod tests {
             column.state().gradient * height / column.wall_shear() - 1.0
         };
         let mut column = crate::run::flow::build_column(&case, &flow);
-        spin_up(&mut column, flow.spin_up, 2.5e-3);
+        crate::run::flow::spin_up(&mut column, flow.spin_up, 2.5e-3);
         assert_eq!(column.time(), 0.0);
         assert!(balance(&column).abs() < 1e-3, "{}", balance(&column));
         let mut fresh = crate::run::flow::build_column(&case, &flow);
-        spin_up(&mut fresh, 0.25, 2.5e-3);
+        crate::run::flow::spin_up(&mut fresh, 0.25, 2.5e-3);
         assert!(balance(&fresh).abs() > 0.1, "{}", balance(&fresh));
     }
 }
