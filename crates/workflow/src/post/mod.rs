@@ -50,6 +50,7 @@ mod fluctuation;
 mod fluid_fraction;
 mod layers;
 mod load;
+mod net_transport;
 mod observe;
 mod onset;
 mod profile_shape;
@@ -95,6 +96,7 @@ pub fn run(dir: &Path) -> Result<Posted> {
     let transport = transport::transport_rates(&runs, &out, &mut files)?;
     let onset = onset::onset_of_motion(&runs, &out, &mut files)?;
     let excursions = excursion::excursion_check(&runs, &out, &mut files)?;
+    let nets = net_transport::net_transport_of(&runs, &out, &mut files)?;
     views::views(&runs[0], &out, &mut files)?;
     cross_section::cross_sections(&runs[0], &out, &mut files)?;
     let evidence = observe::Evidence {
@@ -106,8 +108,13 @@ pub fn run(dir: &Path) -> Result<Posted> {
         onset: onset.as_deref(),
         excursions: &excursions,
     };
-    let observations = observe::observe(&runs, &evidence);
-    report::write(&out, &runs, record.as_ref(), &observations, &mut files)?;
+    let observations = if net_transport::paper_flow(&runs[0]) {
+        observe::observe(&runs, &evidence)
+    } else {
+        Vec::new()
+    };
+    let net = net_transport::section(&runs, &nets);
+    report::write(&out, &runs, record.as_ref(), &observations, &net, &mut files)?;
     Ok(Posted {
         dir: out,
         files,

@@ -19,21 +19,30 @@ pub(super) fn write(
     runs: &[Run],
     record: Option<&ensemble::Record>,
     observations: &[Observation],
+    net: &str,
     files: &mut Vec<String>,
 ) -> Result<()> {
-    let report = report(runs, record, observations, files);
+    let report = report(runs, record, observations, net, files);
     write_atomically(&out.join("report.md"), report.as_bytes())?;
     files.push("report.md".into());
     Ok(())
 }
 
 /// The reproduction report (report.md): who ran, the scene and its flow, the paper's
-/// observations against the runs', what the runs could not judge, the force budget and the
-/// files, each section its own function.
-fn report(runs: &[Run], record: Option<&ensemble::Record>, observations: &[Observation], files: &[String]) -> String {
+/// observations against the runs' (where the flow is the paper's), the net transport `net`,
+/// what the runs could not judge, the force budget and the files, each section its own
+/// function.
+fn report(
+    runs: &[Run],
+    record: Option<&ensemble::Record>,
+    observations: &[Observation],
+    net: &str,
+    files: &[String],
+) -> String {
     [
         scene(runs, record),
         observations_table(observations),
+        net.to_string(),
         caveats(runs),
         runs[0]
             .budget
@@ -73,12 +82,34 @@ fn who_ran(runs: &[Run], record: Option<&ensemble::Record>) -> String {
 
 /// The report's title and its first paragraphs: who ran, the grains, flume and flow, and
 /// the flow's Shields number and own figures ([`flow_figures`]).
+/// The run's wave in words: its shape and parameters, and the current it rides on.
+fn wave_words(r: &Run) -> String {
+    use crate::case::ShapeName;
+    let Some(f) = r.case.flow.as_ref() else {
+        return String::new();
+    };
+    let shape = match f.shape {
+        ShapeName::Sine => "the sine U_max sin ωt".to_string(),
+        ShapeName::Skewed => format!(
+            "the skewed wave of Abreu et al. (2010), r = {}, φ = {}°",
+            f.nonlinearity, f.skew_phase
+        ),
+        ShapeName::Stokes2 => format!("a second-order Stokes wave, U₂ = {} m/s", f.second_harmonic),
+        ShapeName::Series => format!("the record {}", f.series.as_deref().unwrap_or("?")),
+    };
+    if f.current != 0.0 {
+        format!("{shape} on a current of {} m/s (depth-mean, alone)", f.current)
+    } else {
+        shape
+    }
+}
+
 fn scene(runs: &[Run], record: Option<&ensemble::Record>) -> String {
     let r = &runs[0];
     let s = r.case.grains.density / r.case.fluid.density;
     let grains = r.snapshots[0].header.particles;
     let flow = match r.case.flow.as_ref().map_or(0.0, |f| f.current) {
-        current if current != 0.0 => format!(
+        current if current != 0.0 && r.u_max == 0.0 => format!(
             "a steady current of {current} m/s (depth-mean), run in units of T = {} s",
             r.period
         ),
@@ -86,9 +117,12 @@ fn scene(runs: &[Run], record: Option<&ensemble::Record>) -> String {
             let fw = tanaka_thu(r);
             let shields = 0.5 * fw * r.u_max * r.u_max / ((s - 1.0) * r.case.domain.gravity * r.dm);
             format!(
-                "T = {} s, U_max = {} m/s; Shields number of the flow (Tanaka & Thu's f_w = {fw:.4} for k_s = d_m = {} \
+                "{}, T = {} s, U_max = {} m/s; Shields number of the flow (Tanaka & Thu's f_w = {fw:.4} for k_s = d_m = {} \
                  m): Ψ = {shields:.3}, against the paper's 0.27",
-                r.period, r.u_max, r.dm
+                wave_words(r),
+                r.period,
+                r.u_max,
+                r.dm
             )
         }
     };
@@ -114,6 +148,11 @@ fn scene(runs: &[Run], record: Option<&ensemble::Record>) -> String {
 
 /// The table of the paper's observations against the runs', with how a match is judged.
 fn observations_table(observations: &[Observation]) -> String {
+    if observations.is_empty() {
+        return "The paper's observations are of its sine wave (U_max sin ωt, no current), and this flow is another: \
+                its rows are not stated; the net transport below is what this flow drives.\n"
+            .into();
+    }
     let mut md = String::from(
         "Each row is a set of inequalities computed per run. With several runs it matches when each holds by more \
          than two standard errors of the runs' mean (the numbers are mean ± standard error); a sanity bound must hold \
