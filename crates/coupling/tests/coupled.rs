@@ -128,7 +128,7 @@ fn bed_coupler() -> Coupler<BuiltinFluid> {
         Grid::through_bed(top, 5.15e-3, top + 0.08, 1.1),
         1e-6,
         Closure::KEpsilon(Wall::Smooth),
-        Drive::Pressure(forcing),
+        Drive::Pressure(forcing.clone()),
     );
     column.set_bed_mixing(BedMixing::Damped { packed: 0.4 });
     let surface = top - 0.01;
@@ -174,7 +174,7 @@ fn momentum_handed_to_the_fluid_is_minus_the_grains_drag_and_added_mass_in_a_bed
             bottom: 0.0,
             near_bed: NearBed::Still,
             fluctuation: None,
-            forcing: c.settings().forcing,
+            forcing: c.settings().forcing.clone(),
             bed: Some(BedView {
                 fluid_fraction: &alpha,
                 radii: &radii,
@@ -259,7 +259,7 @@ fn foam_coupler(
         viscosity: 1e-6,
         closure: builtin.closure(),
         constants: *builtin.constants(),
-        forcing: *builtin.forcing().unwrap(),
+        forcing: builtin.forcing().unwrap().clone(),
         dt: 10.0 * dt,
         steps: exchanges,
         write_every: 1,
@@ -411,7 +411,7 @@ fn socket_failure(solver: &str, timeout: std::time::Duration) -> String {
         viscosity: 1e-6,
         closure: builtin.closure(),
         constants: *builtin.constants(),
-        forcing: *builtin.forcing().unwrap(),
+        forcing: builtin.forcing().unwrap().clone(),
         dt: 10.0 * world.config().dt,
         steps: 4,
         write_every: 1,
