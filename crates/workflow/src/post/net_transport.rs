@@ -21,6 +21,9 @@ use std::path::Path;
 pub(super) struct Net {
     /// The mean of q over the whole periods.
     pub(super) net: f64,
+    /// The mean of q over the last whole period (the fully developed stage of a run of two
+    /// or more: the first starts from rest).
+    pub(super) last: f64,
     /// The mean of q while U∞ > 0.
     pub(super) onshore: f64,
     /// The mean of q while U∞ < 0.
@@ -51,18 +54,19 @@ fn whole_periods(end: f64, period: f64) -> usize {
 /// periodic rate); `None` without a whole period.
 pub(super) fn net_transport(times: &[f64], q: &[f64], u: &[f64], period: f64) -> Option<Net> {
     let n = whole_periods(*times.last()?, period);
-    let within = |t: f64| t > 1e-12 && t <= n as f64 * period + 1e-9;
-    let mean = |keep: &dyn Fn(f64) -> bool| {
+    let end = n as f64 * period + 1e-9;
+    let mean = |from: f64, keep: &dyn Fn(f64) -> bool| {
         let v: Vec<f64> = (0..times.len())
-            .filter(|&i| within(times[i]) && keep(u[i]))
+            .filter(|&i| times[i] > from + 1e-12 && times[i] <= end && keep(u[i]))
             .map(|i| q[i])
             .collect();
         v.iter().sum::<f64>() / v.len() as f64
     };
     (n > 0).then(|| Net {
-        net: mean(&|_| true),
-        onshore: mean(&|u| u > 0.0),
-        offshore: mean(&|u| u < 0.0),
+        net: mean(0.0, &|_| true),
+        last: mean((n - 1) as f64 * period, &|_| true),
+        onshore: mean(0.0, &|u| u > 0.0),
+        offshore: mean(0.0, &|u| u < 0.0),
     })
 }
 
@@ -174,6 +178,7 @@ fn table(runs: &[Run], nets: &[(usize, MemberNet)]) -> Csv {
         "periods",
         "class",
         "net_m2_s",
+        "net_last_period_m2_s",
         "onshore_half_m2_s",
         "offshore_half_m2_s",
         "crest_shear_Pa",
@@ -187,6 +192,7 @@ fn table(runs: &[Run], nets: &[(usize, MemberNet)]) -> Csv {
                 n.periods.to_string(),
                 name.clone(),
                 format!("{:e}", c.net),
+                format!("{:e}", c.last),
                 format!("{:e}", c.onshore),
                 format!("{:e}", c.offshore),
                 format!("{:e}", n.crest_shear),
@@ -257,19 +263,22 @@ pub(super) fn section(runs: &[Run], nets: &[MemberNet]) -> String {
         "\n## Net transport\n\nEach class's transport rate q_k (+x onshore) averaged over the whole periods ({} of \
          them), and over the onshore (U∞ > 0) and offshore (U∞ < 0) parts of the wave; mean ± standard error of {} \
          run(s). A direction is stated where the mean is beyond two standard errors. \
-         [net_transport.png](net_transport.png)\n\n| class | net q, mm²/s | direction | onshore part, mm²/s | offshore \
-         part, mm²/s |\n| --- | --- | --- | --- | --- |\n",
+         The last whole period is the fully developed stage where the run has two or more (the first starts from \
+         rest). [net_transport.png](net_transport.png)\n\n| class | net q, mm²/s | direction | last period, mm²/s | \
+         direction | onshore part, mm²/s | offshore part, mm²/s |\n| --- | --- | --- | --- | --- | --- | --- |\n",
         nets.iter().map(|n| n.periods).min().unwrap_or(0),
         nets.len()
     );
     for (k, name) in runs[0].names.iter().enumerate() {
         let of = |f: fn(&Net) -> f64| nets.iter().map(|n| 1e6 * f(&n.classes[k])).collect::<Vec<f64>>();
-        let net = of(|c| c.net);
+        let (net, last) = (of(|c| c.net), of(|c| c.last));
         let _ = writeln!(
             md,
-            "| {name} | {} | {} | {} | {} |",
+            "| {name} | {} | {} | {} | {} | {} | {} |",
             pm(&net, ""),
             direction(&net),
+            pm(&last, ""),
+            direction(&last),
             pm(&of(|c| c.onshore), ""),
             pm(&of(|c| c.offshore), "")
         );
@@ -321,7 +330,17 @@ mod tests {
         let (t, u) = sampled(sine, 2);
         let q: Vec<f64> = u.iter().map(|u| u * u.abs()).collect();
         let n = net_transport(&t, &q, &u, 5.0).unwrap();
-        assert!(n.net.abs() < 1e-12, "{n:?}");
+        assert!(n.net.abs() < 1e-12 && n.last.abs() < 1e-12, "{n:?}");
+        let growing: Vec<f64> = t
+            .iter()
+            .zip(&q)
+            .map(|(t, q)| if *t <= 5.0 { 0.5 * q.max(0.0) } else { *q })
+            .collect();
+        let g = net_transport(&t, &growing, &u, 5.0).unwrap();
+        assert!(
+            g.net > 0.0 && g.last.abs() < 1e-12,
+            "a first period's start leaves the last alone: {g:?}"
+        );
         assert!(n.onshore > 0.0 && (n.onshore + n.offshore).abs() < 1e-12, "{n:?}");
         let skewed = |t: f64| sine(t) + 0.3 * (4.0 * PI * t / 5.0 - PI / 2.0).sin() + 0.3;
         let (_, u) = sampled(skewed, 2);
