@@ -6,7 +6,7 @@
 //! period is printed, not held: under a velocity-skewed wave the bed's stress has a mean,
 //! which the forcing dU∞/dt alone leaves unbalanced (−0.8 % of U_w at r = 0.5 here), and
 //! whether the column should hold zero net flow as a U-tube tunnel does is a choice still to
-//! make (issue 36). A record (`Wave::Series`) of the velocity-skewed wave, 120 rows of one
+//! make (issue 36); over ten periods it grows (the second test). A record (`Wave::Series`) of the velocity-skewed wave, 120 rows of one
 //! period, is followed as closely.
 
 use column::{Closure, Column, Drive, Forcing, Grid, Record, Repeat, Wall, Wave};
@@ -73,4 +73,56 @@ fn recorded() -> Wave {
     let t: Vec<f64> = (0..=120).map(|i| 5.0 * i as f64 / 120.0).collect();
     let u: Vec<f64> = t.iter().map(|&t| skewed.velocity(0.85, 5.0, t)).collect();
     Wave::Series(Arc::new(Record::new(&t, &u, Repeat::Periodic).unwrap()))
+}
+
+/// Each period's mean of the depth-mean velocity and of the top's, over U_w, for ten periods
+/// from rest.
+fn period_means(wave: Wave) -> Vec<(f64, f64)> {
+    let (u_w, period, ks, steps) = (0.85, 5.0, 0.0102, 2000);
+    let forcing = Forcing::Oscillatory {
+        u_max: u_w,
+        period,
+        wave,
+        current_gradient: 0.0,
+    };
+    let mut c = Column::new(
+        Grid::from_first_cell(0.10, ks, 1.05),
+        NU,
+        Closure::KEpsilon(Wall::nikuradse(ks)),
+        Drive::Pressure(forcing),
+    );
+    let dt = period / steps as f64;
+    (0..10)
+        .map(|_| {
+            let (mut depth, mut top) = (0.0, 0.0);
+            for _ in 0..steps {
+                c.step(dt);
+                depth += c.mean_velocity() / (steps as f64 * u_w);
+                top += c.fields().0.last().unwrap() / (steps as f64 * u_w);
+            }
+            (depth, top)
+        })
+        .collect()
+}
+
+/// Under the forcing dU∞/dt alone the sine's mean flow dies away (its depth-mean over the
+/// tenth period within 1e-3 of U_w), while a velocity-skewed wave's mean bed stress drives an
+/// offshore mean flow that keeps growing (the top's mean beyond −3 % of U_w by the tenth
+/// period, from within 0.1 % over the first two): what `flow.mean_flow` would hold, a choice
+/// still open (docs/physics.md §5). The means are printed period by period.
+#[test]
+fn a_velocity_skewed_wave_alone_drives_a_growing_offshore_mean_flow() {
+    let sine = period_means(Wave::Sine);
+    let skewed = period_means(Wave::Skewed { r: 0.5, phi: -PI / 2.0 });
+    for (name, means) in [("sine", &sine), ("velocity-skewed", &skewed)] {
+        let line: Vec<String> = means.iter().map(|(d, t)| format!("{d:.4}/{t:.4}")).collect();
+        eprintln!("{name}: depth-mean/top per period, over U_w: {}", line.join(" "));
+    }
+    assert!(sine[9].0.abs() < 1e-3, "sine: {:?}", sine[9]);
+    assert!(
+        skewed[0].1.abs() < 1e-3 && skewed[1].1.abs() < 1e-3,
+        "{:?}",
+        &skewed[..2]
+    );
+    assert!(skewed[9].1 < -0.03 && skewed[9].1 < skewed[5].1, "{:?}", skewed);
 }
