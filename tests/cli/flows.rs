@@ -1,6 +1,6 @@
 //! The flows users bring (issue 36): each free-stream shape (velocity- and
-//! acceleration-skewed, second-order Stokes, a recorded series) and the paper's wave on a
-//! current run coupled on the quick bed with the built-in column and with OpenFOAM over the
+//! acceleration-skewed, second-order Stokes, a recorded series), the velocity-skewed wave
+//! with its mean flow held, and the paper's wave on a current run coupled on the quick bed with the built-in column and with OpenFOAM over the
 //! socket, and `validate fluid` cross-checks the built-in column against pimpleFoam for each
 //! within the case's default tolerances (velocity 2 % of U_max over the phases, the bed
 //! shear's f_w, crest and trough peaks, phase lead and k). A malformed series file is refused
@@ -28,6 +28,16 @@ fn flows() -> Vec<Flow> {
                 ("flow.shape", "skewed".into()),
                 ("flow.nonlinearity", 0.5.into()),
                 ("flow.skew_phase", (-90.0).into()),
+            ],
+            vec![],
+        ),
+        (
+            "velocity-skewed-held",
+            vec![
+                ("flow.shape", "skewed".into()),
+                ("flow.nonlinearity", 0.5.into()),
+                ("flow.skew_phase", (-90.0).into()),
+                ("flow.mean_flow", "held".into()),
             ],
             vec![],
         ),

@@ -27,6 +27,7 @@ use crate::grid::{lerp, Grid};
 use crate::tridiagonal;
 use crate::wave::Wave;
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// The uniform pressure gradient that drives the column.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,9 +42,10 @@ pub enum Forcing {
         period: f64,
         /// The free stream's shape.
         wave: Wave,
-        /// The current's own mean pressure gradient G_c, m/s² (0 without a current): the
-        /// gradient that held the current's depth-mean velocity when it ran alone.
-        current_gradient: f64,
+        /// The mean pressure gradient G added to the wave's, m/s²: a current's own (the
+        /// gradient that held its depth-mean velocity when it ran alone), or the held mean
+        /// flow's, period by period.
+        mean_gradient: MeanGradient,
     },
     /// A constant −(1/ρ) ∂p/∂x, m/s² (channel checks).
     Steady {
@@ -60,8 +62,8 @@ impl Forcing {
                 u_max,
                 period,
                 wave,
-                current_gradient,
-            } => wave.acceleration(*u_max, *period, t) + current_gradient,
+                mean_gradient,
+            } => wave.acceleration(*u_max, *period, t) + mean_gradient.at(t, *period),
             Forcing::Steady { gradient } => *gradient,
         }
     }
@@ -74,6 +76,30 @@ impl Forcing {
                 u_max, period, wave, ..
             } => Some(wave.velocity(*u_max, *period, t)),
             Forcing::Steady { .. } => None,
+        }
+    }
+}
+
+/// The mean pressure gradient G under a wave, m/s².
+#[derive(Clone, Debug, PartialEq)]
+pub enum MeanGradient {
+    /// The same G throughout (0 for the paper's wave; a current's own gradient).
+    Constant(f64),
+    /// G of each period in turn, from t = 0 (the last held after the schedule's end): the
+    /// held mean flow, each period's G the one that makes that period's depth-mean velocity
+    /// average to the target.
+    PerPeriod(Arc<[f64]>),
+}
+
+impl MeanGradient {
+    /// G at time `t` (s) of a wave of period `period` (s), m/s².
+    pub fn at(&self, t: f64, period: f64) -> f64 {
+        match self {
+            MeanGradient::Constant(g) => *g,
+            MeanGradient::PerPeriod(g) => {
+                let n = ((t / period).max(0.0).floor() as usize).min(g.len() - 1);
+                g[n]
+            }
         }
     }
 }
@@ -769,10 +795,16 @@ impl Column {
         })
     }
 
+    /// Drives the column by `forcing` from here on.
+    pub fn drive_by(&mut self, forcing: Forcing) {
+        self.drive = Drive::Pressure(forcing);
+    }
+
     /// Starts a wave on the current this column has held: the drive becomes the pressure
     /// gradient dU∞/dt of `wave` (amplitude `u_max`, m/s, period `period`, s) plus the gradient
-    /// G_c that held the current's depth-mean velocity at the last step, kept constant from here
-    /// on (docs/physics.md §5, a wave on a current).
+    /// G_c that held the current's depth-mean velocity at the last step (its state's
+    /// `gradient`, so a resumed column takes it back), kept constant from here on
+    /// (docs/physics.md §5, a wave on a current).
     ///
     /// # Panics
     /// When the column is not driven by its mean velocity.
@@ -781,11 +813,11 @@ impl Column {
             matches!(self.drive, Drive::MeanVelocity(_)),
             "a wave rides on a current the column has held"
         );
-        self.drive = Drive::Pressure(Forcing::Oscillatory {
+        self.drive_by(Forcing::Oscillatory {
             u_max,
             period,
             wave,
-            current_gradient: self.gradient,
+            mean_gradient: MeanGradient::Constant(self.gradient),
         });
     }
 
@@ -1145,7 +1177,7 @@ mod tests {
             u_max: 0.5,
             period: 1.0,
             wave: Wave::Sine,
-            current_gradient: 0.0,
+            mean_gradient: MeanGradient::Constant(0.0),
         };
         let mut c = Column::new(
             Grid::stretched(0.05, n, 1.0),

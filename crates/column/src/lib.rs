@@ -16,8 +16,8 @@ pub mod tridiagonal;
 pub mod wave;
 
 pub use column::{
-    BedMixing, Closure, Column, ColumnState, Constants, DragTurbulence, Drive, Forcing, PeriodStats, Stratification,
-    Wall,
+    BedMixing, Closure, Column, ColumnState, Constants, DragTurbulence, Drive, Forcing, MeanGradient, PeriodStats,
+    Stratification, Wall,
 };
 pub use fluctuation::{Eddies, Fluctuation};
 pub use grid::Grid;

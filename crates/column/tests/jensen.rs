@@ -36,7 +36,7 @@ fn k_epsilon_column_reproduces_jensen_test_10() {
         u_max: U1M,
         period: PERIOD,
         wave: column::Wave::Sine,
-        current_gradient: 0.0,
+        mean_gradient: column::MeanGradient::Constant(0.0),
     });
     let mut column = Column::new(grid, 1.0e-6, Closure::KEpsilon(Wall::Smooth), drive);
     let steps = 2400;

@@ -76,7 +76,7 @@ fn paper_flow_reaches_periodic_state_with_tanaka_thu_friction_and_paper_shields(
         u_max,
         period,
         wave: column::Wave::Sine,
-        current_gradient: 0.0,
+        mean_gradient: column::MeanGradient::Constant(0.0),
     });
     let mut c = Column::new(grid, NU, Closure::KEpsilon(Wall::nikuradse(ks)), drive);
     let mut stats = Vec::new();
@@ -157,7 +157,7 @@ fn fluid_fraction_scales_the_drag_balance_and_cancels_when_uniform() {
         u_max: 0.85,
         period: 5.0,
         wave: column::Wave::Sine,
-        current_gradient: 0.0,
+        mean_gradient: column::MeanGradient::Constant(0.0),
     });
     let closure = Closure::KEpsilon(Wall::nikuradse(0.0102));
     let mut plain = Column::new(Grid::from_first_cell(0.1, 0.0102, 1.05), NU, closure, oscillatory);

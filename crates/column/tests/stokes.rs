@@ -25,7 +25,7 @@ fn max_error(cells: usize, ratio: f64, steps_per_period: usize) -> f64 {
         u_max: U_MAX,
         period: PERIOD,
         wave: column::Wave::Sine,
-        current_gradient: 0.0,
+        mean_gradient: column::MeanGradient::Constant(0.0),
     });
     let mut column = Column::new(grid, NU, Closure::Laminar, drive);
     column.set_state(0.0, |y| exact(y, 0.0));

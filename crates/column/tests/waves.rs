@@ -24,7 +24,7 @@ fn follows(wave: Wave) -> (f64, f64) {
         u_max: u_w,
         period,
         wave,
-        current_gradient: 0.0,
+        mean_gradient: column::MeanGradient::Constant(0.0),
     };
     let mut c = Column::new(
         grid,
@@ -83,7 +83,7 @@ fn period_means(wave: Wave) -> Vec<(f64, f64)> {
         u_max: u_w,
         period,
         wave,
-        current_gradient: 0.0,
+        mean_gradient: column::MeanGradient::Constant(0.0),
     };
     let mut c = Column::new(
         Grid::from_first_cell(0.10, ks, 1.05),

@@ -490,7 +490,7 @@ mod tests {
                 u_max,
                 period,
                 wave: column::Wave::Sine,
-                current_gradient: 0.0,
+                mean_gradient: column::MeanGradient::Constant(0.0),
             }),
             bed: None,
         };

@@ -70,7 +70,7 @@ fn column() -> Column {
         u_max: 0.85,
         period: 5.0,
         wave: column::Wave::Sine,
-        current_gradient: 0.0,
+        mean_gradient: column::MeanGradient::Constant(0.0),
     };
     let mut c = Column::new(
         Grid::stretched(0.1, 20, 1.1),
@@ -122,7 +122,7 @@ fn bed_coupler() -> Coupler<BuiltinFluid> {
         u_max: 0.85,
         period: 5.0,
         wave: column::Wave::Sine,
-        current_gradient: 0.0,
+        mean_gradient: column::MeanGradient::Constant(0.0),
     };
     let mut column = Column::new(
         Grid::through_bed(top, 5.15e-3, top + 0.08, 1.1),

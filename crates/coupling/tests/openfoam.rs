@@ -35,7 +35,7 @@ fn paper_column() -> Column {
         u_max: 0.85,
         period: 5.0,
         wave: column::Wave::Sine,
-        current_gradient: 0.0,
+        mean_gradient: column::MeanGradient::Constant(0.0),
     };
     let grid = Grid::from_first_cell(0.10, 0.0102, 1.05);
     Column::new(
@@ -89,7 +89,7 @@ fn laminar_columns_follow_stokes() {
         u_max,
         period,
         wave: column::Wave::Sine,
-        current_gradient: 0.0,
+        mean_gradient: column::MeanGradient::Constant(0.0),
     };
     let mut column = Column::new(
         Grid::stretched(0.02, 60, 100f64.powf(1.0 / 59.0)),

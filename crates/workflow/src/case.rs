@@ -803,6 +803,18 @@ pub enum ShapeName {
     Series,
 }
 
+/// What holds the column's mean flow under a wave (`flow.mean_flow`).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum MeanFlowName {
+    /// Nothing but the wave's dU∞/dt (and a current's own gradient): the mean flow is what
+    /// the wave's mean bed stress leaves.
+    Free,
+    /// A mean gradient, period by period, that holds each period's mean of the depth-mean
+    /// velocity at the current (0 without): a U-tube tunnel's net flow.
+    Held,
+}
+
 /// How a recorded free stream goes on past its last row (`flow.series_repeat`).
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
@@ -848,6 +860,8 @@ pub struct FlowSpec {
     pub skew_phase: f64,
     /// The Stokes wave's second-harmonic amplitude U₂, m/s.
     pub second_harmonic: f64,
+    /// What holds the mean flow under a wave: "free" (default) or "held".
+    pub mean_flow: MeanFlowName,
     /// The recorded free stream's CSV file (time s, u m/s), relative to the case file's
     /// folder; read when the case is loaded, its path then made absolute.
     pub series: Option<String>,
@@ -897,6 +911,7 @@ impl Default for FlowSpec {
             nonlinearity: keys::number("flow.nonlinearity"),
             skew_phase: keys::number("flow.skew_phase"),
             second_harmonic: keys::number("flow.second_harmonic"),
+            mean_flow: keys::choice("flow.mean_flow"),
             series: None,
             series_repeat: keys::choice("flow.series_repeat"),
             record: None,
@@ -943,7 +958,7 @@ impl FlowSpec {
             u_max: self.u_max,
             period: self.period,
             wave: self.wave(),
-            current_gradient: 0.0,
+            mean_gradient: column::MeanGradient::Constant(0.0),
         }
     }
 
@@ -1289,6 +1304,15 @@ impl Case {
 
     fn check_flow(&self, f: &FlowSpec) -> Result<(), CaseError> {
         self.check_current(f)?;
+        if f.mean_flow == MeanFlowName::Held
+            && (f.u_max == 0.0 || (!self.classes.is_empty() && self.coupling.mode != CouplingMode::OneWay))
+        {
+            return Err(CaseError::Inconsistent(
+                "flow.mean_flow = \"held\" holds a wave's mean flow in a one-way column: give a wave (flow.u_max > 0) \
+                 and coupling.mode = \"one-way\", or flow.mean_flow = \"free\""
+                    .into(),
+            ));
+        }
         self.check_shape(f)?;
         if f.periods == 0 || f.steps_per_period < 8 || f.outputs_per_period == 0 {
             return Err(CaseError::Inconsistent(format!(

@@ -361,7 +361,7 @@ impl Scene<'_> {
             u_max: 0.85,
             period: 5.0,
             wave: column::Wave::Sine,
-            current_gradient: 0.0,
+            mean_gradient: column::MeanGradient::Constant(0.0),
         };
         let snapshot = &self.snapshot;
         let mut cfg = config.clone();

@@ -670,6 +670,10 @@ pub static ROWS: &[Row] = &[
         "`\"stokes2\"`: the second harmonic's amplitude U₂, m/s, at most U_max/4 (crest U_max + U₂, trough U_max − U₂)",
     ),
     row(
+        &[key("flow.mean_flow", "", Choice("free"))],
+        "the mean flow under a wave: `\"free\"` (the wave's dU∞/dt and a current's own gradient only; a skewed wave's mean bed stress drives a growing offshore mean flow) or `\"held\"` (a mean gradient found period by period before the run holds each period's mean of the depth-mean velocity at `flow.current`: a U-tube tunnel's net flow); one-way; docs/physics.md §5",
+    ),
+    row(
         &[
             key("flow.series", "", Unset),
             key("flow.series_repeat", "", Choice("periodic")),

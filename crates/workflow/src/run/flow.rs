@@ -2,12 +2,14 @@
 //! built-in fluid column, writes its profiles and its per-period bed-shear summary, and
 //! compares the last period with the closed form or formula that fits the case.
 
-use crate::case::{BedMixingName, Case, ClosureName, DragTurbulenceName, FlowSpec, StratificationName, WallName};
+use crate::case::{
+    BedMixingName, Case, ClosureName, DragTurbulenceName, FlowSpec, MeanFlowName, StratificationName, WallName,
+};
 use crate::files::write_atomically;
 use crate::progress::Progress;
 use crate::table::Csv;
 use anyhow::Result;
-use column::{BedMixing, Closure, Column, DragTurbulence, Drive, Grid, Stratification, Wall};
+use column::{BedMixing, Closure, Column, DragTurbulence, Drive, Forcing, Grid, MeanGradient, Stratification, Wall};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -102,7 +104,7 @@ pub fn build_column(case: &Case, flow: &FlowSpec) -> Column {
 /// Runs a one-way `column` alone for `seconds` (whole steps of `dt` s, the run's fluid step)
 /// and sets its clock back to zero, where the grains start (`flow.spin_up`: a steady current
 /// grown over the column before the grains feel it; docs/physics.md §5).
-pub fn spin_up(column: &mut column::Column, seconds: f64, dt: f64) {
+pub fn spin_up(column: &mut Column, seconds: f64, dt: f64) {
     if seconds <= 0.0 {
         return;
     }
@@ -114,13 +116,73 @@ pub fn spin_up(column: &mut column::Column, seconds: f64, dt: f64) {
     column.restore(state).expect("a column's own state fits it");
 }
 
-/// Starts the wave on a current grown alone (`flow.current` under a wave): from here the
-/// column is driven by the wave's dU∞/dt plus the mean pressure gradient that held the
-/// current when it ran alone, the gradient stored in its state (docs/physics.md §5).
-pub fn ride_wave(column: &mut column::Column, flow: &FlowSpec) {
-    if flow.current != 0.0 && flow.u_max != 0.0 {
+/// A fresh one-way column's start, at the fluid step `dt` (s), for a run of `periods`
+/// periods: the current grown alone (`flow.spin_up`) and the wave started on its gradient,
+/// or, with `flow.mean_flow = "held"`, on the held mean flow's gradients ([`held_gradients`]).
+pub fn start_flow(column: &mut Column, flow: &FlowSpec, dt: f64, periods: usize) {
+    spin_up(column, flow.spin_up, dt);
+    if flow.u_max == 0.0 {
+        return;
+    }
+    if flow.mean_flow == MeanFlowName::Held {
+        let gradients = held_gradients(column, flow, dt, periods.max(1));
+        column.drive_by(wave_forcing(flow, MeanGradient::PerPeriod(gradients.into())));
+    } else if flow.current != 0.0 {
         column.ride_wave_on_current(flow.u_max, flow.period, flow.wave());
     }
+}
+
+/// The wave's forcing with the mean gradient `mean`.
+fn wave_forcing(flow: &FlowSpec, mean: MeanGradient) -> Forcing {
+    Forcing::Oscillatory {
+        u_max: flow.u_max,
+        period: flow.period,
+        wave: flow.wave(),
+        mean_gradient: mean,
+    }
+}
+
+/// The held mean flow (`flow.mean_flow = "held"`, a U-tube tunnel's net flow held): for each
+/// of `periods` periods in turn, the constant mean gradient G_n (m/s²) that, added to the
+/// wave's dU∞/dt, makes the column's depth-mean velocity average to `flow.current` (0 for a
+/// wave alone) over that period. Each G_n is found on copies of `column` at the period's
+/// start (stepped at `dt`, s) by the secant method, from the period before's (a current's own
+/// gradient, or 0, for the first), to 1e-5 of U_max.
+pub fn held_gradients(column: &Column, flow: &FlowSpec, dt: f64, periods: usize) -> Vec<f64> {
+    let steps = (flow.period / dt).round() as usize;
+    let mut at = column.clone();
+    let mut gradients: Vec<f64> = Vec::with_capacity(periods);
+    let mut guess = column.state().gradient;
+    for _ in 0..periods {
+        let run = |gradient: f64| {
+            let mut c = at.clone();
+            let mut g = gradients.clone();
+            g.push(gradient);
+            c.drive_by(wave_forcing(flow, MeanGradient::PerPeriod(g.into())));
+            let mut mean = 0.0;
+            for _ in 0..steps {
+                c.step(dt);
+                mean += c.mean_velocity() / steps as f64;
+            }
+            (mean - flow.current, c)
+        };
+        let (mut g0, (mut f0, mut c0)) = (guess, run(guess));
+        // Without friction a gradient G adds G t to the velocity, G T/2 to a period's mean:
+        // the first secant step's slope.
+        let mut g1 = g0 - f0 / (0.5 * flow.period);
+        for _ in 0..20 {
+            if f0.abs() <= 1e-5 * flow.u_max {
+                break;
+            }
+            let (f1, c1) = run(g1);
+            let next = if f1 == f0 { g1 } else { g1 - f1 * (g1 - g0) / (f1 - f0) };
+            (g0, f0, c0, g1) = (g1, f1, c1, next);
+        }
+        gradients.push(g0);
+        at = c0;
+        guess = g0;
+    }
+    gradients
 }
 
 /// The two-way column through the bed (docs/physics.md §5): from the bed wall at y = 0 to
@@ -192,6 +254,12 @@ pub fn run(case: &Case, flow: &FlowSpec, out: &Path, progress: &Progress) -> Res
     std::fs::create_dir_all(out)?;
     let started = Instant::now();
     let mut column = build_column(case, flow);
+    start_flow(
+        &mut column,
+        flow,
+        flow.period / flow.steps_per_period as f64,
+        flow.periods,
+    );
     let mut csv = Csv::new(PROFILE_COLUMNS);
     let rows = run_periods(case, flow, &mut column, &mut csv, progress);
     let last = rows.last().expect("at least one period");
@@ -290,5 +358,49 @@ fn write_profile(csv: &mut Csv, column: &Column, period: f64) {
             format!("{ei:.6e}"),
             format!("{:.6e}", nu_t[i]),
         ]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The held mean flow against its definition: on the paper's column under the
+    //! velocity-skewed wave (400 steps a period, four periods from rest), the gradients found
+    //! make each period's mean of the depth-mean velocity vanish to 1e-4 of U_max (the search's
+    //! 1e-5, and the half step at each period's end that meets the next period's gradient),
+    //! while the free mean flow's is beyond 1e-2 of U_max in every period (the control: the
+    //! drift the gradients remove).
+
+    use super::*;
+
+    /// Each period's mean of the depth-mean velocity, over U_max, for four periods.
+    fn period_means(mean_flow: &str) -> Vec<f64> {
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../cases/column.toml")).unwrap();
+        let keys = format!(
+            "u_max = 0.85\nshape = \"skewed\"\nnonlinearity = 0.5\nskew_phase = -90.0\nmean_flow = \"{mean_flow}\"\n"
+        );
+        let case = Case::parse(&text.replacen("u_max = 0.85\n", &keys, 1)).unwrap();
+        let flow = case.flow.clone().unwrap();
+        let (steps, dt) = (400, flow.period / 400.0);
+        let mut column = build_column(&case, &flow);
+        start_flow(&mut column, &flow, dt, 4);
+        (0..4)
+            .map(|_| {
+                (0..steps)
+                    .map(|_| {
+                        column.step(dt);
+                        column.mean_velocity()
+                    })
+                    .sum::<f64>()
+                    / (steps as f64 * flow.u_max)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_held_mean_flow_has_no_net_flow_in_any_period_and_a_free_one_drifts() {
+        let held = period_means("held");
+        let free = period_means("free");
+        assert!(held.iter().all(|m| m.abs() < 1e-4), "held: {held:?}");
+        assert!(free.iter().all(|m| *m < -1e-2), "free: {free:?}");
     }
 }

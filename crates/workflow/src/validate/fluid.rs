@@ -203,6 +203,14 @@ pub fn run(
             flow.shape
         );
     }
+    let departs = flow.mean_flow == crate::case::MeanFlowName::Held || flow.current != 0.0;
+    if matches!(mode, Mode::Laminar | Mode::Sweep) && flow.u_max != 0.0 && departs {
+        bail!(
+            "--laminar and --sweep cross-check the wave alone, and this flow holds a mean gradient (flow.current or \
+             flow.mean_flow = \"held\"): cross-check it without the flag, or set flow.current = 0 and flow.mean_flow = \
+             \"free\""
+        );
+    }
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let foam = Installation::locate()?;
     let timeout = Duration::from_secs_f64(case.crosscheck.timeout);
@@ -259,7 +267,7 @@ fn laminar_column(case: &Case, flow: &FlowSpec) -> Column {
         u_max: flow.u_max,
         period: flow.period,
         wave: column::Wave::Sine,
-        current_gradient: 0.0,
+        mean_gradient: column::MeanGradient::Constant(0.0),
     };
     let nu = case.fluid.kinematic_viscosity;
     let mut c = Column::new(grid, nu, Closure::Laminar, Drive::Pressure(forcing));
@@ -392,16 +400,16 @@ fn oscillatory(job: &Job, mode: Mode, case_dir: &Path) -> Result<Report> {
 }
 
 /// The column both models run in the oscillatory cross-check of `mode`: the case's (laminar
-/// for `Mode::Laminar`; a current under a wave grown first, as a coupled run grows it, and
-/// both models started from it), over the held bed's sinks for `Mode::TwoWay`, for the flow's periods
+/// for `Mode::Laminar`; a current under a wave grown first and a held mean flow's gradients
+/// found, as a coupled run starts, both models driven alike), over the held bed's sinks for `Mode::TwoWay`, for the flow's periods
 /// and steps, compared at the case's phases.
 fn oscillatory_setup(case: &Case, flow: &FlowSpec, mode: Mode) -> Setup {
     let column = if mode == Mode::Laminar {
         laminar_column(case, flow)
     } else {
         let mut column = crate::run::flow::build_column(case, flow);
-        crate::run::flow::spin_up(&mut column, flow.spin_up, flow.period / flow.steps_per_period as f64);
-        crate::run::flow::ride_wave(&mut column, flow);
+        let dt = flow.period / flow.steps_per_period as f64;
+        crate::run::flow::start_flow(&mut column, flow, dt, flow.periods);
         column
     };
     let sinks = if mode == Mode::TwoWay {

@@ -121,7 +121,7 @@ fn run_from(
     let print = run_fingerprint(case);
     let origin = match start {
         Start::Fresh => restart::fresh(case, case_text, flow, &config, plan.fluid_dt, out, progress)?,
-        Start::Resume | Start::Replay(_) => restart::from_checkpoint(case, flow, &config, out, &print)?,
+        Start::Resume | Start::Replay(_) => restart::from_checkpoint(case, flow, &config, plan.fluid_dt, out, &print)?,
     };
     let followed = match start {
         Start::Replay(grains) => Some(grains),

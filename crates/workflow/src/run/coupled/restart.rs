@@ -147,6 +147,7 @@ pub(super) fn from_checkpoint(
     case: &Case,
     flow: &FlowSpec,
     config: &dem::Config,
+    fluid_dt: f64,
     out: &Path,
     print: &str,
 ) -> Result<Origin> {
@@ -167,10 +168,16 @@ pub(super) fn from_checkpoint(
             checkpoint_path.display()
         );
     }
+    // The drive a fresh start gives (a current's gradient, the held mean flow's), the same
+    // on each resume: the start is a function of the case alone.
+    let mut started = column.clone();
+    crate::run::flow::start_flow(&mut started, flow, fluid_dt, case.coupling.periods.ceil() as usize);
     column
         .restore(stored.into())
         .map_err(|e| anyhow::anyhow!("{}: {e}", checkpoint_path.display()))?;
-    crate::run::flow::ride_wave(&mut column, flow);
+    if let Some(forcing) = started.forcing() {
+        column.drive_by(forcing.clone());
+    }
     truncate(&out.join("series.csv"), c.series_bytes)?;
     truncate(&out.join("fluid.csv"), c.fluid_bytes)?;
     if case.coupling.mode == CouplingMode::TwoWay {
@@ -254,8 +261,7 @@ pub(super) fn fresh(
     let world = World::resume(config.clone(), case.particle_classes(), snapshot)?;
     let surface = super::anchor::bed_surface(case, &world);
     let (mut column, bottom) = super::anchor::column_on(case, flow, &world, surface);
-    crate::run::flow::spin_up(&mut column, flow.spin_up, fluid_dt);
-    crate::run::flow::ride_wave(&mut column, flow);
+    crate::run::flow::start_flow(&mut column, flow, fluid_dt, case.coupling.periods.ceil() as usize);
     for f in ["series.csv", "fluid.csv", FLUID_FRACTION_CSV] {
         let _ = std::fs::remove_file(out.join(f));
     }
