@@ -2,12 +2,15 @@
 //! k_s = d_m, 2000 steps a period) under the paper's U_w = 0.85 m/s and T = 5 s, after two
 //! periods from rest, has its top cell's velocity within 2 % of U_w of U∞(t) at every step of
 //! the third (the boundary layer, some centimetres, stays well below the column's top; 2 %
-//! holds the top cell's small lag and the far field's weak shear). The top's mean over the
-//! period is printed, not held: under a velocity-skewed wave the bed's stress has a mean,
-//! which the forcing dU∞/dt alone leaves unbalanced (−0.8 % of U_w at r = 0.5 here), and
-//! whether the column should hold zero net flow as a U-tube tunnel does is a choice still to
-//! make (issue 36); over ten periods it grows (the second test). A record (`Wave::Series`) of the velocity-skewed wave, 120 rows of one
-//! period, is followed as closely.
+//! holds the top cell's small lag and the far field's weak shear). A record (`Wave::Series`)
+//! of the velocity-skewed wave, 120 rows of one period, is followed as closely.
+//!
+//! The top's mean over that period is printed, not held: under a velocity-skewed wave the
+//! bed's stress has a mean, which the forcing dU∞/dt alone (`flow.mean_flow = "free"`) leaves
+//! unbalanced (−0.8 % of U_w at r = 0.5 here). The second test holds what that drift does over
+//! ten periods: the sine's mean flow dies away (1e-3 of U_w), the skewed wave's grows beyond
+//! −3 % of U_w, the margin of a drift measured at −6 % (docs/physics.md §5; the held mean flow
+//! that removes it is workflow's, tested there).
 
 use column::{Closure, Column, Drive, Forcing, Grid, Record, Repeat, Wall, Wave};
 use std::f64::consts::PI;
@@ -15,23 +18,34 @@ use std::sync::Arc;
 
 const NU: f64 = 1.0e-6;
 
-/// The largest |u_top − U∞| over the third period, over U_w, and the period's mean of the
-/// top's velocity over U_w.
-fn follows(wave: Wave) -> (f64, f64) {
-    let (u_w, period, ks, steps) = (0.85, 5.0, 0.0102, 2000);
-    let grid = Grid::from_first_cell(0.10, ks, 1.05);
+/// The paper's U_w (m/s), T (s), k_s = d_m (m) and steps a period.
+const U_W: f64 = 0.85;
+const PERIOD: f64 = 5.0;
+const KS: f64 = 0.0102;
+const STEPS: usize = 2000;
+
+/// The paper's k–ε column (0.10 m, k_s = d_m) at rest, driven by `wave` alone, and its forcing.
+fn paper_column(wave: Wave) -> (Column, Forcing) {
     let forcing = Forcing::Oscillatory {
-        u_max: u_w,
-        period,
+        u_max: U_W,
+        period: PERIOD,
         wave,
         mean_gradient: column::MeanGradient::Constant(0.0),
     };
-    let mut c = Column::new(
-        grid,
+    let column = Column::new(
+        Grid::from_first_cell(0.10, KS, 1.05),
         NU,
-        Closure::KEpsilon(Wall::nikuradse(ks)),
+        Closure::KEpsilon(Wall::nikuradse(KS)),
         Drive::Pressure(forcing.clone()),
     );
+    (column, forcing)
+}
+
+/// The largest |u_top − U∞| over the third period, over U_w, and the period's mean of the
+/// top's velocity over U_w.
+fn follows(wave: Wave) -> (f64, f64) {
+    let (u_w, period, steps) = (U_W, PERIOD, STEPS);
+    let (mut c, forcing) = paper_column(wave);
     let dt = period / steps as f64;
     for _ in 0..2 * steps {
         c.step(dt);
@@ -70,27 +84,16 @@ fn the_column_top_follows_each_wave_shape() {
 /// list it (its spline is within 1e-4 U_w of the closed form).
 fn recorded() -> Wave {
     let skewed = Wave::Skewed { r: 0.5, phi: -PI / 2.0 };
-    let t: Vec<f64> = (0..=120).map(|i| 5.0 * i as f64 / 120.0).collect();
-    let u: Vec<f64> = t.iter().map(|&t| skewed.velocity(0.85, 5.0, t)).collect();
+    let t: Vec<f64> = (0..=120).map(|i| PERIOD * i as f64 / 120.0).collect();
+    let u: Vec<f64> = t.iter().map(|&t| skewed.velocity(U_W, PERIOD, t)).collect();
     Wave::Series(Arc::new(Record::new(&t, &u, Repeat::Periodic).unwrap()))
 }
 
 /// Each period's mean of the depth-mean velocity and of the top's, over U_w, for ten periods
 /// from rest.
 fn period_means(wave: Wave) -> Vec<(f64, f64)> {
-    let (u_w, period, ks, steps) = (0.85, 5.0, 0.0102, 2000);
-    let forcing = Forcing::Oscillatory {
-        u_max: u_w,
-        period,
-        wave,
-        mean_gradient: column::MeanGradient::Constant(0.0),
-    };
-    let mut c = Column::new(
-        Grid::from_first_cell(0.10, ks, 1.05),
-        NU,
-        Closure::KEpsilon(Wall::nikuradse(ks)),
-        Drive::Pressure(forcing),
-    );
+    let (u_w, period, steps) = (U_W, PERIOD, STEPS);
+    let (mut c, _) = paper_column(wave);
     let dt = period / steps as f64;
     (0..10)
         .map(|_| {
