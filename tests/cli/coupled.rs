@@ -59,7 +59,7 @@ fn overlap_stop_in_a_coupled_run_says_its_sentence_once() {
 
 /// Runs the case `text` twice in `dir`: once left alone (`whole`), once killed after its
 /// first checkpoint past the start and resumed (`cut`); returns the two folders.
-fn killed_and_resumed(dir: &Path, text: &str) -> (PathBuf, PathBuf) {
+pub(crate) fn killed_and_resumed(dir: &Path, text: &str) -> (PathBuf, PathBuf) {
     let case = write_case(dir, "quick.toml", text);
     let whole = dir.join("whole");
     run_into(dir, &case, &whole);
@@ -81,7 +81,7 @@ fn killed_and_resumed(dir: &Path, text: &str) -> (PathBuf, PathBuf) {
 
 /// The files of a resumed run `cut` that must equal those of the run left alone, `whole`,
 /// byte for byte, and the force budget of their summaries.
-fn assert_resumed_identically(whole: &Path, cut: &Path) {
+pub(crate) fn assert_resumed_identically(whole: &Path, cut: &Path) {
     let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(cut.join("summary.json")).unwrap()).unwrap();
     assert!(summary["resumed_from_exchange"].as_u64().unwrap() > 0);
     for file in ["series.csv", "fluid.csv", "snapshots/00000200.bin"] {

@@ -4,7 +4,10 @@
 //! socket, and `validate fluid` cross-checks the built-in column against pimpleFoam for each
 //! within the case's default tolerances (velocity 2 % of U_max over the phases, the bed
 //! shear's f_w, crest and trough peaks, phase lead and k). A malformed series file is refused
-//! naming its line and the fix, before anything is written.
+//! naming its line and the fix, before anything is written. A run whose column starts with
+//! a current's spin-up and a held mean flow's gradients, killed and resumed, ends byte for
+//! byte as the run left alone (the resume finds the same drive); an ensemble of a case whose
+//! series file is named relative to it runs its members in their own folders.
 
 use crate::common::*;
 use std::path::{Path, PathBuf};
@@ -196,4 +199,63 @@ fn a_malformed_series_is_refused_naming_its_line_and_writes_nothing() {
         "{err}"
     );
     assert!(!out.exists(), "a refused case writes nothing");
+}
+
+/// A velocity-skewed wave on a current with its mean flow held, killed after a checkpoint
+/// and resumed: the resumed column takes back the drive of the fresh start (the current's
+/// spin-up and the held gradients found again from the case), so series.csv, fluid.csv and
+/// the last snapshot equal the unbroken run's byte for byte.
+#[test]
+fn killed_run_of_a_held_skewed_wave_on_a_current_resumes_bit_identically() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = quick_case(&[
+        ("flow.shape", "skewed".into()),
+        ("flow.nonlinearity", 0.5.into()),
+        ("flow.skew_phase", (-90.0).into()),
+        ("flow.mean_flow", "held".into()),
+        ("flow.current", 0.2.into()),
+        ("flow.spin_up", 10.0.into()),
+    ]);
+    let (whole, cut) = crate::coupled::killed_and_resumed(dir.path(), &text);
+    crate::coupled::assert_resumed_identically(&whole, &cut);
+}
+
+/// An ensemble of a case in its own folder whose series file is named relative to it: each
+/// member's case file, written elsewhere, still finds the record (the run folder keeps its
+/// absolute path), and both members finish.
+#[test]
+fn an_ensemble_of_a_series_case_finds_its_file_from_every_member() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = dir.path().join("my-cases");
+    std::fs::create_dir_all(&cases).unwrap();
+    std::fs::copy(example_series(), cases.join("wave.csv")).unwrap();
+    let text = without(
+        &quick_case(&[
+            ("flow.shape", "series".into()),
+            ("flow.series", "wave.csv".into()),
+            ("coupling.periods", 0.004.into()),
+            ("coupling.output_interval", 0.024.into()),
+            ("coupling.checkpoint_interval", 0.024.into()),
+        ]),
+        &["u_max", "period"],
+    );
+    let case = write_case(&cases, "series.toml", &text);
+    let out = dir.path().join("ens");
+    let printed = succeeded(&sheetflow(
+        dir.path(),
+        &[
+            "ensemble",
+            case.to_str().unwrap(),
+            "--members",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    ));
+    assert!(printed.contains("2 finished, 0 failed"), "{printed}");
+    let member = std::fs::read_to_string(out.join("members/01.toml")).unwrap();
+    assert!(
+        member.contains("wave.csv") && !member.contains("\"wave.csv\""),
+        "{member}"
+    );
 }
