@@ -9,9 +9,12 @@ use std::path::Path;
 /// Reads the record in `path` (run as `repeat` says), naming the file, the line and the fix
 /// of whatever is wrong with it.
 pub fn read(path: &Path, repeat: Repeat) -> Result<Record, CaseError> {
-    let text = std::fs::read(path).map_err(|error| CaseError::Read {
-        path: path.display().to_string(),
-        error,
+    let text = std::fs::read(path).map_err(|error| {
+        bad(
+            path,
+            None,
+            &format!("cannot be read ({error}); flow.series names it relative to the case file's folder"),
+        )
     })?;
     let text =
         String::from_utf8(text).map_err(|_| bad(path, None, "is not text (UTF-8); write it as a CSV of time,u"))?;
@@ -126,6 +129,8 @@ mod tests {
         );
         let text = periodic("5.25,NaN\n");
         assert!(message(&text).contains("line 24: a time or velocity is not a finite number"));
+        let missing = read(Path::new("no-such.csv"), Repeat::Once).unwrap_err().to_string();
+        assert!(missing.contains("flow.series no-such.csv: cannot be read"), "{missing}");
         let (_dir, path) = file("time,u\n0,0.5\n1,0.2\n2,-0.1\n3,0.5\n");
         let m = read(&path, Repeat::Once).unwrap_err().to_string();
         assert!(
