@@ -146,6 +146,11 @@ impl Record {
         Ok(record)
     }
 
+    /// The rows as the spline passes through them: times from 0 (s) and velocities (m/s).
+    pub fn rows(&self) -> (&[f64], &[f64]) {
+        (&self.times, &self.velocities)
+    }
+
     /// The record's length, s: its period when periodic.
     pub fn span(&self) -> f64 {
         *self.times.last().expect("a record has rows")

@@ -179,19 +179,30 @@ impl Comparison {
         self.builtin.friction_factor / self.foam.friction_factor - 1.0
     }
 
-    /// The built-in's crest peak of τ_b relative to OpenFOAM's, minus one.
+    /// The built-in's crest peak of τ_b relative to OpenFOAM's, minus one (0 where neither
+    /// model's shear is ever positive).
     pub fn crest_error(&self) -> f64 {
-        self.builtin.crest / self.foam.crest - 1.0
+        peak_error(self.builtin.crest, self.foam.crest)
     }
 
-    /// The built-in's trough peak of τ_b relative to OpenFOAM's, minus one.
+    /// The built-in's trough peak of τ_b relative to OpenFOAM's, minus one (0 where neither
+    /// model's shear is ever negative: a current that outruns the wave).
     pub fn trough_error(&self) -> f64 {
-        self.builtin.trough / self.foam.trough - 1.0
+        peak_error(self.builtin.trough, self.foam.trough)
     }
 
     /// The built-in's phase lead minus OpenFOAM's, degrees.
     pub fn phase_lead_difference(&self) -> f64 {
         self.builtin.phase_lead_degrees - self.foam.phase_lead_degrees
+    }
+}
+
+/// `builtin / foam − 1` of two peaks of the same sign, 0 where both are 0.
+fn peak_error(builtin: f64, foam: f64) -> f64 {
+    if builtin == 0.0 && foam == 0.0 {
+        0.0
+    } else {
+        builtin / foam - 1.0
     }
 }
 

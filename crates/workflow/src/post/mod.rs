@@ -108,12 +108,12 @@ pub fn run(dir: &Path) -> Result<Posted> {
         onset: onset.as_deref(),
         excursions: &excursions,
     };
-    let observations = if net_transport::paper_flow(&runs[0]) {
-        observe::observe(&runs, &evidence)
-    } else {
-        Vec::new()
-    };
-    let net = net_transport::section(&runs, &nets);
+    let mut observations = observe::observe(&runs, &evidence);
+    let paper_flow = net_transport::paper_flow(&runs[0]);
+    if !paper_flow {
+        observations.retain(|o| o.group == Group::Sanity);
+    }
+    let net = net_transport::section(&runs, &nets, paper_flow);
     report::write(&out, &runs, record.as_ref(), &observations, &net, &mut files)?;
     Ok(Posted {
         dir: out,

@@ -35,9 +35,10 @@ pub(super) struct Net {
 pub(super) struct MemberNet {
     /// Per class, smallest first.
     pub(super) classes: Vec<Net>,
-    /// The mean over the periods of each period's largest τ_b, Pa.
+    /// The mean over the periods of each period's largest τ_b, Pa (NaN where the run has no
+    /// bed shear).
     pub(super) crest_shear: f64,
-    /// The mean over the periods of each period's smallest τ_b, Pa.
+    /// The mean over the periods of each period's smallest τ_b, Pa (NaN likewise).
     pub(super) trough_shear: f64,
     /// The whole periods averaged over.
     pub(super) periods: usize,
@@ -71,18 +72,20 @@ pub(super) fn net_transport(times: &[f64], q: &[f64], u: &[f64], period: f64) ->
 }
 
 /// The bed shear's crest and trough peaks, Pa: each whole period's largest and smallest
-/// `tau` (Pa) at `times` (s), averaged over the periods of `period` (s).
+/// `tau` (Pa) at `times` (s), averaged over the periods of `period` (s); `None` where a
+/// period has no finite sample (OpenFOAM's runs write none).
 pub(super) fn shear_peaks(times: &[f64], tau: &[f64], period: f64) -> Option<(f64, f64)> {
     let n = whole_periods(*times.last()?, period);
-    let (mut crest, mut trough) = (vec![f64::MIN; n], vec![f64::MAX; n]);
+    let (mut crest, mut trough) = (vec![f64::NAN; n], vec![f64::NAN; n]);
     for (&t, &s) in times.iter().zip(tau) {
-        if t > 1e-12 && t <= n as f64 * period + 1e-9 {
+        if s.is_finite() && t > 1e-12 && t <= n as f64 * period + 1e-9 {
             let k = (((t / period) - 1e-9).floor() as usize).min(n - 1);
             crest[k] = crest[k].max(s);
             trough[k] = trough[k].min(s);
         }
     }
-    (n > 0).then(|| (mean_se(&crest).0, mean_se(&trough).0))
+    let whole = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    (n > 0 && whole(&crest) && whole(&trough)).then(|| (mean_se(&crest).0, mean_se(&trough).0))
 }
 
 /// The phase average over the periods of `values` at `times` (s): per phase (degrees) of
@@ -94,6 +97,9 @@ pub(super) fn phase_average(times: &[f64], values: &[f64], period: f64) -> Vec<(
         return Vec::new();
     }
     let bins = (period / step).round() as usize;
+    if bins == 0 {
+        return Vec::new();
+    }
     let mut sums = vec![(0.0, 0usize); bins];
     for (&t, &v) in times.iter().zip(values) {
         if t > 1e-12 && t <= n as f64 * period + 1e-9 {
@@ -140,9 +146,10 @@ fn member_net(r: &Run) -> Option<MemberNet> {
             net_transport(&times, &q, &u, r.period)
         })
         .collect::<Option<Vec<Net>>>()?;
-    let c = r.column("bed_shear_Pa")?;
-    let tau: Vec<f64> = r.series.iter().map(|row| row[c]).collect();
-    let (crest_shear, trough_shear) = shear_peaks(&times, &tau, r.period)?;
+    let tau: Vec<f64> = r
+        .column("bed_shear_Pa")
+        .map_or_else(Vec::new, |c| r.series.iter().map(|row| row[c]).collect());
+    let (crest_shear, trough_shear) = shear_peaks(&times, &tau, r.period).unwrap_or((f64::NAN, f64::NAN));
     Some(MemberNet {
         classes,
         crest_shear,
@@ -255,11 +262,18 @@ fn draw(runs: &[Run], png: &Path) -> Result<()> {
 
 /// The report's net-transport section: per class the net rate and its halves in mm²/s (mean ±
 /// SE over the members), its direction where it is beyond two standard errors, and the shear's peaks.
-pub(super) fn section(runs: &[Run], nets: &[MemberNet]) -> String {
+pub(super) fn section(runs: &[Run], nets: &[MemberNet], paper_flow: bool) -> String {
+    let mut md = if paper_flow {
+        String::new()
+    } else {
+        "\nThe paper's observations are of its sine wave (U_max sin ωt, no current), and this flow is another: its \
+         rows are not stated (the sanity bounds above still are); the net transport below is what this flow drives.\n"
+            .to_string()
+    };
     if nets.is_empty() {
-        return String::new();
+        return md;
     }
-    let mut md = format!(
+    md += &format!(
         "\n## Net transport\n\nEach class's transport rate q_k (+x onshore) averaged over the whole periods ({} of \
          them), and over the onshore (U∞ > 0) and offshore (U∞ < 0) parts of the wave; mean ± standard error of {} \
          run(s). A direction is stated where the mean is beyond two standard errors. \
@@ -285,6 +299,9 @@ pub(super) fn section(runs: &[Run], nets: &[MemberNet]) -> String {
     }
     let crest: Vec<f64> = nets.iter().map(|n| n.crest_shear).collect();
     let trough: Vec<f64> = nets.iter().map(|n| n.trough_shear).collect();
+    if crest.iter().all(|c| c.is_nan()) {
+        return md;
+    }
     let _ = writeln!(
         md,
         "\nThe bed shear's crest peak {} and trough peak {} (each period's largest and smallest τ_b, averaged over the \
@@ -374,6 +391,11 @@ mod tests {
         let (t, v) = sampled(f, 3);
         let avg = phase_average(&t, &v, 5.0);
         assert_eq!(avg.len(), 40);
+        let sparse: Vec<f64> = (0..4).map(|i| 11.0 * i as f64).collect();
+        assert!(
+            phase_average(&sparse, &[0.0; 4], 5.0).is_empty(),
+            "samples sparser than half a period"
+        );
         for (phase, value) in avg {
             assert!((value - (phase.to_radians()).cos()).abs() < 1e-12, "{phase}: {value}");
         }

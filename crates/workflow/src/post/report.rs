@@ -148,11 +148,6 @@ fn scene(runs: &[Run], record: Option<&ensemble::Record>) -> String {
 
 /// The table of the paper's observations against the runs', with how a match is judged.
 fn observations_table(observations: &[Observation]) -> String {
-    if observations.is_empty() {
-        return "The paper's observations are of its sine wave (U_max sin ωt, no current), and this flow is another: \
-                its rows are not stated; the net transport below is what this flow drives.\n"
-            .into();
-    }
     let mut md = String::from(
         "Each row is a set of inequalities computed per run. With several runs it matches when each holds by more \
          than two standard errors of the runs' mean (the numbers are mean ± standard error); a sanity bound must hold \

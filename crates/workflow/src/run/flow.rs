@@ -147,7 +147,7 @@ fn wave_forcing(flow: &FlowSpec, mean: MeanGradient) -> Forcing {
 /// wave's dU∞/dt, makes the column's depth-mean velocity average to `flow.current` (0 for a
 /// wave alone) over that period. Each G_n is found on copies of `column` at the period's
 /// start (stepped at `dt`, s) by the secant method, from the period before's (a current's own
-/// gradient, or 0, for the first), to 1e-5 of U_max.
+/// gradient, or 0, for the first), to 1e-5 of U_max (or the best of 20 tries).
 pub fn held_gradients(column: &Column, flow: &FlowSpec, dt: f64, periods: usize) -> Vec<f64> {
     let steps = (flow.period / dt).round() as usize;
     let mut at = column.clone();
@@ -166,18 +166,26 @@ pub fn held_gradients(column: &Column, flow: &FlowSpec, dt: f64, periods: usize)
             }
             (mean - flow.current, c)
         };
-        let (mut g0, (mut f0, mut c0)) = (guess, run(guess));
+        let (mut g0, (mut f0, c0)) = (guess, run(guess));
+        let mut best = (g0, f0, c0);
         // Without friction a gradient G adds G t to the velocity, G T/2 to a period's mean:
         // the first secant step's slope.
         let mut g1 = g0 - f0 / (0.5 * flow.period);
         for _ in 0..20 {
-            if f0.abs() <= 1e-5 * flow.u_max {
+            if best.1.abs() <= 1e-5 * flow.u_max || !g1.is_finite() {
                 break;
             }
             let (f1, c1) = run(g1);
-            let next = if f1 == f0 { g1 } else { g1 - f1 * (g1 - g0) / (f1 - f0) };
-            (g0, f0, c0, g1) = (g1, f1, c1, next);
+            if f1.is_finite() && f1.abs() < best.1.abs() {
+                best = (g1, f1, c1);
+            }
+            if f1 == f0 {
+                break;
+            }
+            let next = g1 - f1 * (g1 - g0) / (f1 - f0);
+            (g0, f0, g1) = (g1, f1, next);
         }
+        let (g0, _, c0) = best;
         gradients.push(g0);
         at = c0;
         guess = g0;
@@ -235,6 +243,11 @@ pub fn build_bed_column(case: &Case, flow: &FlowSpec, surface: f64) -> Column {
 /// f_w = 2√2 ν/(δ U_max) for a laminar column, Tanaka & Thu (1994) for a rough turbulent one.
 fn reference(case: &Case, flow: &FlowSpec) -> Option<(String, f64)> {
     let nu = case.fluid.kinematic_viscosity;
+    let sine =
+        flow.shape == crate::case::ShapeName::Sine && flow.current == 0.0 && flow.mean_flow == MeanFlowName::Free;
+    if !sine {
+        return None;
+    }
     match (flow.closure, flow.wall) {
         (ClosureName::Laminar, _) => Some((
             "Stokes' second problem".into(),

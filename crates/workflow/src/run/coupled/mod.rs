@@ -148,12 +148,16 @@ fn run_from(
 }
 
 /// The fingerprint a run's checkpoint must match: the case's, its name and post-processing
-/// choices aside (neither changes the run).
+/// choices aside (neither changes the run), and a recorded free stream's rows (a file edited
+/// between a checkpoint and its resume is another run).
 fn run_fingerprint(case: &Case) -> String {
     let mut unnamed = case.clone();
     unnamed.name = None;
     unnamed.post = Default::default();
-    fingerprint(&unnamed)
+    match case.flow.as_ref().and_then(|f| f.record.as_ref()) {
+        Some(record) => fingerprint(&(&unnamed, record.rows())),
+        None => fingerprint(&unnamed),
+    }
 }
 
 /// Which run a [`CoupledRun`] is: its case, its folder and the fingerprint its checkpoint
