@@ -29,6 +29,11 @@ impl Fluctuation {
         Fluctuation { seed }
     }
 
+    /// The seed: what another process needs to draw the same fluctuations.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
     /// Three independent standard normal numbers for (`particle`, `draw`), `draw` the
     /// particle's eddy number, by Box–Muller from exactly four 64-bit draws at a fixed
     /// position of the particle's stream.
@@ -124,6 +129,46 @@ impl Eddies {
             });
     }
 
+    /// As [`Eddies::renew`], for the grains `grains` only (the grains one process of a
+    /// domain-decomposed engine owns), each listed with what `lifetime` reads of it: each
+    /// listed grain's outcome is the one `renew` gives it, and the others are left as they are.
+    pub fn renew_listed<A>(
+        &mut self,
+        fluctuation: &Fluctuation,
+        time: f64,
+        grains: impl Iterator<Item = (usize, A)>,
+        lifetime: impl Fn(A) -> Option<f64>,
+    ) {
+        for (p, a) in grains {
+            if time < self.ends[p] {
+                continue;
+            }
+            match lifetime(a) {
+                Some(life) => {
+                    self.number[p] += 1;
+                    self.normals[p] = fluctuation.standard_normals(p as u64, self.number[p]);
+                    self.ends[p] = time + life;
+                }
+                None => self.ends[p] = time,
+            }
+        }
+    }
+
+    /// Puts grain `grain` in its eddy number `number` ending at `end` (s), as another process
+    /// drew it (a grain that moved between the processes of a domain-decomposed engine); its
+    /// draw is recomputed only where the number differs from the one held.
+    pub fn adopt(&mut self, fluctuation: &Fluctuation, grain: usize, number: u64, end: f64) {
+        if self.number[grain] != number {
+            self.number[grain] = number;
+            self.normals[grain] = if number == 0 {
+                [0.0; 3]
+            } else {
+                fluctuation.standard_normals(grain as u64, number)
+            };
+        }
+        self.ends[grain] = end;
+    }
+
     /// The standard normal numbers of grain `grain`'s current eddy (zeros before its first).
     pub fn normals(&self, grain: usize) -> [f64; 3] {
         self.normals[grain]
@@ -206,5 +251,33 @@ mod tests {
         assert_ne!(a, f.standard_normals(4, 10));
         assert_ne!(a, f.standard_normals(3, 11));
         assert_ne!(a, Fluctuation::new(8).standard_normals(3, 10));
+    }
+
+    /// A bed split between two processes draws what one process draws: renewing the even
+    /// grains on one copy and the odd on another, then adopting each other's grains, gives
+    /// `renew`'s eddies exactly (the same numbers, ends and draws), over five renewals with
+    /// lifetimes that differ per grain and a grain without turbulence.
+    #[test]
+    fn eddies_renewed_in_two_parts_equal_eddies_renewed_at_once() {
+        let f = Fluctuation::new(11);
+        let life = |p: usize| (p != 3).then(|| 0.01 * (1 + p % 4) as f64);
+        let (mut whole, mut even, mut odd) = (Eddies::new(10), Eddies::new(10), Eddies::new(10));
+        for step in 0..5 {
+            let t = 0.013 * step as f64;
+            whole.renew(&f, t, life);
+            even.renew_listed(&f, t, (0..10).step_by(2).map(|p| (p, p)), life);
+            odd.renew_listed(&f, t, (1..10).step_by(2).map(|p| (p, p)), life);
+            for p in 0..10 {
+                let (from, to) = if p % 2 == 0 {
+                    (&even, &mut odd)
+                } else {
+                    (&odd, &mut even)
+                };
+                let (n, e) = (from.numbers()[p], from.ends()[p]);
+                to.adopt(&f, p, n, e);
+            }
+        }
+        assert_eq!(whole, even);
+        assert_eq!(whole, odd);
     }
 }

@@ -11,6 +11,8 @@
 //! OpenFOAM in a separate process.
 
 use crate::exchange::{eddy_lifetime, BedView, ColumnField, Kernel, NearBed, Profile, ReturnFlow, Sources};
+use crate::lammps::bed::{BedError, LammpsBed, Launch, Plan};
+use crate::lammps::scene::Start;
 use crate::openfoam::FoamError;
 use crate::protocol::{ExchangeError, Stamp};
 use crate::trace::Trace;
@@ -44,6 +46,9 @@ pub enum CouplingError {
     /// The fluid produced something unusable.
     #[error("fluid: {0}")]
     Fluid(String),
+    /// The LAMMPS engine stopped (its message holds the last lines of its logs).
+    #[error(transparent)]
+    Lammps(#[from] BedError),
 }
 
 /// A fluid solver the coupler can drive.
@@ -223,6 +228,9 @@ pub struct Coupler<F: FluidSolver> {
     pub trace: Option<Trace>,
     /// The largest overlap over the smaller diameter of its pair at any step so far.
     pub peak_overlap: f64,
+    /// The LAMMPS engine that integrates the grains, where the case chose it; `world` then
+    /// mirrors its grains at each exchange.
+    pub lammps: Option<LammpsBed>,
 }
 
 impl<F: FluidSolver> Coupler<F> {
@@ -267,6 +275,68 @@ impl<F: FluidSolver> Coupler<F> {
             times: StageTimes::default(),
             trace: None,
             peak_overlap: 0.0,
+            lammps: None,
+        }
+    }
+
+    /// Hands the grains to LAMMPS: writes the scene of the world into `folder`, starts its
+    /// processes as `launch` says from `start`, with the schedule `plan`, and sends them the
+    /// profile of the coming interval. One-way only: the two-way sources are summed per step
+    /// by the built-in engine alone.
+    pub fn start_lammps(
+        &mut self,
+        launch: &Launch,
+        folder: &std::path::Path,
+        start: Start,
+        plan: &Plan,
+    ) -> Result<(), CouplingError> {
+        if self.settings.mode == Mode::TwoWay {
+            return Err(CouplingError::Fluid(
+                "the LAMMPS engine runs one-way coupling only (coupling.mode = \"one-way\"); use engine.kind = \"builtin\" for a two-way run".into(),
+            ));
+        }
+        let accelerations = self.accelerations();
+        let bed = LammpsBed::start(
+            launch,
+            folder,
+            &self.world,
+            &self.settings,
+            start,
+            plan,
+            (&self.profile, &accelerations),
+        )?;
+        self.lammps = Some(bed);
+        Ok(())
+    }
+
+    /// The free stream's acceleration (m/s²) at each step of the coming interval from its
+    /// start, where the fluid inertia force is on (empty otherwise): what a LAMMPS process's
+    /// grains feel of the column's forcing.
+    fn accelerations(&self) -> Vec<f64> {
+        let config = self.world.config();
+        match (&self.settings.forcing, config.fluid.inertia_force) {
+            (Some(forcing), true) => (0..=self.settings.steps_per_exchange)
+                .map(|k| forcing.acceleration((self.world.steps() + k) as f64 * config.dt))
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// Where the grains are LAMMPS's: waits for its restart file of the current step, which a
+    /// checkpoint of this step needs, and returns it (none for the built-in engine, or at the
+    /// start of the run).
+    pub fn lammps_restart(&mut self) -> Result<Option<std::path::PathBuf>, CouplingError> {
+        match self.lammps.as_mut() {
+            Some(bed) => Ok(bed.await_restart()?),
+            None => Ok(None),
+        }
+    }
+
+    /// Where the grains are LAMMPS's: waits for its processes to end after the last step.
+    pub fn finish_lammps(&mut self) -> Result<(), CouplingError> {
+        match self.lammps.take() {
+            Some(bed) => Ok(bed.finish()?),
+            None => Ok(()),
         }
     }
 
@@ -344,9 +414,7 @@ impl<F: FluidSolver> Coupler<F> {
         let plan = self.interval_plan();
         self.sources.clear();
         let mut exchange_seconds = self.return_flow_stage(plan);
-        for _ in 0..self.settings.steps_per_exchange {
-            exchange_seconds += self.dem_step(plan)?;
-        }
+        exchange_seconds += self.dem_stage(plan)?;
         self.times.dem += started.elapsed().as_secs_f64() - exchange_seconds;
         let (stamp, inputs) = self.fluid_sources(plan, exchange_seconds);
         let profile = self.fluid_step(stamp, inputs.as_ref())?;
@@ -374,6 +442,21 @@ impl<F: FluidSolver> Coupler<F> {
             seconds += t.elapsed().as_secs_f64();
         }
         seconds
+    }
+
+    /// The interval's DEM steps in the last profile: taken here, or by LAMMPS, whose grains
+    /// the world then mirrors. Returns the wall time of the two-way sources (s).
+    fn dem_stage(&mut self, plan: IntervalPlan) -> Result<f64, CouplingError> {
+        if let Some(bed) = self.lammps.as_mut() {
+            let eddies = self.eddies.as_mut().zip(self.settings.fluctuation.as_ref());
+            bed.receive(&mut self.world, eddies)?;
+            return Ok(0.0);
+        }
+        let mut seconds = 0.0;
+        for _ in 0..self.settings.steps_per_exchange {
+            seconds += self.dem_step(plan)?;
+        }
+        Ok(seconds)
     }
 
     /// One DEM step in the last profile: the grains' eddies renewed, the step taken in the
@@ -448,6 +531,14 @@ impl<F: FluidSolver> Coupler<F> {
         stamp.expect(&profile.stamp, "fluid profile", interval)?;
         self.profile = profile;
         self.exchange += 1;
+        let accelerations = if self.lammps.is_some() {
+            self.accelerations()
+        } else {
+            Vec::new()
+        };
+        if let Some(bed) = self.lammps.as_mut() {
+            bed.send_profile(&self.profile, &accelerations)?;
+        }
         Ok(())
     }
 

@@ -13,6 +13,7 @@ pub mod exchange;
 pub mod files;
 pub mod foam_fluid;
 pub mod hook;
+pub mod lammps;
 pub mod openfoam;
 pub mod protocol;
 pub mod trace;

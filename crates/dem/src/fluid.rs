@@ -185,6 +185,62 @@ impl FluidProperties {
     }
 }
 
+/// Which terms of eq. (1) beyond the drag a step asks of the field, read once per step: the
+/// local fluid fraction (a hindered drag law) and the return flow's pressure force (a field
+/// that has one).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FluidTerms {
+    /// The fluid's properties (density, drag law, C_M, inertia force).
+    pub props: FluidProperties,
+    /// Whether the drag law reads the local fluid fraction.
+    pub hindered: bool,
+    /// Whether the field has a pressure force to add.
+    pub pressure: bool,
+}
+
+impl FluidTerms {
+    /// The terms of `props` in the field `field`.
+    pub fn new(props: FluidProperties, field: &impl FluidField) -> Self {
+        FluidTerms {
+            props,
+            hindered: props.drag.is_hindered(),
+            pressure: props.needs_field() && field.has_pressure_force(),
+        }
+    }
+
+    /// The fluid forces of eq. (1) in N on particle `p` of class constants `k` at `position`
+    /// (m) moving at `velocity` (m/s, the velocity the dashpots see) at time `time` (s): the
+    /// drag at the local fluid fraction where the law is hindered, the fluid inertia force
+    /// where it is on, and the pressure force where the field has one. The buoyant weight is
+    /// not among them. The one definition both engines use: the built-in engine's force
+    /// stage and each LAMMPS process's grains (`coupling::lammps`).
+    #[inline(always)]
+    pub fn force(
+        &self,
+        field: &impl FluidField,
+        k: &ClassConstants,
+        p: usize,
+        position: &Vec3,
+        velocity: &Vec3,
+        time: f64,
+    ) -> Vec3 {
+        let u = field.velocity(p, position, time);
+        let alpha = if self.hindered {
+            field.fluid_fraction(p, position, time)
+        } else {
+            1.0
+        };
+        let mut f = self.props.drag_force(k, &u, velocity, alpha);
+        if self.props.inertia_force {
+            f += field.acceleration(p, position, time) * k.fluid_inertia_factor;
+        }
+        if self.pressure {
+            f += field.pressure_force(p, position, time);
+        }
+        f
+    }
+}
+
 #[cfg(test)]
 mod tests {
     //! The hindered drag laws against their formulas evaluated by hand (1e-12 relative: a few

@@ -3,7 +3,7 @@
 use crate::contact::{
     rotate_into_tangent_plane, ContactForce, ContactLaw, ContactModel, Contacts, Geometry, PairTable, Side, TableTask,
 };
-use crate::fluid::{FluidField, FluidProperties};
+use crate::fluid::{FluidField, FluidProperties, FluidTerms};
 use crate::integrate;
 use crate::lanes::LaneSet;
 use crate::neighbour::{minimum_image, NeighbourList};
@@ -822,6 +822,30 @@ impl World {
         &self.constants
     }
 
+    /// The contact law's constants per class pair and per class at a wall: what another
+    /// engine of the same scene is given (`coupling::lammps`).
+    pub fn contacts(&self) -> &Contacts {
+        &self.contacts
+    }
+
+    /// Takes the grains' positions, velocities and angular velocities as another engine
+    /// integrated them (`coupling::lammps`) after `steps` steps of Δt: this world then
+    /// mirrors that engine's bed, for the outputs, statistics and checkpoints that read a
+    /// world. Its forces, contacts and neighbours are not updated (a mirror is never stepped).
+    ///
+    /// # Panics
+    ///
+    /// Where `state` has another number of grains or other classes than this world's.
+    pub fn mirror(&mut self, state: ParticleState, steps: u64) {
+        assert!(
+            state.len() == self.state.len() && state.class == self.state.class,
+            "a mirrored state has this world's grains and classes"
+        );
+        self.state = state;
+        self.steps = steps;
+        self.time = steps as f64 * self.config.dt;
+    }
+
     /// The stable-step analysis of the set-up.
     pub fn stability(&self) -> &StabilityReport {
         &self.stability
@@ -1247,49 +1271,16 @@ fn add_walls<L: ContactLaw>(
     worst
 }
 
-/// Adds to `f` the fluid forces of eq. (1) on `grain` at `time` (s): the drag at the local
-/// fluid fraction where the law is hindered (`terms.0`), the fluid inertia force where it is
-/// on, and the return flow's pressure force where the field has one (`terms.1`).
-#[inline(always)]
-fn add_fluid(
-    f: &mut Vec3,
-    fluid: &impl FluidField,
-    props: &FluidProperties,
-    k: &ClassConstants,
-    grain: &Grain,
-    time: f64,
-    (hindered, pressure): (bool, bool),
-) {
-    let (p, body) = (grain.p, grain.body);
-    let u = fluid.velocity(p, &body.position(), time);
-    let alpha = if hindered {
-        fluid.fluid_fraction(p, &body.position(), time)
-    } else {
-        1.0
-    };
-    *f += props.drag_force(k, &u, &body.velocity(), alpha);
-    if props.inertia_force {
-        *f += fluid.acceleration(p, &body.position(), time) * k.fluid_inertia_factor;
-    }
-    if pressure {
-        *f += fluid.pressure_force(p, &body.position(), time);
-    }
-}
-
 /// The per-step constants of the per-particle force sum, read once per force stage.
 struct StepTerms<'a> {
     /// The time step Δt, s (the wall springs' increment).
     dt: f64,
     /// The time t of the step, s (where the fluid field is evaluated).
     time: f64,
-    /// The fluid's properties (density, drag law, C_M, inertia force).
-    props: FluidProperties,
+    /// The fluid forces of eq. (1) the field is asked for.
+    fluid: FluidTerms,
     /// Whether any fluid force of eq. (1) needs the field.
     needs_fluid: bool,
-    /// Whether the drag law is hindered, so that it reads the local fluid fraction.
-    hindered: bool,
-    /// Whether the field has a return flow's pressure force to add.
-    pressure: bool,
     /// The background damping rate, 1/s (zero for none).
     damping: f64,
     /// The shaken grains and the shaking acceleration at `time` (m/s²), where shaking is on.
@@ -1310,10 +1301,8 @@ impl<'a> StepTerms<'a> {
         StepTerms {
             dt,
             time,
-            props,
+            fluid: FluidTerms::new(props, fluid),
             needs_fluid,
-            hindered: props.drag.is_hindered(),
-            pressure: needs_fluid && fluid.has_pressure_force(),
             damping: config.background_damping,
             shake,
         }
@@ -1341,12 +1330,15 @@ struct SumInputs<'a, P, F> {
 
 impl<P, F: FluidField> SumInputs<'_, P, F> {
     /// Adds to `f` the fluid forces of eq. (1) on `grain` (class constants `k`), where the
-    /// step has any: see [`add_fluid`].
+    /// step has any ([`FluidTerms::force`]).
     #[inline(always)]
     fn add_fluid(&self, f: &mut Vec3, k: &ClassConstants, grain: &Grain) {
         let t = &self.terms;
         if t.needs_fluid {
-            add_fluid(f, self.fluid, &t.props, k, grain, t.time, (t.hindered, t.pressure));
+            let body = grain.body;
+            *f += t
+                .fluid
+                .force(self.fluid, k, grain.p, &body.position(), &body.velocity(), t.time);
         }
     }
 }

@@ -89,6 +89,10 @@ pub struct Case {
     /// that a case without it keeps its fingerprints).
     #[serde(default, skip_serializing_if = "NumericsSpec::is_default")]
     pub numerics: NumericsSpec,
+    /// Which DEM engine integrates the grains (left out of the serialised case at its
+    /// default, so that a case without it keeps its fingerprints).
+    #[serde(default, skip_serializing_if = "EngineSpec::is_default")]
+    pub engine: EngineSpec,
     /// Neighbour search.
     #[serde(default)]
     pub neighbour: NeighbourSpec,
@@ -634,6 +638,43 @@ impl Default for TimeSpec {
             velocity_prediction: keys::number("time.velocity_prediction"),
         }
     }
+}
+
+/// `[engine]`: which DEM engine integrates a coupled run's grains.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct EngineSpec {
+    /// "builtin" (default: this program's engine, threads in one process) or "lammps"
+    /// (LAMMPS's GRANULAR package over MPI).
+    pub kind: EngineName,
+    /// LAMMPS: the number of processes; default the Slurm allocation's tasks, or 1.
+    pub processes: Option<usize>,
+}
+
+impl Default for EngineSpec {
+    fn default() -> Self {
+        EngineSpec {
+            kind: keys::choice("engine.kind"),
+            processes: None,
+        }
+    }
+}
+
+impl EngineSpec {
+    /// Whether every key is at its default.
+    pub fn is_default(&self) -> bool {
+        *self == EngineSpec::default()
+    }
+}
+
+/// The DEM engines by their case-file names.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum EngineName {
+    /// This program's engine.
+    Builtin,
+    /// LAMMPS over MPI (`coupling::lammps`).
+    Lammps,
 }
 
 /// `[numerics]`: the arithmetic of the engine.

@@ -594,6 +594,18 @@ pub static ROWS: &[Row] = &[
     ),
     row(
         &[
+            key("engine.kind", "", Choice("builtin")),
+            key("engine.processes", "", Unset).range(
+                Always,
+                |c| c.engine.processes.map(|p| p as f64),
+                POSITIVE,
+                "number of LAMMPS processes",
+            ),
+        ],
+        r#"the DEM engine of a coupled run: `"builtin"` (this program's, threads in one process) or `"lammps"` (LAMMPS's GRANULAR package over MPI in `processes` processes, default the Slurm allocation's tasks or 1; one-way; installed by scripts/install-lammps.sh; docs/physics.md, "The LAMMPS engine")"#,
+    ),
+    row(
+        &[
             key("sleep.speed", "m/s", Number("1e-3")).range(
                 Coupled,
                 |c| c.sleep.as_ref().map(|s| s.speed),

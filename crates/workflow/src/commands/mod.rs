@@ -8,6 +8,7 @@ pub mod check;
 pub mod ensemble;
 pub mod executor;
 pub mod export;
+pub mod lammps_rank;
 pub mod post;
 pub mod run;
 pub mod validate;
@@ -50,6 +51,9 @@ pub enum Command {
     },
     /// Time the engine on the reference scene (or, with --column, the fluid column).
     Bench(bench::Args),
+    /// One process of a run on the LAMMPS engine, started by the run through mpirun or srun.
+    #[command(hide = true)]
+    LammpsRank(lammps_rank::Args),
 }
 
 /// Runs `command`, reporting progress on standard error.
@@ -64,5 +68,6 @@ pub fn execute(command: Command) -> Result<ExitCode> {
         Command::Chart { what } => chart::execute(what, &progress),
         Command::Export { what } => export::execute(what),
         Command::Bench(args) => bench::execute(args, &progress),
+        Command::LammpsRank(args) => lammps_rank::execute(args),
     }
 }

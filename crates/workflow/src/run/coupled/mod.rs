@@ -18,6 +18,7 @@
 
 pub mod anchor;
 pub mod fluid;
+pub mod lammps;
 pub mod restart;
 pub mod series;
 pub mod stop;
@@ -116,6 +117,7 @@ fn run_from(
 ) -> Result<CoupledSummary> {
     std::fs::create_dir_all(out.join("snapshots")).with_context(|| format!("cannot create {}", out.display()))?;
     let config = case.engine_config()?;
+    lammps::chosen(case)?;
     let plan = schedule(case, flow, config.dt)?;
     fluid::probe(case, out)?;
     let print = run_fingerprint(case);
@@ -269,6 +271,9 @@ impl<'a, F: FluidSolver + Checkpointed> CoupledRun<'a, F> {
         if let Some(stored) = eddies {
             this.restore_eddies(stored)?;
         }
+        if lammps::chosen(this.run.case)? {
+            lammps::start(&mut this.coupler, this.run.case, &this.plan, this.run.out)?;
+        }
         Ok(this)
     }
 
@@ -298,6 +303,7 @@ impl<'a, F: FluidSolver + Checkpointed> CoupledRun<'a, F> {
         }
         self.exchanges(progress)?;
         self.coupler.fluid.finish()?;
+        self.coupler.finish_lammps()?;
         let summary = self.summary();
         write_summary(self.run.out, &summary)?;
         Ok(summary)
@@ -355,7 +361,7 @@ impl<'a, F: FluidSolver + Checkpointed> CoupledRun<'a, F> {
             snapshots::write(&out.join("snapshots").join(format!("{e:08}.bin")), &self.coupler.world)?;
             series::write_profile_rows(out, &self.coupler, time, phase)?;
         }
-        if due.series {
+        if due.series && self.coupler.lammps.is_none() {
             self.coupler.sample_budget(&mut self.force_budget);
         }
         self.output_seconds += t.elapsed().as_secs_f64();
@@ -405,7 +411,8 @@ impl<'a, F: FluidSolver + Checkpointed> CoupledRun<'a, F> {
 
     /// Saves the run's checkpoint, atomically: the grains, the column, the eddies, the wall
     /// time so far and the length of each output file.
-    fn checkpoint(&self) -> Result<()> {
+    fn checkpoint(&mut self) -> Result<()> {
+        let restart = self.coupler.lammps_restart()?;
         let (case, out, world) = (self.run.case, self.run.out, &self.coupler.world);
         let size = |f: &str| std::fs::metadata(out.join(f)).map(|m| m.len()).unwrap_or(0);
         let c = RunCheckpoint {
@@ -429,7 +436,11 @@ impl<'a, F: FluidSolver + Checkpointed> CoupledRun<'a, F> {
             peak_overlap: self.coupler.peak_overlap,
             surface: self.surface,
         };
-        write_atomically(&self.checkpoint_path(), &serde_json::to_vec(&c)?)
+        write_atomically(&self.checkpoint_path(), &serde_json::to_vec(&c)?)?;
+        if restart.is_some() {
+            lammps::prune(out, world.steps());
+        }
+        Ok(())
     }
 
     /// The finished run's summary.
