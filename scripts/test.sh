@@ -10,7 +10,7 @@
 # column's cross-check against OpenFOAM on the paper's flow (oscillatory, laminar, steady,
 # and over a bed held in place: the two-way terms OpenFOAM has),
 # each of which exits non-zero beyond its tolerances. The installers put OpenFOAM in place,
-# and VTK's Python, and scripts/start-slurm.sh starts a one-node Slurm cluster here (or finds
+# LAMMPS, and VTK's Python, and scripts/start-slurm.sh starts a one-node Slurm cluster here (or finds
 # one running), so the tests that need them are required to run (SHEETFLOW_REQUIRE_OPENFOAM,
 # SHEETFLOW_REQUIRE_VTK, SHEETFLOW_REQUIRE_SLURM), not skipped.
 #
@@ -34,7 +34,7 @@ bash scripts/start-slurm.sh
 echo "== cargo build --release --workspace --all-targets"
 cargo build --release --workspace --all-targets
 
-export SHEETFLOW_REQUIRE_OPENFOAM=1 SHEETFLOW_REQUIRE_VTK=1 SHEETFLOW_REQUIRE_SLURM=1
+export SHEETFLOW_REQUIRE_OPENFOAM=1 SHEETFLOW_REQUIRE_VTK=1 SHEETFLOW_REQUIRE_SLURM=1 SHEETFLOW_REQUIRE_LAMMPS=1
 sheetflow="${CARGO_TARGET_DIR:-target}/release/sheetflow"
 
 echo "== cargo test --release --workspace"

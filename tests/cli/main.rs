@@ -34,6 +34,7 @@ mod coupled;
 mod ensemble;
 mod export;
 mod flows;
+mod lammps;
 mod post;
 mod run;
 mod slurm;

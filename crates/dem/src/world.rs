@@ -831,7 +831,9 @@ impl World {
     /// Takes the grains' positions, velocities and angular velocities as another engine
     /// integrated them (`coupling::lammps`) after `steps` steps of Δt: this world then
     /// mirrors that engine's bed, for the outputs, statistics and checkpoints that read a
-    /// world. Its forces, contacts and neighbours are not updated (a mirror is never stepped).
+    /// world. It is never stepped: its tangential springs are cleared (the other engine holds
+    /// its own, and a checkpoint of the mirror stores none), and its forces and neighbours are
+    /// left as they were.
     ///
     /// # Panics
     ///
@@ -844,6 +846,8 @@ impl World {
         self.state = state;
         self.steps = steps;
         self.time = steps as f64 * self.config.dt;
+        self.neighbours.spring.fill(Vec3::zeros());
+        self.buffers.wall_spring.fill(Vec3::zeros());
     }
 
     /// The stable-step analysis of the set-up.

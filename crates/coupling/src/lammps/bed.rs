@@ -114,6 +114,8 @@ pub struct Plan {
     pub steps_per_exchange: u64,
     /// The checkpoints' steps.
     pub restart_steps: Vec<u64>,
+    /// The steps between checkpoints (every checkpoint's step but the last is a multiple).
+    pub restart_every: u64,
 }
 
 impl LammpsBed {
@@ -234,7 +236,9 @@ impl LammpsBed {
         let bytes = encode_profile(profile, accelerations);
         for r in 0..self.links.len() {
             if let Err(e) = wire::send(&mut self.links[r], Tag::Profile, &bytes) {
-                return Err(self.stopped(format!("process {r} did not take the profile: {e}")));
+                return Err(self.stopped(format!(
+                    "process {r} stopped: its connection closed before it took the profile ({e}); resume the run from its last checkpoint with --resume"
+                )));
             }
         }
         self.seconds.orchestrator += started.elapsed().as_secs_f64();
@@ -263,7 +267,7 @@ impl LammpsBed {
                 Ok((tag, _)) => return Err(self.stopped(format!("process {r} sent {tag:?} where its grains were due"))),
                 Err(e) => {
                     return Err(self.stopped(format!(
-                        "process {r} stopped before step {expected} ({e}); resume the run from its last checkpoint with --resume"
+                        "process {r} stopped before step {expected} (its connection closed: {e}); resume the run from its last checkpoint with --resume"
                     )))
                 }
             };
@@ -360,6 +364,7 @@ fn setup_of(world: &World, settings: &Settings, folder: &Path, plan: &Plan) -> S
         end_step: plan.end_step,
         steps_per_exchange: plan.steps_per_exchange,
         restart_steps: plan.restart_steps.clone(),
+        restart_every: plan.restart_every,
         dt: config.dt,
         grains: world.state().len(),
         classes: world.classes().iter().map(ClassSetup::from).collect(),

@@ -162,6 +162,8 @@ pub struct Setup {
     pub steps_per_exchange: u64,
     /// The steps after which LAMMPS writes its restart file (each a checkpoint of the run).
     pub restart_steps: Vec<u64>,
+    /// The steps between checkpoints: every restart step but the last is a multiple of it.
+    pub restart_every: u64,
     /// Δt, s.
     pub dt: f64,
     /// The number of grains.

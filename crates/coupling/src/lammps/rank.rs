@@ -197,7 +197,7 @@ pub fn main(address: &str) -> Result<(), RankError> {
     let mut state = Rank::new(&lmp, link, setup, profile, accelerations);
     // SAFETY: `state` outlives every run below, the only time LAMMPS calls back.
     unsafe { lmp.set_callback("fluid", callback, &mut state as *mut Rank as *mut c_void)? };
-    state.run_chunks()
+    state.run_all()
 }
 
 /// Connects, trying for up to a minute (the orchestrator listens before it starts the
@@ -259,34 +259,35 @@ impl<'a> Rank<'a> {
         }
     }
 
-    /// Runs from restart step to restart step, writing LAMMPS's restart file after each and
-    /// saying so to the orchestrator.
-    fn run_chunks(&mut self) -> Result<(), RankError> {
-        let mut step = self.setup.start_step;
-        let mut ends: Vec<u64> = self
-            .setup
-            .restart_steps
-            .iter()
-            .copied()
-            .filter(|&s| s > step && s < self.setup.end_step)
-            .collect();
-        ends.push(self.setup.end_step);
-        for end in ends {
-            self.setting_up = true;
-            self.lmp.command(&format!("run {} post no", end - step))?;
-            step = end;
-            if self.setup.restart_steps.contains(&end) {
-                self.lmp
-                    .command(&format!("write_restart {}", Setup::restart_name(end)))?;
-                let mut e = Encoder::default();
-                e.u64(end);
-                wire::send(&mut self.link, Tag::Restarted, &e.0).map_err(|error| RankError::Link {
-                    address: "the orchestrator".into(),
-                    error,
-                })?;
-            }
+    /// Runs the whole run as one LAMMPS `run`, LAMMPS writing its restart file at each
+    /// checkpoint's step (`restart`) and once more at the end. One run, not one per
+    /// checkpoint: each `run` re-initialises LAMMPS, which recomputes the forces with the
+    /// step's full velocities (no longer the dashpots' half-step ones) and, in LAMMPS
+    /// 20220106, applies Tsuji's polynomial to a wall's damping again at every
+    /// initialisation (`FixWallGran::init`).
+    fn run_all(&mut self) -> Result<(), RankError> {
+        let (start, end) = (self.setup.start_step, self.setup.end_step);
+        if self.setup.restart_every > 0 {
+            self.lmp
+                .command(&format!("restart {} restart.*", self.setup.restart_every))?;
+        }
+        self.lmp.command(&format!("run {} post no", end - start))?;
+        if self.setup.restart_steps.contains(&end) {
+            self.lmp
+                .command(&format!("write_restart {}", Setup::restart_name(end)))?;
+            self.restarted(end)?;
         }
         Ok(())
+    }
+
+    /// Tells the orchestrator that LAMMPS's restart file of step `step` is written.
+    fn restarted(&mut self, step: u64) -> Result<(), RankError> {
+        let mut e = Encoder::default();
+        e.u64(step);
+        wire::send(&mut self.link, Tag::Restarted, &e.0).map_err(|error| RankError::Link {
+            address: "the orchestrator".into(),
+            error,
+        })
     }
 
     /// One call of the callback at step `step` for the `n` local grains with ids `ids`,
@@ -318,6 +319,14 @@ impl<'a> Rank<'a> {
         let with_fluid = !(self.setting_up && step == 0);
         self.set_forces(step, time, (n, ids, x, v, f, class), fext, with_fluid);
         let setting_up = std::mem::replace(&mut self.setting_up, false);
+        let written = step.wrapping_sub(1);
+        if !setting_up
+            && written > self.setup.start_step
+            && written < self.setup.end_step
+            && self.setup.restart_steps.contains(&written)
+        {
+            self.restarted(step - 1)?;
+        }
         let mut waited = 0.0;
         if !setting_up && step - self.last_exchange == self.setup.steps_per_exchange {
             self.seconds += started.elapsed().as_secs_f64();

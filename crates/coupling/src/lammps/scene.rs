@@ -261,7 +261,7 @@ pub fn input(world: &World, start: &Start, step: u64) -> Result<String, SceneErr
     let classes = k.len() as u16;
     let mut out = String::from(
         "# The built-in engine's scene for LAMMPS, written by sheetflow (coupling::lammps::scene).\n\
-         units           si\natom_style      sphere\natom_modify     map array\nboundary        p m f\n\
+         units           si\natom_style      sphere\natom_modify     map array\nboundary        p m m\n\
          newton          off\ncomm_modify     vel yes\nprocessors      * 1 *\n\
          fix             eddy all property/atom d_eddy_number d_eddy_end ghost no\n",
     );

@@ -5,7 +5,7 @@
 //! bridge itself is `coupling::lammps`.
 
 use super::Due;
-use crate::case::{Case, CouplingMode, EngineName};
+use crate::case::{Case, CouplingMode, EngineName, LawName};
 use crate::run::schedule::Schedule;
 use anyhow::{bail, Context, Result};
 use coupling::coupler::{Coupler, FluidSolver};
@@ -21,6 +21,9 @@ pub const FOLDER: &str = "lammps";
 pub fn chosen(case: &Case) -> Result<bool> {
     if case.engine.kind != EngineName::Lammps {
         return Ok(false);
+    }
+    if case.contact.law == LawName::HertzMindlin {
+        bail!("{}", coupling::lammps::scene::SceneError::Law);
     }
     if case.coupling.mode == CouplingMode::TwoWay {
         bail!(
@@ -65,6 +68,7 @@ pub fn plan(schedule: &Schedule) -> Plan {
             .filter(|&e| Due::after(schedule, e).checkpoint)
             .map(|e| e * n)
             .collect(),
+        restart_every: schedule.checkpoint_every * n,
     }
 }
 
@@ -130,5 +134,6 @@ mod tests {
         let p = plan(&s);
         assert_eq!(p.end_step, 250);
         assert_eq!(p.restart_steps, vec![100, 200, 250]);
+        assert_eq!(p.restart_every, 100);
     }
 }
