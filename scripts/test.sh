@@ -12,7 +12,7 @@
 # each of which exits non-zero beyond its tolerances. The installers put OpenFOAM in place,
 # LAMMPS, and VTK's Python, and scripts/start-slurm.sh starts a one-node Slurm cluster here (or finds
 # one running), so the tests that need them are required to run (SHEETFLOW_REQUIRE_OPENFOAM,
-# SHEETFLOW_REQUIRE_VTK, SHEETFLOW_REQUIRE_SLURM), not skipped.
+# SHEETFLOW_REQUIRE_VTK, SHEETFLOW_REQUIRE_SLURM, SHEETFLOW_REQUIRE_LAMMPS), not skipped.
 #
 # Works from any folder. CARGO_BUILD_JOBS limits the build's jobs as usual.
 

@@ -187,10 +187,16 @@ pub fn model_words(world: &World, a: u16, b: Option<u16>) -> Result<String, Scen
                 None => table.wall(a),
             };
             let modulus = p.hertz / r_star.sqrt();
-            let e = tsuji_restitution(p.damping / m_star.sqrt());
             let limit = if p.clamp_tension { " limit_damping" } else { "" };
+            // An undamped contact (ζ = 0) lies beyond Tsuji's polynomial, which is 3e-4 at
+            // e = 1: it is LAMMPS's velocity dashpot of coefficient zero.
+            let (damping, e) = if p.damping > 0.0 {
+                ("tsuji", tsuji_restitution(p.damping / m_star.sqrt()))
+            } else {
+                ("velocity", 0.0)
+            };
             format!(
-                "hertz {} {} tangential mindlin {} {} {} damping tsuji{limit}",
+                "hertz {} {} tangential mindlin {} {} {} damping {damping}{limit}",
                 num(modulus),
                 num(e),
                 num(p.s0 * modulus),

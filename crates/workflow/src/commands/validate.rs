@@ -24,8 +24,12 @@ pub enum Validate {
         /// integration and the fluid forces are double in both.
         #[arg(long, value_enum, default_value_t = PrecisionName::Double)]
         precision: PrecisionName,
+        /// Instead of the suite, the LAMMPS engine against the built-in engine on deterministic
+        /// scenes (LAMMPS installed by scripts/install-lammps.sh).
+        #[arg(long, value_enum)]
+        against: Option<Peer>,
         /// Folder for the report (report.json, report.md; default: output/validate-dem, or
-        /// output/validate-dem-mixed with --precision mixed).
+        /// output/validate-dem-mixed with --precision mixed, or output/validate-dem-lammps).
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -43,6 +47,13 @@ pub enum Validate {
     /// forcing and start): profiles, k and bed shear of the last period. Exits non-zero when a
     /// difference exceeds the case's [crosscheck] tolerances.
     Fluid(FluidArgs),
+}
+
+/// Another DEM engine `validate dem` compares the built-in engine with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Peer {
+    /// LAMMPS's GRANULAR package, through the engine's bridge (`engine.kind = "lammps"`).
+    Lammps,
 }
 
 /// The arguments of `sheetflow validate fluid`.
@@ -80,9 +91,25 @@ pub struct FluidArgs {
 pub fn execute(what: Validate, progress: &Progress) -> Result<ExitCode> {
     match what {
         Validate::Dem {
+            against: Some(Peer::Lammps),
+            out,
+            ..
+        } => {
+            let out = out.unwrap_or_else(|| PathBuf::from("output/validate-dem-lammps"));
+            let scenes = out.join("scenes");
+            let (checks, note) = validate::lammps::deterministic(&scenes)?;
+            let code = suite("dem-lammps", || checks, Some(1), Some(out.clone()))?;
+            print!("{note}");
+            let report = out.join("report.md");
+            let text = std::fs::read_to_string(&report)?;
+            sheetflow::files::write_atomically(&report, format!("{text}{note}").as_bytes())?;
+            Ok(code)
+        }
+        Validate::Dem {
             threads,
             precision,
             out,
+            against: None,
         } => {
             let (name, precision) = match precision {
                 PrecisionName::Double => ("dem", dem::Precision::Double),

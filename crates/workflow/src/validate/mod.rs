@@ -4,4 +4,5 @@
 //! themselves live with what they verify (`dem::verification`, `coupling::verification`).
 
 pub mod fluid;
+pub mod lammps;
 pub mod report;
