@@ -850,6 +850,13 @@ impl World {
         self.buffers.wall_spring.fill(Vec3::zeros());
     }
 
+    /// Moves a mirror's clock to `steps` steps of Δt, its grains as they were (the other engine
+    /// has stepped on without sending them): see [`World::mirror`].
+    pub fn mirror_clock(&mut self, steps: u64) {
+        self.steps = steps;
+        self.time = steps as f64 * self.config.dt;
+    }
+
     /// The stable-step analysis of the set-up.
     pub fn stability(&self) -> &StabilityReport {
         &self.stability

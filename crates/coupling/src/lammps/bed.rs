@@ -100,6 +100,8 @@ pub struct LammpsBed {
     setup: Setup,
     /// The step the grains have reached.
     step: u64,
+    /// Exchanges between gathers of the grains.
+    gather_every: u64,
     /// The bridge's cost so far.
     pub seconds: BridgeSeconds,
 }
@@ -116,6 +118,10 @@ pub struct Plan {
     pub restart_steps: Vec<u64>,
     /// The steps between checkpoints (every checkpoint's step but the last is a multiple).
     pub restart_every: u64,
+    /// The exchanges between the outputs that read the grains (series rows, snapshots,
+    /// checkpoints): the processes send their grains at those and at the last, and only
+    /// their step at the others.
+    pub gather_every: u64,
 }
 
 impl LammpsBed {
@@ -146,11 +152,12 @@ impl LammpsBed {
             links: Vec::new(),
             setup: setup_of(world, settings, folder, plan),
             step,
+            gather_every: plan.gather_every.max(1),
             seconds: BridgeSeconds::default(),
         };
         bed.links = bed.accept(&listener, launch.processes)?;
         let json = serde_json::to_vec(&bed.setup).expect("a set-up serialises");
-        let profile = encode_profile(first.0, first.1);
+        let profile = encode_profile(first.0, first.1, bed.gathers(step + plan.steps_per_exchange));
         for link in &mut bed.links {
             wire::send(link, Tag::Setup, &json)
                 .and_then(|_| wire::send(link, Tag::Profile, &profile))
@@ -160,6 +167,12 @@ impl LammpsBed {
                 })?;
         }
         Ok(bed)
+    }
+
+    /// Whether the processes send their grains at the end of the interval that ends at `step`.
+    fn gathers(&self, step: u64) -> bool {
+        let exchange = step / self.setup.steps_per_exchange;
+        exchange.is_multiple_of(self.gather_every) || step >= self.setup.end_step
     }
 
     /// The folder of the scene and the logs.
@@ -233,7 +246,11 @@ impl LammpsBed {
             return Ok(());
         }
         let started = Instant::now();
-        let bytes = encode_profile(profile, accelerations);
+        let bytes = encode_profile(
+            profile,
+            accelerations,
+            self.gathers(self.step + self.setup.steps_per_exchange),
+        );
         for r in 0..self.links.len() {
             if let Err(e) = wire::send(&mut self.links[r], Tag::Profile, &bytes) {
                 return Err(self.stopped(format!(
@@ -245,8 +262,9 @@ impl LammpsBed {
         Ok(())
     }
 
-    /// Receives every process's grains at the end of the interval and puts them into `world`
-    /// (and their eddies into `eddies`, where the fluctuation is on).
+    /// Receives every process's report at the end of the interval: where the interval
+    /// gathers the grains, puts them into `world` (and their eddies into `eddies`, where the
+    /// fluctuation is on); otherwise moves `world`'s clock to the processes' step.
     pub fn receive(
         &mut self,
         world: &mut World,
@@ -280,9 +298,13 @@ impl LammpsBed {
             reports.push(report);
         }
         let started = Instant::now();
-        let length = world.config().domain.periodic_length;
-        let state = merge(world.state(), &reports, length).map_err(|what| self.stopped(what))?;
-        world.mirror(state, expected);
+        if self.gathers(expected) {
+            let length = world.config().domain.periodic_length;
+            let state = merge(world.state(), &reports, length).map_err(|what| self.stopped(what))?;
+            world.mirror(state, expected);
+        } else {
+            world.mirror_clock(expected);
+        }
         if let Some((eddies, fluctuation)) = eddies {
             for report in &reports {
                 for (i, &p) in report.grains.iter().enumerate() {

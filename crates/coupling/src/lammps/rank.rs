@@ -60,9 +60,10 @@ impl FluidField for StepField<'_> {
     }
 }
 
-/// A profile message: the profile, and the free stream's acceleration at each step of the
-/// interval from its start (m/s², empty where the fluid inertia force is off).
-pub fn encode_profile(profile: &Profile, accelerations: &[f64]) -> Vec<u8> {
+/// A profile message: the profile, the free stream's acceleration at each step of the
+/// interval from its start (m/s², empty where the fluid inertia force is off), and whether
+/// the processes send their grains at the interval's end (`gather`; otherwise only the step).
+pub fn encode_profile(profile: &Profile, accelerations: &[f64], gather: bool) -> Vec<u8> {
     let mut e = Encoder::default();
     e.u64(profile.stamp.exchange)
         .f64(profile.stamp.time)
@@ -72,12 +73,17 @@ pub fn encode_profile(profile: &Profile, accelerations: &[f64]) -> Vec<u8> {
         .f64s(&profile.k)
         .f64s(&profile.epsilon)
         .f64(profile.bed_shear.unwrap_or(f64::NAN))
-        .f64s(accelerations);
+        .f64s(accelerations)
+        .u64(u64::from(gather));
     e.0
 }
 
+/// An interval as a profile message gives it: the profile, the accelerations and whether to
+/// gather the grains at its end.
+pub type Interval = (Profile, Vec<f64>, bool);
+
 /// Reads a profile message written by [`encode_profile`].
-pub fn decode_profile(bytes: &[u8]) -> io::Result<(Profile, Vec<f64>)> {
+pub fn decode_profile(bytes: &[u8]) -> io::Result<Interval> {
     let mut d = Decoder::new(bytes);
     let stamp = Stamp {
         exchange: d.u64()?,
@@ -92,7 +98,8 @@ pub fn decode_profile(bytes: &[u8]) -> io::Result<(Profile, Vec<f64>)> {
         epsilon: d.f64s()?,
         bed_shear: Some(d.f64()?).filter(|s| !s.is_nan()),
     };
-    Ok((profile, d.f64s()?))
+    let accelerations = d.f64s()?;
+    Ok((profile, accelerations, d.u64()? == 1))
 }
 
 /// The state of one process's grains at an exchange.
@@ -161,6 +168,8 @@ struct Rank<'a> {
     share: Vec<f64>,
     profile: Profile,
     accelerations: Vec<f64>,
+    /// Whether the grains go to the orchestrator at this interval's end.
+    gather: bool,
     near: NearBed,
     fluctuation: Option<Fluctuation>,
     eddies: Option<Eddies>,
@@ -189,12 +198,12 @@ pub fn main(address: &str) -> Result<(), RankError> {
         (Tag::Setup, bytes) => serde_json::from_slice(&bytes).map_err(|e| RankError::Protocol(e.to_string()))?,
         (tag, _) => return Err(RankError::Protocol(format!("expected the set-up, got {tag:?}"))),
     };
-    let (profile, accelerations) = receive_profile(&mut link).map_err(link_error)?;
+    let first = receive_profile(&mut link).map_err(link_error)?;
     if rank == 0 {
         lmp.command("log log.lammps append")?;
     }
     lmp.file(&setup.folder.join(scene::INPUT))?;
-    let mut state = Rank::new(&lmp, link, setup, profile, accelerations);
+    let mut state = Rank::new(&lmp, link, setup, first);
     // SAFETY: `state` outlives every run below, the only time LAMMPS calls back.
     unsafe { lmp.set_callback("fluid", callback, &mut state as *mut Rank as *mut c_void)? };
     state.run_all()
@@ -216,7 +225,7 @@ fn connect(address: &str) -> io::Result<TcpStream> {
     }
 }
 
-fn receive_profile(link: &mut TcpStream) -> io::Result<(Profile, Vec<f64>)> {
+fn receive_profile(link: &mut TcpStream) -> io::Result<Interval> {
     match wire::receive(link)? {
         (Tag::Profile, bytes) => decode_profile(&bytes),
         (tag, _) => Err(io::Error::new(
@@ -227,7 +236,7 @@ fn receive_profile(link: &mut TcpStream) -> io::Result<(Profile, Vec<f64>)> {
 }
 
 impl<'a> Rank<'a> {
-    fn new(lmp: &'a Lammps, link: TcpStream, setup: Setup, profile: Profile, accelerations: Vec<f64>) -> Self {
+    fn new(lmp: &'a Lammps, link: TcpStream, setup: Setup, (profile, accelerations, gather): Interval) -> Self {
         let constants = setup.constants();
         let props: FluidProperties = setup.fluid.into();
         let g = Vec3::from(setup.gravity);
@@ -255,6 +264,7 @@ impl<'a> Rank<'a> {
             seconds: 0.0,
             profile,
             accelerations,
+            gather,
             setup,
         }
     }
@@ -375,10 +385,12 @@ impl<'a> Rank<'a> {
         }
     }
 
-    /// At an exchange: completes the step's velocities, sends the grains, and (before the
-    /// end) takes the next profile. Returns the time spent waiting for it, s.
+    /// At an exchange: completes the step's velocities and sends the grains (where the
+    /// interval gathers them; otherwise its step alone), and (before the end) takes the next
+    /// profile. Returns the time spent waiting for it, s.
     fn exchange(&mut self, step: u64, grains: Grains, fext: &[f64]) -> Result<f64, RankError> {
         let (n, ids, x, v, f, _) = grains;
+        let n = if self.gather { n } else { 0 };
         // SAFETY: as in `call`.
         let (rmass, radius, omega, torque) = unsafe {
             (
@@ -393,7 +405,7 @@ impl<'a> Rank<'a> {
         let mut report = Report {
             step,
             callback_seconds: self.seconds,
-            grains: ids.iter().map(|&id| (id - 1) as u32).collect(),
+            grains: ids[..n].iter().map(|&id| (id - 1) as u32).collect(),
             position: x[..3 * n].to_vec(),
             velocity: vec![0.0; 3 * n],
             spin: vec![0.0; 3 * n],
@@ -423,9 +435,7 @@ impl<'a> Rank<'a> {
         self.last_exchange = step;
         let waiting = Instant::now();
         if step < self.setup.end_step {
-            let (profile, accelerations) = receive_profile(&mut self.link).map_err(link_error)?;
-            self.profile = profile;
-            self.accelerations = accelerations;
+            (self.profile, self.accelerations, self.gather) = receive_profile(&mut self.link).map_err(link_error)?;
         }
         Ok(waiting.elapsed().as_secs_f64())
     }

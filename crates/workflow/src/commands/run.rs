@@ -130,6 +130,16 @@ fn coupled(
         100.0 * s.non_dem_fraction,
         s.ns_per_particle_step
     );
+    if let Some(l) = &s.lammps {
+        println!(
+            "LAMMPS on {} processes: the bridge took {:.1} % of the DEM stage (callbacks {:.3} s, orchestrator {:.3} s; waiting for LAMMPS {:.2} s)",
+            l.processes,
+            100.0 * l.bridge_fraction,
+            l.callbacks,
+            l.orchestrator,
+            l.waiting
+        );
+    }
     for (name, h, rise) in &s.classes {
         println!("  {name:<8} mean centre {h:.4} m, risen {rise:+.2e} m");
     }

@@ -72,6 +72,27 @@ pub struct CoupledSummary {
     /// The terms of the two-way column that the fluid solver leaves out (OpenFOAM's stock
     /// pimpleFoam takes the grains' drag only); empty where it has them all.
     pub fluid_terms_missing: Vec<String>,
+    /// Where LAMMPS integrated the grains (`engine.kind = "lammps"`): its processes and what
+    /// the bridge cost; none for the built-in engine.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lammps: Option<LammpsSeconds>,
+}
+
+/// What a run on the LAMMPS engine spent, s (since its start or its last resume).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct LammpsSeconds {
+    /// The number of LAMMPS processes.
+    pub processes: usize,
+    /// The orchestrator's part of the bridge: encoding and sending profiles, decoding and
+    /// merging the grains.
+    pub orchestrator: f64,
+    /// The processes' callbacks, the slowest process per exchange summed: the fluid forces,
+    /// the weights and the reports.
+    pub callbacks: f64,
+    /// Waiting for the processes' reports: their LAMMPS steps and callbacks.
+    pub waiting: f64,
+    /// The bridge's share of the DEM stage: (orchestrator + callbacks) / DEM stage.
+    pub bridge_fraction: f64,
 }
 
 /// Wall time per stage, s.

@@ -285,6 +285,7 @@ fn lammps(scene: &Scene, contact: ContactModel, folder: &Path) -> Result<Particl
         steps_per_exchange: scene.steps,
         restart_steps: Vec::new(),
         restart_every: 0,
+        gather_every: 1,
     };
     let profile = profile(scene.top_speed);
     let mut bed = LammpsBed::start(

@@ -69,6 +69,19 @@ pub fn plan(schedule: &Schedule) -> Plan {
             .map(|e| e * n)
             .collect(),
         restart_every: schedule.checkpoint_every * n,
+        gather_every: gcd(
+            gcd(schedule.series_every, schedule.output_every),
+            schedule.checkpoint_every,
+        ),
+    }
+}
+
+/// The greatest common divisor of `a` and `b`.
+fn gcd(a: u64, b: u64) -> u64 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
     }
 }
 
@@ -135,5 +148,12 @@ mod tests {
         assert_eq!(p.end_step, 250);
         assert_eq!(p.restart_steps, vec![100, 200, 250]);
         assert_eq!(p.restart_every, 100);
+        assert_eq!(p.gather_every, 1);
+        let sparse = Schedule {
+            series_every: 2,
+            output_every: 6,
+            ..s
+        };
+        assert_eq!(plan(&sparse).gather_every, 2);
     }
 }

@@ -32,7 +32,7 @@ use crate::progress::Progress;
 use crate::run::checkpoint::Checkpoint;
 use crate::run::force_budget;
 use crate::run::overlap;
-use crate::run::run_dir::{write_summary, CoupledSummary, StageSeconds};
+use crate::run::run_dir::{write_summary, CoupledSummary, LammpsSeconds, StageSeconds};
 use crate::run::schedule::{schedule, Schedule};
 use crate::run::snapshots;
 use anyhow::{Context, Result};
@@ -218,6 +218,8 @@ struct CoupledRun<'a, F: FluidSolver + Checkpointed> {
     force_budget: ForceBudget,
     /// The exchange a resumed run went on from; none for a fresh one.
     resumed_from: Option<u64>,
+    /// What the LAMMPS engine's bridge cost, once its processes have ended.
+    lammps_seconds: Option<LammpsSeconds>,
 }
 
 impl<'a, F: FluidSolver + Checkpointed> CoupledRun<'a, F> {
@@ -267,6 +269,7 @@ impl<'a, F: FluidSolver + Checkpointed> CoupledRun<'a, F> {
             output_seconds: stage_seconds.output,
             force_budget,
             resumed_from: resumed.then_some(exchange),
+            lammps_seconds: None,
         };
         if let Some(stored) = eddies {
             this.restore_eddies(stored)?;
@@ -303,6 +306,16 @@ impl<'a, F: FluidSolver + Checkpointed> CoupledRun<'a, F> {
         }
         self.exchanges(progress)?;
         self.coupler.fluid.finish()?;
+        self.lammps_seconds = self.coupler.lammps.as_ref().map(|bed| {
+            let s = bed.seconds;
+            LammpsSeconds {
+                processes: bed.processes(),
+                orchestrator: s.orchestrator,
+                callbacks: s.callbacks,
+                waiting: s.waiting,
+                bridge_fraction: (s.orchestrator + s.callbacks) / self.coupler.times.dem.max(1e-12),
+            }
+        });
         self.coupler.finish_lammps()?;
         let summary = self.summary();
         write_summary(self.run.out, &summary)?;
@@ -475,6 +488,7 @@ impl<'a, F: FluidSolver + Checkpointed> CoupledRun<'a, F> {
             max_overlap_fraction: coupler.world.max_overlap(),
             peak_overlap_fraction: coupler.peak_overlap,
             fluid_terms_missing: fluid::fluid_terms_missing(case),
+            lammps: self.lammps_seconds,
             force_budget: force_budget::table(&self.force_budget, &self.names, &radii),
             schedule: self.plan.clone(),
         }
