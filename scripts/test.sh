@@ -5,7 +5,8 @@
 # dependency (a fluid solver, a peer code) is installed by the project's own script. Then one
 # build profile, release, for everything: the build of all targets, the tests (unit tests, the
 # engine's verification and guard tests, tests/cli.rs against the release binary), and
-# `sheetflow validate dem` and `sheetflow validate coupling`, whose tables end with
+# `sheetflow validate dem`, `sheetflow validate coupling` and `sheetflow validate dem --against
+# lammps` (LAMMPS against the built-in engine), whose tables end with
 # "N passed, 0 failed"; then the fluid
 # column's cross-check against OpenFOAM on the paper's flow (oscillatory, laminar, steady,
 # and over a bed held in place: the two-way terms OpenFOAM has),
@@ -45,6 +46,9 @@ echo "== sheetflow validate dem"
 
 echo "== sheetflow validate coupling"
 "$sheetflow" validate coupling
+
+echo "== sheetflow validate dem --against lammps"
+"$sheetflow" validate dem --against lammps
 
 for mode in "" --laminar --steady --two-way; do
     echo "== sheetflow validate fluid cases/column.toml $mode"

@@ -138,6 +138,9 @@ impl LammpsBed {
     ) -> Result<Self, BedError> {
         let step = world.steps();
         scene::write(folder, world, &start, step)?;
+        // The processes work in the folder and are told it: absolute, whatever the caller's
+        // working folder.
+        let folder = &std::path::absolute(folder).unwrap_or_else(|_| folder.to_path_buf());
         let stopped = |what: String| BedError::Stopped {
             what,
             folder: folder.to_path_buf(),

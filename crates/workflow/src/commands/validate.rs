@@ -28,6 +28,13 @@ pub enum Validate {
         /// scenes (LAMMPS installed by scripts/install-lammps.sh).
         #[arg(long, value_enum)]
         against: Option<Peer>,
+        /// With --against lammps: the coupled case run as an ensemble under each engine.
+        #[arg(long, default_value = "cases/quick.toml")]
+        case: PathBuf,
+        /// With --against lammps: the members of each engine's ensemble (0: the
+        /// deterministic scenes only).
+        #[arg(long, default_value_t = 4)]
+        members: usize,
         /// Folder for the report (report.json, report.md; default: output/validate-dem, or
         /// output/validate-dem-mixed with --precision mixed, or output/validate-dem-lammps).
         #[arg(long)]
@@ -93,11 +100,24 @@ pub fn execute(what: Validate, progress: &Progress) -> Result<ExitCode> {
         Validate::Dem {
             against: Some(Peer::Lammps),
             out,
+            case,
+            members,
             ..
         } => {
             let out = out.unwrap_or_else(|| PathBuf::from("output/validate-dem-lammps"));
             let scenes = out.join("scenes");
-            let (checks, note) = validate::lammps::deterministic(&scenes)?;
+            let (mut checks, mut note) = validate::lammps::deterministic(&scenes)?;
+            if members > 0 {
+                let (rows, section) =
+                    validate::lammps_ensemble::compare(&case, &out.join("ensembles"), members, 2, progress)?;
+                checks.extend(rows);
+                note.push_str(&section);
+                note.push_str(
+                    "
+The two ensembles side by side: ensembles/ensemble-comparison.png (and .csv).
+",
+                );
+            }
             let code = suite("dem-lammps", || checks, Some(1), Some(out.clone()))?;
             print!("{note}");
             let report = out.join("report.md");
@@ -110,6 +130,7 @@ pub fn execute(what: Validate, progress: &Progress) -> Result<ExitCode> {
             precision,
             out,
             against: None,
+            ..
         } => {
             let (name, precision) = match precision {
                 PrecisionName::Double => ("dem", dem::Precision::Double),

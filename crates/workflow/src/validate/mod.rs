@@ -5,4 +5,5 @@
 
 pub mod fluid;
 pub mod lammps;
+pub mod lammps_ensemble;
 pub mod report;
