@@ -13,6 +13,7 @@
 use crate::exchange::{eddy_lifetime, BedView, ColumnField, Kernel, NearBed, Profile, ReturnFlow, Sources};
 use crate::lammps::bed::{BedError, LammpsBed, Launch, Plan};
 use crate::lammps::scene::Start;
+use crate::lammps::FieldSettings;
 use crate::openfoam::FoamError;
 use crate::protocol::{ExchangeError, Stamp};
 use crate::trace::Trace;
@@ -296,11 +297,17 @@ impl<F: FluidSolver> Coupler<F> {
             ));
         }
         let accelerations = self.accelerations();
+        let field = FieldSettings {
+            bottom: self.settings.bottom,
+            near_bed: self.settings.near_bed,
+            fluctuation: self.settings.fluctuation.clone(),
+            eddy_lifetime: self.settings.eddy_lifetime,
+        };
         let bed = LammpsBed::start(
             launch,
             folder,
             &self.world,
-            &self.settings,
+            &field,
             start,
             plan,
             (&self.profile, &accelerations),

@@ -6,8 +6,7 @@
 use super::rank::{encode_profile, Report};
 use super::scene::{self, SceneError, Start};
 use super::wire::{self, Decoder, Tag};
-use super::{ClassSetup, Setup};
-use crate::coupler::Settings;
+use super::{ClassSetup, FieldSettings, Setup};
 use crate::exchange::{NearBed, Profile};
 use column::Eddies;
 use dem::{ParticleState, Vec3, World};
@@ -131,7 +130,7 @@ impl LammpsBed {
         launch: &Launch,
         folder: &Path,
         world: &World,
-        settings: &Settings,
+        settings: &FieldSettings,
         start: Start,
         plan: &Plan,
         first: (&Profile, &[f64]),
@@ -225,8 +224,8 @@ impl LammpsBed {
                     connected += 1;
                 }
                 Err(e) if e.kind() == io::ErrorKind::WouldBlock => {
-                    if let Ok(Some(status)) = self.launcher.try_wait() {
-                        return Err(self.stopped(format!("processes did not start: the launcher exited with {status}")));
+                    if let Ok(Some(_)) = self.launcher.try_wait() {
+                        return Err(self.stopped("processes did not start".into()));
                     }
                     if started.elapsed() > Duration::from_secs(120) {
                         let _ = self.launcher.kill();
@@ -381,7 +380,7 @@ impl Drop for LammpsBed {
 }
 
 /// The set-up the processes are sent.
-fn setup_of(world: &World, settings: &Settings, folder: &Path, plan: &Plan) -> Setup {
+fn setup_of(world: &World, settings: &FieldSettings, folder: &Path, plan: &Plan) -> Setup {
     let config = world.config();
     Setup {
         folder: folder.to_path_buf(),

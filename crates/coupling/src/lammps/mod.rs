@@ -22,6 +22,8 @@ pub mod rank;
 pub mod scene;
 pub mod wire;
 
+use crate::exchange::NearBed;
+use column::Fluctuation;
 use dem::particles::ClassConstants;
 use dem::{DragLaw, FluidProperties, Material, ParticleClass, Vec3};
 use serde::{Deserialize, Serialize};
@@ -144,6 +146,34 @@ impl From<FluidSetup> for FluidProperties {
             added_mass_coefficient: f.added_mass_coefficient,
             drag: f.drag.into(),
             inertia_force: f.inertia_force,
+        }
+    }
+}
+
+/// What of the coupling the processes' grains feel the field by: the column's bottom in the
+/// DEM's y (m), what a grain below the first centre feels, the Monte Carlo fluctuation (or
+/// none) and its eddies' lifetime in units of k/ε.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FieldSettings {
+    /// The column's bottom, m.
+    pub bottom: f64,
+    /// Below the first centre.
+    pub near_bed: NearBed,
+    /// The fluctuation, or none.
+    pub fluctuation: Option<Fluctuation>,
+    /// The eddy lifetime in units of k/ε.
+    pub eddy_lifetime: f64,
+}
+
+impl FieldSettings {
+    /// Still fluid below the profile's first centre, no fluctuation, the column's bottom at
+    /// the bed: a fixed profile's settings, as the cross-check and the bench use.
+    pub fn still() -> Self {
+        FieldSettings {
+            bottom: 0.0,
+            near_bed: NearBed::Still,
+            fluctuation: None,
+            eddy_lifetime: 0.3,
         }
     }
 }

@@ -12,6 +12,7 @@ use peer_inputs::PeerScene;
 use std::path::Path;
 use std::time::Instant;
 
+pub mod lammps;
 pub mod peer_inputs;
 
 /// The timing of one phase.
@@ -95,7 +96,7 @@ pub fn shake_cut(world: &World, depth: f64) -> f64 {
     2.0 * p.iter().map(|x| x.y).sum::<f64>() / p.len() as f64 - depth
 }
 
-fn time_phase(world: &mut World, phase: &str, steps: u64) -> Result<PhaseTiming> {
+pub(crate) fn time_phase(world: &mut World, phase: &str, steps: u64) -> Result<PhaseTiming> {
     let builds = world.neighbours().builds;
     let started = Instant::now();
     world.run(steps, &dem::QuiescentFluid)?;

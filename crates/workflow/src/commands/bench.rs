@@ -49,6 +49,21 @@ pub struct Args {
     /// (in output/<case name>-end-to-end, which must hold no run).
     #[arg(long, conflicts_with_all = ["column", "terms", "write_peers", "steps", "lanes"])]
     periods: Option<f64>,
+    /// `lammps`: the settled phase on both engines side by side, the built-in engine on
+    /// each count of --processes threads and LAMMPS on as many processes (LAMMPS installed
+    /// by scripts/install-lammps.sh).
+    #[arg(long, value_enum, conflicts_with_all = ["column", "terms", "write_peers", "periods", "lanes"])]
+    engine: Option<EngineChoice>,
+    /// With --engine lammps: the worker counts, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "1,2")]
+    processes: Vec<usize>,
+}
+
+/// The engines `bench --engine` sets beside the built-in one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum EngineChoice {
+    /// LAMMPS through the engine's bridge.
+    Lammps,
 }
 
 /// A lane set by its command-line name.
@@ -91,6 +106,9 @@ pub fn execute(args: Args, progress: &Progress) -> Result<ExitCode> {
     }
     if args.terms {
         return terms(&case, &out, args.steps.unwrap_or(1000), args.threads, progress);
+    }
+    if args.engine == Some(EngineChoice::Lammps) {
+        return engines(&case, &out, &args.processes, progress);
     }
     engine(&case, &out, args.threads, args.lanes, progress)
 }
@@ -167,6 +185,26 @@ fn terms(case: &Case, out: &Path, steps: u64, threads: Option<usize>, progress: 
         with_threads(threads, rayon::current_num_threads)?,
         path.display()
     );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The settled phase on both engines, written to bench-engines.json.
+fn engines(case: &Case, out: &Path, workers: &[usize], progress: &Progress) -> Result<ExitCode> {
+    let steps = case.bench.settled_steps;
+    let rows = bench::lammps::run(case, out, workers, steps, progress)?;
+    println!(
+        "{:<8} {:>8} {:>9} {:>7} {:>12}",
+        "engine", "workers", "particles", "steps", "ns/(p·step)"
+    );
+    for r in &rows {
+        println!(
+            "{:<8} {:>8} {:>9} {:>7} {:>12.1}",
+            r.engine, r.workers, r.particles, r.steps, r.ns_per_particle_step
+        );
+    }
+    let report = out.join("bench-engines.json");
+    sheetflow::files::write_atomically(&report, &serde_json::to_vec_pretty(&rows)?)?;
+    println!("timings written to {}", report.display());
     Ok(ExitCode::SUCCESS)
 }
 

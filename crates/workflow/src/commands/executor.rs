@@ -29,6 +29,10 @@ pub struct ExecutorArgs {
     /// Slurm: CPUs of each task, also its run's threads.
     #[arg(long)]
     pub cpus_per_task: Option<usize>,
+    /// Slurm: tasks of each run (default 1): a run on `engine.kind = "lammps"` starts its
+    /// LAMMPS processes in them with srun, on as many nodes as Slurm gives.
+    #[arg(long)]
+    pub ntasks: Option<usize>,
 }
 
 impl ExecutorArgs {
@@ -36,16 +40,18 @@ impl ExecutorArgs {
     /// `--cpus-per-task` says otherwise), none for the local executor; Slurm's options
     /// without `--executor slurm` are refused, naming the fix.
     pub fn slurm(&self, threads: usize) -> Result<Option<slurm::Options>> {
-        let slurm_only = self.partition.is_some() || self.time.is_some() || self.cpus_per_task.is_some();
+        let slurm_only =
+            self.partition.is_some() || self.time.is_some() || self.cpus_per_task.is_some() || self.ntasks.is_some();
         match self.executor {
             ExecutorName::Local if slurm_only => {
-                bail!("--partition, --time and --cpus-per-task are Slurm's: add --executor slurm")
+                bail!("--partition, --time, --cpus-per-task and --ntasks are Slurm's: add --executor slurm")
             }
             ExecutorName::Local => Ok(None),
             ExecutorName::Slurm => Ok(Some(slurm::Options {
                 partition: self.partition.clone(),
                 time: self.time.clone(),
                 cpus_per_task: self.cpus_per_task.unwrap_or(threads).max(1),
+                ntasks: self.ntasks.unwrap_or(1).max(1),
             })),
         }
     }

@@ -27,6 +27,9 @@ pub struct Options {
     pub time: Option<String>,
     /// CPUs of each task, which is also the run's thread count.
     pub cpus_per_task: usize,
+    /// Slurm tasks of each run (`sbatch --ntasks`): 1, or the LAMMPS processes of a run on
+    /// `engine.kind = "lammps"`, which it starts with `srun` in its allocation.
+    pub ntasks: usize,
 }
 
 /// One job array of this program's commands: task k (from 1) runs `program` with the
@@ -196,7 +199,7 @@ pub fn sbatch_arguments(array: &Array, options: &Options, indices: &[usize], scr
         // %2a: the array index with two digits, as the logs are numbered.
         format!("--output={}", array.folder.join(array.logs).join("%2a.log").display()),
         "--open-mode=append".to_string(),
-        "--ntasks=1".to_string(),
+        format!("--ntasks={}", options.ntasks.max(1)),
         format!("--cpus-per-task={}", options.cpus_per_task.max(1)),
     ];
     if let Some(p) = &options.partition {
@@ -545,6 +548,7 @@ mod tests {
             partition: None,
             time: Some("01:30:00".into()),
             cpus_per_task: 2,
+            ntasks: 1,
         };
         let args = sbatch_arguments(
             &array(folder, program, &[]),

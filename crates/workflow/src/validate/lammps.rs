@@ -24,10 +24,10 @@
 //! reported beside the table, unchecked, with their differences.
 
 use anyhow::{Context, Result};
-use coupling::coupler::{Mode, Settings};
-use coupling::exchange::{ColumnField, Kernel, NearBed, Profile};
+use coupling::exchange::{ColumnField, NearBed, Profile};
 use coupling::lammps::bed::{LammpsBed, Launch, Launcher, Plan};
 use coupling::lammps::scene::Start;
+use coupling::lammps::FieldSettings;
 use coupling::protocol::Stamp;
 use dem::verification::Check;
 use dem::{
@@ -106,80 +106,78 @@ struct Scene {
 /// The flume the scenes lie in: 0.1 m long, periodic, 0.1 m wide.
 const SIZE: f64 = 0.1;
 
-fn scenes() -> Vec<Scene> {
+/// A 10 mm and a 5 mm grain 0.2 mm apart in x at mid-flume, their centres `offset` (m)
+/// apart in y, approaching each other at `speed` (m/s) each.
+fn pair(offset: f64, speed: f64) -> ParticleState {
     let mid = Vec3::new(0.5 * SIZE, 0.05, 0.5 * SIZE);
-    let pair = |offset: f64, speed: f64| {
-        let mut s = ParticleState::default();
-        let gap = 7.5e-3 + 2e-4;
-        s.push_moving(
-            0,
-            mid - Vec3::new(gap / 2.0, offset / 2.0, 0.0),
-            Vec3::new(speed, 0.0, 0.0),
-            Vec3::zeros(),
-        );
-        s.push_moving(
-            1,
-            mid + Vec3::new(gap / 2.0, offset / 2.0, 0.0),
-            Vec3::new(-speed, 0.0, 0.0),
-            Vec3::zeros(),
-        );
-        s
-    };
-    let mut settling = ParticleState::default();
-    settling.push(0, mid);
-    let mut on_bed = ParticleState::default();
-    on_bed.push(0, Vec3::new(mid.x, 5e-3 - 1e-6, mid.z));
+    let apart = Vec3::new(0.5 * (7.5e-3 + 2e-4), 0.5 * offset, 0.0);
+    let mut s = ParticleState::default();
+    s.push_moving(0, mid - apart, Vec3::new(speed, 0.0, 0.0), Vec3::zeros());
+    s.push_moving(1, mid + apart, Vec3::new(-speed, 0.0, 0.0), Vec3::zeros());
+    s
+}
+
+/// One 10 mm grain at `height` (m) in the middle of the flume.
+fn one(height: f64) -> ParticleState {
+    let mut s = ParticleState::default();
+    s.push(0, Vec3::new(0.5 * SIZE, height, 0.5 * SIZE));
+    s
+}
+
+/// A scene of 2,000 steps: wet in a profile of `top` (m/s) at 0.1 m where given, dry
+/// otherwise; an undamped oblique impact, whose pair contact carries a moment, where
+/// `oblique`.
+fn scene(name: &'static str, grains: ParticleState, top: Option<f64>, speed_scale: f64, oblique: bool) -> Scene {
+    Scene {
+        name,
+        grains,
+        wet: top.is_some(),
+        top_speed: top.unwrap_or(0.0),
+        steps: 2000,
+        speed_scale,
+        damping_ratio: if oblique { 0.0 } else { 1.0 },
+        pair_moment: oblique,
+    }
+}
+
+/// The scenes.
+fn scenes() -> Vec<Scene> {
     vec![
-        Scene {
-            name: "one grain settling through a shear profile",
-            grains: settling,
-            wet: true,
-            top_speed: 0.5,
-            steps: 2000,
-            speed_scale: 0.5,
-            damping_ratio: 1.0,
-            pair_moment: false,
-        },
-        Scene {
-            name: "normal impact of a 10 mm and a 5 mm grain",
-            grains: pair(0.0, 0.2),
-            wet: false,
-            top_speed: 0.0,
-            steps: 2000,
-            speed_scale: 0.2,
-            damping_ratio: 1.0,
-            pair_moment: false,
-        },
-        Scene {
-            name: "grazing impact, undamped (it slides as it unloads)",
-            grains: pair(0.3e-3, 0.2),
-            wet: false,
-            top_speed: 0.0,
-            steps: 2000,
-            speed_scale: 0.2,
-            damping_ratio: 0.0,
-            pair_moment: true,
-        },
-        Scene {
-            name: "oblique impact at 42°, undamped (it slides)",
-            grains: pair(5e-3, 0.2),
-            wet: false,
-            top_speed: 0.0,
-            steps: 2000,
-            speed_scale: 0.2,
-            damping_ratio: 0.0,
-            pair_moment: true,
-        },
-        Scene {
-            name: "a grain on the bed wall under the flow",
-            grains: on_bed,
-            wet: true,
-            top_speed: 10.0,
-            steps: 2000,
-            speed_scale: 0.5,
-            damping_ratio: 1.0,
-            pair_moment: false,
-        },
+        scene(
+            "one grain settling through a shear profile",
+            one(0.05),
+            Some(0.5),
+            0.5,
+            false,
+        ),
+        scene(
+            "normal impact of a 10 mm and a 5 mm grain",
+            pair(0.0, 0.2),
+            None,
+            0.2,
+            false,
+        ),
+        scene(
+            "grazing impact, undamped (slides as it unloads)",
+            pair(0.3e-3, 0.2),
+            None,
+            0.2,
+            true,
+        ),
+        scene(
+            "oblique impact at 42°, undamped (slides)",
+            pair(5e-3, 0.2),
+            None,
+            0.2,
+            true,
+        ),
+        scene(
+            "a grain on the bed wall under the flow",
+            one(5e-3 - 1e-6),
+            Some(10.0),
+            0.5,
+            false,
+        ),
     ]
 }
 
@@ -232,25 +230,6 @@ fn profile(top: f64) -> Profile {
     }
 }
 
-/// A one-way coupling's settings around the fixed profile: the column's bottom at the bed,
-/// still fluid below its first centre, no fluctuation.
-fn settings(steps: u64) -> Settings {
-    Settings {
-        mode: Mode::OneWay,
-        steps_per_exchange: steps,
-        bottom: 0.0,
-        near_bed: NearBed::Still,
-        fluctuation: None,
-        eddy_lifetime: 0.3,
-        density: 1000.0,
-        cell_volume: vec![SIZE * SIZE * SIZE / 20.0; 20],
-        fluid_fraction_floor: 0.3,
-        forcing: None,
-        return_flow: false,
-        kernel: Kernel::Centre,
-    }
-}
-
 /// The scene run by the built-in engine, and the largest overlap it saw over the smaller
 /// diameter of its pair.
 fn builtin(scene: &Scene, contact: ContactModel) -> Result<(ParticleState, f64)> {
@@ -292,7 +271,7 @@ fn lammps(scene: &Scene, contact: ContactModel, folder: &Path) -> Result<Particl
         &launch,
         folder,
         &world,
-        &settings(scene.steps),
+        &FieldSettings::still(),
         Start::Data,
         &plan,
         (&profile, &[]),

@@ -77,60 +77,21 @@ pub fn compare(
     processes: usize,
     progress: &Progress,
 ) -> Result<(Vec<Check>, String)> {
-    let text = std::fs::read_to_string(case_path).with_context(|| format!("cannot read {}", case_path.display()))?;
     let case = Case::load(case_path)?;
     let classes: Vec<String> = case.classes.iter().map(|c| c.name.clone()).collect();
     std::fs::create_dir_all(folder)?;
-    let lammps_case = folder.join("lammps.toml");
-    let mut edited: toml::Value = toml::from_str(&case.portable_text(&text)?)?;
-    let mut engine = toml::map::Map::new();
-    engine.insert("kind".into(), "lammps".into());
-    engine.insert("processes".into(), toml::Value::Integer(processes as i64));
-    edited
-        .as_table_mut()
-        .context("a case is a table")?
-        .insert("engine".into(), toml::Value::Table(engine));
-    std::fs::write(&lammps_case, toml::to_string(&edited)?)?;
-    let plan = |threads| Plan {
-        members,
-        threads,
-        executor: Backend::Local { jobs: 1 },
-    };
-    let dirs: [(PathBuf, &Path, usize); 2] = [
-        (folder.join("builtin"), case_path, processes),
-        (folder.join("lammps"), &lammps_case, 1),
+    let lammps_case = write_lammps_case(case_path, &case, folder, processes)?;
+    let values = [
+        ensemble_values(
+            case_path,
+            &folder.join("builtin"),
+            members,
+            processes,
+            &classes,
+            progress,
+        )?,
+        ensemble_values(&lammps_case, &folder.join("lammps"), members, 1, &classes, progress)?,
     ];
-    let mut values = Vec::new();
-    for (dir, path, threads) in &dirs {
-        let record = match ensemble::Record::load(dir) {
-            Ok(_) => ensemble::resume(dir, Some(members), &plan(*threads), progress)?,
-            Err(_) => ensemble::run(path, dir, &plan(*threads), progress)?,
-        };
-        let failed: Vec<String> = record
-            .members
-            .iter()
-            .filter(|m| m.state != crate::executor::State::Done)
-            .map(|m| {
-                format!(
-                    "member {}: {}",
-                    m.number,
-                    m.error.as_deref().unwrap_or("did not finish")
-                )
-            })
-            .collect();
-        if !failed.is_empty() {
-            anyhow::bail!(
-                "the ensemble in {} did not finish: {}",
-                dir.display(),
-                failed.join("; ")
-            );
-        }
-        let runs: Vec<MemberValues> = record
-            .finished()
-            .map(|m| member(&dir.join(&m.folder), &classes))
-            .collect::<Result<_>>()?;
-        values.push(runs);
-    }
     let per_class = |engine: usize, pick: fn(&MemberValues) -> &Vec<f64>| -> Vec<Vec<f64>> {
         (0..classes.len())
             .map(|c| values[engine].iter().map(|m| pick(m)[c]).collect())
@@ -152,6 +113,68 @@ pub fn compare(
     ];
     write_outputs(folder, &classes, &measures)?;
     Ok(rows(&classes, &measures, members))
+}
+
+/// The case at `case_path` on the LAMMPS engine with `processes` processes, written into
+/// `folder` as `lammps.toml`; returns its path.
+fn write_lammps_case(case_path: &Path, case: &Case, folder: &Path, processes: usize) -> Result<PathBuf> {
+    let text = std::fs::read_to_string(case_path).with_context(|| format!("cannot read {}", case_path.display()))?;
+    let mut edited: toml::Value = toml::from_str(&case.portable_text(&text)?)?;
+    let mut engine = toml::map::Map::new();
+    engine.insert("kind".into(), "lammps".into());
+    engine.insert("processes".into(), toml::Value::Integer(processes as i64));
+    edited
+        .as_table_mut()
+        .context("a case is a table")?
+        .insert("engine".into(), toml::Value::Table(engine));
+    let path = folder.join("lammps.toml");
+    std::fs::write(&path, toml::to_string(&edited)?)?;
+    Ok(path)
+}
+
+/// Runs (or resumes) the ensemble of `members` of `case_path` in `dir`, each on `threads`
+/// threads, and returns each member's values; an ensemble that does not finish is an error
+/// naming its members' failures.
+fn ensemble_values(
+    case_path: &Path,
+    dir: &Path,
+    members: usize,
+    threads: usize,
+    classes: &[String],
+    progress: &Progress,
+) -> Result<Vec<MemberValues>> {
+    let plan = Plan {
+        members,
+        threads,
+        executor: Backend::Local { jobs: 1 },
+    };
+    let record = match ensemble::Record::load(dir) {
+        Ok(_) => ensemble::resume(dir, Some(members), &plan, progress)?,
+        Err(_) => ensemble::run(case_path, dir, &plan, progress)?,
+    };
+    let failed: Vec<String> = record
+        .members
+        .iter()
+        .filter(|m| m.state != crate::executor::State::Done)
+        .map(|m| {
+            format!(
+                "member {}: {}",
+                m.number,
+                m.error.as_deref().unwrap_or("did not finish")
+            )
+        })
+        .collect();
+    if !failed.is_empty() {
+        anyhow::bail!(
+            "the ensemble in {} did not finish: {}",
+            dir.display(),
+            failed.join("; ")
+        );
+    }
+    record
+        .finished()
+        .map(|m| member(&dir.join(&m.folder), classes))
+        .collect()
 }
 
 fn scaled(xs: Vec<Vec<f64>>, factor: f64) -> Vec<Vec<f64>> {
