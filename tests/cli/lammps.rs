@@ -3,8 +3,10 @@
 //! series row and snapshot) and `post` reads its folder; a LAMMPS process killed mid-run is
 //! named with the logs' last lines, the checkpoint is kept and `--resume` finishes the run,
 //! its rows up to the checkpoint byte for byte those of the killed run; a case LAMMPS cannot
-//! take is refused before its bed settles, naming the laws it takes. The engine's physics
-//! against the built-in engine's is `validate dem --against lammps`'s (tests/cli/validate.rs).
+//! take is refused before its bed settles, naming the laws it takes; a member through Slurm
+//! with `--ntasks 2` runs its LAMMPS processes in the allocation's tasks. The engine's
+//! physics against the built-in engine's is `validate dem --against lammps`'s (run by
+//! scripts/test.sh).
 //!
 //! Skipped with a printed reason where LAMMPS is not installed; scripts/test.sh installs it
 //! (scripts/install-lammps.sh) and requires it (SHEETFLOW_REQUIRE_LAMMPS).
@@ -154,4 +156,28 @@ fn a_case_lammps_cannot_take_is_refused_before_its_bed_settles() {
         assert!(message.contains(words), "{message}");
         assert!(!out.join("bed.json").exists(), "refused before settling");
     }
+}
+
+/// A member on the LAMMPS engine through Slurm with `--ntasks 2` starts its LAMMPS processes
+/// with srun in the allocation's two tasks (no `engine.processes` given): the same command
+/// goes to as many nodes as Slurm gives.
+#[test]
+fn a_lammps_run_through_slurm_takes_its_processes_from_the_allocations_tasks() {
+    if !lammps_installed() {
+        return;
+    }
+    let Some(dir) = slurm_folder() else { return };
+    let case = write_case(
+        dir.path(),
+        "quick-lammps.toml",
+        &quick_case(&[("engine.kind", "lammps".into())]),
+    );
+    let out = dir.path().join("slurm");
+    let args = ["--members", "1", "--executor", "slurm", "--ntasks", "2"];
+    let printed = succeeded(&ensemble_command(dir.path(), &case, &out, &args).output().unwrap());
+    assert!(printed.contains("1 finished, 0 failed"), "{printed}");
+    let log = std::fs::read_to_string(out.join("members/01/lammps/log.lammps")).unwrap();
+    assert!(log.contains("on 2 procs for 8000 steps with 495 atoms"), "{log}");
+    let submitted = std::fs::read_to_string(out.join("slurm/submitted")).unwrap();
+    assert!(submitted.contains("--ntasks=2"), "{submitted}");
 }

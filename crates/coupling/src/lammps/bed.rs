@@ -21,8 +21,8 @@ use std::time::{Duration, Instant};
 pub enum Launcher {
     /// Open MPI's `mpirun -np P` on this machine.
     Mpirun,
-    /// Slurm's `srun -n P` inside an allocation (its nodes reach the orchestrator by this
-    /// machine's host name).
+    /// Slurm's `srun --mpi=pmix -n P` inside an allocation (its nodes reach the orchestrator
+    /// by this machine's host name; `SHEETFLOW_SRUN_MPI` names another MPI interface).
     Srun,
 }
 
@@ -440,8 +440,16 @@ fn spawn(launch: &Launch, folder: &Path, address: &str) -> Result<Child, String>
             c
         }
         Launcher::Srun => {
+            // Debian's Open MPI is started by srun through PMIx; a cluster whose MPI takes
+            // another interface names it in SHEETFLOW_SRUN_MPI (e.g. pmi2).
+            let mpi = std::env::var("SHEETFLOW_SRUN_MPI").unwrap_or_else(|_| "pmix".into());
             let mut c = Command::new("srun");
-            c.args(["-n", &n, "--kill-on-bad-exit=1"]);
+            c.args([
+                format!("--mpi={mpi}"),
+                "-n".into(),
+                n.clone(),
+                "--kill-on-bad-exit=1".into(),
+            ]);
             c
         }
     };
