@@ -20,11 +20,13 @@ const FULL: &str = "[[classes]]\nname = \"a\"\ndiameter = 5e-3\ncount = 10\n[flo
 const README: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md");
 
 /// A case as the parser reads `text` (its defaults, not checked), as JSON: an absent option
-/// is a null. `[numerics]` is put back where the serializer leaves it out at its default.
+/// is a null. `[numerics]` and `[engine]` are put back where the serializer leaves them out
+/// at their defaults.
 fn schema(text: &str) -> Value {
     let case: Case = toml::from_str(text).unwrap();
     let mut value = serde_json::to_value(&case).unwrap();
     value["numerics"] = serde_json::to_value(&case.numerics).unwrap();
+    value["engine"] = serde_json::to_value(&case.engine).unwrap();
     value
 }
 
